@@ -1,0 +1,100 @@
+//! The command line: raw arguments (clap), their checking into settings, and dispatch to
+//! one module per subcommand. `main` only maps the outcome to an exit code.
+
+mod design;
+pub mod table;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Exit codes: 0 ok, 1 error, 2 usage, 3 finished but some input could not be read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    Ok,
+    PartialInput,
+}
+
+impl Outcome {
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Outcome::Ok => 0,
+            Outcome::PartialInput => 3,
+        }
+    }
+}
+
+pub const EXIT_ERROR: u8 = 1;
+pub const EXIT_USAGE: u8 = 2;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "shocklog",
+    version,
+    about = "Suspension data to damper setup decisions",
+    long_about = "Turns shock-potentiometer and IMU logs into damper velocity histograms, \
+                  effective ride and roll damping ratios and click recommendations, and runs \
+                  the heave-damper design procedure for a car."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The design procedure: ride rates, springs, roll stiffness, damping-ratio tables and
+    /// recommended clicks, with and without heave dampers.
+    Design(DesignArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct DesignArgs {
+    /// Vehicle description (TOML, see docs/vehicle.md); default: the built-in paper car.
+    #[arg(long, value_name = "FILE")]
+    pub vehicle: Option<PathBuf>,
+    /// Print one JSON object on stdout instead of tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Show the setpoint-grid tables at this tabulated velocity only (mm/s).
+    #[arg(long, value_name = "MM_S")]
+    pub velocity: Option<f64>,
+}
+
+/// Loads the vehicle a command names, or the built-in default.
+pub fn load_vehicle(path: Option<&std::path::Path>) -> anyhow::Result<crate::vehicle::Vehicle> {
+    Ok(match path {
+        Some(path) => crate::vehicle::load_file(path)?,
+        None => crate::vehicle::default_vehicle()?,
+    })
+}
+
+/// Runs a parsed command, writing data to `out`.
+pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
+    match cli.command {
+        Command::Design(args) => design::run(&args, out),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn design_arguments_parse() {
+        let cli =
+            Cli::try_parse_from(["shocklog", "design", "--json", "--vehicle", "car.toml"]).unwrap();
+        let Command::Design(args) = cli.command;
+        assert!(args.json);
+        assert_eq!(args.vehicle.unwrap(), PathBuf::from("car.toml"));
+    }
+
+    #[test]
+    fn unknown_flags_are_usage_errors() {
+        let error = Cli::try_parse_from(["shocklog", "design", "--jsn"]).unwrap_err();
+        assert_eq!(error.exit_code(), 2);
+        assert!(
+            error.to_string().contains("--json"),
+            "suggests the near flag: {error}"
+        );
+    }
+}

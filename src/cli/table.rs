@@ -1,0 +1,78 @@
+//! Aligned plain-text tables for the terminal: a header row, right-aligned numbers,
+//! left-aligned text, two spaces between columns.
+
+use std::fmt::Write as _;
+
+#[derive(Default)]
+pub struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+    /// Columns left-aligned (text); the rest are right-aligned (numbers).
+    left: Vec<bool>,
+}
+
+impl Table {
+    /// A table whose first `text_columns` columns are text.
+    pub fn new<S: Into<String>>(header: impl IntoIterator<Item = S>, text_columns: usize) -> Table {
+        let header: Vec<String> = header.into_iter().map(Into::into).collect();
+        let left = (0..header.len()).map(|i| i < text_columns).collect();
+        Table {
+            header,
+            rows: Vec::new(),
+            left,
+        }
+    }
+
+    pub fn row<S: Into<String>>(&mut self, cells: impl IntoIterator<Item = S>) {
+        self.rows.push(cells.into_iter().map(Into::into).collect());
+    }
+
+    /// Renders with `indent` spaces before every line.
+    pub fn render(&self, indent: usize) -> String {
+        let columns = self
+            .rows
+            .iter()
+            .map(Vec::len)
+            .chain([self.header.len()])
+            .max()
+            .unwrap_or(0);
+        let mut widths = vec![0; columns];
+        for row in std::iter::once(&self.header).chain(&self.rows) {
+            for (i, cell) in row.iter().enumerate() {
+                widths[i] = widths[i].max(cell.chars().count());
+            }
+        }
+        let mut text = String::new();
+        for row in std::iter::once(&self.header).chain(&self.rows) {
+            let mut line = " ".repeat(indent);
+            for (i, cell) in row.iter().enumerate() {
+                if i > 0 {
+                    line.push_str("  ");
+                }
+                let pad = widths[i] - cell.chars().count();
+                if self.left.get(i).copied().unwrap_or(false) {
+                    line.push_str(cell);
+                    line.push_str(&" ".repeat(pad));
+                } else {
+                    line.push_str(&" ".repeat(pad));
+                    line.push_str(cell);
+                }
+            }
+            let _ = writeln!(text, "{}", line.trim_end());
+        }
+        text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_align() {
+        let mut t = Table::new(["name", "value"], 1);
+        t.row(["a", "1.5"]);
+        t.row(["longer", "10.25"]);
+        assert_eq!(t.render(0), "name    value\na         1.5\nlonger  10.25\n");
+    }
+}

@@ -1,0 +1,9 @@
+//! shocklog: suspension data to damper setup decisions.
+//!
+//! The data flows forward through the rooms: `vehicle` (description, dyno curves, the
+//! design calculation) and `cli` (one module per subcommand). Formulas follow
+//! `shared/domain/damping.md`.
+
+pub mod cli;
+pub mod units;
+pub mod vehicle;

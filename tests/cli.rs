@@ -1,0 +1,178 @@
+//! The process boundary: exit codes, stdout/stderr separation, the JSON shape.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn shocklog(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shocklog"))
+        .args(args)
+        .output()
+        .expect("the shocklog binary runs")
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// A copy of the default vehicle with one edit, in a fresh temp dir with its dyno CSV.
+fn edited_vehicle(name: &str, from: &str, to: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shocklog-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(repo("vehicles/fs2019.toml")).unwrap();
+    assert!(text.contains(from), "the edit `{from}` applies");
+    std::fs::write(dir.join("car.toml"), text.replacen(from, to, 1)).unwrap();
+    std::fs::copy(
+        repo("vehicles/fs2019-dyno.csv"),
+        dir.join("fs2019-dyno.csv"),
+    )
+    .unwrap();
+    dir.join("car.toml")
+}
+
+#[test]
+fn design_json_has_the_stable_shape_and_the_paper_values() {
+    let output = shocklog(&["design", "--json"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(stderr(&output).is_empty());
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json["vehicle"], "FS2019 (paper)");
+    let front = &json["axles"]["front"];
+    let number = |v: &serde_json::Value| v.as_f64().unwrap();
+    assert!((number(&front["wheel_rate_n_per_mm"]) - 57.4).abs() / 57.4 < 0.005);
+    assert!((number(&front["critical_damping_ns_per_m"]) - 3652.1).abs() / 3652.1 < 0.005);
+    assert!(
+        (number(&front["critical_roll_damping_nms_per_rad"]) - 1227.07).abs() / 1227.07 < 0.005
+    );
+    assert_eq!(number(&front["roll_motion_ratio"]), 1.0);
+    let roll = front["roll_ratio"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| {
+            r["compression_setpoint"] == 3
+                && r["rebound_setpoint"] == 4
+                && r["velocity_mm_s"] == 25.0
+        })
+        .unwrap();
+    assert!((number(&roll["ratio"]) - 0.688).abs() / 0.688 < 0.005);
+    let total = front["total_ride_ratio"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| {
+            r["direction"] == "compression"
+                && r["corner_setpoint"] == 3
+                && r["heave_setpoint"] == 4
+                && r["velocity_mm_s"] == 25.0
+        })
+        .unwrap();
+    assert!((number(&total["ratio"]) - 0.441).abs() / 0.441 < 0.005);
+    // Rebound ratios are positive too; every combination is there.
+    let ride = front["ride_ratio"].as_array().unwrap();
+    assert_eq!(ride.len(), 112);
+    assert!(ride.iter().all(|r| number(&r["ratio"]) > 0.0));
+    assert!(ride
+        .iter()
+        .any(|r| r["damper"] == "heave" && r["direction"] == "rebound"));
+    assert_eq!(front["roll_ratio"].as_array().unwrap().len(), 196);
+    assert_eq!(
+        front["recommended"]["with_heave_damper"]["corner"]["compression"],
+        3
+    );
+    assert_eq!(
+        front["recommended"]["with_heave_damper"]["corner"]["rebound"],
+        4
+    );
+}
+
+#[test]
+fn design_tables_print_on_stdout() {
+    let output = shocklog(&["design", "--velocity", "25"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(text.contains("Recommended clicks"));
+    assert!(text.contains("critical damping"));
+    assert!(text.contains("Roll damping ratio, front, 25 mm/s"));
+    assert!(
+        !text.contains("Roll damping ratio, front, 50 mm/s"),
+        "--velocity limits the grids"
+    );
+}
+
+#[test]
+fn a_velocity_that_is_not_tabulated_is_an_error() {
+    let output = shocklog(&["design", "--velocity", "30"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("25, 50, 75, 100"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn bad_usage_exits_2() {
+    let output = shocklog(&["design", "--no-such-flag"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(stdout(&output).is_empty());
+    let output = shocklog(&[]);
+    assert_eq!(output.status.code(), Some(2));
+}
+
+#[test]
+fn an_unknown_key_exits_1_naming_file_line_and_key() {
+    let path = edited_vehicle(
+        "unknown-key",
+        "track_mm = 1220",
+        "track_mm = 1220\nspring_preload_mm = 3",
+    );
+    let output = shocklog(&["design", "--vehicle", path.to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert!(message.contains("car.toml:"), "{message}");
+    assert!(message.contains("`rear.spring_preload_mm`"), "{message}");
+    assert!(stdout(&output).is_empty());
+}
+
+#[test]
+fn a_physically_invalid_value_exits_1_naming_key_and_value() {
+    let path = edited_vehicle("bad-track", "track_mm = 1250", "track_mm = 0");
+    let output = shocklog(&["design", "--vehicle", path.to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("`front.track_mm` = 0"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn a_missing_vehicle_file_is_named() {
+    let output = shocklog(&["design", "--vehicle", "no/such/car.toml"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("no/such/car.toml"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn a_vehicle_file_with_the_paper_fixture_gives_the_default_result() {
+    let path = edited_vehicle("same", "name = \"FS2019 (paper)\"", "name = \"copy\"");
+    let from_file = shocklog(&["design", "--json", "--vehicle", path.to_str().unwrap()]);
+    let built_in = shocklog(&["design", "--json"]);
+    assert!(from_file.status.success(), "{}", stderr(&from_file));
+    assert_eq!(
+        stdout(&from_file).replacen("\"copy\"", "\"FS2019 (paper)\"", 1),
+        stdout(&built_in)
+    );
+}
