@@ -5,5 +5,7 @@
 //! `shared/domain/damping.md`.
 
 pub mod cli;
+pub mod ingest;
+pub mod names;
 pub mod units;
 pub mod vehicle;

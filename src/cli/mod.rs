@@ -2,6 +2,10 @@
 //! one module per subcommand. `main` only maps the outcome to an exit code.
 
 mod design;
+mod export;
+mod inspect;
+mod log_input;
+mod progress;
 pub mod table;
 
 use clap::{Parser, Subcommand};
@@ -45,6 +49,12 @@ pub enum Command {
     /// The design procedure: ride rates, springs, roll stiffness, damping-ratio tables and
     /// recommended clicks, with and without heave dampers.
     Design(DesignArgs),
+    /// What a log holds: messages and signals with counts, rates, spans, gaps, ranges,
+    /// units, and what could not be read.
+    Inspect(inspect::InspectArgs),
+    /// Decoded signals to CSV or Parquet: long form `time_s, signal, value`, or a wide
+    /// table resampled at `--rate`.
+    Export(export::ExportArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -72,6 +82,16 @@ pub fn load_vehicle(path: Option<&std::path::Path>) -> anyhow::Result<crate::veh
 pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Design(args) => design::run(&args, out),
+        Command::Inspect(args) => inspect::run(&args, out),
+        Command::Export(args) => export::run(&args, out),
+    }
+}
+
+/// ` (did you mean `X`?)` for the known name closest to `name`, or nothing.
+pub fn closest_hint(name: &str, known: &[&str]) -> String {
+    match crate::names::closest(name, known.iter().copied()).first() {
+        Some(best) => format!(" (did you mean `{best}`?)"),
+        None => String::new(),
     }
 }
 
@@ -83,9 +103,27 @@ mod tests {
     fn design_arguments_parse() {
         let cli =
             Cli::try_parse_from(["shocklog", "design", "--json", "--vehicle", "car.toml"]).unwrap();
-        let Command::Design(args) = cli.command;
+        let Command::Design(args) = cli.command else {
+            panic!("parsed as design");
+        };
         assert!(args.json);
         assert_eq!(args.vehicle.unwrap(), PathBuf::from("car.toml"));
+    }
+
+    #[test]
+    fn export_needs_a_known_extension_and_wide_needs_a_rate() {
+        assert!(Cli::try_parse_from(["shocklog", "export", "a.log", "-o", "out.csv"]).is_ok());
+        let error =
+            Cli::try_parse_from(["shocklog", "export", "a.log", "-o", "out.xlsx"]).unwrap_err();
+        assert_eq!(error.exit_code(), 2);
+        assert!(error.to_string().contains(".parquet"), "{error}");
+        let error = Cli::try_parse_from(["shocklog", "export", "a.log", "-o", "o.csv", "--wide"])
+            .unwrap_err();
+        assert_eq!(error.exit_code(), 2);
+        assert!(Cli::try_parse_from([
+            "shocklog", "export", "a.log", "-o", "o.csv", "--wide", "--rate", "-5"
+        ])
+        .is_err());
     }
 
     #[test]

@@ -1,0 +1,185 @@
+//! `shocklog export LOG [--dbc D] -o OUT.csv|OUT.parquet [--wide --rate HZ] [--signals ..]`:
+//! the decoded signals as a long table `time_s, signal, value` (time in the log's own
+//! clock, values at full precision) or a resampled wide table.
+
+use super::log_input::{self, LogArgs};
+use super::Outcome;
+use crate::ingest::{table, SignalTable};
+use anyhow::Context as _;
+use polars::prelude::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportFormat {
+    Csv,
+    Parquet,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub input: LogArgs,
+    /// Output file; `.csv` or `.parquet`.
+    #[arg(short, long, value_name = "OUT", value_parser = output_path)]
+    pub out: PathBuf,
+    /// A wide table resampled on a uniform clock instead of the long form.
+    #[arg(long, requires = "rate")]
+    pub wide: bool,
+    /// Resampling rate of `--wide`, Hz.
+    #[arg(long, value_name = "HZ", value_parser = positive_rate)]
+    pub rate: Option<f64>,
+    /// Only these signals (`MESSAGE.SIGNAL`, comma separated); the rest are not decoded.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub signals: Vec<String>,
+}
+
+fn output_path(text: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(text);
+    match format_of(&path) {
+        Some(_) => Ok(path),
+        None => Err(format!(
+            "`{text}`: the output must end in `.csv` or `.parquet`"
+        )),
+    }
+}
+
+fn positive_rate(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(rate) if rate.is_finite() && rate > 0.0 && rate <= 1e6 => Ok(rate),
+        _ => Err(format!(
+            "`{text}`: expected a rate in Hz, above 0 and at most 1000000"
+        )),
+    }
+}
+
+pub fn format_of(path: &Path) -> Option<ExportFormat> {
+    match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+        "csv" => Some(ExportFormat::Csv),
+        "parquet" => Some(ExportFormat::Parquet),
+        _ => None,
+    }
+}
+
+pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    let mut dbc = log_input::find_dbc(&args.input.log, args.input.dbc.as_deref())?.with_context(|| {
+        format!(
+            "`{}` needs a DBC to decode its frames into signals\nhint: give `--dbc FILE` or put `{}` beside the log",
+            args.input.log.display(),
+            args.input.log.with_extension("dbc").display()
+        )
+    })?;
+    if !args.signals.is_empty() {
+        let unknown = dbc.select(&args.signals);
+        if !unknown.is_empty() {
+            let known: Vec<&str> = dbc.signals.iter().map(|s| s.name.as_str()).collect();
+            anyhow::bail!(
+                "unknown signal{} {}; the DBC `{}` has: {}",
+                if unknown.len() > 1 { "s" } else { "" },
+                unknown
+                    .iter()
+                    .map(|u| format!("`{u}`{}", super::closest_hint(u, &known)))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                dbc.origin,
+                known.join(", ")
+            );
+        }
+    }
+    let ingest = log_input::read(&args.input.log, Some(&dbc))?;
+    let mut table = ingest.table;
+    if !args.signals.is_empty() {
+        table.signals.retain(|s| args.signals.contains(&s.name));
+    }
+    let format = format_of(&args.out).context("output format")?;
+    write_table(
+        &table,
+        &args.out,
+        format,
+        args.wide.then_some(args.rate).flatten(),
+    )
+    .with_context(|| format!("writing `{}`", args.out.display()))?;
+    eprintln!(
+        "wrote {} ({} signals, {} samples)",
+        args.out.display(),
+        table.non_empty().count(),
+        table.sample_count()
+    );
+    Ok(log_input::report_losses(&ingest.stats))
+}
+
+/// Writes the long form (or the wide form at `wide_rate_hz`) in `format`.
+pub fn write_table(
+    table: &SignalTable,
+    path: &Path,
+    format: ExportFormat,
+    wide_rate_hz: Option<f64>,
+) -> anyhow::Result<()> {
+    let file = std::fs::File::create(path)?;
+    let mut writer = BatchWriter {
+        format,
+        file: Some(file),
+        csv: None,
+        parquet: None,
+    };
+    let time: fn(&[i64]) -> Column = match format {
+        ExportFormat::Csv => table::time_column_text,
+        ExportFormat::Parquet => table::time_column_seconds,
+    };
+    match wide_rate_hz {
+        Some(rate) => writer.write(table.wide_frame(rate, time)?)?,
+        None => table.long_batches(1 << 20, |times, names, values| {
+            writer.write(table::long_frame(time(times), names, values)?)
+        })?,
+    }
+    writer.finish()?;
+    Ok(())
+}
+
+/// Opens the polars batched writer on the first batch (it needs the schema).
+struct BatchWriter {
+    format: ExportFormat,
+    file: Option<std::fs::File>,
+    csv: Option<polars::io::csv::write::BatchedWriter<std::fs::File>>,
+    parquet: Option<polars::io::parquet::write::BatchedWriter<std::fs::File>>,
+}
+
+impl BatchWriter {
+    fn write(&mut self, batch: DataFrame) -> PolarsResult<()> {
+        if let Some(file) = self.file.take() {
+            match self.format {
+                ExportFormat::Csv => {
+                    self.csv = Some(
+                        CsvWriter::new(file)
+                            .include_header(true)
+                            .batched(batch.schema())?,
+                    )
+                }
+                ExportFormat::Parquet => {
+                    self.parquet = Some(
+                        ParquetWriter::new(file)
+                            .with_compression(ParquetCompression::Zstd(None))
+                            .batched(batch.schema())?,
+                    )
+                }
+            }
+        }
+        if let Some(csv) = &mut self.csv {
+            csv.write_batch(&batch)?;
+        }
+        if let Some(parquet) = &mut self.parquet {
+            parquet.write_batch(&batch)?;
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> PolarsResult<()> {
+        if let Some(mut csv) = self.csv {
+            csv.finish()?;
+        }
+        if let Some(parquet) = self.parquet {
+            parquet.finish()?;
+        }
+        Ok(())
+    }
+}

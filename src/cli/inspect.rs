@@ -1,0 +1,176 @@
+//! `shocklog inspect LOG [--dbc D] [--json]`: what a log holds: messages and signals with
+//! counts, rates, spans, gaps, ranges and units, and what could not be read.
+
+use super::design::fmt_num;
+use super::log_input::{self, LogArgs};
+use super::table::Table;
+use super::Outcome;
+use crate::ingest::dbc::Dbc;
+use crate::ingest::frame::format_key;
+use crate::ingest::Ingest;
+use std::io::Write;
+
+#[derive(Debug, clap::Args)]
+pub struct InspectArgs {
+    #[command(flatten)]
+    pub input: LogArgs,
+    /// One JSON object on stdout instead of tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    let dbc = log_input::find_dbc(&args.input.log, args.input.dbc.as_deref())?;
+    let ingest = log_input::read(&args.input.log, dbc.as_ref())?;
+    if args.json {
+        serde_json::to_writer(&mut *out, &json(&ingest, dbc.as_ref()))?;
+        writeln!(out)?;
+    } else {
+        out.write_all(render(&ingest, dbc.as_ref()).as_bytes())?;
+    }
+    Ok(log_input::report_losses(&ingest.stats))
+}
+
+fn seconds(ns: i64) -> f64 {
+    ns as f64 * 1e-9
+}
+
+fn json(ingest: &Ingest, dbc: Option<&Dbc>) -> serde_json::Value {
+    let signals: Vec<serde_json::Value> = ingest
+        .table
+        .signals
+        .iter()
+        .map(|s| {
+            let (min, max) = s.min_max().unwrap_or((f64::NAN, f64::NAN));
+            serde_json::json!({
+                "signal": s.name,
+                "unit": s.unit,
+                "samples": s.len(),
+                "rate_hz": s.rate_hz(),
+                "first_s": s.time_ns.first().map(|&t| seconds(t)),
+                "last_s": s.time_ns.last().map(|&t| seconds(t)),
+                "min": min.is_finite().then_some(min),
+                "max": max.is_finite().then_some(max),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "dbc": dbc.map(|d| d.origin.clone()),
+        "stats": ingest.stats,
+        "signals": signals,
+    })
+}
+
+fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
+    let s = &ingest.stats;
+    let mut text = String::new();
+    let span = match (
+        s.per_id.values().map(|i| i.first_ns).min(),
+        s.per_id.values().map(|i| i.last_ns).max(),
+    ) {
+        (Some(first), Some(last)) => format!(
+            "{} s to {} s ({} s)",
+            fmt_num(seconds(first), 6),
+            fmt_num(seconds(last), 6),
+            fmt_num(seconds(last - first), 3)
+        ),
+        _ => "no data frames".to_owned(),
+    };
+    text += &format!(
+        "log: {} ({}), {} lines, {} frames, {span}\n",
+        s.source,
+        s.format.map_or("?", |f| f.as_str()),
+        s.lines,
+        s.frames
+    );
+    text += &format!(
+        "dbc: {}\n",
+        dbc.map_or(
+            "none (give --dbc or put LOG-STEM.dbc beside the log)".to_owned(),
+            |d| d.origin.clone()
+        )
+    );
+    text += &format!(
+        "unreadable lines: {} malformed, {} over the length limit; error frames {}, remote frames {}, dropped by the kernel {}, frames with an ID the DBC lacks {}, signals a frame was too short for {}, timestamps going backwards {}\n",
+        s.malformed_lines, s.overlong_lines, s.error_frames, s.remote_frames, s.dropped_frames, s.unknown_id_frames, s.short_frame_signals, s.backwards_timestamps
+    );
+    for (line, reason) in &s.malformed_examples {
+        text += &format!("  line {line}: {reason}\n");
+    }
+    for note in &s.notes {
+        text += &format!("note: {note}\n");
+    }
+    text += "\nMessages\n";
+    let mut t = Table::new(
+        [
+            "id",
+            "name",
+            "frames",
+            "rate Hz",
+            "first s",
+            "last s",
+            "gaps",
+            "longest gap ms",
+        ],
+        2,
+    );
+    for (key, id) in &s.per_id {
+        let name = match dbc {
+            Some(d) => d
+                .message_names
+                .get(key)
+                .cloned()
+                .unwrap_or_else(|| "(not in DBC)".to_owned()),
+            None => String::new(),
+        };
+        t.row([
+            format_key(*key),
+            name,
+            id.count.to_string(),
+            fmt_num(id.rate_hz(), 1),
+            fmt_num(seconds(id.first_ns), 6),
+            fmt_num(seconds(id.last_ns), 6),
+            id.gaps.to_string(),
+            if id.gaps > 0 {
+                fmt_num(id.longest_gap_ns as f64 * 1e-6, 1)
+            } else {
+                "-".to_owned()
+            },
+        ]);
+    }
+    text += &t.render(2);
+    if dbc.is_some() {
+        text += "\nSignals\n";
+        let mut t = Table::new(
+            [
+                "signal", "unit", "samples", "rate Hz", "first s", "last s", "min", "max",
+            ],
+            2,
+        );
+        for signal in &ingest.table.signals {
+            let (min, max) = signal
+                .min_max()
+                .map_or(("-".into(), "-".into()), |(lo, hi)| {
+                    (format!("{lo}"), format!("{hi}"))
+                });
+            t.row([
+                signal.name.clone(),
+                signal.unit.clone(),
+                signal.len().to_string(),
+                fmt_num(signal.rate_hz(), 1),
+                signal
+                    .time_ns
+                    .first()
+                    .map_or("-".into(), |&t| fmt_num(seconds(t), 6)),
+                signal
+                    .time_ns
+                    .last()
+                    .map_or("-".into(), |&t| fmt_num(seconds(t), 6)),
+                min,
+                max,
+            ]);
+        }
+        text += &t.render(2);
+    }
+    text
+}

@@ -1,0 +1,390 @@
+//! The signal table every reader feeds: per signal its name (`MESSAGE.SIGNAL` for CAN,
+//! `topic.field` for JSON channels, the column for CSV), unit, and columns of time and
+//! value. Stored per signal, so decoding appends to two vectors and nothing is copied;
+//! polars DataFrames are built from it on demand (long form, wide resampled, units).
+
+use polars::prelude::*;
+
+/// One signal's samples in the log's own clock.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SignalData {
+    pub name: String,
+    pub unit: String,
+    /// Timestamps in nanoseconds, as the log has them (not shifted).
+    pub time_ns: Vec<i64>,
+    pub values: Vec<f64>,
+    /// Value table (raw value -> label), where the source has one.
+    pub labels: Vec<(i64, String)>,
+}
+
+impl SignalData {
+    pub fn new(name: impl Into<String>, unit: impl Into<String>) -> SignalData {
+        SignalData {
+            name: name.into(),
+            unit: unit.into(),
+            ..SignalData::default()
+        }
+    }
+
+    #[inline]
+    pub fn push(&mut self, time_ns: i64, value: f64) {
+        self.time_ns.push(time_ns);
+        self.values.push(value);
+    }
+
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Mean sample rate over the span, Hz (0 with fewer than two samples).
+    pub fn rate_hz(&self) -> f64 {
+        match (self.time_ns.first(), self.time_ns.last()) {
+            (Some(&first), Some(&last)) if last > first && self.len() > 1 => {
+                (self.len() - 1) as f64 / ((last - first) as f64 * 1e-9)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Smallest and largest finite value.
+    pub fn min_max(&self) -> Option<(f64, f64)> {
+        self.values
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold(None, |acc, &v| match acc {
+                None => Some((v, v)),
+                Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+            })
+    }
+}
+
+/// All signals of one session.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SignalTable {
+    pub signals: Vec<SignalData>,
+}
+
+impl SignalTable {
+    pub fn get(&self, name: &str) -> Option<&SignalData> {
+        self.signals.iter().find(|s| s.name == name)
+    }
+
+    /// Total samples.
+    pub fn sample_count(&self) -> usize {
+        self.signals.iter().map(SignalData::len).sum()
+    }
+
+    /// Signals that have samples.
+    pub fn non_empty(&self) -> impl Iterator<Item = &SignalData> {
+        self.signals.iter().filter(|s| !s.is_empty())
+    }
+
+    /// First and last timestamp over all signals, ns.
+    pub fn span_ns(&self) -> Option<(i64, i64)> {
+        let first = self.non_empty().filter_map(|s| s.time_ns.first()).min()?;
+        let last = self.non_empty().filter_map(|s| s.time_ns.last()).max()?;
+        Some((*first, *last))
+    }
+
+    /// Visits every sample in time order (ties in signal order): a k-way merge over the
+    /// per-signal columns, which are each in log order.
+    pub fn for_each_in_time_order<'a>(&'a self, mut visit: impl FnMut(&'a SignalData, i64, f64)) {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        let mut heads: BinaryHeap<Reverse<(i64, usize, usize)>> = self
+            .signals
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| !s.is_empty())
+            .map(|(i, s)| Reverse((s.time_ns[0], i, 0)))
+            .collect();
+        while let Some(Reverse((time, signal, at))) = heads.pop() {
+            let data = &self.signals[signal];
+            visit(data, time, data.values[at]);
+            if let Some(&next) = data.time_ns.get(at + 1) {
+                heads.push(Reverse((next, signal, at + 1)));
+            }
+        }
+    }
+
+    /// The long form in time order, in batches of at most `batch_rows` rows (times in
+    /// ns, signal names, values), so exports of large sessions hold one batch at a time.
+    pub fn long_batches<E>(
+        &self,
+        batch_rows: usize,
+        mut sink: impl FnMut(&[i64], &[&str], &[f64]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let batch_rows = batch_rows.max(1);
+        let capacity = batch_rows.min(self.sample_count());
+        let mut times = Vec::with_capacity(capacity);
+        let mut names: Vec<&str> = Vec::with_capacity(capacity);
+        let mut values = Vec::with_capacity(capacity);
+        let mut result = Ok(());
+        self.for_each_in_time_order(|data, time, value| {
+            if result.is_err() {
+                return;
+            }
+            times.push(time);
+            names.push(&data.name);
+            values.push(value);
+            if times.len() == batch_rows {
+                result = sink(&times, &names, &values);
+                times.clear();
+                names.clear();
+                values.clear();
+            }
+        });
+        result?;
+        if !times.is_empty() || self.sample_count() == 0 {
+            sink(&times, &names, &values)?;
+        }
+        Ok(())
+    }
+
+    /// The whole long form `time_s, signal, value` as one DataFrame.
+    pub fn long_frame(&self) -> PolarsResult<DataFrame> {
+        let mut frame: Option<DataFrame> = None;
+        self.long_batches(usize::MAX, |times, names, values| {
+            let batch = long_frame(time_column_seconds(times), names, values)?;
+            match &mut frame {
+                Some(frame) => {
+                    frame.vstack_mut(&batch)?;
+                }
+                None => frame = Some(batch),
+            }
+            Ok::<(), PolarsError>(())
+        })?;
+        Ok(frame.unwrap_or_else(|| DataFrame::empty_with_height(0)))
+    }
+
+    /// `signal, unit, samples, rate_hz` for every signal.
+    pub fn units_frame(&self) -> PolarsResult<DataFrame> {
+        let names: Vec<&str> = self.signals.iter().map(|s| s.name.as_str()).collect();
+        let units: Vec<&str> = self.signals.iter().map(|s| s.unit.as_str()).collect();
+        let samples: Vec<u64> = self.signals.iter().map(|s| s.len() as u64).collect();
+        let rates: Vec<f64> = self.signals.iter().map(SignalData::rate_hz).collect();
+        DataFrame::new(
+            names.len(),
+            vec![
+                Column::new("signal".into(), names),
+                Column::new("unit".into(), units),
+                Column::new("samples".into(), samples),
+                Column::new("rate_hz".into(), rates),
+            ],
+        )
+    }
+
+    /// A wide table resampled on a uniform clock at `rate_hz` from the first to the last
+    /// sample: `time_s` and one column per non-empty signal, linearly interpolated; null
+    /// before a signal starts, after it ends, and inside gaps longer than five of its
+    /// median sample intervals (a gap is not papered over).
+    pub fn wide_frame(&self, rate_hz: f64, time: fn(&[i64]) -> Column) -> PolarsResult<DataFrame> {
+        let Some((first, last)) = self.span_ns() else {
+            return DataFrame::new(0, vec![time(&[])]);
+        };
+        let step_ns = 1e9 / rate_hz;
+        let count = ((last - first) as f64 / step_ns).floor() as usize + 1;
+        let grid: Vec<i64> = (0..count)
+            .map(|i| first + (i as f64 * step_ns).round() as i64)
+            .collect();
+        let mut columns = vec![time(&grid)];
+        for signal in self.non_empty() {
+            let resampled = resample_linear(&signal.time_ns, &signal.values, &grid);
+            let name = if signal.unit.is_empty() {
+                signal.name.clone()
+            } else {
+                format!("{} [{}]", signal.name, signal.unit)
+            };
+            columns.push(Column::new(name.into(), resampled));
+        }
+        DataFrame::new(count, columns)
+    }
+}
+
+/// A long-form batch with the given time column.
+pub fn long_frame(time: Column, names: &[&str], values: &[f64]) -> PolarsResult<DataFrame> {
+    DataFrame::new(
+        names.len(),
+        vec![
+            time,
+            Column::new("signal".into(), names),
+            Column::new("value".into(), values),
+        ],
+    )
+}
+
+/// `time_s` as seconds (f64).
+pub fn time_column_seconds(time_ns: &[i64]) -> Column {
+    Column::new(
+        "time_s".into(),
+        time_ns
+            .iter()
+            .map(|&t| t as f64 * 1e-9)
+            .collect::<Vec<f64>>(),
+    )
+}
+
+/// `time_s` as exact decimal text from the integer nanoseconds: six decimals, nine
+/// where the log has sub-microsecond digits (f64 seconds cannot hold those at epoch
+/// scale).
+pub fn time_column_text(time_ns: &[i64]) -> Column {
+    let text: Vec<String> = time_ns.iter().map(|&t| format_seconds(t)).collect();
+    Column::new("time_s".into(), text)
+}
+
+/// Exact decimal seconds of a nanosecond timestamp.
+pub fn format_seconds(time_ns: i64) -> String {
+    let sign = if time_ns < 0 { "-" } else { "" };
+    let magnitude = time_ns.unsigned_abs();
+    let (whole, nanos) = (magnitude / 1_000_000_000, magnitude % 1_000_000_000);
+    if nanos % 1000 == 0 {
+        format!("{sign}{whole}.{:06}", nanos / 1000)
+    } else {
+        format!("{sign}{whole}.{nanos:09}")
+    }
+}
+
+/// Median interval between samples, ns (0 for fewer than two samples).
+pub fn median_interval_ns(time_ns: &[i64]) -> i64 {
+    let mut intervals: Vec<i64> = time_ns
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|&d| d > 0)
+        .collect();
+    if intervals.is_empty() {
+        return 0;
+    }
+    let middle = intervals.len() / 2;
+    *intervals.select_nth_unstable(middle).1
+}
+
+/// Linear interpolation of (time, value) at `grid` times; `None` outside the samples and
+/// inside gaps longer than five median intervals.
+pub fn resample_linear(time_ns: &[i64], values: &[f64], grid: &[i64]) -> Vec<Option<f64>> {
+    let max_gap = median_interval_ns(time_ns).saturating_mul(5);
+    let mut out = Vec::with_capacity(grid.len());
+    let mut i = 0;
+    for &t in grid {
+        while i + 1 < time_ns.len() && time_ns[i + 1] < t {
+            i += 1;
+        }
+        let value = match (time_ns.get(i), time_ns.get(i + 1)) {
+            (Some(&t0), _) if t0 == t => Some(values[i]),
+            (_, Some(&t1)) if t1 == t => Some(values[i + 1]),
+            (Some(&t0), Some(&t1)) if t0 <= t && t <= t1 => {
+                if t1 - t0 > max_gap && max_gap > 0 {
+                    None
+                } else if t1 == t0 {
+                    Some(values[i + 1])
+                } else {
+                    let f = (t - t0) as f64 / (t1 - t0) as f64;
+                    Some(values[i] + f * (values[i + 1] - values[i]))
+                }
+            }
+            _ => None,
+        };
+        out.push(value);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> SignalTable {
+        let mut a = SignalData::new("M.A", "mm");
+        let mut b = SignalData::new("M.B", "");
+        for i in 0..5 {
+            a.push(i * 10_000_000, i as f64);
+            b.push(i * 10_000_000 + 5_000_000, 10.0 * i as f64);
+        }
+        SignalTable {
+            signals: vec![a, b],
+        }
+    }
+
+    #[test]
+    fn long_form_is_in_time_order_with_the_three_columns() {
+        let df = table().long_frame().unwrap();
+        assert_eq!(df.get_column_names(), ["time_s", "signal", "value"]);
+        assert_eq!(df.height(), 10);
+        let times: Vec<f64> = df
+            .column("time_s")
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect();
+        assert!(times.windows(2).all(|w| w[0] <= w[1]));
+        let signal = df
+            .column("signal")
+            .unwrap()
+            .str()
+            .unwrap()
+            .get(1)
+            .unwrap()
+            .to_owned();
+        assert_eq!(signal, "M.B");
+    }
+
+    #[test]
+    fn batches_split_the_long_form() {
+        let mut heights = Vec::new();
+        table()
+            .long_batches(4, |times, _, _| {
+                heights.push(times.len());
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+        assert_eq!(heights, vec![4, 4, 2]);
+    }
+
+    #[test]
+    fn wide_resampling_interpolates_and_leaves_gaps_null() {
+        let df = table().wide_frame(200.0, time_column_seconds).unwrap();
+        // 0..45 ms at 5 ms: 10 rows.
+        assert_eq!(df.height(), 10);
+        let a = df.column("M.A [mm]").unwrap().f64().unwrap();
+        assert_eq!(a.get(1), Some(0.5));
+        assert_eq!(a.get(9), None, "after the last sample of A");
+        let b = df.column("M.B").unwrap().f64().unwrap();
+        assert_eq!(b.get(0), None, "before the first sample of B");
+        assert_eq!(b.get(2), Some(5.0));
+
+        let mut gappy = SignalData::new("G", "");
+        for t in [0, 10, 20, 30, 200, 210] {
+            gappy.push(t * 1_000_000, 1.0);
+        }
+        let grid: Vec<i64> = (0..22).map(|i| i * 10_000_000).collect();
+        let resampled = resample_linear(&gappy.time_ns, &gappy.values, &grid);
+        assert_eq!(resampled[3], Some(1.0));
+        assert_eq!(resampled[10], None, "inside a 170 ms gap of a 10 ms signal");
+        assert_eq!(resampled[20], Some(1.0));
+    }
+
+    #[test]
+    fn seconds_print_exactly() {
+        assert_eq!(
+            format_seconds(1_765_432_100_001_000_000),
+            "1765432100.001000"
+        );
+        assert_eq!(
+            format_seconds(1_765_432_100_000_000_123),
+            "1765432100.000000123"
+        );
+        assert_eq!(format_seconds(-1_500_000), "-0.001500");
+    }
+
+    #[test]
+    fn rates_and_ranges() {
+        let t = table();
+        assert!((t.signals[0].rate_hz() - 100.0).abs() < 1e-9);
+        assert_eq!(t.signals[1].min_max(), Some((0.0, 40.0)));
+        assert_eq!(t.units_frame().unwrap().height(), 2);
+    }
+}
