@@ -8,6 +8,7 @@ pub mod candump;
 pub mod dbc;
 pub mod frame;
 pub mod lines;
+pub mod synthetic;
 pub mod table;
 
 use candump::{Record, StampKind, StdoutRecord};

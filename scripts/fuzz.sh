@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# Builds the cargo-fuzz targets in fuzz/ and runs each for SECONDS (default 60).
+#
+#   scripts/fuzz.sh [SECONDS] [TARGET...]
+#
+# Needs `cargo install cargo-fuzz`. The toolchain here is stable, so the nightly-only
+# flags cargo-fuzz passes (-Zsanitizer=address) are enabled with RUSTC_BOOTSTRAP=1.
+# Build output goes to fuzz/target, the growing corpus to fuzz/corpus/TARGET (seeded here
+# from a few valid inputs), crashes to fuzz/artifacts/TARGET (all three are gitignored).
+# Everything runs under `nice -n 19`. Exits 1 if any target found a crash, timeout or
+# out-of-memory input.
+set -euo pipefail
+
+SECS="${1:-60}"
+shift || true
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+FUZZ="$ROOT/fuzz"
+ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines dbc_decode ingest_lines)
+if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
+
+export RUSTC_BOOTSTRAP=1
+export CARGO_TARGET_DIR="$FUZZ/target"
+NICE=(nice -n 19)
+
+if ! cargo fuzz --version >/dev/null 2>&1; then
+    echo "cargo-fuzz is not installed: cargo install cargo-fuzz" >&2
+    exit 2
+fi
+
+echo "== building fuzz targets (release + debug assertions, ASan, coverage instrumentation)"
+"${NICE[@]}" cargo fuzz build --fuzz-dir "$FUZZ"
+
+# --- seed corpus -----------------------------------------------------------------------
+seed() { # seed TARGET NAME CONTENT (printf format, so \n and \x00 work)
+    local dir="$FUZZ/corpus/$1"
+    mkdir -p "$dir"
+    # shellcheck disable=SC2059
+    printf "$3" >"$dir/seed-$2"
+}
+
+LOG_LINES=(
+    '(1765432100.000000) can0 123#DEADBEEF'
+    '(1765432100.000100) can0 12345678#0011223344556677'
+    '(1765432100.000200) vcan1 7FF#R'
+    '(1765432100.000300) can0 123#R5'
+    '(1765432100.000400) can0 123#1122334455667788_C'
+    '(1765432100.000500) can0 600##3000102030405060708090A0B0C0D0E0F'
+    '(1765432100.000600) can0 20000080#0004000000000000 T'
+    '(1765432100.000700) can0 456#11.22.33'
+    'DROPCOUNT: dropped 3 CAN frames on '"'"'can0'"'"' socket (total drops 10)'
+    '# comment'
+)
+STDOUT_LINES=(
+    '  can0  123   [4]  DE AD BE EF'
+    ' (1765432100.850870)  can0  123   [4]  DE AD BE EF'
+    ' (2025-12-11 05:48:20.850870)  can0  600  [12]  00 11 22 33 44 55 66 77 88 99 AA BB'
+    '  can0  1F334455  [2]  remote request'
+    ' (000.000100)  can0  RX - -  123   [2]  01 02'
+)
+ASC_TEXT='date Thu Dec 11 05:48:20.000 pm 2025\nbase hex  timestamps absolute\ninternal events logged\nBegin Triggerblock Thu Dec 11 05:48:20.000 pm 2025\n   0.000000 Start of measurement\n   0.001234 1  123             Rx   d 8 11 22 33 44 55 66 77 88\n   0.002000 1  12345678x       Rx   d 2 AA BB\n   0.003000 1  456             Rx   r\n   0.004000 CANFD   1 Rx        600  name                      1 0 d 12 00 11 22 33 44 55 66 77 88 99 AA BB\n   0.005000 1  ErrorFrame\nEnd TriggerBlock\n'
+ASC_DEC='base dec  timestamps relative\n   0.001000 1  291             Rx   d 2 1 2\n   0.001000 1  291             Rx   d 2 3 4\n'
+
+# Lines are written with printf '%s' (as data, not as a format).
+for i in "${!LOG_LINES[@]}"; do
+    mkdir -p "$FUZZ/corpus/candump_log_line"
+    printf '%s' "${LOG_LINES[$i]}" >"$FUZZ/corpus/candump_log_line/seed-$i"
+done
+for i in "${!STDOUT_LINES[@]}"; do
+    mkdir -p "$FUZZ/corpus/candump_stdout_line"
+    printf '%s' "${STDOUT_LINES[$i]}" >"$FUZZ/corpus/candump_stdout_line/seed-$i"
+done
+seed asc_lines 0 "$ASC_TEXT"
+seed asc_lines 1 "$ASC_DEC"
+
+DBC_TEXT='VERSION ""\n\nNS_ :\n\nBS_:\n\nBU_: ECU\n\nBO_ 291 Intel: 8 ECU\n SG_ Speed : 0|16@1+ (0.01,0) [0|655.35] "m/s" ECU\n SG_ Temp : 16|8@1- (0.5,-40) [0|0] "degC" ECU\n\nBO_ 1110 Moto: 8 ECU\n SG_ Pos : 7|12@0+ (0.1,0) [0|0] "mm" ECU\n SG_ F : 39|32@0- (1,0) [0|0] "" ECU\n\nBO_ 2147488256 Mux: 64 ECU\n SG_ M M : 0|8@1+ (1,0) [0|0] "" ECU\n SG_ S2 m1M : 8|4@1+ (1,0) [0|0] "" ECU\n SG_ A m0 : 16|16@1+ (1,0) [0|0] "" ECU\n SG_ W : 448|64@1- (1,0) [0|0] "" ECU\n\nVAL_ 291 Temp 0 "Cold" 1 "Warm" ;\nSIG_VALTYPE_ 1110 F : 1;\nSG_MUL_VAL_ 2147488256 S2 M 1-2;\nSG_MUL_VAL_ 2147488256 A S2 0-3, 8-9;\n'
+seed dbc_decode 0 "${DBC_TEXT}\\x00\\x08\\x01\\x02\\x03\\x04\\x05\\x06\\x07\\x08\\x03\\xff\\xff\\xff\\x40$(printf '\\x%02x' $(seq 0 63))"
+seed dbc_decode 1 "${DBC_TEXT}"
+
+seed ingest_lines 0 "$(printf '%s\\n' "${LOG_LINES[@]}")"
+seed ingest_lines 1 "$(printf '%s\\n' "${STDOUT_LINES[@]}")"
+seed ingest_lines 2 "$ASC_TEXT"
+seed ingest_lines 3 '(1765432100.000000) can0 123#0102030405060708\n(1765432100.001000) can0 00001200#0100000000000000\n(1765432100.002000) can0 400##1FFFFFFFFFFFFFFFF\n'
+
+# --- runs ------------------------------------------------------------------------------
+status=0
+summary=()
+for target in "${TARGETS[@]}"; do
+    log="$FUZZ/artifacts/$target.log"
+    mkdir -p "$FUZZ/artifacts/$target"
+    echo "== $target: fuzzing for ${SECS}s"
+    set +e
+    "${NICE[@]}" cargo fuzz run --fuzz-dir "$FUZZ" "$target" -- \
+        -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+        >"$log" 2>&1
+    rc=$?
+    set -e
+    runs=$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' | tail -1)
+    done_line=$(grep -E '^Done [0-9]+ runs in [0-9]+ second' "$log" | tail -1)
+    secs=$(echo "$done_line" | grep -oE 'in [0-9]+' | grep -oE '[0-9]+')
+    cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+')
+    corpus=$(find "$FUZZ/corpus/$target" -type f | wc -l)
+    rate="?"
+    if [ -n "${runs:-}" ] && [ -n "${secs:-}" ] && [ "$secs" -gt 0 ]; then rate=$((runs / secs)); fi
+    line="$target: executions ${runs:-?} (${rate}/s), coverage ${cov:-?}, corpus $corpus"
+    if [ "$rc" -ne 0 ]; then
+        status=1
+        artifact=$(grep -oE 'Test unit written to [^ ]+' "$log" | tail -1 | sed 's/Test unit written to //')
+        panic=$(grep -m1 -E "panicked at|ERROR: (libFuzzer|AddressSanitizer)" -A2 "$log" | tr '\n' ' ')
+        line="$line, FINDING (exit $rc): ${panic:-see $log}"
+        if [ -n "${artifact:-}" ] && [ -f "$artifact" ]; then
+            line="$line; input $artifact hex $(od -An -v -tx1 "$artifact" | tr -d ' \n' | cut -c1-512)"
+        fi
+    else
+        line="$line, no crash"
+    fi
+    echo "$line"
+    summary+=("$line")
+done
+
+echo "== summary (${SECS}s per target; logs in fuzz/artifacts/TARGET.log)"
+printf '%s\n' "${summary[@]}"
+exit "$status"
