@@ -5,5 +5,6 @@
 //! `shared/domain/damping.md`.
 
 pub mod cli;
+pub mod sim;
 pub mod units;
 pub mod vehicle;

@@ -2,6 +2,7 @@
 //! one module per subcommand. `main` only maps the outcome to an exit code.
 
 mod design;
+mod simulate;
 pub mod table;
 
 use clap::{Parser, Subcommand};
@@ -45,6 +46,59 @@ pub enum Command {
     /// The design procedure: ride rates, springs, roll stiffness, damping-ratio tables and
     /// recommended clicks, with and without heave dampers.
     Design(DesignArgs),
+    /// Simulate a session of the car (candump log, DBC, truth JSON) with known damping.
+    Simulate(SimulateArgs),
+}
+
+/// The scenarios, as typed on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ScenarioArg {
+    /// Pylon slalom at about 13 m/s (default 30 s).
+    Slalom,
+    /// Straight, braking, corner entry, apex, exit (default 20 s).
+    Corner,
+    /// A lap mixing straights, braking, corners and a slalom (default 60 s).
+    Autocross,
+    /// Many autocross-like laps (default 22 min).
+    Endurance,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// Vehicle description (TOML, see docs/vehicle.md); default: the built-in paper car.
+    #[arg(long, value_name = "FILE")]
+    pub vehicle: Option<PathBuf>,
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub scenario: ScenarioArg,
+    /// Session length in seconds; default: the scenario's.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Seed of every random part (road, noise, timing, lap variation).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+    /// Clicks replacing the vehicle's on both axles: `corner=5/6,heave=none` (no heave
+    /// dampers; heave springs stay) or `corner=3/4,heave=5/6`.
+    #[arg(long, value_name = "SPEC")]
+    pub clicks: Option<String>,
+    /// Pot sample rate, Hz.
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 500.0,
+        allow_negative_numbers = true
+    )]
+    pub pot_rate: f64,
+    /// IMU sample rate, Hz.
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 200.0,
+        allow_negative_numbers = true
+    )]
+    pub imu_rate: f64,
+    /// Output prefix: writes PREFIX.log, PREFIX.dbc and PREFIX.truth.json.
+    #[arg(long, value_name = "PREFIX")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, clap::Args)]
@@ -72,6 +126,7 @@ pub fn load_vehicle(path: Option<&std::path::Path>) -> anyhow::Result<crate::veh
 pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Design(args) => design::run(&args, out),
+        Command::Simulate(args) => simulate::run(&args, out),
     }
 }
 
@@ -83,9 +138,61 @@ mod tests {
     fn design_arguments_parse() {
         let cli =
             Cli::try_parse_from(["shocklog", "design", "--json", "--vehicle", "car.toml"]).unwrap();
-        let Command::Design(args) = cli.command;
+        let Command::Design(args) = cli.command else {
+            panic!("parsed as design");
+        };
         assert!(args.json);
         assert_eq!(args.vehicle.unwrap(), PathBuf::from("car.toml"));
+    }
+
+    #[test]
+    fn simulate_arguments_parse_with_defaults() {
+        let cli = Cli::try_parse_from([
+            "shocklog",
+            "simulate",
+            "--scenario",
+            "slalom",
+            "--out",
+            "logs/slalom",
+        ])
+        .unwrap();
+        let Command::Simulate(args) = cli.command else {
+            panic!("parsed as simulate");
+        };
+        assert_eq!(args.scenario, ScenarioArg::Slalom);
+        assert_eq!(args.seed, 1);
+        assert_eq!(args.pot_rate, 500.0);
+        assert_eq!(args.imu_rate, 200.0);
+        assert_eq!(args.duration, None);
+        let cli = Cli::try_parse_from([
+            "shocklog",
+            "simulate",
+            "--scenario",
+            "corner",
+            "--duration",
+            "-5",
+            "--out",
+            "x",
+        ])
+        .unwrap();
+        let Command::Simulate(args) = cli.command else {
+            panic!("parsed as simulate");
+        };
+        assert_eq!(args.duration, Some(-5.0));
+    }
+
+    #[test]
+    fn unknown_scenarios_are_usage_errors_listing_the_choices() {
+        let error =
+            Cli::try_parse_from(["shocklog", "simulate", "--scenario", "drag", "--out", "x"])
+                .unwrap_err();
+        assert_eq!(error.exit_code(), 2);
+        let message = error.to_string();
+        assert!(message.contains("drag"), "{message}");
+        assert!(
+            message.contains("slalom") && message.contains("endurance"),
+            "{message}"
+        );
     }
 
     #[test]

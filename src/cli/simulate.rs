@@ -1,0 +1,164 @@
+//! `shocklog simulate`: a synthetic session of the car, written as `PREFIX.log` (candump
+//! `-l`), `PREFIX.dbc` and `PREFIX.truth.json`.
+
+use super::{Outcome, ScenarioArg, SimulateArgs};
+use crate::sim::{self, ClicksOverride, ScenarioKind, Session, SimSettings};
+use anyhow::Context as _;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Raw arguments to checked settings.
+pub fn settings(args: &SimulateArgs) -> anyhow::Result<SimSettings> {
+    let scenario = match args.scenario {
+        ScenarioArg::Slalom => ScenarioKind::Slalom,
+        ScenarioArg::Corner => ScenarioKind::Corner,
+        ScenarioArg::Autocross => ScenarioKind::Autocross,
+        ScenarioArg::Endurance => ScenarioKind::Endurance,
+    };
+    let mut settings = SimSettings::new(scenario);
+    if let Some(duration) = args.duration {
+        settings.duration_s = duration;
+    }
+    settings.seed = args.seed;
+    settings.pot_rate_hz = args.pot_rate;
+    settings.imu_rate_hz = args.imu_rate;
+    if let Some(spec) = &args.clicks {
+        settings.clicks = ClicksOverride::parse(spec)?;
+    }
+    settings.validate()?;
+    Ok(settings)
+}
+
+pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    let settings = settings(args)?;
+    let vehicle = super::load_vehicle(args.vehicle.as_deref())?;
+    let session = sim::simulate(&vehicle, &settings)?;
+    let written = write_session_files(&session, &args.out)?;
+    for (path, bytes) in written {
+        writeln!(out, "{}\t{bytes} bytes", path.display())?;
+    }
+    Ok(Outcome::Ok)
+}
+
+/// `PREFIX` + `suffix` (`logs/slalom` + `.log`), keeping dots already in the prefix.
+fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
+    let mut name = prefix.as_os_str().to_owned();
+    name.push(suffix);
+    PathBuf::from(name)
+}
+
+/// Writes every file of a session; returns the paths and their sizes.
+///
+/// The frames are `session.frames` (time order) and the DBC `session.dbc`: an MCAP
+/// writer (a later issue) is called here with the same two, as `PREFIX.mcap`.
+pub fn write_session_files(
+    session: &Session,
+    prefix: &Path,
+) -> anyhow::Result<Vec<(PathBuf, u64)>> {
+    if let Some(dir) = prefix.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating the output directory `{}`", dir.display()))?;
+    }
+    let mut written = Vec::new();
+    let log = with_suffix(prefix, ".log");
+    write_file(&log, |w| sim::write_candump(&session.frames, w))?;
+    written.push(log);
+    let dbc = with_suffix(prefix, ".dbc");
+    write_file(&dbc, |w| w.write_all(session.dbc.as_bytes()))?;
+    written.push(dbc);
+    let truth = with_suffix(prefix, ".truth.json");
+    write_file(&truth, |w| {
+        serde_json::to_writer_pretty(&mut *w, &session.truth).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")
+    })?;
+    written.push(truth);
+    written
+        .into_iter()
+        .map(|path| {
+            let bytes = std::fs::metadata(&path)
+                .with_context(|| format!("reading back `{}`", path.display()))?
+                .len();
+            Ok((path, bytes))
+        })
+        .collect()
+}
+
+fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    let file =
+        std::fs::File::create(path).with_context(|| format!("creating `{}`", path.display()))?;
+    let mut writer = std::io::BufWriter::new(file);
+    write(&mut writer)
+        .and_then(|()| writer.flush())
+        .with_context(|| format!("writing `{}`", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser as _;
+
+    fn args(extra: &[&str]) -> SimulateArgs {
+        let mut argv = vec!["shocklog", "simulate", "--out", "x"];
+        argv.extend_from_slice(extra);
+        match super::super::Cli::try_parse_from(argv).unwrap().command {
+            super::super::Command::Simulate(args) => args,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn bad_values_are_refused_with_their_value_and_the_choices() {
+        let message = settings(&args(&["--scenario", "slalom", "--duration", "-5"]))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("--duration -5"), "{message}");
+        let message = settings(&args(&["--scenario", "slalom", "--clicks", "corner=9"]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.contains("corner=9") && message.contains("5/6"),
+            "{message}"
+        );
+        let message = settings(&args(&["--scenario", "slalom", "--clicks", "rear=3/4"]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.contains("`rear`") && message.contains("`corner` or `heave`"),
+            "{message}"
+        );
+        let message = settings(&args(&["--scenario", "slalom", "--pot-rate", "0"]))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("--pot-rate 0"), "{message}");
+    }
+
+    #[test]
+    fn defaults_follow_the_scenario() {
+        let s = settings(&args(&["--scenario", "endurance"])).unwrap();
+        assert_eq!(s.duration_s, 22.0 * 60.0);
+        let s = settings(&args(&[
+            "--scenario",
+            "corner",
+            "--clicks",
+            "corner=5/6,heave=none",
+        ]))
+        .unwrap();
+        assert_eq!(s.duration_s, 20.0);
+        assert_eq!(s.clicks.heave, sim::HeaveOverride::Remove);
+    }
+
+    #[test]
+    fn suffixes_are_appended_to_the_prefix() {
+        assert_eq!(
+            with_suffix(Path::new("logs/slalom"), ".log"),
+            PathBuf::from("logs/slalom.log")
+        );
+        assert_eq!(
+            with_suffix(Path::new("logs/run.v2"), ".truth.json"),
+            PathBuf::from("logs/run.v2.truth.json")
+        );
+    }
+}

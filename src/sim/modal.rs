@@ -1,0 +1,170 @@
+//! Linearised modes of one axle: the 4-DOF half-car with each damper replaced by a
+//! linear one, split exactly into its symmetric (heave) and antisymmetric (roll) halves,
+//! each a 2-DOF system (body and wheels), whose eigenvalues give damping ratio and
+//! natural frequency of the body mode and of the wheel-hop mode.
+
+use super::model::AxleModel;
+use nalgebra::{Complex, Matrix2, Matrix4};
+use serde::{Deserialize, Serialize};
+
+/// One mode: damping ratio and undamped natural frequency.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Mode {
+    pub zeta: f64,
+    pub natural_frequency_hz: f64,
+}
+
+/// Body and wheel-hop modes of the heave and roll halves of an axle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AxleModes {
+    pub heave: Mode,
+    pub roll: Mode,
+    pub heave_wheel_hop: Mode,
+    pub roll_wheel_hop: Mode,
+}
+
+/// Linear damper coefficients at the dampers, N*s/m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct LinearDampers {
+    pub corner_ns_per_m: f64,
+    pub heave_ns_per_m: f64,
+}
+
+/// The modes of an axle with linear dampers.
+pub(crate) fn axle_modes(axle: &AxleModel, dampers: LinearDampers) -> AxleModes {
+    let mr = axle.corner_damper_motion_ratio;
+    let c_w = dampers.corner_ns_per_m / (mr * mr);
+    let k_w = axle.corner_wheel_rate_n_per_m;
+    let k_t = axle.tyre_rate_n_per_m;
+    let m_u = axle.corner_unsprung_mass_kg;
+    let c3_w = match &axle.heave_damper {
+        Some(heave) => dampers.heave_ns_per_m / (heave.motion_ratio * heave.motion_ratio),
+        None => 0.0,
+    };
+    // Heave half: body z and mean wheel u; s_h = u - z.
+    let k_h = 2.0 * k_w + axle.heave_spring_rate_n_per_m;
+    let c_h = 2.0 * c_w + c3_w;
+    let heave = two_dof(
+        [axle.sprung_mass_kg, 2.0 * m_u],
+        Matrix2::new(k_h, -k_h, -k_h, k_h + 2.0 * k_t),
+        Matrix2::new(c_h, -c_h, -c_h, c_h),
+    );
+    // Roll half: body phi and half wheel difference w; d = w - phi T/2 is half the
+    // travel difference, the corner elements and the bar act on it.
+    let half_t = 0.5 * axle.track_m;
+    let k_d = k_w + 2.0 * axle.anti_roll_bar_nm_per_rad / (axle.track_m * axle.track_m);
+    let roll = two_dof(
+        [axle.roll_inertia_kg_m2, m_u],
+        Matrix2::new(
+            2.0 * half_t * half_t * k_d,
+            -2.0 * half_t * k_d,
+            -half_t * k_d,
+            k_d + k_t,
+        ),
+        Matrix2::new(
+            2.0 * half_t * half_t * c_w,
+            -2.0 * half_t * c_w,
+            -half_t * c_w,
+            c_w,
+        ),
+    );
+    AxleModes {
+        heave: heave.0,
+        heave_wheel_hop: heave.1,
+        roll: roll.0,
+        roll_wheel_hop: roll.1,
+    }
+}
+
+/// `diag(m) x'' + C x' + K x = 0`: the body (slower) and wheel (faster) modes.
+fn two_dof(m: [f64; 2], k: Matrix2<f64>, c: Matrix2<f64>) -> (Mode, Mode) {
+    let mut a = Matrix4::<f64>::zeros();
+    a[(0, 2)] = 1.0;
+    a[(1, 3)] = 1.0;
+    for i in 0..2 {
+        for j in 0..2 {
+            a[(2 + i, j)] = -k[(i, j)] / m[i];
+            a[(2 + i, 2 + j)] = -c[(i, j)] / m[i];
+        }
+    }
+    let eigenvalues: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    let mut modes = pair_modes(&eigenvalues);
+    modes.sort_by(|x, y| x.natural_frequency_hz.total_cmp(&y.natural_frequency_hz));
+    let nan = Mode {
+        zeta: f64::NAN,
+        natural_frequency_hz: f64::NAN,
+    };
+    (
+        modes.first().copied().unwrap_or(nan),
+        modes.get(1).copied().unwrap_or(nan),
+    )
+}
+
+/// Groups eigenvalues into modes: each complex pair is one under-damped mode; real
+/// eigenvalues (over-damped modes) are paired in order of magnitude, `w_n^2 = l1 l2`,
+/// `2 zeta w_n = -(l1 + l2)`.
+fn pair_modes(eigenvalues: &[Complex<f64>]) -> Vec<Mode> {
+    let scale = eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let tolerance = 1e-9 * scale.max(1.0);
+    let mut modes = Vec::new();
+    let mut reals = Vec::new();
+    for l in eigenvalues {
+        if l.im > tolerance {
+            let w = l.norm();
+            modes.push(Mode {
+                zeta: -l.re / w,
+                natural_frequency_hz: w / (2.0 * std::f64::consts::PI),
+            });
+        } else if l.im.abs() <= tolerance {
+            reals.push(l.re);
+        }
+    }
+    reals.sort_by(|a, b| b.total_cmp(a)); // least negative (slowest) first
+    for pair in reals.chunks(2) {
+        if let [l1, l2] = pair {
+            let w = (l1 * l2).max(0.0).sqrt();
+            modes.push(Mode {
+                zeta: -(l1 + l2) / (2.0 * w),
+                natural_frequency_hz: w / (2.0 * std::f64::consts::PI),
+            });
+        }
+    }
+    modes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Complex;
+
+    #[test]
+    fn a_one_dof_pair_gives_its_zeta_and_frequency() {
+        // s^2 + 2*0.3*10 s + 100: roots -3 +- 9.539i.
+        let root = Complex::new(-3.0, (100.0_f64 - 9.0).sqrt());
+        let modes = pair_modes(&[root, root.conj()]);
+        assert_eq!(modes.len(), 1);
+        assert!((modes[0].zeta - 0.3).abs() < 1e-12);
+        assert!((modes[0].natural_frequency_hz * 2.0 * std::f64::consts::PI - 10.0).abs() < 1e-9);
+        // Over-damped: zeta 2, w_n 10: roots -10(2 +- sqrt 3).
+        let s3 = 3.0_f64.sqrt();
+        let modes = pair_modes(&[
+            Complex::new(-10.0 * (2.0 - s3), 0.0),
+            Complex::new(-10.0 * (2.0 + s3), 0.0),
+        ]);
+        assert!((modes[0].zeta - 2.0).abs() < 1e-9, "{modes:?}");
+    }
+
+    #[test]
+    fn stiff_tyres_give_the_quarter_car_textbook_values() {
+        // Body on a spring k and damper c over a rigid wheel: w = sqrt(k/m).
+        let (m, k, c) = (100.0, 40_000.0, 1_200.0);
+        let (body, _) = two_dof(
+            [m, 10.0],
+            Matrix2::new(k, -k, -k, k + 1e9),
+            Matrix2::new(c, -c, -c, c),
+        );
+        let w = (k / m).sqrt();
+        assert!((body.natural_frequency_hz * 2.0 * std::f64::consts::PI / w - 1.0).abs() < 1e-3);
+        assert!((body.zeta / (c / (2.0 * (k * m).sqrt())) - 1.0).abs() < 1e-3);
+    }
+}
