@@ -701,6 +701,10 @@ pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, Si
             roll: modes.roll,
             heave_wheel_hop: modes.heave_wheel_hop,
             roll_wheel_hop: modes.roll_wheel_hop,
+            heave_rigid_tyres: modes.heave_rigid_tyres,
+            roll_rigid_tyres: modes.roll_rigid_tyres,
+            heave_suspension_low_frequency: modes.heave_suspension_low_frequency,
+            roll_suspension_low_frequency: modes.roll_suspension_low_frequency,
             linearised_over: if linearised == all { "all" } else { "slalom" }.to_owned(),
             corner_damper_ns_per_m: corner,
             heave_damper_ns_per_m: heave,
@@ -913,3 +917,6 @@ fn static_roll_per_g_deg(axle: &AxleModel) -> (f64, f64) {
     let suspension = -2.0 * (w - 0.5 * phi * t) / t;
     (phi.to_degrees(), suspension.to_degrees())
 }
+
+#[cfg(test)]
+mod tests;

@@ -14,13 +14,35 @@ pub struct Mode {
     pub natural_frequency_hz: f64,
 }
 
-/// Body and wheel-hop modes of the heave and roll halves of an axle.
+/// Body and wheel-hop modes of the heave and roll halves of an axle, and two second-order
+/// views of the body modes.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AxleModes {
+    /// Eigen-analysis of the 4-DOF model (tyres and unsprung masses included).
     pub heave: Mode,
     pub roll: Mode,
     pub heave_wheel_hop: Mode,
     pub roll_wheel_hop: Mode,
+    /// The half-car of damping.md: rigid tyres, no wheel motion
+    /// (`zeta = C/(2 sqrt(K m))` with the tyre-free stiffness).
+    pub heave_rigid_tyres: Mode,
+    pub roll_rigid_tyres: Mode,
+    /// The second-order system the suspension travel (what the pots see) follows at low
+    /// frequency: the transfer function from body load to suspension travel expanded to
+    /// `s^2`, giving `w^2 = K / (m (1 + K/K_t))` and `2 zeta w = C / (m (1 + K/K_t))`.
+    /// This is what a least-squares fit of `phi'' + 2 zeta w phi' + w^2 phi = b a_y` to the
+    /// pots' roll identifies when `a_y` is well below the roll frequency.
+    pub heave_suspension_low_frequency: Mode,
+    pub roll_suspension_low_frequency: Mode,
+}
+
+/// `m x'' + c x' + k x = 0`.
+fn second_order(m: f64, c: f64, k: f64) -> Mode {
+    let w = (k / m).sqrt();
+    Mode {
+        zeta: c / (2.0 * (k * m).sqrt()),
+        natural_frequency_hz: w / (2.0 * std::f64::consts::PI),
+    }
 }
 
 /// Linear damper coefficients at the dampers, N*s/m.
@@ -68,11 +90,21 @@ pub(crate) fn axle_modes(axle: &AxleModel, dampers: LinearDampers) -> AxleModes 
             c_w,
         ),
     );
+    // Tyre-free stiffness and damping of each half, and the tyres' stiffness in the
+    // same coordinate (two tyres in heave; in roll the tyre pair across the track).
+    let (k_roll, c_roll) = (2.0 * half_t * half_t * k_d, 2.0 * half_t * half_t * c_w);
+    let k_roll_tyres = 2.0 * half_t * half_t * k_t;
+    let m_heave = axle.sprung_mass_kg * (1.0 + k_h / (2.0 * k_t));
+    let i_roll = axle.roll_inertia_kg_m2 * (1.0 + k_roll / k_roll_tyres);
     AxleModes {
         heave: heave.0,
         heave_wheel_hop: heave.1,
         roll: roll.0,
         roll_wheel_hop: roll.1,
+        heave_rigid_tyres: second_order(axle.sprung_mass_kg, c_h, k_h),
+        roll_rigid_tyres: second_order(axle.roll_inertia_kg_m2, c_roll, k_roll),
+        heave_suspension_low_frequency: second_order(m_heave, c_h, k_h),
+        roll_suspension_low_frequency: second_order(i_roll, c_roll, k_roll),
     }
 }
 

@@ -22,7 +22,8 @@ pub(crate) enum DamperLaw {
     /// Dyno table at fixed clicks: force piecewise-linear through the origin, the last
     /// segment extended beyond the table, exactly as `DamperModel::force`.
     Table(TableCurve),
-    /// A linear damper (tests and the modal linearisation).
+    /// A linear damper (the physics tests).
+    #[cfg_attr(not(test), allow(dead_code))]
     Linear {
         compression_ns_per_m: f64,
         rebound_ns_per_m: f64,

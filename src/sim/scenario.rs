@@ -460,19 +460,19 @@ impl LapStyle {
 fn lap(b: &mut Builder, style: LapStyle) {
     let v = |speed: f64| speed * style.speed_scale;
     let g = |a: f64| a * style.grip_scale;
-    b.straight(3.5, v(24.0));
+    b.straight(3.0, v(24.0));
     b.corner(1.0, v(12.5), g(1.35), 0.8, 0.8, 2.2, 1.3);
-    b.straight(4.0, v(21.0));
+    b.straight(3.5, v(21.0));
     b.corner(-1.0, v(15.0), g(1.3), 0.5, 0.6, 1.6, 1.1);
     b.straight(3.0, v(19.0));
     b.brake(1.2, SLALOM_SPEED_M_S * style.speed_scale);
-    b.slalom(7, g(SLALOM_A_Y_G), 3, style.spacing_shift);
-    b.straight(3.5, v(23.0));
+    b.slalom(6, g(SLALOM_A_Y_G), 3, style.spacing_shift);
+    b.straight(3.0, v(23.0));
     b.corner(-1.0, v(11.0), g(1.4), 0.9, 0.8, 2.6, 1.3);
-    b.straight(3.5, v(21.0));
+    b.straight(3.0, v(21.0));
     b.corner(1.0, v(14.5), g(1.3), 0.6, 0.7, 1.8, 1.1);
     b.straight(2.8, v(22.0));
-    b.corner(-1.0, v(16.5), g(1.2), 0.5, 0.8, 3.0, 1.2);
+    b.corner(-1.0, v(16.5), g(1.2), 0.5, 0.8, 2.5, 1.2);
     b.straight(3.0, v(22.0));
     b.corner(1.0, v(13.0), g(1.35), 0.7, 0.7, 2.0, 1.2);
     b.straight(2.5, LAP_START_SPEED_M_S);
@@ -559,7 +559,7 @@ mod tests {
         assert!(mid.a_x_m_s2.abs() < 1e-9);
         // Peak braking at turn-in, well over 1 g; yaw rate = a_y / v.
         let turn_in = script.drive(braking.end_s);
-        assert!(turn_in.a_x_m_s2 < -1.0 * G, "{turn_in:?}");
+        assert!(turn_in.a_x_m_s2 < -G, "{turn_in:?}");
         assert!(turn_in.brake_pressure_bar > 30.0);
         let e = script.drive(0.5 * (entry.start_s + entry.end_s));
         assert!(e.a_y_m_s2 > 0.3 * G && e.a_x_m_s2 < -0.3 * G, "{e:?}");

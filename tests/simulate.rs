@@ -1,0 +1,150 @@
+//! `shocklog simulate` at the process boundary: the three files, their formats, the exit
+//! codes of bad arguments.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn shocklog(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shocklog"))
+        .args(args)
+        .output()
+        .expect("the shocklog binary runs")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shocklog-sim-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn simulate_writes_a_candump_log_a_dbc_and_the_truth() {
+    let dir = temp_dir("corner");
+    let prefix = dir.join("logs").join("corner");
+    let prefix_text = prefix.to_str().unwrap();
+    let output = shocklog(&[
+        "simulate",
+        "--scenario",
+        "corner",
+        "--duration",
+        "6",
+        "--seed",
+        "3",
+        "--out",
+        prefix_text,
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let listed = String::from_utf8_lossy(&output.stdout);
+    assert_eq!(listed.lines().count(), 3, "{listed}");
+
+    let log = std::fs::read_to_string(format!("{prefix_text}.log")).unwrap();
+    let mut last_time = 0.0;
+    for line in log.lines() {
+        // (1765432100.123456) can0 100#0011223344556677
+        let (stamp, rest) = line.split_once(") can0 ").expect(line);
+        let stamp = stamp.strip_prefix('(').expect(line);
+        let (secs, micros) = stamp.split_once('.').expect(line);
+        assert_eq!(micros.len(), 6, "{line}");
+        let time: f64 = stamp.parse().unwrap();
+        assert!(time >= last_time, "{line}");
+        last_time = time;
+        assert!(secs.starts_with("17654321"), "{line}");
+        let (id, data) = rest.split_once('#').expect(line);
+        assert_eq!(id.len(), 3, "{line}");
+        assert!(u16::from_str_radix(id, 16).is_ok(), "{line}");
+        assert!(data.len() % 2 == 0 && data.len() <= 16, "{line}");
+        assert!(
+            data.chars()
+                .all(|c| c.is_ascii_hexdigit() && !c.is_ascii_lowercase()),
+            "{line}"
+        );
+    }
+    assert!(
+        log.lines().count() > 6 * 1400,
+        "{} lines",
+        log.lines().count()
+    );
+
+    let dbc = std::fs::read_to_string(format!("{prefix_text}.dbc")).unwrap();
+    for message in [
+        "SHOCK_POTS",
+        "HEAVE_POTS",
+        "IMU_ACCEL",
+        "IMU_GYRO",
+        "VEHICLE",
+    ] {
+        assert!(dbc.contains(message), "{message}");
+    }
+
+    let truth: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{prefix_text}.truth.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(truth["scenario"], "corner");
+    assert_eq!(truth["seed"], 3);
+    assert_eq!(truth["clicks"]["front"]["corner"]["compression"], 3);
+    let segments = truth["segments"].as_array().unwrap();
+    assert_eq!(segments[0]["condition"], "straight");
+    assert!(segments.iter().any(|s| s["condition"] == "braking"));
+    let zeta = truth["effective"]["all"]["corners"]["FL"]["compression"]["zeta_eff"]
+        .as_f64()
+        .unwrap();
+    assert!(zeta > 0.1 && zeta < 1.0, "{zeta}");
+    assert!(
+        truth["modal"]["front"]["roll"]["natural_frequency_hz"]
+            .as_f64()
+            .unwrap()
+            > 1.0
+    );
+    assert_eq!(truth["channels"]["corner_pots"]["RR"]["signal"], "pot_rr");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_arguments_fail_with_a_message_and_no_panic() {
+    let dir = temp_dir("bad");
+    let out = dir.join("x");
+    let out = out.to_str().unwrap();
+    let cases: [(&[&str], i32, &[&str]); 5] = [
+        (&["--scenario", "drag"], 2, &["drag", "slalom", "endurance"]),
+        (
+            &["--scenario", "slalom", "--duration", "-3"],
+            1,
+            &["--duration -3"],
+        ),
+        (
+            &["--scenario", "slalom", "--clicks", "corner=8/8"],
+            1,
+            &["setpoint 8", "1, 2, 3"],
+        ),
+        (
+            &["--scenario", "slalom", "--clicks", "tail=none"],
+            1,
+            &["`tail`", "`corner` or `heave`"],
+        ),
+        (
+            &["--scenario", "slalom", "--imu-rate", "1e6"],
+            1,
+            &["--imu-rate"],
+        ),
+    ];
+    for (args, code, needles) in cases {
+        let mut argv = vec!["simulate", "--out", out];
+        argv.extend_from_slice(args);
+        let output = shocklog(&argv);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(code), "{args:?}: {message}");
+        assert!(!message.contains("panicked"), "{message}");
+        for needle in needles {
+            assert!(
+                message.contains(needle),
+                "{args:?}: {needle} not in {message}"
+            );
+        }
+    }
+    assert!(!dir.exists(), "nothing written on bad arguments");
+}
