@@ -100,7 +100,7 @@ impl Layout {
 
 /// What the DBC comments say about each pot.
 pub(crate) struct PotNote {
-    pub signal: &'static str,
+    pub signal: String,
     pub text: String,
 }
 

@@ -2,8 +2,11 @@
 //! heave damper, determinism, and the frames decoded back.
 
 use super::model::{AxleModel, DamperLaw, HeaveDamperModel, Loads, State};
+use super::session::static_roll_per_g_deg;
 use super::*;
+use crate::units::G;
 use crate::vehicle::default_vehicle;
+use crate::vehicle::{design, Clicks};
 use std::f64::consts::PI;
 
 fn front_axle() -> AxleModel {
