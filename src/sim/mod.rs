@@ -37,6 +37,8 @@ pub const VEHICLE_RATE_HZ: f64 = 50.0;
 pub const START_EPOCH_S: u64 = 1_765_432_100;
 /// Longest session accepted, s (bounds memory: about 1.5 M frames per 10 minutes).
 pub const MAX_DURATION_S: f64 = 4.0 * 3600.0;
+/// Smallest unsprung mass per corner simulated, kg.
+pub const MIN_CORNER_UNSPRUNG_KG: f64 = 3.0;
 /// Wheelbase used when the vehicle file gives none, m.
 pub const DEFAULT_WHEELBASE_M: f64 = 1.575;
 
@@ -63,6 +65,12 @@ pub enum SimError {
     Rate { flag: &'static str, value: f64 },
     #[error("{0}")]
     Vehicle(String),
+    #[error(
+        "the integration diverged at t = {time_s:.4} s: the vehicle's damping or stiffness \
+         is too high for the {INTEGRATION_RATE_HZ} Hz step (check the unsprung masses, tyre \
+         rates and dyno data)"
+    )]
+    Unstable { time_s: f64 },
 }
 
 /// Heave damper setting from `--clicks`.
@@ -291,7 +299,9 @@ fn axle_model(vehicle: &Vehicle, id: AxleId, design: &Design) -> Result<AxleMode
     let springs = design::roll_stiffness_nm_per_rad(corner_wheel_rate, axle.track_m);
     Ok(AxleModel {
         sprung_mass_kg: axle.sprung_mass_kg,
-        corner_unsprung_mass_kg: 0.5 * axle.unsprung_mass_kg.max(0.5),
+        // A vehicle file may give no unsprung mass; a few kg keep the wheel modes
+        // within what the fixed step integrates.
+        corner_unsprung_mass_kg: (0.5 * axle.unsprung_mass_kg).max(MIN_CORNER_UNSPRUNG_KG),
         roll_inertia_kg_m2: axle.roll_inertia_kg_m2,
         track_m: axle.track_m,
         corner_wheel_rate_n_per_m: corner_wheel_rate,

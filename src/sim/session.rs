@@ -51,7 +51,7 @@ pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, Si
         &road,
         settings.duration_s,
         &mut recorder,
-    );
+    )?;
 
     let layout = recorder.layout;
     let Recorder {
@@ -203,7 +203,7 @@ fn integrate(
     road: &road::Road,
     duration_s: f64,
     recorder: &mut Recorder,
-) {
+) -> Result<(), SimError> {
     let dt = 1.0 / INTEGRATION_RATE_HZ;
     let steps = (duration_s * INTEGRATION_RATE_HZ).round() as u64;
     // Start in static equilibrium on the road under each axle.
@@ -246,8 +246,12 @@ fn integrate(
                 [&loads[i], &loads_mid[i], &loads_end[i]],
             );
         }
+        if !states.iter().flatten().all(|x| x.is_finite()) {
+            return Err(SimError::Unstable { time_s: t + dt });
+        }
         distance_m = distance_end;
     }
+    Ok(())
 }
 
 /// A sampling schedule: sample `j` at nominal time `j / rate`, taken at the nearest step.

@@ -635,3 +635,14 @@ fn the_low_frequency_roll_model_is_what_an_exact_fit_finds() {
         "{f_n} vs {want:?}"
     );
 }
+
+#[test]
+fn a_diverging_integration_is_an_error_not_garbage() {
+    // A tyre far too stiff for the 5 kHz step: the wheel mode is unstable in RK4.
+    let mut car = default_vehicle().unwrap();
+    car.front.tyre_rate_n_per_m = 1e11;
+    let mut settings = SimSettings::new(ScenarioKind::Corner);
+    settings.duration_s = 1.0;
+    let message = simulate(&car, &settings).unwrap_err().to_string();
+    assert!(message.contains("diverged"), "{message}");
+}
