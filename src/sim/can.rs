@@ -36,10 +36,15 @@ impl CanFrame {
     }
 }
 
+/// `SHOCK_POTS`: the four corner pots.
 pub const SHOCK_POTS_ID: u16 = 0x100;
+/// `HEAVE_POTS`: the heave damper pots fitted.
 pub const HEAVE_POTS_ID: u16 = 0x101;
+/// `IMU_ACCEL`: ax, ay, az.
 pub const IMU_ACCEL_ID: u16 = 0x110;
+/// `IMU_GYRO`: yaw rate (big-endian), roll rate.
 pub const IMU_GYRO_ID: u16 = 0x111;
+/// `VEHICLE`: speed, steering, brake pressure, throttle.
 pub const VEHICLE_ID: u16 = 0x120;
 
 /// Pot stroke, mm: the 12-bit ADC spans it.
@@ -52,6 +57,7 @@ pub const POT_MM_PER_COUNT: f64 = POT_STROKE_MM / POT_ADC_COUNTS as f64;
 pub const ACCEL_FACTOR: f64 = 0.001;
 /// IMU rate factor, deg/s per bit.
 pub const GYRO_FACTOR: f64 = 0.01;
+/// `VEHICLE` factors: km/h, deg, bar, % per bit.
 pub const SPEED_FACTOR_KMH: f64 = 0.01;
 pub const STEERING_FACTOR_DEG: f64 = 0.1;
 pub const BRAKE_FACTOR_BAR: f64 = 0.01;

@@ -46,12 +46,19 @@ pub const DEFAULT_WHEELBASE_M: f64 = 1.575;
 pub const CORNER_POT_OFFSET_MM: f64 = 25.0;
 /// Pot reading at static ride height, heave dampers, mm.
 pub const HEAVE_POT_OFFSET_MM: f64 = 30.0;
+/// White noise on every pot reading, mm rms.
 pub const POT_NOISE_MM_RMS: f64 = 0.02;
+/// Accelerometer white noise, m/s^2 rms.
 pub const ACCEL_NOISE_M_S2_RMS: f64 = 0.05;
+/// Gyro white noise, deg/s rms.
 pub const GYRO_NOISE_DEG_S_RMS: f64 = 0.1;
+/// Constant accelerometer bias (ax, ay, az), m/s^2.
 pub const ACCEL_BIAS_M_S2: [f64; 3] = [0.03, -0.04, 0.05];
+/// Constant gyro bias (yaw, roll), deg/s.
 pub const GYRO_BIAS_DEG_S: [f64; 2] = [0.2, -0.15];
+/// Frames are late by a uniform 0 .. this many microseconds.
 pub const JITTER_US_MAX: u32 = 100;
+/// Probability that a frame is lost.
 pub const DROP_PROBABILITY: f64 = 0.0005;
 
 /// Errors in the settings of a simulation; messages name the value and the choices.
@@ -81,6 +88,7 @@ pub enum HeaveOverride {
     Keep,
     /// Remove the heave dampers (the heave springs stay): the paper's no-heave layout.
     Remove,
+    /// These clicks on both heave dampers.
     Set(Clicks),
 }
 

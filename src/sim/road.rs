@@ -33,6 +33,7 @@ impl RoadSettings {
         displacement_psd_m3: 4e-6,
         left_right_correlation: 0.6,
     };
+    /// No roughness at all (tests).
     pub const FLAT: RoadSettings = RoadSettings {
         displacement_psd_m3: 0.0,
         left_right_correlation: 0.0,

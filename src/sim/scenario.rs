@@ -29,6 +29,7 @@ pub enum ScenarioKind {
 }
 
 impl ScenarioKind {
+    /// Every scenario.
     pub const ALL: [ScenarioKind; 4] = [
         ScenarioKind::Slalom,
         ScenarioKind::Corner,
@@ -36,6 +37,7 @@ impl ScenarioKind {
         ScenarioKind::Endurance,
     ];
 
+    /// The name on the command line.
     pub fn as_str(self) -> &'static str {
         match self {
             ScenarioKind::Slalom => "slalom",
@@ -66,15 +68,22 @@ impl std::fmt::Display for ScenarioKind {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Condition {
+    /// Straight-line driving, constant speed or accelerating.
     Straight,
+    /// Straight-line braking before turn-in.
     Braking,
+    /// Turn-in: lateral acceleration rising while the braking fades.
     CornerEntry,
+    /// Steady cornering.
     Apex,
+    /// Lateral acceleration falling while the car accelerates.
     CornerExit,
+    /// A run of alternating-sign corners.
     Slalom,
 }
 
 impl Condition {
+    /// Every condition.
     pub const ALL: [Condition; 6] = [
         Condition::Straight,
         Condition::Braking,
@@ -84,6 +93,7 @@ impl Condition {
         Condition::Slalom,
     ];
 
+    /// The name in the truth JSON.
     pub fn as_str(self) -> &'static str {
         match self {
             Condition::Straight => "straight",
@@ -229,6 +239,7 @@ impl Script {
         b.finish(duration_s, wheelbase_m)
     }
 
+    /// Length of the session, s.
     pub fn duration_s(&self) -> f64 {
         self.duration_s
     }
@@ -248,6 +259,7 @@ impl Script {
         (self.speed_m_s.at(t_s).1, self.lateral_m_s2.at(t_s).0)
     }
 
+    /// Speed at `t_s`, m/s.
     pub fn speed_m_s(&self, t_s: f64) -> f64 {
         self.speed_m_s.at(t_s).0
     }

@@ -38,6 +38,7 @@ pub struct Truth {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// The clicks of one axle.
 pub struct AxleClicks {
     pub corner: Clicks,
     pub heave: Option<Clicks>,
@@ -109,6 +110,7 @@ pub struct DamperEffective {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// Energy-equivalent damping of one damper and direction.
 pub struct DirectionEffective {
     pub samples: u64,
     /// Energy-equivalent linear coefficient at the damper, N*s/m; null without samples.
@@ -119,6 +121,7 @@ pub struct DirectionEffective {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// Effective damping of an axle's heave and roll modes.
 pub struct AxleEffective {
     /// `C_h = sum(F_h v_h)/sum(v_h^2)` (N*s/m), `zeta = C_h / (2 Cc)`.
     pub heave: ModeEffective,
@@ -127,6 +130,7 @@ pub struct AxleEffective {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// Energy-equivalent damping of one mode.
 pub struct ModeEffective {
     pub coefficient: Option<f64>,
     /// The critical damping it is divided by (`2 Cc` in heave, `Cc_roll` in roll).
