@@ -35,8 +35,9 @@ pub const INTEGRATION_RATE_HZ: f64 = 5000.0;
 pub const VEHICLE_RATE_HZ: f64 = 50.0;
 /// Log time of the scenario's t = 0, s since the Unix epoch.
 pub const START_EPOCH_S: u64 = 1_765_432_100;
-/// Longest session accepted, s (bounds memory: about 1.5 M frames per 10 minutes).
-pub const MAX_DURATION_S: f64 = 4.0 * 3600.0;
+/// Longest session accepted, s (bounds memory: about 0.9 M frames, 22 MB, per 10 minutes
+/// at the default rates).
+pub const MAX_DURATION_S: f64 = 3600.0;
 /// Smallest unsprung mass per corner simulated, kg.
 pub const MIN_CORNER_UNSPRUNG_KG: f64 = 3.0;
 /// Wheelbase used when the vehicle file gives none, m.

@@ -74,6 +74,35 @@ fn linear_heave_dampers(axle: &mut AxleModel, zeta: f64) -> f64 {
 }
 
 #[test]
+fn the_axle_rests_in_equilibrium_and_settles_under_a_steady_load() {
+    let axle = front_axle();
+    // At rest on a flat road nothing moves.
+    let states = run(&axle, [0.0; 8], |_| Loads::default(), 0.5);
+    assert!(states.iter().flatten().all(|x| *x == 0.0));
+    // A steady downward load (braking) settles at F / K with the tyres in series.
+    let force = -400.0;
+    let states = run(
+        &axle,
+        [0.0; 8],
+        |_| Loads {
+            heave_force_n: force,
+            ..Loads::default()
+        },
+        3.0,
+    );
+    let k_h = 2.0 * axle.corner_wheel_rate_n_per_m + axle.heave_spring_rate_n_per_m;
+    let k_series = 1.0 / (1.0 / k_h + 1.0 / (2.0 * axle.tyre_rate_n_per_m));
+    let last = states.last().unwrap();
+    assert!(
+        (last[0] / (force / k_series) - 1.0).abs() < 1e-3,
+        "{last:?}"
+    );
+    let s = axle.suspension(last);
+    assert!((s.travel_m[0] / (-force / k_h) - 1.0).abs() < 1e-3, "{s:?}");
+    assert!(last[1].abs() < 1e-12 && last[4].abs() < 1e-6);
+}
+
+#[test]
 fn a_heave_step_on_stiff_tyres_decays_with_the_predicted_decrement() {
     let mut axle = front_axle();
     axle.tyre_rate_n_per_m = 1e8;
