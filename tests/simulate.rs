@@ -148,3 +148,33 @@ fn bad_arguments_fail_with_a_message_and_no_panic() {
     }
     assert!(!dir.exists(), "nothing written on bad arguments");
 }
+
+#[test]
+fn the_same_seed_writes_the_same_files() {
+    let dir = temp_dir("seed");
+    let run = |name: &str, seed: &str| {
+        let prefix = dir.join(name);
+        let output = shocklog(&[
+            "simulate",
+            "--scenario",
+            "autocross",
+            "--duration",
+            "3",
+            "--seed",
+            seed,
+            "--clicks",
+            "corner=5/6,heave=none",
+            "--out",
+            prefix.to_str().unwrap(),
+        ]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        [".log", ".dbc", ".truth.json"]
+            .map(|suffix| std::fs::read(format!("{}{suffix}", prefix.display())).unwrap())
+    };
+    let a = run("a", "11");
+    let b = run("b", "11");
+    let c = run("c", "12");
+    assert!(a == b, "same seed, different files");
+    assert!(a[0] != c[0], "another seed, same log");
+    let _ = std::fs::remove_dir_all(&dir);
+}
