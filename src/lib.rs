@@ -1,11 +1,16 @@
 //! shocklog: suspension data to damper setup decisions.
 //!
 //! The data flows forward through the rooms: `vehicle` (description, dyno curves, the
-//! design calculation) and `cli` (one module per subcommand). Formulas follow
+//! design calculation), `sim` (synthetic sessions with known damping) and `cli` (one
+//! module per subcommand). Formulas follow
 //! `shared/domain/damping.md`.
 
+pub mod analysis;
 pub mod cli;
+pub mod conditions;
 pub mod ingest;
 pub mod names;
+pub mod signals;
+pub mod sim;
 pub mod units;
 pub mod vehicle;

@@ -70,7 +70,7 @@ pub fn write_bench_log(out: &mut impl Write, frames: u64, seed: u64, start_s: u6
     let mut emitted = 0u64;
     while emitted < frames {
         let t_us = tick * 1000;
-        let mut frame = |line: &mut Vec<u8>, offset_us: u64, id: u16, data: &[u8]| {
+        let frame = |line: &mut Vec<u8>, offset_us: u64, id: u16, data: &[u8]| {
             line.clear();
             let t = start_s * 1_000_000 + t_us + offset_us;
             let _ = write!(line, "({}.{:06}) can0 {id:03X}#", t / 1_000_000, t % 1_000_000);

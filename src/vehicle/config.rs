@@ -2,6 +2,7 @@
 //! the SI `Vehicle`. Errors name the file, the line and column, the key path and the
 //! value, and say what was expected.
 
+use super::channels::{AnalysisSettings, Calibration, Channel, ChannelMap, PotChannels, Zero};
 use super::damper::{DamperModel, Direction};
 use super::{
     Axle, Corner, HeaveDamper, HeaveSpring, MotionRatio, PerAxle, RollStiffnessSpec, Targets,
@@ -73,6 +74,82 @@ struct RawVehicle {
     targets: RawTargets,
     spring_catalogue: Option<RawCatalogue>,
     dampers: BTreeMap<String, RawDamper>,
+    channels: Option<RawChannels>,
+    analysis: Option<RawAnalysis>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawChannel {
+    signal: String,
+    gain: Option<f64>,
+    offset: Option<f64>,
+    polynomial: Option<Vec<f64>>,
+    /// Static zero in calibrated units (pots: mm at static ride height).
+    zero: Option<f64>,
+    /// Zero from the mean over `[start, end]` seconds from the start of the log.
+    zero_window_s: Option<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPots {
+    fl: RawChannel,
+    fr: RawChannel,
+    rl: RawChannel,
+    rr: RawChannel,
+    heave_front: Option<RawChannel>,
+    heave_rear: Option<RawChannel>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawChannels {
+    pots: RawPots,
+    lateral_acceleration: Option<RawChannel>,
+    longitudinal_acceleration: Option<RawChannel>,
+    yaw_rate: Option<RawChannel>,
+    steering_angle: Option<RawChannel>,
+    speed: Option<RawChannel>,
+    brake_pressure: Option<RawChannel>,
+    throttle: Option<RawChannel>,
+    lap_beacon: Option<RawChannel>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVelocityFilter {
+    kind: String,
+    window_ms: Option<f64>,
+    order: Option<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawConditions {
+    smoothing_s: Option<f64>,
+    cornering_g: Option<f64>,
+    apex_g: Option<f64>,
+    transient_g_per_s: Option<f64>,
+    braking_g: Option<f64>,
+    brake_pressure_bar: Option<f64>,
+    slalom_min_peaks: Option<usize>,
+    slalom_peak_g: Option<f64>,
+    slalom_max_half_period_s: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAnalysis {
+    rate_hz: Option<f64>,
+    velocity_filter: Option<RawVelocityFilter>,
+    bin_mm_s: Option<f64>,
+    range_mm_s: Option<f64>,
+    knee_mm_s: Option<f64>,
+    bootstrap_resamples: Option<usize>,
+    bootstrap_block_s: Option<f64>,
+    confidence: Option<f64>,
+    conditions: Option<RawConditions>,
 }
 
 #[derive(Deserialize)]
@@ -443,7 +520,14 @@ impl Checker<'_> {
         if let Some(wheelbase) = raw.wheelbase_mm {
             self.positive("wheelbase_mm", wheelbase)?;
         }
+        let channels = match raw.channels {
+            Some(channels) => Some(self.channels(channels)?),
+            None => None,
+        };
+        let analysis = self.analysis(raw.analysis)?;
         Ok(Vehicle {
+            channels,
+            analysis,
             name: raw.name,
             cg_height_m: units::mm(self.positive("cg_height_mm", raw.cg_height_mm)?),
             wheelbase_m: raw.wheelbase_mm.map(units::mm),
@@ -545,6 +629,172 @@ impl Checker<'_> {
             heave_spring,
             heave_damper,
         })
+    }
+
+    fn channel(&self, key: &str, raw: RawChannel) -> Result<Channel, VehicleError> {
+        if raw.signal.trim().is_empty() {
+            return Err(self.invalid(&format!("{key}.signal"), "\"\"", "expected a signal name"));
+        }
+        let calibration = match (raw.polynomial, raw.gain, raw.offset) {
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+                return Err(self.invalid(
+                    &format!("{key}.polynomial"),
+                    "(given with gain/offset)",
+                    "give either `gain`/`offset` or `polynomial`, not both",
+                ))
+            }
+            (Some(coefficients), None, None) => {
+                if coefficients.is_empty() {
+                    return Err(self.invalid(&format!("{key}.polynomial"), "[]", "expected coefficients c0, c1, ..."));
+                }
+                for (i, &c) in coefficients.iter().enumerate() {
+                    self.finite(&format!("{key}.polynomial[{i}]"), c)?;
+                }
+                Calibration::Polynomial(coefficients)
+            }
+            (None, gain, offset) => {
+                let gain = self.finite(&format!("{key}.gain"), gain.unwrap_or(1.0))?;
+                if gain == 0.0 {
+                    return Err(self.invalid(&format!("{key}.gain"), 0, "expected a non-zero gain"));
+                }
+                Calibration::Linear {
+                    gain,
+                    offset: self.finite(&format!("{key}.offset"), offset.unwrap_or(0.0))?,
+                }
+            }
+        };
+        let zero = match (raw.zero, raw.zero_window_s) {
+            (Some(_), Some(_)) => {
+                return Err(self.invalid(
+                    &format!("{key}.zero_window_s"),
+                    "(given with zero)",
+                    "give either a static `zero` or a `zero_window_s`, not both",
+                ))
+            }
+            (Some(value), None) => Zero::Static(self.finite(&format!("{key}.zero"), value)?),
+            (None, Some([start, end])) => {
+                if !(start.is_finite() && end.is_finite() && start >= 0.0 && end > start) {
+                    return Err(self.invalid(
+                        &format!("{key}.zero_window_s"),
+                        format!("[{start}, {end}]"),
+                        "expected [start, end] seconds from the start of the log, 0 <= start < end",
+                    ));
+                }
+                Zero::Window { start_s: start, end_s: end }
+            }
+            (None, None) => Zero::None,
+        };
+        Ok(Channel {
+            signal: raw.signal,
+            calibration,
+            zero,
+        })
+    }
+
+    fn channels(&self, raw: RawChannels) -> Result<ChannelMap, VehicleError> {
+        let optional = |key: &str, raw: Option<RawChannel>| -> Result<Option<Channel>, VehicleError> {
+            raw.map(|r| self.channel(&format!("channels.{key}"), r)).transpose()
+        };
+        // Pots without an explicit zero are zeroed on the first second of the log.
+        let pot = |key: &str, raw: RawChannel| -> Result<Channel, VehicleError> {
+            let mut channel = self.channel(&format!("channels.pots.{key}"), raw)?;
+            if channel.zero == Zero::None {
+                channel.zero = Zero::Window { start_s: 0.0, end_s: 1.0 };
+            }
+            Ok(channel)
+        };
+        let p = raw.pots;
+        Ok(ChannelMap {
+            pots: PotChannels {
+                fl: pot("fl", p.fl)?,
+                fr: pot("fr", p.fr)?,
+                rl: pot("rl", p.rl)?,
+                rr: pot("rr", p.rr)?,
+                heave_front: p.heave_front.map(|r| pot("heave_front", r)).transpose()?,
+                heave_rear: p.heave_rear.map(|r| pot("heave_rear", r)).transpose()?,
+            },
+            lateral_acceleration: optional("lateral_acceleration", raw.lateral_acceleration)?,
+            longitudinal_acceleration: optional("longitudinal_acceleration", raw.longitudinal_acceleration)?,
+            yaw_rate: optional("yaw_rate", raw.yaw_rate)?,
+            steering_angle: optional("steering_angle", raw.steering_angle)?,
+            speed: optional("speed", raw.speed)?,
+            brake_pressure: optional("brake_pressure", raw.brake_pressure)?,
+            throttle: optional("throttle", raw.throttle)?,
+            lap_beacon: optional("lap_beacon", raw.lap_beacon)?,
+        })
+    }
+
+    fn analysis(&self, raw: Option<RawAnalysis>) -> Result<AnalysisSettings, VehicleError> {
+        let mut settings = AnalysisSettings::default();
+        let Some(raw) = raw else {
+            return Ok(settings);
+        };
+        if let Some(rate) = raw.rate_hz {
+            settings.rate_hz = Some(self.positive("analysis.rate_hz", rate)?);
+        }
+        if let Some(filter) = raw.velocity_filter {
+            if filter.kind != "savitzky_golay" {
+                return Err(self.invalid(
+                    "analysis.velocity_filter.kind",
+                    format!("{:?}", filter.kind),
+                    "expected \"savitzky_golay\"",
+                ));
+            }
+            if let Some(window) = filter.window_ms {
+                settings.velocity_filter.window_ms = self.positive("analysis.velocity_filter.window_ms", window)?;
+            }
+            if let Some(order) = filter.order {
+                if !(1..=5).contains(&order) {
+                    return Err(self.invalid("analysis.velocity_filter.order", order, "expected 1 to 5"));
+                }
+                settings.velocity_filter.order = order;
+            }
+        }
+        let positive = |key: &str, value: Option<f64>, target: &mut f64| -> Result<(), VehicleError> {
+            if let Some(value) = value {
+                *target = self.positive(key, value)?;
+            }
+            Ok(())
+        };
+        positive("analysis.bin_mm_s", raw.bin_mm_s, &mut settings.bin_mm_s)?;
+        positive("analysis.range_mm_s", raw.range_mm_s, &mut settings.range_mm_s)?;
+        if settings.range_mm_s / settings.bin_mm_s > 10_000.0 {
+            return Err(self.invalid("analysis.bin_mm_s", settings.bin_mm_s, "more than 20000 bins; use wider bins"));
+        }
+        if let Some(knee) = raw.knee_mm_s {
+            settings.knee_mm_s = Some(self.positive("analysis.knee_mm_s", knee)?);
+        }
+        if let Some(n) = raw.bootstrap_resamples {
+            if !(10..=100_000).contains(&n) {
+                return Err(self.invalid("analysis.bootstrap_resamples", n, "expected 10 to 100000"));
+            }
+            settings.bootstrap_resamples = n;
+        }
+        positive("analysis.bootstrap_block_s", raw.bootstrap_block_s, &mut settings.bootstrap_block_s)?;
+        if let Some(confidence) = raw.confidence {
+            if !(confidence > 0.0 && confidence < 1.0) {
+                return Err(self.invalid("analysis.confidence", confidence, "expected a fraction between 0 and 1, e.g. 0.9"));
+            }
+            settings.confidence = confidence;
+        }
+        if let Some(c) = raw.conditions {
+            let t = &mut settings.conditions;
+            positive("analysis.conditions.smoothing_s", c.smoothing_s, &mut t.smoothing_s)?;
+            positive("analysis.conditions.cornering_g", c.cornering_g, &mut t.cornering_g)?;
+            positive("analysis.conditions.apex_g", c.apex_g, &mut t.apex_g)?;
+            positive("analysis.conditions.transient_g_per_s", c.transient_g_per_s, &mut t.transient_g_per_s)?;
+            positive("analysis.conditions.braking_g", c.braking_g, &mut t.braking_g)?;
+            positive("analysis.conditions.brake_pressure_bar", c.brake_pressure_bar, &mut t.brake_pressure_bar)?;
+            positive("analysis.conditions.slalom_peak_g", c.slalom_peak_g, &mut t.slalom_peak_g)?;
+            positive("analysis.conditions.slalom_max_half_period_s", c.slalom_max_half_period_s, &mut t.slalom_max_half_period_s)?;
+            if let Some(n) = c.slalom_min_peaks {
+                if !(2..=100).contains(&n) {
+                    return Err(self.invalid("analysis.conditions.slalom_min_peaks", n, "expected 2 to 100"));
+                }
+                t.slalom_min_peaks = n;
+            }
+        }
+        Ok(settings)
     }
 
     fn targets(&self, raw: RawTargets) -> Result<Targets, VehicleError> {

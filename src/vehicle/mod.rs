@@ -2,6 +2,7 @@
 //! clicks, design targets. Loaded from TOML (`docs/vehicle.md`), checked once, and held
 //! in SI units from then on.
 
+pub mod channels;
 mod config;
 pub mod damper;
 pub mod design;
@@ -47,6 +48,10 @@ pub struct Vehicle {
     pub targets: Targets,
     /// Available spring rates, N/m, increasing.
     pub spring_catalogue_n_per_m: Vec<f64>,
+    /// Which logged signal is which pot and IMU channel; `None`: the vehicle file has
+    /// no `[channels]` (design-only use).
+    pub channels: Option<channels::ChannelMap>,
+    pub analysis: channels::AnalysisSettings,
 }
 
 impl Vehicle {

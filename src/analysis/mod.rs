@@ -1,0 +1,453 @@
+//! The damper analysis of one session: conditions, velocity histograms per damper and
+//! condition, effective ride and roll damping against the targets, roll identification
+//! from motion, all gathered in a [`Summary`] (schema: `docs/analysis.md`).
+
+pub mod effective;
+pub mod histogram;
+pub mod identify;
+
+use crate::conditions::{self, Condition, Segment};
+use crate::ingest::IngestStats;
+use crate::signals::{self, ChannelQuality, Channels, FilterReport};
+use crate::vehicle::damper::Clicks;
+use crate::vehicle::design::Design;
+use crate::vehicle::{AxleId, Vehicle, Verdict};
+use effective::{damper_force, ByDirection, DirectionAccumulators};
+use histogram::{Histogram, HistogramSettings};
+use identify::{FitSettings, RollIdentification};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+pub const SCHEMA: &str = "shocklog.summary/1";
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub schema: &'static str,
+    pub session: String,
+    pub log: String,
+    pub log_format: Option<&'static str>,
+    pub vehicle: String,
+    pub start_s: f64,
+    pub duration_s: f64,
+    pub rate_hz: f64,
+    pub clicks: BTreeMap<&'static str, AxleClicks>,
+    pub filter: FilterReport,
+    pub channels: Vec<ChannelQuality>,
+    pub data_lost: DataLost,
+    pub conditions: Conditions,
+    pub histograms: Vec<DamperHistogram>,
+    pub effective: Vec<ConditionEffective>,
+    pub identification: BTreeMap<&'static str, RollIdentification>,
+    pub roll_gradient: BTreeMap<&'static str, Option<RollGradient>>,
+    pub targets: Targets,
+    pub verdicts: Vec<VerdictLine>,
+    pub warnings: Vec<String>,
+}
+
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct AxleClicks {
+    pub corner: Clicks,
+    pub heave: Option<Clicks>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct DataLost {
+    pub unreadable_lines: u64,
+    pub malformed_lines: u64,
+    pub malformed_examples: Vec<(u64, String)>,
+    pub unknown_id_frames: u64,
+    pub error_frames: u64,
+    pub dropped_frames: u64,
+    pub short_frame_signals: u64,
+    /// Analysis-clock samples with no valid pot value on some corner.
+    pub invalid_corner_samples: usize,
+    /// Samples without a condition (a_y invalid).
+    pub unlabelled_samples: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SegmentOut {
+    pub start_s: f64,
+    pub end_s: f64,
+    pub condition: Condition,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Conditions {
+    /// How the conditions were found.
+    pub source: &'static str,
+    pub segments: Vec<SegmentOut>,
+    pub durations_s: BTreeMap<&'static str, f64>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct DamperHistogram {
+    /// `FL`, `FR`, `RL`, `RR`, `heave_front`, `heave_rear`.
+    pub damper: String,
+    /// A condition or `all`.
+    pub condition: String,
+    pub histogram: Histogram,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ModeEffective {
+    pub heave: ByDirection,
+    pub roll: ByDirection,
+    /// Critical damping used: heave 2 Cc (N*s/m at the wheel), roll Cc_roll (N*m*s/rad).
+    pub heave_critical: f64,
+    pub roll_critical: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ConditionEffective {
+    pub condition: String,
+    pub duration_s: f64,
+    pub corners: BTreeMap<&'static str, ByDirection>,
+    pub heave_dampers: BTreeMap<&'static str, ByDirection>,
+    pub axles: BTreeMap<&'static str, ModeEffective>,
+}
+
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct RollGradient {
+    pub deg_per_g: f64,
+    pub samples: usize,
+    pub source: &'static str,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Targets {
+    pub damping_ratio_min: f64,
+    pub damping_ratio_max: f64,
+    pub roll_gradient_deg_per_g: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct VerdictLine {
+    pub figure: String,
+    pub value: f64,
+    pub target: String,
+    pub verdict: Verdict,
+    /// How far outside the band (0 inside), in the figure's units.
+    pub by: f64,
+    pub text: String,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisError {
+    #[error(transparent)]
+    Signals(#[from] signals::SignalError),
+    #[error("the vehicle maps no lateral acceleration (`[channels] lateral_acceleration`): conditions and roll identification need it")]
+    NoLateral,
+}
+
+fn condition_runs(segments: &[Segment], condition: Option<Condition>, len: usize) -> Vec<(usize, usize)> {
+    match condition {
+        None => vec![(0, len)],
+        Some(c) => segments.iter().filter(|s| s.condition == c).map(|s| (s.start, s.end)).collect(),
+    }
+}
+
+/// Analyses one session.
+pub fn analyse(
+    session: &str,
+    table: &crate::ingest::SignalTable,
+    stats: &IngestStats,
+    vehicle: &Vehicle,
+    design: &Design,
+) -> Result<Summary, AnalysisError> {
+    let ch = signals::build(table, vehicle)?;
+    let lateral = ch.lateral_m_s2.as_deref().ok_or(AnalysisError::NoLateral)?;
+    let labels = conditions::classify(
+        lateral,
+        ch.longitudinal_m_s2.as_deref(),
+        ch.brake_bar.as_deref(),
+        ch.rate_hz,
+        &vehicle.analysis.conditions,
+    );
+    let segments = conditions::segments(&labels);
+    let mut warnings: Vec<String> = ch
+        .quality
+        .iter()
+        .flat_map(|q| q.warnings.iter().map(move |w| format!("{} (`{}`): {w}", q.role, q.signal)))
+        .collect();
+    let conditions_present: Vec<Condition> = Condition::ALL.iter().copied().filter(|c| segments.iter().any(|s| s.condition == *c)).collect();
+    let mut condition_list: Vec<(String, Option<Condition>)> = vec![("all".to_owned(), None)];
+    condition_list.extend(conditions_present.iter().map(|c| (c.as_str().to_owned(), Some(*c))));
+
+    let knee = vehicle
+        .analysis
+        .knee_mm_s
+        .unwrap_or_else(|| vehicle.front.corner.damper.velocities_m_s().last().copied().unwrap_or(0.1) * 1000.0);
+    let settings = |seed: u64| HistogramSettings {
+        bin_mm_s: vehicle.analysis.bin_mm_s,
+        range_mm_s: vehicle.analysis.range_mm_s,
+        knee_mm_s: knee,
+        rate_hz: ch.rate_hz,
+        bootstrap_resamples: vehicle.analysis.bootstrap_resamples,
+        block_samples: ((vehicle.analysis.bootstrap_block_s * ch.rate_hz).round() as usize).max(1),
+        confidence: vehicle.analysis.confidence,
+        seed,
+    };
+    let mut dampers: Vec<(String, &[f64])> = ch.corners.iter().map(|c| (c.name.to_owned(), c.damper_velocity_mm_s.as_slice())).collect();
+    dampers.extend(ch.heave.iter().map(|h| (format!("heave_{}", h.axle.as_str()), h.damper_velocity_mm_s.as_slice())));
+    let mut histograms = Vec::new();
+    for (k, (name, condition)) in condition_list.iter().enumerate() {
+        let runs = condition_runs(&segments, *condition, ch.len);
+        for (d, (damper, velocities)) in dampers.iter().enumerate() {
+            if let Some(histogram) = histogram::histogram(velocities, &runs, &settings(1 + (k * 16 + d) as u64)) {
+                histograms.push(DamperHistogram {
+                    damper: damper.clone(),
+                    condition: name.clone(),
+                    histogram,
+                });
+            }
+        }
+    }
+    let effective: Vec<ConditionEffective> = condition_list
+        .iter()
+        .map(|(name, condition)| effective_for(&ch, vehicle, design, name, &condition_runs(&segments, *condition, ch.len)))
+        .collect();
+
+    // Roll from motion: slalom when there is enough of it, else every transient.
+    let slalom_runs = condition_runs(&segments, Some(Condition::Slalom), ch.len);
+    let slalom_s: f64 = slalom_runs.iter().map(|(a, b)| (b - a) as f64).sum::<f64>() / ch.rate_hz;
+    let (fit_runs, fit_source) = if slalom_s >= 5.0 {
+        (slalom_runs, "slalom")
+    } else {
+        let runs: Vec<(usize, usize)> = segments
+            .iter()
+            .filter(|s| matches!(s.condition, Condition::CornerEntry | Condition::CornerExit | Condition::Slalom | Condition::Apex))
+            .map(|s| (s.start, s.end))
+            .collect();
+        (runs, "corner entry, apex, exit and slalom")
+    };
+    let mut identification = BTreeMap::new();
+    let mut roll_gradient = BTreeMap::new();
+    for modes in &ch.modes {
+        let name = modes.axle.as_str();
+        identification.insert(name, identify::identify_roll(&modes.roll_deg, lateral, &fit_runs, fit_source, &FitSettings::new(ch.rate_hz)));
+        let apex = condition_runs(&segments, Some(Condition::Apex), ch.len);
+        let gradient = identify::steady_gradient(&modes.roll_deg, lateral, &apex).map(|(deg_per_g, samples)| RollGradient {
+            deg_per_g,
+            samples,
+            source: "apex (steady cornering)",
+        });
+        if gradient.is_none() {
+            warnings.push(format!("{name}: no steady cornering (apex) above 0.3 g; no measured roll gradient"));
+        }
+        roll_gradient.insert(name, gradient);
+    }
+
+    let mut durations_s = BTreeMap::new();
+    for segment in &segments {
+        *durations_s.entry(segment.condition.as_str()).or_insert(0.0) += (segment.end - segment.start) as f64 / ch.rate_hz;
+    }
+    let segments_out = segments
+        .iter()
+        .map(|s| SegmentOut {
+            start_s: ch.time_s(s.start),
+            end_s: ch.time_s(s.end),
+            condition: s.condition,
+        })
+        .collect();
+    let invalid_corner_samples = (0..ch.len).filter(|&i| ch.corners.iter().any(|c| !c.damper_velocity_mm_s[i].is_finite())).count();
+    let unlabelled_samples = labels.iter().filter(|l| l.is_none()).count();
+    let targets = Targets {
+        damping_ratio_min: vehicle.targets.damping_ratio_min,
+        damping_ratio_max: vehicle.targets.damping_ratio_max,
+        roll_gradient_deg_per_g: vehicle.targets.roll_gradient_deg_per_g,
+    };
+    let verdicts = verdicts(vehicle, &effective, &identification, &roll_gradient);
+    let mut clicks = BTreeMap::new();
+    for (id, axle) in vehicle.axles() {
+        clicks.insert(
+            id.as_str(),
+            AxleClicks {
+                corner: axle.corner.clicks,
+                heave: axle.heave_damper.as_ref().map(|h| h.clicks),
+            },
+        );
+    }
+    Ok(Summary {
+        schema: SCHEMA,
+        session: session.to_owned(),
+        log: stats.source.clone(),
+        log_format: stats.format.map(|f| f.as_str()),
+        vehicle: vehicle.name.clone(),
+        start_s: ch.time_s(0),
+        duration_s: ch.len as f64 / ch.rate_hz,
+        rate_hz: ch.rate_hz,
+        clicks,
+        filter: ch.filter.clone(),
+        channels: ch.quality.clone(),
+        data_lost: DataLost {
+            unreadable_lines: stats.unreadable_lines(),
+            malformed_lines: stats.malformed_lines,
+            malformed_examples: stats.malformed_examples.clone(),
+            unknown_id_frames: stats.unknown_id_frames,
+            error_frames: stats.error_frames,
+            dropped_frames: stats.dropped_frames,
+            short_frame_signals: stats.short_frame_signals,
+            invalid_corner_samples,
+            unlabelled_samples,
+        },
+        conditions: Conditions {
+            source: if ch.brake_bar.is_some() { "lateral and longitudinal acceleration, brake pressure" } else { "lateral and longitudinal acceleration" },
+            segments: segments_out,
+            durations_s,
+        },
+        histograms,
+        effective,
+        identification,
+        roll_gradient,
+        targets,
+        verdicts,
+        warnings,
+    })
+}
+
+fn effective_for(ch: &Channels, vehicle: &Vehicle, design: &Design, name: &str, runs: &[(usize, usize)]) -> ConditionEffective {
+    let samples: usize = runs.iter().map(|(a, b)| b - a).sum();
+    let mut corners = BTreeMap::new();
+    let mut heave_dampers = BTreeMap::new();
+    let mut axles = BTreeMap::new();
+    for (id, axle_design) in design.axles.iter() {
+        let axle = vehicle.axle(id);
+        let cc = axle_design.critical_damping_ns_per_m;
+        let mr = axle.corner.damper_motion_ratio.static_ratio();
+        let track = axle.track_m;
+        let (l, r) = match id {
+            AxleId::Front => (&ch.corners[0], &ch.corners[1]),
+            AxleId::Rear => (&ch.corners[2], &ch.corners[3]),
+        };
+        let heave = ch.heave.iter().find(|h| h.axle == id);
+        let heave_damper = axle.heave_damper.as_ref();
+        let mut acc_l = DirectionAccumulators::default();
+        let mut acc_r = DirectionAccumulators::default();
+        let mut acc_3 = DirectionAccumulators::default();
+        let mut acc_heave = DirectionAccumulators::default();
+        let mut acc_roll = DirectionAccumulators::default();
+        for &(a, b) in runs {
+            for i in a..b {
+                let (vl, vr) = (l.damper_velocity_mm_s[i] * 1e-3, r.damper_velocity_mm_s[i] * 1e-3);
+                let v3 = match (heave, heave_damper) {
+                    (Some(series), Some(_)) => Some(series.damper_velocity_mm_s[i] * 1e-3),
+                    _ => None,
+                };
+                if !(vl.is_finite() && vr.is_finite() && v3.is_none_or(f64::is_finite)) {
+                    continue;
+                }
+                let (fl, out_l) = damper_force(&axle.corner.damper, axle.corner.clicks, vl);
+                let (fr, out_r) = damper_force(&axle.corner.damper, axle.corner.clicks, vr);
+                acc_l.add(fl, vl, out_l);
+                acc_r.add(fr, vr, out_r);
+                // Heave damper force at the wheel (F3/MR3), when fitted.
+                let (mut f3_wheel, mut out_3) = (0.0, false);
+                if let (Some(v3), Some(hd)) = (v3, heave_damper) {
+                    let (f3, outside) = damper_force(&hd.damper, hd.clicks, v3);
+                    acc_3.add(f3, v3, outside);
+                    f3_wheel = f3 / hd.motion_ratio.static_ratio();
+                    out_3 = outside;
+                }
+                let (vwl, vwr) = (l.wheel_velocity_mm_s[i] * 1e-3, r.wheel_velocity_mm_s[i] * 1e-3);
+                let v_heave = 0.5 * (vwl + vwr);
+                let f_heave = fl / mr + fr / mr + f3_wheel;
+                acc_heave.add(f_heave, v_heave, out_l || out_r || out_3);
+                let roll_rate = (vwl - vwr) / track;
+                let moment = (fl / mr - fr / mr) * track / 2.0;
+                acc_roll.add(moment, roll_rate, out_l || out_r);
+            }
+        }
+        let corner_critical = mr * mr * cc;
+        corners.insert(l.name, acc_l.finish(corner_critical));
+        corners.insert(r.name, acc_r.finish(corner_critical));
+        if let Some(hd) = heave_damper.filter(|_| heave.is_some()) {
+            let mr3 = hd.motion_ratio.static_ratio();
+            heave_dampers.insert(id.as_str(), acc_3.finish(mr3 * mr3 * cc));
+        }
+        axles.insert(
+            id.as_str(),
+            ModeEffective {
+                heave: acc_heave.finish(2.0 * cc),
+                roll: acc_roll.finish(axle_design.critical_roll_damping_nms_per_rad),
+                heave_critical: 2.0 * cc,
+                roll_critical: axle_design.critical_roll_damping_nms_per_rad,
+            },
+        );
+    }
+    ConditionEffective {
+        condition: name.to_owned(),
+        duration_s: samples as f64 / ch.rate_hz,
+        corners,
+        heave_dampers,
+        axles,
+    }
+}
+
+fn verdict_line(vehicle: &Vehicle, figure: String, value: f64) -> VerdictLine {
+    let t = &vehicle.targets;
+    let verdict = t.verdict(value);
+    let by = t.distance(value);
+    let words = match verdict {
+        Verdict::Inside => "on target".to_owned(),
+        Verdict::Above => format!("over-damped by {by:.2}"),
+        Verdict::Below => format!("under-damped by {by:.2}"),
+    };
+    VerdictLine {
+        text: format!("{figure} {value:.2}, target {:.2}-{:.2}: {words}", t.damping_ratio_min, t.damping_ratio_max),
+        figure,
+        value,
+        target: format!("{:.2}-{:.2}", t.damping_ratio_min, t.damping_ratio_max),
+        verdict,
+        by,
+    }
+}
+
+fn verdicts(
+    vehicle: &Vehicle,
+    effective: &[ConditionEffective],
+    identification: &BTreeMap<&'static str, RollIdentification>,
+    roll_gradient: &BTreeMap<&'static str, Option<RollGradient>>,
+) -> Vec<VerdictLine> {
+    let mut lines = Vec::new();
+    let Some(all) = effective.iter().find(|e| e.condition == "all") else {
+        return lines;
+    };
+    for (axle, modes) in &all.axles {
+        for (mode, by_direction) in [("ride (heave)", &modes.heave), ("roll", &modes.roll)] {
+            for (direction, value) in [("compression", by_direction.compression), ("rebound", by_direction.rebound)] {
+                if let Some(value) = value {
+                    lines.push(verdict_line(vehicle, format!("{axle} {mode} damping, {direction}"), value.zeta));
+                }
+            }
+        }
+    }
+    for (axle, fit) in identification {
+        if let Some(zeta) = fit.zeta.filter(|_| fit.status == "identified") {
+            lines.push(verdict_line(vehicle, format!("{axle} roll damping identified from motion"), zeta));
+        }
+    }
+    for (axle, gradient) in roll_gradient {
+        if let Some(g) = gradient {
+            let target = vehicle.targets.roll_gradient_deg_per_g;
+            let (verdict, by) = if g.deg_per_g > target {
+                (Verdict::Above, g.deg_per_g - target)
+            } else {
+                (Verdict::Inside, 0.0)
+            };
+            lines.push(VerdictLine {
+                figure: format!("{axle} suspension roll gradient"),
+                value: g.deg_per_g,
+                target: format!("<= {target:.2} deg/g"),
+                verdict,
+                by,
+                text: format!(
+                    "{axle} suspension roll gradient {:.2} deg/g, target {target:.2} deg/g: {}",
+                    g.deg_per_g,
+                    if by > 0.0 { format!("too soft in roll by {by:.2} deg/g") } else { "within target".to_owned() }
+                ),
+            });
+        }
+    }
+    lines
+}

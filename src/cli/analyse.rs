@@ -1,0 +1,164 @@
+//! `shocklog analyse LOG... [--vehicle V] [--dbc D] [--clicks SPEC] [--out DIR]`: each log
+//! to `DIR/<session>/summary.json` and a short table on stdout. Logs are analysed in
+//! parallel, one summary each.
+
+use super::design::fmt_num;
+use super::log_input;
+use super::table::Table;
+use super::Outcome;
+use crate::analysis::{self, Summary};
+use crate::sim::ClicksOverride;
+use anyhow::Context as _;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Args)]
+pub struct AnalyseArgs {
+    /// Logs to analyse (candump or Vector ASC); each gives one session.
+    #[arg(required = true, value_name = "LOG")]
+    pub logs: Vec<PathBuf>,
+    /// Vehicle description (TOML, docs/vehicle.md) with its `[channels]` map; default:
+    /// the built-in paper car.
+    #[arg(long, value_name = "FILE")]
+    pub vehicle: Option<PathBuf>,
+    /// DBC for every log; default: `LOG-STEM.dbc` beside each log.
+    #[arg(long, value_name = "FILE")]
+    pub dbc: Option<PathBuf>,
+    /// Clicks fitted in the session(s), e.g. `corner=5/6,heave=none`; default: a
+    /// `LOG-STEM.clicks` file beside the log, else the vehicle file's clicks.
+    #[arg(long, value_name = "SPEC")]
+    pub clicks: Option<String>,
+    /// Output folder; one subfolder per session.
+    #[arg(long, value_name = "DIR", default_value = "reports")]
+    pub out: PathBuf,
+}
+
+/// The session name of a log: its file stem.
+pub fn session_name(log: &Path) -> String {
+    log.file_stem().map_or_else(|| "session".to_owned(), |s| s.to_string_lossy().into_owned())
+}
+
+/// Clicks for a log: the flag, else `LOG-STEM.clicks` beside it.
+fn clicks_for(log: &Path, flag: Option<&str>) -> anyhow::Result<Option<(ClicksOverride, String)>> {
+    let (spec, origin) = match flag {
+        Some(spec) => (spec.to_owned(), "--clicks".to_owned()),
+        None => {
+            let sidecar = log.with_extension("clicks");
+            match std::fs::read_to_string(&sidecar) {
+                Ok(text) => (text.trim().to_owned(), sidecar.display().to_string()),
+                Err(_) => return Ok(None),
+            }
+        }
+    };
+    let parsed = ClicksOverride::parse(&spec).with_context(|| format!("clicks from {origin}"))?;
+    Ok(Some((parsed, origin)))
+}
+
+/// Analyses one log completely: read, decode, analyse, write the summary.
+pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, PathBuf, Outcome)> {
+    let base = super::load_vehicle(args.vehicle.as_deref())?;
+    let vehicle = match clicks_for(log, args.clicks.as_deref())? {
+        Some((clicks, _)) => clicks.apply(&base)?,
+        None => base,
+    };
+    let dbc = log_input::find_dbc(log, args.dbc.as_deref())?.with_context(|| {
+        format!("`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log", log.display(), log.with_extension("dbc").display())
+    })?;
+    let ingest = log_input::read(log, Some(&dbc))?;
+    let outcome = log_input::report_losses(&ingest.stats);
+    let design = crate::vehicle::design::design(&vehicle);
+    let session = session_name(log);
+    let summary = analysis::analyse(&session, &ingest.table, &ingest.stats, &vehicle, &design).with_context(|| format!("analysing `{}`", log.display()))?;
+    let dir = args.out.join(&session);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
+    let path = dir.join("summary.json");
+    let file = std::fs::File::create(&path).with_context(|| format!("writing `{}`", path.display()))?;
+    serde_json::to_writer_pretty(std::io::BufWriter::new(file), &summary).with_context(|| format!("writing `{}`", path.display()))?;
+    Ok((summary, path, outcome))
+}
+
+pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    // At most two logs at a time: the machines this runs on have two cores, and each
+    // analysis holds a session in memory.
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 2);
+    let mut results: Vec<Option<anyhow::Result<(Summary, PathBuf, Outcome)>>> = (0..args.logs.len()).map(|_| None).collect();
+    for (chunk_index, chunk) in args.logs.chunks(workers).enumerate() {
+        let chunk_results: Vec<anyhow::Result<(Summary, PathBuf, Outcome)>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = chunk.iter().map(|log| scope.spawn(move || analyse_log(log, args))).collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the analysis thread panicked"))))
+                .collect()
+        });
+        for (i, result) in chunk_results.into_iter().enumerate() {
+            results[chunk_index * workers + i] = Some(result);
+        }
+    }
+    let mut outcome = Outcome::Ok;
+    let mut failures = 0;
+    for (log, result) in args.logs.iter().zip(results.into_iter().flatten()) {
+        match result {
+            Ok((summary, path, session_outcome)) => {
+                out.write_all(render(&summary, &path).as_bytes())?;
+                if session_outcome == Outcome::PartialInput {
+                    outcome = Outcome::PartialInput;
+                }
+            }
+            Err(error) => {
+                failures += 1;
+                eprintln!("error: {}: {error:#}", log.display());
+            }
+        }
+    }
+    if failures > 0 {
+        anyhow::bail!("{failures} of {} logs could not be analysed", args.logs.len());
+    }
+    Ok(outcome)
+}
+
+/// The short table of one session.
+pub fn render(summary: &Summary, path: &Path) -> String {
+    let mut s = format!(
+        "session {}: {} s at {} Hz, vehicle {}, filter {} (order {}, {} ms, -3 dB at {} Hz)\n",
+        summary.session,
+        fmt_num(summary.duration_s, 1),
+        fmt_num(summary.rate_hz, 0),
+        summary.vehicle,
+        summary.filter.kind,
+        summary.filter.order,
+        fmt_num(summary.filter.window_ms, 0),
+        fmt_num(summary.filter.cutoff_hz, 0)
+    );
+    let durations: Vec<String> = summary.conditions.durations_s.iter().map(|(c, d)| format!("{c} {d:.1} s")).collect();
+    s += &format!("  conditions: {}\n", durations.join(", "));
+    let mut t = Table::new(["condition", "axle", "ride C", "ride R", "roll C", "roll R"], 2);
+    for e in &summary.effective {
+        for (axle, m) in &e.axles {
+            let z = |x: Option<analysis::effective::Equivalent>| x.map_or("-".to_owned(), |e| fmt_num(e.zeta, 2));
+            t.row([e.condition.clone(), axle.to_string(), z(m.heave.compression), z(m.heave.rebound), z(m.roll.compression), z(m.roll.rebound)]);
+        }
+    }
+    s += "  effective damping ratio (energy-equivalent, dyno curves at the session's clicks)\n";
+    s += &t.render(4);
+    for (axle, fit) in &summary.identification {
+        s += &match (fit.status, fit.zeta, fit.natural_frequency_hz) {
+            ("identified", Some(z), Some(f)) => format!(
+                "  {axle} roll from motion ({}): zeta {}, f_n {} Hz, {} deg/g, fit R^2 {}\n",
+                fit.segments,
+                fmt_num(z, 2),
+                fmt_num(f, 1),
+                fmt_num(fit.roll_gradient_deg_per_g.unwrap_or(f64::NAN), 2),
+                fmt_num(fit.fit_r_squared.unwrap_or(f64::NAN), 2)
+            ),
+            _ => format!("  {axle} roll from motion: not identifiable: {}\n", fit.reason.clone().unwrap_or_default()),
+        };
+    }
+    for line in &summary.verdicts {
+        s += &format!("  - {}\n", line.text);
+    }
+    for warning in &summary.warnings {
+        s += &format!("  warning: {warning}\n");
+    }
+    s += &format!("  summary: {}\n\n", path.display());
+    s
+}

@@ -1,0 +1,248 @@
+//! Splitting a session into conditions from the IMU (and brake pressure where logged):
+//! straight, braking, corner entry, apex, corner exit and slalom, the paper's working
+//! conditions plus what a lap has between them. The result is a label per sample and a
+//! segments table.
+//!
+//! Rules, on a_x and a_y smoothed by a zero-phase moving average:
+//! 1. slalom: a run of at least `slalom_min_peaks` lateral lobes of alternating sign,
+//!    each peaking above `slalom_peak_g`, peaks at most `slalom_max_half_period_s` apart;
+//!    the span runs from the zero crossing before the first lobe to the one after the last;
+//! 2. otherwise, with |a_y| above `cornering_g`: entry while |a_y| rises faster than
+//!    `transient_g_per_s`, exit while it falls faster, apex when steady above `apex_g`
+//!    (a slow low-g part goes to entry or exit by the sign of the change);
+//! 3. otherwise braking when a_x is below `-braking_g` or the brake pressure is above
+//!    `brake_pressure_bar`, else straight.
+
+use crate::signals::filter;
+use crate::units::G;
+use crate::vehicle::channels::ConditionThresholds;
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Condition {
+    Straight,
+    Braking,
+    CornerEntry,
+    Apex,
+    CornerExit,
+    Slalom,
+}
+
+impl Condition {
+    pub const ALL: [Condition; 6] = [
+        Condition::Straight,
+        Condition::Braking,
+        Condition::CornerEntry,
+        Condition::Apex,
+        Condition::CornerExit,
+        Condition::Slalom,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Condition::Straight => "straight",
+            Condition::Braking => "braking",
+            Condition::CornerEntry => "corner_entry",
+            Condition::Apex => "apex",
+            Condition::CornerExit => "corner_exit",
+            Condition::Slalom => "slalom",
+        }
+    }
+}
+
+/// A run of samples `[start, end)` in one condition.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Segment {
+    pub start: usize,
+    pub end: usize,
+    pub condition: Condition,
+}
+
+/// Labels every sample; `None` where a_y is invalid. `rate_hz` is the clock of the
+/// inputs (a_y required, a_x and brake pressure optional).
+pub fn classify(
+    lateral_m_s2: &[f64],
+    longitudinal_m_s2: Option<&[f64]>,
+    brake_bar: Option<&[f64]>,
+    rate_hz: f64,
+    t: &ConditionThresholds,
+) -> Vec<Option<Condition>> {
+    let window = ((t.smoothing_s * rate_hz).round() as usize).max(1) | 1;
+    let ay_g: Vec<f64> = filled(lateral_m_s2).iter().map(|v| v / G).collect();
+    let ay = smooth(&ay_g, window);
+    let ax = longitudinal_m_s2.map(|a| smooth(&filled(a).iter().map(|v| v / G).collect::<Vec<_>>(), window));
+    let magnitude: Vec<f64> = ay.iter().map(|v| v.abs()).collect();
+    let rate_window = ((0.2 * rate_hz).round() as usize).max(3) | 1;
+    let rate = filter::savitzky_golay_derivative(&magnitude, rate_hz, rate_window, 2).unwrap_or_else(|| vec![0.0; ay.len()]);
+    let slalom = slalom_mask(&ay, rate_hz, t);
+    (0..ay.len())
+        .map(|i| {
+            if !lateral_m_s2[i].is_finite() {
+                return None;
+            }
+            if slalom[i] {
+                return Some(Condition::Slalom);
+            }
+            let (g, r) = (magnitude[i], if rate[i].is_finite() { rate[i] } else { 0.0 });
+            if g >= t.cornering_g {
+                return Some(if r > t.transient_g_per_s {
+                    Condition::CornerEntry
+                } else if r < -t.transient_g_per_s {
+                    Condition::CornerExit
+                } else if g >= t.apex_g {
+                    Condition::Apex
+                } else if r >= 0.0 {
+                    Condition::CornerEntry
+                } else {
+                    Condition::CornerExit
+                });
+            }
+            let braking_ax = ax.as_ref().is_some_and(|ax| ax[i] < -t.braking_g);
+            let braking_pressure = brake_bar.is_some_and(|b| b[i] > t.brake_pressure_bar);
+            Some(if braking_ax || braking_pressure { Condition::Braking } else { Condition::Straight })
+        })
+        .collect()
+}
+
+/// NaN replaced by the previous valid value (0 before the first), so smoothing spans
+/// short dropouts; the labels themselves stay `None` there.
+fn filled(values: &[f64]) -> Vec<f64> {
+    let mut last = 0.0;
+    values
+        .iter()
+        .map(|&v| {
+            if v.is_finite() {
+                last = v;
+            }
+            last
+        })
+        .collect()
+}
+
+/// Moving average with the ends held (no NaN at the edges).
+fn smooth(values: &[f64], window: usize) -> Vec<f64> {
+    let mut out = filter::moving_average(values, window);
+    let half = window / 2;
+    let n = out.len();
+    if n > 2 * half {
+        for i in 0..half {
+            out[i] = out[half];
+            out[n - 1 - i] = out[n - 1 - half];
+        }
+    } else {
+        out.copy_from_slice(values);
+    }
+    out
+}
+
+/// Samples inside slalom runs.
+fn slalom_mask(ay_g: &[f64], rate_hz: f64, t: &ConditionThresholds) -> Vec<bool> {
+    // Lobes between zero crossings: (start, end, peak index, sign).
+    let mut lobes: Vec<(usize, usize, usize, f64)> = Vec::new();
+    let mut start = 0;
+    for i in 1..=ay_g.len() {
+        let crossed = i == ay_g.len() || (ay_g[i] >= 0.0) != (ay_g[start] >= 0.0);
+        if crossed {
+            let peak = (start..i).max_by(|&a, &b| ay_g[a].abs().total_cmp(&ay_g[b].abs())).unwrap_or(start);
+            lobes.push((start, i, peak, ay_g[start].signum()));
+            start = i;
+        }
+    }
+    let max_gap = (t.slalom_max_half_period_s * rate_hz) as usize;
+    let mut mask = vec![false; ay_g.len()];
+    let significant: Vec<&(usize, usize, usize, f64)> = lobes.iter().filter(|l| ay_g[l.2].abs() >= t.slalom_peak_g).collect();
+    let mut run_start = 0;
+    for k in 1..=significant.len() {
+        let continues = k < significant.len()
+            && significant[k].3 != significant[k - 1].3
+            && significant[k].2 - significant[k - 1].2 <= max_gap
+            // No quiet lobe of its own between two peaks.
+            && significant[k].0 == significant[k - 1].1;
+        if !continues {
+            if k - run_start >= t.slalom_min_peaks {
+                let (from, to) = (significant[run_start].0, significant[k - 1].1);
+                mask[from..to].iter_mut().for_each(|m| *m = true);
+            }
+            run_start = k;
+        }
+    }
+    mask
+}
+
+/// Contiguous runs of one label (unlabelled samples end a run and are left out).
+pub fn segments(labels: &[Option<Condition>]) -> Vec<Segment> {
+    let mut out: Vec<Segment> = Vec::new();
+    for (i, label) in labels.iter().enumerate() {
+        let Some(condition) = *label else { continue };
+        match out.last_mut() {
+            Some(last) if last.condition == condition && last.end == i => last.end = i + 1,
+            _ => out.push(Segment { start: i, end: i + 1, condition }),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const RATE: f64 = 100.0;
+
+    fn series(f: impl Fn(f64) -> f64, seconds: f64) -> Vec<f64> {
+        (0..(seconds * RATE) as usize).map(|i| f(i as f64 / RATE)).collect()
+    }
+
+    fn smoothstep(x: f64) -> f64 {
+        let x = x.clamp(0.0, 1.0);
+        x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
+    }
+
+    #[test]
+    fn a_corner_is_braking_entry_apex_exit() {
+        // Straight 0-2 s, braking 2-3 s, entry 3-4 s (a_y rises to 1.4 g), apex 4-7 s,
+        // exit 7-8 s, straight after.
+        let ay = series(|t| 1.4 * G * (smoothstep(t - 3.0) - smoothstep(t - 7.0)), 10.0);
+        let ax = series(|t| if (2.0..3.5).contains(&t) { -1.2 * G } else { 0.0 }, 10.0);
+        let labels = classify(&ay, Some(&ax), None, RATE, &ConditionThresholds::default());
+        let at = |t: f64| labels[(t * RATE) as usize].unwrap();
+        assert_eq!(at(1.0), Condition::Straight);
+        assert_eq!(at(2.5), Condition::Braking);
+        assert_eq!(at(3.5), Condition::CornerEntry);
+        assert_eq!(at(5.5), Condition::Apex);
+        assert_eq!(at(7.5), Condition::CornerExit);
+        assert_eq!(at(9.0), Condition::Straight);
+        let segs = segments(&labels);
+        assert_eq!(segs.iter().map(|s| s.condition).collect::<Vec<_>>()[..3], [Condition::Straight, Condition::Braking, Condition::CornerEntry]);
+    }
+
+    #[test]
+    fn alternating_lobes_are_a_slalom_but_one_corner_is_not() {
+        let ay = series(|t| if (2.0..8.0).contains(&t) { 1.1 * G * (std::f64::consts::PI * (t - 2.0)).sin() } else { 0.0 }, 10.0);
+        let labels = classify(&ay, None, None, RATE, &ConditionThresholds::default());
+        assert_eq!(labels[(5.0 * RATE) as usize], Some(Condition::Slalom));
+        assert_eq!(labels[(2.6 * RATE) as usize], Some(Condition::Slalom));
+        assert_eq!(labels[(9.0 * RATE) as usize], Some(Condition::Straight));
+        let one = series(|t| if (2.0..4.0).contains(&t) { 1.1 * G * (std::f64::consts::PI * (t - 2.0) / 2.0).sin() } else { 0.0 }, 6.0);
+        let labels = classify(&one, None, None, RATE, &ConditionThresholds::default());
+        assert!(!labels.contains(&Some(Condition::Slalom)));
+    }
+
+    #[test]
+    fn invalid_lateral_samples_have_no_label() {
+        let mut ay = vec![0.0; 100];
+        ay[50] = f64::NAN;
+        let labels = classify(&ay, None, None, RATE, &ConditionThresholds::default());
+        assert_eq!(labels[50], None);
+        assert_eq!(segments(&labels).len(), 2);
+    }
+
+    #[test]
+    fn brake_pressure_marks_braking_without_an_accelerometer_reading() {
+        let ay = vec![0.0; 100];
+        let brake = series(|t| if t > 0.5 { 30.0 } else { 0.0 }, 1.0);
+        let labels = classify(&ay, None, Some(&brake), RATE, &ConditionThresholds::default());
+        assert_eq!(labels[80], Some(Condition::Braking));
+        assert_eq!(labels[20], Some(Condition::Straight));
+    }
+}

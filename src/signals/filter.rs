@@ -1,0 +1,160 @@
+//! Filters on uniformly sampled data: Savitzky-Golay smoothing and derivatives, a
+//! zero-phase moving average. Samples marked invalid (NaN) poison only the windows they
+//! fall in, so a gap never leaks into neighbouring estimates.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Savitzky-Golay convolution coefficients for derivative `derivative` (0 = smoothing)
+/// of a centred window of `half_width * 2 + 1` samples with a polynomial of `order`,
+/// for unit sample spacing. `None` when the window is too short for the order.
+pub fn savitzky_golay_coefficients(half_width: usize, order: usize, derivative: usize) -> Option<Vec<f64>> {
+    let n = 2 * half_width + 1;
+    if order >= n || derivative > order {
+        return None;
+    }
+    // Least squares of a polynomial over offsets -m..=m; the coefficients of the
+    // derivative at 0 are row `derivative` of (A^T A)^-1 A^T times derivative!.
+    let a = DMatrix::from_fn(n, order + 1, |row, power| (row as f64 - half_width as f64).powi(power as i32));
+    let normal = a.transpose() * &a;
+    let inverse = normal.try_inverse()?;
+    let projection = inverse * a.transpose();
+    let factorial: f64 = (1..=derivative).map(|k| k as f64).product();
+    Some((0..n).map(|column| projection[(derivative, column)] * factorial).collect())
+}
+
+/// Applies centred coefficients; output is NaN where the window reaches past the ends or
+/// covers a NaN.
+pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec<f64> {
+    let half = coefficients.len() / 2;
+    let mut out = vec![f64::NAN; values.len()];
+    if values.len() < coefficients.len() {
+        return out;
+    }
+    for (i, slot) in out.iter_mut().enumerate().take(values.len() - half).skip(half) {
+        let window = &values[i - half..=i + half];
+        let sum: f64 = window.iter().zip(coefficients).map(|(v, c)| v * c).sum();
+        *slot = sum * scale;
+    }
+    out
+}
+
+/// The Savitzky-Golay first derivative of `values` sampled at `rate_hz`, window
+/// `window_samples` (odd), polynomial `order`.
+pub fn savitzky_golay_derivative(values: &[f64], rate_hz: f64, window_samples: usize, order: usize) -> Option<Vec<f64>> {
+    let coefficients = savitzky_golay_coefficients(window_samples / 2, order, 1)?;
+    Some(convolve_centred(values, &coefficients, rate_hz))
+}
+
+/// Frequency where the derivative filter's gain has fallen 3 dB below an ideal
+/// differentiator's, Hz (found numerically on the coefficients).
+pub fn derivative_cutoff_hz(coefficients: &[f64], rate_hz: f64) -> f64 {
+    let half = (coefficients.len() / 2) as f64;
+    let response = |f: f64| -> f64 {
+        // H(w) = sum c_k e^{-j w k}; for antisymmetric c this is -j sum c_k sin(w k).
+        let w = 2.0 * std::f64::consts::PI * f / rate_hz;
+        let sum: f64 = coefficients
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c * (w * (i as f64 - half)).sin())
+            .sum();
+        sum.abs() * rate_hz / (2.0 * std::f64::consts::PI * f)
+    };
+    let mut f = rate_hz / 2000.0;
+    while f < rate_hz / 2.0 {
+        if response(f) < std::f64::consts::FRAC_1_SQRT_2 {
+            return f;
+        }
+        f += rate_hz / 2000.0;
+    }
+    rate_hz / 2.0
+}
+
+/// Zero-phase moving average of `window` samples (odd); NaN poisons its windows.
+pub fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
+    let window = window.max(1) | 1;
+    let coefficients = vec![1.0 / window as f64; window];
+    convolve_centred(values, &coefficients, 1.0)
+}
+
+/// Least squares `y = X b` (columns of X given), via the normal equations. `None` when
+/// the system is singular.
+pub fn least_squares(columns: &[&[f64]], y: &[f64]) -> Option<(Vec<f64>, f64)> {
+    let n = y.len();
+    let k = columns.len();
+    if n <= k {
+        return None;
+    }
+    let x = DMatrix::from_fn(n, k, |row, column| columns[column][row]);
+    let y = DVector::from_column_slice(y);
+    let normal = x.transpose() * &x;
+    let rhs = x.transpose() * &y;
+    let solution = normal.clone().cholesky()?.solve(&rhs);
+    let residual = &y - &x * &solution;
+    let mean = y.mean();
+    let total: f64 = y.iter().map(|v| (v - mean).powi(2)).sum();
+    let r_squared = if total > 0.0 { 1.0 - residual.norm_squared() / total } else { 0.0 };
+    Some((solution.iter().copied().collect(), r_squared))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quadratic_derivative_coefficients_are_the_classic_ones() {
+        // Order 2, 5 points: (-2, -1, 0, 1, 2) / 10.
+        let c = savitzky_golay_coefficients(2, 2, 1).unwrap();
+        for (got, want) in c.iter().zip([-0.2, -0.1, 0.0, 0.1, 0.2]) {
+            assert!((got - want).abs() < 1e-12, "{c:?}");
+        }
+        // Smoothing, order 2, 5 points: (-3, 12, 17, 12, -3) / 35.
+        let c = savitzky_golay_coefficients(2, 2, 0).unwrap();
+        for (got, want) in c.iter().zip([-3.0, 12.0, 17.0, 12.0, -3.0]) {
+            assert!((got - want / 35.0).abs() < 1e-12);
+        }
+        assert!(savitzky_golay_coefficients(1, 3, 1).is_none(), "3 points cannot fit a cubic");
+    }
+
+    #[test]
+    fn the_derivative_of_a_sine_is_its_cosine() {
+        let rate = 500.0;
+        let f = 2.0;
+        let x: Vec<f64> = (0..1000).map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / rate).sin()).collect();
+        let v = savitzky_golay_derivative(&x, rate, 13, 2).unwrap();
+        for i in 20..980 {
+            let want = 2.0 * std::f64::consts::PI * f * (2.0 * std::f64::consts::PI * f * i as f64 / rate).cos();
+            assert!((v[i] - want).abs() < 0.01 * 2.0 * std::f64::consts::PI * f, "{i}: {} vs {want}", v[i]);
+        }
+        assert!(v[0].is_nan() && v[999].is_nan());
+    }
+
+    #[test]
+    fn nan_poisons_only_its_windows() {
+        let mut x = vec![1.0; 50];
+        x[25] = f64::NAN;
+        let v = savitzky_golay_derivative(&x, 100.0, 5, 2).unwrap();
+        assert!(v[23].is_nan() && v[27].is_nan());
+        assert_eq!(v[22], 0.0);
+        assert_eq!(v[28], 0.0);
+    }
+
+    #[test]
+    fn cutoff_shrinks_with_the_window() {
+        let rate = 500.0;
+        let short = derivative_cutoff_hz(&savitzky_golay_coefficients(3, 2, 1).unwrap(), rate);
+        let long = derivative_cutoff_hz(&savitzky_golay_coefficients(12, 2, 1).unwrap(), rate);
+        assert!(long < short, "{long} < {short}");
+        // A 25-point linear-fit slope at 500 Hz passes about 0.443 * 500 / 25 ~ 9-10 Hz.
+        assert!((5.0..15.0).contains(&long), "{long}");
+    }
+
+    #[test]
+    fn least_squares_recovers_a_line() {
+        let x: Vec<f64> = (0..10).map(f64::from).collect();
+        let ones = vec![1.0; 10];
+        let y: Vec<f64> = x.iter().map(|v| 3.0 * v - 2.0).collect();
+        let (b, r2) = least_squares(&[&x, &ones], &y).unwrap();
+        assert!((b[0] - 3.0).abs() < 1e-9 && (b[1] + 2.0).abs() < 1e-9);
+        assert!((r2 - 1.0).abs() < 1e-12);
+    }
+}
