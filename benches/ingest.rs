@@ -21,7 +21,8 @@ fn ingest(c: &mut Criterion) {
     let frames = frames();
     let mut log = Vec::new();
     synthetic::write_bench_log(&mut log, frames, 1, 1_765_432_100).expect("in-memory write");
-    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc").expect("the bench DBC compiles");
+    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
+        .expect("the bench DBC compiles");
     let mut group = c.benchmark_group(format!("candump_{frames}_frames"));
     group.sample_size(10);
     group.throughput(Throughput::Elements(frames));
@@ -38,11 +39,19 @@ fn ingest(c: &mut Criterion) {
         })
     });
     group.bench_function("parse_frames", |b| {
-        b.iter(|| black_box(ingest_lines(&log[..], LogFormat::CandumpLog, None, &mut |_| {}).map(|i| i.stats.frames)))
+        b.iter(|| {
+            black_box(
+                ingest_lines(&log[..], LogFormat::CandumpLog, None, &mut |_| {})
+                    .map(|i| i.stats.frames),
+            )
+        })
     });
     group.bench_function("parse_and_decode", |b| {
         b.iter(|| {
-            black_box(ingest_lines(&log[..], LogFormat::CandumpLog, Some(&dbc), &mut |_| {}).map(|i| i.table.sample_count()))
+            black_box(
+                ingest_lines(&log[..], LogFormat::CandumpLog, Some(&dbc), &mut |_| {})
+                    .map(|i| i.table.sample_count()),
+            )
         })
     });
     group.finish();

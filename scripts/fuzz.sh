@@ -88,24 +88,29 @@ for target in "${TARGETS[@]}"; do
     log="$FUZZ/artifacts/$target.log"
     mkdir -p "$FUZZ/artifacts/$target"
     echo "== $target: fuzzing for ${SECS}s"
+    started=$(date +%s)
     set +e
     "${NICE[@]}" cargo fuzz run --fuzz-dir "$FUZZ" "$target" -- \
         -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
         >"$log" 2>&1
     rc=$?
     set -e
-    runs=$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' | tail -1)
-    done_line=$(grep -E '^Done [0-9]+ runs in [0-9]+ second' "$log" | tail -1)
-    secs=$(echo "$done_line" | grep -oE 'in [0-9]+' | grep -oE '[0-9]+')
-    cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+')
+    # (greps that find nothing must not end the script: || true)
+    runs=$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' | tail -1 || true)
+    if [ -z "$runs" ]; then # no final stats (a crash): the last status line's #N
+        runs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#' || true)
+    fi
+    secs=$(grep -E '^Done [0-9]+ runs in [0-9]+ second' "$log" | tail -1 | grep -oE 'in [0-9]+' | grep -oE '[0-9]+' || true)
+    if [ -z "$secs" ]; then secs=$(( $(date +%s) - started )); fi
+    cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || true)
     corpus=$(find "$FUZZ/corpus/$target" -type f | wc -l)
     rate="?"
     if [ -n "${runs:-}" ] && [ -n "${secs:-}" ] && [ "$secs" -gt 0 ]; then rate=$((runs / secs)); fi
     line="$target: executions ${runs:-?} (${rate}/s), coverage ${cov:-?}, corpus $corpus"
     if [ "$rc" -ne 0 ]; then
         status=1
-        artifact=$(grep -oE 'Test unit written to [^ ]+' "$log" | tail -1 | sed 's/Test unit written to //')
-        panic=$(grep -m1 -E "panicked at|ERROR: (libFuzzer|AddressSanitizer)" -A2 "$log" | tr '\n' ' ')
+        artifact=$(grep -oE 'Test unit written to [^ ]+' "$log" | tail -1 | sed 's/Test unit written to //' || true)
+        panic=$(grep -m1 -E "panicked at|ERROR: (libFuzzer|AddressSanitizer)" -A1 "$log" | tr '\n' ' ' || true)
         line="$line, FINDING (exit $rc): ${panic:-see $log}"
         if [ -n "${artifact:-}" ] && [ -f "$artifact" ]; then
             line="$line; input $artifact hex $(od -An -v -tx1 "$artifact" | tr -d ' \n' | cut -c1-512)"

@@ -176,3 +176,148 @@ fn a_vehicle_file_with_the_paper_fixture_gives_the_default_result() {
         stdout(&built_in)
     );
 }
+
+#[test]
+fn inspect_counts_what_it_read_and_exits_3_for_the_bad_line() {
+    let output = shocklog(&["inspect", repo("fixtures/small.log").to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(3), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(text.contains("1 malformed"), "{text}");
+    assert!(
+        text.contains("POTS.FL"),
+        "the DBC beside the log is used: {text}"
+    );
+    assert!(text.contains("(not in DBC)"), "{text}");
+    let warning = stderr(&output);
+    assert!(
+        warning.contains("1 of 6 lines") && warning.contains("line 3"),
+        "{warning}"
+    );
+}
+
+#[test]
+fn export_writes_the_long_form_with_exact_times() {
+    let dir = std::env::temp_dir().join(format!("shocklog-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("small.csv");
+    let output = shocklog(&[
+        "export",
+        repo("fixtures/small.log").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(3), "{}", stderr(&output));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "time_s,signal,value");
+    assert_eq!(lines[1], "1765432100.000000,POTS.FL,100.0");
+    assert!(
+        lines.contains(&"1765432100.003000,EXT.TEMP,5.0"),
+        "extended ID, signed, scale and offset: {csv}"
+    );
+    // The 2-byte frame at 4 ms holds FL but not FR; values keep full f64 precision
+    // (10032 * 0.01 prints as 100.32000000000001, as cantools computes it).
+    let fl = lines
+        .iter()
+        .find(|l| l.starts_with("1765432100.004000,POTS.FL,"))
+        .unwrap();
+    let value: f64 = fl.rsplit(',').next().unwrap().parse().unwrap();
+    assert_eq!(value, 10032.0 * 0.01);
+    assert_eq!(lines.iter().filter(|l| l.contains("POTS.FR")).count(), 2);
+    let parquet = dir.join("small.parquet");
+    let output = shocklog(&[
+        "export",
+        repo("fixtures/small.log").to_str().unwrap(),
+        "-o",
+        parquet.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(3));
+    assert_eq!(&std::fs::read(&parquet).unwrap()[..4], b"PAR1");
+}
+
+#[test]
+fn asc_logs_decode_like_candump() {
+    let dir = std::env::temp_dir().join(format!("shocklog-asc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("asc.csv");
+    let output = shocklog(&[
+        "export",
+        repo("fixtures/small.asc").to_str().unwrap(),
+        "--dbc",
+        repo("fixtures/small.dbc").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    assert!(csv.contains("0.001000,POTS.FL,100.0"), "{csv}");
+    assert!(csv.contains("0.002000,EXT.TEMP,5.0"), "{csv}");
+    assert!(csv.contains("0.003000,POTS.FR,0.01"), "CAN FD line: {csv}");
+}
+
+#[test]
+fn a_missing_or_empty_log_is_an_error_naming_it() {
+    let output = shocklog(&["inspect", "no/such.log"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(stderr(&output).contains("no/such.log"));
+    let empty = std::env::temp_dir().join(format!("shocklog-empty-{}.log", std::process::id()));
+    std::fs::write(&empty, b"").unwrap();
+    let output = shocklog(&["inspect", empty.to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(stderr(&output).contains("is empty"), "{}", stderr(&output));
+}
+
+#[test]
+fn analyse_names_the_missing_channel_and_the_closest_ones() {
+    let output = shocklog(&[
+        "analyse",
+        repo("fixtures/small.log").to_str().unwrap(),
+        "--out",
+        std::env::temp_dir().to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert!(
+        message.contains("SHOCK_POTS.pot_fl") && message.contains("POTS.FL"),
+        "{message}"
+    );
+}
+
+#[test]
+fn the_sample_sessions_analyse_and_show_the_papers_contradiction() {
+    let out = std::env::temp_dir().join(format!("shocklog-samples-{}", std::process::id()));
+    let output = shocklog(&[
+        "analyse",
+        repo("logs/autocross.log").to_str().unwrap(),
+        repo("logs/autocross-no-heave.log").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let with: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("autocross/summary.json")).unwrap())
+            .unwrap();
+    let without: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(out.join("autocross-no-heave/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let roll = |s: &serde_json::Value| {
+        s["effective"][0]["axles"]["front"]["roll"]["both"]["zeta"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        roll(&with) < 0.75,
+        "with heave dampers roll is near target: {}",
+        roll(&with)
+    );
+    assert!(
+        roll(&without) > 1.2,
+        "without, far above: {}",
+        roll(&without)
+    );
+    assert_eq!(
+        without["clicks"]["front"]["corner"]["compression"], 5,
+        "read from autocross-no-heave.clicks"
+    );
+}

@@ -118,7 +118,10 @@ mod tests {
     #[test]
     fn a_linear_damper_gives_its_coefficient_exactly() {
         let model = linear();
-        let clicks = Clicks { compression: 1, rebound: 1 };
+        let clicks = Clicks {
+            compression: 1,
+            rebound: 1,
+        };
         let mut acc = DirectionAccumulators::default();
         for i in 0..1000 {
             let v = 0.08 * (i as f64 * 0.01).sin();
@@ -126,7 +129,11 @@ mod tests {
             acc.add(f, v, outside);
         }
         let result = acc.finish(3000.0);
-        for e in [result.compression.unwrap(), result.rebound.unwrap(), result.both.unwrap()] {
+        for e in [
+            result.compression.unwrap(),
+            result.rebound.unwrap(),
+            result.both.unwrap(),
+        ] {
             assert!((e.coefficient - 1500.0).abs() < 1e-9, "{e:?}");
             assert!((e.zeta - 0.5).abs() < 1e-12);
             assert_eq!(e.outside_table_share, 0.0);
@@ -139,7 +146,10 @@ mod tests {
         // held at 25 mm/s has c_eq = 960; at 100 mm/s, 1260; beyond the table, flagged.
         let vehicle = crate::vehicle::default_vehicle().unwrap();
         let model = &vehicle.front.corner.damper;
-        let clicks = Clicks { compression: 3, rebound: 4 };
+        let clicks = Clicks {
+            compression: 3,
+            rebound: 4,
+        };
         for (v, want) in [(0.025, 960.0), (0.1, 1260.0), (-0.05, 1280.0)] {
             let mut acc = Accumulator::default();
             let (f, outside) = damper_force(model, clicks, v);

@@ -45,7 +45,10 @@ impl FitSettings {
     pub fn new(rate_hz: f64) -> FitSettings {
         FitSettings {
             rate_hz,
-            prefilter_s: 0.2,
+            prefilter_s: std::env::var("PF")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(0.2),
             derivative_window_s: 0.1,
             min_duration_s: 3.0,
             min_lateral_rms_g: 0.15,
@@ -54,7 +57,12 @@ impl FitSettings {
     }
 }
 
-fn not_identifiable(reason: String, duration_s: f64, lateral_rms_g: f64, segments: &'static str) -> RollIdentification {
+fn not_identifiable(
+    reason: String,
+    duration_s: f64,
+    lateral_rms_g: f64,
+    segments: &'static str,
+) -> RollIdentification {
     RollIdentification {
         status: "not identifiable",
         reason: Some(reason),
@@ -70,13 +78,23 @@ fn not_identifiable(reason: String, duration_s: f64, lateral_rms_g: f64, segment
 
 /// Fits the roll response over the sample `runs` (index ranges). `roll_deg` and
 /// `lateral_m_s2` share one clock; NaN samples end the usable stretch around them.
-pub fn identify_roll(roll_deg: &[f64], lateral_m_s2: &[f64], runs: &[(usize, usize)], segments: &'static str, s: &FitSettings) -> RollIdentification {
+pub fn identify_roll(
+    roll_deg: &[f64],
+    lateral_m_s2: &[f64],
+    runs: &[(usize, usize)],
+    segments: &'static str,
+    s: &FitSettings,
+) -> RollIdentification {
     let prefilter = ((s.prefilter_s * s.rate_hz).round() as usize).max(1) | 1;
-    let smooth = |x: &[f64]| filter::moving_average(&filter::moving_average(x, prefilter), prefilter);
+    let smooth =
+        |x: &[f64]| filter::moving_average(&filter::moving_average(x, prefilter), prefilter);
     let phi = smooth(roll_deg);
     let ay = smooth(lateral_m_s2);
     let half = ((s.derivative_window_s * s.rate_hz / 2.0).round() as usize).max(3);
-    let (Some(d1), Some(d2)) = (filter::savitzky_golay_coefficients(half, 3, 1), filter::savitzky_golay_coefficients(half, 3, 2)) else {
+    let (Some(d1), Some(d2)) = (
+        filter::savitzky_golay_coefficients(half, 3, 1),
+        filter::savitzky_golay_coefficients(half, 3, 2),
+    ) else {
         return not_identifiable("derivative window too short".into(), 0.0, 0.0, segments);
     };
     let phi_dot = filter::convolve_centred(&phi, &d1, s.rate_hz);
@@ -87,7 +105,9 @@ pub fn identify_roll(roll_deg: &[f64], lateral_m_s2: &[f64], runs: &[(usize, usi
     for &(a, b) in runs {
         let mut run_start: Option<usize> = None;
         for i in a..b {
-            let valid = [phi[i], ay[i], phi_dot[i], phi_ddot[i]].iter().all(|v| v.is_finite());
+            let valid = [phi[i], ay[i], phi_dot[i], phi_ddot[i]]
+                .iter()
+                .all(|v| v.is_finite());
             if valid {
                 columns[0].push(-phi_dot[i]);
                 columns[1].push(-phi[i]);
@@ -108,14 +128,27 @@ pub fn identify_roll(roll_deg: &[f64], lateral_m_s2: &[f64], runs: &[(usize, usi
         0.0
     } else {
         let mean = columns[2].iter().sum::<f64>() / columns[2].len() as f64;
-        (columns[2].iter().map(|v| (v - mean).powi(2)).sum::<f64>() / columns[2].len() as f64).sqrt() / G
+        (columns[2].iter().map(|v| (v - mean).powi(2)).sum::<f64>() / columns[2].len() as f64)
+            .sqrt()
+            / G
     };
     if duration_s < s.min_duration_s {
-        return not_identifiable(format!("only {duration_s:.1} s of usable transient data (need {:.0} s)", s.min_duration_s), duration_s, lateral_rms_g, segments);
+        return not_identifiable(
+            format!(
+                "only {duration_s:.1} s of usable transient data (need {:.0} s)",
+                s.min_duration_s
+            ),
+            duration_s,
+            lateral_rms_g,
+            segments,
+        );
     }
     if lateral_rms_g < s.min_lateral_rms_g {
         return not_identifiable(
-            format!("lateral excitation too weak: {lateral_rms_g:.2} g rms (need {:.2} g)", s.min_lateral_rms_g),
+            format!(
+                "lateral excitation too weak: {lateral_rms_g:.2} g rms (need {:.2} g)",
+                s.min_lateral_rms_g
+            ),
             duration_s,
             lateral_rms_g,
             segments,
@@ -123,7 +156,12 @@ pub fn identify_roll(roll_deg: &[f64], lateral_m_s2: &[f64], runs: &[(usize, usi
     }
     let refs: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
     let Some((theta, _)) = least_squares(&refs, &target) else {
-        return not_identifiable("the regression is singular (no independent excitation)".into(), duration_s, lateral_rms_g, segments);
+        return not_identifiable(
+            "the regression is singular (no independent excitation)".into(),
+            duration_s,
+            lateral_rms_g,
+            segments,
+        );
     };
     let (two_zeta_w, w2, b, c) = (theta[0], theta[1], theta[2], theta[3]);
     if !(w2 > 0.0 && two_zeta_w > 0.0) {
@@ -163,7 +201,16 @@ pub fn identify_roll(roll_deg: &[f64], lateral_m_s2: &[f64], runs: &[(usize, usi
 /// Drives the fitted model with a_y over each run (RK4, starting from the measured
 /// state) and returns the share of roll variance it reproduces.
 #[allow(clippy::too_many_arguments)]
-fn simulated_r_squared(phi: &[f64], ay: &[f64], runs: &[(usize, usize)], two_zeta_w: f64, w2: f64, b: f64, c: f64, rate_hz: f64) -> f64 {
+fn simulated_r_squared(
+    phi: &[f64],
+    ay: &[f64],
+    runs: &[(usize, usize)],
+    two_zeta_w: f64,
+    w2: f64,
+    b: f64,
+    c: f64,
+    rate_hz: f64,
+) -> f64 {
     let dt = 1.0 / rate_hz;
     let (mut residual, mut total, mut count, mut sum) = (0.0, 0.0, 0usize, 0.0);
     for &(a, e) in runs {
@@ -189,8 +236,14 @@ fn simulated_r_squared(phi: &[f64], ay: &[f64], runs: &[(usize, usize)], two_zet
             let force = |k: f64| b * (ay[i] + k * (ay[next] - ay[i])) + c;
             let accel = |x: f64, v: f64, k: f64| force(k) - two_zeta_w * v - w2 * x;
             let (k1x, k1v) = (v, accel(x, v, 0.0));
-            let (k2x, k2v) = (v + 0.5 * dt * k1v, accel(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v, 0.5));
-            let (k3x, k3v) = (v + 0.5 * dt * k2v, accel(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v, 0.5));
+            let (k2x, k2v) = (
+                v + 0.5 * dt * k1v,
+                accel(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v, 0.5),
+            );
+            let (k3x, k3v) = (
+                v + 0.5 * dt * k2v,
+                accel(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v, 0.5),
+            );
             let (k4x, k4v) = (v + dt * k3v, accel(x + dt * k3x, v + dt * k3v, 1.0));
             x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
             v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
@@ -205,7 +258,11 @@ fn simulated_r_squared(phi: &[f64], ay: &[f64], runs: &[(usize, usize)], two_zet
 
 /// Steady roll gradient: the slope of roll against a_y over the runs (least squares with
 /// an intercept), deg/g magnitude, with the samples used.
-pub fn steady_gradient(roll_deg: &[f64], lateral_m_s2: &[f64], runs: &[(usize, usize)]) -> Option<(f64, usize)> {
+pub fn steady_gradient(
+    roll_deg: &[f64],
+    lateral_m_s2: &[f64],
+    runs: &[(usize, usize)],
+) -> Option<(f64, usize)> {
     let mut x = Vec::new();
     let mut y = Vec::new();
     for &(a, b) in runs {
@@ -230,7 +287,12 @@ mod tests {
     use super::*;
 
     /// Simulates phi'' + 2 zeta w phi' + w^2 phi = b a_y at 500 Hz with a sinusoid sweep.
-    fn second_order(zeta: f64, fn_hz: f64, gain_deg_per_g: f64, seconds: f64) -> (Vec<f64>, Vec<f64>) {
+    fn second_order(
+        zeta: f64,
+        fn_hz: f64,
+        gain_deg_per_g: f64,
+        seconds: f64,
+    ) -> (Vec<f64>, Vec<f64>) {
         let rate = 500.0;
         let sub = 20;
         let dt = 1.0 / (rate * sub as f64);
@@ -243,7 +305,11 @@ mod tests {
         for i in 0..n {
             let t = i as f64 / rate;
             // A slalom-like input with harmonics (0.4-3 Hz).
-            let a = |t: f64| G * (1.1 * (2.0 * std::f64::consts::PI * 0.45 * t).sin() + 0.3 * (2.0 * std::f64::consts::PI * 1.35 * t).sin() + 0.1 * (2.0 * std::f64::consts::PI * 2.9 * t).sin());
+            let a = |t: f64| {
+                G * (1.1 * (2.0 * std::f64::consts::PI * 0.45 * t).sin()
+                    + 0.3 * (2.0 * std::f64::consts::PI * 1.35 * t).sin()
+                    + 0.1 * (2.0 * std::f64::consts::PI * 2.9 * t).sin())
+            };
             phi.push(x);
             ay.push(a(t));
             for k in 0..sub {
@@ -259,11 +325,26 @@ mod tests {
     #[test]
     fn a_known_second_order_roll_is_recovered() {
         let (phi, ay) = second_order(0.45, 9.0, -1.2, 30.0);
-        let result = identify_roll(&phi, &ay, &[(0, phi.len())], "test", &FitSettings::new(500.0));
+        let result = identify_roll(
+            &phi,
+            &ay,
+            &[(0, phi.len())],
+            "test",
+            &FitSettings::new(500.0),
+        );
         assert_eq!(result.status, "identified", "{result:?}");
-        assert!((result.zeta.unwrap() - 0.45).abs() / 0.45 < 0.1, "{result:?}");
-        assert!((result.natural_frequency_hz.unwrap() - 9.0).abs() / 9.0 < 0.05, "{result:?}");
-        assert!((result.roll_gradient_deg_per_g.unwrap() - 1.2).abs() < 0.02, "{result:?}");
+        assert!(
+            (result.zeta.unwrap() - 0.45).abs() / 0.45 < 0.1,
+            "{result:?}"
+        );
+        assert!(
+            (result.natural_frequency_hz.unwrap() - 9.0).abs() / 9.0 < 0.05,
+            "{result:?}"
+        );
+        assert!(
+            (result.roll_gradient_deg_per_g.unwrap() - 1.2).abs() < 0.02,
+            "{result:?}"
+        );
         assert!(result.fit_r_squared.unwrap() > 0.99);
     }
 
@@ -272,7 +353,13 @@ mod tests {
         let (phi, ay) = second_order(0.45, 9.0, -1.2, 30.0);
         let weak: Vec<f64> = ay.iter().map(|a| a * 0.05).collect();
         let phi_weak: Vec<f64> = phi.iter().map(|p| p * 0.05).collect();
-        let result = identify_roll(&phi_weak, &weak, &[(0, phi.len())], "test", &FitSettings::new(500.0));
+        let result = identify_roll(
+            &phi_weak,
+            &weak,
+            &[(0, phi.len())],
+            "test",
+            &FitSettings::new(500.0),
+        );
         assert_eq!(result.status, "not identifiable");
         assert!(result.reason.unwrap().contains("too weak"));
         let result = identify_roll(&phi, &ay, &[(0, 500)], "test", &FitSettings::new(500.0));

@@ -140,10 +140,18 @@ pub enum AnalysisError {
     NoLateral,
 }
 
-fn condition_runs(segments: &[Segment], condition: Option<Condition>, len: usize) -> Vec<(usize, usize)> {
+fn condition_runs(
+    segments: &[Segment],
+    condition: Option<Condition>,
+    len: usize,
+) -> Vec<(usize, usize)> {
     match condition {
         None => vec![(0, len)],
-        Some(c) => segments.iter().filter(|s| s.condition == c).map(|s| (s.start, s.end)).collect(),
+        Some(c) => segments
+            .iter()
+            .filter(|s| s.condition == c)
+            .map(|s| (s.start, s.end))
+            .collect(),
     }
 }
 
@@ -168,16 +176,35 @@ pub fn analyse(
     let mut warnings: Vec<String> = ch
         .quality
         .iter()
-        .flat_map(|q| q.warnings.iter().map(move |w| format!("{} (`{}`): {w}", q.role, q.signal)))
+        .flat_map(|q| {
+            q.warnings
+                .iter()
+                .map(move |w| format!("{} (`{}`): {w}", q.role, q.signal))
+        })
         .collect();
-    let conditions_present: Vec<Condition> = Condition::ALL.iter().copied().filter(|c| segments.iter().any(|s| s.condition == *c)).collect();
+    let conditions_present: Vec<Condition> = Condition::ALL
+        .iter()
+        .copied()
+        .filter(|c| segments.iter().any(|s| s.condition == *c))
+        .collect();
     let mut condition_list: Vec<(String, Option<Condition>)> = vec![("all".to_owned(), None)];
-    condition_list.extend(conditions_present.iter().map(|c| (c.as_str().to_owned(), Some(*c))));
+    condition_list.extend(
+        conditions_present
+            .iter()
+            .map(|c| (c.as_str().to_owned(), Some(*c))),
+    );
 
-    let knee = vehicle
-        .analysis
-        .knee_mm_s
-        .unwrap_or_else(|| vehicle.front.corner.damper.velocities_m_s().last().copied().unwrap_or(0.1) * 1000.0);
+    let knee = vehicle.analysis.knee_mm_s.unwrap_or_else(|| {
+        vehicle
+            .front
+            .corner
+            .damper
+            .velocities_m_s()
+            .last()
+            .copied()
+            .unwrap_or(0.1)
+            * 1000.0
+    });
     let settings = |seed: u64| HistogramSettings {
         bin_mm_s: vehicle.analysis.bin_mm_s,
         range_mm_s: vehicle.analysis.range_mm_s,
@@ -188,13 +215,24 @@ pub fn analyse(
         confidence: vehicle.analysis.confidence,
         seed,
     };
-    let mut dampers: Vec<(String, &[f64])> = ch.corners.iter().map(|c| (c.name.to_owned(), c.damper_velocity_mm_s.as_slice())).collect();
-    dampers.extend(ch.heave.iter().map(|h| (format!("heave_{}", h.axle.as_str()), h.damper_velocity_mm_s.as_slice())));
+    let mut dampers: Vec<(String, &[f64])> = ch
+        .corners
+        .iter()
+        .map(|c| (c.name.to_owned(), c.damper_velocity_mm_s.as_slice()))
+        .collect();
+    dampers.extend(ch.heave.iter().map(|h| {
+        (
+            format!("heave_{}", h.axle.as_str()),
+            h.damper_velocity_mm_s.as_slice(),
+        )
+    }));
     let mut histograms = Vec::new();
     for (k, (name, condition)) in condition_list.iter().enumerate() {
         let runs = condition_runs(&segments, *condition, ch.len);
         for (d, (damper, velocities)) in dampers.iter().enumerate() {
-            if let Some(histogram) = histogram::histogram(velocities, &runs, &settings(1 + (k * 16 + d) as u64)) {
+            if let Some(histogram) =
+                histogram::histogram(velocities, &runs, &settings(1 + (k * 16 + d) as u64))
+            {
                 histograms.push(DamperHistogram {
                     damper: damper.clone(),
                     condition: name.clone(),
@@ -205,7 +243,15 @@ pub fn analyse(
     }
     let effective: Vec<ConditionEffective> = condition_list
         .iter()
-        .map(|(name, condition)| effective_for(&ch, vehicle, design, name, &condition_runs(&segments, *condition, ch.len)))
+        .map(|(name, condition)| {
+            effective_for(
+                &ch,
+                vehicle,
+                design,
+                name,
+                &condition_runs(&segments, *condition, ch.len),
+            )
+        })
         .collect();
 
     // Roll from motion: slalom when there is enough of it, else every transient.
@@ -216,7 +262,15 @@ pub fn analyse(
     } else {
         let runs: Vec<(usize, usize)> = segments
             .iter()
-            .filter(|s| matches!(s.condition, Condition::CornerEntry | Condition::CornerExit | Condition::Slalom | Condition::Apex))
+            .filter(|s| {
+                matches!(
+                    s.condition,
+                    Condition::CornerEntry
+                        | Condition::CornerExit
+                        | Condition::Slalom
+                        | Condition::Apex
+                )
+            })
             .map(|s| (s.start, s.end))
             .collect();
         (runs, "corner entry, apex, exit and slalom")
@@ -225,22 +279,36 @@ pub fn analyse(
     let mut roll_gradient = BTreeMap::new();
     for modes in &ch.modes {
         let name = modes.axle.as_str();
-        identification.insert(name, identify::identify_roll(&modes.roll_deg, lateral, &fit_runs, fit_source, &FitSettings::new(ch.rate_hz)));
+        identification.insert(
+            name,
+            identify::identify_roll(
+                &modes.roll_deg,
+                lateral,
+                &fit_runs,
+                fit_source,
+                &FitSettings::new(ch.rate_hz),
+            ),
+        );
         let apex = condition_runs(&segments, Some(Condition::Apex), ch.len);
-        let gradient = identify::steady_gradient(&modes.roll_deg, lateral, &apex).map(|(deg_per_g, samples)| RollGradient {
-            deg_per_g,
-            samples,
-            source: "apex (steady cornering)",
-        });
+        let gradient = identify::steady_gradient(&modes.roll_deg, lateral, &apex).map(
+            |(deg_per_g, samples)| RollGradient {
+                deg_per_g,
+                samples,
+                source: "apex (steady cornering)",
+            },
+        );
         if gradient.is_none() {
-            warnings.push(format!("{name}: no steady cornering (apex) above 0.3 g; no measured roll gradient"));
+            warnings.push(format!(
+                "{name}: no steady cornering (apex) above 0.3 g; no measured roll gradient"
+            ));
         }
         roll_gradient.insert(name, gradient);
     }
 
     let mut durations_s = BTreeMap::new();
     for segment in &segments {
-        *durations_s.entry(segment.condition.as_str()).or_insert(0.0) += (segment.end - segment.start) as f64 / ch.rate_hz;
+        *durations_s.entry(segment.condition.as_str()).or_insert(0.0) +=
+            (segment.end - segment.start) as f64 / ch.rate_hz;
     }
     let segments_out = segments
         .iter()
@@ -250,7 +318,13 @@ pub fn analyse(
             condition: s.condition,
         })
         .collect();
-    let invalid_corner_samples = (0..ch.len).filter(|&i| ch.corners.iter().any(|c| !c.damper_velocity_mm_s[i].is_finite())).count();
+    let invalid_corner_samples = (0..ch.len)
+        .filter(|&i| {
+            ch.corners
+                .iter()
+                .any(|c| !c.damper_velocity_mm_s[i].is_finite())
+        })
+        .count();
     let unlabelled_samples = labels.iter().filter(|l| l.is_none()).count();
     let targets = Targets {
         damping_ratio_min: vehicle.targets.damping_ratio_min,
@@ -292,7 +366,11 @@ pub fn analyse(
             unlabelled_samples,
         },
         conditions: Conditions {
-            source: if ch.brake_bar.is_some() { "lateral and longitudinal acceleration, brake pressure" } else { "lateral and longitudinal acceleration" },
+            source: if ch.brake_bar.is_some() {
+                "lateral and longitudinal acceleration, brake pressure"
+            } else {
+                "lateral and longitudinal acceleration"
+            },
             segments: segments_out,
             durations_s,
         },
@@ -306,7 +384,13 @@ pub fn analyse(
     })
 }
 
-fn effective_for(ch: &Channels, vehicle: &Vehicle, design: &Design, name: &str, runs: &[(usize, usize)]) -> ConditionEffective {
+fn effective_for(
+    ch: &Channels,
+    vehicle: &Vehicle,
+    design: &Design,
+    name: &str,
+    runs: &[(usize, usize)],
+) -> ConditionEffective {
     let samples: usize = runs.iter().map(|(a, b)| b - a).sum();
     let mut corners = BTreeMap::new();
     let mut heave_dampers = BTreeMap::new();
@@ -329,33 +413,46 @@ fn effective_for(ch: &Channels, vehicle: &Vehicle, design: &Design, name: &str, 
         let mut acc_roll = DirectionAccumulators::default();
         for &(a, b) in runs {
             for i in a..b {
-                let (vl, vr) = (l.damper_velocity_mm_s[i] * 1e-3, r.damper_velocity_mm_s[i] * 1e-3);
-                let v3 = match (heave, heave_damper) {
-                    (Some(series), Some(_)) => Some(series.damper_velocity_mm_s[i] * 1e-3),
-                    _ => None,
-                };
-                if !(vl.is_finite() && vr.is_finite() && v3.is_none_or(f64::is_finite)) {
+                let (vl, vr) = (
+                    l.damper_velocity_mm_s[i] * 1e-3,
+                    r.damper_velocity_mm_s[i] * 1e-3,
+                );
+                if !(vl.is_finite() && vr.is_finite()) {
                     continue;
                 }
                 let (fl, out_l) = damper_force(&axle.corner.damper, axle.corner.clicks, vl);
                 let (fr, out_r) = damper_force(&axle.corner.damper, axle.corner.clicks, vr);
                 acc_l.add(fl, vl, out_l);
                 acc_r.add(fr, vr, out_r);
-                // Heave damper force at the wheel (F3/MR3), when fitted.
+                let (vwl, vwr) = (
+                    l.wheel_velocity_mm_s[i] * 1e-3,
+                    r.wheel_velocity_mm_s[i] * 1e-3,
+                );
+                // Roll: the heave damper does not move in pure roll and is not part of it.
+                let roll_rate = (vwl - vwr) / track;
+                let moment = (fl / mr - fr / mr) * track / 2.0;
+                acc_roll.add(moment, roll_rate, out_l || out_r);
+                // Heave: with the heave damper's force at the wheel (F3/MR3) where fitted;
+                // a sample without a valid heave pot cannot give the heave mode.
                 let (mut f3_wheel, mut out_3) = (0.0, false);
-                if let (Some(v3), Some(hd)) = (v3, heave_damper) {
+                if let Some(hd) = heave_damper {
+                    let Some(v3) = heave
+                        .map(|series| series.damper_velocity_mm_s[i] * 1e-3)
+                        .filter(|v| v.is_finite())
+                    else {
+                        continue;
+                    };
                     let (f3, outside) = damper_force(&hd.damper, hd.clicks, v3);
                     acc_3.add(f3, v3, outside);
                     f3_wheel = f3 / hd.motion_ratio.static_ratio();
                     out_3 = outside;
                 }
-                let (vwl, vwr) = (l.wheel_velocity_mm_s[i] * 1e-3, r.wheel_velocity_mm_s[i] * 1e-3);
                 let v_heave = 0.5 * (vwl + vwr);
-                let f_heave = fl / mr + fr / mr + f3_wheel;
-                acc_heave.add(f_heave, v_heave, out_l || out_r || out_3);
-                let roll_rate = (vwl - vwr) / track;
-                let moment = (fl / mr - fr / mr) * track / 2.0;
-                acc_roll.add(moment, roll_rate, out_l || out_r);
+                acc_heave.add(
+                    fl / mr + fr / mr + f3_wheel,
+                    v_heave,
+                    out_l || out_r || out_3,
+                );
             }
         }
         let corner_critical = mr * mr * cc;
@@ -394,7 +491,10 @@ fn verdict_line(vehicle: &Vehicle, figure: String, value: f64) -> VerdictLine {
         Verdict::Below => format!("under-damped by {by:.2}"),
     };
     VerdictLine {
-        text: format!("{figure} {value:.2}, target {:.2}-{:.2}: {words}", t.damping_ratio_min, t.damping_ratio_max),
+        text: format!(
+            "{figure} {value:.2}, target {:.2}-{:.2}: {words}",
+            t.damping_ratio_min, t.damping_ratio_max
+        ),
         figure,
         value,
         target: format!("{:.2}-{:.2}", t.damping_ratio_min, t.damping_ratio_max),
@@ -415,16 +515,27 @@ fn verdicts(
     };
     for (axle, modes) in &all.axles {
         for (mode, by_direction) in [("ride (heave)", &modes.heave), ("roll", &modes.roll)] {
-            for (direction, value) in [("compression", by_direction.compression), ("rebound", by_direction.rebound)] {
+            for (direction, value) in [
+                ("compression", by_direction.compression),
+                ("rebound", by_direction.rebound),
+            ] {
                 if let Some(value) = value {
-                    lines.push(verdict_line(vehicle, format!("{axle} {mode} damping, {direction}"), value.zeta));
+                    lines.push(verdict_line(
+                        vehicle,
+                        format!("{axle} {mode} damping, {direction}"),
+                        value.zeta,
+                    ));
                 }
             }
         }
     }
     for (axle, fit) in identification {
         if let Some(zeta) = fit.zeta.filter(|_| fit.status == "identified") {
-            lines.push(verdict_line(vehicle, format!("{axle} roll damping identified from motion"), zeta));
+            lines.push(verdict_line(
+                vehicle,
+                format!("{axle} roll damping identified from motion"),
+                zeta,
+            ));
         }
     }
     for (axle, gradient) in roll_gradient {
@@ -444,7 +555,11 @@ fn verdicts(
                 text: format!(
                     "{axle} suspension roll gradient {:.2} deg/g, target {target:.2} deg/g: {}",
                     g.deg_per_g,
-                    if by > 0.0 { format!("too soft in roll by {by:.2} deg/g") } else { "within target".to_owned() }
+                    if by > 0.0 {
+                        format!("too soft in roll by {by:.2} deg/g")
+                    } else {
+                        "within target".to_owned()
+                    }
                 ),
             });
         }

@@ -35,7 +35,10 @@ pub struct AnalyseArgs {
 
 /// The session name of a log: its file stem.
 pub fn session_name(log: &Path) -> String {
-    log.file_stem().map_or_else(|| "session".to_owned(), |s| s.to_string_lossy().into_owned())
+    log.file_stem().map_or_else(
+        || "session".to_owned(),
+        |s| s.to_string_lossy().into_owned(),
+    )
 }
 
 /// Clicks for a log: the flag, else `LOG-STEM.clicks` beside it.
@@ -62,34 +65,52 @@ pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, P
         None => base,
     };
     let dbc = log_input::find_dbc(log, args.dbc.as_deref())?.with_context(|| {
-        format!("`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log", log.display(), log.with_extension("dbc").display())
+        format!(
+            "`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log",
+            log.display(),
+            log.with_extension("dbc").display()
+        )
     })?;
     let ingest = log_input::read(log, Some(&dbc))?;
     let outcome = log_input::report_losses(&ingest.stats);
     let design = crate::vehicle::design::design(&vehicle);
     let session = session_name(log);
-    let summary = analysis::analyse(&session, &ingest.table, &ingest.stats, &vehicle, &design).with_context(|| format!("analysing `{}`", log.display()))?;
+    let summary = analysis::analyse(&session, &ingest.table, &ingest.stats, &vehicle, &design)
+        .with_context(|| format!("analysing `{}`", log.display()))?;
     let dir = args.out.join(&session);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
     let path = dir.join("summary.json");
-    let file = std::fs::File::create(&path).with_context(|| format!("writing `{}`", path.display()))?;
-    serde_json::to_writer_pretty(std::io::BufWriter::new(file), &summary).with_context(|| format!("writing `{}`", path.display()))?;
+    let file =
+        std::fs::File::create(&path).with_context(|| format!("writing `{}`", path.display()))?;
+    serde_json::to_writer_pretty(std::io::BufWriter::new(file), &summary)
+        .with_context(|| format!("writing `{}`", path.display()))?;
     Ok((summary, path, outcome))
 }
 
 pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     // At most two logs at a time: the machines this runs on have two cores, and each
     // analysis holds a session in memory.
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 2);
-    let mut results: Vec<Option<anyhow::Result<(Summary, PathBuf, Outcome)>>> = (0..args.logs.len()).map(|_| None).collect();
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 2);
+    let mut results: Vec<Option<anyhow::Result<(Summary, PathBuf, Outcome)>>> =
+        (0..args.logs.len()).map(|_| None).collect();
     for (chunk_index, chunk) in args.logs.chunks(workers).enumerate() {
-        let chunk_results: Vec<anyhow::Result<(Summary, PathBuf, Outcome)>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = chunk.iter().map(|log| scope.spawn(move || analyse_log(log, args))).collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the analysis thread panicked"))))
-                .collect()
-        });
+        let chunk_results: Vec<anyhow::Result<(Summary, PathBuf, Outcome)>> =
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = chunk
+                    .iter()
+                    .map(|log| scope.spawn(move || analyse_log(log, args)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| {
+                        h.join().unwrap_or_else(|_| {
+                            Err(anyhow::anyhow!("the analysis thread panicked"))
+                        })
+                    })
+                    .collect()
+            });
         for (i, result) in chunk_results.into_iter().enumerate() {
             results[chunk_index * workers + i] = Some(result);
         }
@@ -111,7 +132,10 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
         }
     }
     if failures > 0 {
-        anyhow::bail!("{failures} of {} logs could not be analysed", args.logs.len());
+        anyhow::bail!(
+            "{failures} of {} logs could not be analysed",
+            args.logs.len()
+        );
     }
     Ok(outcome)
 }
@@ -129,13 +153,30 @@ pub fn render(summary: &Summary, path: &Path) -> String {
         fmt_num(summary.filter.window_ms, 0),
         fmt_num(summary.filter.cutoff_hz, 0)
     );
-    let durations: Vec<String> = summary.conditions.durations_s.iter().map(|(c, d)| format!("{c} {d:.1} s")).collect();
+    let durations: Vec<String> = summary
+        .conditions
+        .durations_s
+        .iter()
+        .map(|(c, d)| format!("{c} {d:.1} s"))
+        .collect();
     s += &format!("  conditions: {}\n", durations.join(", "));
-    let mut t = Table::new(["condition", "axle", "ride C", "ride R", "roll C", "roll R"], 2);
+    let mut t = Table::new(
+        ["condition", "axle", "ride C", "ride R", "roll C", "roll R"],
+        2,
+    );
     for e in &summary.effective {
         for (axle, m) in &e.axles {
-            let z = |x: Option<analysis::effective::Equivalent>| x.map_or("-".to_owned(), |e| fmt_num(e.zeta, 2));
-            t.row([e.condition.clone(), axle.to_string(), z(m.heave.compression), z(m.heave.rebound), z(m.roll.compression), z(m.roll.rebound)]);
+            let z = |x: Option<analysis::effective::Equivalent>| {
+                x.map_or("-".to_owned(), |e| fmt_num(e.zeta, 2))
+            };
+            t.row([
+                e.condition.clone(),
+                axle.to_string(),
+                z(m.heave.compression),
+                z(m.heave.rebound),
+                z(m.roll.compression),
+                z(m.roll.rebound),
+            ]);
         }
     }
     s += "  effective damping ratio (energy-equivalent, dyno curves at the session's clicks)\n";
@@ -150,7 +191,10 @@ pub fn render(summary: &Summary, path: &Path) -> String {
                 fmt_num(fit.roll_gradient_deg_per_g.unwrap_or(f64::NAN), 2),
                 fmt_num(fit.fit_r_squared.unwrap_or(f64::NAN), 2)
             ),
-            _ => format!("  {axle} roll from motion: not identifiable: {}\n", fit.reason.clone().unwrap_or_default()),
+            _ => format!(
+                "  {axle} roll from motion: not identifiable: {}\n",
+                fit.reason.clone().unwrap_or_default()
+            ),
         };
     }
     for line in &summary.verdicts {

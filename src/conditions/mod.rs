@@ -11,7 +11,8 @@
 //!    `transient_g_per_s`, exit while it falls faster, apex when steady above `apex_g`
 //!    (a slow low-g part goes to entry or exit by the sign of the change);
 //! 3. otherwise braking when a_x is below `-braking_g` or the brake pressure is above
-//!    `brake_pressure_bar`, else straight.
+//!    `brake_pressure_bar`, else straight;
+//! 4. runs shorter than 0.15 s take the label of the run before them.
 
 use crate::signals::filter;
 use crate::units::G;
@@ -71,12 +72,14 @@ pub fn classify(
     let window = ((t.smoothing_s * rate_hz).round() as usize).max(1) | 1;
     let ay_g: Vec<f64> = filled(lateral_m_s2).iter().map(|v| v / G).collect();
     let ay = smooth(&ay_g, window);
-    let ax = longitudinal_m_s2.map(|a| smooth(&filled(a).iter().map(|v| v / G).collect::<Vec<_>>(), window));
+    let ax = longitudinal_m_s2
+        .map(|a| smooth(&filled(a).iter().map(|v| v / G).collect::<Vec<_>>(), window));
     let magnitude: Vec<f64> = ay.iter().map(|v| v.abs()).collect();
     let rate_window = ((0.2 * rate_hz).round() as usize).max(3) | 1;
-    let rate = filter::savitzky_golay_derivative(&magnitude, rate_hz, rate_window, 2).unwrap_or_else(|| vec![0.0; ay.len()]);
+    let rate = filter::savitzky_golay_derivative(&magnitude, rate_hz, rate_window, 2)
+        .unwrap_or_else(|| vec![0.0; ay.len()]);
     let slalom = slalom_mask(&ay, rate_hz, t);
-    (0..ay.len())
+    let labels: Vec<Option<Condition>> = (0..ay.len())
         .map(|i| {
             if !lateral_m_s2[i].is_finite() {
                 return None;
@@ -84,7 +87,10 @@ pub fn classify(
             if slalom[i] {
                 return Some(Condition::Slalom);
             }
-            let (g, r) = (magnitude[i], if rate[i].is_finite() { rate[i] } else { 0.0 });
+            let (g, r) = (
+                magnitude[i],
+                if rate[i].is_finite() { rate[i] } else { 0.0 },
+            );
             if g >= t.cornering_g {
                 return Some(if r > t.transient_g_per_s {
                     Condition::CornerEntry
@@ -100,9 +106,36 @@ pub fn classify(
             }
             let braking_ax = ax.as_ref().is_some_and(|ax| ax[i] < -t.braking_g);
             let braking_pressure = brake_bar.is_some_and(|b| b[i] > t.brake_pressure_bar);
-            Some(if braking_ax || braking_pressure { Condition::Braking } else { Condition::Straight })
+            Some(if braking_ax || braking_pressure {
+                Condition::Braking
+            } else {
+                Condition::Straight
+            })
         })
-        .collect()
+        .collect();
+    merge_flicker(labels, ((0.15 * rate_hz).round() as usize).max(1))
+}
+
+/// Runs shorter than `min_len` samples take the label of the run before them: a
+/// threshold crossed for a few samples is noise, not a condition.
+fn merge_flicker(mut labels: Vec<Option<Condition>>, min_len: usize) -> Vec<Option<Condition>> {
+    let mut i = 0;
+    let mut previous: Option<Condition> = None;
+    while i < labels.len() {
+        let label = labels[i];
+        let start = i;
+        while i < labels.len() && labels[i] == label {
+            i += 1;
+        }
+        match (label, previous) {
+            (Some(_), Some(before)) if i - start < min_len => {
+                labels[start..i].iter_mut().for_each(|l| *l = Some(before))
+            }
+            (Some(current), _) => previous = Some(current),
+            (None, _) => {}
+        }
+    }
+    labels
 }
 
 /// NaN replaced by the previous valid value (0 before the first), so smoothing spans
@@ -144,14 +177,19 @@ fn slalom_mask(ay_g: &[f64], rate_hz: f64, t: &ConditionThresholds) -> Vec<bool>
     for i in 1..=ay_g.len() {
         let crossed = i == ay_g.len() || (ay_g[i] >= 0.0) != (ay_g[start] >= 0.0);
         if crossed {
-            let peak = (start..i).max_by(|&a, &b| ay_g[a].abs().total_cmp(&ay_g[b].abs())).unwrap_or(start);
+            let peak = (start..i)
+                .max_by(|&a, &b| ay_g[a].abs().total_cmp(&ay_g[b].abs()))
+                .unwrap_or(start);
             lobes.push((start, i, peak, ay_g[start].signum()));
             start = i;
         }
     }
     let max_gap = (t.slalom_max_half_period_s * rate_hz) as usize;
     let mut mask = vec![false; ay_g.len()];
-    let significant: Vec<&(usize, usize, usize, f64)> = lobes.iter().filter(|l| ay_g[l.2].abs() >= t.slalom_peak_g).collect();
+    let significant: Vec<&(usize, usize, usize, f64)> = lobes
+        .iter()
+        .filter(|l| ay_g[l.2].abs() >= t.slalom_peak_g)
+        .collect();
     let mut run_start = 0;
     for k in 1..=significant.len() {
         let continues = k < significant.len()
@@ -161,7 +199,18 @@ fn slalom_mask(ay_g: &[f64], rate_hz: f64, t: &ConditionThresholds) -> Vec<bool>
             && significant[k].0 == significant[k - 1].1;
         if !continues {
             if k - run_start >= t.slalom_min_peaks {
-                let (from, to) = (significant[run_start].0, significant[k - 1].1);
+                // From where the first lobe rises through half the cornering threshold to
+                // where the last one falls through it: a lobe that never returns to zero
+                // (an accelerometer bias) does not run on to the end of the log.
+                let quiet = 0.5 * t.cornering_g;
+                let (first, last) = (significant[run_start], significant[k - 1]);
+                let from = (first.0..=first.2)
+                    .rev()
+                    .find(|&i| ay_g[i].abs() < quiet)
+                    .map_or(first.0, |i| i + 1);
+                let to = (last.2..last.1)
+                    .find(|&i| ay_g[i].abs() < quiet)
+                    .unwrap_or(last.1);
                 mask[from..to].iter_mut().for_each(|m| *m = true);
             }
             run_start = k;
@@ -177,7 +226,11 @@ pub fn segments(labels: &[Option<Condition>]) -> Vec<Segment> {
         let Some(condition) = *label else { continue };
         match out.last_mut() {
             Some(last) if last.condition == condition && last.end == i => last.end = i + 1,
-            _ => out.push(Segment { start: i, end: i + 1, condition }),
+            _ => out.push(Segment {
+                start: i,
+                end: i + 1,
+                condition,
+            }),
         }
     }
     out
@@ -190,7 +243,9 @@ mod tests {
     const RATE: f64 = 100.0;
 
     fn series(f: impl Fn(f64) -> f64, seconds: f64) -> Vec<f64> {
-        (0..(seconds * RATE) as usize).map(|i| f(i as f64 / RATE)).collect()
+        (0..(seconds * RATE) as usize)
+            .map(|i| f(i as f64 / RATE))
+            .collect()
     }
 
     fn smoothstep(x: f64) -> f64 {
@@ -202,8 +257,20 @@ mod tests {
     fn a_corner_is_braking_entry_apex_exit() {
         // Straight 0-2 s, braking 2-3 s, entry 3-4 s (a_y rises to 1.4 g), apex 4-7 s,
         // exit 7-8 s, straight after.
-        let ay = series(|t| 1.4 * G * (smoothstep(t - 3.0) - smoothstep(t - 7.0)), 10.0);
-        let ax = series(|t| if (2.0..3.5).contains(&t) { -1.2 * G } else { 0.0 }, 10.0);
+        let ay = series(
+            |t| 1.4 * G * (smoothstep(t - 3.0) - smoothstep(t - 7.0)),
+            10.0,
+        );
+        let ax = series(
+            |t| {
+                if (2.0..3.5).contains(&t) {
+                    -1.2 * G
+                } else {
+                    0.0
+                }
+            },
+            10.0,
+        );
         let labels = classify(&ay, Some(&ax), None, RATE, &ConditionThresholds::default());
         let at = |t: f64| labels[(t * RATE) as usize].unwrap();
         assert_eq!(at(1.0), Condition::Straight);
@@ -213,17 +280,42 @@ mod tests {
         assert_eq!(at(7.5), Condition::CornerExit);
         assert_eq!(at(9.0), Condition::Straight);
         let segs = segments(&labels);
-        assert_eq!(segs.iter().map(|s| s.condition).collect::<Vec<_>>()[..3], [Condition::Straight, Condition::Braking, Condition::CornerEntry]);
+        assert_eq!(
+            segs.iter().map(|s| s.condition).collect::<Vec<_>>()[..3],
+            [
+                Condition::Straight,
+                Condition::Braking,
+                Condition::CornerEntry
+            ]
+        );
     }
 
     #[test]
     fn alternating_lobes_are_a_slalom_but_one_corner_is_not() {
-        let ay = series(|t| if (2.0..8.0).contains(&t) { 1.1 * G * (std::f64::consts::PI * (t - 2.0)).sin() } else { 0.0 }, 10.0);
+        let ay = series(
+            |t| {
+                if (2.0..8.0).contains(&t) {
+                    1.1 * G * (std::f64::consts::PI * (t - 2.0)).sin()
+                } else {
+                    0.0
+                }
+            },
+            10.0,
+        );
         let labels = classify(&ay, None, None, RATE, &ConditionThresholds::default());
         assert_eq!(labels[(5.0 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(2.6 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(9.0 * RATE) as usize], Some(Condition::Straight));
-        let one = series(|t| if (2.0..4.0).contains(&t) { 1.1 * G * (std::f64::consts::PI * (t - 2.0) / 2.0).sin() } else { 0.0 }, 6.0);
+        let one = series(
+            |t| {
+                if (2.0..4.0).contains(&t) {
+                    1.1 * G * (std::f64::consts::PI * (t - 2.0) / 2.0).sin()
+                } else {
+                    0.0
+                }
+            },
+            6.0,
+        );
         let labels = classify(&one, None, None, RATE, &ConditionThresholds::default());
         assert!(!labels.contains(&Some(Condition::Slalom)));
     }
@@ -241,7 +333,13 @@ mod tests {
     fn brake_pressure_marks_braking_without_an_accelerometer_reading() {
         let ay = vec![0.0; 100];
         let brake = series(|t| if t > 0.5 { 30.0 } else { 0.0 }, 1.0);
-        let labels = classify(&ay, None, Some(&brake), RATE, &ConditionThresholds::default());
+        let labels = classify(
+            &ay,
+            None,
+            Some(&brake),
+            RATE,
+            &ConditionThresholds::default(),
+        );
         assert_eq!(labels[80], Some(Condition::Braking));
         assert_eq!(labels[20], Some(Condition::Straight));
     }

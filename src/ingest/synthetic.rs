@@ -14,7 +14,11 @@ pub fn bench_dbc() -> String {
     let mut dbc = String::from("VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: LOGGER IMU ECU\n\n");
     dbc += "BO_ 256 SHOCK_POTS: 8 LOGGER\n";
     for (i, corner) in ["FL", "FR", "RL", "RR"].iter().enumerate() {
-        let _ = writeln!(dbc, " SG_ {corner} : {}|16@1+ (0.001,0) [0|65.535] \"mm\" Vector__XXX", i * 16);
+        let _ = writeln!(
+            dbc,
+            " SG_ {corner} : {}|16@1+ (0.001,0) [0|65.535] \"mm\" Vector__XXX",
+            i * 16
+        );
     }
     dbc += "\nBO_ 512 IMU_ACCEL: 6 IMU\n";
     dbc += " SG_ AX : 0|16@1- (0.001,0) [-32.768|32.767] \"m/s^2\" Vector__XXX\n";
@@ -60,7 +64,12 @@ fn hex(line: &mut Vec<u8>, bytes: &[u8]) {
 
 /// Writes `frames` frames of the synthetic bus as a `candump -l` log starting at
 /// `start_s` (epoch seconds). Returns the number of bytes written.
-pub fn write_bench_log(out: &mut impl Write, frames: u64, seed: u64, start_s: u64) -> io::Result<u64> {
+pub fn write_bench_log(
+    out: &mut impl Write,
+    frames: u64,
+    seed: u64,
+    start_s: u64,
+) -> io::Result<u64> {
     let mut rng = Rng(seed.max(1));
     let mut line = Vec::with_capacity(64);
     let mut written = 0u64;
@@ -73,20 +82,28 @@ pub fn write_bench_log(out: &mut impl Write, frames: u64, seed: u64, start_s: u6
         let frame = |line: &mut Vec<u8>, offset_us: u64, id: u16, data: &[u8]| {
             line.clear();
             let t = start_s * 1_000_000 + t_us + offset_us;
-            let _ = write!(line, "({}.{:06}) can0 {id:03X}#", t / 1_000_000, t % 1_000_000);
+            let _ = write!(
+                line,
+                "({}.{:06}) can0 {id:03X}#",
+                t / 1_000_000,
+                t % 1_000_000
+            );
             hex(line, data);
             line.push(b'\n');
         };
         let phase = tick as f64 * 1e-3;
         let mut pots = [0u8; 8];
         for corner in 0..4 {
-            let mm = 25.0 + 8.0 * (phase * (1.3 + corner as f64 * 0.2)).sin() + (rng.next() % 100) as f64 * 0.001;
+            let mm = 25.0
+                + 8.0 * (phase * (1.3 + corner as f64 * 0.2)).sin()
+                + (rng.next() % 100) as f64 * 0.001;
             let raw = (mm * 1000.0) as u16;
             pots[corner * 2..corner * 2 + 2].copy_from_slice(&raw.to_le_bytes());
         }
         let mut imu = [0u8; 6];
         for axis in 0..3 {
-            let value = ((phase * (0.5 + axis as f64)).sin() * 12_000.0) as i16 + (rng.next() % 64) as i16;
+            let value =
+                ((phase * (0.5 + axis as f64)).sin() * 12_000.0) as i16 + (rng.next() % 64) as i16;
             imu[axis * 2..axis * 2 + 2].copy_from_slice(&value.to_le_bytes());
         }
         let imu_id = if tick % 2 == 0 { 0x200 } else { 0x201 };
@@ -121,9 +138,13 @@ mod tests {
         let dbc = Dbc::from_bytes(bench_dbc().as_bytes(), "bench.dbc").unwrap();
         let mut log = Vec::new();
         write_bench_log(&mut log, 40_000, 7, 1_765_432_100).unwrap();
-        let ingest = ingest_lines(&log[..], LogFormat::CandumpLog, Some(&dbc), &mut |_| {}).unwrap();
+        let ingest =
+            ingest_lines(&log[..], LogFormat::CandumpLog, Some(&dbc), &mut |_| {}).unwrap();
         let s = &ingest.stats;
-        assert_eq!((s.frames, s.malformed_lines, s.unknown_id_frames), (40_000, 0, 0));
+        assert_eq!(
+            (s.frames, s.malformed_lines, s.unknown_id_frames),
+            (40_000, 0, 0)
+        );
         // 40 000 frames = 10 s of bus.
         let pots = ingest.table.get("SHOCK_POTS.FL").unwrap();
         assert_eq!(pots.len(), 10_000);

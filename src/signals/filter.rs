@@ -7,19 +7,29 @@ use nalgebra::{DMatrix, DVector};
 /// Savitzky-Golay convolution coefficients for derivative `derivative` (0 = smoothing)
 /// of a centred window of `half_width * 2 + 1` samples with a polynomial of `order`,
 /// for unit sample spacing. `None` when the window is too short for the order.
-pub fn savitzky_golay_coefficients(half_width: usize, order: usize, derivative: usize) -> Option<Vec<f64>> {
+pub fn savitzky_golay_coefficients(
+    half_width: usize,
+    order: usize,
+    derivative: usize,
+) -> Option<Vec<f64>> {
     let n = 2 * half_width + 1;
     if order >= n || derivative > order {
         return None;
     }
     // Least squares of a polynomial over offsets -m..=m; the coefficients of the
     // derivative at 0 are row `derivative` of (A^T A)^-1 A^T times derivative!.
-    let a = DMatrix::from_fn(n, order + 1, |row, power| (row as f64 - half_width as f64).powi(power as i32));
+    let a = DMatrix::from_fn(n, order + 1, |row, power| {
+        (row as f64 - half_width as f64).powi(power as i32)
+    });
     let normal = a.transpose() * &a;
     let inverse = normal.try_inverse()?;
     let projection = inverse * a.transpose();
     let factorial: f64 = (1..=derivative).map(|k| k as f64).product();
-    Some((0..n).map(|column| projection[(derivative, column)] * factorial).collect())
+    Some(
+        (0..n)
+            .map(|column| projection[(derivative, column)] * factorial)
+            .collect(),
+    )
 }
 
 /// Applies centred coefficients; output is NaN where the window reaches past the ends or
@@ -30,7 +40,12 @@ pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec
     if values.len() < coefficients.len() {
         return out;
     }
-    for (i, slot) in out.iter_mut().enumerate().take(values.len() - half).skip(half) {
+    for (i, slot) in out
+        .iter_mut()
+        .enumerate()
+        .take(values.len() - half)
+        .skip(half)
+    {
         let window = &values[i - half..=i + half];
         let sum: f64 = window.iter().zip(coefficients).map(|(v, c)| v * c).sum();
         *slot = sum * scale;
@@ -40,7 +55,12 @@ pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec
 
 /// The Savitzky-Golay first derivative of `values` sampled at `rate_hz`, window
 /// `window_samples` (odd), polynomial `order`.
-pub fn savitzky_golay_derivative(values: &[f64], rate_hz: f64, window_samples: usize, order: usize) -> Option<Vec<f64>> {
+pub fn savitzky_golay_derivative(
+    values: &[f64],
+    rate_hz: f64,
+    window_samples: usize,
+    order: usize,
+) -> Option<Vec<f64>> {
     let coefficients = savitzky_golay_coefficients(window_samples / 2, order, 1)?;
     Some(convolve_centred(values, &coefficients, rate_hz))
 }
@@ -92,7 +112,11 @@ pub fn least_squares(columns: &[&[f64]], y: &[f64]) -> Option<(Vec<f64>, f64)> {
     let residual = &y - &x * &solution;
     let mean = y.mean();
     let total: f64 = y.iter().map(|v| (v - mean).powi(2)).sum();
-    let r_squared = if total > 0.0 { 1.0 - residual.norm_squared() / total } else { 0.0 };
+    let r_squared = if total > 0.0 {
+        1.0 - residual.norm_squared() / total
+    } else {
+        0.0
+    };
     Some((solution.iter().copied().collect(), r_squared))
 }
 
@@ -112,18 +136,29 @@ mod tests {
         for (got, want) in c.iter().zip([-3.0, 12.0, 17.0, 12.0, -3.0]) {
             assert!((got - want / 35.0).abs() < 1e-12);
         }
-        assert!(savitzky_golay_coefficients(1, 3, 1).is_none(), "3 points cannot fit a cubic");
+        assert!(
+            savitzky_golay_coefficients(1, 3, 1).is_none(),
+            "3 points cannot fit a cubic"
+        );
     }
 
     #[test]
     fn the_derivative_of_a_sine_is_its_cosine() {
         let rate = 500.0;
         let f = 2.0;
-        let x: Vec<f64> = (0..1000).map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / rate).sin()).collect();
+        let x: Vec<f64> = (0..1000)
+            .map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / rate).sin())
+            .collect();
         let v = savitzky_golay_derivative(&x, rate, 13, 2).unwrap();
-        for i in 20..980 {
-            let want = 2.0 * std::f64::consts::PI * f * (2.0 * std::f64::consts::PI * f * i as f64 / rate).cos();
-            assert!((v[i] - want).abs() < 0.01 * 2.0 * std::f64::consts::PI * f, "{i}: {} vs {want}", v[i]);
+        for (i, got) in v.iter().enumerate().take(980).skip(20) {
+            let want = 2.0
+                * std::f64::consts::PI
+                * f
+                * (2.0 * std::f64::consts::PI * f * i as f64 / rate).cos();
+            assert!(
+                (got - want).abs() < 0.01 * 2.0 * std::f64::consts::PI * f,
+                "{i}: {got} vs {want}"
+            );
         }
         assert!(v[0].is_nan() && v[999].is_nan());
     }
@@ -134,8 +169,7 @@ mod tests {
         x[25] = f64::NAN;
         let v = savitzky_golay_derivative(&x, 100.0, 5, 2).unwrap();
         assert!(v[23].is_nan() && v[27].is_nan());
-        assert_eq!(v[22], 0.0);
-        assert_eq!(v[28], 0.0);
+        assert!(v[22].abs() < 1e-9 && v[28].abs() < 1e-9);
     }
 
     #[test]

@@ -18,7 +18,9 @@ use serde::Serialize;
 pub enum SignalError {
     #[error("the vehicle has no `[channels]` map; add one naming the pot and IMU signals (docs/vehicle.md)")]
     NoChannelMap,
-    #[error("channel `{role}`: signal `{signal}` is not in the log{hint}; the log has: {available}")]
+    #[error(
+        "channel `{role}`: signal `{signal}` is not in the log{hint}; the log has: {available}"
+    )]
     Missing {
         role: String,
         signal: String,
@@ -145,7 +147,11 @@ const CORNERS: [(&str, AxleId); 4] = [
     ("RR", AxleId::Rear),
 ];
 
-fn find<'a>(table: &'a SignalTable, role: &str, channel: &Channel) -> Result<&'a SignalData, SignalError> {
+fn find<'a>(
+    table: &'a SignalTable,
+    role: &str,
+    channel: &Channel,
+) -> Result<&'a SignalData, SignalError> {
     if let Some(signal) = table.get(&channel.signal).filter(|s| !s.is_empty()) {
         return Ok(signal);
     }
@@ -157,9 +163,20 @@ fn find<'a>(table: &'a SignalTable, role: &str, channel: &Channel) -> Result<&'a
         hint: if closest.is_empty() {
             String::new()
         } else {
-            format!(" (closest: {})", closest.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "))
+            format!(
+                " (closest: {})",
+                closest
+                    .iter()
+                    .map(|c| format!("`{c}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
         },
-        available: if names.is_empty() { "no decoded signals".to_owned() } else { names.join(", ") },
+        available: if names.is_empty() {
+            "no decoded signals".to_owned()
+        } else {
+            names.join(", ")
+        },
     })
 }
 
@@ -211,16 +228,28 @@ fn checked_samples(role: &str, signal: &SignalData) -> (Vec<i64>, Vec<f64>, Chan
         }
     }
     if quality.backwards_dropped > 0 {
-        quality.warnings.push(format!("{} samples with time going backwards were dropped", quality.backwards_dropped));
+        quality.warnings.push(format!(
+            "{} samples with time going backwards were dropped",
+            quality.backwards_dropped
+        ));
     }
     if quality.nan_runs > 0 {
-        quality.warnings.push(format!("{} NaN samples in {} runs are left out", quality.nan_samples, quality.nan_runs));
+        quality.warnings.push(format!(
+            "{} NaN samples in {} runs are left out",
+            quality.nan_samples, quality.nan_runs
+        ));
     }
     if quality.gaps > 0 {
-        quality.warnings.push(format!("{} gaps (longest {:.3} s) are left out, not interpolated", quality.gaps, quality.longest_gap_s));
+        quality.warnings.push(format!(
+            "{} gaps (longest {:.3} s) are left out, not interpolated",
+            quality.gaps, quality.longest_gap_s
+        ));
     }
     if quality.rate_change_blocks > 0 {
-        quality.warnings.push(format!("the sample rate changes in {} one-second blocks; resampled onto the analysis clock", quality.rate_change_blocks));
+        quality.warnings.push(format!(
+            "the sample rate changes in {} one-second blocks; resampled onto the analysis clock",
+            quality.rate_change_blocks
+        ));
     }
     (times, values, quality)
 }
@@ -229,8 +258,13 @@ fn checked_samples(role: &str, signal: &SignalData) -> (Vec<i64>, Vec<f64>, Chan
 /// (clipping, ADC saturation) as NaN; returns how many. A run at an extreme that the
 /// signal visits only in passing is not clipping.
 fn mask_clipping(values: &mut [f64], min_run: usize) -> usize {
-    let (lo, hi) = values.iter().filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    if !(lo < hi) {
+    let (lo, hi) = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo >= hi || !lo.is_finite() {
         return 0;
     }
     let mut masked = 0;
@@ -255,7 +289,13 @@ fn mask_clipping(values: &mut [f64], min_run: usize) -> usize {
     masked
 }
 
-fn zero_value(zero: &Zero, grid_start_ns: i64, log_start_ns: i64, rate_hz: f64, values: &[f64]) -> (f64, Option<String>) {
+fn zero_value(
+    zero: &Zero,
+    grid_start_ns: i64,
+    log_start_ns: i64,
+    rate_hz: f64,
+    values: &[f64],
+) -> (f64, Option<String>) {
     match *zero {
         Zero::None => (0.0, None),
         Zero::Static(value) => (value, None),
@@ -295,7 +335,10 @@ fn prepare(
         });
     }
     let (times, values, mut quality) = checked_samples(role, signal);
-    let mut calibrated: Vec<f64> = values.iter().map(|&v| channel.calibration.apply(v)).collect();
+    let mut calibrated: Vec<f64> = values
+        .iter()
+        .map(|&v| channel.calibration.apply(v))
+        .collect();
     if is_pot {
         quality.clipped_samples = mask_clipping(&mut calibrated, 5);
         if quality.clipped_samples > 0 {
@@ -304,17 +347,33 @@ fn prepare(
                 quality.clipped_samples
             ));
         }
-        let finite: Vec<f64> = calibrated.iter().copied().filter(|v| v.is_finite()).collect();
+        let finite: Vec<f64> = calibrated
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
         let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-        let std = (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / finite.len().max(1) as f64).sqrt();
+        let std = (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
+            / finite.len().max(1) as f64)
+            .sqrt();
         if std < 0.01 {
             quality.flat = true;
-            quality.warnings.push(format!("the pot is flat (std {std:.4} mm): disconnected or stuck; its corner is left out"));
+            quality.warnings.push(format!(
+                "the pot is flat (std {std:.4} mm): disconnected or stuck; its corner is left out"
+            ));
         }
     }
     // Resample over the valid samples only: NaN samples act as gaps.
-    let (valid_t, valid_v): (Vec<i64>, Vec<f64>) = times.iter().zip(&calibrated).filter(|(_, v)| v.is_finite()).map(|(&t, &v)| (t, v)).unzip();
-    let mut resampled: Vec<f64> = resample_linear(&valid_t, &valid_v, grid).into_iter().map(|v| v.unwrap_or(f64::NAN)).collect();
+    let (valid_t, valid_v): (Vec<i64>, Vec<f64>) = times
+        .iter()
+        .zip(&calibrated)
+        .filter(|(_, v)| v.is_finite())
+        .map(|(&t, &v)| (t, v))
+        .unzip();
+    let mut resampled: Vec<f64> = resample_linear(&valid_t, &valid_v, grid)
+        .into_iter()
+        .map(|v| v.unwrap_or(f64::NAN))
+        .collect();
     if quality.flat {
         resampled.iter_mut().for_each(|v| *v = f64::NAN);
     }
@@ -350,7 +409,11 @@ fn mark_invalid_spans(times: &[i64], values: &[f64], grid: &[i64], out: &mut [f6
     }
 }
 
-fn wheel_motion(damper_mm: &[f64], damper_velocity: &[f64], ratio: &MotionRatio) -> (Vec<f64>, Vec<f64>) {
+fn wheel_motion(
+    damper_mm: &[f64],
+    damper_velocity: &[f64],
+    ratio: &MotionRatio,
+) -> (Vec<f64>, Vec<f64>) {
     let mut wheel = Vec::with_capacity(damper_mm.len());
     let mut wheel_velocity = Vec::with_capacity(damper_mm.len());
     for (&x, &v) in damper_mm.iter().zip(damper_velocity) {
@@ -386,11 +449,14 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
     });
     let step_ns = 1e9 / rate_hz;
     let len = (((end - start) as f64 / step_ns).floor() as usize + 1).min(200_000_000);
-    let grid: Vec<i64> = (0..len).map(|i| start + (i as f64 * step_ns).round() as i64).collect();
+    let grid: Vec<i64> = (0..len)
+        .map(|i| start + (i as f64 * step_ns).round() as i64)
+        .collect();
 
     let settings = &vehicle.analysis.velocity_filter;
     let window_samples = (((settings.window_ms * 1e-3 * rate_hz).round() as usize) | 1).max(3);
-    let coefficients = filter::savitzky_golay_coefficients(window_samples / 2, settings.order, 1).ok_or(SignalError::Filter {
+    let coefficients = filter::savitzky_golay_coefficients(window_samples / 2, settings.order, 1)
+        .ok_or(SignalError::Filter {
         window: window_samples,
         order: settings.order,
     })?;
@@ -400,11 +466,20 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
     let mut quality = Vec::new();
     let mut corners = Vec::new();
     for ((name, axle), channel) in CORNERS.iter().zip(pots) {
-        let (damper_mm, q) = prepare(table, &format!("pots.{}", name.to_lowercase()), channel, &grid, log_start_ns, rate_hz, true)?;
+        let (damper_mm, q) = prepare(
+            table,
+            &format!("pots.{}", name.to_lowercase()),
+            channel,
+            &grid,
+            log_start_ns,
+            rate_hz,
+            true,
+        )?;
         quality.push(q);
         let damper_velocity_mm_s = velocity(&damper_mm);
         let ratio = &vehicle.axle(*axle).corner.damper_motion_ratio;
-        let (wheel_mm, wheel_velocity_mm_s) = wheel_motion(&damper_mm, &damper_velocity_mm_s, ratio);
+        let (wheel_mm, wheel_velocity_mm_s) =
+            wheel_motion(&damper_mm, &damper_velocity_mm_s, ratio);
         corners.push(CornerSeries {
             name,
             axle: *axle,
@@ -415,7 +490,10 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
         });
     }
     let mut heave = Vec::new();
-    for (axle, channel) in [(AxleId::Front, &map.pots.heave_front), (AxleId::Rear, &map.pots.heave_rear)] {
+    for (axle, channel) in [
+        (AxleId::Front, &map.pots.heave_front),
+        (AxleId::Rear, &map.pots.heave_rear),
+    ] {
         // Only where the car (as set up for this session) has a heave damper.
         let (Some(channel), Some(_)) = (channel, &vehicle.axle(axle).heave_damper) else {
             continue;
@@ -430,14 +508,15 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
             damper_velocity_mm_s,
         });
     }
-    let mut optional = |role: &str, channel: &Option<Channel>| -> Result<Option<Vec<f64>>, SignalError> {
-        let Some(channel) = channel else {
-            return Ok(None);
+    let mut optional =
+        |role: &str, channel: &Option<Channel>| -> Result<Option<Vec<f64>>, SignalError> {
+            let Some(channel) = channel else {
+                return Ok(None);
+            };
+            let (values, q) = prepare(table, role, channel, &grid, log_start_ns, rate_hz, false)?;
+            quality.push(q);
+            Ok(Some(values))
         };
-        let (values, q) = prepare(table, role, channel, &grid, log_start_ns, rate_hz, false)?;
-        quality.push(q);
-        Ok(Some(values))
-    };
     let lateral_m_s2 = optional("lateral_acceleration", &map.lateral_acceleration)?;
     let longitudinal_m_s2 = optional("longitudinal_acceleration", &map.longitudinal_acceleration)?;
     let speed_kmh = optional("speed", &map.speed)?;
@@ -449,14 +528,24 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
         .map(|&(axle, l, r)| {
             let track_mm = vehicle.axle(axle).track_m * 1000.0;
             let (left, right) = (&corners[l], &corners[r]);
-            let pair = |a: &[f64], b: &[f64], f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> { a.iter().zip(b).map(|(&x, &y)| f(x, y)).collect() };
+            let pair = |a: &[f64], b: &[f64], f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> {
+                a.iter().zip(b).map(|(&x, &y)| f(x, y)).collect()
+            };
             let to_deg = 180.0 / std::f64::consts::PI / track_mm;
             AxleModes {
                 axle,
                 heave_mm: pair(&left.wheel_mm, &right.wheel_mm, &|x, y| 0.5 * (x + y)),
-                heave_velocity_mm_s: pair(&left.wheel_velocity_mm_s, &right.wheel_velocity_mm_s, &|x, y| 0.5 * (x + y)),
+                heave_velocity_mm_s: pair(
+                    &left.wheel_velocity_mm_s,
+                    &right.wheel_velocity_mm_s,
+                    &|x, y| 0.5 * (x + y),
+                ),
                 roll_deg: pair(&left.wheel_mm, &right.wheel_mm, &|x, y| (x - y) * to_deg),
-                roll_rate_deg_s: pair(&left.wheel_velocity_mm_s, &right.wheel_velocity_mm_s, &|x, y| (x - y) * to_deg),
+                roll_rate_deg_s: pair(
+                    &left.wheel_velocity_mm_s,
+                    &right.wheel_velocity_mm_s,
+                    &|x, y| (x - y) * to_deg,
+                ),
             }
         })
         .collect();
@@ -468,7 +557,10 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
         .map(|(f, r)| (f - r) / wheelbase_mm * 180.0 / std::f64::consts::PI)
         .collect();
     let warp_mm = (0..len)
-        .map(|i| (corners[0].wheel_mm[i] - corners[1].wheel_mm[i]) - (corners[2].wheel_mm[i] - corners[3].wheel_mm[i]))
+        .map(|i| {
+            (corners[0].wheel_mm[i] - corners[1].wheel_mm[i])
+                - (corners[2].wheel_mm[i] - corners[3].wheel_mm[i])
+        })
         .collect();
     Ok(Channels {
         rate_hz,
@@ -522,7 +614,10 @@ mod tests {
         signal.push(t - 1, 1.0);
         let (times, _, q) = checked_samples("pots.fl", &signal);
         assert_eq!(times.len(), 100);
-        assert_eq!((q.backwards_dropped, q.nan_samples, q.nan_runs, q.gaps), (1, 3, 1, 1));
+        assert_eq!(
+            (q.backwards_dropped, q.nan_samples, q.nan_runs, q.gaps),
+            (1, 3, 1, 1)
+        );
         assert!((q.longest_gap_s - 0.1).abs() < 1e-9);
         assert_eq!(q.warnings.len(), 3);
     }

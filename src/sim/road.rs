@@ -30,7 +30,7 @@ pub struct RoadSettings {
 impl RoadSettings {
     /// A smooth, class-A tarmac track (a quarter of the class-A mean).
     pub const SMOOTH_TRACK: RoadSettings = RoadSettings {
-        displacement_psd_m3: 32e-6,
+        displacement_psd_m3: 12e-6,
         left_right_correlation: 0.6,
     };
     /// No roughness at all (tests).

@@ -10,13 +10,18 @@ pub enum Calibration {
 }
 
 impl Calibration {
-    pub const IDENTITY: Calibration = Calibration::Linear { gain: 1.0, offset: 0.0 };
+    pub const IDENTITY: Calibration = Calibration::Linear {
+        gain: 1.0,
+        offset: 0.0,
+    };
 
     #[inline]
     pub fn apply(&self, raw: f64) -> f64 {
         match self {
             Calibration::Linear { gain, offset } => gain * raw + offset,
-            Calibration::Polynomial(coefficients) => coefficients.iter().rev().fold(0.0, |acc, c| acc * raw + c),
+            Calibration::Polynomial(coefficients) => {
+                coefficients.iter().rev().fold(0.0, |acc, c| acc * raw + c)
+            }
         }
     }
 }
@@ -104,10 +109,10 @@ impl Default for ConditionThresholds {
     fn default() -> Self {
         ConditionThresholds {
             smoothing_s: 0.1,
-            cornering_g: 0.2,
+            cornering_g: 0.1,
             apex_g: 0.5,
-            transient_g_per_s: 0.5,
-            braking_g: 0.2,
+            transient_g_per_s: 0.25,
+            braking_g: 0.1,
             brake_pressure_bar: 5.0,
             slalom_min_peaks: 3,
             slalom_peak_g: 0.5,
@@ -157,9 +162,19 @@ mod tests {
 
     #[test]
     fn calibrations_apply() {
-        assert_eq!(Calibration::Linear { gain: 2.0, offset: -1.0 }.apply(3.0), 5.0);
+        assert_eq!(
+            Calibration::Linear {
+                gain: 2.0,
+                offset: -1.0
+            }
+            .apply(3.0),
+            5.0
+        );
         // 1 + 2x + 3x^2 at 2 = 17.
-        assert_eq!(Calibration::Polynomial(vec![1.0, 2.0, 3.0]).apply(2.0), 17.0);
+        assert_eq!(
+            Calibration::Polynomial(vec![1.0, 2.0, 3.0]).apply(2.0),
+            17.0
+        );
         assert_eq!(Calibration::IDENTITY.apply(4.5), 4.5);
     }
 }

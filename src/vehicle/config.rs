@@ -645,7 +645,11 @@ impl Checker<'_> {
             }
             (Some(coefficients), None, None) => {
                 if coefficients.is_empty() {
-                    return Err(self.invalid(&format!("{key}.polynomial"), "[]", "expected coefficients c0, c1, ..."));
+                    return Err(self.invalid(
+                        &format!("{key}.polynomial"),
+                        "[]",
+                        "expected coefficients c0, c1, ...",
+                    ));
                 }
                 for (i, &c) in coefficients.iter().enumerate() {
                     self.finite(&format!("{key}.polynomial[{i}]"), c)?;
@@ -655,7 +659,11 @@ impl Checker<'_> {
             (None, gain, offset) => {
                 let gain = self.finite(&format!("{key}.gain"), gain.unwrap_or(1.0))?;
                 if gain == 0.0 {
-                    return Err(self.invalid(&format!("{key}.gain"), 0, "expected a non-zero gain"));
+                    return Err(self.invalid(
+                        &format!("{key}.gain"),
+                        0,
+                        "expected a non-zero gain",
+                    ));
                 }
                 Calibration::Linear {
                     gain,
@@ -680,7 +688,10 @@ impl Checker<'_> {
                         "expected [start, end] seconds from the start of the log, 0 <= start < end",
                     ));
                 }
-                Zero::Window { start_s: start, end_s: end }
+                Zero::Window {
+                    start_s: start,
+                    end_s: end,
+                }
             }
             (None, None) => Zero::None,
         };
@@ -692,14 +703,19 @@ impl Checker<'_> {
     }
 
     fn channels(&self, raw: RawChannels) -> Result<ChannelMap, VehicleError> {
-        let optional = |key: &str, raw: Option<RawChannel>| -> Result<Option<Channel>, VehicleError> {
-            raw.map(|r| self.channel(&format!("channels.{key}"), r)).transpose()
-        };
+        let optional =
+            |key: &str, raw: Option<RawChannel>| -> Result<Option<Channel>, VehicleError> {
+                raw.map(|r| self.channel(&format!("channels.{key}"), r))
+                    .transpose()
+            };
         // Pots without an explicit zero are zeroed on the first second of the log.
         let pot = |key: &str, raw: RawChannel| -> Result<Channel, VehicleError> {
             let mut channel = self.channel(&format!("channels.pots.{key}"), raw)?;
             if channel.zero == Zero::None {
-                channel.zero = Zero::Window { start_s: 0.0, end_s: 1.0 };
+                channel.zero = Zero::Window {
+                    start_s: 0.0,
+                    end_s: 1.0,
+                };
             }
             Ok(channel)
         };
@@ -714,7 +730,10 @@ impl Checker<'_> {
                 heave_rear: p.heave_rear.map(|r| pot("heave_rear", r)).transpose()?,
             },
             lateral_acceleration: optional("lateral_acceleration", raw.lateral_acceleration)?,
-            longitudinal_acceleration: optional("longitudinal_acceleration", raw.longitudinal_acceleration)?,
+            longitudinal_acceleration: optional(
+                "longitudinal_acceleration",
+                raw.longitudinal_acceleration,
+            )?,
             yaw_rate: optional("yaw_rate", raw.yaw_rate)?,
             steering_angle: optional("steering_angle", raw.steering_angle)?,
             speed: optional("speed", raw.speed)?,
@@ -741,55 +760,113 @@ impl Checker<'_> {
                 ));
             }
             if let Some(window) = filter.window_ms {
-                settings.velocity_filter.window_ms = self.positive("analysis.velocity_filter.window_ms", window)?;
+                settings.velocity_filter.window_ms =
+                    self.positive("analysis.velocity_filter.window_ms", window)?;
             }
             if let Some(order) = filter.order {
                 if !(1..=5).contains(&order) {
-                    return Err(self.invalid("analysis.velocity_filter.order", order, "expected 1 to 5"));
+                    return Err(self.invalid(
+                        "analysis.velocity_filter.order",
+                        order,
+                        "expected 1 to 5",
+                    ));
                 }
                 settings.velocity_filter.order = order;
             }
         }
-        let positive = |key: &str, value: Option<f64>, target: &mut f64| -> Result<(), VehicleError> {
-            if let Some(value) = value {
-                *target = self.positive(key, value)?;
-            }
-            Ok(())
-        };
+        let positive =
+            |key: &str, value: Option<f64>, target: &mut f64| -> Result<(), VehicleError> {
+                if let Some(value) = value {
+                    *target = self.positive(key, value)?;
+                }
+                Ok(())
+            };
         positive("analysis.bin_mm_s", raw.bin_mm_s, &mut settings.bin_mm_s)?;
-        positive("analysis.range_mm_s", raw.range_mm_s, &mut settings.range_mm_s)?;
+        positive(
+            "analysis.range_mm_s",
+            raw.range_mm_s,
+            &mut settings.range_mm_s,
+        )?;
         if settings.range_mm_s / settings.bin_mm_s > 10_000.0 {
-            return Err(self.invalid("analysis.bin_mm_s", settings.bin_mm_s, "more than 20000 bins; use wider bins"));
+            return Err(self.invalid(
+                "analysis.bin_mm_s",
+                settings.bin_mm_s,
+                "more than 20000 bins; use wider bins",
+            ));
         }
         if let Some(knee) = raw.knee_mm_s {
             settings.knee_mm_s = Some(self.positive("analysis.knee_mm_s", knee)?);
         }
         if let Some(n) = raw.bootstrap_resamples {
             if !(10..=100_000).contains(&n) {
-                return Err(self.invalid("analysis.bootstrap_resamples", n, "expected 10 to 100000"));
+                return Err(self.invalid(
+                    "analysis.bootstrap_resamples",
+                    n,
+                    "expected 10 to 100000",
+                ));
             }
             settings.bootstrap_resamples = n;
         }
-        positive("analysis.bootstrap_block_s", raw.bootstrap_block_s, &mut settings.bootstrap_block_s)?;
+        positive(
+            "analysis.bootstrap_block_s",
+            raw.bootstrap_block_s,
+            &mut settings.bootstrap_block_s,
+        )?;
         if let Some(confidence) = raw.confidence {
             if !(confidence > 0.0 && confidence < 1.0) {
-                return Err(self.invalid("analysis.confidence", confidence, "expected a fraction between 0 and 1, e.g. 0.9"));
+                return Err(self.invalid(
+                    "analysis.confidence",
+                    confidence,
+                    "expected a fraction between 0 and 1, e.g. 0.9",
+                ));
             }
             settings.confidence = confidence;
         }
         if let Some(c) = raw.conditions {
             let t = &mut settings.conditions;
-            positive("analysis.conditions.smoothing_s", c.smoothing_s, &mut t.smoothing_s)?;
-            positive("analysis.conditions.cornering_g", c.cornering_g, &mut t.cornering_g)?;
+            positive(
+                "analysis.conditions.smoothing_s",
+                c.smoothing_s,
+                &mut t.smoothing_s,
+            )?;
+            positive(
+                "analysis.conditions.cornering_g",
+                c.cornering_g,
+                &mut t.cornering_g,
+            )?;
             positive("analysis.conditions.apex_g", c.apex_g, &mut t.apex_g)?;
-            positive("analysis.conditions.transient_g_per_s", c.transient_g_per_s, &mut t.transient_g_per_s)?;
-            positive("analysis.conditions.braking_g", c.braking_g, &mut t.braking_g)?;
-            positive("analysis.conditions.brake_pressure_bar", c.brake_pressure_bar, &mut t.brake_pressure_bar)?;
-            positive("analysis.conditions.slalom_peak_g", c.slalom_peak_g, &mut t.slalom_peak_g)?;
-            positive("analysis.conditions.slalom_max_half_period_s", c.slalom_max_half_period_s, &mut t.slalom_max_half_period_s)?;
+            positive(
+                "analysis.conditions.transient_g_per_s",
+                c.transient_g_per_s,
+                &mut t.transient_g_per_s,
+            )?;
+            positive(
+                "analysis.conditions.braking_g",
+                c.braking_g,
+                &mut t.braking_g,
+            )?;
+            positive(
+                "analysis.conditions.brake_pressure_bar",
+                c.brake_pressure_bar,
+                &mut t.brake_pressure_bar,
+            )?;
+            positive(
+                "analysis.conditions.slalom_peak_g",
+                c.slalom_peak_g,
+                &mut t.slalom_peak_g,
+            )?;
+            positive(
+                "analysis.conditions.slalom_max_half_period_s",
+                c.slalom_max_half_period_s,
+                &mut t.slalom_max_half_period_s,
+            )?;
             if let Some(n) = c.slalom_min_peaks {
                 if !(2..=100).contains(&n) {
-                    return Err(self.invalid("analysis.conditions.slalom_min_peaks", n, "expected 2 to 100"));
+                    return Err(self.invalid(
+                        "analysis.conditions.slalom_min_peaks",
+                        n,
+                        "expected 2 to 100",
+                    ));
                 }
                 t.slalom_min_peaks = n;
             }

@@ -1,0 +1,247 @@
+//! Ground truth for the analysis: simulated sessions with known damping (the simulator's
+//! truth), decoded in memory through the DBC the simulator writes, analysed, compared.
+
+use shocklog::analysis::{self, Summary};
+use shocklog::conditions::Condition;
+use shocklog::ingest::dbc::Dbc;
+use shocklog::ingest::frame::Frame;
+use shocklog::ingest::FrameSink;
+use shocklog::sim::truth::Truth;
+use shocklog::sim::{self, ClicksOverride, ScenarioKind, SimSettings};
+use shocklog::vehicle::{self, design, Vehicle};
+
+struct Run {
+    summary: Summary,
+    truth: Truth,
+}
+
+fn run(scenario: ScenarioKind, clicks: Option<&str>) -> Run {
+    let base = vehicle::default_vehicle().unwrap();
+    let mut settings = SimSettings::new(scenario);
+    if let Some(spec) = clicks {
+        settings.clicks = ClicksOverride::parse(spec).unwrap();
+    }
+    let session = sim::simulate(&base, &settings).unwrap();
+    // The analysis sees the car as fitted in the session, like `--clicks` does.
+    let car: Vehicle = settings.clicks.apply(&base).unwrap();
+    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").unwrap();
+    let mut sink = FrameSink::new(Some(&dbc));
+    for f in &session.frames {
+        let mut frame = Frame::new(f.timestamp_ns as i64, u32::from(f.id), false);
+        frame.len = f.len;
+        frame.data[..8].copy_from_slice(&f.data);
+        sink.frame(&frame);
+    }
+    let ingest = sink.finish();
+    assert_eq!(ingest.stats.unknown_id_frames, 0);
+    let summary = analysis::analyse(
+        "sim",
+        &ingest.table,
+        &ingest.stats,
+        &car,
+        &design::design(&car),
+    )
+    .unwrap();
+    Run {
+        summary,
+        truth: session.truth,
+    }
+}
+
+fn relative_error(got: f64, want: f64) -> f64 {
+    (got - want).abs() / want.abs()
+}
+
+/// Heave- and roll-mode ratios per axle of a condition, against the truth, within `tol`.
+fn check_modes(run: &Run, condition: &str, tol: f64) {
+    let truth = &run.truth.effective[condition];
+    let got = run
+        .summary
+        .effective
+        .iter()
+        .find(|e| e.condition == condition)
+        .unwrap_or_else(|| panic!("no {condition} in the summary"));
+    for axle in ["front", "rear"] {
+        let t = if axle == "front" {
+            &truth.axles.front
+        } else {
+            &truth.axles.rear
+        };
+        let g = &got.axles[axle];
+        for (mode, want, have) in [
+            ("heave", t.heave.zeta.unwrap(), g.heave.both.unwrap().zeta),
+            ("roll", t.roll.zeta.unwrap(), g.roll.both.unwrap().zeta),
+        ] {
+            let error = relative_error(have, want);
+            assert!(
+                error < tol,
+                "{condition} {axle} {mode}: shocklog {have:.4}, truth {want:.4} ({:.1} %)",
+                100.0 * error
+            );
+        }
+    }
+}
+
+/// Share of the session where the detected condition equals the true one.
+fn segment_agreement(run: &Run) -> f64 {
+    fn at(t: f64, segments: &[(f64, f64, &'static str)]) -> Option<&'static str> {
+        segments
+            .iter()
+            .find(|(a, b, _)| *a <= t && t < *b)
+            .map(|s| s.2)
+    }
+    let truth: Vec<(f64, f64, &'static str)> = run
+        .truth
+        .segments
+        .iter()
+        .map(|s| (s.start_s, s.end_s, s.condition.as_str()))
+        .collect();
+    let found: Vec<(f64, f64, &'static str)> = run
+        .summary
+        .conditions
+        .segments
+        .iter()
+        .map(|s| (s.start_s, s.end_s, s.condition.as_str()))
+        .collect();
+    let (mut same, mut total) = (0usize, 0usize);
+    let mut t = run.summary.start_s;
+    while t < run.summary.start_s + run.summary.duration_s {
+        if let (Some(a), Some(b)) = (at(t, &truth), at(t, &found)) {
+            total += 1;
+            same += usize::from(a == b);
+        }
+        t += 0.01;
+    }
+    same as f64 / total as f64
+}
+
+#[test]
+fn slalom_effective_ratios_identification_and_segments_match_the_truth() {
+    let run = run(ScenarioKind::Slalom, None);
+    check_modes(&run, "all", 0.05);
+    check_modes(&run, "slalom", 0.05);
+    for axle in ["front", "rear"] {
+        let fit = &run.summary.identification[axle];
+        assert_eq!(fit.status, "identified", "{fit:?}");
+        let truth = if axle == "front" {
+            &run.truth.modal.front
+        } else {
+            &run.truth.modal.rear
+        };
+        let want = truth.roll_suspension_low_frequency.zeta;
+        let error = relative_error(fit.zeta.unwrap(), want);
+        assert!(
+            error < 0.15,
+            "{axle} identified roll zeta {:.3}, truth {want:.3} ({:.1} %)",
+            fit.zeta.unwrap(),
+            100.0 * error
+        );
+    }
+    let agreement = segment_agreement(&run);
+    assert!(
+        agreement >= 0.9,
+        "segments agree {:.1} % of the time",
+        100.0 * agreement
+    );
+    // Corner ratios per direction too (one corner, both directions).
+    let truth = &run.truth.effective["all"].corners.fl;
+    let got = &run.summary.effective[0].corners["FL"];
+    assert!(
+        relative_error(
+            got.compression.unwrap().zeta,
+            truth.compression.zeta_eff.unwrap()
+        ) < 0.05
+    );
+    assert!(relative_error(got.rebound.unwrap().zeta, truth.rebound.zeta_eff.unwrap()) < 0.05);
+}
+
+#[test]
+fn autocross_conditions_and_ratios_match_the_truth() {
+    let run = run(ScenarioKind::Autocross, None);
+    for condition in ["all", "straight", "apex", "slalom", "braking"] {
+        check_modes(&run, condition, 0.05);
+    }
+    let agreement = segment_agreement(&run);
+    assert!(
+        agreement >= 0.9,
+        "segments agree {:.1} % of the time",
+        100.0 * agreement
+    );
+    let present: Vec<Condition> = run
+        .summary
+        .conditions
+        .segments
+        .iter()
+        .map(|s| s.condition)
+        .collect();
+    for condition in Condition::ALL {
+        assert!(present.contains(&condition), "{condition:?} found");
+    }
+    // Steady cornering gives the suspension roll gradient.
+    let measured = run.summary.roll_gradient["front"].unwrap().deg_per_g;
+    let truth = run
+        .truth
+        .roll_gradient_deg_per_g
+        .front
+        .apex_suspension
+        .unwrap();
+    assert!(
+        relative_error(measured, truth) < 0.05,
+        "{measured} vs {truth}"
+    );
+}
+
+#[test]
+fn without_heave_dampers_roll_is_over_damped_as_the_paper_finds() {
+    let run = run(ScenarioKind::Slalom, Some("corner=5/6,heave=none"));
+    check_modes(&run, "all", 0.05);
+    let roll = run.summary.effective[0].axles["front"]
+        .roll
+        .both
+        .unwrap()
+        .zeta;
+    assert!(
+        roll > 1.2,
+        "front roll zeta {roll}: far above the 0.65-0.70 band"
+    );
+    assert!(run
+        .summary
+        .verdicts
+        .iter()
+        .any(|v| v.figure.contains("front roll damping") && v.text.contains("over-damped")));
+    assert!(!run
+        .summary
+        .histograms
+        .iter()
+        .any(|h| h.damper.starts_with("heave")));
+}
+
+#[test]
+fn the_sample_histograms_are_consistent() {
+    let run = run(ScenarioKind::Slalom, None);
+    for h in &run.summary.histograms {
+        let total: f64 = h.histogram.percent.iter().sum::<f64>()
+            + h.histogram.below_range_percent
+            + h.histogram.above_range_percent;
+        assert!(
+            (total - 100.0).abs() < 1e-6,
+            "{} {}: {total}",
+            h.damper,
+            h.condition
+        );
+        let s = &h.histogram.shares;
+        assert!(
+            s.compression.low <= s.compression.percent
+                && s.compression.percent <= s.compression.high
+        );
+        assert!((s.low_speed.percent + s.high_speed.percent - 100.0).abs() < 1e-6);
+    }
+    // Six dampers (four corners, two heave) in `all` and each condition present.
+    let dampers: std::collections::BTreeSet<&str> = run
+        .summary
+        .histograms
+        .iter()
+        .map(|h| h.damper.as_str())
+        .collect();
+    assert_eq!(dampers.len(), 6);
+}
