@@ -245,3 +245,126 @@ fn the_sample_histograms_are_consistent() {
         .collect();
     assert_eq!(dampers.len(), 6);
 }
+
+/// A synthetic session: pots and IMU as the default vehicle's channel map names them.
+fn synthetic(
+    pot_mm: [&dyn Fn(f64) -> f64; 6],
+    lateral_m_s2: &dyn Fn(f64) -> f64,
+    seconds: f64,
+) -> shocklog::ingest::SignalTable {
+    use shocklog::ingest::SignalData;
+    let names = [
+        "SHOCK_POTS.pot_fl",
+        "SHOCK_POTS.pot_fr",
+        "SHOCK_POTS.pot_rl",
+        "SHOCK_POTS.pot_rr",
+        "HEAVE_POTS.pot_heave_front",
+        "HEAVE_POTS.pot_heave_rear",
+    ];
+    let mut signals: Vec<SignalData> = names.iter().map(|n| SignalData::new(*n, "mm")).collect();
+    let mut ay = SignalData::new("IMU_ACCEL.imu_ay", "m/s^2");
+    let rate = 500.0;
+    for i in 0..(seconds * rate) as i64 {
+        let t = i as f64 / rate;
+        let time_ns = 1_765_432_100_000_000_000 + i * 2_000_000;
+        for (signal, f) in signals.iter_mut().zip(pot_mm) {
+            signal.push(time_ns, 25.0 + f(t));
+        }
+        ay.push(time_ns, lateral_m_s2(t));
+    }
+    signals.push(ay);
+    shocklog::ingest::SignalTable { signals }
+}
+
+fn analyse_table(table: &shocklog::ingest::SignalTable) -> Summary {
+    let car = vehicle::default_vehicle().unwrap();
+    let stats = shocklog::ingest::IngestStats::default();
+    analysis::analyse("synthetic", table, &stats, &car, &design::design(&car)).unwrap()
+}
+
+#[test]
+fn pure_roll_gives_no_heave_damper_contribution_and_the_hand_computed_roll_damping() {
+    // Left compresses as right extends, 2 mm at 2 Hz at the damper; the heave dampers do
+    // not move (a fixed reading, which the checks report as a flat pot).
+    let roll = |t: f64| 2.0 * (2.0 * std::f64::consts::PI * 2.0 * t).sin();
+    let minus = |t: f64| -roll(t);
+    let still = |_: f64| 0.0;
+    let table = synthetic(
+        [&roll, &minus, &roll, &minus, &still, &still],
+        &|_| 0.0,
+        20.0,
+    );
+    let summary = analyse_table(&table);
+    let all = &summary.effective[0];
+    let front = &all.axles["front"];
+    // No heave motion: no heave-mode samples; no heave damper data.
+    assert!(
+        front.heave.both.is_none_or(|e| e.coefficient.abs() < 1e-6),
+        "{:?}",
+        front.heave
+    );
+    assert!(all
+        .heave_dampers
+        .get("front")
+        .is_none_or(|d| d.both.is_none()));
+    // Roll from the corner dampers alone, by hand: with F(v) = c_eq v per corner and
+    // v_w = MR v_d, M = (F_l - F_r)/MR * T/2 and phi' = (v_wl - v_wr)/T, so
+    // C_r = c_eq T^2 / (2 MR^2) with the corner's own energy-equivalent c_eq.
+    let car = vehicle::default_vehicle().unwrap();
+    let fl = all.corners["FL"].both.unwrap().coefficient;
+    let fr = all.corners["FR"].both.unwrap().coefficient;
+    let (track, mr) = (
+        car.front.track_m,
+        car.front.corner.damper_motion_ratio.static_ratio(),
+    );
+    let want = 0.5 * (fl + fr) * track * track / (2.0 * mr * mr);
+    let got = front.roll.both.unwrap().coefficient;
+    assert!((got - want).abs() / want < 1e-6, "{got} vs {want}");
+    assert!(summary
+        .channels
+        .iter()
+        .any(|q| q.role == "pots.heave_front" && q.flat));
+}
+
+#[test]
+fn a_sine_pot_gives_the_known_velocity_histogram_through_the_whole_chain() {
+    // 3 mm at 5 Hz: velocity amplitude 2 pi 5 3 = 94.25 mm/s at the damper. The share of
+    // time above 50 mm/s is 1 - (2/pi) asin(50/94.25) = 0.644.
+    let sine = |t: f64| 3.0 * (2.0 * std::f64::consts::PI * 5.0 * t).sin();
+    let still = |_: f64| 0.0;
+    let table = synthetic([&sine, &sine, &sine, &sine, &still, &still], &|_| 0.0, 20.0);
+    let summary = analyse_table(&table);
+    let fl = summary
+        .histograms
+        .iter()
+        .find(|h| h.damper == "FL" && h.condition == "all")
+        .unwrap();
+    // The Savitzky-Golay derivative (order 2, 13 samples at 500 Hz) passes 5 Hz with the
+    // gain of its coefficients, sum c_k sin(w k) / w: 0.983, computed here by hand.
+    let c = shocklog::signals::filter::savitzky_golay_coefficients(6, 2, 1).unwrap();
+    let w = 2.0 * std::f64::consts::PI * 5.0 / 500.0;
+    let gain: f64 = c
+        .iter()
+        .enumerate()
+        .map(|(i, ck)| ck * (w * (i as f64 - 6.0)).sin())
+        .sum::<f64>()
+        / w;
+    assert!((gain - 0.983).abs() < 0.002, "{gain}");
+    let amplitude = 2.0 * std::f64::consts::PI * 5.0 * 3.0 * gain;
+    let rms = fl.histogram.moments.rms_mm_s;
+    assert!(
+        (rms - amplitude / 2f64.sqrt()).abs() / rms < 0.002,
+        "rms {rms}"
+    );
+    // Bins centred above 50 mm/s start at 52.5 mm/s.
+    let above_50: f64 = fl
+        .histogram
+        .centres()
+        .zip(&fl.histogram.percent)
+        .filter(|(c, _)| c.abs() > 50.0)
+        .map(|(_, p)| p)
+        .sum();
+    let want = 100.0 * (1.0 - 2.0 / std::f64::consts::PI * (52.5 / amplitude).asin());
+    assert!((above_50 - want).abs() < 1.5, "{above_50} vs {want}");
+    assert!((fl.histogram.shares.compression.percent - 50.0).abs() < 1.0);
+}

@@ -120,16 +120,32 @@ fn moments(values: &[f64]) -> Moments {
     let mean = values.iter().sum::<f64>() / n;
     let m2 = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
     let m3 = values.iter().map(|v| (v - mean).powi(3)).sum::<f64>() / n;
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
+    let mut scratch = values.to_vec();
     Moments {
         mean_mm_s: mean,
-        median_mm_s: quantile(&sorted, 0.5),
-        p5_mm_s: quantile(&sorted, 0.05),
-        p95_mm_s: quantile(&sorted, 0.95),
+        median_mm_s: select_quantile(&mut scratch, 0.5),
+        p5_mm_s: select_quantile(&mut scratch, 0.05),
+        p95_mm_s: select_quantile(&mut scratch, 0.95),
         rms_mm_s: (values.iter().map(|v| v * v).sum::<f64>() / n).sqrt(),
         skew: if m2 > 0.0 { m3 / m2.powf(1.5) } else { 0.0 },
     }
+}
+
+/// The same linear-interpolated quantile as [`quantile`], by selection instead of a full
+/// sort (values are reordered).
+pub fn select_quantile(values: &mut [f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let position = q.clamp(0.0, 1.0) * (values.len() - 1) as f64;
+    let lo = position.floor() as usize;
+    let (_, &mut low, rest) = values.select_nth_unstable_by(lo, f64::total_cmp);
+    let high = if position > lo as f64 {
+        rest.iter().copied().fold(f64::INFINITY, f64::min)
+    } else {
+        low
+    };
+    low + (high - low) * (position - lo as f64)
 }
 
 /// Linear-interpolated quantile of sorted values.
@@ -291,6 +307,10 @@ mod tests {
     #[test]
     fn quantiles_interpolate() {
         assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.5), 2.5);
+        assert_eq!(select_quantile(&mut [4.0, 1.0, 3.0, 2.0], 0.5), 2.5);
+        assert_eq!(select_quantile(&mut [4.0, 1.0, 3.0, 2.0], 0.0), 1.0);
+        let mut many: Vec<f64> = (0..1001).map(|i| ((i * 7919) % 1001) as f64).collect();
+        assert_eq!(select_quantile(&mut many, 0.05), 50.0);
         assert_eq!(quantile(&[1.0, 2.0, 3.0, 4.0], 0.0), 1.0);
     }
 }

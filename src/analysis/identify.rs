@@ -45,10 +45,7 @@ impl FitSettings {
     pub fn new(rate_hz: f64) -> FitSettings {
         FitSettings {
             rate_hz,
-            prefilter_s: std::env::var("PF")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(0.2),
+            prefilter_s: 0.2,
             derivative_window_s: 0.1,
             min_duration_s: 3.0,
             min_lateral_rms_g: 0.15,

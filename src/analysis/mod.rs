@@ -74,8 +74,8 @@ pub struct SegmentOut {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Conditions {
-    /// How the conditions were found.
-    pub source: &'static str,
+    /// The channels the conditions were found from.
+    pub source: String,
     pub segments: Vec<SegmentOut>,
     pub durations_s: BTreeMap<&'static str, f64>,
 }
@@ -165,13 +165,13 @@ pub fn analyse(
 ) -> Result<Summary, AnalysisError> {
     let ch = signals::build(table, vehicle)?;
     let lateral = ch.lateral_m_s2.as_deref().ok_or(AnalysisError::NoLateral)?;
-    let labels = conditions::classify(
-        lateral,
-        ch.longitudinal_m_s2.as_deref(),
-        ch.brake_bar.as_deref(),
-        ch.rate_hz,
-        &vehicle.analysis.conditions,
-    );
+    let driver = conditions::Driver {
+        longitudinal_m_s2: ch.longitudinal_m_s2.as_deref(),
+        brake_bar: ch.brake_bar.as_deref(),
+        speed_kmh: ch.speed_kmh.as_deref(),
+        steering_deg: ch.steering_deg.as_deref(),
+    };
+    let labels = conditions::classify(lateral, driver, ch.rate_hz, &vehicle.analysis.conditions);
     let segments = conditions::segments(&labels);
     let mut warnings: Vec<String> = ch
         .quality
@@ -366,11 +366,7 @@ pub fn analyse(
             unlabelled_samples,
         },
         conditions: Conditions {
-            source: if ch.brake_bar.is_some() {
-                "lateral and longitudinal acceleration, brake pressure"
-            } else {
-                "lateral and longitudinal acceleration"
-            },
+            source: condition_source(&ch),
             segments: segments_out,
             durations_s,
         },
@@ -382,6 +378,21 @@ pub fn analyse(
         verdicts,
         warnings,
     })
+}
+
+fn condition_source(ch: &Channels) -> String {
+    let mut used = vec!["lateral acceleration"];
+    for (present, name) in [
+        (ch.longitudinal_m_s2.is_some(), "longitudinal acceleration"),
+        (ch.brake_bar.is_some(), "brake pressure"),
+        (ch.speed_kmh.is_some(), "speed"),
+        (ch.steering_deg.is_some(), "steering"),
+    ] {
+        if present {
+            used.push(name);
+        }
+    }
+    used.join(", ")
 }
 
 fn effective_for(

@@ -71,12 +71,20 @@ pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, P
             log.with_extension("dbc").display()
         )
     })?;
+    let started = std::time::Instant::now();
     let ingest = log_input::read(log, Some(&dbc))?;
+    let read_s = started.elapsed().as_secs_f64();
     let outcome = log_input::report_losses(&ingest.stats);
     let design = crate::vehicle::design::design(&vehicle);
     let session = session_name(log);
     let summary = analysis::analyse(&session, &ingest.table, &ingest.stats, &vehicle, &design)
         .with_context(|| format!("analysing `{}`", log.display()))?;
+    let analysis_s = started.elapsed().as_secs_f64() - read_s;
+    eprintln!(
+        "{}: read and decoded {} frames in {read_s:.2} s, analysed in {analysis_s:.2} s",
+        log.display(),
+        ingest.stats.frames
+    );
     let dir = args.out.join(&session);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
     let path = dir.join("summary.json");

@@ -13,6 +13,10 @@
 //! 3. otherwise braking when a_x is below `-braking_g` or the brake pressure is above
 //!    `brake_pressure_bar`, else straight;
 //! 4. runs shorter than 0.15 s take the label of the run before them.
+//!
+//! Where logged: below `standstill_kmh` there is no condition (the car stands), and a
+//! steering-wheel angle growing faster than `turn_in_deg_per_s` is corner entry even
+//! before a_y builds up (turn-in leads the lateral acceleration).
 
 use crate::signals::filter;
 use crate::units::G;
@@ -62,13 +66,27 @@ pub struct Segment {
 
 /// Labels every sample; `None` where a_y is invalid. `rate_hz` is the clock of the
 /// inputs (a_y required, a_x and brake pressure optional).
+/// The optional driver and speed channels, on the same clock as a_y.
+#[derive(Clone, Copy, Default)]
+pub struct Driver<'a> {
+    pub longitudinal_m_s2: Option<&'a [f64]>,
+    pub brake_bar: Option<&'a [f64]>,
+    pub speed_kmh: Option<&'a [f64]>,
+    pub steering_deg: Option<&'a [f64]>,
+}
+
 pub fn classify(
     lateral_m_s2: &[f64],
-    longitudinal_m_s2: Option<&[f64]>,
-    brake_bar: Option<&[f64]>,
+    driver: Driver<'_>,
     rate_hz: f64,
     t: &ConditionThresholds,
 ) -> Vec<Option<Condition>> {
+    let Driver {
+        longitudinal_m_s2,
+        brake_bar,
+        speed_kmh,
+        steering_deg,
+    } = driver;
     let window = ((t.smoothing_s * rate_hz).round() as usize).max(1) | 1;
     let ay_g: Vec<f64> = filled(lateral_m_s2).iter().map(|v| v / G).collect();
     let ay = smooth(&ay_g, window);
@@ -79,9 +97,20 @@ pub fn classify(
     let rate = filter::savitzky_golay_derivative(&magnitude, rate_hz, rate_window, 2)
         .unwrap_or_else(|| vec![0.0; ay.len()]);
     let slalom = slalom_mask(&ay, rate_hz, t);
+    // Turn-in: the steering-wheel angle's magnitude growing fast.
+    let steering_rate = steering_deg.and_then(|steering| {
+        let magnitude: Vec<f64> = smooth(&filled(steering), window)
+            .iter()
+            .map(|v| v.abs())
+            .collect();
+        filter::savitzky_golay_derivative(&magnitude, rate_hz, rate_window, 2)
+    });
     let labels: Vec<Option<Condition>> = (0..ay.len())
         .map(|i| {
             if !lateral_m_s2[i].is_finite() {
+                return None;
+            }
+            if speed_kmh.is_some_and(|v| v[i].is_finite() && v[i] < t.standstill_kmh) {
                 return None;
             }
             if slalom[i] {
@@ -91,6 +120,13 @@ pub fn classify(
                 magnitude[i],
                 if rate[i].is_finite() { rate[i] } else { 0.0 },
             );
+            if steering_rate
+                .as_ref()
+                .is_some_and(|s| s[i] > t.turn_in_deg_per_s)
+                && r >= 0.0
+            {
+                return Some(Condition::CornerEntry);
+            }
             if g >= t.cornering_g {
                 return Some(if r > t.transient_g_per_s {
                     Condition::CornerEntry
@@ -271,7 +307,15 @@ mod tests {
             },
             10.0,
         );
-        let labels = classify(&ay, Some(&ax), None, RATE, &ConditionThresholds::default());
+        let labels = classify(
+            &ay,
+            Driver {
+                longitudinal_m_s2: Some(&ax),
+                ..Driver::default()
+            },
+            RATE,
+            &ConditionThresholds::default(),
+        );
         let at = |t: f64| labels[(t * RATE) as usize].unwrap();
         assert_eq!(at(1.0), Condition::Straight);
         assert_eq!(at(2.5), Condition::Braking);
@@ -302,7 +346,12 @@ mod tests {
             },
             10.0,
         );
-        let labels = classify(&ay, None, None, RATE, &ConditionThresholds::default());
+        let labels = classify(
+            &ay,
+            Driver::default(),
+            RATE,
+            &ConditionThresholds::default(),
+        );
         assert_eq!(labels[(5.0 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(2.6 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(9.0 * RATE) as usize], Some(Condition::Straight));
@@ -316,7 +365,12 @@ mod tests {
             },
             6.0,
         );
-        let labels = classify(&one, None, None, RATE, &ConditionThresholds::default());
+        let labels = classify(
+            &one,
+            Driver::default(),
+            RATE,
+            &ConditionThresholds::default(),
+        );
         assert!(!labels.contains(&Some(Condition::Slalom)));
     }
 
@@ -324,9 +378,30 @@ mod tests {
     fn invalid_lateral_samples_have_no_label() {
         let mut ay = vec![0.0; 100];
         ay[50] = f64::NAN;
-        let labels = classify(&ay, None, None, RATE, &ConditionThresholds::default());
+        let labels = classify(
+            &ay,
+            Driver::default(),
+            RATE,
+            &ConditionThresholds::default(),
+        );
         assert_eq!(labels[50], None);
         assert_eq!(segments(&labels).len(), 2);
+    }
+
+    #[test]
+    fn standstill_has_no_condition_and_fast_steering_is_turn_in() {
+        let ay = vec![0.0; 300];
+        let speed = series(|t| if t < 1.0 { 0.0 } else { 60.0 }, 3.0);
+        let steering = series(|t| if t > 2.0 { 200.0 * (t - 2.0) } else { 0.0 }, 3.0);
+        let driver = Driver {
+            speed_kmh: Some(&speed),
+            steering_deg: Some(&steering),
+            ..Driver::default()
+        };
+        let labels = classify(&ay, driver, RATE, &ConditionThresholds::default());
+        assert_eq!(labels[50], None);
+        assert_eq!(labels[150], Some(Condition::Straight));
+        assert_eq!(labels[260], Some(Condition::CornerEntry));
     }
 
     #[test]
@@ -335,8 +410,10 @@ mod tests {
         let brake = series(|t| if t > 0.5 { 30.0 } else { 0.0 }, 1.0);
         let labels = classify(
             &ay,
-            None,
-            Some(&brake),
+            Driver {
+                brake_bar: Some(&brake),
+                ..Driver::default()
+            },
             RATE,
             &ConditionThresholds::default(),
         );

@@ -138,7 +138,11 @@ pub struct Dbc {
     pub signals: Vec<SignalInfo>,
     /// Message names by key.
     pub message_names: HashMap<u32, String>,
-    messages: HashMap<u32, MessagePlan>,
+    plans: Vec<MessagePlan>,
+    /// Plan index by standard ID (u32::MAX: none): a direct lookup on the hot path.
+    standard: Vec<u32>,
+    /// Plan index by extended key.
+    extended: HashMap<u32, u32>,
     /// Signals to emit; all when empty.
     wanted: Vec<bool>,
 }
@@ -208,8 +212,18 @@ impl Dbc {
         unknown
     }
 
+    #[inline]
+    fn plan(&self, key: u32) -> Option<&MessagePlan> {
+        let index = if key < 0x800 {
+            self.standard[key as usize]
+        } else {
+            *self.extended.get(&key)?
+        };
+        self.plans.get(index as usize)
+    }
+
     pub fn knows(&self, key: u32) -> bool {
-        self.messages.contains_key(&key)
+        self.plan(key).is_some()
     }
 
     /// Decodes one frame's data; `emit(signal_index, value)` for each active signal.
@@ -221,7 +235,7 @@ impl Dbc {
         data: &[u8],
         mut emit: impl FnMut(usize, f64),
     ) -> Option<Decoded> {
-        let plan = self.messages.get(&key)?;
+        let plan = self.plan(key)?;
         let mut result = Decoded::default();
         // Raw values of multiplexors; u64::MAX marks an inactive or unreadable switch.
         let mut switches = [u64::MAX; 16];
@@ -318,7 +332,9 @@ impl Compiler<'_> {
             origin: self.origin.to_owned(),
             signals: Vec::new(),
             message_names: HashMap::new(),
-            messages: HashMap::new(),
+            plans: Vec::new(),
+            standard: vec![u32::MAX; 0x800],
+            extended: HashMap::new(),
             wanted: Vec::new(),
         };
         for message in &dbc.messages {
@@ -330,7 +346,13 @@ impl Compiler<'_> {
             let text_key = message.id.raw();
             let plan = self.message(dbc, message, key, text_key, &mut result.signals)?;
             result.message_names.insert(key, message.name.clone());
-            result.messages.insert(key, plan);
+            let index = result.plans.len() as u32;
+            result.plans.push(plan);
+            if key < 0x800 {
+                result.standard[key as usize] = index;
+            } else {
+                result.extended.insert(key, index);
+            }
         }
         Ok(result)
     }

@@ -343,6 +343,11 @@ pub struct FrameSink<'a> {
     pub table: SignalTable,
     pub stats: IngestStats,
     last_ns: Option<i64>,
+    /// Per-ID statistics, found through a direct table for standard IDs and a map for
+    /// extended ones; gathered into `stats.per_id` at the end.
+    ids: Vec<(u32, IdStats)>,
+    standard_slots: Vec<u32>,
+    extended_slots: std::collections::HashMap<u32, u32>,
 }
 
 impl<'a> FrameSink<'a> {
@@ -365,6 +370,9 @@ impl<'a> FrameSink<'a> {
             table,
             stats: IngestStats::default(),
             last_ns: None,
+            ids: Vec::new(),
+            standard_slots: vec![u32::MAX; 0x800],
+            extended_slots: std::collections::HashMap::new(),
         }
     }
 
@@ -387,7 +395,16 @@ impl<'a> FrameSink<'a> {
             FrameKind::Data => {}
         }
         let key = frame.key();
-        let id_stats = self.stats.per_id.entry(key).or_default();
+        let slot = if key < 0x800 {
+            &mut self.standard_slots[key as usize]
+        } else {
+            self.extended_slots.entry(key).or_insert(u32::MAX)
+        };
+        if *slot == u32::MAX {
+            *slot = self.ids.len() as u32;
+            self.ids.push((key, IdStats::default()));
+        }
+        let id_stats = &mut self.ids[*slot as usize].1;
         id_stats.record(frame.timestamp_ns);
         let Some(dbc) = self.dbc else {
             return;
@@ -405,7 +422,8 @@ impl<'a> FrameSink<'a> {
         }
     }
 
-    pub fn finish(self) -> Ingest {
+    pub fn finish(mut self) -> Ingest {
+        self.stats.per_id.extend(self.ids);
         Ingest {
             table: self.table,
             stats: self.stats,

@@ -90,10 +90,37 @@ pub fn derivative_cutoff_hz(coefficients: &[f64], rate_hz: f64) -> f64 {
 }
 
 /// Zero-phase moving average of `window` samples (odd); NaN poisons its windows.
+/// A running sum, so the cost does not grow with the window.
 pub fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
     let window = window.max(1) | 1;
-    let coefficients = vec![1.0 / window as f64; window];
-    convolve_centred(values, &coefficients, 1.0)
+    let half = window / 2;
+    let mut out = vec![f64::NAN; values.len()];
+    if values.len() < window {
+        return out;
+    }
+    let (mut sum, mut nans) = (0.0, 0usize);
+    let add = |v: f64, sum: &mut f64, nans: &mut usize, sign: f64| {
+        if v.is_finite() {
+            *sum += sign * v;
+        } else if sign > 0.0 {
+            *nans += 1;
+        } else {
+            *nans -= 1;
+        }
+    };
+    for &v in &values[..window] {
+        add(v, &mut sum, &mut nans, 1.0);
+    }
+    for i in half..values.len() - half {
+        if i > half {
+            add(values[i + half], &mut sum, &mut nans, 1.0);
+            add(values[i - half - 1], &mut sum, &mut nans, -1.0);
+        }
+        if nans == 0 {
+            out[i] = sum / window as f64;
+        }
+    }
+    out
 }
 
 /// Least squares `y = X b` (columns of X given), via the normal equations. `None` when
@@ -180,6 +207,23 @@ mod tests {
         assert!(long < short, "{long} < {short}");
         // A 25-point linear-fit slope at 500 Hz passes about 0.443 * 500 / 25 ~ 9-10 Hz.
         assert!((5.0..15.0).contains(&long), "{long}");
+    }
+
+    #[test]
+    fn the_running_moving_average_equals_the_convolution() {
+        let mut x: Vec<f64> = (0..200)
+            .map(|i| (i as f64 * 0.37).sin() * 10.0 + i as f64)
+            .collect();
+        x[120] = f64::NAN;
+        let fast = moving_average(&x, 9);
+        let slow = convolve_centred(&x, &[1.0 / 9.0; 9], 1.0);
+        for (a, b) in fast.iter().zip(&slow) {
+            assert!(
+                (a.is_nan() && b.is_nan()) || (a - b).abs() < 1e-9,
+                "{a} {b}"
+            );
+        }
+        assert!(fast[118].is_nan() && fast[124].is_nan() && fast[125].is_finite());
     }
 
     #[test]

@@ -513,9 +513,24 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
             let Some(channel) = channel else {
                 return Ok(None);
             };
-            let (values, q) = prepare(table, role, channel, &grid, log_start_ns, rate_hz, false)?;
-            quality.push(q);
-            Ok(Some(values))
+            // An optional channel the log lacks is left out with a warning; the analysis
+            // works from the pots and a_y alone.
+            match prepare(table, role, channel, &grid, log_start_ns, rate_hz, false) {
+                Ok((values, q)) => {
+                    quality.push(q);
+                    Ok(Some(values))
+                }
+                Err(SignalError::Missing { hint, .. }) if role != "lateral_acceleration" => {
+                    quality.push(ChannelQuality {
+                        role: role.to_owned(),
+                        signal: channel.signal.clone(),
+                        warnings: vec![format!("not in the log{hint}; left out")],
+                        ..ChannelQuality::default()
+                    });
+                    Ok(None)
+                }
+                Err(error) => Err(error),
+            }
         };
     let lateral_m_s2 = optional("lateral_acceleration", &map.lateral_acceleration)?;
     let longitudinal_m_s2 = optional("longitudinal_acceleration", &map.longitudinal_acceleration)?;

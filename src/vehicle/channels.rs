@@ -97,6 +97,11 @@ pub struct ConditionThresholds {
     pub braking_g: f64,
     /// Brake pressure above this is braking (when logged), bar.
     pub brake_pressure_bar: f64,
+    /// Below this speed (when logged) the car is standing: no condition, km/h.
+    pub standstill_kmh: f64,
+    /// Steering-wheel angle growing faster than this (when logged) is turn-in, a corner
+    /// entry even before a_y builds up, deg/s.
+    pub turn_in_deg_per_s: f64,
     /// Slalom: at least this many alternating-sign lateral peaks...
     pub slalom_min_peaks: usize,
     /// ...each above this |a_y|...
@@ -114,6 +119,8 @@ impl Default for ConditionThresholds {
             transient_g_per_s: 0.25,
             braking_g: 0.1,
             brake_pressure_bar: 5.0,
+            standstill_kmh: 5.0,
+            turn_in_deg_per_s: 60.0,
             slalom_min_peaks: 3,
             slalom_peak_g: 0.5,
             slalom_max_half_period_s: 2.0,

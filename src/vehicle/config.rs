@@ -133,6 +133,8 @@ struct RawConditions {
     transient_g_per_s: Option<f64>,
     braking_g: Option<f64>,
     brake_pressure_bar: Option<f64>,
+    standstill_kmh: Option<f64>,
+    turn_in_deg_per_s: Option<f64>,
     slalom_min_peaks: Option<usize>,
     slalom_peak_g: Option<f64>,
     slalom_max_half_period_s: Option<f64>,
@@ -849,6 +851,16 @@ impl Checker<'_> {
                 "analysis.conditions.brake_pressure_bar",
                 c.brake_pressure_bar,
                 &mut t.brake_pressure_bar,
+            )?;
+            positive(
+                "analysis.conditions.standstill_kmh",
+                c.standstill_kmh,
+                &mut t.standstill_kmh,
+            )?;
+            positive(
+                "analysis.conditions.turn_in_deg_per_s",
+                c.turn_in_deg_per_s,
+                &mut t.turn_in_deg_per_s,
             )?;
             positive(
                 "analysis.conditions.slalom_peak_g",
