@@ -7,7 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use shocklog::ingest::dbc::Dbc;
 use shocklog::ingest::lines::{Line, LineReader};
-use shocklog::ingest::{ingest_lines, synthetic, LogFormat};
+use shocklog::ingest::{ingest_lines, ingest_lines_sized, synthetic, LogFormat};
 use std::hint::black_box;
 
 fn frames() -> u64 {
@@ -49,8 +49,15 @@ fn ingest(c: &mut Criterion) {
     group.bench_function("parse_and_decode", |b| {
         b.iter(|| {
             black_box(
-                ingest_lines(&log[..], LogFormat::CandumpLog, Some(&dbc), &mut |_| {})
-                    .map(|i| i.table.sample_count()),
+                // Sized like `read_can_log` does from the file length.
+                ingest_lines_sized(
+                    &log[..],
+                    LogFormat::CandumpLog,
+                    Some(&dbc),
+                    &mut |_| {},
+                    Some(log.len() as u64),
+                )
+                .map(|i| i.table.sample_count()),
             )
         })
     });

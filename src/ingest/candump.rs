@@ -134,6 +134,22 @@ pub fn parse_frame(text: &[u8], timestamp_ns: i64) -> Result<Frame, &'static str
             return Ok(frame);
         }
     }
+    // Fast path, the common case: only hex digit pairs.
+    if body.len() % 2 == 0 && !body.contains(&b'.') && !body.contains(&b'_') {
+        let len = body.len() / 2;
+        if len > max_len {
+            return Err(if frame.fd {
+                "more than 64 data bytes in a CAN FD frame"
+            } else {
+                "more than 8 data bytes in a classic CAN frame"
+            });
+        }
+        if !super::frame::decode_hex_pairs(body, &mut frame.data[..len]) {
+            return Err("data is not hexadecimal");
+        }
+        frame.len = len as u8;
+        return Ok(frame);
+    }
     let mut len = 0usize;
     let mut i = 0;
     while i < body.len() {

@@ -78,15 +78,41 @@ pub fn format_key(key: u32) -> String {
     }
 }
 
+/// Hex digit values by byte; 0xFF for bytes that are not hex digits.
+const HEX: [u8; 256] = {
+    let mut table = [0xFF; 256];
+    let mut i = 0;
+    while i < 10 {
+        table[b'0' as usize + i] = i as u8;
+        i += 1;
+    }
+    let mut i = 0;
+    while i < 6 {
+        table[b'a' as usize + i] = 10 + i as u8;
+        table[b'A' as usize + i] = 10 + i as u8;
+        i += 1;
+    }
+    table
+};
+
 /// Value of an ASCII hex digit.
 #[inline]
 pub fn hex_value(byte: u8) -> Option<u8> {
-    match byte {
-        b'0'..=b'9' => Some(byte - b'0'),
-        b'a'..=b'f' => Some(byte - b'a' + 10),
-        b'A'..=b'F' => Some(byte - b'A' + 10),
-        _ => None,
+    let value = HEX[usize::from(byte)];
+    (value != 0xFF).then_some(value)
+}
+
+/// Decodes pairs of hex digits into `out` (`digits.len()` even, `out` long enough);
+/// false when a byte is not a hex digit.
+#[inline]
+pub fn decode_hex_pairs(digits: &[u8], out: &mut [u8]) -> bool {
+    let mut bad = 0u8;
+    for (pair, slot) in digits.chunks_exact(2).zip(out.iter_mut()) {
+        let (high, low) = (HEX[usize::from(pair[0])], HEX[usize::from(pair[1])]);
+        bad |= (high | low) & 0xF0;
+        *slot = high << 4 | (low & 0x0F);
     }
+    bad == 0
 }
 
 /// Parses 1..=8 hex digits.
@@ -184,6 +210,15 @@ mod tests {
         );
         assert_eq!(parse_seconds_ns(b"1.2x"), None);
         assert_eq!(parse_seconds_ns(b"."), None);
+    }
+
+    #[test]
+    fn hex_pairs_decode_and_reject_junk() {
+        let mut out = [0u8; 4];
+        assert!(decode_hex_pairs(b"DEadBE0f", &mut out));
+        assert_eq!(out, [0xDE, 0xAD, 0xBE, 0x0F]);
+        assert!(!decode_hex_pairs(b"DEaG", &mut out));
+        assert!(!decode_hex_pairs(b"0x", &mut out));
     }
 
     #[test]

@@ -100,7 +100,11 @@ impl IdStats {
                 }
             } else if interval >= 0 {
                 self.intervals += 1;
-                let weight = 1.0 / (self.intervals.min(64) as f64);
+                let weight = if self.intervals >= 64 {
+                    1.0 / 64.0
+                } else {
+                    1.0 / self.intervals as f64
+                };
                 self.mean_interval_ns += weight * (interval as f64 - self.mean_interval_ns);
             }
         }
@@ -253,7 +257,8 @@ pub fn read_can_log(
     if format == LogFormat::Mcap {
         return Err(IngestError::McapNotSupported { path: shown });
     }
-    let mut ingest = ingest_lines(reader, format, dbc, progress).map_err(read_error)?;
+    let size = std::fs::metadata(path).map(|m| m.len()).ok();
+    let mut ingest = ingest_lines_sized(reader, format, dbc, progress, size).map_err(read_error)?;
     ingest.stats.source = shown;
     Ok(ingest)
 }
@@ -264,6 +269,19 @@ pub fn ingest_lines<R: BufRead>(
     format: LogFormat,
     dbc: Option<&Dbc>,
     progress: &mut dyn FnMut(u64),
+) -> std::io::Result<Ingest> {
+    ingest_lines_sized(reader, format, dbc, progress, None)
+}
+
+/// [`ingest_lines`] knowing the input's size in bytes: the signal columns are reserved
+/// once from the first frames' mix instead of growing by doubling (which costs copies and
+/// page faults on a large log).
+pub fn ingest_lines_sized<R: BufRead>(
+    reader: R,
+    format: LogFormat,
+    dbc: Option<&Dbc>,
+    progress: &mut dyn FnMut(u64),
+    size_bytes: Option<u64>,
 ) -> std::io::Result<Ingest> {
     let mut sink = FrameSink::new(dbc);
     sink.stats.format = Some(format);
@@ -277,6 +295,11 @@ pub fn ingest_lines<R: BufRead>(
             break;
         };
         number += 1;
+        if number == RESERVE_AFTER_LINES {
+            if let Some(total) = size_bytes {
+                sink.reserve_for(total as f64 / bytes_read.max(1) as f64);
+            }
+        }
         if number % 65_536 == 0 {
             progress(bytes_read);
         }
@@ -336,6 +359,9 @@ impl IngestStats {
         }
     }
 }
+
+/// Lines after which the signal columns are sized from the frames so far.
+const RESERVE_AFTER_LINES: u64 = 1 << 14;
 
 /// Takes frames from any reader: counts them and decodes them into the table.
 pub struct FrameSink<'a> {
@@ -419,6 +445,17 @@ impl<'a> FrameSink<'a> {
                 self.stats.short_frame_signals += u64::from(decoded.skipped_short);
             }
             None => self.stats.unknown_id_frames += 1,
+        }
+    }
+
+    /// Reserves every signal column for `factor` times the samples it has now (plus a
+    /// tenth), bounded so a wrong estimate cannot ask for absurd memory.
+    pub fn reserve_for(&mut self, factor: f64) {
+        let factor = factor.clamp(1.0, 1e6) * 1.1;
+        for signal in &mut self.table.signals {
+            let want = ((signal.len() as f64 * factor) as usize).min(1 << 30);
+            signal.time_ns.reserve(want.saturating_sub(signal.len()));
+            signal.values.reserve(want.saturating_sub(signal.len()));
         }
     }
 
