@@ -360,6 +360,9 @@ impl IngestStats {
     }
 }
 
+/// The most memory reserved for signal columns from a size estimate.
+const MAX_RESERVE_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
+
 /// Lines after which the signal columns are sized from the frames so far.
 const RESERVE_AFTER_LINES: u64 = 1 << 14;
 
@@ -449,11 +452,19 @@ impl<'a> FrameSink<'a> {
     }
 
     /// Reserves every signal column for `factor` times the samples it has now (plus a
-    /// tenth), bounded so a wrong estimate cannot ask for absurd memory.
+    /// tenth). The estimate comes from the file size, which junk can inflate, so at most
+    /// `MAX_RESERVE_BYTES` are reserved up front; real data beyond grows as usual.
     pub fn reserve_for(&mut self, factor: f64) {
         let factor = factor.clamp(1.0, 1e6) * 1.1;
+        let samples: f64 = self.table.signals.iter().map(|s| s.len() as f64).sum();
+        let wanted_bytes = samples * factor * 16.0;
+        let factor = if wanted_bytes > MAX_RESERVE_BYTES {
+            factor * MAX_RESERVE_BYTES / wanted_bytes
+        } else {
+            factor
+        };
         for signal in &mut self.table.signals {
-            let want = ((signal.len() as f64 * factor) as usize).min(1 << 30);
+            let want = (signal.len() as f64 * factor) as usize;
             signal.time_ns.reserve(want.saturating_sub(signal.len()));
             signal.values.reserve(want.saturating_sub(signal.len()));
         }
