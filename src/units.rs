@@ -35,8 +35,19 @@ pub fn n_per_m_to_lb_per_in(value: f64) -> f64 {
 /// Returns a message saying what was expected when the text is not of that form.
 pub fn parse_rate_n_per_m(text: &str) -> Result<f64, String> {
     let trimmed = text.trim();
-    let split = trimmed
-        .find(|c: char| c.is_ascii_alphabetic())
+    // The unit starts at the first letter that is not a float exponent (`3.5e4 N/m`).
+    let bytes = trimmed.as_bytes();
+    let split = (0..bytes.len())
+        .find(|&i| {
+            let c = bytes[i];
+            let exponent = (c == b'e' || c == b'E')
+                && i > 0
+                && bytes[i - 1].is_ascii_digit()
+                && bytes
+                    .get(i + 1)
+                    .is_some_and(|n| n.is_ascii_digit() || *n == b'-' || *n == b'+');
+            c.is_ascii_alphabetic() && !exponent
+        })
         .ok_or_else(|| {
             format!("`{trimmed}` has no unit; expected e.g. `200 lb/in` or `35 N/mm`")
         })?;
@@ -76,6 +87,7 @@ mod tests {
         assert_eq!(parse_rate_n_per_m("35 N/mm").unwrap(), 35_000.0);
         assert_eq!(parse_rate_n_per_m("35kN/m").unwrap(), 35_000.0);
         assert_eq!(parse_rate_n_per_m(" 900 N/m ").unwrap(), 900.0);
+        assert_eq!(parse_rate_n_per_m("3.5e4 N/m").unwrap(), 35_000.0);
     }
 
     #[test]

@@ -96,6 +96,10 @@ pub struct ModeEffective {
     /// Critical damping used: heave 2 Cc (N*s/m at the wheel), roll Cc_roll (N*m*s/rad).
     pub heave_critical: f64,
     pub roll_critical: f64,
+    /// Motion ratio in the roll moment: the physical corner damper ratio (the paper's
+    /// roll tables use the vehicle's `roll_motion_ratio`, a design convention).
+    pub roll_motion_ratio: f64,
+    pub roll_motion_ratio_source: &'static str,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -439,9 +443,13 @@ fn effective_for(
                     l.wheel_velocity_mm_s[i] * 1e-3,
                     r.wheel_velocity_mm_s[i] * 1e-3,
                 );
+                // The ratio at this sample's travel (a motion-ratio table), as the wheel
+                // velocity used it; the static one where the damper stands still.
+                let ratio = |vw: f64, vd: f64| if vd != 0.0 { vw / vd } else { mr };
+                let (mr_l, mr_r) = (ratio(vwl, vl), ratio(vwr, vr));
                 // Roll: the heave damper does not move in pure roll and is not part of it.
                 let roll_rate = (vwl - vwr) / track;
-                let moment = (fl / mr - fr / mr) * track / 2.0;
+                let moment = (fl / mr_l - fr / mr_r) * track / 2.0;
                 acc_roll.add(moment, roll_rate, out_l || out_r);
                 // Heave: with the heave damper's force at the wheel (F3/MR3) where fitted;
                 // a sample without a valid heave pot cannot give the heave mode.
@@ -460,7 +468,7 @@ fn effective_for(
                 }
                 let v_heave = 0.5 * (vwl + vwr);
                 acc_heave.add(
-                    fl / mr + fr / mr + f3_wheel,
+                    fl / mr_l + fr / mr_r + f3_wheel,
                     v_heave,
                     out_l || out_r || out_3,
                 );
@@ -480,6 +488,8 @@ fn effective_for(
                 roll: acc_roll.finish(axle_design.critical_roll_damping_nms_per_rad),
                 heave_critical: 2.0 * cc,
                 roll_critical: axle_design.critical_roll_damping_nms_per_rad,
+                roll_motion_ratio: mr,
+                roll_motion_ratio_source: "corner damper motion ratio (physical)",
             },
         );
     }
@@ -500,6 +510,7 @@ fn verdict_line(vehicle: &Vehicle, figure: String, value: f64) -> VerdictLine {
         Verdict::Inside => "on target".to_owned(),
         Verdict::Above => format!("over-damped by {by:.2}"),
         Verdict::Below => format!("under-damped by {by:.2}"),
+        Verdict::Unknown => "could not be computed".to_owned(),
     };
     VerdictLine {
         text: format!(

@@ -96,6 +96,18 @@ pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, P
 }
 
 pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    let mut seen = std::collections::BTreeMap::new();
+    for log in &args.logs {
+        if let Some(other) = seen.insert(session_name(log), log) {
+            anyhow::bail!(
+                "`{}` and `{}` are both session `{}`: their summaries would overwrite each other in `{}`\nhint: rename one, or analyse them with different `--out` folders",
+                other.display(),
+                log.display(),
+                session_name(log),
+                args.out.display()
+            );
+        }
+    }
     // At most two logs at a time: the machines this runs on have two cores, and each
     // analysis holds a session in memory.
     let workers = std::thread::available_parallelism()

@@ -27,7 +27,7 @@ pub struct ExportArgs {
     #[arg(long, requires = "rate")]
     pub wide: bool,
     /// Resampling rate of `--wide`, Hz.
-    #[arg(long, value_name = "HZ", value_parser = positive_rate)]
+    #[arg(long, value_name = "HZ", value_parser = positive_rate, requires = "wide")]
     pub rate: Option<f64>,
     /// Only these signals (`MESSAGE.SIGNAL`, comma separated); the rest are not decoded.
     #[arg(long, value_delimiter = ',', value_name = "NAMES")]

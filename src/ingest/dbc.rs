@@ -110,12 +110,9 @@ impl SignalPlan {
         let number = match self.kind {
             ValueKind::Unsigned => raw as f64,
             ValueKind::Signed => {
-                let sign = 1u64 << (self.bits - 1);
-                if self.bits < 64 && raw & sign != 0 {
-                    (raw as i64 - (1i64 << self.bits)) as f64
-                } else {
-                    raw as i64 as f64
-                }
+                // Sign-extend from `bits` by shifting up and arithmetically back.
+                let unused = 64 - self.bits;
+                (((raw << unused) as i64) >> unused) as f64
             }
             ValueKind::Float32 => f64::from(f32::from_bits(raw as u32)),
             ValueKind::Float64 => f64::from_bits(raw),
@@ -640,6 +637,14 @@ mod tests {
         assert!(
             (value(&d, 512, &[0xFF, 0x38, 0, 0, 0, 0, 0, 0], "YAW").unwrap() + 2.0).abs() < 1e-9
         );
+    }
+
+    #[test]
+    fn a_63_bit_signed_signal_sign_extends_without_overflow() {
+        // Regression: `raw - (1 << 63)` overflowed for 63-bit signals.
+        let d = dbc("BO_ 256 W: 8 ECU\n SG_ A : 0|63@1- (1,0) [0|0] \"\" ECU\n");
+        assert_eq!(value(&d, 256, &[0xFF; 8], "A"), Some(-1.0));
+        assert_eq!(value(&d, 256, &[1, 0, 0, 0, 0, 0, 0, 0], "A"), Some(1.0));
     }
 
     #[test]

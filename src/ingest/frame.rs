@@ -149,6 +149,11 @@ pub fn parse_seconds_ns(text: &[u8]) -> Option<i64> {
     if fraction.len() > 9 || (whole.is_empty() && fraction.is_empty()) {
         return None;
     }
+    // At most 2^32 s (136 years): any two timestamps then differ by far less than i64
+    // nanoseconds can hold, so no later subtraction can overflow.
+    if whole.len() > 10 {
+        return None;
+    }
     let seconds = if whole.is_empty() {
         0
     } else {
@@ -161,6 +166,9 @@ pub fn parse_seconds_ns(text: &[u8]) -> Option<i64> {
     };
     for _ in fraction.len()..9 {
         nanos *= 10;
+    }
+    if seconds > u64::from(u32::MAX) {
+        return None;
     }
     let total = i64::try_from(seconds)
         .ok()?

@@ -334,7 +334,9 @@ pub fn ingest_lines_sized<R: BufRead>(
         match record {
             Record::Frame(frame) => sink.frame(&frame),
             Record::Comment => sink.stats.comment_lines += 1,
-            Record::DropCount(n) => sink.stats.dropped_frames += n,
+            Record::DropCount(n) => {
+                sink.stats.dropped_frames = sink.stats.dropped_frames.saturating_add(n)
+            }
             Record::Malformed(reason) => sink.stats.malformed(number, reason),
         }
     }
@@ -504,7 +506,7 @@ impl StdoutClock {
                 let decreasing = self
                     .pending
                     .windows(2)
-                    .any(|w| w[1].timestamp_ns < w[0].timestamp_ns);
+                    .any(|w| w[1].timestamp_ns <= w[0].timestamp_ns);
                 if decreasing || self.pending.len() >= CLOCK_LOOKAHEAD {
                     self.decided = Some(decreasing);
                     self.flush()
@@ -534,7 +536,7 @@ impl StdoutClock {
             let decreasing = self
                 .pending
                 .windows(2)
-                .any(|w| w[1].timestamp_ns < w[0].timestamp_ns);
+                .any(|w| w[1].timestamp_ns <= w[0].timestamp_ns);
             self.decided = Some(decreasing);
         }
         self.flush()
@@ -648,6 +650,21 @@ mod tests {
         let text = " (000.000000)  can0  100   [4]  10 27 00 00\n (000.010000)  can0  100   [4]  10 27 00 00\n (000.020000)  can0  100   [4]  10 27 00 00\n";
         let ingest = read(text, LogFormat::CandumpStdout, None);
         assert_eq!(ingest.stats.per_id[&0x100].last_ns, 20_000_000);
+    }
+
+    #[test]
+    fn huge_dropcounts_saturate_and_constant_deltas_are_deltas() {
+        let text =
+            "DROPCOUNT: dropped 18446744073709551615 CAN frames\nDROPCOUNT: dropped 5 CAN frames\n";
+        assert_eq!(
+            read(text, LogFormat::CandumpLog, None).stats.dropped_frames,
+            u64::MAX
+        );
+        // Regression: `candump -td` on a periodic bus gives equal deltas, never decreasing.
+        let line = " (000.010000)  can0  100   [1]  00\n";
+        let ingest = read(&line.repeat(5), LogFormat::CandumpStdout, None);
+        assert_eq!(ingest.stats.per_id[&0x100].last_ns, 50_000_000);
+        assert_eq!(ingest.stats.backwards_timestamps, 0);
     }
 
     #[test]

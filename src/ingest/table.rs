@@ -187,7 +187,15 @@ impl SignalTable {
             return DataFrame::new(0, vec![time(&[])]);
         };
         let step_ns = 1e9 / rate_hz;
-        let count = ((last - first) as f64 / step_ns).floor() as usize + 1;
+        let span = (last as f64 - first as f64) / step_ns;
+        // A grid far beyond the samples means a timestamp jump, not a session.
+        let limit = (self.sample_count() as f64 * 10.0).max(1e6);
+        if span.is_nan() || span > limit {
+            return Err(PolarsError::ComputeError(
+                format!("resampling at {rate_hz} Hz over {:.0} s would make {span:.0} rows for {} samples: the timestamps jump; export the long form instead", (last as f64 - first as f64) * 1e-9, self.sample_count()).into(),
+            ));
+        }
+        let count = span.floor() as usize + 1;
         let grid: Vec<i64> = (0..count)
             .map(|i| first + (i as f64 * step_ns).round() as i64)
             .collect();

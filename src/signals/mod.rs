@@ -36,6 +36,8 @@ pub enum SignalError {
     },
     #[error("the pots do not overlap in time: no common span to analyse")]
     NoOverlap,
+    #[error("the pots span {span_s:.0} s but hold only {samples} samples: the timestamps jump (a clock set mid-log?); analyse the part with a steady clock")]
+    Span { span_s: f64, samples: usize },
     #[error("the velocity filter: a {window} sample window cannot fit order {order}; use a longer `window_ms` or a lower order")]
     Filter { window: usize, order: usize },
 }
@@ -448,7 +450,24 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
         (1e9 / median as f64).round()
     });
     let step_ns = 1e9 / rate_hz;
-    let len = (((end - start) as f64 / step_ns).floor() as usize + 1).min(200_000_000);
+    let span_samples = (end - start) as f64 / step_ns;
+    // The clock may not outgrow the pots: a timestamp jump (a logger clock starting at
+    // 1970, then set) would otherwise ask for a grid of billions of samples.
+    let most_pot_samples = pots
+        .iter()
+        .filter_map(|c| table.get(&c.signal))
+        .map(SignalData::len)
+        .max()
+        .unwrap_or(0);
+    let limit = (4 * most_pot_samples).max(1024) as f64 * (1e9 / step_ns)
+        / (1e9 / pot_rates.iter().copied().max().unwrap_or(1).max(1) as f64);
+    if span_samples > limit.max(1024.0) {
+        return Err(SignalError::Span {
+            span_s: (end - start) as f64 * 1e-9,
+            samples: most_pot_samples,
+        });
+    }
+    let len = span_samples.floor() as usize + 1;
     let grid: Vec<i64> = (0..len)
         .map(|i| start + (i as f64 * step_ns).round() as i64)
         .collect();
@@ -490,12 +509,16 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
         });
     }
     let mut heave = Vec::new();
+    let mut unmapped_heave = Vec::new();
     for (axle, channel) in [
         (AxleId::Front, &map.pots.heave_front),
         (AxleId::Rear, &map.pots.heave_rear),
     ] {
         // Only where the car (as set up for this session) has a heave damper.
         let (Some(channel), Some(_)) = (channel, &vehicle.axle(axle).heave_damper) else {
+            if vehicle.axle(axle).heave_damper.is_some() {
+                unmapped_heave.push(axle);
+            }
             continue;
         };
         let role = format!("pots.heave_{}", axle.as_str());
@@ -506,6 +529,17 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
             axle,
             damper_mm,
             damper_velocity_mm_s,
+        });
+    }
+    for axle in unmapped_heave {
+        quality.push(ChannelQuality {
+            role: format!("pots.heave_{}", axle.as_str()),
+            warnings: vec![format!(
+                "the {} axle has a heave damper but `[channels.pots] heave_{}` is not mapped: its heave mode cannot be computed",
+                axle.as_str(),
+                axle.as_str()
+            )],
+            ..ChannelQuality::default()
         });
     }
     let mut optional =
@@ -519,6 +553,16 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
                 Ok((values, q)) => {
                     quality.push(q);
                     Ok(Some(values))
+                }
+                Err(SignalError::TooShort { samples, .. }) if role != "lateral_acceleration" => {
+                    quality.push(ChannelQuality {
+                        role: role.to_owned(),
+                        signal: channel.signal.clone(),
+                        samples,
+                        warnings: vec![format!("only {samples} samples; left out")],
+                        ..ChannelQuality::default()
+                    });
+                    Ok(None)
                 }
                 Err(SignalError::Missing { hint, .. }) if role != "lateral_acceleration" => {
                     quality.push(ChannelQuality {

@@ -510,6 +510,20 @@ impl Checker<'_> {
         let spring_catalogue_n_per_m = self.catalogue(raw.spring_catalogue)?;
         let front = self.axle("front", raw.front, &dampers)?;
         let rear = self.axle("rear", raw.rear, &dampers)?;
+        if let Some(corner) = targets.corner_spring_frequency_hz {
+            for (key, corner_hz, ride_hz) in [
+                ("front", corner.front, targets.ride_frequency_hz.front),
+                ("rear", corner.rear, targets.ride_frequency_hz.rear),
+            ] {
+                if corner_hz >= ride_hz {
+                    return Err(self.invalid(
+                        &format!("targets.corner_spring_frequency_hz.{key}"),
+                        corner_hz,
+                        &format!("expected below the ride frequency {ride_hz} Hz: the heave spring takes the rest"),
+                    ));
+                }
+            }
+        }
         let has_heave_spring = front.heave_spring.is_some() || rear.heave_spring.is_some();
         if has_heave_spring && targets.corner_spring_frequency_hz.is_none() {
             return Err(self.invalid(
@@ -751,7 +765,11 @@ impl Checker<'_> {
             return Ok(settings);
         };
         if let Some(rate) = raw.rate_hz {
-            settings.rate_hz = Some(self.positive("analysis.rate_hz", rate)?);
+            let rate = self.positive("analysis.rate_hz", rate)?;
+            if rate > 100_000.0 {
+                return Err(self.invalid("analysis.rate_hz", rate, "expected at most 100000 Hz"));
+            }
+            settings.rate_hz = Some(rate);
         }
         if let Some(filter) = raw.velocity_filter {
             if filter.kind != "savitzky_golay" {
@@ -764,6 +782,13 @@ impl Checker<'_> {
             if let Some(window) = filter.window_ms {
                 settings.velocity_filter.window_ms =
                     self.positive("analysis.velocity_filter.window_ms", window)?;
+                if settings.velocity_filter.window_ms > 1000.0 {
+                    return Err(self.invalid(
+                        "analysis.velocity_filter.window_ms",
+                        window,
+                        "expected at most 1000 ms",
+                    ));
+                }
             }
             if let Some(order) = filter.order {
                 if !(1..=5).contains(&order) {
@@ -800,12 +825,8 @@ impl Checker<'_> {
             settings.knee_mm_s = Some(self.positive("analysis.knee_mm_s", knee)?);
         }
         if let Some(n) = raw.bootstrap_resamples {
-            if !(10..=100_000).contains(&n) {
-                return Err(self.invalid(
-                    "analysis.bootstrap_resamples",
-                    n,
-                    "expected 10 to 100000",
-                ));
+            if !(10..=2000).contains(&n) {
+                return Err(self.invalid("analysis.bootstrap_resamples", n, "expected 10 to 2000"));
             }
             settings.bootstrap_resamples = n;
         }
@@ -814,6 +835,13 @@ impl Checker<'_> {
             raw.bootstrap_block_s,
             &mut settings.bootstrap_block_s,
         )?;
+        if settings.bootstrap_block_s < 0.1 {
+            return Err(self.invalid(
+                "analysis.bootstrap_block_s",
+                settings.bootstrap_block_s,
+                "expected at least 0.1 s (a block must span the damper's correlation time)",
+            ));
+        }
         if let Some(confidence) = raw.confidence {
             if !(confidence > 0.0 && confidence < 1.0) {
                 return Err(self.invalid(
@@ -1288,6 +1316,19 @@ mod tests {
         assert_eq!(error.0, 2);
         let error = parse_dyno_csv("direction,setpoint,v25,v50\nsideways,1,2,3\n").unwrap_err();
         assert!(error.1.contains("sideways"));
+    }
+
+    #[test]
+    fn the_corner_spring_frequency_must_stay_below_the_ride_frequency() {
+        let text = default_text().replace(
+            "corner_spring_frequency_hz = { front = 3.5,",
+            "corner_spring_frequency_hz = { front = 5.5,",
+        );
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("targets.corner_spring_frequency_hz.front"),
+            "{message}"
+        );
     }
 
     #[test]

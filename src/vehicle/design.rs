@@ -599,6 +599,7 @@ impl<'a> AxleCalc<'a> {
         };
         let roll_words = match t.verdict(roll) {
             Verdict::Inside => "on target".to_owned(),
+            Verdict::Unknown => "not computable (check the roll stiffness inputs)".to_owned(),
             Verdict::Above => format!(
                 "over-damped, {:.1}x the upper target {:.2}",
                 roll / t.damping_ratio_max,

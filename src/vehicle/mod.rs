@@ -245,7 +245,9 @@ pub struct Targets {
 impl Targets {
     /// Where a damping ratio lies against the target band.
     pub fn verdict(&self, ratio: f64) -> Verdict {
-        if ratio < self.damping_ratio_min {
+        if !ratio.is_finite() {
+            Verdict::Unknown
+        } else if ratio < self.damping_ratio_min {
             Verdict::Below
         } else if ratio > self.damping_ratio_max {
             Verdict::Above
@@ -277,6 +279,8 @@ pub enum Verdict {
     Below,
     Inside,
     Above,
+    /// Not a number: the figure could not be computed (say why where it is shown).
+    Unknown,
 }
 
 impl Verdict {
@@ -285,6 +289,7 @@ impl Verdict {
             Verdict::Below => "below",
             Verdict::Inside => "inside",
             Verdict::Above => "above",
+            Verdict::Unknown => "unknown",
         }
     }
 }
