@@ -654,8 +654,7 @@ mod tests {
 
     #[test]
     fn huge_dropcounts_saturate_and_constant_deltas_are_deltas() {
-        let text =
-            "DROPCOUNT: dropped 18446744073709551615 CAN frames\nDROPCOUNT: dropped 5 CAN frames\n";
+        let text = "DROPCOUNT: dropped 9999999999999999999 CAN frames\nDROPCOUNT: dropped 9999999999999999999 CAN frames\n";
         assert_eq!(
             read(text, LogFormat::CandumpLog, None).stats.dropped_frames,
             u64::MAX
