@@ -21,16 +21,23 @@
 use crate::signals::filter;
 use crate::units::G;
 use crate::vehicle::channels::ConditionThresholds;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+/// A driving condition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Condition {
+    /// Straight-line driving, constant speed or accelerating.
     Straight,
+    /// Straight-line braking before turn-in.
     Braking,
+    /// Turn-in: lateral acceleration rising (while the braking fades).
     CornerEntry,
+    /// Steady cornering.
     Apex,
+    /// Lateral acceleration falling while the car accelerates.
     CornerExit,
+    /// A run of alternating-sign corners.
     Slalom,
 }
 

@@ -64,47 +64,9 @@ impl std::fmt::Display for ScenarioKind {
     }
 }
 
-/// The driving condition a stretch of the script belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Condition {
-    /// Straight-line driving, constant speed or accelerating.
-    Straight,
-    /// Straight-line braking before turn-in.
-    Braking,
-    /// Turn-in: lateral acceleration rising while the braking fades.
-    CornerEntry,
-    /// Steady cornering.
-    Apex,
-    /// Lateral acceleration falling while the car accelerates.
-    CornerExit,
-    /// A run of alternating-sign corners.
-    Slalom,
-}
-
-impl Condition {
-    /// Every condition.
-    pub const ALL: [Condition; 6] = [
-        Condition::Straight,
-        Condition::Braking,
-        Condition::CornerEntry,
-        Condition::Apex,
-        Condition::CornerExit,
-        Condition::Slalom,
-    ];
-
-    /// The name in the truth JSON.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Condition::Straight => "straight",
-            Condition::Braking => "braking",
-            Condition::CornerEntry => "corner_entry",
-            Condition::Apex => "apex",
-            Condition::CornerExit => "corner_exit",
-            Condition::Slalom => "slalom",
-        }
-    }
-}
+/// The driving conditions of the script are the analysis's: the truth's segments and the
+/// detected ones are compared label by label.
+pub use crate::conditions::Condition;
 
 /// A stretch of the script in one condition, in script time (s from the start).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
