@@ -167,7 +167,37 @@ pub fn analyse(
     vehicle: &Vehicle,
     design: &Design,
 ) -> Result<Summary, AnalysisError> {
-    let ch = signals::build(table, vehicle)?;
+    analyse_channels(
+        session,
+        signals::build(table, vehicle)?,
+        stats,
+        vehicle,
+        design,
+    )
+}
+
+/// [`analyse`] taking the table: it is dropped once the channels are built, so a long
+/// session does not hold its decoded log and its analysis channels at once.
+pub fn analyse_owned(
+    session: &str,
+    table: crate::ingest::SignalTable,
+    stats: &IngestStats,
+    vehicle: &Vehicle,
+    design: &Design,
+) -> Result<Summary, AnalysisError> {
+    let ch = signals::build(&table, vehicle)?;
+    drop(table);
+    analyse_channels(session, ch, stats, vehicle, design)
+}
+
+/// Analyses channels already on the analysis clock.
+pub fn analyse_channels(
+    session: &str,
+    ch: Channels,
+    stats: &IngestStats,
+    vehicle: &Vehicle,
+    design: &Design,
+) -> Result<Summary, AnalysisError> {
     let lateral = ch.lateral_m_s2.as_deref().ok_or(AnalysisError::NoLateral)?;
     let driver = conditions::Driver {
         longitudinal_m_s2: ch.longitudinal_m_s2.as_deref(),

@@ -77,13 +77,14 @@ pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, P
     let outcome = log_input::report_losses(&ingest.stats);
     let design = crate::vehicle::design::design(&vehicle);
     let session = session_name(log);
-    let summary = analysis::analyse(&session, &ingest.table, &ingest.stats, &vehicle, &design)
+    let frames = ingest.stats.frames;
+    let summary = analysis::analyse_owned(&session, ingest.table, &ingest.stats, &vehicle, &design)
         .with_context(|| format!("analysing `{}`", log.display()))?;
     let analysis_s = started.elapsed().as_secs_f64() - read_s;
     eprintln!(
         "{}: read and decoded {} frames in {read_s:.2} s, analysed in {analysis_s:.2} s",
         log.display(),
-        ingest.stats.frames
+        frames
     );
     let dir = args.out.join(&session);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
