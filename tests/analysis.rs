@@ -128,7 +128,7 @@ fn slalom_effective_ratios_identification_and_segments_match_the_truth() {
         } else {
             &run.truth.modal.rear
         };
-        let want = truth.roll_suspension_low_frequency.zeta;
+        let want = truth.modes.roll_suspension_low_frequency.zeta;
         let error = relative_error(fit.zeta.unwrap(), want);
         assert!(
             error < 0.15,

@@ -597,14 +597,7 @@ fn modal_truth(
             },
         );
         truth::ModalTruth {
-            heave: modes.heave,
-            roll: modes.roll,
-            heave_wheel_hop: modes.heave_wheel_hop,
-            roll_wheel_hop: modes.roll_wheel_hop,
-            heave_rigid_tyres: modes.heave_rigid_tyres,
-            roll_rigid_tyres: modes.roll_rigid_tyres,
-            heave_suspension_low_frequency: modes.heave_suspension_low_frequency,
-            roll_suspension_low_frequency: modes.roll_suspension_low_frequency,
+            modes,
             linearised_over: over.to_owned(),
             corner_damper_ns_per_m: corner,
             heave_damper_ns_per_m: heave,

@@ -586,7 +586,7 @@ fn the_pots_roll_is_identified_as_the_low_frequency_second_order_system() {
     .unwrap();
     let (zeta, f_n, gradient) = fit_front_roll(&session, 101);
     let truth = &session.truth;
-    let want = truth.modal.front.roll_suspension_low_frequency;
+    let want = truth.modal.front.modes.roll_suspension_low_frequency;
     assert!(
         (zeta / want.zeta - 1.0).abs() < 0.1,
         "zeta {zeta} vs {want:?}"
@@ -602,7 +602,7 @@ fn the_pots_roll_is_identified_as_the_low_frequency_second_order_system() {
     );
     // The low-frequency system is not the 4-DOF eigenmode (tyre compliance and the
     // unsprung masses take most of the damping out of the body mode).
-    assert!(truth.modal.front.roll.zeta < 0.5 * want.zeta);
+    assert!(truth.modal.front.modes.roll.zeta < 0.5 * want.zeta);
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! velocities and forces per condition, linearised modes and roll gradients, and the map
 //! from DBC signals to corners.
 
-use super::modal::Mode;
+use super::modal::AxleModes;
 use super::road::RoadSettings;
 use super::scenario::{Condition, ScenarioKind};
 use crate::vehicle::{Clicks, PerAxle};
@@ -138,21 +138,12 @@ pub struct ModeEffective {
     pub zeta: Option<f64>,
 }
 
-/// Linearised modes of an axle and the linear dampers they assume.
+/// Linearised modes of an axle and the linear dampers they assume. The modes are the
+/// [`AxleModes`] fields, flattened into this object in the JSON.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModalTruth {
-    /// Eigen-analysis of the linearised 4-DOF axle (tyres and unsprung masses in).
-    pub heave: Mode,
-    pub roll: Mode,
-    pub heave_wheel_hop: Mode,
-    pub roll_wheel_hop: Mode,
-    /// damping.md's half-car: rigid tyres (`zeta = C / Cc`, tyre-free stiffness).
-    pub heave_rigid_tyres: Mode,
-    pub roll_rigid_tyres: Mode,
-    /// The second-order system the pots' heave and roll follow at low frequency: what a
-    /// fit of the pots' roll to lateral acceleration identifies (see docs/simulate.md).
-    pub heave_suspension_low_frequency: Mode,
-    pub roll_suspension_low_frequency: Mode,
+    #[serde(flatten)]
+    pub modes: AxleModes,
     /// The condition whose energy-equivalent coefficients linearise the dampers
     /// (`slalom`, or `all` when the session has no slalom).
     pub linearised_over: String,
