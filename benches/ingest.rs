@@ -3,11 +3,17 @@
 //! Baseline in the same run: splitting the text into lines and nothing else; the
 //! ratios say what parsing and decoding cost on top of touching every byte once.
 //! `SHOCKLOG_BENCH_FRAMES` changes the size.
+//!
+//! MCAP: the same frames as an indexed, zstd-chunked MCAP (shocklog's raw-frame
+//! channel), read by shocklog (frames only, and decoded through the DBC) against the
+//! `mcap` crate's own `MessageStream` iterating the same bytes.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use shocklog::ingest::dbc::Dbc;
+use shocklog::ingest::frame::Frame;
 use shocklog::ingest::lines::{Line, LineReader};
-use shocklog::ingest::{ingest_lines, ingest_lines_sized, synthetic, LogFormat};
+use shocklog::ingest::mcap::{read_mcap, writer};
+use shocklog::ingest::{ingest_lines, ingest_lines_sized, synthetic, FrameSink, LogFormat};
 use std::hint::black_box;
 
 fn frames() -> u64 {
@@ -64,5 +70,58 @@ fn ingest(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, ingest);
+/// The synthetic bus as an indexed, zstd-chunked MCAP, in memory.
+fn bench_mcap(frames: u64) -> Vec<u8> {
+    let mut log = Vec::new();
+    synthetic::write_bench_log(&mut log, frames, 1, 1_765_432_100).expect("in-memory write");
+    let mut out = writer::LogWriter::new(
+        std::io::Cursor::new(Vec::new()),
+        &writer::WriterSettings::default(),
+        None,
+    )
+    .expect("in-memory MCAP");
+    let mut tap = |frame: &Frame| out.frame(frame).expect("in-memory MCAP");
+    shocklog::ingest::ingest_lines_with(
+        &log[..],
+        LogFormat::CandumpLog,
+        FrameSink::new(None).with_tap(&mut tap),
+    )
+    .expect("in-memory log");
+    out.finish().expect("in-memory MCAP").into_inner()
+}
+
+fn mcap(c: &mut Criterion) {
+    let frames = frames();
+    let bytes = bench_mcap(frames);
+    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
+        .expect("the bench DBC compiles");
+    let mut group = c.benchmark_group(format!("mcap_zstd_{frames}_frames"));
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frames));
+    group.bench_function("baseline_mcap_message_stream", |b| {
+        b.iter(|| {
+            let mut payload_bytes = 0usize;
+            for message in mcap::MessageStream::new(&bytes).expect("valid MCAP") {
+                payload_bytes += message.expect("valid message").data.len();
+            }
+            black_box(payload_bytes)
+        })
+    });
+    let read = |dbc: Option<&Dbc>| {
+        read_mcap(
+            std::io::Cursor::new(&bytes[..]),
+            bytes.len() as u64,
+            dbc,
+            &mut |_| {},
+        )
+        .map(|i| (i.stats.frames, i.table.sample_count()))
+    };
+    group.bench_function("shocklog_frames", |b| b.iter(|| black_box(read(None))));
+    group.bench_function("shocklog_frames_and_decode", |b| {
+        b.iter(|| black_box(read(Some(&dbc))))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, ingest, mcap);
 criterion_main!(benches);

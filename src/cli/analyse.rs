@@ -14,18 +14,20 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct AnalyseArgs {
-    /// Logs to analyse (candump or Vector ASC); each gives one session.
+    /// Logs to analyse (candump, Vector ASC or MCAP); each gives one session.
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
     /// Vehicle description (TOML, docs/vehicle.md) with its `[channels]` map; default:
-    /// the built-in paper car.
+    /// the vehicle attached to an MCAP log, else the built-in paper car.
     #[arg(long, value_name = "FILE")]
     pub vehicle: Option<PathBuf>,
-    /// DBC for every log; default: `LOG-STEM.dbc` beside each log.
+    /// DBC for every log; default: the DBC attached to an MCAP log, else `LOG-STEM.dbc`
+    /// beside it.
     #[arg(long, value_name = "FILE")]
     pub dbc: Option<PathBuf>,
     /// Clicks fitted in the session(s), e.g. `corner=5/6,heave=none`; default: a
-    /// `LOG-STEM.clicks` file beside the log, else the vehicle file's clicks.
+    /// `LOG-STEM.clicks` file beside the log, else an MCAP log's `shocklog` metadata
+    /// `clicks`, else the vehicle file's clicks.
     #[arg(long, value_name = "SPEC")]
     pub clicks: Option<String>,
     /// Output folder; one subfolder per session.
@@ -49,7 +51,13 @@ fn clicks_for(log: &Path, flag: Option<&str>) -> anyhow::Result<Option<(ClicksOv
             let sidecar = log.with_extension("clicks");
             match std::fs::read_to_string(&sidecar) {
                 Ok(text) => (text.trim().to_owned(), sidecar.display().to_string()),
-                Err(_) => return Ok(None),
+                Err(_) => match log_input::mcap_metadata(log, "shocklog", "clicks")? {
+                    Some(spec) if !spec.trim().is_empty() => (
+                        spec,
+                        format!("{} (metadata `shocklog.clicks`)", log.display()),
+                    ),
+                    _ => return Ok(None),
+                },
             }
         }
     };
@@ -59,7 +67,13 @@ fn clicks_for(log: &Path, flag: Option<&str>) -> anyhow::Result<Option<(ClicksOv
 
 /// Analyses one log completely: read, decode, analyse, write the summary.
 pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, PathBuf, Outcome)> {
-    let base = super::load_vehicle(args.vehicle.as_deref())?;
+    let base = match &args.vehicle {
+        Some(path) => super::load_vehicle(Some(path))?,
+        None => match log_input::attached_vehicle(log)? {
+            Some(vehicle) => vehicle,
+            None => super::load_vehicle(None)?,
+        },
+    };
     let vehicle = match clicks_for(log, args.clicks.as_deref())? {
         Some((clicks, _)) => clicks.apply(&base)?,
         None => base,

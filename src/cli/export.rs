@@ -1,6 +1,7 @@
-//! `shocklog export LOG [--dbc D] -o OUT.csv|OUT.parquet [--wide --rate HZ] [--signals ..]`:
-//! the decoded signals as a long table `time_s, signal, value` (time in the log's own
-//! clock, values at full precision) or a resampled wide table.
+//! `shocklog export LOG [--dbc D] -o OUT.csv|OUT.parquet|OUT.mcap [--wide --rate HZ]
+//! [--signals ..]`: the decoded signals as a long table `time_s, signal, value` (time in
+//! the log's own clock, values at full precision) or a resampled wide table; or the
+//! frames as MCAP (raw-frame channel, decoded JSON channels, the DBC attached).
 
 use super::log_input::{self, LogArgs};
 use super::Outcome;
@@ -14,13 +15,14 @@ use std::path::{Path, PathBuf};
 pub enum ExportFormat {
     Csv,
     Parquet,
+    Mcap,
 }
 
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
     #[command(flatten)]
     pub input: LogArgs,
-    /// Output file; `.csv` or `.parquet`.
+    /// Output file; `.csv`, `.parquet` or `.mcap`.
     #[arg(short, long, value_name = "OUT", value_parser = output_path)]
     pub out: PathBuf,
     /// A wide table resampled on a uniform clock instead of the long form.
@@ -39,7 +41,7 @@ fn output_path(text: &str) -> Result<PathBuf, String> {
     match format_of(&path) {
         Some(_) => Ok(path),
         None => Err(format!(
-            "`{text}`: the output must end in `.csv` or `.parquet`"
+            "`{text}`: the output must end in `.csv`, `.parquet` or `.mcap`"
         )),
     }
 }
@@ -57,11 +59,15 @@ pub fn format_of(path: &Path) -> Option<ExportFormat> {
     match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
         "csv" => Some(ExportFormat::Csv),
         "parquet" => Some(ExportFormat::Parquet),
+        "mcap" => Some(ExportFormat::Mcap),
         _ => None,
     }
 }
 
 pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    if format_of(&args.out) == Some(ExportFormat::Mcap) {
+        return export_mcap(args);
+    }
     let mut dbc = log_input::find_dbc(&args.input.log, args.input.dbc.as_deref())?.with_context(|| {
         format!(
             "`{}` needs a DBC to decode its frames into signals\nhint: give `--dbc FILE` or put `{}` beside the log",
@@ -108,6 +114,69 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
     Ok(log_input::report_losses(&ingest.stats))
 }
 
+/// The log's frames to MCAP, streamed: the raw-frame channel, and with a DBC (flag,
+/// attached or beside the log) the decoded JSON channels and the DBC attached.
+fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
+    use crate::ingest::mcap::writer::{LogWriter, WriterSettings};
+    let log = &args.input.log;
+    let mut source = log_input::find_dbc_source(log, args.input.dbc.as_deref())?;
+    if let Some((dbc, ..)) = source.as_mut() {
+        if !args.signals.is_empty() {
+            let unknown = dbc.select(&args.signals);
+            if !unknown.is_empty() {
+                anyhow::bail!(
+                    "unknown signals for `{}`: {}",
+                    dbc.origin,
+                    unknown.join(", ")
+                );
+            }
+        }
+    }
+    if args.wide {
+        anyhow::bail!(
+            "`--wide` applies to CSV and Parquet; MCAP keeps every frame at its own time"
+        );
+    }
+    let shown = args.out.display().to_string();
+    let file = std::fs::File::create(&args.out).with_context(|| format!("creating `{shown}`"))?;
+    let mut writer = LogWriter::new(
+        std::io::BufWriter::with_capacity(1 << 20, file),
+        &WriterSettings::default(),
+        source
+            .as_ref()
+            .map(|(dbc, name, bytes)| (dbc, name.as_str(), bytes.as_slice())),
+    )?;
+    let mut failure = None;
+    let total = std::fs::metadata(log).map(|m| m.len()).unwrap_or(0);
+    let bar = super::progress::bytes(total, &format!("exporting {}", log.display()));
+    let stats =
+        crate::ingest::read_frames(log, &mut |bytes| bar.set_position(bytes), &mut |frame| {
+            if failure.is_none() {
+                failure = writer.frame(frame).err();
+            }
+        });
+    bar.finish_and_clear();
+    let stats = stats?;
+    if let Some(error) = failure {
+        return Err(error).with_context(|| format!("writing `{shown}`"));
+    }
+    let frames = writer.frames;
+    use std::io::Write as _;
+    writer
+        .finish()
+        .with_context(|| format!("writing `{shown}`"))?
+        .flush()
+        .with_context(|| format!("writing `{shown}`"))?;
+    eprintln!(
+        "wrote {shown} ({frames} frames{})",
+        source.map_or(", no DBC: raw frames only".to_owned(), |(dbc, ..)| format!(
+            ", decoded with {}",
+            dbc.origin
+        ))
+    );
+    Ok(log_input::report_losses(&stats))
+}
+
 /// Writes the long form (or the wide form at `wide_rate_hz`) in `format`.
 pub fn write_table(
     table: &SignalTable,
@@ -125,6 +194,7 @@ pub fn write_table(
     let time: fn(&[i64]) -> Column = match format {
         ExportFormat::Csv => table::time_column_text,
         ExportFormat::Parquet => table::time_column_seconds,
+        ExportFormat::Mcap => anyhow::bail!("MCAP is written from frames, not from a signal table"),
     };
     match wide_rate_hz {
         Some(rate) => writer.write(table.wide_frame(rate, time)?)?,
@@ -162,6 +232,8 @@ impl BatchWriter {
                             .batched(batch.schema())?,
                     )
                 }
+                // write_table refuses MCAP before any batch.
+                ExportFormat::Mcap => {}
             }
         }
         if let Some(csv) = &mut self.csv {

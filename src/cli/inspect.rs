@@ -61,6 +61,79 @@ fn json(ingest: &Ingest, dbc: Option<&Dbc>) -> serde_json::Value {
     })
 }
 
+fn render_mcap(mcap: &crate::ingest::mcap::McapStats) -> String {
+    let mut text = format!(
+        "mcap: {} messages{}, {} chunks ({}), summary {}, written by `{}`{}\n",
+        mcap.messages,
+        mcap.expected_messages
+            .map_or(String::new(), |n| format!(" (the summary counts {n})")),
+        mcap.chunks,
+        if mcap.compressions.is_empty() {
+            "none".to_owned()
+        } else {
+            mcap.compressions
+                .iter()
+                .map(|c| {
+                    if c.is_empty() {
+                        "uncompressed"
+                    } else {
+                        c.as_str()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        },
+        mcap.summary,
+        mcap.library,
+        if mcap.profile.is_empty() {
+            String::new()
+        } else {
+            format!(", profile `{}`", mcap.profile)
+        }
+    );
+    for damage in &mcap.damage {
+        text += &format!("  damage at {}\n", damage.describe());
+    }
+    for example in &mcap.bad_payload_examples {
+        text += &format!("  undecodable: {example}\n");
+    }
+    text += "\nChannels\n";
+    let mut t = Table::new(
+        [
+            "id", "topic", "encoding", "schema", "messages", "bad", "read as",
+        ],
+        4,
+    );
+    for c in &mcap.channels {
+        t.row([
+            c.id.to_string(),
+            c.topic.clone(),
+            c.message_encoding.clone(),
+            c.schema.clone(),
+            c.messages.to_string(),
+            c.bad_payloads.to_string(),
+            c.read_as.clone(),
+        ]);
+    }
+    text += &t.render(2);
+    if !mcap.attachments.is_empty() {
+        text += "\nAttachments\n";
+        let mut t = Table::new(["name", "media type", "bytes"], 2);
+        for a in &mcap.attachments {
+            t.row([a.name.clone(), a.media_type.clone(), a.bytes.to_string()]);
+        }
+        text += &t.render(2);
+    }
+    if !mcap.metadata.is_empty() {
+        text += "\nMetadata\n";
+        for m in &mcap.metadata {
+            let entries: Vec<String> = m.entries.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            text += &format!("  {}: {}\n", m.name, entries.join(", "));
+        }
+    }
+    text
+}
+
 fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
     let s = &ingest.stats;
     let mut text = String::new();
@@ -99,6 +172,9 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
     }
     for note in &s.notes {
         text += &format!("note: {note}\n");
+    }
+    if let Some(mcap) = &s.mcap {
+        text += &render_mcap(mcap);
     }
     text += "\nMessages\n";
     let mut t = Table::new(

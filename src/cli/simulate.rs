@@ -1,5 +1,7 @@
 //! `shocklog simulate`: a synthetic session of the car, written as `PREFIX.log` (candump
-//! `-l`), `PREFIX.dbc` and `PREFIX.truth.json`.
+//! `-l`), `PREFIX.dbc`, `PREFIX.mcap` (the same frames, the DBC and the vehicle file
+//! attached, the scenario, seed and clicks in a `shocklog` metadata record) and
+//! `PREFIX.truth.json`.
 
 use super::{Outcome, ScenarioArg, SimulateArgs};
 use crate::sim::{self, ClicksOverride, ScenarioKind, Session, SimSettings};
@@ -33,7 +35,20 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> 
     let settings = settings(args)?;
     let vehicle = super::load_vehicle(args.vehicle.as_deref())?;
     let session = sim::simulate(&vehicle, &settings)?;
-    let mut written = write_session_files(&session, &args.out)?;
+    let files = vehicle_files(args.vehicle.as_deref())?;
+    let mut metadata = std::collections::BTreeMap::from([
+        (
+            "scenario".to_owned(),
+            format!("{:?}", settings.scenario).to_lowercase(),
+        ),
+        ("seed".to_owned(), settings.seed.to_string()),
+        ("duration_s".to_owned(), settings.duration_s.to_string()),
+    ]);
+    if let Some(spec) = &args.clicks {
+        // The setup sheet of the run: `analyse` reads it from here for the MCAP.
+        metadata.insert("clicks".to_owned(), spec.clone());
+    }
+    let mut written = write_session_files(&session, &args.out, &files, metadata)?;
     if let Some(spec) = &args.clicks {
         // The setup sheet of the run: `analyse` reads it beside the log.
         let path = with_suffix(&args.out, ".clicks");
@@ -53,13 +68,67 @@ fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
     PathBuf::from(name)
 }
 
+/// The vehicle file and the dyno CSVs it names, to attach to the MCAP: (name, bytes).
+fn vehicle_files(path: Option<&Path>) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let Some(path) = path else {
+        return Ok(vec![
+            (
+                "fs2019.toml".into(),
+                crate::vehicle::DEFAULT_VEHICLE_TOML.as_bytes().to_vec(),
+            ),
+            (
+                "fs2019-dyno.csv".into(),
+                crate::vehicle::DEFAULT_DYNO_CSV.as_bytes().to_vec(),
+            ),
+        ]);
+    };
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading `{}`", path.display()))?;
+    let name = |p: &Path| {
+        p.file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+    };
+    let mut files = vec![(name(path), text.as_bytes().to_vec())];
+    // The vehicle loaded, so its TOML parses; collect every `csv = "..."` it names.
+    let mut named = Vec::new();
+    if let Ok(value) = text.parse::<toml::Table>() {
+        collect_csv_names(&toml::Value::Table(value), &mut named);
+    }
+    let dir = path.parent().unwrap_or(Path::new(""));
+    for csv in named {
+        let bytes = std::fs::read(dir.join(&csv))
+            .with_context(|| format!("reading `{csv}` named by `{}`", path.display()))?;
+        files.push((csv, bytes));
+    }
+    Ok(files)
+}
+
+fn collect_csv_names(value: &toml::Value, out: &mut Vec<String>) {
+    match value {
+        toml::Value::Table(table) => {
+            for (key, sub) in table {
+                match sub {
+                    toml::Value::String(name) if key == "csv" && !out.contains(name) => {
+                        out.push(name.clone())
+                    }
+                    _ => collect_csv_names(sub, out),
+                }
+            }
+        }
+        toml::Value::Array(items) => items.iter().for_each(|v| collect_csv_names(v, out)),
+        _ => {}
+    }
+}
+
 /// Writes every file of a session; returns the paths and their sizes.
 ///
-/// The frames are `session.frames` (time order) and the DBC `session.dbc`: an MCAP
-/// writer (a later issue) is called here with the same two, as `PREFIX.mcap`.
+/// The frames are `session.frames` (time order) and the DBC `session.dbc`; the MCAP has
+/// the same frames with the DBC and `vehicle_files` attached.
 pub fn write_session_files(
     session: &Session,
     prefix: &Path,
+    vehicle_files: &[(String, Vec<u8>)],
+    metadata: std::collections::BTreeMap<String, String>,
 ) -> anyhow::Result<Vec<(PathBuf, u64)>> {
     if let Some(dir) = prefix.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
@@ -72,6 +141,10 @@ pub fn write_session_files(
     let dbc = with_suffix(prefix, ".dbc");
     write_file(&dbc, |w| w.write_all(session.dbc.as_bytes()))?;
     written.push(dbc);
+    let mcap = with_suffix(prefix, ".mcap");
+    write_mcap(session, &mcap, vehicle_files, metadata)
+        .with_context(|| format!("writing `{}`", mcap.display()))?;
+    written.push(mcap);
     let truth = with_suffix(prefix, ".truth.json");
     write_file(&truth, |w| {
         serde_json::to_writer_pretty(&mut *w, &session.truth).map_err(std::io::Error::other)?;
@@ -87,6 +160,46 @@ pub fn write_session_files(
             Ok((path, bytes))
         })
         .collect()
+}
+
+fn write_mcap(
+    session: &Session,
+    path: &Path,
+    vehicle_files: &[(String, Vec<u8>)],
+    metadata: std::collections::BTreeMap<String, String>,
+) -> anyhow::Result<()> {
+    use crate::ingest::frame::Frame;
+    use crate::ingest::mcap::writer::{LogWriter, WriterSettings};
+    let dbc = crate::ingest::dbc::Dbc::from_bytes(session.dbc.as_bytes(), "simulated DBC")?;
+    let file = std::fs::File::create(path)?;
+    let dbc_name = path.with_extension("dbc").file_name().map_or_else(
+        || "session.dbc".to_owned(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let mut writer = LogWriter::new(
+        std::io::BufWriter::with_capacity(1 << 20, file),
+        &WriterSettings::default(),
+        Some((&dbc, &dbc_name, session.dbc.as_bytes())),
+    )?;
+    for (name, bytes) in vehicle_files {
+        let media = if name.ends_with(".toml") {
+            "application/toml"
+        } else {
+            "text/csv"
+        };
+        writer.attach(name, media, bytes)?;
+    }
+    writer.metadata("shocklog", metadata)?;
+    for sim_frame in &session.frames {
+        let timestamp_ns =
+            i64::try_from(sim_frame.timestamp_ns).context("simulated time past 2262")?;
+        let mut frame = Frame::new(timestamp_ns, u32::from(sim_frame.id), false);
+        frame.len = sim_frame.len;
+        frame.data[..8].copy_from_slice(&sim_frame.data);
+        writer.frame(&frame)?;
+    }
+    writer.finish()?.flush()?;
+    Ok(())
 }
 
 fn write_file(

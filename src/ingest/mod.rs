@@ -8,6 +8,7 @@ pub mod candump;
 pub mod dbc;
 pub mod frame;
 pub mod lines;
+pub mod mcap;
 pub mod synthetic;
 pub mod table;
 
@@ -59,8 +60,6 @@ pub enum IngestError {
     Empty { path: String },
     #[error("cannot tell the format of `{path}`: {reason}; expected a candump log (`(1436509053.850870) can0 123#DEADBEEF`), candump stdout output or a Vector ASC file")]
     UnknownFormat { path: String, reason: String },
-    #[error("`{path}` is an MCAP file; MCAP ingest is not available yet")]
-    McapNotSupported { path: String },
     #[error(transparent)]
     Dbc(#[from] dbc::DbcError),
 }
@@ -149,6 +148,9 @@ pub struct IngestStats {
     pub per_id: BTreeMap<u32, IdStats>,
     /// The ASC `date` header, the stdout timestamp reading used, and similar notes.
     pub notes: Vec<String>,
+    /// MCAP files: channels, attachments, metadata, damage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mcap: Option<mcap::McapStats>,
 }
 
 impl IngestStats {
@@ -237,6 +239,25 @@ pub fn read_can_log(
     dbc: Option<&Dbc>,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Ingest, IngestError> {
+    read_into(path, FrameSink::new(dbc), progress)
+}
+
+/// Reads a log's frames without decoding, handing each to `on_frame` in file order
+/// (export to MCAP, replay); the stats say what was read.
+pub fn read_frames(
+    path: &Path,
+    progress: &mut dyn FnMut(u64),
+    on_frame: &mut dyn FnMut(&Frame),
+) -> Result<IngestStats, IngestError> {
+    Ok(read_into(path, FrameSink::new(None).with_tap(on_frame), progress)?.stats)
+}
+
+/// Opens a log, tells its format from the content and streams it into `sink`.
+pub fn read_into(
+    path: &Path,
+    sink: FrameSink<'_>,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Ingest, IngestError> {
     let shown = path.display().to_string();
     let read_error = |source| IngestError::Read {
         path: shown.clone(),
@@ -254,11 +275,13 @@ pub fn read_can_log(
             reason,
         }
     })?;
-    if format == LogFormat::Mcap {
-        return Err(IngestError::McapNotSupported { path: shown });
-    }
     let size = std::fs::metadata(path).map(|m| m.len()).ok();
-    let mut ingest = ingest_lines_sized(reader, format, dbc, progress, size).map_err(read_error)?;
+    let mut ingest = if format == LogFormat::Mcap {
+        let file = reader.into_inner();
+        mcap::read_mcap_into(file, size.unwrap_or(0), sink, progress).map_err(read_error)?
+    } else {
+        ingest_lines_into(reader, format, sink, progress, size).map_err(read_error)?
+    };
     ingest.stats.source = shown;
     Ok(ingest)
 }
@@ -283,7 +306,25 @@ pub fn ingest_lines_sized<R: BufRead>(
     progress: &mut dyn FnMut(u64),
     size_bytes: Option<u64>,
 ) -> std::io::Result<Ingest> {
-    let mut sink = FrameSink::new(dbc);
+    ingest_lines_into(reader, format, FrameSink::new(dbc), progress, size_bytes)
+}
+
+/// Streams lines of a known text format into `sink` (one with a tap, say).
+pub fn ingest_lines_with<R: BufRead>(
+    reader: R,
+    format: LogFormat,
+    sink: FrameSink<'_>,
+) -> std::io::Result<Ingest> {
+    ingest_lines_into(reader, format, sink, &mut |_| {}, None)
+}
+
+fn ingest_lines_into<R: BufRead>(
+    reader: R,
+    format: LogFormat,
+    mut sink: FrameSink<'_>,
+    progress: &mut dyn FnMut(u64),
+    size_bytes: Option<u64>,
+) -> std::io::Result<Ingest> {
     sink.stats.format = Some(format);
     let mut lines = LineReader::new(reader);
     let mut asc = asc::AscParser::default();
@@ -379,9 +420,15 @@ pub struct FrameSink<'a> {
     ids: Vec<(u32, IdStats)>,
     standard_slots: Vec<u32>,
     extended_slots: std::collections::HashMap<u32, u32>,
+    /// Sees every frame as read (export to MCAP, replay).
+    tap: Option<&'a mut dyn FnMut(&Frame)>,
 }
 
 impl<'a> FrameSink<'a> {
+    pub fn has_dbc(&self) -> bool {
+        self.dbc.is_some()
+    }
+
     pub fn new(dbc: Option<&'a Dbc>) -> FrameSink<'a> {
         let table = SignalTable {
             signals: dbc
@@ -404,11 +451,21 @@ impl<'a> FrameSink<'a> {
             ids: Vec::new(),
             standard_slots: vec![u32::MAX; 0x800],
             extended_slots: std::collections::HashMap::new(),
+            tap: None,
         }
+    }
+
+    /// A sink that also hands every frame to `tap`.
+    pub fn with_tap(mut self, tap: &'a mut dyn FnMut(&Frame)) -> FrameSink<'a> {
+        self.tap = Some(tap);
+        self
     }
 
     #[inline]
     pub fn frame(&mut self, frame: &Frame) {
+        if let Some(tap) = self.tap.as_mut() {
+            tap(frame);
+        }
         self.stats.frames += 1;
         if self.last_ns.is_some_and(|last| frame.timestamp_ns < last) {
             self.stats.backwards_timestamps += 1;

@@ -3,7 +3,7 @@
 //! in SI units from then on.
 
 pub mod channels;
-mod config;
+pub mod config;
 pub mod damper;
 pub mod design;
 
