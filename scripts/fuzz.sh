@@ -15,9 +15,11 @@ SECS="${1:-60}"
 shift || true
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 FUZZ="$ROOT/fuzz"
-ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines dbc_decode ingest_lines)
+ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines dbc_decode ingest_lines mcap_ingest)
 if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
+# The main build (for the MCAP seeds) keeps its own target dir and a plain toolchain.
+MAIN_TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
 export RUSTC_BOOTSTRAP=1
 export CARGO_TARGET_DIR="$FUZZ/target"
 NICE=(nice -n 19)
@@ -80,6 +82,14 @@ seed ingest_lines 0 "$(printf '%s\\n' "${LOG_LINES[@]}")"
 seed ingest_lines 1 "$(printf '%s\\n' "${STDOUT_LINES[@]}")"
 seed ingest_lines 2 "$ASC_TEXT"
 seed ingest_lines 3 '(1765432100.000000) can0 123#0102030405060708\n(1765432100.001000) can0 00001200#0100000000000000\n(1765432100.002000) can0 400##1FFFFFFFFFFFFFFFF\n'
+
+# MCAP seeds: the fixture log exported by shocklog (zstd chunks, DBC attached, summary),
+# and the same file cut short.
+mkdir -p "$FUZZ/corpus/mcap_ingest"
+(cd "$ROOT" && "${NICE[@]}" env -u RUSTC_BOOTSTRAP CARGO_TARGET_DIR="$MAIN_TARGET_DIR" cargo run --quiet -- export fixtures/small.log -o "$FUZZ/corpus/mcap_ingest/seed-0.mcap" 2>/dev/null || true)
+if [ -f "$FUZZ/corpus/mcap_ingest/seed-0.mcap" ]; then
+    head -c 700 "$FUZZ/corpus/mcap_ingest/seed-0.mcap" >"$FUZZ/corpus/mcap_ingest/seed-1"
+fi
 
 # --- runs ------------------------------------------------------------------------------
 status=0

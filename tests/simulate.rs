@@ -1,4 +1,4 @@
-//! `shocklog simulate` at the process boundary: the three files, their formats, the exit
+//! `shocklog simulate` at the process boundary: the four files, their formats, the exit
 //! codes of bad arguments.
 
 use std::path::PathBuf;
@@ -39,7 +39,11 @@ fn simulate_writes_a_candump_log_a_dbc_and_the_truth() {
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
     let listed = String::from_utf8_lossy(&output.stdout);
-    assert_eq!(listed.lines().count(), 3, "{listed}");
+    assert_eq!(listed.lines().count(), 4, "{listed}");
+    // The MCAP holds the same frames as the candump log (its reading is tested in
+    // tests/mcap.rs); here: it is one, with its magic at both ends.
+    let mcap = std::fs::read(format!("{prefix_text}.mcap")).unwrap();
+    assert!(mcap.starts_with(b"\x89MCAP0\r\n") && mcap.ends_with(b"\x89MCAP0\r\n"));
 
     let log = std::fs::read_to_string(format!("{prefix_text}.log")).unwrap();
     let mut last_time = 0.0;
@@ -153,7 +157,9 @@ fn bad_arguments_fail_with_a_message_and_no_panic() {
 fn the_same_seed_writes_the_same_files() {
     let dir = temp_dir("seed");
     let run = |name: &str, seed: &str| {
-        let prefix = dir.join(name);
+        // Same file names in different folders: the MCAP names its DBC attachment after
+        // the prefix.
+        let prefix = dir.join(name).join("run");
         let output = shocklog(&[
             "simulate",
             "--scenario",
@@ -168,7 +174,7 @@ fn the_same_seed_writes_the_same_files() {
             prefix.to_str().unwrap(),
         ]);
         assert!(output.status.success(), "{}", stderr(&output));
-        [".log", ".dbc", ".truth.json"]
+        [".log", ".dbc", ".mcap", ".truth.json"]
             .map(|suffix| std::fs::read(format!("{}{suffix}", prefix.display())).unwrap())
     };
     let a = run("a", "11");

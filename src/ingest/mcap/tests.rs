@@ -1,6 +1,6 @@
 use super::writer::{LogWriter, WriterSettings};
-use crate::ingest::frame::Frame;
 use super::*;
+use crate::ingest::frame::Frame;
 use crate::ingest::{ingest_lines, SignalTable};
 use std::io::Cursor;
 
