@@ -185,8 +185,7 @@ pub fn analyse_owned(
     vehicle: &Vehicle,
     design: &Design,
 ) -> Result<Summary, AnalysisError> {
-    let ch = signals::build(&table, vehicle)?;
-    drop(table);
+    let ch = signals::build_owned(table, vehicle)?;
     analyse_channels(session, ch, stats, vehicle, design)
 }
 

@@ -40,6 +40,10 @@ pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec
     if values.len() < coefficients.len() {
         return out;
     }
+    if let Some(slope) = linear_ramp(coefficients) {
+        ramp_convolve(values, half, slope * scale, &mut out);
+        return out;
+    }
     for (i, slot) in out
         .iter_mut()
         .enumerate()
@@ -51,6 +55,62 @@ pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec
         *slot = sum * scale;
     }
     out
+}
+
+/// `c` when the coefficients are `c * k` for `k = -half..=half` (the Savitzky-Golay first
+/// derivative of order 1 or 2 is), so the convolution can run on sums in O(n).
+fn linear_ramp(coefficients: &[f64]) -> Option<f64> {
+    let half = coefficients.len() / 2;
+    if coefficients.len() % 2 == 0 || half == 0 {
+        return None;
+    }
+    let c = coefficients[half + 1];
+    let fits = coefficients
+        .iter()
+        .enumerate()
+        .all(|(i, &v)| (v - c * (i as f64 - half as f64)).abs() <= 1e-12 * c.abs().max(1e-300));
+    (fits && c != 0.0).then_some(c)
+}
+
+/// `out[i] = c * sum_k k * x[i+k]` over finite windows, NaN where the window holds a NaN,
+/// by running sums `S0 = sum x`, `S1 = sum k x`: `S1' = S1 - S0 + (h+1) x[i-h] + h x[i+h+1]`.
+/// The sums restart at every NaN and every 4096 samples, so rounding cannot build up.
+fn ramp_convolve(values: &[f64], half: usize, c: f64, out: &mut [f64]) {
+    let n = values.len();
+    let h = half as f64;
+    let mut i = half;
+    while i + half < n {
+        // Start a run at centre i: the window must be all finite.
+        let window = &values[i - half..=i + half];
+        if let Some(bad) = window.iter().rposition(|v| !v.is_finite()) {
+            // Skip past the NaN: the first centre whose window excludes it.
+            i = i - half + bad + 1 + half;
+            continue;
+        }
+        let mut s0: f64 = window.iter().sum();
+        let mut s1: f64 = window
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| (k as f64 - h) * v)
+            .sum();
+        let run_end = (i + 4096).min(n - half);
+        loop {
+            out[i] = c * s1;
+            if i + 1 >= run_end {
+                i += 1;
+                break;
+            }
+            let leaving = values[i - half];
+            let entering = values[i + half + 1];
+            if !entering.is_finite() {
+                i += 1;
+                break;
+            }
+            s1 = s1 - s0 + (h + 1.0) * leaving + h * entering;
+            s0 = s0 - leaving + entering;
+            i += 1;
+        }
+    }
 }
 
 /// The Savitzky-Golay first derivative of `values` sampled at `rate_hz`, window
@@ -150,6 +210,53 @@ pub fn least_squares(columns: &[&[f64]], y: &[f64]) -> Option<(Vec<f64>, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The direct convolution, for comparison with the running-sum path.
+    fn direct(values: &[f64], coefficients: &[f64], scale: f64) -> Vec<f64> {
+        let half = coefficients.len() / 2;
+        (0..values.len())
+            .map(|i| {
+                if i < half || i + half >= values.len() {
+                    return f64::NAN;
+                }
+                let window = &values[i - half..=i + half];
+                window
+                    .iter()
+                    .zip(coefficients)
+                    .map(|(v, c)| v * c)
+                    .sum::<f64>()
+                    * scale
+            })
+            .collect()
+    }
+
+    #[test]
+    fn running_sums_match_the_direct_convolution_across_nans_and_restarts() {
+        let mut values: Vec<f64> = (0..10_000)
+            .map(|i| 20.0 + 5.0 * (i as f64 * 0.013).sin() + 0.01 * ((i * 7919) % 13) as f64)
+            .collect();
+        for i in [3, 500, 501, 4100, 9990] {
+            values[i] = f64::NAN;
+        }
+        for order in [1, 2] {
+            let coefficients = savitzky_golay_coefficients(6, order, 1).unwrap();
+            assert!(
+                linear_ramp(&coefficients).is_some(),
+                "order {order} is a ramp"
+            );
+            let fast = convolve_centred(&values, &coefficients, 500.0);
+            let slow = direct(&values, &coefficients, 500.0);
+            for (i, (a, b)) in fast.iter().zip(&slow).enumerate() {
+                assert_eq!(a.is_nan(), b.is_nan(), "sample {i}");
+                if a.is_finite() {
+                    // Rounding of the running sums: far below a micrometre per second.
+                    assert!((a - b).abs() < 1e-6, "sample {i}: {a} vs {b}");
+                }
+            }
+        }
+        // Order 3 and 4 are not ramps: the direct path.
+        assert!(linear_ramp(&savitzky_golay_coefficients(6, 3, 1).unwrap()).is_none());
+    }
 
     #[test]
     fn quadratic_derivative_coefficients_are_the_classic_ones() {

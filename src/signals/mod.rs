@@ -13,6 +13,7 @@ use crate::ingest::{SignalData, SignalTable};
 use crate::vehicle::channels::{Channel, ChannelMap, Zero};
 use crate::vehicle::{AxleId, MotionRatio, Vehicle};
 use serde::Serialize;
+use std::collections::HashMap;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SignalError {
@@ -87,16 +88,14 @@ pub struct HeaveSeries {
     pub damper_velocity_mm_s: Vec<f64>,
 }
 
-/// Modal motion of an axle from its two corners (wheel travel).
+/// Roll of an axle from its two corners (wheel travel). Heave, roll rate, pitch and warp
+/// are derived on demand ([`Channels::heave_mm`] and friends): a long session at 1 kHz
+/// would otherwise hold eight more full-length vectors the analysis does not read.
 #[derive(Clone, Debug)]
 pub struct AxleModes {
     pub axle: AxleId,
-    /// Mean wheel travel, mm.
-    pub heave_mm: Vec<f64>,
-    pub heave_velocity_mm_s: Vec<f64>,
     /// Suspension roll `(x_left - x_right) / T`, deg (left compressed positive).
     pub roll_deg: Vec<f64>,
-    pub roll_rate_deg_s: Vec<f64>,
 }
 
 /// The velocity filter as applied.
@@ -122,10 +121,9 @@ pub struct Channels {
     pub corners: Vec<CornerSeries>,
     pub heave: Vec<HeaveSeries>,
     pub modes: Vec<AxleModes>,
-    /// Pitch `(heave_front - heave_rear) / wheelbase`, deg (nose down positive).
-    pub pitch_deg: Vec<f64>,
-    /// Warp `(FL - FR) - (RL - RR)` wheel travel, mm.
-    pub warp_mm: Vec<f64>,
+    /// Track widths front and rear, mm, and the wheelbase, mm: for the derived modes.
+    pub track_mm: [f64; 2],
+    pub wheelbase_mm: f64,
     pub lateral_m_s2: Option<Vec<f64>>,
     pub longitudinal_m_s2: Option<Vec<f64>>,
     pub speed_kmh: Option<Vec<f64>>,
@@ -136,10 +134,69 @@ pub struct Channels {
 }
 
 impl Channels {
+    fn axle_corners(&self, axle: AxleId) -> (&CornerSeries, &CornerSeries) {
+        match axle {
+            AxleId::Front => (&self.corners[0], &self.corners[1]),
+            AxleId::Rear => (&self.corners[2], &self.corners[3]),
+        }
+    }
+
+    fn track(&self, axle: AxleId) -> f64 {
+        match axle {
+            AxleId::Front => self.track_mm[0],
+            AxleId::Rear => self.track_mm[1],
+        }
+    }
+
+    /// Mean wheel travel of an axle, mm.
+    pub fn heave_mm(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        pair(&l.wheel_mm, &r.wheel_mm, |x, y| 0.5 * (x + y))
+    }
+
+    /// Heave velocity of an axle at the wheels, mm/s.
+    pub fn heave_velocity_mm_s(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        pair(&l.wheel_velocity_mm_s, &r.wheel_velocity_mm_s, |x, y| {
+            0.5 * (x + y)
+        })
+    }
+
+    /// Roll rate of an axle, deg/s.
+    pub fn roll_rate_deg_s(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        let to_deg = 180.0 / std::f64::consts::PI / self.track(axle);
+        pair(&l.wheel_velocity_mm_s, &r.wheel_velocity_mm_s, |x, y| {
+            (x - y) * to_deg
+        })
+    }
+
+    /// Pitch `(heave_front - heave_rear) / wheelbase`, deg (nose down positive).
+    pub fn pitch_deg(&self) -> Vec<f64> {
+        let to_deg = 180.0 / std::f64::consts::PI / self.wheelbase_mm;
+        pair(
+            &self.heave_mm(AxleId::Front),
+            &self.heave_mm(AxleId::Rear),
+            |f, r| (f - r) * to_deg,
+        )
+    }
+
+    /// Warp `(FL - FR) - (RL - RR)` wheel travel, mm.
+    pub fn warp_mm(&self) -> Vec<f64> {
+        let c = &self.corners;
+        (0..self.len)
+            .map(|i| (c[0].wheel_mm[i] - c[1].wheel_mm[i]) - (c[2].wheel_mm[i] - c[3].wheel_mm[i]))
+            .collect()
+    }
+
     /// Log time of sample `i`, seconds.
     pub fn time_s(&self, i: usize) -> f64 {
         (self.start_ns as f64 + i as f64 * 1e9 / self.rate_hz) * 1e-9
     }
+}
+
+fn pair(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    a.iter().zip(b).map(|(&x, &y)| f(x, y)).collect()
 }
 
 const CORNERS: [(&str, AxleId); 4] = [
@@ -430,6 +487,67 @@ fn wheel_motion(
 
 /// Builds every channel from the table, per the vehicle's channel map and settings.
 pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalError> {
+    build_inner(&mut Source::Borrowed(table), vehicle)
+}
+
+/// [`build`] consuming the table: each signal's samples are freed once its channel is on
+/// the analysis clock, so the decoded log and the channels are never both held whole.
+pub fn build_owned(table: SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalError> {
+    // A signal is freed when the last role mapping it has been prepared.
+    let mut uses: HashMap<String, usize> = HashMap::new();
+    if let Some(map) = &vehicle.channels {
+        let pots = [&map.pots.fl, &map.pots.fr, &map.pots.rl, &map.pots.rr];
+        let optional = [
+            &map.pots.heave_front,
+            &map.pots.heave_rear,
+            &map.lateral_acceleration,
+            &map.longitudinal_acceleration,
+            &map.speed,
+            &map.brake_pressure,
+            &map.steering_angle,
+        ];
+        let names = pots
+            .into_iter()
+            .map(|c| &c.signal)
+            .chain(optional.into_iter().flatten().map(|c| &c.signal));
+        for name in names {
+            *uses.entry(name.clone()).or_default() += 1;
+        }
+    }
+    build_inner(&mut Source::Owned(table, uses), vehicle)
+}
+
+enum Source<'a> {
+    Borrowed(&'a SignalTable),
+    Owned(SignalTable, HashMap<String, usize>),
+}
+
+impl Source<'_> {
+    fn table(&self) -> &SignalTable {
+        match self {
+            Source::Borrowed(t) => t,
+            Source::Owned(t, _) => t,
+        }
+    }
+
+    /// Frees a signal's samples when the table is owned and no other role needs them.
+    fn release(&mut self, name: &str) {
+        if let Source::Owned(table, uses) = self {
+            let left = uses.entry(name.to_owned()).or_insert(1);
+            *left = left.saturating_sub(1);
+            if *left > 0 {
+                return;
+            }
+            if let Some(signal) = table.signals.iter_mut().find(|s| s.name == name) {
+                signal.time_ns = Vec::new();
+                signal.values = Vec::new();
+            }
+        }
+    }
+}
+
+fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, SignalError> {
+    let table = source.table();
     let map: &ChannelMap = vehicle.channels.as_ref().ok_or(SignalError::NoChannelMap)?;
     let pots = [&map.pots.fl, &map.pots.fr, &map.pots.rl, &map.pots.rr];
     let mut spans = Vec::new();
@@ -486,7 +604,7 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
     let mut corners = Vec::new();
     for ((name, axle), channel) in CORNERS.iter().zip(pots) {
         let (damper_mm, q) = prepare(
-            table,
+            source.table(),
             &format!("pots.{}", name.to_lowercase()),
             channel,
             &grid,
@@ -494,6 +612,7 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
             rate_hz,
             true,
         )?;
+        source.release(&channel.signal);
         quality.push(q);
         let damper_velocity_mm_s = velocity(&damper_mm);
         let ratio = &vehicle.axle(*axle).corner.damper_motion_ratio;
@@ -522,7 +641,16 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
             continue;
         };
         let role = format!("pots.heave_{}", axle.as_str());
-        let (damper_mm, q) = prepare(table, &role, channel, &grid, log_start_ns, rate_hz, true)?;
+        let (damper_mm, q) = prepare(
+            source.table(),
+            &role,
+            channel,
+            &grid,
+            log_start_ns,
+            rate_hz,
+            true,
+        )?;
+        source.release(&channel.signal);
         quality.push(q);
         let damper_velocity_mm_s = velocity(&damper_mm);
         heave.push(HeaveSeries {
@@ -549,7 +677,17 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
             };
             // An optional channel the log lacks is left out with a warning; the analysis
             // works from the pots and a_y alone.
-            match prepare(table, role, channel, &grid, log_start_ns, rate_hz, false) {
+            let prepared = prepare(
+                source.table(),
+                role,
+                channel,
+                &grid,
+                log_start_ns,
+                rate_hz,
+                false,
+            );
+            source.release(&channel.signal);
+            match prepared {
                 Ok((values, q)) => {
                     quality.push(q);
                     Ok(Some(values))
@@ -585,40 +723,13 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
     let modes: Vec<AxleModes> = [(AxleId::Front, 0, 1), (AxleId::Rear, 2, 3)]
         .iter()
         .map(|&(axle, l, r)| {
-            let track_mm = vehicle.axle(axle).track_m * 1000.0;
-            let (left, right) = (&corners[l], &corners[r]);
-            let pair = |a: &[f64], b: &[f64], f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> {
-                a.iter().zip(b).map(|(&x, &y)| f(x, y)).collect()
-            };
-            let to_deg = 180.0 / std::f64::consts::PI / track_mm;
+            let to_deg = 180.0 / std::f64::consts::PI / (vehicle.axle(axle).track_m * 1000.0);
             AxleModes {
                 axle,
-                heave_mm: pair(&left.wheel_mm, &right.wheel_mm, &|x, y| 0.5 * (x + y)),
-                heave_velocity_mm_s: pair(
-                    &left.wheel_velocity_mm_s,
-                    &right.wheel_velocity_mm_s,
-                    &|x, y| 0.5 * (x + y),
-                ),
-                roll_deg: pair(&left.wheel_mm, &right.wheel_mm, &|x, y| (x - y) * to_deg),
-                roll_rate_deg_s: pair(
-                    &left.wheel_velocity_mm_s,
-                    &right.wheel_velocity_mm_s,
-                    &|x, y| (x - y) * to_deg,
-                ),
+                roll_deg: pair(&corners[l].wheel_mm, &corners[r].wheel_mm, |x, y| {
+                    (x - y) * to_deg
+                }),
             }
-        })
-        .collect();
-    let wheelbase_mm = vehicle.wheelbase_m.unwrap_or(1.575) * 1000.0;
-    let pitch_deg = modes[0]
-        .heave_mm
-        .iter()
-        .zip(&modes[1].heave_mm)
-        .map(|(f, r)| (f - r) / wheelbase_mm * 180.0 / std::f64::consts::PI)
-        .collect();
-    let warp_mm = (0..len)
-        .map(|i| {
-            (corners[0].wheel_mm[i] - corners[1].wheel_mm[i])
-                - (corners[2].wheel_mm[i] - corners[3].wheel_mm[i])
         })
         .collect();
     Ok(Channels {
@@ -628,8 +739,11 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
         corners,
         heave,
         modes,
-        pitch_deg,
-        warp_mm,
+        track_mm: [
+            vehicle.axle(AxleId::Front).track_m * 1000.0,
+            vehicle.axle(AxleId::Rear).track_m * 1000.0,
+        ],
+        wheelbase_mm: vehicle.wheelbase_m.unwrap_or(1.575) * 1000.0,
         lateral_m_s2,
         longitudinal_m_s2,
         speed_kmh,
