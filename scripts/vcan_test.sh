@@ -192,7 +192,7 @@ copy_program() {
 for tool in candump cangen canplayer; do copy_program "$cache/bin/$tool" "/usr/bin/$tool"; done
 if [[ $SKIP_SHOCKLOG != 1 ]]; then
     # The dev binary carries ~700 MB of debug info; the VM needs only the code.
-    strip -o "$work/shocklog" "$SHOCKLOG"
+    strip -o "$work/shocklog" "$SHOCKLOG" 2>/dev/null || cp "$SHOCKLOG" "$work/shocklog"
     copy_program "$work/shocklog" /usr/bin/shocklog
 fi
 
@@ -265,6 +265,20 @@ wait_or_kill() {
     echo $? >/out/$3.rc
 }
 
+# Wait up to 10 s until $1 CAN_RAW sockets listen on vcan0 (then 0.2 s more for their
+# first read); the receivers in /proc/net/can/rcvlist_*, saved as /out/receivers-$2.
+wait_receivers() {
+    i=0
+    # Frame receivers only: a socket that also asks for error frames is in rx_err too.
+    while [ "$(cat /proc/net/can/rcvlist_all /proc/net/can/rcvlist_fil | grep -c '^ *vcan0 ')" -lt "$1" ] &&
+        [ $i -lt 100 ]; do
+        usleep 100000
+        i=$((i + 1))
+    done
+    grep -H . /proc/net/can/rcvlist_* >/out/receivers-$2 2>&1
+    usleep 200000
+}
+
 mark boot
 for m in $(cat /modules/order); do
     insmod /modules/$m.ko || fail "insmod $m"
@@ -287,8 +301,10 @@ if [ "$SKIP_SHOCKLOG" != 1 ]; then
     shocklog capture --iface vcan0 --out /out/cap.mcap --candump /out/cap.log \
         --frames "$FRAMES" --no-live >/out/capture.out 2>/out/capture.err &
     capture_pid=$!
+    wait_receivers 2 capture
+else
+    wait_receivers 1 capture
 fi
-sleep 1
 mark cangen-start
 cangen vcan0 -g 0 -p 10 -n "$FRAMES" -I 123 -L 8 -D i >/out/cangen.out 2>&1
 echo $? >/out/cangen.rc
@@ -306,12 +322,14 @@ replay_into_candump() { # NAME FRAMES COMMAND...
     stats before-$name
     candump -d -r 8388608 -L -n "$n" vcan0 >/out/$name-candump.log 2>/out/$name-candump.err &
     pid=$!
-    sleep 1
+    wait_receivers 1 $name
     mark $name-start
     "$@" >/out/$name.out 2>/out/$name.err
     echo $? >/out/$name.rc
     mark $name-end
-    wait_or_kill $pid 20 $name-candump
+    # A replay that failed sends nothing more: do not wait long for candump.
+    if [ "$(cat /out/$name.rc)" = 0 ]; then limit=20; else limit=2; fi
+    wait_or_kill $pid $limit $name-candump
     stats after-$name
     log "$name: exit $(cat /out/$name.rc), candump $(cat /out/$name-candump.rc)"
 }
@@ -324,7 +342,7 @@ if [ "$SKIP_SHOCKLOG" != 1 ]; then
     shocklog capture --iface vcan0 --out /out/killed.mcap --no-live \
         >/out/killed.out 2>/out/killed.err &
     capture_pid=$!
-    sleep 1
+    wait_receivers 1 kill
     stats before-kill
     mark kill-cangen-start
     cangen vcan0 -g 1 -n 3000 -I 124 -L 8 -D i >/out/kill-cangen.out 2>&1 &
@@ -399,8 +417,8 @@ delta() { echo $(($(field "stats-$2" "$3") - $(field "stats-$1" "$3"))); }
 t() { field times "$1"; }
 span() { awk -v a="$(t "$1")" -v b="$(t "$2")" 'BEGIN { printf "%.2f", b - a }'; }
 frames_of() { grep '^(' "$out/$1" | cut -d' ' -f3; } # ID#DATA in order, no time, no iface
-count_frames() { grep -c '^(' "$out/$1" 2>/dev/null || true; }
-drops_of() { grep -c DROPCOUNT "$out/$1" 2>/dev/null || true; }
+count_frames() { if [[ -f $out/$1 ]]; then grep -c '^(' "$out/$1" || true; else echo 0; fi; }
+drops_of() { if [[ -f $out/$1 ]]; then grep -c DROPCOUNT "$out/$1" || true; else echo 0; fi; }
 # Frames per second between a candump log's first and last timestamp.
 rate_of() {
     awk -F'[()]' '/^\(/ { if (n == 0) first = $2; last = $2; n++ }
@@ -426,7 +444,7 @@ import json, sys
 try:
     print(json.load(sys.stdin)["stats"]["frames"])
 except Exception:
-    print("none")' | sed "s/^/$rc /"
+    print("no")' | sed "s/^/$rc /"
 }
 
 if [[ -f $out/vm-failed ]]; then
@@ -479,9 +497,9 @@ if [[ $SKIP_SHOCKLOG != 1 ]]; then
     read -r rc n < <(inspect_json killed.mcap)
     # At most the chunk being filled (one second of frames) may be lost; 25% margin.
     allowed=$(awk -v s="$sent" -v t="$kill_s" 'BEGIN { printf "%d", (t > 0 ? s / t : s) * 1.25 + 10 }')
-    lost=$((sent - ${n//none/0}))
+    lost=$((sent - ${n//no/0}))
     check "inspect killed.mcap" \
-        "$([[ $rc == 3 && $n != none && $n -gt 0 && $lost -le $allowed ]] && echo 0 || echo 1)" \
+        "$([[ $rc == 3 && $n != no && $n -gt 0 && $lost -le $allowed ]] && echo 0 || echo 1)" \
         "exit $rc (3 expected: no footer), $n frames read of $sent sent before the kill ($lost lost, at most $allowed allowed)$(
             [[ $rc != 3 ]] && printf ', stderr: %s' "$(head -c 300 "$work/inspect-killed.mcap.err" | tr '\n' ' ')"
         )"
