@@ -89,7 +89,7 @@ fi
 kver=${kpkg#linux-image-}
 candidate() { apt-cache policy "$1" | awk '$1 == "Candidate:" { print $2; exit }'; }
 versions="$kpkg=$(candidate "$kpkg") busybox-static=$(candidate busybox-static) can-utils=$(candidate can-utils)"
-cache=${VCAN_CACHE:-$HOME/.cache/shocklog-vcan}/$kver
+cache=${VCAN_CACHE:-${HOME:-/root}/.cache/shocklog-vcan}/$kver
 
 # The modules to load, in this order, each after its own dependencies (their `depends=`).
 # virtio_pci and virtio_blk give the VM the raw disk its results are written to.
@@ -468,6 +468,7 @@ if [[ $SKIP_SHOCKLOG != 1 ]]; then
     check "shocklog capture" "$(is "$rc" 0)" "exit $rc$(
         [[ -s $out/capture.err ]] && printf ', stderr: %s' "$(head -c 300 "$out/capture.err" | tr '\n' ' ')"
     )"
+    [[ -s $out/capture.out ]] && echo "      capture's report: $(tr '\t\n' '  ' <"$out/capture.out")"
     n=$(count_frames cap.log)
     check "capture --candump" "$(is "$n" "$FRAMES")" "$n of $FRAMES frames in cap.log"
     same_frames "capture = candump" candump.log cap.log
