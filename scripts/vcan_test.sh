@@ -17,6 +17,7 @@
 #   VCAN_KEEP=DIR            keep the VM's results (tar contents, console log) in DIR
 #   VCAN_TIMEOUT=300         hard limit of the VM's run, seconds
 #   VCAN_MEM=512M            the VM's memory
+#   VCAN_SMP=1               the VM's CPUs (TCG runs one host thread per CPU)
 #
 # Needs bash, coreutils, awk, cpio, tar, apt-get/dpkg (Debian), python3 (for the JSON of
 # `shocklog inspect`); installs qemu-system-x86 and cpio if missing (as root).
@@ -33,8 +34,10 @@ FRAMES=${VCAN_FRAMES:-20000}
 SKIP_SHOCKLOG=${VCAN_SKIP_SHOCKLOG:-0}
 VM_TIMEOUT=${VCAN_TIMEOUT:-300}
 VM_MEM=${VCAN_MEM:-512M}
+VM_CPUS=${VCAN_SMP:-1}
 SHOCKLOG=${1:-${CARGO_TARGET_DIR:-target}/debug/shocklog}
 [[ $FRAMES =~ ^[1-9][0-9]*$ ]] || die "VCAN_FRAMES must be a positive integer, got \`$FRAMES\`"
+[[ $VM_CPUS =~ ^[1-9][0-9]*$ ]] || die "VCAN_SMP must be a CPU count, got \`$VM_CPUS\`"
 [[ $VM_TIMEOUT =~ ^[1-9][0-9]*$ ]] || die "VCAN_TIMEOUT must be seconds, got \`$VM_TIMEOUT\`"
 if [[ $SKIP_SHOCKLOG != 1 ]]; then
     [[ -x $SHOCKLOG ]] || die "no shocklog binary at \`$SHOCKLOG\`
@@ -370,7 +373,7 @@ truncate -s 256M "$disk"
 say "booting $kver under qemu (TCG), $FRAMES frames$([[ $SKIP_SHOCKLOG == 1 ]] && echo ', shocklog steps skipped')"
 boot_start=$(date +%s.%N)
 vm_rc=0
-timeout "$VM_TIMEOUT" qemu-system-x86_64 -accel tcg -cpu max -m "$VM_MEM" \
+timeout "$VM_TIMEOUT" qemu-system-x86_64 -accel tcg -cpu max -m "$VM_MEM" -smp "$VM_CPUS" \
     -nographic -no-reboot -nic none \
     -kernel "$cache/vmlinuz" -initrd "$work/initramfs.cpio" \
     -append "console=ttyS0 quiet panic=-1" \
