@@ -2,11 +2,15 @@
 //! one module per subcommand. `main` only maps the outcome to an exit code.
 
 mod analyse;
+#[cfg(target_os = "linux")]
+mod capture;
 mod design;
 mod export;
 mod inspect;
 mod log_input;
 mod progress;
+#[cfg(target_os = "linux")]
+mod replay;
 mod simulate;
 pub mod table;
 
@@ -60,8 +64,16 @@ pub enum Command {
     /// Analyse session logs: conditions, damper velocity histograms, effective ride and
     /// roll damping against the targets, roll identified from motion.
     Analyse(analyse::AnalyseArgs),
-    /// Simulate a session of the car (candump log, DBC, truth JSON) with known damping.
+    /// Simulate a session of the car (candump log, DBC, MCAP, truth JSON) with known
+    /// damping.
     Simulate(SimulateArgs),
+    /// Capture a SocketCAN interface into a crash-safe MCAP (and a candump log), with a
+    /// live view of the pots and damper velocities.
+    #[cfg(target_os = "linux")]
+    Capture(capture::CaptureArgs),
+    /// Play a log onto a SocketCAN interface with its original timing (or faster).
+    #[cfg(target_os = "linux")]
+    Replay(replay::ReplayArgs),
 }
 
 /// The scenarios, as typed on the command line.
@@ -144,6 +156,10 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
         Command::Export(args) => export::run(&args, out),
         Command::Simulate(args) => simulate::run(&args, out),
         Command::Analyse(args) => analyse::run(&args, out),
+        #[cfg(target_os = "linux")]
+        Command::Capture(args) => capture::run(&args, out),
+        #[cfg(target_os = "linux")]
+        Command::Replay(args) => replay::run(&args, out),
     }
 }
 

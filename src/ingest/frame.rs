@@ -69,6 +69,48 @@ pub fn frame_key(id: u32, extended: bool) -> u32 {
     }
 }
 
+/// Appends a frame as a `candump -l` line (`(1436509053.850870) can0 123#DEADBEEF\n`):
+/// FD as `ID##<flags><data>`, remote as `ID#R<len>`, a classic DLC over 8 as `_X`, error
+/// frames with the error flag in an 8-digit ID. `parse_log_line` reads it back.
+pub fn write_candump_line(frame: &Frame, iface: &str, out: &mut String) {
+    use std::fmt::Write as _;
+    let us = frame.timestamp_ns.div_euclid(1000);
+    let _ = write!(
+        out,
+        "({}.{:06}) {iface} ",
+        us.div_euclid(1_000_000),
+        us.rem_euclid(1_000_000)
+    );
+    match frame.kind {
+        FrameKind::Error => {
+            let _ = write!(out, "{:08X}#", (frame.id & 0x1FFF_FFFF) | ERROR_FLAG);
+        }
+        _ if frame.extended => {
+            let _ = write!(out, "{:08X}#", frame.id & 0x1FFF_FFFF);
+        }
+        _ => {
+            let _ = write!(out, "{:03X}#", frame.id & 0x7FF);
+        }
+    }
+    if frame.kind == FrameKind::Remote {
+        out.push('R');
+        if frame.len > 0 && frame.len <= 8 {
+            out.push(char::from(b'0' + frame.len));
+        }
+    } else {
+        if frame.fd {
+            let _ = write!(out, "#{:X}", frame.fd_flags & 0xF);
+        }
+        for byte in frame.payload() {
+            let _ = write!(out, "{byte:02X}");
+        }
+        if !frame.fd && frame.len == 8 && frame.len8_dlc > 8 {
+            let _ = write!(out, "_{:X}", frame.len8_dlc & 0xF);
+        }
+    }
+    out.push('\n');
+}
+
 /// Shows a key as candump writes the ID: 3 hex digits standard, 8 extended.
 pub fn format_key(key: u32) -> String {
     if key & EXTENDED_FLAG != 0 {
@@ -192,6 +234,41 @@ pub fn days_from_civil(year: i64, month: u32, day: u32) -> i64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn candump_lines_written_read_back_to_the_same_frame() {
+        use crate::ingest::candump::{parse_log_line, Record};
+        let mut classic = Frame::new(1_436_509_053_850_870_000, 0x123, false);
+        classic.len = 4;
+        classic.data[..4].copy_from_slice(&[0xDE, 0xAD, 0xBE, 0xEF]);
+        let mut fd = Frame::new(1_000_000, 0x1ABC_DEF0, true);
+        fd.fd = true;
+        fd.fd_flags = 1;
+        fd.len = 12;
+        fd.data[..12].copy_from_slice(&[7; 12]);
+        let mut remote = Frame::new(2_000_000, 0x7FF, false);
+        remote.kind = FrameKind::Remote;
+        remote.len = 5;
+        let mut dlc = Frame::new(3_000_000, 0x10, false);
+        dlc.len = 8;
+        dlc.len8_dlc = 0xC;
+        // Error frames read back as standard-ID frames with the error class as ID.
+        let mut error = Frame::new(4_000_000, 0x80, false);
+        error.kind = FrameKind::Error;
+        error.len = 8;
+        for frame in [classic, fd, remote, dlc, error] {
+            let mut line = String::new();
+            write_candump_line(&frame, "can0", &mut line);
+            assert!(line.ends_with('\n'));
+            match parse_log_line(line.trim_end().as_bytes()) {
+                Record::Frame(back) => assert_eq!(back, frame, "{line}"),
+                _ => panic!("`{line}` does not read back"),
+            }
+        }
+        let mut line = String::new();
+        write_candump_line(&classic, "vcan0", &mut line);
+        assert_eq!(line, "(1436509053.850870) vcan0 123#DEADBEEF\n");
+    }
 
     #[test]
     fn seconds_parse_to_exact_nanoseconds() {

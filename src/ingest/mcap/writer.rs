@@ -233,6 +233,12 @@ impl<'d, W: Write + Seek> LogWriter<'d, W> {
         Ok(())
     }
 
+    /// The output as it stands, without the summary and footer: what a crash leaves
+    /// (the closed chunks and whatever of the open one reached the output).
+    pub fn abandon(self) -> W {
+        self.out.into_inner()
+    }
+
     /// Writes the summary and footer; returns the output.
     pub fn finish(mut self) -> Result<W, WriteError> {
         self.out.finish()?;

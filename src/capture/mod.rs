@@ -1,0 +1,238 @@
+//! Live capture at the bench: frames from a [`FrameSource`] (a SocketCAN socket, or a
+//! scripted source in tests) into a crash-safe MCAP (chunks closed at least every second
+//! of log time, and every second of wall time while the bus is idle), an optional
+//! line-buffered candump file, and live statistics.
+//!
+//! The pipeline knows nothing of sockets: [`run`] pulls frames with a timeout, so a stop
+//! request (Ctrl-C, SIGTERM) is seen within the timeout and the file is finished cleanly.
+
+pub mod live;
+#[cfg(target_os = "linux")]
+pub mod socket;
+
+use crate::ingest::frame::{self, Frame, FrameKind};
+use crate::ingest::mcap::writer::{LogWriter, WriteError};
+use std::io::{Seek, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// What a source gives on one call.
+#[derive(Debug)]
+pub enum Received {
+    Frame(Frame),
+    /// Nothing within the timeout.
+    Idle,
+    /// The source ended (the interface went away, a scripted source ran out), and why.
+    Closed(String),
+}
+
+/// A source of CAN frames with receive timestamps.
+pub trait FrameSource {
+    /// Waits up to `timeout` for the next frame.
+    fn receive(&mut self, timeout: Duration) -> std::io::Result<Received>;
+    /// Frames the kernel dropped for this socket so far (SO_RXQ_OVFL), when known.
+    fn kernel_drops(&self) -> Option<u64>;
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CaptureError {
+    #[error("receiving from `{iface}`: {source}")]
+    Receive {
+        iface: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("writing the MCAP: {0}")]
+    Mcap(#[from] WriteError),
+    #[error("writing the candump file: {0}")]
+    Candump(#[source] std::io::Error),
+}
+
+/// When to stop and how often to close a chunk.
+#[derive(Clone, Debug)]
+pub struct CaptureSettings {
+    pub iface: String,
+    pub max_frames: Option<u64>,
+    pub duration: Option<Duration>,
+    /// Longest a chunk stays open, in log time and in wall time.
+    pub chunk_interval: Duration,
+    /// How long one receive call waits (the stop flag is checked between calls).
+    pub poll: Duration,
+}
+
+impl CaptureSettings {
+    pub fn new(iface: &str) -> CaptureSettings {
+        CaptureSettings {
+            iface: iface.to_owned(),
+            max_frames: None,
+            duration: None,
+            chunk_interval: Duration::from_secs(1),
+            poll: Duration::from_millis(100),
+        }
+    }
+}
+
+/// Why the capture ended.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    FrameCount,
+    Duration,
+    /// Ctrl-C or SIGTERM.
+    Stopped,
+    /// The source closed (the bus went away): the reason.
+    SourceClosed(String),
+}
+
+/// What a capture did.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct CaptureReport {
+    pub frames: u64,
+    pub error_frames: u64,
+    pub remote_frames: u64,
+    pub fd_frames: u64,
+    /// Frames the kernel dropped (SO_RXQ_OVFL), when the source reports it.
+    pub kernel_drops: Option<u64>,
+    /// Chunks closed while capturing (each a point a crash cannot lose data before).
+    pub chunks_closed: u64,
+    pub first_ns: Option<i64>,
+    pub last_ns: Option<i64>,
+    pub wall_s: f64,
+    pub ended: EndReason,
+}
+
+/// Where the frames go.
+pub struct Outputs<'d, W: Write + Seek> {
+    pub mcap: LogWriter<'d, W>,
+    /// `candump -l` lines, written through (line-buffered by the caller's writer).
+    pub candump: Option<Box<dyn Write>>,
+}
+
+/// Captures until a stop condition; `live` is called with the statistics after every
+/// frame and idle poll (it decides itself how often to draw).
+pub fn run<W: Write + Seek>(
+    source: &mut dyn FrameSource,
+    outputs: &mut Outputs<'_, W>,
+    settings: &CaptureSettings,
+    stop: &AtomicBool,
+    live: &mut dyn FnMut(&Frame, Option<&CaptureReport>),
+) -> Result<CaptureReport, CaptureError> {
+    let started = Instant::now();
+    let mut report = CaptureReport {
+        frames: 0,
+        error_frames: 0,
+        remote_frames: 0,
+        fd_frames: 0,
+        kernel_drops: None,
+        chunks_closed: 0,
+        first_ns: None,
+        last_ns: None,
+        wall_s: 0.0,
+        ended: EndReason::Stopped,
+    };
+    let interval_ns = i64::try_from(settings.chunk_interval.as_nanos()).unwrap_or(i64::MAX);
+    let mut chunk_start_ns: Option<i64> = None;
+    let mut chunk_opened_wall = Instant::now();
+    let mut chunk_has_data = false;
+    let mut line = String::with_capacity(64);
+    loop {
+        if stop.load(Ordering::Relaxed) {
+            report.ended = EndReason::Stopped;
+            break;
+        }
+        if settings.duration.is_some_and(|d| started.elapsed() >= d) {
+            report.ended = EndReason::Duration;
+            break;
+        }
+        if settings.max_frames.is_some_and(|n| report.frames >= n) {
+            report.ended = EndReason::FrameCount;
+            break;
+        }
+        let received = source
+            .receive(settings.poll)
+            .map_err(|source| CaptureError::Receive {
+                iface: settings.iface.clone(),
+                source,
+            })?;
+        report.kernel_drops = source.kernel_drops();
+        let frame = match received {
+            Received::Frame(frame) => frame,
+            Received::Idle => {
+                // An idle bus still gets its open chunk closed within the interval.
+                if chunk_has_data && chunk_opened_wall.elapsed() >= settings.chunk_interval {
+                    outputs.mcap.end_chunk()?;
+                    report.chunks_closed += 1;
+                    chunk_has_data = false;
+                    chunk_start_ns = None;
+                }
+                continue;
+            }
+            Received::Closed(reason) => {
+                report.ended = EndReason::SourceClosed(reason);
+                break;
+            }
+        };
+        // Close the chunk before a frame that would make it span more than the interval.
+        if let Some(start) = chunk_start_ns {
+            let spans = frame.timestamp_ns.saturating_sub(start) >= interval_ns;
+            if spans || chunk_opened_wall.elapsed() >= settings.chunk_interval {
+                outputs.mcap.end_chunk()?;
+                report.chunks_closed += 1;
+                chunk_start_ns = None;
+            }
+        }
+        if chunk_start_ns.is_none() {
+            chunk_start_ns = Some(frame.timestamp_ns);
+            chunk_opened_wall = Instant::now();
+        }
+        outputs.mcap.frame(&frame)?;
+        chunk_has_data = true;
+        if let Some(candump) = outputs.candump.as_mut() {
+            line.clear();
+            frame::write_candump_line(&frame, &settings.iface, &mut line);
+            candump
+                .write_all(line.as_bytes())
+                .map_err(CaptureError::Candump)?;
+        }
+        report.frames += 1;
+        match frame.kind {
+            FrameKind::Error => report.error_frames += 1,
+            FrameKind::Remote => report.remote_frames += 1,
+            FrameKind::Data => {}
+        }
+        report.fd_frames += u64::from(frame.fd);
+        report.first_ns.get_or_insert(frame.timestamp_ns);
+        report.last_ns = Some(frame.timestamp_ns);
+        report.wall_s = started.elapsed().as_secs_f64();
+        live(&frame, Some(&report));
+    }
+    report.wall_s = started.elapsed().as_secs_f64();
+    if let Some(candump) = outputs.candump.as_mut() {
+        candump.flush().map_err(CaptureError::Candump)?;
+    }
+    Ok(report)
+}
+
+/// A file that syncs its data to the disk on every flush: the MCAP writer flushes when
+/// it closes a chunk, so a power loss loses at most the open chunk.
+pub struct SyncedFile(pub std::fs::File);
+
+impl Write for SyncedFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush()?;
+        self.0.sync_data()
+    }
+}
+
+impl Seek for SyncedFile {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.0.seek(pos)
+    }
+}
+
+#[cfg(test)]
+mod tests;
