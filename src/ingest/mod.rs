@@ -1,10 +1,11 @@
 //! Ingest: log files into one [`SignalTable`] plus [`IngestStats`] saying what was read
-//! and what was not. The text parsers (candump, ASC) and the DBC decoder work on bytes;
+//! and what was not. The text parsers (candump, ASC, CSV) and the DBC decoder work on bytes;
 //! this module is the edge that opens files, detects the format from content and streams
 //! lines through them.
 
 pub mod asc;
 pub mod candump;
+pub mod csv;
 pub mod dbc;
 pub mod frame;
 pub mod lines;
@@ -34,6 +35,8 @@ pub enum LogFormat {
     /// Vector ASC.
     Asc,
     Mcap,
+    /// CSV: MoTeC i2 / AiM exports or plain, one column per signal ([`csv`]).
+    Csv,
 }
 
 impl LogFormat {
@@ -43,6 +46,7 @@ impl LogFormat {
             LogFormat::CandumpStdout => "candump stdout",
             LogFormat::Asc => "Vector ASC",
             LogFormat::Mcap => "MCAP",
+            LogFormat::Csv => "CSV",
         }
     }
 }
@@ -57,12 +61,18 @@ pub enum IngestError {
     },
     #[error("`{path}` is empty")]
     Empty { path: String },
-    #[error("cannot tell the format of `{path}`: {reason}; expected a candump log (`(1436509053.850870) can0 123#DEADBEEF`), candump stdout output or a Vector ASC file")]
+    #[error("cannot tell the format of `{path}`: {reason}; expected a candump log (`(1436509053.850870) can0 123#DEADBEEF`), candump stdout output, a Vector ASC file or a CSV with a header row")]
     UnknownFormat { path: String, reason: String },
     #[error("`{path}` is an MCAP file; MCAP ingest is not available yet")]
     McapNotSupported { path: String },
     #[error(transparent)]
     Dbc(#[from] dbc::DbcError),
+    #[error("cannot read `{path}` as CSV")]
+    Csv {
+        path: String,
+        #[source]
+        source: csv::CsvError,
+    },
 }
 
 /// Per CAN ID: counts, span, gaps.
@@ -149,12 +159,22 @@ pub struct IngestStats {
     pub per_id: BTreeMap<u32, IdStats>,
     /// The ASC `date` header, the stdout timestamp reading used, and similar notes.
     pub notes: Vec<String>,
+    /// What a CSV log held beyond lines: layout, metadata, ragged rows, bad cells.
+    pub csv: Option<csv::CsvStats>,
 }
 
 impl IngestStats {
     /// Lines that could not be read at all: the figure behind exit code 3.
     pub fn unreadable_lines(&self) -> u64 {
         self.malformed_lines + self.overlong_lines
+    }
+
+    /// CSV rows read only in part (wrong field count) and cells of numeric columns that
+    /// were not numbers: with [`Self::unreadable_lines`], the figures behind exit code 3.
+    pub fn partly_read(&self) -> (u64, u64) {
+        self.csv
+            .as_ref()
+            .map_or((0, 0), |c| (c.ragged_rows, c.non_numeric_cells))
     }
 
     fn malformed(&mut self, line: u64, reason: impl Into<String>) {
@@ -217,6 +237,10 @@ pub fn detect_format(head: &[u8]) -> Result<LogFormat, String> {
             return Ok(LogFormat::Asc);
         }
     }
+    // No CAN frame anywhere: CSV, when it looks like delimited text.
+    if csv::looks_like_csv(head) {
+        return Ok(LogFormat::Csv);
+    }
     Err(if binary > 0 {
         "it looks binary and has no recognisable line".into()
     } else {
@@ -230,11 +254,41 @@ pub fn dbc_beside(log: &Path) -> Option<PathBuf> {
     candidate.is_file().then_some(candidate)
 }
 
+/// The format of a log file, from its first 64 KiB.
+pub fn sniff_format(path: &Path) -> Result<LogFormat, IngestError> {
+    let shown = path.display().to_string();
+    let read_error = |source| IngestError::Read {
+        path: shown.clone(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(read_error)?;
+    let mut reader = std::io::BufReader::with_capacity(64 * 1024, file);
+    let head = reader.fill_buf().map_err(read_error)?;
+    if head.is_empty() {
+        return Err(IngestError::Empty { path: shown });
+    }
+    detect_format(head).map_err(|reason| IngestError::UnknownFormat {
+        path: shown.clone(),
+        reason,
+    })
+}
+
 /// Reads a CAN log file, decoding with `dbc` when given. `progress(bytes_read)` is
 /// called now and then.
 pub fn read_can_log(
     path: &Path,
     dbc: Option<&Dbc>,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Ingest, IngestError> {
+    read_log(path, dbc, &csv::CsvOptions::default(), progress)
+}
+
+/// Reads a log file of any supported format: CAN logs decoded with `dbc`, CSV logs
+/// with `csv_options` (they need no DBC; one given is ignored with a note).
+pub fn read_log(
+    path: &Path,
+    dbc: Option<&Dbc>,
+    csv_options: &csv::CsvOptions,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Ingest, IngestError> {
     let shown = path.display().to_string();
@@ -256,6 +310,21 @@ pub fn read_can_log(
     })?;
     if format == LogFormat::Mcap {
         return Err(IngestError::McapNotSupported { path: shown });
+    }
+    if format == LogFormat::Csv {
+        let mut ingest =
+            csv::read_csv(reader, csv_options, progress).map_err(|source| IngestError::Csv {
+                path: shown.clone(),
+                source,
+            })?;
+        if let Some(dbc) = dbc {
+            ingest.stats.notes.push(format!(
+                "the DBC `{}` is not used: a CSV's columns are its signals",
+                dbc.origin
+            ));
+        }
+        ingest.stats.source = shown;
+        return Ok(ingest);
     }
     let size = std::fs::metadata(path).map(|m| m.len()).ok();
     let mut ingest = ingest_lines_sized(reader, format, dbc, progress, size).map_err(read_error)?;
@@ -330,6 +399,7 @@ pub fn ingest_lines_sized<R: BufRead>(
                 StdoutRecord::Other(record) => record,
             },
             LogFormat::Mcap => Record::Malformed("MCAP is not a line format"),
+            LogFormat::Csv => Record::Malformed("CSV is read by `ingest::csv::read_csv`"),
         };
         match record {
             Record::Frame(frame) => sink.frame(&frame),
@@ -588,7 +658,13 @@ mod tests {
             Ok(LogFormat::Asc)
         );
         assert_eq!(detect_format(b"\x89MCAP0\r\n"), Ok(LogFormat::Mcap));
-        assert!(detect_format(b"time,value\n1,2\n").is_err());
+        // No CAN frame, delimited text: CSV.
+        assert_eq!(detect_format(b"time,value\n1,2\n"), Ok(LogFormat::Csv));
+        assert_eq!(
+            detect_format(b"\"Format\",\"MoTeC CSV File\"\n"),
+            Ok(LogFormat::Csv)
+        );
+        assert!(detect_format(b"no frame and no delimiter\n").is_err());
         assert!(detect_format(b"\x00\x01\x02\x03\n")
             .unwrap_err()
             .contains("binary"));
