@@ -14,16 +14,18 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct AnalyseArgs {
-    /// Logs to analyse (candump or Vector ASC); each gives one session.
+    /// Logs to analyse (candump, Vector ASC or CSV); each gives one session.
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
     /// Vehicle description (TOML, docs/vehicle.md) with its `[channels]` map; default:
     /// the built-in paper car.
     #[arg(long, value_name = "FILE")]
     pub vehicle: Option<PathBuf>,
-    /// DBC for every log; default: `LOG-STEM.dbc` beside each log.
+    /// DBC for every CAN log; default: `LOG-STEM.dbc` beside each log. CSV logs need none.
     #[arg(long, value_name = "FILE")]
     pub dbc: Option<PathBuf>,
+    #[command(flatten)]
+    pub csv: log_input::CsvArgs,
     /// Clicks fitted in the session(s), e.g. `corner=5/6,heave=none`; default: a
     /// `LOG-STEM.clicks` file beside the log, else the vehicle file's clicks.
     #[arg(long, value_name = "SPEC")]
@@ -64,27 +66,32 @@ pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, P
         Some((clicks, _)) => clicks.apply(&base)?,
         None => base,
     };
-    let dbc = log_input::find_dbc(log, args.dbc.as_deref())?.with_context(|| {
-        format!(
-            "`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log",
-            log.display(),
-            log.with_extension("dbc").display()
-        )
-    })?;
+    let dbc = match log_input::dbc_for_log(log, args.dbc.as_deref())? {
+        log_input::LogDbc::Csv => None,
+        log_input::LogDbc::Can(dbc) => Some(dbc.with_context(|| {
+            format!(
+                "`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log",
+                log.display(),
+                log.with_extension("dbc").display()
+            )
+        })?),
+    };
     let started = std::time::Instant::now();
-    let ingest = log_input::read(log, Some(&dbc))?;
+    let ingest = log_input::read(log, dbc.as_ref(), &args.csv)?;
     let read_s = started.elapsed().as_secs_f64();
     let outcome = log_input::report_losses(&ingest.stats);
     let design = crate::vehicle::design::design(&vehicle);
     let session = session_name(log);
-    let frames = ingest.stats.frames;
+    let read_what = match &ingest.stats.csv {
+        Some(csv) => format!("{} CSV rows", csv.data_rows),
+        None => format!("{} frames", ingest.stats.frames),
+    };
     let summary = analysis::analyse_owned(&session, ingest.table, &ingest.stats, &vehicle, &design)
         .with_context(|| format!("analysing `{}`", log.display()))?;
     let analysis_s = started.elapsed().as_secs_f64() - read_s;
     eprintln!(
-        "{}: read and decoded {} frames in {read_s:.2} s, analysed in {analysis_s:.2} s",
-        log.display(),
-        frames
+        "{}: read and decoded {read_what} in {read_s:.2} s, analysed in {analysis_s:.2} s",
+        log.display()
     );
     let dir = args.out.join(&session);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;

@@ -62,7 +62,11 @@ pub fn format_of(path: &Path) -> Option<ExportFormat> {
 }
 
 pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
-    let mut dbc = log_input::find_dbc(&args.input.log, args.input.dbc.as_deref())?.with_context(|| {
+    let found = log_input::dbc_for_log(&args.input.log, args.input.dbc.as_deref())?;
+    let log_input::LogDbc::Can(dbc) = found else {
+        return export_csv_log(args);
+    };
+    let mut dbc = dbc.with_context(|| {
         format!(
             "`{}` needs a DBC to decode its frames into signals\nhint: give `--dbc FILE` or put `{}` beside the log",
             args.input.log.display(),
@@ -86,7 +90,41 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
             );
         }
     }
-    let ingest = log_input::read(&args.input.log, Some(&dbc))?;
+    let ingest = log_input::read(&args.input.log, Some(&dbc), &args.input.csv)?;
+    write_export(args, ingest)
+}
+
+/// A CSV log's columns are its signals: `--signals` is checked against them once read.
+fn export_csv_log(args: &ExportArgs) -> anyhow::Result<Outcome> {
+    let ingest = log_input::read(&args.input.log, None, &args.input.csv)?;
+    let known: Vec<&str> = ingest
+        .table
+        .signals
+        .iter()
+        .map(|s| s.name.as_str())
+        .collect();
+    let unknown: Vec<&String> = args
+        .signals
+        .iter()
+        .filter(|name| !known.contains(&name.as_str()))
+        .collect();
+    if !unknown.is_empty() {
+        anyhow::bail!(
+            "unknown signal{} {}; the CSV `{}` has: {}",
+            if unknown.len() > 1 { "s" } else { "" },
+            unknown
+                .iter()
+                .map(|u| format!("`{u}`{}", super::closest_hint(u, &known)))
+                .collect::<Vec<_>>()
+                .join(", "),
+            args.input.log.display(),
+            known.join(", ")
+        );
+    }
+    write_export(args, ingest)
+}
+
+fn write_export(args: &ExportArgs, ingest: crate::ingest::Ingest) -> anyhow::Result<Outcome> {
     let mut table = ingest.table;
     if !args.signals.is_empty() {
         table.signals.retain(|s| args.signals.contains(&s.name));

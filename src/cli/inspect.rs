@@ -20,8 +20,11 @@ pub struct InspectArgs {
 }
 
 pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
-    let dbc = log_input::find_dbc(&args.input.log, args.input.dbc.as_deref())?;
-    let ingest = log_input::read(&args.input.log, dbc.as_ref())?;
+    let dbc = match log_input::dbc_for_log(&args.input.log, args.input.dbc.as_deref())? {
+        log_input::LogDbc::Csv => None,
+        log_input::LogDbc::Can(dbc) => dbc,
+    };
+    let ingest = log_input::read(&args.input.log, dbc.as_ref(), &args.input.csv)?;
     if args.json {
         serde_json::to_writer(&mut *out, &json(&ingest, dbc.as_ref()))?;
         writeln!(out)?;
@@ -76,6 +79,9 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
         ),
         _ => "no data frames".to_owned(),
     };
+    if let Some(csv) = &s.csv {
+        return text + &render_csv(ingest, csv);
+    }
     text += &format!(
         "log: {} ({}), {} lines, {} frames, {span}\n",
         s.source,
@@ -140,7 +146,52 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
     }
     text += &t.render(2);
     if dbc.is_some() {
-        text += "\nSignals\n";
+        text += &signals_table(ingest);
+    }
+    text
+}
+
+/// A CSV log: its layout, what went wrong, notes (metadata among them) and the signals.
+fn render_csv(ingest: &Ingest, csv: &crate::ingest::csv::CsvStats) -> String {
+    let s = &ingest.stats;
+    let span = match ingest.table.span_ns() {
+        Some((first, last)) => format!(
+            "{} s to {} s ({} s)",
+            fmt_num(seconds(first), 6),
+            fmt_num(seconds(last), 6),
+            fmt_num(seconds(last - first), 3)
+        ),
+        None => "no samples".to_owned(),
+    };
+    let mut text = format!(
+        "log: {} (CSV), {} lines, {} data rows, {span}\n",
+        s.source, s.lines, csv.data_rows
+    );
+    text += &format!(
+        "unreadable lines: {} malformed, {} over the length limit; rows with the wrong number of fields {}, cells that are not numbers {}, repeated times {}, times going backwards {}\n",
+        s.malformed_lines, s.overlong_lines, csv.ragged_rows, csv.non_numeric_cells, csv.duplicate_times, csv.backwards_times
+    );
+    let mut examples: Vec<&(u64, String)> = s
+        .malformed_examples
+        .iter()
+        .chain(&csv.ragged_examples)
+        .chain(&csv.non_numeric_examples)
+        .chain(&csv.duplicate_time_examples)
+        .chain(&csv.backwards_time_examples)
+        .collect();
+    examples.sort_by_key(|e| e.0);
+    for (line, reason) in examples {
+        text += &format!("  line {line}: {reason}\n");
+    }
+    for note in &s.notes {
+        text += &format!("note: {note}\n");
+    }
+    text + &signals_table(ingest)
+}
+
+fn signals_table(ingest: &Ingest) -> String {
+    let mut text = "\nSignals\n".to_owned();
+    {
         let mut t = Table::new(
             [
                 "signal", "unit", "samples", "rate Hz", "first s", "last s", "min", "max",
