@@ -15,7 +15,7 @@ SECS="${1:-60}"
 shift || true
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 FUZZ="$ROOT/fuzz"
-ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines dbc_decode ingest_lines)
+ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines dbc_decode ingest_lines csv_ingest)
 if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
 export RUSTC_BOOTSTRAP=1
@@ -80,6 +80,12 @@ seed ingest_lines 0 "$(printf '%s\\n' "${LOG_LINES[@]}")"
 seed ingest_lines 1 "$(printf '%s\\n' "${STDOUT_LINES[@]}")"
 seed ingest_lines 2 "$ASC_TEXT"
 seed ingest_lines 3 '(1765432100.000000) can0 123#0102030405060708\n(1765432100.001000) can0 00001200#0100000000000000\n(1765432100.002000) can0 400##1FFFFFFFFFFFFFFFF\n'
+
+# CSV: a MoTeC-style export, an AiM-style one with `;` and decimal commas, plain with
+# units in the header and bad rows.
+seed csv_ingest 0 '"Format","MoTeC CSV File",,,"Workbook",""\n"Venue","Calder Park"\n"Sample Rate","500.000","Hz"\n\n"Time","Distance","Damper Pos FL"\n"s","m","mm"\n\n"0.000","0.0","25.10"\n"0.002","0.03",""\n'
+seed csv_ingest 1 'Format;AiM CSV File\nTime;10:00 AM\nBeacon Markers;1,5;3,0\n\ntime;GPS Speed;Lap\ns;km/h;\n0,000;54,0;Out\n0,010;54,5;Out\n'
+seed csv_ingest 2 'time_s,pot_fl [mm],pot_fr (mm)\n0.0,1,2\n0.1,1\n0.1,x,2\n0.05,1,2,3\n,1,2\n0.2,"open\n'
 
 # --- runs ------------------------------------------------------------------------------
 status=0

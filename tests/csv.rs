@@ -31,8 +31,7 @@ fn temp_dir(name: &str) -> PathBuf {
 
 /// (condition, axle, mode, direction) -> zeta from a summary.json.
 fn zetas(summary: &Path) -> Vec<(String, f64)> {
-    let json: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(summary).unwrap()).unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(summary).unwrap()).unwrap();
     let mut out = Vec::new();
     for effective in json["effective"].as_array().unwrap() {
         let condition = effective["condition"].as_str().unwrap();
@@ -92,7 +91,11 @@ fn a_wide_csv_export_analyses_like_the_can_log() {
         );
     }
     // The paper car's front heave compression in the log, for scale (0.57 here).
-    assert!(from_log[0].1 > 0.4 && from_log[0].1 < 0.8, "{:?}", from_log[0]);
+    assert!(
+        from_log[0].1 > 0.4 && from_log[0].1 < 0.8,
+        "{:?}",
+        from_log[0]
+    );
 }
 
 #[test]
@@ -162,7 +165,11 @@ fn a_csv_with_bad_rows_exits_3_naming_the_lines() {
         "pot_f",
     ]);
     assert_eq!(output.status.code(), Some(1));
-    assert!(stderr(&output).contains("pot_fl, pot_fr"), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("pot_fl, pot_fr"),
+        "{}",
+        stderr(&output)
+    );
 }
 
 #[test]
@@ -188,5 +195,9 @@ fn csv_flags_parse_and_bad_delimiters_are_usage_errors() {
     assert_eq!(json["stats"]["csv"]["time_column"], "stamp");
     assert_eq!(json["stats"]["csv"]["backwards_times"], 1);
     assert_eq!(json["signals"][1]["signal"], "v");
-    assert!(stderr(&output).contains("go back in time"), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("go back in time"),
+        "{}",
+        stderr(&output)
+    );
 }

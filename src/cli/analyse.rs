@@ -68,7 +68,7 @@ pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, P
     };
     let dbc = match log_input::dbc_for_log(log, args.dbc.as_deref())? {
         log_input::LogDbc::Csv => None,
-        log_input::LogDbc::Can(dbc) => Some(dbc.with_context(|| {
+        log_input::LogDbc::Can(dbc) => Some(*dbc.with_context(|| {
             format!(
                 "`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log",
                 log.display(),

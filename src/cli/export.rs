@@ -66,7 +66,7 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let log_input::LogDbc::Can(dbc) = found else {
         return export_csv_log(args);
     };
-    let mut dbc = dbc.with_context(|| {
+    let mut dbc = *dbc.with_context(|| {
         format!(
             "`{}` needs a DBC to decode its frames into signals\nhint: give `--dbc FILE` or put `{}` beside the log",
             args.input.log.display(),

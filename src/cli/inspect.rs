@@ -22,7 +22,7 @@ pub struct InspectArgs {
 pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let dbc = match log_input::dbc_for_log(&args.input.log, args.input.dbc.as_deref())? {
         log_input::LogDbc::Csv => None,
-        log_input::LogDbc::Can(dbc) => dbc,
+        log_input::LogDbc::Can(dbc) => dbc.map(|d| *d),
     };
     let ingest = log_input::read(&args.input.log, dbc.as_ref(), &args.input.csv)?;
     if args.json {

@@ -54,8 +54,8 @@ fn delimiter(text: &str) -> Result<u8, String> {
 pub enum LogDbc {
     /// A CSV: its columns are the signals.
     Csv,
-    /// A CAN log and its DBC, if one was found.
-    Can(Option<Dbc>),
+    /// A CAN log and its DBC, if one was found (boxed: a DBC is large, `Csv` empty).
+    Can(Option<Box<Dbc>>),
 }
 
 /// [`find_dbc`] for a CAN log; nothing for a CSV (a `--dbc` given is ignored, with a
@@ -71,7 +71,7 @@ pub fn dbc_for_log(log: &Path, dbc: Option<&Path>) -> anyhow::Result<LogDbc> {
         }
         return Ok(LogDbc::Csv);
     }
-    Ok(LogDbc::Can(find_dbc(log, dbc)?))
+    Ok(LogDbc::Can(find_dbc(log, dbc)?.map(Box::new)))
 }
 
 /// The DBC named by `--dbc`, else the one beside the log, else none.

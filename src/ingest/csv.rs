@@ -256,7 +256,9 @@ impl CsvReader {
         let table = columns.finish(&mut self.csv, &mut self.stats.notes);
         self.stats.notes.insert(0, self.describe_layout());
         if self.csv.data_rows == 0 {
-            self.stats.notes.push("no data rows after the header".into());
+            self.stats
+                .notes
+                .push("no data rows after the header".into());
         }
         if self.csv.blank_lines > 0 {
             self.stats
@@ -503,8 +505,8 @@ fn find_layout(
             if firsts.len() < LOOKAHEAD_ROWS && !give_up {
                 return Ok(None);
             }
-            let increasing = firsts.iter().all(Option::is_some)
-                && firsts.windows(2).all(|w| w[0] < w[1]);
+            let increasing =
+                firsts.iter().all(Option::is_some) && firsts.windows(2).all(|w| w[0] < w[1]);
             if !increasing {
                 return Err(CsvError::NoTimeColumn {
                     header_line: rows[header].0,
@@ -610,6 +612,12 @@ impl Fields {
     /// Splits `line`: fields trimmed of spaces, quotes removed and `""` unescaped; false
     /// when a quote is left open (the field then runs to the end of the line).
     pub fn split(&mut self, line: &[u8], delimiter: u8) -> bool {
+        // Positions are byte offsets into UTF-8 text: only an ASCII byte can delimit.
+        let delimiter = if delimiter.is_ascii() {
+            delimiter
+        } else {
+            b','
+        };
         self.text.clear();
         self.ends.clear();
         let line = String::from_utf8_lossy(line);
@@ -734,8 +742,7 @@ fn parse_time_ns(cell: &str, scale_ns: i64, decimal_comma: bool) -> Option<i64> 
         None => (digits, ""),
     };
     let all_digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
-    if (whole.is_empty() && fraction.is_empty()) || !all_digits(whole) || !all_digits(fraction)
-    {
+    if (whole.is_empty() && fraction.is_empty()) || !all_digits(whole) || !all_digits(fraction) {
         return None;
     }
     let mut ns: i128 = 0;
@@ -1113,14 +1120,21 @@ mod tests {
         let c = csv(&ingest);
         assert_eq!(c.dialect, CsvDialect::Motec);
         assert_eq!((c.header_line, c.units_line), (15, Some(16)));
-        assert_eq!((c.time_column.as_str(), c.time_unit.as_str()), ("Time", "s"));
+        assert_eq!(
+            (c.time_column.as_str(), c.time_unit.as_str()),
+            ("Time", "s")
+        );
         assert_eq!(c.data_rows, 4);
         assert!(c.metadata.contains(&("Venue".into(), "Calder Park".into())));
         assert!(c
             .metadata
             .contains(&("Sample Rate".into(), "500.000 Hz".into())));
-        assert!(c.metadata.contains(&("Origin Time".into(), "0.000 s".into())));
-        assert!(c.metadata.contains(&("Session".into(), "Autocross 2".into())));
+        assert!(c
+            .metadata
+            .contains(&("Origin Time".into(), "0.000 s".into())));
+        assert!(c
+            .metadata
+            .contains(&("Session".into(), "Autocross 2".into())));
         assert!(ingest
             .stats
             .notes
@@ -1131,7 +1145,11 @@ mod tests {
         assert_eq!(pos.time_ns, vec![0, 2_000_000, 4_000_000, 6_000_000]);
         assert!(close(pos.values[3], 25.4));
         let brake = ingest.table.get("Brake Pres").unwrap();
-        assert_eq!(brake.time_ns, vec![2_000_000, 6_000_000], "empty cells are missing");
+        assert_eq!(
+            brake.time_ns,
+            vec![2_000_000, 6_000_000],
+            "empty cells are missing"
+        );
         assert_eq!(brake.unit, "bar");
         // `N` in an otherwise numeric column is one bad cell, not a text column.
         assert_eq!(c.non_numeric_cells, 1);
@@ -1221,7 +1239,10 @@ s,km/h,g,
             },
         );
         assert_eq!(csv(&ingest).time_unit, "ms");
-        assert_eq!(ingest.table.get("x").unwrap().time_ns, vec![1_000_000, 2_000_000]);
+        assert_eq!(
+            ingest.table.get("x").unwrap().time_ns,
+            vec![1_000_000, 2_000_000]
+        );
     }
 
     #[test]
@@ -1240,7 +1261,10 @@ s,km/h,g,
             parse_time_ns("1765432100.000005", 1_000_000_000, false),
             Some(1_765_432_100_000_005_000)
         );
-        assert_eq!(parse_time_ns("-0,5", 1_000_000_000, true), Some(-500_000_000));
+        assert_eq!(
+            parse_time_ns("-0,5", 1_000_000_000, true),
+            Some(-500_000_000)
+        );
         assert_eq!(parse_time_ns("1e-3", 1_000_000_000, false), Some(1_000_000));
         assert_eq!(parse_time_ns("99999999999999999999", 1, false), None);
         assert_eq!(parse_time_ns("1.2.3", 1, false), None);
@@ -1314,7 +1338,11 @@ s,km/h,g,
         assert_eq!(csv(&ingest).data_rows, 0);
         assert_eq!(ingest.table.signals.len(), 1);
         assert_eq!(ingest.table.get("pot_fl").unwrap().unit, "mm");
-        assert!(ingest.stats.notes.iter().any(|n| n.contains("no data rows")));
+        assert!(ingest
+            .stats
+            .notes
+            .iter()
+            .any(|n| n.contains("no data rows")));
     }
 
     #[test]
@@ -1322,7 +1350,10 @@ s,km/h,g,
         let error = read_csv(&b"a,b\n2,1\n1,2\n"[..], &CsvOptions::default(), &mut |_| {})
             .unwrap_err()
             .to_string();
-        assert!(error.contains("no time column") && error.contains("`a`"), "{error}");
+        assert!(
+            error.contains("no time column") && error.contains("`a`"),
+            "{error}"
+        );
         let error = read_csv(
             &b"time,b\n1,2\n"[..],
             &CsvOptions {
@@ -1333,10 +1364,17 @@ s,km/h,g,
         )
         .unwrap_err()
         .to_string();
-        assert!(error.contains("`stamp`") && error.contains("`time`"), "{error}");
-        let error = read_csv(&b"Time [h],b\n1,2\n"[..], &CsvOptions::default(), &mut |_| {})
-            .unwrap_err()
-            .to_string();
+        assert!(
+            error.contains("`stamp`") && error.contains("`time`"),
+            "{error}"
+        );
+        let error = read_csv(
+            &b"Time [h],b\n1,2\n"[..],
+            &CsvOptions::default(),
+            &mut |_| {},
+        )
+        .unwrap_err()
+        .to_string();
         assert!(error.contains("unit `h`"), "{error}");
     }
 
@@ -1366,11 +1404,66 @@ s,km/h,g,
         assert_eq!(ingest.stats.lines, 5001);
     }
 
+    /// The fuzz target's checks (fuzz/fuzz_targets/csv_ingest.rs) over mutated samples
+    /// with a fixed seed, so they run with the unit tests too.
+    #[test]
+    fn mutated_inputs_never_panic_and_counts_add_up() {
+        let seeds = [MOTEC, AIM, "time;a;b\n0,0;1;2\n0,1;x\n\"q\"\"\n;;\n"];
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let alphabet = b",;\t\"\n\r .-+e0123456789aNs[]()";
+        for round in 0..600 {
+            let mut data = seeds[round % seeds.len()].as_bytes().to_vec();
+            for _ in 0..(next() % 12) {
+                let at = (next() as usize) % (data.len() + 1);
+                match next() % 3 {
+                    0 if at < data.len() => {
+                        data.remove(at);
+                    }
+                    1 if at < data.len() => {
+                        data[at] = alphabet[(next() as usize) % alphabet.len()];
+                    }
+                    _ => data.insert(at, alphabet[(next() as usize) % alphabet.len()]),
+                }
+            }
+            for options in [
+                CsvOptions::default(),
+                CsvOptions {
+                    delimiter: Some(b';'),
+                    time_column: Some("time".into()),
+                },
+            ] {
+                let Ok(ingest) = read_csv(&data[..], &options, &mut |_| {}) else {
+                    continue;
+                };
+                let stats = &ingest.stats;
+                let csv = stats.csv.as_ref().unwrap();
+                assert!(
+                    csv.data_rows + stats.malformed_lines + stats.overlong_lines <= stats.lines
+                );
+                assert!(csv.ragged_rows <= csv.data_rows);
+                for signal in &ingest.table.signals {
+                    assert_eq!(signal.time_ns.len(), signal.values.len());
+                    assert!(signal.len() as u64 <= csv.data_rows);
+                    assert!(signal.values.iter().all(|v| v.is_finite()));
+                }
+            }
+        }
+    }
+
     #[test]
     fn quoted_fields_unescape_and_delimiters_are_sniffed() {
         let mut fields = Fields::default();
         assert!(fields.split(br#" "a ""b"", c" , 2 ,"" "#, b','));
-        assert_eq!((fields.get(0), fields.get(1), fields.get(2)), ("a \"b\", c", "2", ""));
+        assert_eq!(
+            (fields.get(0), fields.get(1), fields.get(2)),
+            ("a \"b\", c", "2", "")
+        );
         assert!(!fields.split(br#"1,"open"#, b','));
         let lines = |t: &str| -> Vec<(u64, Vec<u8>)> {
             t.lines().map(|l| (0, l.as_bytes().to_vec())).collect()

@@ -1,0 +1,30 @@
+//! CSV: the whole input through `read_csv`, detected and with the flags a user could
+//! give (`;` with decimal commas, a named time column). Errors are fine (no header, no
+//! time column); panics and counts that do not add up are findings.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use shocklog::ingest::csv::{read_csv, CsvOptions};
+
+fuzz_target!(|data: &[u8]| {
+    for options in [
+        CsvOptions::default(),
+        CsvOptions {
+            delimiter: Some(b';'),
+            time_column: Some("time".into()),
+        },
+    ] {
+        let Ok(ingest) = read_csv(data, &options, &mut |_| {}) else {
+            continue;
+        };
+        let stats = &ingest.stats;
+        let csv = stats.csv.as_ref().expect("CSV stats are set");
+        assert!(csv.data_rows + stats.malformed_lines + stats.overlong_lines <= stats.lines);
+        assert!(csv.ragged_rows <= csv.data_rows);
+        for signal in &ingest.table.signals {
+            assert_eq!(signal.time_ns.len(), signal.values.len());
+            assert!(signal.len() as u64 <= csv.data_rows);
+            assert!(signal.values.iter().all(|v| v.is_finite()));
+        }
+    }
+});
