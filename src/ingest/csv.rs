@@ -51,6 +51,8 @@ use std::io::BufRead;
 
 /// Lines held before the layout (delimiter, header, units, time column) must be known.
 pub const PREAMBLE_LINES: usize = 1000;
+/// Bytes held before the layout must be known (long lines reach it before the count).
+pub const PREAMBLE_BYTES: usize = 8 << 20;
 /// Non-blank lines looked at to choose the delimiter.
 const SNIFF_LINES: usize = 40;
 /// Data rows looked at before the layout is decided (enough to check a fallback time
@@ -189,6 +191,7 @@ pub struct CsvReader {
     /// Lines held until the layout is known.
     pending: Vec<(u64, Vec<u8>)>,
     pending_non_blank: usize,
+    pending_bytes: usize,
     next_attempt: usize,
     columns: Option<Columns>,
     fields: Fields,
@@ -205,6 +208,7 @@ impl CsvReader {
             csv: CsvStats::default(),
             pending: Vec::new(),
             pending_non_blank: 0,
+            pending_bytes: 0,
             next_attempt: SNIFF_LINES + LOOKAHEAD_ROWS,
             columns: None,
             fields: Fields::default(),
@@ -214,6 +218,11 @@ impl CsvReader {
     /// One line (without its line ending).
     pub fn push_line(&mut self, number: u64, text: &[u8]) -> Result<(), CsvError> {
         self.stats.lines = number;
+        // Spreadsheet programs start UTF-8 files with a byte-order mark.
+        let text = match number {
+            1 => text.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(text),
+            _ => text,
+        };
         if self.columns.is_some() {
             self.data_line(number, text);
             return Ok(());
@@ -221,12 +230,17 @@ impl CsvReader {
         if !text.trim_ascii().is_empty() {
             self.pending_non_blank += 1;
         }
+        self.pending_bytes += text.len();
         self.pending.push((number, text.to_vec()));
-        if self.pending_non_blank >= self.next_attempt || self.pending.len() >= PREAMBLE_LINES {
+        if self.pending_non_blank >= self.next_attempt || self.preamble_full() {
             self.next_attempt += LOOKAHEAD_ROWS;
             self.try_layout(false)?;
         }
         Ok(())
+    }
+
+    fn preamble_full(&self) -> bool {
+        self.pending.len() >= PREAMBLE_LINES || self.pending_bytes >= PREAMBLE_BYTES
     }
 
     /// A line over the line reader's limit, skipped.
@@ -296,7 +310,7 @@ impl CsvReader {
 
     /// Decides the layout from the held lines when it can; `at_end` when no more come.
     fn try_layout(&mut self, at_end: bool) -> Result<(), CsvError> {
-        let give_up = at_end || self.pending.len() >= PREAMBLE_LINES;
+        let give_up = at_end || self.preamble_full();
         let delimiter = match self.options.delimiter {
             // Quotes and line ends cannot delimit; a non-ASCII byte would split characters.
             Some(d) if d.is_ascii() && !matches!(d, b'"' | b'\n' | b'\r') => d,
@@ -311,7 +325,7 @@ impl CsvReader {
                 .collect();
             rows.push((*number, cells, complete));
         }
-        let Some(found) = find_layout(&rows, &self.options, decimal_comma, give_up)? else {
+        let Some(found) = find_layout(&rows, &self.options, decimal_comma, give_up, at_end)? else {
             return Ok(());
         };
         self.csv.dialect = dialect_of(&rows);
@@ -406,6 +420,7 @@ fn find_layout(
     options: &CsvOptions,
     decimal_comma: bool,
     give_up: bool,
+    at_end: bool,
 ) -> Result<Option<Layout>, CsvError> {
     let numeric = |cell: &str| matches!(parse_cell(cell, decimal_comma), Cell::Number(_));
     let non_blank = |cells: &[String]| cells.iter().any(|c| !c.is_empty());
@@ -469,7 +484,7 @@ fn find_layout(
         if !give_up {
             return Ok(None);
         }
-        if rows.len() >= PREAMBLE_LINES {
+        if !at_end {
             return Err(CsvError::NoLayout { lines: rows.len() });
         }
         // A header and no data: a table of empty columns.
@@ -820,6 +835,8 @@ fn time_scale(unit: &str) -> Option<(i64, &'static str)> {
 /// Per column: how many cells were numbers and which were not.
 #[derive(Default)]
 struct ColumnCounts {
+    /// No header name (a trailing delimiter): dropped when it holds nothing either.
+    unnamed: bool,
     numbers: u64,
     texts: u64,
     examples: Vec<(u64, String)>,
@@ -898,7 +915,15 @@ impl Columns {
             slots.push(Some(signals.len()));
             signals.push(SignalData::new(name, unit_of(i).unwrap_or_default()));
         }
-        let counts = signals.iter().map(|_| ColumnCounts::default()).collect();
+        let counts = slots
+            .iter()
+            .enumerate()
+            .filter(|(_, slot)| slot.is_some())
+            .map(|(i, _)| ColumnCounts {
+                unnamed: split_unit(&header[i]).0.is_empty(),
+                ..ColumnCounts::default()
+            })
+            .collect();
         Ok(Columns {
             delimiter,
             decimal_comma,
@@ -1012,6 +1037,9 @@ impl Columns {
         let mut examples = Vec::new();
         let mut signals = Vec::with_capacity(self.signals.len());
         for (signal, counts) in self.signals.into_iter().zip(self.counts) {
+            if counts.unnamed && counts.numbers == 0 && counts.texts == 0 {
+                continue;
+            }
             if counts.numbers == 0 && counts.texts > 0 {
                 csv.text_columns.push(signal.name);
                 continue;
@@ -1316,6 +1344,15 @@ s,km/h,g,
     }
 
     #[test]
+    fn a_byte_order_mark_and_a_trailing_delimiter_are_not_columns() {
+        let ingest = read("\u{feff}Time,a,\n0.0,1,\n0.1,2,\n");
+        let c = csv(&ingest);
+        assert_eq!((c.time_column.as_str(), c.ragged_rows), ("Time", 0));
+        assert_eq!(ingest.table.signals.len(), 1);
+        assert_eq!(ingest.table.get("a").unwrap().values, vec![1.0, 2.0]);
+    }
+
+    #[test]
     fn a_truncated_last_line_is_a_ragged_row() {
         let ingest = read("time,a,b\n0.0,1,2\n0.1,1,2\n0.2,1");
         let c = csv(&ingest);
@@ -1376,6 +1413,17 @@ s,km/h,g,
         .unwrap_err()
         .to_string();
         assert!(error.contains("unit `h`"), "{error}");
+    }
+
+    #[test]
+    fn a_header_without_data_in_the_first_lines_is_an_error() {
+        let text = format!("Time,a\n{}", "note,x\n".repeat(PREAMBLE_LINES));
+        assert!(matches!(
+            read_csv(text.as_bytes(), &CsvOptions::default(), &mut |_| {}),
+            Err(CsvError::NoLayout {
+                lines: PREAMBLE_LINES
+            })
+        ));
     }
 
     #[test]
