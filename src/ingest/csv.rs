@@ -471,6 +471,26 @@ fn find_layout(
             });
         }
     }
+    // Without a time name the header is not the first header-like row (a MoTeC `Format`
+    // row is one) but the last before the data, or the one before it when that last one
+    // is its units row (the same number of fields, right after it).
+    if let (Some((_, None)), Some(data)) = (header, data) {
+        let before: Vec<usize> = (0..data).filter(|&i| non_blank(&rows[i].1)).collect();
+        let header_like = |i: usize| rows[i].1.len() >= 2 && rows[i].1.iter().all(|c| !numeric(c));
+        if let Some(&last) = before.iter().rev().find(|&&i| header_like(i)) {
+            let previous = before.iter().rev().find(|&&i| i < last).copied();
+            match previous {
+                Some(p) if header_like(p) && rows[p].1.len() == rows[last].1.len() => {
+                    header = Some((p, None));
+                    units = Some(last);
+                }
+                _ => {
+                    header = Some((last, None));
+                    units = None;
+                }
+            }
+        }
+    }
     let Some((header, time)) = header else {
         return if give_up {
             Err(CsvError::NoLayout { lines: rows.len() })
@@ -1403,6 +1423,21 @@ s,km/h,g,
         .to_string();
         assert!(
             error.contains("`stamp`") && error.contains("`time`"),
+            "{error}"
+        );
+        // The header named is the one before the data, not a metadata row.
+        let error = read_csv(
+            MOTEC.as_bytes(),
+            &CsvOptions {
+                delimiter: None,
+                time_column: Some("Zeit".into()),
+            },
+            &mut |_| {},
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            error.contains("line 15 has no column `Zeit`") && error.contains("`Damper Pos FL`"),
             "{error}"
         );
         let error = read_csv(
