@@ -352,6 +352,16 @@ pub fn ingest_lines_sized<R: BufRead>(
     progress: &mut dyn FnMut(u64),
     size_bytes: Option<u64>,
 ) -> std::io::Result<Ingest> {
+    if format == LogFormat::Csv {
+        // Not a frame format: the CSV reader with detected settings; a CSV without a
+        // usable layout is invalid data here.
+        return csv::read_csv(reader, &csv::CsvOptions::default(), progress).map_err(|error| {
+            match error {
+                csv::CsvError::Io(io) => io,
+                other => std::io::Error::new(std::io::ErrorKind::InvalidData, other.to_string()),
+            }
+        });
+    }
     let mut sink = FrameSink::new(dbc);
     sink.stats.format = Some(format);
     let mut lines = LineReader::new(reader);
@@ -740,6 +750,15 @@ mod tests {
         let ingest = read(&line.repeat(5), LogFormat::CandumpStdout, None);
         assert_eq!(ingest.stats.per_id[&0x100].last_ns, 50_000_000);
         assert_eq!(ingest.stats.backwards_timestamps, 0);
+    }
+
+    #[test]
+    fn csv_through_ingest_lines_uses_the_csv_reader() {
+        let ingest = read("time,a\n0.5,2\n", LogFormat::Csv, None);
+        assert_eq!(ingest.table.get("a").unwrap().time_ns, vec![500_000_000]);
+        let error = ingest_lines(&b"1,2\n"[..], LogFormat::Csv, None, &mut |_| {}).unwrap_err();
+        assert_eq!(error.kind(), std::io::ErrorKind::InvalidData);
+        assert!(error.to_string().contains("no header row"), "{error}");
     }
 
     #[test]
