@@ -1,10 +1,11 @@
 //! Ingest: log files into one [`SignalTable`] plus [`IngestStats`] saying what was read
-//! and what was not. The text parsers (candump, ASC) and the DBC decoder work on bytes;
+//! and what was not. The text parsers (candump, ASC, CSV) and the DBC decoder work on bytes;
 //! this module is the edge that opens files, detects the format from content and streams
 //! lines through them.
 
 pub mod asc;
 pub mod candump;
+pub mod csv;
 pub mod dbc;
 pub mod frame;
 pub mod lines;
@@ -35,6 +36,8 @@ pub enum LogFormat {
     /// Vector ASC.
     Asc,
     Mcap,
+    /// CSV: MoTeC i2 / AiM exports or plain, one column per signal ([`csv`]).
+    Csv,
 }
 
 impl LogFormat {
@@ -44,6 +47,7 @@ impl LogFormat {
             LogFormat::CandumpStdout => "candump stdout",
             LogFormat::Asc => "Vector ASC",
             LogFormat::Mcap => "MCAP",
+            LogFormat::Csv => "CSV",
         }
     }
 }
@@ -58,10 +62,16 @@ pub enum IngestError {
     },
     #[error("`{path}` is empty")]
     Empty { path: String },
-    #[error("cannot tell the format of `{path}`: {reason}; expected a candump log (`(1436509053.850870) can0 123#DEADBEEF`), candump stdout output or a Vector ASC file")]
+    #[error("cannot tell the format of `{path}`: {reason}; expected a candump log (`(1436509053.850870) can0 123#DEADBEEF`), candump stdout output, a Vector ASC file or a CSV with a header row")]
     UnknownFormat { path: String, reason: String },
     #[error(transparent)]
     Dbc(#[from] dbc::DbcError),
+    #[error("cannot read `{path}` as CSV")]
+    Csv {
+        path: String,
+        #[source]
+        source: csv::CsvError,
+    },
 }
 
 /// Per CAN ID: counts, span, gaps.
@@ -151,12 +161,22 @@ pub struct IngestStats {
     /// MCAP files: channels, attachments, metadata, damage.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mcap: Option<mcap::McapStats>,
+    /// What a CSV log held beyond lines: layout, metadata, ragged rows, bad cells.
+    pub csv: Option<csv::CsvStats>,
 }
 
 impl IngestStats {
     /// Lines that could not be read at all: the figure behind exit code 3.
     pub fn unreadable_lines(&self) -> u64 {
         self.malformed_lines + self.overlong_lines
+    }
+
+    /// CSV rows read only in part (wrong field count) and cells of numeric columns that
+    /// were not numbers: with [`Self::unreadable_lines`], the figures behind exit code 3.
+    pub fn partly_read(&self) -> (u64, u64) {
+        self.csv
+            .as_ref()
+            .map_or((0, 0), |c| (c.ragged_rows, c.non_numeric_cells))
     }
 
     fn malformed(&mut self, line: u64, reason: impl Into<String>) {
@@ -219,6 +239,10 @@ pub fn detect_format(head: &[u8]) -> Result<LogFormat, String> {
             return Ok(LogFormat::Asc);
         }
     }
+    // No CAN frame anywhere: CSV, when it looks like delimited text.
+    if csv::looks_like_csv(head) {
+        return Ok(LogFormat::Csv);
+    }
     Err(if binary > 0 {
         "it looks binary and has no recognisable line".into()
     } else {
@@ -232,6 +256,25 @@ pub fn dbc_beside(log: &Path) -> Option<PathBuf> {
     candidate.is_file().then_some(candidate)
 }
 
+/// The format of a log file, from its first 64 KiB.
+pub fn sniff_format(path: &Path) -> Result<LogFormat, IngestError> {
+    let shown = path.display().to_string();
+    let read_error = |source| IngestError::Read {
+        path: shown.clone(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(read_error)?;
+    let mut reader = std::io::BufReader::with_capacity(64 * 1024, file);
+    let head = reader.fill_buf().map_err(read_error)?;
+    if head.is_empty() {
+        return Err(IngestError::Empty { path: shown });
+    }
+    detect_format(head).map_err(|reason| IngestError::UnknownFormat {
+        path: shown.clone(),
+        reason,
+    })
+}
+
 /// Reads a CAN log file, decoding with `dbc` when given. `progress(bytes_read)` is
 /// called now and then.
 pub fn read_can_log(
@@ -239,7 +282,18 @@ pub fn read_can_log(
     dbc: Option<&Dbc>,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Ingest, IngestError> {
-    read_into(path, FrameSink::new(dbc), progress)
+    read_log(path, dbc, &csv::CsvOptions::default(), progress)
+}
+
+/// Reads a log file of any supported format: CAN logs decoded with `dbc`, CSV logs
+/// with `csv_options` (they need no DBC; one given is ignored with a note).
+pub fn read_log(
+    path: &Path,
+    dbc: Option<&Dbc>,
+    csv_options: &csv::CsvOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Ingest, IngestError> {
+    read_into(path, FrameSink::new(dbc), csv_options, progress)
 }
 
 /// Reads a log's frames without decoding, handing each to `on_frame` in file order
@@ -249,13 +303,16 @@ pub fn read_frames(
     progress: &mut dyn FnMut(u64),
     on_frame: &mut dyn FnMut(&Frame),
 ) -> Result<IngestStats, IngestError> {
-    Ok(read_into(path, FrameSink::new(None).with_tap(on_frame), progress)?.stats)
+    let sink = FrameSink::new(None).with_tap(on_frame);
+    Ok(read_into(path, sink, &csv::CsvOptions::default(), progress)?.stats)
 }
 
-/// Opens a log, tells its format from the content and streams it into `sink`.
+/// Opens a log, tells its format from the content and streams it into `sink` (a CSV
+/// into its own reader: it has no frames).
 pub fn read_into(
     path: &Path,
     sink: FrameSink<'_>,
+    csv_options: &csv::CsvOptions,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Ingest, IngestError> {
     let shown = path.display().to_string();
@@ -275,6 +332,21 @@ pub fn read_into(
             reason,
         }
     })?;
+    if format == LogFormat::Csv {
+        let mut ingest =
+            csv::read_csv(reader, csv_options, progress).map_err(|source| IngestError::Csv {
+                path: shown.clone(),
+                source,
+            })?;
+        if let Some(dbc) = sink.dbc {
+            ingest.stats.notes.push(format!(
+                "the DBC `{}` is not used: a CSV's columns are its signals",
+                dbc.origin
+            ));
+        }
+        ingest.stats.source = shown;
+        return Ok(ingest);
+    }
     let size = std::fs::metadata(path).map(|m| m.len()).ok();
     let mut ingest = if format == LogFormat::Mcap {
         let file = reader.into_inner();
@@ -306,6 +378,16 @@ pub fn ingest_lines_sized<R: BufRead>(
     progress: &mut dyn FnMut(u64),
     size_bytes: Option<u64>,
 ) -> std::io::Result<Ingest> {
+    if format == LogFormat::Csv {
+        // Not a frame format: the CSV reader with detected settings; a CSV without a
+        // usable layout is invalid data here.
+        return csv::read_csv(reader, &csv::CsvOptions::default(), progress).map_err(|error| {
+            match error {
+                csv::CsvError::Io(io) => io,
+                other => std::io::Error::new(std::io::ErrorKind::InvalidData, other.to_string()),
+            }
+        });
+    }
     ingest_lines_into(reader, format, FrameSink::new(dbc), progress, size_bytes)
 }
 
@@ -371,6 +453,7 @@ fn ingest_lines_into<R: BufRead>(
                 StdoutRecord::Other(record) => record,
             },
             LogFormat::Mcap => Record::Malformed("MCAP is not a line format"),
+            LogFormat::Csv => Record::Malformed("CSV is read by `ingest::csv::read_csv`"),
         };
         match record {
             Record::Frame(frame) => sink.frame(&frame),
@@ -645,7 +728,13 @@ mod tests {
             Ok(LogFormat::Asc)
         );
         assert_eq!(detect_format(b"\x89MCAP0\r\n"), Ok(LogFormat::Mcap));
-        assert!(detect_format(b"time,value\n1,2\n").is_err());
+        // No CAN frame, delimited text: CSV.
+        assert_eq!(detect_format(b"time,value\n1,2\n"), Ok(LogFormat::Csv));
+        assert_eq!(
+            detect_format(b"\"Format\",\"MoTeC CSV File\"\n"),
+            Ok(LogFormat::Csv)
+        );
+        assert!(detect_format(b"no frame and no delimiter\n").is_err());
         assert!(detect_format(b"\x00\x01\x02\x03\n")
             .unwrap_err()
             .contains("binary"));
@@ -721,6 +810,15 @@ mod tests {
         let ingest = read(&line.repeat(5), LogFormat::CandumpStdout, None);
         assert_eq!(ingest.stats.per_id[&0x100].last_ns, 50_000_000);
         assert_eq!(ingest.stats.backwards_timestamps, 0);
+    }
+
+    #[test]
+    fn csv_through_ingest_lines_uses_the_csv_reader() {
+        let ingest = read("time,a\n0.5,2\n", LogFormat::Csv, None);
+        assert_eq!(ingest.table.get("a").unwrap().time_ns, vec![500_000_000]);
+        let error = ingest_lines(&b"1,2\n"[..], LogFormat::Csv, None, &mut |_| {}).unwrap_err();
+        assert_eq!(error.kind(), std::io::ErrorKind::InvalidData);
+        assert!(error.to_string().contains("no header row"), "{error}");
     }
 
     #[test]
