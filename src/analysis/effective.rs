@@ -101,6 +101,101 @@ impl DirectionAccumulators {
     }
 }
 
+/// A 90 % (or other) interval of a ratio per direction: `[low, high]`.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct DirectionIntervals {
+    pub compression: Option<[f64; 2]>,
+    pub rebound: Option<[f64; 2]>,
+}
+
+/// `sum(F v)` and `sum(v^2)` per block of consecutive samples and direction, for a block
+/// bootstrap of `c_eq`: damper motion is correlated over tenths of a second, so samples
+/// are not independent, blocks of about half a second nearly are.
+#[derive(Clone, Debug)]
+pub struct BlockAccumulators {
+    block_samples: usize,
+    current_block: Option<usize>,
+    /// Per block: (compression sum F v, sum v^2, rebound sum F v, sum v^2).
+    blocks: Vec<[f64; 4]>,
+}
+
+impl BlockAccumulators {
+    pub fn new(block_samples: usize) -> BlockAccumulators {
+        BlockAccumulators {
+            block_samples: block_samples.max(1),
+            current_block: None,
+            blocks: Vec::new(),
+        }
+    }
+
+    /// Adds a sample at analysis-clock index `index` (indices increase between calls).
+    #[inline]
+    pub fn add(&mut self, index: usize, force: f64, velocity: f64) {
+        if velocity == 0.0 || !(force.is_finite() && velocity.is_finite()) {
+            return;
+        }
+        let block = index / self.block_samples;
+        if self.current_block != Some(block) {
+            self.current_block = Some(block);
+            self.blocks.push([0.0; 4]);
+        }
+        if let Some(last) = self.blocks.last_mut() {
+            let k = if velocity > 0.0 { 0 } else { 2 };
+            last[k] += force * velocity;
+            last[k + 1] += velocity * velocity;
+        }
+    }
+
+    /// Bootstrap intervals of `c_eq / critical` per direction (blocks drawn with
+    /// replacement, `resamples` times, seeded); `None` for a direction with under two
+    /// blocks of motion.
+    pub fn zeta_intervals(
+        &self,
+        critical: f64,
+        resamples: usize,
+        confidence: f64,
+        seed: u64,
+    ) -> DirectionIntervals {
+        let n = self.blocks.len();
+        if n < 2 || resamples == 0 {
+            return DirectionIntervals::default();
+        }
+        let mut rng = super::histogram::SplitMix(seed);
+        let mut ratios: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for _ in 0..resamples {
+            let mut sums = [0.0; 4];
+            for _ in 0..n {
+                let block = &self.blocks[rng.below(n)];
+                for (sum, value) in sums.iter_mut().zip(block) {
+                    *sum += value;
+                }
+            }
+            for (d, ratio) in ratios.iter_mut().enumerate() {
+                if sums[2 * d + 1] > 0.0 {
+                    ratio.push(sums[2 * d] / sums[2 * d + 1] / critical);
+                }
+            }
+        }
+        let tail = (1.0 - confidence) / 2.0;
+        let interval = |values: &mut Vec<f64>| -> Option<[f64; 2]> {
+            let blocks_with_motion = values.len();
+            if blocks_with_motion < resamples / 2 {
+                return None;
+            }
+            values.sort_by(f64::total_cmp);
+            Some([
+                super::histogram::quantile(values, tail),
+                super::histogram::quantile(values, 1.0 - tail),
+            ])
+        };
+        let [mut compression, mut rebound] = ratios;
+        DirectionIntervals {
+            compression: interval(&mut compression),
+            rebound: interval(&mut rebound),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,6 +253,25 @@ mod tests {
         }
         let (_, outside) = damper_force(model, clicks, 0.2);
         assert!(outside);
+    }
+
+    #[test]
+    fn block_intervals_bracket_a_steady_ratio_and_widen_with_scatter() {
+        // Every block with F = 3000 v: the ratio is 3000/1500 = 2 in every resample.
+        let mut steady = BlockAccumulators::new(10);
+        let mut scattered = BlockAccumulators::new(10);
+        for i in 0..1000 {
+            let v = if i % 2 == 0 { 0.05 } else { -0.05 };
+            steady.add(i, 3000.0 * v, v);
+            // Blocks alternate between 2000 and 4000 N*s/m: mean 3000, spread.
+            let c = if (i / 10) % 2 == 0 { 2000.0 } else { 4000.0 };
+            scattered.add(i, c * v, v);
+        }
+        let s = steady.zeta_intervals(1500.0, 200, 0.9, 1);
+        let [low, high] = s.compression.unwrap();
+        assert!((low - 2.0).abs() < 1e-12 && (high - 2.0).abs() < 1e-12);
+        let [low, high] = scattered.zeta_intervals(1500.0, 200, 0.9, 1).rebound.unwrap();
+        assert!(low < 2.0 && high > 2.0 && high - low < 0.5, "{low} {high}");
     }
 
     #[test]

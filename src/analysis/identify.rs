@@ -26,6 +26,20 @@ pub struct RollIdentification {
     pub duration_s: f64,
     pub lateral_rms_g: f64,
     pub segments: &'static str,
+    /// The fitted equation and the sample runs it was fitted over, for the report's fit
+    /// plot (not in summary.json).
+    #[serde(skip)]
+    pub model: Option<FitModel>,
+}
+
+/// `phi'' + a1 phi' + a0 phi = b a_y + c` as fitted, with the runs used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitModel {
+    pub two_zeta_w: f64,
+    pub w2: f64,
+    pub b: f64,
+    pub c: f64,
+    pub runs: Vec<(usize, usize)>,
 }
 
 /// The settings of the fit.
@@ -70,6 +84,7 @@ fn not_identifiable(
         duration_s,
         lateral_rms_g,
         segments,
+        model: None,
     }
 }
 
@@ -82,11 +97,7 @@ pub fn identify_roll(
     segments: &'static str,
     s: &FitSettings,
 ) -> RollIdentification {
-    let prefilter = ((s.prefilter_s * s.rate_hz).round() as usize).max(1) | 1;
-    let smooth =
-        |x: &[f64]| filter::moving_average(&filter::moving_average(x, prefilter), prefilter);
-    let phi = smooth(roll_deg);
-    let ay = smooth(lateral_m_s2);
+    let (phi, ay) = prefiltered(roll_deg, lateral_m_s2, s);
     let half = ((s.derivative_window_s * s.rate_hz / 2.0).round() as usize).max(3);
     let (Some(d1), Some(d2)) = (
         filter::savitzky_golay_coefficients(half, 3, 1),
@@ -183,6 +194,13 @@ pub fn identify_roll(
         duration_s,
         lateral_rms_g,
         segments,
+        model: Some(FitModel {
+            two_zeta_w,
+            w2,
+            b,
+            c,
+            runs: used_runs,
+        }),
     };
     if r_squared < s.min_r_squared || !(0.3..=40.0).contains(&fn_hz) {
         result.status = "not identifiable";
@@ -193,6 +211,45 @@ pub fn identify_roll(
         ));
     }
     result
+}
+
+/// Roll and a_y through the fit's zero-phase low-pass (the same for both).
+pub fn prefiltered(roll_deg: &[f64], lateral_m_s2: &[f64], s: &FitSettings) -> (Vec<f64>, Vec<f64>) {
+    let prefilter = ((s.prefilter_s * s.rate_hz).round() as usize).max(1) | 1;
+    let smooth =
+        |x: &[f64]| filter::moving_average(&filter::moving_average(x, prefilter), prefilter);
+    (smooth(roll_deg), smooth(lateral_m_s2))
+}
+
+/// The fitted model's roll over one run `a..e` of the prefiltered signals, driven by a_y
+/// from the measured state at `a` (RK4), deg; empty for a run under 3 samples.
+pub fn model_response(phi: &[f64], ay: &[f64], (a, e): (usize, usize), m: &FitModel, rate_hz: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(e.saturating_sub(a));
+    if e < a + 3 || e > phi.len() || e > ay.len() {
+        return out;
+    }
+    let dt = 1.0 / rate_hz;
+    let mut x = phi[a];
+    let mut v = (phi[a + 1] - phi[a]) * rate_hz;
+    for i in a..e {
+        out.push(x);
+        let next = (i + 1).min(e - 1);
+        let force = |k: f64| m.b * (ay[i] + k * (ay[next] - ay[i])) + m.c;
+        let accel = |x: f64, v: f64, k: f64| force(k) - m.two_zeta_w * v - m.w2 * x;
+        let (k1x, k1v) = (v, accel(x, v, 0.0));
+        let (k2x, k2v) = (
+            v + 0.5 * dt * k1v,
+            accel(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v, 0.5),
+        );
+        let (k3x, k3v) = (
+            v + 0.5 * dt * k2v,
+            accel(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v, 0.5),
+        );
+        let (k4x, k4v) = (v + dt * k3v, accel(x + dt * k3x, v + dt * k3v, 1.0));
+        x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    }
+    out
 }
 
 /// Drives the fitted model with a_y over each run (RK4, starting from the measured
@@ -208,7 +265,6 @@ fn simulated_r_squared(
     c: f64,
     rate_hz: f64,
 ) -> f64 {
-    let dt = 1.0 / rate_hz;
     let (mut residual, mut total, mut count, mut sum) = (0.0, 0.0, 0usize, 0.0);
     for &(a, e) in runs {
         for &p in &phi[a..e] {
@@ -220,30 +276,21 @@ fn simulated_r_squared(
         return 0.0;
     }
     let mean = sum / count as f64;
+    let model = FitModel {
+        two_zeta_w,
+        w2,
+        b,
+        c,
+        runs: Vec::new(),
+    };
     for &(a, e) in runs {
         if e - a < 3 {
             continue;
         }
-        let mut x = phi[a];
-        let mut v = (phi[a + 1] - phi[a]) * rate_hz;
-        for i in a..e {
+        let response = model_response(phi, ay, (a, e), &model, rate_hz);
+        for (i, x) in (a..e).zip(response) {
             residual += (phi[i] - x).powi(2);
             total += (phi[i] - mean).powi(2);
-            let next = (i + 1).min(e - 1);
-            let force = |k: f64| b * (ay[i] + k * (ay[next] - ay[i])) + c;
-            let accel = |x: f64, v: f64, k: f64| force(k) - two_zeta_w * v - w2 * x;
-            let (k1x, k1v) = (v, accel(x, v, 0.0));
-            let (k2x, k2v) = (
-                v + 0.5 * dt * k1v,
-                accel(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v, 0.5),
-            );
-            let (k3x, k3v) = (
-                v + 0.5 * dt * k2v,
-                accel(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v, 0.5),
-            );
-            let (k4x, k4v) = (v + dt * k3v, accel(x + dt * k3x, v + dt * k3v, 1.0));
-            x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-            v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
         }
     }
     if total > 0.0 {

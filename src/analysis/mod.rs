@@ -5,6 +5,7 @@
 pub mod effective;
 pub mod histogram;
 pub mod identify;
+pub mod suggest;
 
 use crate::conditions::{self, Condition, Segment};
 use crate::ingest::IngestStats;
@@ -12,7 +13,7 @@ use crate::signals::{self, ChannelQuality, Channels, FilterReport};
 use crate::vehicle::damper::Clicks;
 use crate::vehicle::design::Design;
 use crate::vehicle::{AxleId, Vehicle, Verdict};
-use effective::{damper_force, ByDirection, DirectionAccumulators};
+use effective::{damper_force, BlockAccumulators, ByDirection, DirectionAccumulators, DirectionIntervals};
 use histogram::{Histogram, HistogramSettings};
 use identify::{FitSettings, RollIdentification};
 use serde::Serialize;
@@ -41,6 +42,8 @@ pub struct Summary {
     pub roll_gradient: BTreeMap<&'static str, Option<RollGradient>>,
     pub targets: Targets,
     pub verdicts: Vec<VerdictLine>,
+    /// Click changes for the figures off target (condition `all`).
+    pub suggestions: Vec<suggest::Suggestion>,
     pub warnings: Vec<String>,
 }
 
@@ -100,6 +103,15 @@ pub struct ModeEffective {
     /// roll tables use the vehicle's `roll_motion_ratio`, a design convention).
     pub roll_motion_ratio: f64,
     pub roll_motion_ratio_source: &'static str,
+    /// Bootstrap intervals of the mode ratios (blocks of `bootstrap_block_s`).
+    pub intervals: ModeIntervals,
+}
+
+/// Bootstrap intervals of the heave and roll ratios per direction.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ModeIntervals {
+    pub heave: DirectionIntervals,
+    pub roll: DirectionIntervals,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -277,13 +289,15 @@ pub fn analyse_channels(
     }
     let effective: Vec<ConditionEffective> = condition_list
         .iter()
-        .map(|(name, condition)| {
+        .enumerate()
+        .map(|(k, (name, condition))| {
             effective_for(
                 &ch,
                 vehicle,
                 design,
                 name,
                 &condition_runs(&segments, *condition, ch.len),
+                1 + k as u64,
             )
         })
         .collect();
@@ -376,6 +390,15 @@ pub fn analyse_channels(
             },
         );
     }
+    let all_runs = [(0, ch.len)];
+    let suggestions: Vec<suggest::Suggestion> = [AxleId::Front, AxleId::Rear]
+        .into_iter()
+        .filter_map(|id| Some((id, *clicks.get(id.as_str())?)))
+        .flat_map(|(id, current)| {
+            let table = suggest::AxleClickTable::build(&ch, vehicle, design, id, &all_runs);
+            suggest::suggest(&table, vehicle, current)
+        })
+        .collect();
     Ok(Summary {
         schema: SCHEMA,
         session: session.to_owned(),
@@ -410,6 +433,7 @@ pub fn analyse_channels(
         roll_gradient,
         targets,
         verdicts,
+        suggestions,
         warnings,
     })
 }
@@ -429,14 +453,91 @@ fn condition_source(ch: &Channels) -> String {
     used.join(", ")
 }
 
+/// One analysis-clock sample of an axle as the mode formulas see it (m/s, rad/s).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct AxleSample {
+    pub index: usize,
+    pub damper_left_m_s: f64,
+    pub damper_right_m_s: f64,
+    /// Wheel over damper velocity at this sample (a motion-ratio table), the static ratio
+    /// where the damper stands still.
+    pub motion_ratio_left: f64,
+    pub motion_ratio_right: f64,
+    /// Suspension roll rate `(v_wl - v_wr)/T`.
+    pub roll_rate_rad_s: f64,
+    /// Heave velocity `(v_wl + v_wr)/2`.
+    pub heave_velocity_m_s: f64,
+    /// The heave damper's velocity where one is fitted and its pot is valid.
+    pub heave_damper_m_s: Option<f64>,
+    /// False where the axle has a heave damper without a valid pot value: the heave mode
+    /// cannot be computed there (roll still can: the heave damper does not move in roll).
+    pub heave_valid: bool,
+}
+
+/// Calls `f` for every sample of `runs` where both corner dampers of the axle are valid:
+/// the kinematics the effective damping and the click search share.
+pub(crate) fn axle_samples(
+    ch: &Channels,
+    vehicle: &Vehicle,
+    id: AxleId,
+    runs: &[(usize, usize)],
+    mut f: impl FnMut(&AxleSample),
+) {
+    let axle = vehicle.axle(id);
+    let mr = axle.corner.damper_motion_ratio.static_ratio();
+    let track = axle.track_m;
+    let (l, r) = match id {
+        AxleId::Front => (&ch.corners[0], &ch.corners[1]),
+        AxleId::Rear => (&ch.corners[2], &ch.corners[3]),
+    };
+    let heave = ch.heave.iter().find(|h| h.axle == id);
+    let has_heave_damper = axle.heave_damper.is_some();
+    for &(a, b) in runs {
+        for i in a..b {
+            let (vl, vr) = (
+                l.damper_velocity_mm_s[i] * 1e-3,
+                r.damper_velocity_mm_s[i] * 1e-3,
+            );
+            if !(vl.is_finite() && vr.is_finite()) {
+                continue;
+            }
+            let (vwl, vwr) = (
+                l.wheel_velocity_mm_s[i] * 1e-3,
+                r.wheel_velocity_mm_s[i] * 1e-3,
+            );
+            let ratio = |vw: f64, vd: f64| if vd != 0.0 { vw / vd } else { mr };
+            let heave_damper_m_s = if has_heave_damper {
+                heave
+                    .map(|series| series.damper_velocity_mm_s[i] * 1e-3)
+                    .filter(|v| v.is_finite())
+            } else {
+                None
+            };
+            f(&AxleSample {
+                index: i,
+                damper_left_m_s: vl,
+                damper_right_m_s: vr,
+                motion_ratio_left: ratio(vwl, vl),
+                motion_ratio_right: ratio(vwr, vr),
+                roll_rate_rad_s: (vwl - vwr) / track,
+                heave_velocity_m_s: 0.5 * (vwl + vwr),
+                heave_damper_m_s,
+                heave_valid: !has_heave_damper || heave_damper_m_s.is_some(),
+            });
+        }
+    }
+}
+
 fn effective_for(
     ch: &Channels,
     vehicle: &Vehicle,
     design: &Design,
     name: &str,
     runs: &[(usize, usize)],
+    seed: u64,
 ) -> ConditionEffective {
     let samples: usize = runs.iter().map(|(a, b)| b - a).sum();
+    let block_samples = ((vehicle.analysis.bootstrap_block_s * ch.rate_hz).round() as usize).max(1);
     let mut corners = BTreeMap::new();
     let mut heave_dampers = BTreeMap::new();
     let mut axles = BTreeMap::new();
@@ -456,54 +557,35 @@ fn effective_for(
         let mut acc_3 = DirectionAccumulators::default();
         let mut acc_heave = DirectionAccumulators::default();
         let mut acc_roll = DirectionAccumulators::default();
-        for &(a, b) in runs {
-            for i in a..b {
-                let (vl, vr) = (
-                    l.damper_velocity_mm_s[i] * 1e-3,
-                    r.damper_velocity_mm_s[i] * 1e-3,
-                );
-                if !(vl.is_finite() && vr.is_finite()) {
-                    continue;
-                }
-                let (fl, out_l) = damper_force(&axle.corner.damper, axle.corner.clicks, vl);
-                let (fr, out_r) = damper_force(&axle.corner.damper, axle.corner.clicks, vr);
-                acc_l.add(fl, vl, out_l);
-                acc_r.add(fr, vr, out_r);
-                let (vwl, vwr) = (
-                    l.wheel_velocity_mm_s[i] * 1e-3,
-                    r.wheel_velocity_mm_s[i] * 1e-3,
-                );
-                // The ratio at this sample's travel (a motion-ratio table), as the wheel
-                // velocity used it; the static one where the damper stands still.
-                let ratio = |vw: f64, vd: f64| if vd != 0.0 { vw / vd } else { mr };
-                let (mr_l, mr_r) = (ratio(vwl, vl), ratio(vwr, vr));
-                // Roll: the heave damper does not move in pure roll and is not part of it.
-                let roll_rate = (vwl - vwr) / track;
-                let moment = (fl / mr_l - fr / mr_r) * track / 2.0;
-                acc_roll.add(moment, roll_rate, out_l || out_r);
-                // Heave: with the heave damper's force at the wheel (F3/MR3) where fitted;
-                // a sample without a valid heave pot cannot give the heave mode.
-                let (mut f3_wheel, mut out_3) = (0.0, false);
-                if let Some(hd) = heave_damper {
-                    let Some(v3) = heave
-                        .map(|series| series.damper_velocity_mm_s[i] * 1e-3)
-                        .filter(|v| v.is_finite())
-                    else {
-                        continue;
-                    };
-                    let (f3, outside) = damper_force(&hd.damper, hd.clicks, v3);
-                    acc_3.add(f3, v3, outside);
-                    f3_wheel = f3 / hd.motion_ratio.static_ratio();
-                    out_3 = outside;
-                }
-                let v_heave = 0.5 * (vwl + vwr);
-                acc_heave.add(
-                    fl / mr_l + fr / mr_r + f3_wheel,
-                    v_heave,
-                    out_l || out_r || out_3,
-                );
+        let mut blocks_heave = BlockAccumulators::new(block_samples);
+        let mut blocks_roll = BlockAccumulators::new(block_samples);
+        axle_samples(ch, vehicle, id, runs, |s| {
+            let (vl, vr) = (s.damper_left_m_s, s.damper_right_m_s);
+            let (fl, out_l) = damper_force(&axle.corner.damper, axle.corner.clicks, vl);
+            let (fr, out_r) = damper_force(&axle.corner.damper, axle.corner.clicks, vr);
+            acc_l.add(fl, vl, out_l);
+            acc_r.add(fr, vr, out_r);
+            let (mr_l, mr_r) = (s.motion_ratio_left, s.motion_ratio_right);
+            // Roll: the heave damper does not move in pure roll and is not part of it.
+            let moment = (fl / mr_l - fr / mr_r) * track / 2.0;
+            acc_roll.add(moment, s.roll_rate_rad_s, out_l || out_r);
+            blocks_roll.add(s.index, moment, s.roll_rate_rad_s);
+            // Heave: with the heave damper's force at the wheel (F3/MR3) where fitted;
+            // a sample without a valid heave pot cannot give the heave mode.
+            if !s.heave_valid {
+                return;
             }
-        }
+            let (mut f3_wheel, mut out_3) = (0.0, false);
+            if let (Some(hd), Some(v3)) = (heave_damper, s.heave_damper_m_s) {
+                let (f3, outside) = damper_force(&hd.damper, hd.clicks, v3);
+                acc_3.add(f3, v3, outside);
+                f3_wheel = f3 / hd.motion_ratio.static_ratio();
+                out_3 = outside;
+            }
+            let force = fl / mr_l + fr / mr_r + f3_wheel;
+            acc_heave.add(force, s.heave_velocity_m_s, out_l || out_r || out_3);
+            blocks_heave.add(s.index, force, s.heave_velocity_m_s);
+        });
         let corner_critical = mr * mr * cc;
         corners.insert(l.name, acc_l.finish(corner_critical));
         corners.insert(r.name, acc_r.finish(corner_critical));
@@ -511,15 +593,23 @@ fn effective_for(
             let mr3 = hd.motion_ratio.static_ratio();
             heave_dampers.insert(id.as_str(), acc_3.finish(mr3 * mr3 * cc));
         }
+        let confidence = vehicle.analysis.confidence;
+        let resamples = vehicle.analysis.bootstrap_resamples;
+        let roll_critical = axle_design.critical_roll_damping_nms_per_rad;
+        let axle_seed = seed.wrapping_mul(4) + id as u64 * 2;
         axles.insert(
             id.as_str(),
             ModeEffective {
                 heave: acc_heave.finish(2.0 * cc),
-                roll: acc_roll.finish(axle_design.critical_roll_damping_nms_per_rad),
+                roll: acc_roll.finish(roll_critical),
                 heave_critical: 2.0 * cc,
-                roll_critical: axle_design.critical_roll_damping_nms_per_rad,
+                roll_critical,
                 roll_motion_ratio: mr,
                 roll_motion_ratio_source: "corner damper motion ratio (physical)",
+                intervals: ModeIntervals {
+                    heave: blocks_heave.zeta_intervals(2.0 * cc, resamples, confidence, axle_seed),
+                    roll: blocks_roll.zeta_intervals(roll_critical, resamples, confidence, axle_seed + 1),
+                },
             },
         );
     }

@@ -221,6 +221,9 @@ pub fn render(summary: &Summary, path: &Path) -> String {
     for line in &summary.verdicts {
         s += &format!("  - {}\n", line.text);
     }
+    for suggestion in &summary.suggestions {
+        s += &format!("  suggestion: {}\n", suggestion.text);
+    }
     for warning in &summary.warnings {
         s += &format!("  warning: {warning}\n");
     }
