@@ -1,6 +1,7 @@
 //! shocklog: suspension data to damper setup decisions.
 //!
-//! The data flows forward through the rooms: `vehicle` (description, dyno curves, the
+//! The data flows forward through the rooms: `ingest` -> `signals` -> `conditions` ->
+//! `analysis` -> `report` (plots and HTML pages); `vehicle` (description, dyno curves, the
 //! design calculation), `sim` (synthetic sessions with known damping) and `cli` (one
 //! module per subcommand). Formulas follow
 //! `shared/domain/damping.md`.
@@ -10,6 +11,7 @@ pub mod cli;
 pub mod conditions;
 pub mod ingest;
 pub mod names;
+pub mod report;
 pub mod signals;
 pub mod sim;
 pub mod units;

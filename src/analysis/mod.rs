@@ -210,6 +210,32 @@ pub fn analyse_channels(
     vehicle: &Vehicle,
     design: &Design,
 ) -> Result<Summary, AnalysisError> {
+    summarise(session, &ch, stats, vehicle, design)
+}
+
+/// [`analyse_owned`] that also takes what the report draws from the channels
+/// (decimated traces, roll scatter, the roll fit) before they are dropped.
+pub fn analyse_owned_for_report(
+    session: &str,
+    table: crate::ingest::SignalTable,
+    stats: &IngestStats,
+    vehicle: &Vehicle,
+    design: &Design,
+) -> Result<(Summary, crate::report::series::ReportSeries), AnalysisError> {
+    let ch = signals::build(&table, vehicle)?;
+    drop(table);
+    let summary = summarise(session, &ch, stats, vehicle, design)?;
+    let series = crate::report::series::from_channels(&ch, &summary.identification);
+    Ok((summary, series))
+}
+
+fn summarise(
+    session: &str,
+    ch: &Channels,
+    stats: &IngestStats,
+    vehicle: &Vehicle,
+    design: &Design,
+) -> Result<Summary, AnalysisError> {
     let lateral = ch.lateral_m_s2.as_deref().ok_or(AnalysisError::NoLateral)?;
     let driver = conditions::Driver {
         longitudinal_m_s2: ch.longitudinal_m_s2.as_deref(),

@@ -1,5 +1,6 @@
 //! `shocklog analyse LOG... [--vehicle V] [--dbc D] [--clicks SPEC] [--out DIR]`: each log
-//! to `DIR/<session>/summary.json` and a short table on stdout. Logs are analysed in
+//! to `DIR/<session>/summary.json`, its report `DIR/<session>/index.html` with the plots,
+//! and a short table on stdout. Logs are analysed in
 //! parallel, one summary each.
 
 use super::design::fmt_num;
@@ -57,14 +58,40 @@ fn clicks_for(log: &Path, flag: Option<&str>) -> anyhow::Result<Option<(ClicksOv
     Ok(Some((parsed, origin)))
 }
 
-/// Analyses one log completely: read, decode, analyse, write the summary.
-pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, PathBuf, Outcome)> {
-    let base = super::load_vehicle(args.vehicle.as_deref())?;
-    let vehicle = match clicks_for(log, args.clicks.as_deref())? {
+/// One analysed session: its summary, where it was written, its report page.
+pub struct Analysed {
+    pub summary: Summary,
+    pub summary_path: PathBuf,
+    pub page: PathBuf,
+    pub outcome: Outcome,
+}
+
+/// A log read and analysed, with what the report draws and the car as fitted.
+pub struct Session {
+    pub summary: Summary,
+    pub series: crate::report::series::ReportSeries,
+    pub vehicle: crate::vehicle::Vehicle,
+    pub design: crate::vehicle::design::Design,
+    pub vehicle_origin: String,
+    pub outcome: Outcome,
+}
+
+/// Files over this size get progress bars on a terminal.
+const LONG_LOG_BYTES: u64 = 8 * 1024 * 1024;
+
+/// Reads, decodes and analyses one log (the clicks from `clicks`, else its sidecar).
+pub fn analyse_session(
+    log: &Path,
+    vehicle_path: Option<&Path>,
+    dbc_path: Option<&Path>,
+    clicks: Option<&str>,
+) -> anyhow::Result<Session> {
+    let base = super::load_vehicle(vehicle_path)?;
+    let vehicle = match clicks_for(log, clicks)? {
         Some((clicks, _)) => clicks.apply(&base)?,
         None => base,
     };
-    let dbc = log_input::find_dbc(log, args.dbc.as_deref())?.with_context(|| {
+    let dbc = log_input::find_dbc(log, dbc_path)?.with_context(|| {
         format!(
             "`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log",
             log.display(),
@@ -78,22 +105,83 @@ pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<(Summary, P
     let design = crate::vehicle::design::design(&vehicle);
     let session = session_name(log);
     let frames = ingest.stats.frames;
-    let summary = analysis::analyse_owned(&session, ingest.table, &ingest.stats, &vehicle, &design)
-        .with_context(|| format!("analysing `{}`", log.display()))?;
+    let long = std::fs::metadata(log).map_or(false, |m| m.len() >= LONG_LOG_BYTES);
+    let bar = super::progress::stages(1, &format!("analysing {session}"), long);
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let (summary, series) =
+        analysis::analyse_owned_for_report(&session, ingest.table, &ingest.stats, &vehicle, &design)
+            .with_context(|| format!("analysing `{}`", log.display()))?;
+    bar.finish_and_clear();
     let analysis_s = started.elapsed().as_secs_f64() - read_s;
     eprintln!(
         "{}: read and decoded {} frames in {read_s:.2} s, analysed in {analysis_s:.2} s",
         log.display(),
         frames
     );
-    let dir = args.out.join(&session);
+    let vehicle_origin = match vehicle_path {
+        Some(path) => path.display().to_string(),
+        None => crate::vehicle::DEFAULT_VEHICLE_ORIGIN.to_owned(),
+    };
+    Ok(Session {
+        summary,
+        series,
+        vehicle,
+        design,
+        vehicle_origin,
+        outcome,
+    })
+}
+
+/// Writes a session's `summary.json` and its report (`index.html` and the plots) into
+/// `out/<session>/`; returns the two paths.
+pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, PathBuf)> {
+    let summary = &session.summary;
+    let dir = out.join(&summary.session);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
     let path = dir.join("summary.json");
     let file =
         std::fs::File::create(&path).with_context(|| format!("writing `{}`", path.display()))?;
-    serde_json::to_writer_pretty(std::io::BufWriter::new(file), &summary)
+    serde_json::to_writer_pretty(std::io::BufWriter::new(file), summary)
         .with_context(|| format!("writing `{}`", path.display()))?;
-    Ok((summary, path, outcome))
+    let started = std::time::Instant::now();
+    let long = summary.duration_s > 300.0;
+    let bar = super::progress::stages(7, &format!("report {}", summary.session), long);
+    let design_text = super::design::render(&session.design, &session.vehicle_origin, None);
+    let report = crate::report::SessionReport {
+        summary,
+        series: &session.series,
+        vehicle: &session.vehicle,
+        vehicle_origin: &session.vehicle_origin,
+        design_text: &design_text,
+    };
+    let page = crate::report::write_session(&dir, &report, &mut |stage| {
+        bar.set_message(stage.to_owned());
+        bar.inc(1);
+    })?;
+    bar.finish_and_clear();
+    eprintln!(
+        "{}: report written in {:.2} s",
+        summary.session,
+        started.elapsed().as_secs_f64()
+    );
+    Ok((path, page))
+}
+
+/// Analyses one log completely: read, decode, analyse, write the summary and report.
+pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<Analysed> {
+    let session = analyse_session(
+        log,
+        args.vehicle.as_deref(),
+        args.dbc.as_deref(),
+        args.clicks.as_deref(),
+    )?;
+    let (summary_path, page) = write_session(&args.out, &session)?;
+    Ok(Analysed {
+        summary: session.summary,
+        summary_path,
+        page,
+        outcome: session.outcome,
+    })
 }
 
 pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
@@ -114,10 +202,10 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let workers = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .clamp(1, 2);
-    let mut results: Vec<Option<anyhow::Result<(Summary, PathBuf, Outcome)>>> =
+    let mut results: Vec<Option<anyhow::Result<Analysed>>> =
         (0..args.logs.len()).map(|_| None).collect();
     for (chunk_index, chunk) in args.logs.chunks(workers).enumerate() {
-        let chunk_results: Vec<anyhow::Result<(Summary, PathBuf, Outcome)>> =
+        let chunk_results: Vec<anyhow::Result<Analysed>> =
             std::thread::scope(|scope| {
                 let handles: Vec<_> = chunk
                     .iter()
@@ -140,9 +228,9 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let mut failures = 0;
     for (log, result) in args.logs.iter().zip(results.into_iter().flatten()) {
         match result {
-            Ok((summary, path, session_outcome)) => {
-                out.write_all(render(&summary, &path).as_bytes())?;
-                if session_outcome == Outcome::PartialInput {
+            Ok(done) => {
+                out.write_all(render(&done.summary, &done.summary_path, &done.page).as_bytes())?;
+                if done.outcome == Outcome::PartialInput {
                     outcome = Outcome::PartialInput;
                 }
             }
@@ -162,7 +250,7 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
 }
 
 /// The short table of one session.
-pub fn render(summary: &Summary, path: &Path) -> String {
+pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
     let mut s = format!(
         "session {}: {} s at {} Hz, vehicle {}, filter {} (order {}, {} ms, -3 dB at {} Hz)\n",
         summary.session,
@@ -227,6 +315,7 @@ pub fn render(summary: &Summary, path: &Path) -> String {
     for warning in &summary.warnings {
         s += &format!("  warning: {warning}\n");
     }
-    s += &format!("  summary: {}\n\n", path.display());
+    s += &format!("  summary: {}\n", path.display());
+    s += &format!("  report: {}\n\n", page.display());
     s
 }
