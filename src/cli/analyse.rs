@@ -145,7 +145,7 @@ pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, 
         .with_context(|| format!("writing `{}`", path.display()))?;
     let started = std::time::Instant::now();
     let long = summary.duration_s > 300.0;
-    let bar = super::progress::stages(7, &format!("report {}", summary.session), long);
+    let bar = super::progress::stages(6, &format!("report {}", summary.session), long);
     let design_text = super::design::render(&session.design, &session.vehicle_origin, None);
     let report = crate::report::SessionReport {
         summary,

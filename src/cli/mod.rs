@@ -2,6 +2,7 @@
 //! one module per subcommand. `main` only maps the outcome to an exit code.
 
 mod analyse;
+mod compare;
 mod design;
 mod export;
 mod inspect;
@@ -60,6 +61,9 @@ pub enum Command {
     /// Analyse session logs: conditions, damper velocity histograms, effective ride and
     /// roll damping against the targets, roll identified from motion.
     Analyse(analyse::AnalyseArgs),
+    /// Two sessions side by side (before and after a click change): histograms, shares,
+    /// effective damping, and which differences are inside the noise.
+    Compare(compare::CompareArgs),
     /// Simulate a session of the car (candump log, DBC, truth JSON) with known damping.
     Simulate(SimulateArgs),
 }
@@ -144,6 +148,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
         Command::Export(args) => export::run(&args, out),
         Command::Simulate(args) => simulate::run(&args, out),
         Command::Analyse(args) => analyse::run(&args, out),
+        Command::Compare(args) => compare::run(&args, out),
     }
 }
 

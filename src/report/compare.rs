@@ -162,7 +162,7 @@ pub fn write_compare(dir: &Path, a: &Summary, b: &Summary) -> Result<PathBuf, Re
     for d in damping.iter().filter(|d| d.condition == "all") {
         let _ = writeln!(
             body,
-            "<li class=\"{}\">{} damping {:.2} -> {:.2} ({:+.2}): {}</li>",
+            "<li class=\"{}\">{} damping {:.2} -&gt; {:.2} ({:+.2}): {}</li>",
             if d.inside_noise { "noise" } else { "" },
             html::escape(&d.figure),
             d.a,

@@ -106,18 +106,47 @@ pub fn verdict_section(summary: &Summary) -> String {
     if summary.suggestions.is_empty() {
         s += "<p class=\"ok\">Every ride and roll damping ratio (all conditions together) is inside the target band: no click change suggested.</p>\n";
     } else {
+        // Per axle, the figure furthest off target first: the one to act on.
+        let distance = |x: &crate::analysis::suggest::Suggestion| {
+            (x.value - summary.targets.damping_ratio_max)
+                .max(summary.targets.damping_ratio_min - x.value)
+        };
+        let mut headlines = Vec::new();
+        let mut others = Vec::new();
+        for axle in ["front", "rear"] {
+            let mut of_axle: Vec<_> = summary.suggestions.iter().filter(|x| x.axle == axle).collect();
+            of_axle.sort_by(|a, b| distance(b).total_cmp(&distance(a)));
+            if let Some((first, rest)) = of_axle.split_first() {
+                headlines.push(*first);
+                others.extend(rest.iter().copied());
+            }
+        }
+        let item = |x: &crate::analysis::suggest::Suggestion| {
+            format!(
+                "<li class=\"{}\">{}</li>\n",
+                verdict_class(x.verdict),
+                escape(&x.text)
+            )
+        };
         s += "<ul>\n";
-        for suggestion in &summary.suggestions {
+        for x in &headlines {
+            s += &item(x);
+        }
+        s += "</ul>\n";
+        if !others.is_empty() {
             let _ = writeln!(
                 s,
-                "<li class=\"{}\">{}</li>",
-                verdict_class(suggestion.verdict),
-                escape(&suggestion.text)
+                "<details><summary>{} more figures off target, with their own click changes</summary>\n<ul>",
+                others.len()
             );
+            for x in &others {
+                s += &item(x);
+            }
+            s += "</ul></details>\n";
         }
-        s += "</ul>\n<p>Predicted from this session's measured damper velocities through the dyno curves at the other clicks (energy-equivalent damping, all conditions).</p>\n";
+        s += "<p>Click changes predicted from this session's measured damper velocities through the dyno curves at the other clicks (energy-equivalent damping, all conditions): the one that brings the figure into the band keeping most of the axle's other figures inside, with the fewest clickers turned.</p>\n";
     }
-    s += "<h3>Every figure against its target</h3>\n<ul>\n";
+    s += "<details><summary>every figure against its target</summary>\n<ul>\n";
     for line in &summary.verdicts {
         let _ = writeln!(
             s,
@@ -126,7 +155,7 @@ pub fn verdict_section(summary: &Summary) -> String {
             escape(&line.text)
         );
     }
-    s += "</ul>\n</section>\n";
+    s += "</ul>\n</details>\n</section>\n";
     s
 }
 

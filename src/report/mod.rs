@@ -145,3 +145,122 @@ pub fn write_session(
     write_page(&path, &body)?;
     Ok(path)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ingest::dbc::Dbc;
+    use crate::vehicle::DEFAULT_DYNO_CSV;
+
+    const EVIL: &str = "<script>alert(1)</script>\"quotes'";
+
+    /// A shipped sample session analysed for the report, with the car as fitted.
+    fn sample(stem: &str, vehicle: &Vehicle) -> (Summary, ReportSeries) {
+        let log = PathBuf::from(format!("logs/{stem}.log"));
+        let dbc = Dbc::load(&log.with_extension("dbc")).unwrap();
+        let ingest = crate::ingest::read_can_log(&log, Some(&dbc), &mut |_| {}).unwrap();
+        let design = crate::vehicle::design::design(vehicle);
+        crate::analysis::analyse_owned_for_report(stem, ingest.table, &ingest.stats, vehicle, &design)
+            .unwrap()
+    }
+
+    fn no_heave_car() -> Vehicle {
+        let base = crate::vehicle::default_vehicle().unwrap();
+        crate::sim::ClicksOverride::parse("corner=5/6,heave=none")
+            .unwrap()
+            .apply(&base)
+            .unwrap()
+    }
+
+    /// Width and height from a PNG's signature and IHDR chunk.
+    fn png_size(path: &Path) -> (u32, u32) {
+        let bytes = std::fs::read(path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+        assert_eq!(&bytes[12..16], b"IHDR");
+        let be = |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+        (be(16), be(20))
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("shocklog-report-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn every_user_string_is_escaped_and_the_plots_are_pngs() {
+        // A vehicle file whose name and a signal name carry markup and both quotes.
+        let toml = crate::vehicle::DEFAULT_VEHICLE_TOML
+            .replace("name = \"FS2019 (paper)\"", "name = \"<script>alert(1)</script>\\\"quotes'\"");
+        assert_ne!(toml, crate::vehicle::DEFAULT_VEHICLE_TOML, "the name line was replaced");
+        let vehicle = crate::vehicle::parse_str(&toml, EVIL, &|_| Ok(DEFAULT_DYNO_CSV.to_owned())).unwrap();
+        assert_eq!(vehicle.name, EVIL);
+        let (mut summary, series) = sample("autocross", &vehicle);
+        summary.channels[0].signal = EVIL.to_owned();
+        summary.warnings.push(format!("{EVIL} warning"));
+        summary.log = format!("logs/{EVIL}.log");
+        summary.session = EVIL.to_owned();
+        let dir = scratch("escape");
+        let report = SessionReport {
+            summary: &summary,
+            series: &series,
+            vehicle: &vehicle,
+            vehicle_origin: EVIL,
+            design_text: &format!("shocklog design: {EVIL}"),
+        };
+        let mut stages = Vec::new();
+        let page = write_session(&dir, &report, &mut |s| stages.push(s.to_owned())).unwrap();
+        let html = std::fs::read_to_string(&page).unwrap();
+        assert!(!html.contains("<script"), "no raw script tag from the inputs");
+        assert!(!html.contains("quotes'"), "single quotes escaped too");
+        assert!(html.contains("&lt;script&gt;alert(1)&lt;/script&gt;&quot;quotes&#39;"));
+        // Vehicle name, signal, warning, log path, session and origin: each shows escaped.
+        assert!(html.matches("&lt;script&gt;").count() >= 6, "{}", html.matches("&lt;script&gt;").count());
+        assert_eq!(stages.len(), 6, "{stages:?}");
+        // The verdict comes before the evidence, the evidence before the design tables.
+        let at = |needle: &str| html.find(needle).unwrap_or_else(|| panic!("{needle}"));
+        assert!(at("id=\"verdict\"") < at("id=\"evidence\"") && at("id=\"evidence\"") < at("id=\"design\""));
+        let images: Vec<&str> = html.split("<img src=\"").skip(1).filter_map(|s| s.split('"').next()).collect();
+        assert_eq!(images.len(), 12, "{images:?}");
+        for image in images {
+            assert!(!image.contains('/') && image.ends_with(".png"), "relative, beside the page: {image}");
+            let (w, h) = png_size(&dir.join(image));
+            assert_eq!(w, 1200, "{image}");
+            assert!((500..=2000).contains(&h), "{image}: {h}");
+        }
+        assert!(!html.contains("http://") && !html.contains("https://"), "no network resource");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn compare_finds_the_roll_damping_change_outside_the_noise() {
+        let with_heave = crate::vehicle::default_vehicle().unwrap();
+        let (a, _) = sample("autocross", &with_heave);
+        let (b, _) = sample("autocross-no-heave", &no_heave_car());
+        let differences = compare::damping_differences(&a, &b);
+        let roll = differences
+            .iter()
+            .find(|d| d.condition == "all" && d.figure == "front roll compression")
+            .unwrap();
+        // Heave dampers carry no roll: corner C3/R4 gives about 0.57, corner C5/R6 about
+        // 1.8 (the paper's 0.69 against 2.2 at 25 mm/s, lower at the measured speeds).
+        assert!((roll.a - 0.57).abs() < 0.05, "{roll:?}");
+        assert!((roll.b - 1.80).abs() < 0.1, "{roll:?}");
+        assert!(!roll.inside_noise, "{roll:?}");
+        let [lo, hi] = roll.a_interval.unwrap();
+        assert!(lo < roll.a && roll.a < hi && hi - lo < 0.1, "{roll:?}");
+        // The same session against itself: every difference inside the noise.
+        assert!(compare::damping_differences(&a, &a).iter().all(|d| d.inside_noise));
+        let dir = scratch("compare");
+        let page = compare::write_compare(&dir, &a, &b).unwrap();
+        let html = std::fs::read_to_string(page).unwrap();
+        assert!(html.contains("front roll compression damping 0.57 -&gt; 1.80"), "{html}");
+        assert!(html.contains("outside the noise"));
+        assert_eq!(png_size(&dir.join("histograms.png")).0, 1200);
+        assert_eq!(png_size(&dir.join("damping.png")).0, 1200);
+        let text = compare::render_text(&a, &b);
+        assert!(text.contains("front roll compression"), "{text}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

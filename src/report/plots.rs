@@ -71,6 +71,40 @@ fn damper_colour(name: &str) -> RGBColor {
     DAMPER_COLOURS[k]
 }
 
+/// Axis tick text: at most two decimals, no trailing zeros, no `-0`.
+fn tick(v: &f64) -> String {
+    let text = format!("{v:.2}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
+    }
+}
+
+/// The velocity range the histograms and dyno plots show: the widest measured bin with
+/// any time in it over the sessions, rounded up to 50 mm/s, at least `at_least`.
+pub fn velocity_range(summaries: &[&Summary], at_least: f64) -> f64 {
+    let widest = summaries
+        .iter()
+        .flat_map(|s| &s.histograms)
+        .flat_map(|h| {
+            let half = h.histogram.bin_mm_s / 2.0;
+            let full = h.histogram.first_centre_mm_s.abs() + half;
+            let out_of_range = h.histogram.below_range_percent + h.histogram.above_range_percent > 0.0;
+            let used = h
+                .histogram
+                .centres()
+                .zip(&h.histogram.percent)
+                .filter(|(_, p)| **p > 0.0)
+                .map(move |(c, _)| c.abs() + half)
+                .fold(0.0, f64::max);
+            [if out_of_range { full } else { used }]
+        })
+        .fold(at_least, f64::max);
+    (widest / 50.0).ceil() * 50.0
+}
+
 fn canvas(path: &Path, size: (u32, u32)) -> Result<DrawingArea<BitMapBackend<'_>, Shift>, Box<dyn Error>> {
     register_font()?;
     let root = BitMapBackend::new(path, size).into_drawing_area();
@@ -112,12 +146,15 @@ pub fn histograms(
     y_max: f64,
 ) -> PlotResult {
     let hists = of_condition(summary, condition);
+    let range = match other {
+        Some(o) => velocity_range(&[summary, o], 50.0),
+        None => velocity_range(&[summary], 50.0),
+    };
     let rows = hists.len().div_ceil(2).max(1);
     let root = canvas(path, (1200, 330 * rows as u32 + 10))?;
     let panels = root.margin(5, 5, 5, 5).split_evenly((rows, 2));
     for (panel, h) in panels.iter().zip(&hists) {
         let hist = &h.histogram;
-        let range = hist.first_centre_mm_s.abs() + hist.bin_mm_s / 2.0;
         let mut chart = ChartBuilder::on(panel)
             .caption(format!("{} ({condition})", h.damper), (FONT, TITLE))
             .margin(8)
@@ -126,14 +163,16 @@ pub fn histograms(
             .build_cartesian_2d(-range..range, 0.0..y_max)?;
         chart
             .configure_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .x_desc("damper velocity, mm/s (compression +)")
             .y_desc("% of time")
             .label_style((FONT, LABEL))
             .axis_desc_style((FONT, AXIS))
-            .light_line_style(WHITE.mix(0.0))
             .draw()?;
         let knee = hist.knee_mm_s;
-        for x in [-knee, knee] {
+        for x in [-knee, knee].into_iter().filter(|x| x.abs() < range) {
             chart.draw_series(LineSeries::new(
                 [(x, 0.0), (x, y_max)],
                 BLACK.mix(0.35).stroke_width(1),
@@ -212,7 +251,8 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
         let name = id.as_str();
         let clicks = summary.clicks.get(name).copied();
         let corner_clicks = clicks.map_or(axle.corner.clicks, |c| c.corner);
-        let range = vehicle.analysis.range_mm_s;
+        let table_max = axle.corner.damper.velocities_m_s().last().copied().unwrap_or(0.1) * 1000.0;
+        let range = velocity_range(&[summary], table_max * 1.2);
         let corner = dyno_curve(&axle.corner.damper, corner_clicks, range);
         let heave_damper = axle.heave_damper.as_ref().and_then(|hd| {
             let c = clicks.and_then(|c| c.heave)?;
@@ -256,6 +296,9 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
             .set_secondary_coord(-range..range, 0.0..dist_max);
         chart
             .configure_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .x_desc("damper velocity, mm/s (compression +, rebound -)")
             .y_desc("damper force, N")
             .label_style((FONT, LABEL))
@@ -263,6 +306,7 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
             .draw()?;
         chart
             .configure_secondary_axes()
+            .y_label_formatter(&tick)
             .y_desc("% of time (corners, all)")
             .label_style((FONT, LABEL))
             .axis_desc_style((FONT, AXIS))
@@ -271,7 +315,6 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
             .draw_secondary_series(AreaSeries::new(dist, 0.0, BLACK.mix(0.15)))?
             .label("measured velocity distribution")
             .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], BLACK.mix(0.15).filled()));
-        let table_max = axle.corner.damper.velocities_m_s().last().copied().unwrap_or(0.1) * 1000.0;
         for x in [-table_max, table_max] {
             chart.draw_series(DashedLineSeries::new(
                 [(x, -force_max), (x, force_max)],
@@ -316,8 +359,9 @@ fn corner_names(axle: &str) -> [&'static str; 2] {
 /// One panel per axle and mode: the ratio per condition, compression and rebound with
 /// their bootstrap intervals, against the target band. With `other` (compare), B beside A.
 pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotResult {
-    let root = canvas(path, (1200, 1100))?;
-    let panels = root.margin(5, 5, 5, 5).split_evenly((4, 1));
+    let root = canvas(path, (1200, 1140))?;
+    let (top, bottom) = root.split_vertically(1100);
+    let panels = top.margin(5, 5, 5, 5).split_evenly((4, 1));
     let conditions: Vec<&str> = summary.effective.iter().map(|e| e.condition.as_str()).collect();
     let n = conditions.len().max(1) as f64;
     let t = &summary.targets;
@@ -361,6 +405,9 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
                 .build_cartesian_2d(-0.5..(n - 0.5), 0.0..y_max)?;
             chart
                 .configure_mesh()
+                .light_line_style(WHITE.mix(0.0))
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
                 .disable_x_mesh()
                 .x_labels(0)
                 .y_desc("zeta")
@@ -395,7 +442,7 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
         Some(_) => "circle: compression, triangle: rebound; blue A, red B; bars: 90 % intervals; green: target band",
         None => "circle: compression, triangle: rebound; bars: 90 % intervals; green: target band",
     };
-    root.draw_text(legend, &style, (80, 1080))?;
+    bottom.draw_text(legend, &style, (80, 8))?;
     root.present()?;
     Ok(())
 }
@@ -403,11 +450,12 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
 fn shade_conditions<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
     summary: &Summary,
+    t0: f64,
     y: (f64, f64),
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     chart.draw_series(summary.conditions.segments.iter().map(|s| {
         Rectangle::new(
-            [(s.start_s, y.0), (s.end_s, y.1)],
+            [(s.start_s - t0, y.0), (s.end_s - t0, y.1)],
             condition_colour(s.condition).filled(),
         )
     }))?;
@@ -432,7 +480,8 @@ fn envelope_range(envelopes: &[Envelope]) -> (f64, f64) {
 pub fn traces(path: &Path, summary: &Summary, series: &ReportSeries) -> PlotResult {
     let root = canvas(path, (1200, 860))?;
     let panels = root.margin(5, 5, 5, 5).split_evenly((2, 1));
-    let t = (series.start_s, series.end_s.max(series.start_s + 1e-3));
+    let t0 = series.start_s;
+    let t = (0.0, (series.end_s - t0).max(1e-3));
     for (panel, (envelopes, what)) in panels.iter().zip([
         (&series.damper_velocity_mm_s, "damper velocity, mm/s"),
         (&series.damper_mm, "damper travel, mm"),
@@ -444,19 +493,25 @@ pub fn traces(path: &Path, summary: &Summary, series: &ReportSeries) -> PlotResu
             .x_label_area_size(48)
             .y_label_area_size(72)
             .build_cartesian_2d(t.0..t.1, y.0..y.1)?;
-        shade_conditions(&mut chart, summary, y)?;
+        shade_conditions(&mut chart, summary, t0, y)?;
         chart
             .configure_mesh()
-            .x_desc("log time, s")
+            .light_line_style(WHITE.mix(0.0))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .x_desc("time from the session start, s")
             .y_desc(what)
             .label_style((FONT, LABEL))
             .axis_desc_style((FONT, AXIS))
-            .light_line_style(WHITE.mix(0.0))
             .draw()?;
         for e in envelopes.iter() {
             let colour = damper_colour(&e.name);
             // Down to the minimum and up to the maximum in every column: the envelope.
-            let path: Vec<(f64, f64)> = e.columns.iter().flat_map(|c| [(c.0, c.1), (c.0, c.2)]).collect();
+            let path: Vec<(f64, f64)> = e
+                .columns
+                .iter()
+                .flat_map(|c| [(c.0 - t0, c.1), (c.0 - t0, c.2)])
+                .collect();
             chart
                 .draw_series(LineSeries::new(path, colour.mix(0.8).stroke_width(1)))?
                 .label(e.name.clone())
@@ -490,6 +545,9 @@ pub fn roll_gradient(path: &Path, summary: &Summary, series: &ReportSeries) -> P
             .build_cartesian_2d(-x_max..x_max, -y_max..y_max)?;
         chart
             .configure_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .x_desc("lateral acceleration, g")
             .y_desc("roll, deg (left compressed +)")
             .label_style((FONT, LABEL))
@@ -533,7 +591,11 @@ pub fn identification(path: &Path, summary: &Summary, series: &ReportSeries) -> 
     let root = canvas(path, (1200, 380 * rows as u32 + 10))?;
     let panels = root.margin(5, 5, 5, 5).split_evenly((rows, 1));
     for (panel, fit) in panels.iter().zip(&series.fits) {
-        let (Some(&t0), Some(&t1)) = (fit.time_s.first(), fit.time_s.last()) else {
+        let start = series.start_s;
+        let (Some(t0), Some(t1)) = (
+            fit.time_s.first().map(|t| t - start),
+            fit.time_s.last().map(|t| t - start),
+        ) else {
             continue;
         };
         let y_max = fit
@@ -562,21 +624,24 @@ pub fn identification(path: &Path, summary: &Summary, series: &ReportSeries) -> 
             .build_cartesian_2d(t0..t1.max(t0 + 1e-3), -y_max..y_max)?;
         chart
             .configure_mesh()
-            .x_desc("log time, s")
+            .light_line_style(WHITE.mix(0.0))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .x_desc("time from the session start, s")
             .y_desc("roll, deg")
             .label_style((FONT, LABEL))
             .axis_desc_style((FONT, AXIS))
             .draw()?;
         chart
             .draw_series(LineSeries::new(
-                fit.time_s.iter().copied().zip(fit.measured_deg.iter().copied()),
+                fit.time_s.iter().map(|t| t - start).zip(fit.measured_deg.iter().copied()),
                 BLACK.stroke_width(2),
             ))?
             .label("measured (low-passed)")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
         chart
             .draw_series(LineSeries::new(
-                fit.time_s.iter().copied().zip(fit.model_deg.iter().copied()),
+                fit.time_s.iter().map(|t| t - start).zip(fit.model_deg.iter().copied()),
                 SESSION_B.stroke_width(2),
             ))?
             .label("fitted model driven by a_y")
