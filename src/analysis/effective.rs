@@ -270,7 +270,10 @@ mod tests {
         let s = steady.zeta_intervals(1500.0, 200, 0.9, 1);
         let [low, high] = s.compression.unwrap();
         assert!((low - 2.0).abs() < 1e-12 && (high - 2.0).abs() < 1e-12);
-        let [low, high] = scattered.zeta_intervals(1500.0, 200, 0.9, 1).rebound.unwrap();
+        let [low, high] = scattered
+            .zeta_intervals(1500.0, 200, 0.9, 1)
+            .rebound
+            .unwrap();
         assert!(low < 2.0 && high > 2.0 && high - low < 0.5, "{low} {high}");
     }
 

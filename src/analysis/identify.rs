@@ -214,7 +214,11 @@ pub fn identify_roll(
 }
 
 /// Roll and a_y through the fit's zero-phase low-pass (the same for both).
-pub fn prefiltered(roll_deg: &[f64], lateral_m_s2: &[f64], s: &FitSettings) -> (Vec<f64>, Vec<f64>) {
+pub fn prefiltered(
+    roll_deg: &[f64],
+    lateral_m_s2: &[f64],
+    s: &FitSettings,
+) -> (Vec<f64>, Vec<f64>) {
     let prefilter = ((s.prefilter_s * s.rate_hz).round() as usize).max(1) | 1;
     let smooth =
         |x: &[f64]| filter::moving_average(&filter::moving_average(x, prefilter), prefilter);
@@ -223,7 +227,13 @@ pub fn prefiltered(roll_deg: &[f64], lateral_m_s2: &[f64], s: &FitSettings) -> (
 
 /// The fitted model's roll over one run `a..e` of the prefiltered signals, driven by a_y
 /// from the measured state at `a` (RK4), deg; empty for a run under 3 samples.
-pub fn model_response(phi: &[f64], ay: &[f64], (a, e): (usize, usize), m: &FitModel, rate_hz: f64) -> Vec<f64> {
+pub fn model_response(
+    phi: &[f64],
+    ay: &[f64],
+    (a, e): (usize, usize),
+    m: &FitModel,
+    rate_hz: f64,
+) -> Vec<f64> {
     let mut out = Vec::with_capacity(e.saturating_sub(a));
     if e < a + 3 || e > phi.len() || e > ay.len() {
         return out;

@@ -13,7 +13,9 @@ use crate::signals::{self, ChannelQuality, Channels, FilterReport};
 use crate::vehicle::damper::Clicks;
 use crate::vehicle::design::Design;
 use crate::vehicle::{AxleId, Vehicle, Verdict};
-use effective::{damper_force, BlockAccumulators, ByDirection, DirectionAccumulators, DirectionIntervals};
+use effective::{
+    damper_force, BlockAccumulators, ByDirection, DirectionAccumulators, DirectionIntervals,
+};
 use histogram::{Histogram, HistogramSettings};
 use identify::{FitSettings, RollIdentification};
 use serde::Serialize;
@@ -318,7 +320,7 @@ fn summarise(
         .enumerate()
         .map(|(k, (name, condition))| {
             effective_for(
-                &ch,
+                ch,
                 vehicle,
                 design,
                 name,
@@ -421,7 +423,7 @@ fn summarise(
         .into_iter()
         .filter_map(|id| Some((id, *clicks.get(id.as_str())?)))
         .flat_map(|(id, current)| {
-            let table = suggest::AxleClickTable::build(&ch, vehicle, design, id, &all_runs);
+            let table = suggest::AxleClickTable::build(ch, vehicle, design, id, &all_runs);
             suggest::suggest(&table, vehicle, current)
         })
         .collect();
@@ -449,7 +451,7 @@ fn summarise(
             unlabelled_samples,
         },
         conditions: Conditions {
-            source: condition_source(&ch),
+            source: condition_source(ch),
             segments: segments_out,
             durations_s,
         },
@@ -634,7 +636,12 @@ fn effective_for(
                 roll_motion_ratio_source: "corner damper motion ratio (physical)",
                 intervals: ModeIntervals {
                     heave: blocks_heave.zeta_intervals(2.0 * cc, resamples, confidence, axle_seed),
-                    roll: blocks_roll.zeta_intervals(roll_critical, resamples, confidence, axle_seed + 1),
+                    roll: blocks_roll.zeta_intervals(
+                        roll_critical,
+                        resamples,
+                        confidence,
+                        axle_seed + 1,
+                    ),
                 },
             },
         );

@@ -69,8 +69,8 @@ impl ModeBucket {
         if self.velocity_squared <= 0.0 {
             return None;
         }
-        let mut sum = self.corner[0].get(corner.compression)?
-            + self.corner[1].get(corner.rebound)?;
+        let mut sum =
+            self.corner[0].get(corner.compression)? + self.corner[1].get(corner.rebound)?;
         if let Some(h) = heave {
             sum += self.heave[0].get(h.compression)? + self.heave[1].get(h.rebound)?;
         }
@@ -169,8 +169,18 @@ impl AxleClickTable {
                 let b = &mut roll[direction_index(roll_rate)];
                 b.velocity_squared += roll_rate * roll_rate;
                 // M phi' = (F_l/MR_l - F_r/MR_r) T/2 phi'.
-                add_damper(&mut b.corner, corner_model, vl, half_track * roll_rate / mr_l);
-                add_damper(&mut b.corner, corner_model, vr, -half_track * roll_rate / mr_r);
+                add_damper(
+                    &mut b.corner,
+                    corner_model,
+                    vl,
+                    half_track * roll_rate / mr_l,
+                );
+                add_damper(
+                    &mut b.corner,
+                    corner_model,
+                    vr,
+                    -half_track * roll_rate / mr_r,
+                );
             }
             let v_heave = s.heave_velocity_m_s;
             if !s.heave_valid || v_heave == 0.0 {
@@ -202,7 +212,8 @@ impl AxleClickTable {
     /// The four ratios at a click choice (`heave` ignored without a heave damper).
     pub fn ratios(&self, corner: Clicks, heave: Option<Clicks>) -> AxleRatios {
         let heave = heave.filter(|_| self.with_heave_damper);
-        let zeta = |b: &ModeBucket, critical: f64| b.coefficient(corner, heave).map(|c| c / critical);
+        let zeta =
+            |b: &ModeBucket, critical: f64| b.coefficient(corner, heave).map(|c| c / critical);
         AxleRatios {
             ride_compression: zeta(&self.heave[0], self.heave_critical),
             ride_rebound: zeta(&self.heave[1], self.heave_critical),
@@ -289,11 +300,7 @@ fn click_distance(from: AxleClicks, to: AxleClicks) -> (usize, u32) {
 /// of the axle's four figures inside, then changes the fewest clickers, then the fewest
 /// clicks, then lands nearest the band centre. When no choice reaches the band, the one
 /// nearest it (same tie-breaks).
-pub fn suggest(
-    table: &AxleClickTable,
-    vehicle: &Vehicle,
-    current: AxleClicks,
-) -> Vec<Suggestion> {
+pub fn suggest(table: &AxleClickTable, vehicle: &Vehicle, current: AxleClicks) -> Vec<Suggestion> {
     let targets = &vehicle.targets;
     let axle = vehicle.axle(table.axle);
     let heave_clicks = match (&axle.heave_damper, table.with_heave_damper) {
@@ -315,7 +322,10 @@ pub fn suggest(
         }
     }
     let now = table.ratios(current.corner, current.heave);
-    let band = format!("{:.2}-{:.2}", targets.damping_ratio_min, targets.damping_ratio_max);
+    let band = format!(
+        "{:.2}-{:.2}",
+        targets.damping_ratio_min, targets.damping_ratio_max
+    );
     let mut out = Vec::new();
     for (mode, direction, value) in now.all() {
         let Some(value) = value else { continue };
@@ -345,7 +355,8 @@ pub fn suggest(
             _ => "under-damped",
         };
         let name = table.axle.as_str();
-        let mut text = format!("{name} {mode} damping, {direction} {value:.2}, target {band}: {words}; ");
+        let mut text =
+            format!("{name} {mode} damping, {direction} {value:.2}, target {band}: {words}; ");
         if change_list.is_empty() {
             text += "no click in the dyno table changes it";
         } else {
@@ -483,12 +494,16 @@ mod tests {
             rebound: 4,
         };
         let now = table.ratios(c3r4, None);
-        assert!((now.roll_compression.unwrap() - zeta(2260.0)).abs() < 1e-9, "{now:?}");
+        assert!(
+            (now.roll_compression.unwrap() - zeta(2260.0)).abs() < 1e-9,
+            "{now:?}"
+        );
         assert!((now.roll_rebound.unwrap() - zeta(2260.0)).abs() < 1e-9);
         assert!((zeta(2260.0) - 0.5946).abs() < 1e-3);
         assert_eq!(now.ride_compression, None, "no heave pot: no heave mode");
         // The same figure as the effective-damping pass at the fitted clicks.
-        let effective = super::super::effective_for(&ch, &vehicle, &design, "all", &[(0, ch.len)], 1);
+        let effective =
+            super::super::effective_for(&ch, &vehicle, &design, "all", &[(0, ch.len)], 1);
         let roll = effective.axles["front"].roll.compression.unwrap().zeta;
         assert!((roll - zeta(2260.0)).abs() < 1e-9, "{roll}");
         // The only in-band pair at 50 mm/s is C1/R5: 420 + 2160 = 2580, zeta 0.679

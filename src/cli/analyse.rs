@@ -105,12 +105,17 @@ pub fn analyse_session(
     let design = crate::vehicle::design::design(&vehicle);
     let session = session_name(log);
     let frames = ingest.stats.frames;
-    let long = std::fs::metadata(log).map_or(false, |m| m.len() >= LONG_LOG_BYTES);
+    let long = std::fs::metadata(log).is_ok_and(|m| m.len() >= LONG_LOG_BYTES);
     let bar = super::progress::stages(1, &format!("analysing {session}"), long);
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let (summary, series) =
-        analysis::analyse_owned_for_report(&session, ingest.table, &ingest.stats, &vehicle, &design)
-            .with_context(|| format!("analysing `{}`", log.display()))?;
+    let (summary, series) = analysis::analyse_owned_for_report(
+        &session,
+        ingest.table,
+        &ingest.stats,
+        &vehicle,
+        &design,
+    )
+    .with_context(|| format!("analysing `{}`", log.display()))?;
     bar.finish_and_clear();
     let analysis_s = started.elapsed().as_secs_f64() - read_s;
     eprintln!(
@@ -205,21 +210,19 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let mut results: Vec<Option<anyhow::Result<Analysed>>> =
         (0..args.logs.len()).map(|_| None).collect();
     for (chunk_index, chunk) in args.logs.chunks(workers).enumerate() {
-        let chunk_results: Vec<anyhow::Result<Analysed>> =
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = chunk
-                    .iter()
-                    .map(|log| scope.spawn(move || analyse_log(log, args)))
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| {
-                        h.join().unwrap_or_else(|_| {
-                            Err(anyhow::anyhow!("the analysis thread panicked"))
-                        })
-                    })
-                    .collect()
-            });
+        let chunk_results: Vec<anyhow::Result<Analysed>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = chunk
+                .iter()
+                .map(|log| scope.spawn(move || analyse_log(log, args)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(anyhow::anyhow!("the analysis thread panicked")))
+                })
+                .collect()
+        });
         for (i, result) in chunk_results.into_iter().enumerate() {
             results[chunk_index * workers + i] = Some(result);
         }

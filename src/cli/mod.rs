@@ -242,6 +242,33 @@ mod tests {
     }
 
     #[test]
+    fn compare_takes_two_logs_and_per_session_clicks() {
+        let cli = Cli::try_parse_from([
+            "shocklog",
+            "compare",
+            "a.log",
+            "b.log",
+            "--clicks-b",
+            "corner=5/6,heave=none",
+            "--out",
+            "cmp",
+        ])
+        .unwrap();
+        let Command::Compare(args) = cli.command else {
+            panic!("parsed as compare");
+        };
+        assert_eq!(
+            (args.a, args.b),
+            (PathBuf::from("a.log"), PathBuf::from("b.log"))
+        );
+        assert_eq!(args.clicks_a, None);
+        assert_eq!(args.clicks_b.as_deref(), Some("corner=5/6,heave=none"));
+        assert_eq!(args.out, PathBuf::from("cmp"));
+        let error = Cli::try_parse_from(["shocklog", "compare", "a.log"]).unwrap_err();
+        assert_eq!(error.exit_code(), 2, "B is required");
+    }
+
+    #[test]
     fn unknown_flags_are_usage_errors() {
         let error = Cli::try_parse_from(["shocklog", "design", "--jsn"]).unwrap_err();
         assert_eq!(error.exit_code(), 2);

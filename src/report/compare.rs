@@ -23,7 +23,12 @@ pub struct Difference {
 }
 
 impl Difference {
-    fn new(figure: String, condition: &str, a: (f64, Option<[f64; 2]>), b: (f64, Option<[f64; 2]>)) -> Difference {
+    fn new(
+        figure: String,
+        condition: &str,
+        a: (f64, Option<[f64; 2]>),
+        b: (f64, Option<[f64; 2]>),
+    ) -> Difference {
         let inside_noise = match (a.1, b.1) {
             (Some([alo, ahi]), Some([blo, bhi])) => alo <= bhi && blo <= ahi,
             _ => true,
@@ -61,13 +66,29 @@ pub fn damping_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
             continue;
         };
         for (axle, ma) in &ea.axles {
-            let Some(mb) = eb.axles.get(axle) else { continue };
+            let Some(mb) = eb.axles.get(axle) else {
+                continue;
+            };
             for (mode, (va, ia), (vb, ib)) in [
-                ("ride (heave)", (ma.heave, ma.intervals.heave), (mb.heave, mb.intervals.heave)),
-                ("roll", (ma.roll, ma.intervals.roll), (mb.roll, mb.intervals.roll)),
+                (
+                    "ride (heave)",
+                    (ma.heave, ma.intervals.heave),
+                    (mb.heave, mb.intervals.heave),
+                ),
+                (
+                    "roll",
+                    (ma.roll, ma.intervals.roll),
+                    (mb.roll, mb.intervals.roll),
+                ),
             ] {
                 for (direction, xa, xb, ja, jb) in [
-                    ("compression", va.compression, vb.compression, ia.compression, ib.compression),
+                    (
+                        "compression",
+                        va.compression,
+                        vb.compression,
+                        ia.compression,
+                        ib.compression,
+                    ),
                     ("rebound", va.rebound, vb.rebound, ia.rebound, ib.rebound),
                 ] {
                     if let (Some(xa), Some(xb)) = (xa, xb) {
@@ -97,8 +118,18 @@ pub fn share_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
             continue;
         };
         let (sa, sb) = (&ha.histogram.shares, &hb.histogram.shares);
-        out.push(Difference::new(format!("{} compression share %", ha.damper), "all", share_pair(&sa.compression), share_pair(&sb.compression)));
-        out.push(Difference::new(format!("{} high-speed share %", ha.damper), "all", share_pair(&sa.high_speed), share_pair(&sb.high_speed)));
+        out.push(Difference::new(
+            format!("{} compression share %", ha.damper),
+            "all",
+            share_pair(&sa.compression),
+            share_pair(&sb.compression),
+        ));
+        out.push(Difference::new(
+            format!("{} high-speed share %", ha.damper),
+            "all",
+            share_pair(&sa.high_speed),
+            share_pair(&sb.high_speed),
+        ));
     }
     out
 }
@@ -125,7 +156,16 @@ fn rows(differences: &[Difference]) -> Vec<Vec<String>> {
         .collect()
 }
 
-const HEADER: [&str; 8] = ["figure", "condition", "A", "A 90 %", "B", "B 90 %", "B - A", "note"];
+const HEADER: [&str; 8] = [
+    "figure",
+    "condition",
+    "A",
+    "A 90 %",
+    "B",
+    "B 90 %",
+    "B - A",
+    "note",
+];
 
 /// The folder name of a comparison: `compare-A-vs-B`.
 pub fn folder_name(a: &Summary, b: &Summary) -> String {
@@ -151,8 +191,13 @@ pub fn write_compare(dir: &Path, a: &Summary, b: &Summary) -> Result<PathBuf, Re
         s.clicks
             .iter()
             .map(|(axle, c)| {
-                let heave = c.heave.map_or("no heave".to_owned(), |h| format!("heave C{}/R{}", h.compression, h.rebound));
-                format!("{axle} corner C{}/R{}, {heave}", c.corner.compression, c.corner.rebound)
+                let heave = c.heave.map_or("no heave".to_owned(), |h| {
+                    format!("heave C{}/R{}", h.compression, h.rebound)
+                });
+                format!(
+                    "{axle} corner C{}/R{}, {heave}",
+                    c.corner.compression, c.corner.rebound
+                )
             })
             .collect::<Vec<_>>()
             .join("; ")
@@ -175,8 +220,14 @@ pub fn write_compare(dir: &Path, a: &Summary, b: &Summary) -> Result<PathBuf, Re
     body += "<section id=\"evidence\">\n<h2>Evidence</h2>\n";
     let f = draw(dir, "damping.png", |p| plots::damping(p, a, Some(b)))?;
     body += &html::figure(&f, "effective damping of A and B", "Effective damping ratio per axle, mode and condition: A blue, B red, with 90 % intervals; green: target band.");
-    let f = draw(dir, "histograms.png", |p| plots::histograms(p, a, Some(b), "all", y_max))?;
-    body += &html::figure(&f, "damper velocity histograms of A and B", "Damper velocity histograms, whole sessions: A filled, B red outline, one scale.");
+    let f = draw(dir, "histograms.png", |p| {
+        plots::histograms(p, a, Some(b), "all", y_max)
+    })?;
+    body += &html::figure(
+        &f,
+        "damper velocity histograms of A and B",
+        "Damper velocity histograms, whole sessions: A filled, B red outline, one scale.",
+    );
     body += "<h3>Effective damping</h3>\n";
     body += &html::table(&HEADER, &rows(&damping));
     body += "<h3>Histogram shares (all conditions)</h3>\n";
@@ -192,7 +243,10 @@ pub fn write_compare(dir: &Path, a: &Summary, b: &Summary) -> Result<PathBuf, Re
 /// sessions, with the noise note.
 pub fn render_text(a: &Summary, b: &Summary) -> String {
     let mut t = crate::cli::table::Table::new(["figure", "A", "B", "B - A", "note"], 1);
-    for d in damping_differences(a, b).iter().filter(|d| d.condition == "all") {
+    for d in damping_differences(a, b)
+        .iter()
+        .filter(|d| d.condition == "all")
+    {
         t.row([
             d.figure.clone(),
             format!("{:.2}", d.a),
@@ -215,12 +269,25 @@ mod tests {
 
     #[test]
     fn overlapping_intervals_are_inside_the_noise() {
-        let d = Difference::new("x".into(), "all", (0.60, Some([0.55, 0.65])), (0.66, Some([0.62, 0.70])));
+        let d = Difference::new(
+            "x".into(),
+            "all",
+            (0.60, Some([0.55, 0.65])),
+            (0.66, Some([0.62, 0.70])),
+        );
         assert!(d.inside_noise);
-        let d = Difference::new("x".into(), "all", (0.60, Some([0.55, 0.65])), (2.10, Some([1.9, 2.3])));
+        let d = Difference::new(
+            "x".into(),
+            "all",
+            (0.60, Some([0.55, 0.65])),
+            (2.10, Some([1.9, 2.3])),
+        );
         assert!(!d.inside_noise);
         assert_eq!(d.note(), "outside the noise");
         let d = Difference::new("x".into(), "all", (0.60, None), (2.10, Some([1.9, 2.3])));
-        assert!(d.inside_noise, "without an interval nothing is shown to be real");
+        assert!(
+            d.inside_noise,
+            "without an interval nothing is shown to be real"
+        );
     }
 }

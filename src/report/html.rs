@@ -55,10 +55,11 @@ pub fn close() -> &'static str {
     "</main>\n</body>\n</html>\n"
 }
 
-/// A figure: an image file beside the page, its alternative text and caption.
+/// A figure: an image file beside the page, its alternative text and caption; the image
+/// links to itself so a phone can open it at full size.
 pub fn figure(file: &str, alt: &str, caption: &str) -> String {
     format!(
-        "<figure><img src=\"{}\" alt=\"{}\" loading=\"eager\"><figcaption>{}</figcaption></figure>\n",
+        "<figure><a href=\"{0}\"><img src=\"{0}\" alt=\"{1}\" loading=\"eager\"></a><figcaption>{2}</figcaption></figure>\n",
         escape(file),
         escape(alt),
         escape(caption)
@@ -114,7 +115,11 @@ pub fn verdict_section(summary: &Summary) -> String {
         let mut headlines = Vec::new();
         let mut others = Vec::new();
         for axle in ["front", "rear"] {
-            let mut of_axle: Vec<_> = summary.suggestions.iter().filter(|x| x.axle == axle).collect();
+            let mut of_axle: Vec<_> = summary
+                .suggestions
+                .iter()
+                .filter(|x| x.axle == axle)
+                .collect();
             of_axle.sort_by(|a, b| distance(b).total_cmp(&distance(a)));
             if let Some((first, rest)) = of_axle.split_first() {
                 headlines.push(*first);
@@ -161,7 +166,10 @@ pub fn verdict_section(summary: &Summary) -> String {
 
 /// `52.1 % (50.3-54.0)`.
 pub fn share(share: &Share) -> String {
-    format!("{:.1} % ({:.1}-{:.1})", share.percent, share.low, share.high)
+    format!(
+        "{:.1} % ({:.1}-{:.1})",
+        share.percent, share.low, share.high
+    )
 }
 
 /// Shares per damper and condition, with their intervals.
@@ -202,7 +210,7 @@ pub fn shares_table(summary: &Summary) -> String {
 pub fn condition_key() -> String {
     let mut s = String::from("<p class=\"key\">");
     for c in Condition::ALL {
-        let RGB(r, g, b) = rgb(super::plots::condition_colour(c));
+        let plotters::style::RGBColor(r, g, b) = super::plots::condition_colour(c);
         let _ = write!(
             s,
             "<span style=\"background:rgb({r},{g},{b})\">{}</span>",
@@ -210,12 +218,6 @@ pub fn condition_key() -> String {
         );
     }
     s + "</p>\n"
-}
-
-struct RGB(u8, u8, u8);
-
-fn rgb(c: plotters::style::RGBColor) -> RGB {
-    RGB(c.0, c.1, c.2)
 }
 
 /// Session metadata: log, duration, channels and their rates, filter, data lost,
@@ -226,9 +228,9 @@ pub fn metadata_section(summary: &Summary, vehicle_origin: &str) -> String {
         .clicks
         .iter()
         .map(|(axle, c)| {
-            let heave = c
-                .heave
-                .map_or("no heave damper".to_owned(), |h| format!("heave C{}/R{}", h.compression, h.rebound));
+            let heave = c.heave.map_or("no heave damper".to_owned(), |h| {
+                format!("heave C{}/R{}", h.compression, h.rebound)
+            });
             format!(
                 "{axle}: corner C{}/R{}, {heave}",
                 c.corner.compression, c.corner.rebound

@@ -37,7 +37,13 @@ pub struct SessionReport<'a> {
 /// A file-name-safe form of a condition or session name.
 fn file_stem(name: &str) -> String {
     name.chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
@@ -89,7 +95,9 @@ pub fn write_session(
 
     step("plotting histograms");
     body += "<h3>Damper velocity histograms</h3>\n";
-    let f = draw(dir, "histograms-all.png", |p| plots::histograms(p, s, None, "all", y_max))?;
+    let f = draw(dir, "histograms-all.png", |p| {
+        plots::histograms(p, s, None, "all", y_max)
+    })?;
     body += &html::figure(&f, "damper velocity histograms, all conditions", "Damper velocity histograms, whole session, one scale for every panel and condition. C/R: compression and rebound share of time with the 90 % interval; |v| > knee: the high-speed share (vertical lines: the knee).");
     let conditions: Vec<String> = s
         .histograms
@@ -104,11 +112,17 @@ pub fn write_session(
         });
     for condition in &conditions {
         let name = format!("histograms-{}.png", file_stem(condition));
-        let f = draw(dir, &name, |p| plots::histograms(p, s, None, condition, y_max))?;
+        let f = draw(dir, &name, |p| {
+            plots::histograms(p, s, None, condition, y_max)
+        })?;
         body += &format!(
             "<details><summary>{}</summary>\n{}</details>\n",
             html::escape(condition),
-            html::figure(&f, &format!("damper velocity histograms, {condition}"), &format!("Damper velocity histograms in {condition}, same scale as above."))
+            html::figure(
+                &f,
+                &format!("damper velocity histograms, {condition}"),
+                &format!("Damper velocity histograms in {condition}, same scale as above.")
+            )
         );
     }
     body += "<details><summary>shares with intervals, every damper and condition</summary>\n";
@@ -127,10 +141,14 @@ pub fn write_session(
     body += &html::condition_key();
 
     step("plotting roll");
-    let f = draw(dir, "roll-gradient.png", |p| plots::roll_gradient(p, s, report.series))?;
+    let f = draw(dir, "roll-gradient.png", |p| {
+        plots::roll_gradient(p, s, report.series)
+    })?;
     body += "<h3>Roll against lateral acceleration</h3>\n";
     body += &html::figure(&f, "roll angle against lateral acceleration", "Suspension roll against lateral acceleration (decimated samples), the gradient fitted over steady cornering (red) and the target gradient (green, dashed), both through the data's centre.");
-    let f = draw(dir, "roll-fit.png", |p| plots::identification(p, s, report.series))?;
+    let f = draw(dir, "roll-fit.png", |p| {
+        plots::identification(p, s, report.series)
+    })?;
     body += "<h3>Roll identified from motion</h3>\n";
     body += &html::figure(&f, "roll identification fit", "The low-passed measured roll and the fitted second-order model driven by the measured lateral acceleration, over the longest fitted stretch (at most 20 s).");
     body += "</section>\n";
@@ -160,8 +178,14 @@ mod tests {
         let dbc = Dbc::load(&log.with_extension("dbc")).unwrap();
         let ingest = crate::ingest::read_can_log(&log, Some(&dbc), &mut |_| {}).unwrap();
         let design = crate::vehicle::design::design(vehicle);
-        crate::analysis::analyse_owned_for_report(stem, ingest.table, &ingest.stats, vehicle, &design)
-            .unwrap()
+        crate::analysis::analyse_owned_for_report(
+            stem,
+            ingest.table,
+            &ingest.stats,
+            vehicle,
+            &design,
+        )
+        .unwrap()
     }
 
     fn no_heave_car() -> Vehicle {
@@ -177,12 +201,14 @@ mod tests {
         let bytes = std::fs::read(path).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
         assert_eq!(&bytes[12..16], b"IHDR");
-        let be = |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+        let be =
+            |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
         (be(16), be(20))
     }
 
     fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("shocklog-report-{name}-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("shocklog-report-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         dir
@@ -191,10 +217,17 @@ mod tests {
     #[test]
     fn every_user_string_is_escaped_and_the_plots_are_pngs() {
         // A vehicle file whose name and a signal name carry markup and both quotes.
-        let toml = crate::vehicle::DEFAULT_VEHICLE_TOML
-            .replace("name = \"FS2019 (paper)\"", "name = \"<script>alert(1)</script>\\\"quotes'\"");
-        assert_ne!(toml, crate::vehicle::DEFAULT_VEHICLE_TOML, "the name line was replaced");
-        let vehicle = crate::vehicle::parse_str(&toml, EVIL, &|_| Ok(DEFAULT_DYNO_CSV.to_owned())).unwrap();
+        let toml = crate::vehicle::DEFAULT_VEHICLE_TOML.replace(
+            "name = \"FS2019 (paper)\"",
+            "name = \"<script>alert(1)</script>\\\"quotes'\"",
+        );
+        assert_ne!(
+            toml,
+            crate::vehicle::DEFAULT_VEHICLE_TOML,
+            "the name line was replaced"
+        );
+        let vehicle =
+            crate::vehicle::parse_str(&toml, EVIL, &|_| Ok(DEFAULT_DYNO_CSV.to_owned())).unwrap();
         assert_eq!(vehicle.name, EVIL);
         let (mut summary, series) = sample("autocross", &vehicle);
         summary.channels[0].signal = EVIL.to_owned();
@@ -212,24 +245,44 @@ mod tests {
         let mut stages = Vec::new();
         let page = write_session(&dir, &report, &mut |s| stages.push(s.to_owned())).unwrap();
         let html = std::fs::read_to_string(&page).unwrap();
-        assert!(!html.contains("<script"), "no raw script tag from the inputs");
+        assert!(
+            !html.contains("<script"),
+            "no raw script tag from the inputs"
+        );
         assert!(!html.contains("quotes'"), "single quotes escaped too");
         assert!(html.contains("&lt;script&gt;alert(1)&lt;/script&gt;&quot;quotes&#39;"));
         // Vehicle name, signal, warning, log path, session and origin: each shows escaped.
-        assert!(html.matches("&lt;script&gt;").count() >= 6, "{}", html.matches("&lt;script&gt;").count());
+        assert!(
+            html.matches("&lt;script&gt;").count() >= 6,
+            "{}",
+            html.matches("&lt;script&gt;").count()
+        );
         assert_eq!(stages.len(), 6, "{stages:?}");
         // The verdict comes before the evidence, the evidence before the design tables.
         let at = |needle: &str| html.find(needle).unwrap_or_else(|| panic!("{needle}"));
-        assert!(at("id=\"verdict\"") < at("id=\"evidence\"") && at("id=\"evidence\"") < at("id=\"design\""));
-        let images: Vec<&str> = html.split("<img src=\"").skip(1).filter_map(|s| s.split('"').next()).collect();
+        assert!(
+            at("id=\"verdict\"") < at("id=\"evidence\"")
+                && at("id=\"evidence\"") < at("id=\"design\"")
+        );
+        let images: Vec<&str> = html
+            .split("<img src=\"")
+            .skip(1)
+            .filter_map(|s| s.split('"').next())
+            .collect();
         assert_eq!(images.len(), 12, "{images:?}");
         for image in images {
-            assert!(!image.contains('/') && image.ends_with(".png"), "relative, beside the page: {image}");
+            assert!(
+                !image.contains('/') && image.ends_with(".png"),
+                "relative, beside the page: {image}"
+            );
             let (w, h) = png_size(&dir.join(image));
             assert_eq!(w, 1200, "{image}");
             assert!((500..=2000).contains(&h), "{image}: {h}");
         }
-        assert!(!html.contains("http://") && !html.contains("https://"), "no network resource");
+        assert!(
+            !html.contains("http://") && !html.contains("https://"),
+            "no network resource"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -251,11 +304,16 @@ mod tests {
         let [lo, hi] = roll.a_interval.unwrap();
         assert!(lo < roll.a && roll.a < hi && hi - lo < 0.1, "{roll:?}");
         // The same session against itself: every difference inside the noise.
-        assert!(compare::damping_differences(&a, &a).iter().all(|d| d.inside_noise));
+        assert!(compare::damping_differences(&a, &a)
+            .iter()
+            .all(|d| d.inside_noise));
         let dir = scratch("compare");
         let page = compare::write_compare(&dir, &a, &b).unwrap();
         let html = std::fs::read_to_string(page).unwrap();
-        assert!(html.contains("front roll compression damping 0.57 -&gt; 1.80"), "{html}");
+        assert!(
+            html.contains("front roll compression damping 0.57 -&gt; 1.80"),
+            "{html}"
+        );
         assert!(html.contains("outside the noise"));
         assert_eq!(png_size(&dir.join("histograms.png")).0, 1200);
         assert_eq!(png_size(&dir.join("damping.png")).0, 1200);

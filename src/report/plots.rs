@@ -91,7 +91,8 @@ pub fn velocity_range(summaries: &[&Summary], at_least: f64) -> f64 {
         .flat_map(|h| {
             let half = h.histogram.bin_mm_s / 2.0;
             let full = h.histogram.first_centre_mm_s.abs() + half;
-            let out_of_range = h.histogram.below_range_percent + h.histogram.above_range_percent > 0.0;
+            let out_of_range =
+                h.histogram.below_range_percent + h.histogram.above_range_percent > 0.0;
             let used = h
                 .histogram
                 .centres()
@@ -105,7 +106,10 @@ pub fn velocity_range(summaries: &[&Summary], at_least: f64) -> f64 {
     (widest / 50.0).ceil() * 50.0
 }
 
-fn canvas(path: &Path, size: (u32, u32)) -> Result<DrawingArea<BitMapBackend<'_>, Shift>, Box<dyn Error>> {
+fn canvas(
+    path: &Path,
+    size: (u32, u32),
+) -> Result<DrawingArea<BitMapBackend<'_>, Shift>, Box<dyn Error>> {
     register_font()?;
     let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE)?;
@@ -113,7 +117,10 @@ fn canvas(path: &Path, size: (u32, u32)) -> Result<DrawingArea<BitMapBackend<'_>
 }
 
 fn pct(share: &crate::analysis::histogram::Share) -> String {
-    format!("{:.0} % ({:.0}-{:.0})", share.percent, share.low, share.high)
+    format!(
+        "{:.0} % ({:.0}-{:.0})",
+        share.percent, share.low, share.high
+    )
 }
 
 /// The histograms to draw for one condition, in damper order.
@@ -185,21 +192,17 @@ pub fn histograms(
          -> PlotResult {
             let half = hist.bin_mm_s / 2.0;
             chart.draw_series(hist.centres().zip(&hist.percent).map(|(c, p)| {
-                Rectangle::new([(c - half, 0.0), (c + half, *p)], colour.mix(alpha).filled())
+                Rectangle::new(
+                    [(c - half, 0.0), (c + half, *p)],
+                    colour.mix(alpha).filled(),
+                )
             }))?;
             Ok(())
         };
         draw(&mut chart, hist, damper_colour(&h.damper), 0.75)?;
         let s = &hist.shares;
-        let mut lines = vec![format!(
-            "C {}  R {}",
-            pct(&s.compression),
-            pct(&s.rebound)
-        )];
-        lines.push(format!(
-            "|v| > {knee:.0} mm/s: {}",
-            pct(&s.high_speed)
-        ));
+        let mut lines = vec![format!("C {}  R {}", pct(&s.compression), pct(&s.rebound))];
+        lines.push(format!("|v| > {knee:.0} mm/s: {}", pct(&s.high_speed)));
         if let Some(b) = other.and_then(|o| {
             o.histograms
                 .iter()
@@ -251,7 +254,14 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
         let name = id.as_str();
         let clicks = summary.clicks.get(name).copied();
         let corner_clicks = clicks.map_or(axle.corner.clicks, |c| c.corner);
-        let table_max = axle.corner.damper.velocities_m_s().last().copied().unwrap_or(0.1) * 1000.0;
+        let table_max = axle
+            .corner
+            .damper
+            .velocities_m_s()
+            .last()
+            .copied()
+            .unwrap_or(0.1)
+            * 1000.0;
         let range = velocity_range(&[summary], table_max * 1.2);
         let corner = dyno_curve(&axle.corner.damper, corner_clicks, range);
         let heave_damper = axle.heave_damper.as_ref().and_then(|hd| {
@@ -277,7 +287,10 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
                     .centres()
                     .enumerate()
                     .map(|(k, c)| {
-                        let mean = hs.iter().map(|h| h.histogram.percent.get(k).copied().unwrap_or(0.0)).sum::<f64>()
+                        let mean = hs
+                            .iter()
+                            .map(|h| h.histogram.percent.get(k).copied().unwrap_or(0.0))
+                            .sum::<f64>()
                             / hs.len() as f64;
                         (c, mean)
                     })
@@ -287,7 +300,10 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
         };
         let dist_max = dist.iter().map(|p| p.1).fold(1.0, f64::max) * 1.2;
         let mut chart = ChartBuilder::on(panel)
-            .caption(format!("{name} dampers at the session's clicks"), (FONT, TITLE))
+            .caption(
+                format!("{name} dampers at the session's clicks"),
+                (FONT, TITLE),
+            )
             .margin(8)
             .x_label_area_size(48)
             .y_label_area_size(80)
@@ -314,7 +330,9 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
         chart
             .draw_secondary_series(AreaSeries::new(dist, 0.0, BLACK.mix(0.15)))?
             .label("measured velocity distribution")
-            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], BLACK.mix(0.15).filled()));
+            .legend(|(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 20, y + 6)], BLACK.mix(0.15).filled())
+            });
         for x in [-table_max, table_max] {
             chart.draw_series(DashedLineSeries::new(
                 [(x, -force_max), (x, force_max)],
@@ -329,12 +347,16 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
                 "corner C{}/R{}",
                 corner_clicks.compression, corner_clicks.rebound
             ))
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], DAMPER_COLOURS[0].stroke_width(3)));
+            .legend(|(x, y)| {
+                PathElement::new([(x, y), (x + 20, y)], DAMPER_COLOURS[0].stroke_width(3))
+            });
         if let Some((curve, c)) = heave_damper {
             chart
                 .draw_series(LineSeries::new(curve, DAMPER_COLOURS[4].stroke_width(3)))?
                 .label(format!("heave C{}/R{}", c.compression, c.rebound))
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], DAMPER_COLOURS[4].stroke_width(3)));
+                .legend(|(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], DAMPER_COLOURS[4].stroke_width(3))
+                });
         }
         chart
             .configure_series_labels()
@@ -362,7 +384,11 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
     let root = canvas(path, (1200, 1140))?;
     let (top, bottom) = root.split_vertically(1100);
     let panels = top.margin(5, 5, 5, 5).split_evenly((4, 1));
-    let conditions: Vec<&str> = summary.effective.iter().map(|e| e.condition.as_str()).collect();
+    let conditions: Vec<&str> = summary
+        .effective
+        .iter()
+        .map(|e| e.condition.as_str())
+        .collect();
     let n = conditions.len().max(1) as f64;
     let t = &summary.targets;
     let mut k = 0;
@@ -370,9 +396,17 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
         for mode in ["ride (heave)", "roll"] {
             let panel = &panels[k];
             k += 1;
-            let pick = |m: &ModeEffective| if mode == "roll" { (m.roll, m.intervals.roll) } else { (m.heave, m.intervals.heave) };
-            let mut points: Vec<(f64, f64, Option<[f64; 2]>, bool, RGBColor)> = Vec::new();
-            for (session, colour, offset) in [(Some(summary), SESSION_A, 0.0), (other, SESSION_B, 0.12)] {
+            let pick = |m: &ModeEffective| {
+                if mode == "roll" {
+                    (m.roll, m.intervals.roll)
+                } else {
+                    (m.heave, m.intervals.heave)
+                }
+            };
+            let mut points: Vec<RatioPoint> = Vec::new();
+            for (session, colour, offset) in
+                [(Some(summary), SESSION_A, 0.0), (other, SESSION_B, 0.12)]
+            {
                 let Some(session) = session else { continue };
                 for (i, condition) in conditions.iter().enumerate() {
                     let Some(m) = session
@@ -385,10 +419,22 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
                     };
                     let (values, intervals) = pick(m);
                     if let Some(c) = values.compression {
-                        points.push((i as f64 - 0.18 + offset, c.zeta, intervals.compression, true, colour));
+                        points.push((
+                            i as f64 - 0.18 + offset,
+                            c.zeta,
+                            intervals.compression,
+                            true,
+                            colour,
+                        ));
                     }
                     if let Some(r) = values.rebound {
-                        points.push((i as f64 + 0.06 + offset, r.zeta, intervals.rebound, false, colour));
+                        points.push((
+                            i as f64 + 0.06 + offset,
+                            r.zeta,
+                            intervals.rebound,
+                            false,
+                            colour,
+                        ));
                     }
                 }
             }
@@ -427,12 +473,23 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
             }
             for (x, y, interval, compression, colour) in &points {
                 if let Some([lo, hi]) = interval {
-                    chart.draw_series(LineSeries::new([(*x, *lo), (*x, *hi)], colour.stroke_width(2)))?;
+                    chart.draw_series(LineSeries::new(
+                        [(*x, *lo), (*x, *hi)],
+                        colour.stroke_width(2),
+                    ))?;
                 }
                 if *compression {
-                    chart.draw_series(std::iter::once(Circle::new((*x, *y), 6, colour.filled())))?;
+                    chart.draw_series(std::iter::once(Circle::new(
+                        (*x, *y),
+                        6,
+                        colour.filled(),
+                    )))?;
                 } else {
-                    chart.draw_series(std::iter::once(TriangleMarker::new((*x, *y), 7, colour.filled())))?;
+                    chart.draw_series(std::iter::once(TriangleMarker::new(
+                        (*x, *y),
+                        7,
+                        colour.filled(),
+                    )))?;
                 }
             }
         }
@@ -447,8 +504,15 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
     Ok(())
 }
 
+/// A ratio to draw: x, zeta, its interval, compression (else rebound), colour.
+type RatioPoint = (f64, f64, Option<[f64; 2]>, bool, RGBColor);
+
 fn shade_conditions<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     summary: &Summary,
     t0: f64,
     y: (f64, f64),
@@ -466,7 +530,9 @@ fn envelope_range(envelopes: &[Envelope]) -> (f64, f64) {
     let (lo, hi) = envelopes
         .iter()
         .flat_map(|e| &e.columns)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.1), hi.max(c.2)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+            (lo.min(c.1), hi.max(c.2))
+        });
     if lo < hi {
         let pad = 0.05 * (hi - lo);
         (lo - pad, hi + pad)
@@ -515,7 +581,9 @@ pub fn traces(path: &Path, summary: &Summary, series: &ReportSeries) -> PlotResu
             chart
                 .draw_series(LineSeries::new(path, colour.mix(0.8).stroke_width(1)))?
                 .label(e.name.clone())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3))
+                });
         }
         chart
             .configure_series_labels()
@@ -560,16 +628,31 @@ pub fn roll_gradient(path: &Path, summary: &Summary, series: &ReportSeries) -> P
                 .map(|p| Circle::new(*p, 1, DAMPER_COLOURS[0].mix(0.35).filled())),
         )?;
         let (cx, cy) = scatter.centre;
-        let line = |slope: f64| [(-x_max, cy + slope * (-x_max - cx)), (x_max, cy + slope * (x_max - cx))];
+        let line = |slope: f64| {
+            [
+                (-x_max, cy + slope * (-x_max - cx)),
+                (x_max, cy + slope * (x_max - cx)),
+            ]
+        };
         if let Some(Some(g)) = summary.roll_gradient.get(scatter.axle) {
             chart
-                .draw_series(LineSeries::new(line(scatter.slope_sign * g.deg_per_g), SESSION_B.stroke_width(3)))?
+                .draw_series(LineSeries::new(
+                    line(scatter.slope_sign * g.deg_per_g),
+                    SESSION_B.stroke_width(3),
+                ))?
                 .label(format!("steady cornering {:.2} deg/g", g.deg_per_g))
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], SESSION_B.stroke_width(3)));
+                .legend(|(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], SESSION_B.stroke_width(3))
+                });
         }
         let target = summary.targets.roll_gradient_deg_per_g;
         chart
-            .draw_series(DashedLineSeries::new(line(scatter.slope_sign * target), 10, 6, BAND.stroke_width(3)))?
+            .draw_series(DashedLineSeries::new(
+                line(scatter.slope_sign * target),
+                10,
+                6,
+                BAND.stroke_width(3),
+            ))?
             .label(format!("target {target:.2} deg/g"))
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BAND.stroke_width(3)));
         chart
@@ -610,7 +693,8 @@ pub fn identification(path: &Path, summary: &Summary, series: &ReportSeries) -> 
                 "{} roll fit: zeta {}, f_n {} Hz, R^2 {} ({})",
                 fit.axle,
                 id.zeta.map_or("-".into(), |z| format!("{z:.2}")),
-                id.natural_frequency_hz.map_or("-".into(), |f| format!("{f:.1}")),
+                id.natural_frequency_hz
+                    .map_or("-".into(), |f| format!("{f:.1}")),
                 id.fit_r_squared.map_or("-".into(), |r| format!("{r:.2}")),
                 id.status
             ),
@@ -634,14 +718,20 @@ pub fn identification(path: &Path, summary: &Summary, series: &ReportSeries) -> 
             .draw()?;
         chart
             .draw_series(LineSeries::new(
-                fit.time_s.iter().map(|t| t - start).zip(fit.measured_deg.iter().copied()),
+                fit.time_s
+                    .iter()
+                    .map(|t| t - start)
+                    .zip(fit.measured_deg.iter().copied()),
                 BLACK.stroke_width(2),
             ))?
             .label("measured (low-passed)")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
         chart
             .draw_series(LineSeries::new(
-                fit.time_s.iter().map(|t| t - start).zip(fit.model_deg.iter().copied()),
+                fit.time_s
+                    .iter()
+                    .map(|t| t - start)
+                    .zip(fit.model_deg.iter().copied()),
                 SESSION_B.stroke_width(2),
             ))?
             .label("fitted model driven by a_y")

@@ -53,7 +53,12 @@ pub struct ReportSeries {
 }
 
 /// Min and max of `values` per column of about `len / columns` samples.
-pub fn envelope(name: &str, values: &[f64], time_s: impl Fn(usize) -> f64, columns: usize) -> Envelope {
+pub fn envelope(
+    name: &str,
+    values: &[f64],
+    time_s: impl Fn(usize) -> f64,
+    columns: usize,
+) -> Envelope {
     let per_column = values.len().div_ceil(columns.max(1)).max(1);
     let columns = values
         .chunks(per_column)
@@ -62,7 +67,9 @@ pub fn envelope(name: &str, values: &[f64], time_s: impl Fn(usize) -> f64, colum
             let (lo, hi) = chunk
                 .iter()
                 .filter(|v| v.is_finite())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
             (lo <= hi).then(|| (time_s(k * per_column + chunk.len() / 2), lo, hi))
         })
         .collect();
@@ -132,18 +139,24 @@ pub fn from_channels(
         ..ReportSeries::default()
     };
     for c in &ch.corners {
-        series
-            .damper_velocity_mm_s
-            .push(envelope(c.name, &c.damper_velocity_mm_s, time, TRACE_COLUMNS));
+        series.damper_velocity_mm_s.push(envelope(
+            c.name,
+            &c.damper_velocity_mm_s,
+            time,
+            TRACE_COLUMNS,
+        ));
         series
             .damper_mm
             .push(envelope(c.name, &c.damper_mm, time, TRACE_COLUMNS));
     }
     for h in &ch.heave {
         let name = format!("heave {}", h.axle.as_str());
-        series
-            .damper_velocity_mm_s
-            .push(envelope(&name, &h.damper_velocity_mm_s, time, TRACE_COLUMNS));
+        series.damper_velocity_mm_s.push(envelope(
+            &name,
+            &h.damper_velocity_mm_s,
+            time,
+            TRACE_COLUMNS,
+        ));
         series
             .damper_mm
             .push(envelope(&name, &h.damper_mm, time, TRACE_COLUMNS));
@@ -169,13 +182,23 @@ mod tests {
 
     #[test]
     fn envelopes_keep_the_extremes_of_each_column() {
-        let values: Vec<f64> = (0..1000).map(|i| if i == 517 { 90.0 } else { (i % 10) as f64 }).collect();
+        let values: Vec<f64> = (0..1000)
+            .map(|i| if i == 517 { 90.0 } else { (i % 10) as f64 })
+            .collect();
         let e = envelope("x", &values, |i| i as f64 * 0.01, 10);
         assert_eq!(e.columns.len(), 10);
-        assert_eq!(e.columns[5], (5.5, 0.0, 90.0), "the spike survives decimation");
+        assert_eq!(
+            e.columns[5],
+            (5.5, 0.0, 90.0),
+            "the spike survives decimation"
+        );
         assert_eq!(e.columns[0], (0.5, 0.0, 9.0));
         let gappy = [f64::NAN, f64::NAN, 1.0, 2.0];
         let e = envelope("x", &gappy, |i| i as f64, 2);
-        assert_eq!(e.columns, vec![(3.0, 1.0, 2.0)], "an all-NaN column is left out");
+        assert_eq!(
+            e.columns,
+            vec![(3.0, 1.0, 2.0)],
+            "an all-NaN column is left out"
+        );
     }
 }
