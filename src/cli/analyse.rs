@@ -106,8 +106,7 @@ pub fn analyse_session(
     let session = session_name(log);
     let frames = ingest.stats.frames;
     let long = std::fs::metadata(log).is_ok_and(|m| m.len() >= LONG_LOG_BYTES);
-    let bar = super::progress::stages(1, &format!("analysing {session}"), long);
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let bar = super::progress::spinner(&format!("analysing {session}"), long);
     let (summary, series) = analysis::analyse_owned_for_report(
         &session,
         ingest.table,

@@ -33,3 +33,18 @@ pub fn stages(total: u64, what: &str, long: bool) -> ProgressBar {
     bar.set_prefix(what.to_owned());
     bar
 }
+
+/// A spinner with the elapsed time for one long step of `what` (an analysis); hidden when
+/// stderr is not a terminal or `long` is false.
+pub fn spinner(what: &str, long: bool) -> ProgressBar {
+    if !long || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+        .unwrap_or_else(|_| ProgressStyle::default_spinner());
+    bar.set_style(style);
+    bar.set_message(what.to_owned());
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}

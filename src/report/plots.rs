@@ -570,7 +570,12 @@ pub fn traces(path: &Path, summary: &Summary, series: &ReportSeries) -> PlotResu
             .label_style((FONT, LABEL))
             .axis_desc_style((FONT, AXIS))
             .draw()?;
-        for e in envelopes.iter() {
+        // Heave dampers first: they move least and would hide the corners drawn under them.
+        let heave_first = envelopes
+            .iter()
+            .filter(|e| e.name.starts_with("heave"))
+            .chain(envelopes.iter().filter(|e| !e.name.starts_with("heave")));
+        for e in heave_first {
             let colour = damper_colour(&e.name);
             // Down to the minimum and up to the maximum in every column: the envelope.
             let path: Vec<(f64, f64)> = e
