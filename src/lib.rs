@@ -1,8 +1,9 @@
 //! shocklog: suspension data to damper setup decisions.
 //!
-//! The data flows forward through the rooms: `vehicle` (description, dyno curves, the
-//! design calculation), `ingest` (CAN logs, MCAP, DBC decoding), `signals`, `conditions`,
-//! `analysis`, `capture` (SocketCAN), `sim` (synthetic sessions with known damping) and `cli` (one
+//! The data flows forward through the rooms: `ingest` (CAN logs, MCAP, CSV, DBC decoding)
+//! -> `signals` -> `conditions` -> `analysis` -> `report` (plots and HTML pages);
+//! `capture` (SocketCAN at the bench); `vehicle` (description, dyno curves, the
+//! design calculation), `sim` (synthetic sessions with known damping) and `cli` (one
 //! module per subcommand). Formulas follow
 //! `shared/domain/damping.md`.
 
@@ -12,6 +13,7 @@ pub mod cli;
 pub mod conditions;
 pub mod ingest;
 pub mod names;
+pub mod report;
 pub mod signals;
 pub mod sim;
 pub mod units;

@@ -4,6 +4,7 @@
 mod analyse;
 #[cfg(target_os = "linux")]
 mod capture;
+mod compare;
 mod design;
 mod export;
 mod inspect;
@@ -64,6 +65,9 @@ pub enum Command {
     /// Analyse session logs: conditions, damper velocity histograms, effective ride and
     /// roll damping against the targets, roll identified from motion.
     Analyse(analyse::AnalyseArgs),
+    /// Two sessions side by side (before and after a click change): histograms, shares,
+    /// effective damping, and which differences are inside the noise.
+    Compare(compare::CompareArgs),
     /// Simulate a session of the car (candump log, DBC, MCAP, truth JSON) with known
     /// damping.
     Simulate(SimulateArgs),
@@ -156,6 +160,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
         Command::Export(args) => export::run(&args, out),
         Command::Simulate(args) => simulate::run(&args, out),
         Command::Analyse(args) => analyse::run(&args, out),
+        Command::Compare(args) => compare::run(&args, out),
         #[cfg(target_os = "linux")]
         Command::Capture(args) => capture::run(&args, out),
         #[cfg(target_os = "linux")]
@@ -250,6 +255,33 @@ mod tests {
             message.contains("slalom") && message.contains("endurance"),
             "{message}"
         );
+    }
+
+    #[test]
+    fn compare_takes_two_logs_and_per_session_clicks() {
+        let cli = Cli::try_parse_from([
+            "shocklog",
+            "compare",
+            "a.log",
+            "b.log",
+            "--clicks-b",
+            "corner=5/6,heave=none",
+            "--out",
+            "cmp",
+        ])
+        .unwrap();
+        let Command::Compare(args) = cli.command else {
+            panic!("parsed as compare");
+        };
+        assert_eq!(
+            (args.a, args.b),
+            (PathBuf::from("a.log"), PathBuf::from("b.log"))
+        );
+        assert_eq!(args.clicks_a, None);
+        assert_eq!(args.clicks_b.as_deref(), Some("corner=5/6,heave=none"));
+        assert_eq!(args.out, PathBuf::from("cmp"));
+        let error = Cli::try_parse_from(["shocklog", "compare", "a.log"]).unwrap_err();
+        assert_eq!(error.exit_code(), 2, "B is required");
     }
 
     #[test]
