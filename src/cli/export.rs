@@ -81,20 +81,8 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
     })?;
     if !args.signals.is_empty() {
         let unknown = dbc.select(&args.signals);
-        if !unknown.is_empty() {
-            let known: Vec<&str> = dbc.signals.iter().map(|s| s.name.as_str()).collect();
-            anyhow::bail!(
-                "unknown signal{} {}; the DBC `{}` has: {}",
-                if unknown.len() > 1 { "s" } else { "" },
-                unknown
-                    .iter()
-                    .map(|u| format!("`{u}`{}", super::closest_hint(u, &known)))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                dbc.origin,
-                known.join(", ")
-            );
-        }
+        let known: Vec<&str> = dbc.signals.iter().map(|s| s.name.as_str()).collect();
+        check_signals(&unknown, &known, &format!("the DBC `{}`", dbc.origin))?;
     }
     let ingest = log_input::read(&args.input.log, Some(&dbc), &args.input.csv)?;
     write_export(args, ingest)
@@ -109,25 +97,35 @@ fn export_csv_log(args: &ExportArgs) -> anyhow::Result<Outcome> {
         .iter()
         .map(|s| s.name.as_str())
         .collect();
-    let unknown: Vec<&String> = args
+    let unknown: Vec<String> = args
         .signals
         .iter()
         .filter(|name| !known.contains(&name.as_str()))
+        .cloned()
         .collect();
-    if !unknown.is_empty() {
-        anyhow::bail!(
-            "unknown signal{} {}; the CSV `{}` has: {}",
-            if unknown.len() > 1 { "s" } else { "" },
-            unknown
-                .iter()
-                .map(|u| format!("`{u}`{}", super::closest_hint(u, &known)))
-                .collect::<Vec<_>>()
-                .join(", "),
-            args.input.log.display(),
-            known.join(", ")
-        );
-    }
+    check_signals(
+        &unknown,
+        &known,
+        &format!("the CSV `{}`", args.input.log.display()),
+    )?;
     write_export(args, ingest)
+}
+
+/// An error naming the unknown `--signals`, the closest known names and all of them.
+fn check_signals(unknown: &[String], known: &[&str], source: &str) -> anyhow::Result<()> {
+    if unknown.is_empty() {
+        return Ok(());
+    }
+    anyhow::bail!(
+        "unknown signal{} {}; {source} has: {}",
+        if unknown.len() > 1 { "s" } else { "" },
+        unknown
+            .iter()
+            .map(|u| format!("`{u}`{}", super::closest_hint(u, known)))
+            .collect::<Vec<_>>()
+            .join(", "),
+        known.join(", ")
+    )
 }
 
 fn write_export(args: &ExportArgs, ingest: crate::ingest::Ingest) -> anyhow::Result<Outcome> {
@@ -170,13 +168,8 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     if let Some((dbc, ..)) = source.as_mut() {
         if !args.signals.is_empty() {
             let unknown = dbc.select(&args.signals);
-            if !unknown.is_empty() {
-                anyhow::bail!(
-                    "unknown signals for `{}`: {}",
-                    dbc.origin,
-                    unknown.join(", ")
-                );
-            }
+            let known: Vec<&str> = dbc.signals.iter().map(|s| s.name.as_str()).collect();
+            check_signals(&unknown, &known, &format!("the DBC `{}`", dbc.origin))?;
         }
     }
     if args.wide {
