@@ -3,8 +3,10 @@
 //! of log time, and every second of wall time while the bus is idle), an optional
 //! line-buffered candump file, and live statistics.
 //!
-//! The pipeline knows nothing of sockets: [`run`] pulls frames with a timeout, so a stop
-//! request (Ctrl-C, SIGTERM) is seen within the timeout and the file is finished cleanly.
+//! The pipeline knows nothing of sockets: [`run`] pulls frames with a timeout on a
+//! receiving thread, so a stop request (Ctrl-C, SIGTERM) is seen within the timeout and
+//! the file is finished cleanly, and a chunk being compressed and synced never keeps
+//! the socket from being drained.
 
 pub mod live;
 #[cfg(target_os = "linux")]
@@ -108,13 +110,117 @@ pub struct Outputs<'d, W: Write + Seek> {
     pub candump: Option<Box<dyn Write>>,
 }
 
+/// What the receiving thread hands the writing one.
+enum Event {
+    /// Frames in arrival order, and the kernel's drop count after the last.
+    Frames(Vec<Frame>, Option<u64>),
+    Idle(Option<u64>),
+    End(EndReason),
+    Failed(std::io::Error),
+}
+
+/// Batches queued between the receiving and the writing thread (up to about 24 MB): a
+/// chunk close (compression, fdatasync) stalls the writer, never the socket reads.
+const QUEUE_BATCHES: usize = 1 << 10;
+/// Frames per batch, and the longest a frame waits in one: handing over one frame at a
+/// time costs a thread wake-up per frame, which on a small machine is most of the work.
+const BATCH_FRAMES: usize = 256;
+const BATCH_AGE: Duration = Duration::from_millis(20);
+
 /// Captures until a stop condition; `live` is called with the statistics after every
-/// frame and idle poll (it decides itself how often to draw).
+/// frame (it decides itself how often to draw).
+///
+/// One thread only receives (so the kernel's buffer is drained while a chunk is
+/// compressed and synced to disk), the calling one writes.
 pub fn run<W: Write + Seek>(
-    source: &mut dyn FrameSource,
+    source: &mut (dyn FrameSource + Send),
     outputs: &mut Outputs<'_, W>,
     settings: &CaptureSettings,
     stop: &AtomicBool,
+    live: &mut dyn FnMut(&Frame, Option<&CaptureReport>),
+) -> Result<CaptureReport, CaptureError> {
+    let abort = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let (events, queue) = std::sync::mpsc::sync_channel(QUEUE_BATCHES);
+        let abort = &abort;
+        scope.spawn(move || receive(source, settings, stop, abort, &events));
+        let result = write(&queue, outputs, settings, live);
+        // A write error: stop the receiver (it may be blocked on a full queue).
+        abort.store(true, Ordering::Relaxed);
+        drop(queue);
+        result
+    })
+}
+
+fn receive(
+    source: &mut (dyn FrameSource + Send),
+    settings: &CaptureSettings,
+    stop: &AtomicBool,
+    abort: &AtomicBool,
+    events: &std::sync::mpsc::SyncSender<Event>,
+) {
+    let started = Instant::now();
+    let mut frames = 0u64;
+    let mut batch: Vec<Frame> = Vec::with_capacity(BATCH_FRAMES);
+    let mut batch_started = Instant::now();
+    // Hands the batch over; false when the writer is gone.
+    let flush = |batch: &mut Vec<Frame>, drops: Option<u64>| -> bool {
+        if batch.is_empty() {
+            return true;
+        }
+        let full = std::mem::replace(batch, Vec::with_capacity(BATCH_FRAMES));
+        events.send(Event::Frames(full, drops)).is_ok()
+    };
+    let end = loop {
+        if stop.load(Ordering::Relaxed) {
+            break EndReason::Stopped;
+        }
+        if abort.load(Ordering::Relaxed) {
+            return;
+        }
+        if settings.duration.is_some_and(|d| started.elapsed() >= d) {
+            break EndReason::Duration;
+        }
+        if settings.max_frames.is_some_and(|n| frames >= n) {
+            break EndReason::FrameCount;
+        }
+        match source.receive(settings.poll) {
+            Ok(Received::Frame(frame)) => {
+                frames += 1;
+                if batch.is_empty() {
+                    batch_started = Instant::now();
+                }
+                batch.push(frame);
+                if (batch.len() >= BATCH_FRAMES || batch_started.elapsed() >= BATCH_AGE)
+                    && !flush(&mut batch, source.kernel_drops())
+                {
+                    return;
+                }
+            }
+            Ok(Received::Idle) => {
+                let drops = source.kernel_drops();
+                if !flush(&mut batch, drops) || events.send(Event::Idle(drops)).is_err() {
+                    return;
+                }
+            }
+            Ok(Received::Closed(reason)) => break EndReason::SourceClosed(reason),
+            Err(error) => {
+                flush(&mut batch, source.kernel_drops());
+                let _ = events.send(Event::Failed(error));
+                return;
+            }
+        }
+    };
+    if !flush(&mut batch, source.kernel_drops()) {
+        return;
+    }
+    let _ = events.send(Event::End(end));
+}
+
+fn write<W: Write + Seek>(
+    queue: &std::sync::mpsc::Receiver<Event>,
+    outputs: &mut Outputs<'_, W>,
+    settings: &CaptureSettings,
     live: &mut dyn FnMut(&Frame, Option<&CaptureReport>),
 ) -> Result<CaptureReport, CaptureError> {
     let started = Instant::now();
@@ -135,29 +241,15 @@ pub fn run<W: Write + Seek>(
     let mut chunk_opened_wall = Instant::now();
     let mut chunk_has_data = false;
     let mut line = String::with_capacity(64);
-    loop {
-        if stop.load(Ordering::Relaxed) {
-            report.ended = EndReason::Stopped;
-            break;
-        }
-        if settings.duration.is_some_and(|d| started.elapsed() >= d) {
-            report.ended = EndReason::Duration;
-            break;
-        }
-        if settings.max_frames.is_some_and(|n| report.frames >= n) {
-            report.ended = EndReason::FrameCount;
-            break;
-        }
-        let received = source
-            .receive(settings.poll)
-            .map_err(|source| CaptureError::Receive {
-                iface: settings.iface.clone(),
-                source,
-            })?;
-        report.kernel_drops = source.kernel_drops();
-        let frame = match received {
-            Received::Frame(frame) => frame,
-            Received::Idle => {
+    // A receiver that vanished without an End has nothing more to give.
+    while let Ok(event) = queue.recv() {
+        let batch = match event {
+            Event::Frames(batch, drops) => {
+                report.kernel_drops = drops;
+                batch
+            }
+            Event::Idle(drops) => {
+                report.kernel_drops = drops;
                 // An idle bus still gets its open chunk closed within the interval.
                 if chunk_has_data && chunk_opened_wall.elapsed() >= settings.chunk_interval {
                     outputs.mcap.end_chunk()?;
@@ -167,44 +259,53 @@ pub fn run<W: Write + Seek>(
                 }
                 continue;
             }
-            Received::Closed(reason) => {
-                report.ended = EndReason::SourceClosed(reason);
+            Event::End(reason) => {
+                report.ended = reason;
                 break;
             }
-        };
-        // Close the chunk before a frame that would make it span more than the interval.
-        if let Some(start) = chunk_start_ns {
-            let spans = frame.timestamp_ns.saturating_sub(start) >= interval_ns;
-            if spans || chunk_opened_wall.elapsed() >= settings.chunk_interval {
-                outputs.mcap.end_chunk()?;
-                report.chunks_closed += 1;
-                chunk_start_ns = None;
+            Event::Failed(source) => {
+                return Err(CaptureError::Receive {
+                    iface: settings.iface.clone(),
+                    source,
+                })
             }
+        };
+        for frame in &batch {
+            // Close the chunk before a frame that would make it span more than the
+            // interval.
+            if let Some(start) = chunk_start_ns {
+                let spans = frame.timestamp_ns.saturating_sub(start) >= interval_ns;
+                if spans || chunk_opened_wall.elapsed() >= settings.chunk_interval {
+                    outputs.mcap.end_chunk()?;
+                    report.chunks_closed += 1;
+                    chunk_start_ns = None;
+                }
+            }
+            if chunk_start_ns.is_none() {
+                chunk_start_ns = Some(frame.timestamp_ns);
+                chunk_opened_wall = Instant::now();
+            }
+            outputs.mcap.frame(frame)?;
+            chunk_has_data = true;
+            if let Some(candump) = outputs.candump.as_mut() {
+                line.clear();
+                frame::write_candump_line(frame, &settings.iface, &mut line);
+                candump
+                    .write_all(line.as_bytes())
+                    .map_err(CaptureError::Candump)?;
+            }
+            report.frames += 1;
+            match frame.kind {
+                FrameKind::Error => report.error_frames += 1,
+                FrameKind::Remote => report.remote_frames += 1,
+                FrameKind::Data => {}
+            }
+            report.fd_frames += u64::from(frame.fd);
+            report.first_ns.get_or_insert(frame.timestamp_ns);
+            report.last_ns = Some(frame.timestamp_ns);
+            report.wall_s = started.elapsed().as_secs_f64();
+            live(frame, Some(&report));
         }
-        if chunk_start_ns.is_none() {
-            chunk_start_ns = Some(frame.timestamp_ns);
-            chunk_opened_wall = Instant::now();
-        }
-        outputs.mcap.frame(&frame)?;
-        chunk_has_data = true;
-        if let Some(candump) = outputs.candump.as_mut() {
-            line.clear();
-            frame::write_candump_line(&frame, &settings.iface, &mut line);
-            candump
-                .write_all(line.as_bytes())
-                .map_err(CaptureError::Candump)?;
-        }
-        report.frames += 1;
-        match frame.kind {
-            FrameKind::Error => report.error_frames += 1,
-            FrameKind::Remote => report.remote_frames += 1,
-            FrameKind::Data => {}
-        }
-        report.fd_frames += u64::from(frame.fd);
-        report.first_ns.get_or_insert(frame.timestamp_ns);
-        report.last_ns = Some(frame.timestamp_ns);
-        report.wall_s = started.elapsed().as_secs_f64();
-        live(&frame, Some(&report));
     }
     report.wall_s = started.elapsed().as_secs_f64();
     if let Some(candump) = outputs.candump.as_mut() {
