@@ -359,6 +359,21 @@ if [ "$SKIP_SHOCKLOG" != 1 ]; then
     wait_or_kill $cangen_pid 10 kill-cangen
     sync
     log "kill: capture exit $(cat /out/killed.rc) after $(($(grep tx_packets /out/stats-at-kill | cut -d= -f2) - $(grep tx_packets /out/stats-before-kill | cut -d= -f2))) frames sent"
+
+    # 4. The bus goes away mid-capture: the capture ends by itself with a complete file.
+    shocklog capture --iface vcan0 --out /out/busdown.mcap --no-live \
+        >/out/busdown.out 2>/out/busdown.err &
+    capture_pid=$!
+    wait_receivers 1 busdown
+    cangen vcan0 -g 1 -n 1000 -I 125 -L 8 -D i >/out/busdown-cangen.out 2>&1 &
+    cangen_pid=$!
+    sleep 1.5
+    ip link set vcan0 down
+    wait_or_kill $capture_pid 10 busdown-capture
+    cp /out/busdown-capture.rc /out/busdown.rc
+    wait_or_kill $cangen_pid 5 busdown-cangen
+    sync
+    log "busdown: capture exit $(cat /out/busdown.rc)"
 fi
 finish
 INIT
@@ -507,6 +522,15 @@ if [[ $SKIP_SHOCKLOG != 1 ]]; then
         "exit $rc (3 expected: no footer), $n frames read of $sent sent before the kill ($lost lost, at most $allowed allowed)$(
             [[ $rc != 3 ]] && printf ', stderr: %s' "$(head -c 300 "$work/inspect-killed.mcap.err" | tr '\n' ' ')"
         )"
+fi
+
+if [[ $SKIP_SHOCKLOG != 1 ]]; then
+    echo "-- the bus goes down mid-capture (ip link set vcan0 down after 1.5 s)"
+    rc=$(cat "$out/busdown.rc" 2>/dev/null || echo none)
+    read -r irc n < <(inspect_json busdown.mcap)
+    check "capture ends when vcan0 goes down" \
+        "$([[ $rc == 3 && $irc == 0 && $n != no && $n -gt 0 ]] && echo 0 || echo 1)" \
+        "capture exit $rc (3 expected), inspect busdown.mcap exit $irc (0: a complete file), $n frames; stderr: $(head -c 200 "$out/busdown.err" | tr '\n' ' ')"
 fi
 
 echo "-- timings: VM $vm_seconds s (kernel boot $(t boot) s, modules and vcan0 $(span boot modules) s, tests $(span modules end) s), whole script $(elapsed) s"
