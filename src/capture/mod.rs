@@ -140,16 +140,78 @@ pub fn run<W: Write + Seek>(
     live: &mut dyn FnMut(&Frame, Option<&CaptureReport>),
 ) -> Result<CaptureReport, CaptureError> {
     let abort = AtomicBool::new(false);
+    let handoff = Handoff::default();
     std::thread::scope(|scope| {
-        let (events, queue) = std::sync::mpsc::sync_channel(QUEUE_BATCHES);
-        let abort = &abort;
-        scope.spawn(move || receive(source, settings, stop, abort, &events));
-        let result = write(&queue, outputs, settings, live);
-        // A write error: stop the receiver (it may be blocked on a full queue).
+        let (abort, handoff) = (&abort, &handoff);
+        scope.spawn(move || {
+            receive(source, settings, stop, abort, handoff);
+            handoff.close();
+        });
+        let result = write(handoff, outputs, settings, live);
+        // A write error: stop the receiver (it may be waiting for room in the queue).
         abort.store(true, Ordering::Relaxed);
-        drop(queue);
+        handoff.close();
         result
     })
+}
+
+/// A bounded queue of events between the two threads: a mutex and condition variables,
+/// so a waiting side sleeps at once (a channel spins a little first).
+#[derive(Default)]
+struct Handoff {
+    state: std::sync::Mutex<HandoffState>,
+    ready: std::sync::Condvar,
+    room: std::sync::Condvar,
+}
+
+#[derive(Default)]
+struct HandoffState {
+    events: std::collections::VecDeque<Event>,
+    closed: bool,
+}
+
+impl Handoff {
+    /// Queues an event, waiting while the queue is full; false once closed.
+    fn send(&self, event: Event) -> bool {
+        let Ok(mut state) = self.state.lock() else {
+            return false;
+        };
+        while state.events.len() >= QUEUE_BATCHES && !state.closed {
+            state = match self.room.wait(state) {
+                Ok(state) => state,
+                Err(_) => return false,
+            };
+        }
+        if state.closed {
+            return false;
+        }
+        state.events.push_back(event);
+        self.ready.notify_one();
+        true
+    }
+
+    /// The next event; `None` once closed and drained.
+    fn recv(&self) -> Option<Event> {
+        let mut state = self.state.lock().ok()?;
+        loop {
+            if let Some(event) = state.events.pop_front() {
+                self.room.notify_one();
+                return Some(event);
+            }
+            if state.closed {
+                return None;
+            }
+            state = self.ready.wait(state).ok()?;
+        }
+    }
+
+    fn close(&self) {
+        if let Ok(mut state) = self.state.lock() {
+            state.closed = true;
+        }
+        self.ready.notify_all();
+        self.room.notify_all();
+    }
 }
 
 fn receive(
@@ -157,7 +219,7 @@ fn receive(
     settings: &CaptureSettings,
     stop: &AtomicBool,
     abort: &AtomicBool,
-    events: &std::sync::mpsc::SyncSender<Event>,
+    events: &Handoff,
 ) {
     let started = Instant::now();
     let mut frames = 0u64;
@@ -169,7 +231,7 @@ fn receive(
             return true;
         }
         let full = std::mem::replace(batch, Vec::with_capacity(BATCH_FRAMES));
-        events.send(Event::Frames(full, drops)).is_ok()
+        events.send(Event::Frames(full, drops))
     };
     let end = loop {
         if stop.load(Ordering::Relaxed) {
@@ -199,14 +261,14 @@ fn receive(
             }
             Ok(Received::Idle) => {
                 let drops = source.kernel_drops();
-                if !flush(&mut batch, drops) || events.send(Event::Idle(drops)).is_err() {
+                if !flush(&mut batch, drops) || !events.send(Event::Idle(drops)) {
                     return;
                 }
             }
             Ok(Received::Closed(reason)) => break EndReason::SourceClosed(reason),
             Err(error) => {
                 flush(&mut batch, source.kernel_drops());
-                let _ = events.send(Event::Failed(error));
+                events.send(Event::Failed(error));
                 return;
             }
         }
@@ -214,11 +276,11 @@ fn receive(
     if !flush(&mut batch, source.kernel_drops()) {
         return;
     }
-    let _ = events.send(Event::End(end));
+    events.send(Event::End(end));
 }
 
 fn write<W: Write + Seek>(
-    queue: &std::sync::mpsc::Receiver<Event>,
+    queue: &Handoff,
     outputs: &mut Outputs<'_, W>,
     settings: &CaptureSettings,
     live: &mut dyn FnMut(&Frame, Option<&CaptureReport>),
@@ -242,7 +304,7 @@ fn write<W: Write + Seek>(
     let mut chunk_has_data = false;
     let mut line = String::with_capacity(64);
     // A receiver that vanished without an End has nothing more to give.
-    while let Ok(event) = queue.recv() {
+    while let Some(event) = queue.recv() {
         let batch = match event {
             Event::Frames(batch, drops) => {
                 report.kernel_drops = drops;
