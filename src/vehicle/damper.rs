@@ -75,6 +75,20 @@ pub struct DamperModel {
     pub name: String,
     velocities_m_s: Vec<f64>,
     forces_n: BTreeMap<(Direction, u32), Vec<f64>>,
+    /// Per direction, the row of each small setpoint in `rows` (a direct lookup on the
+    /// hot path: the analysis asks for a force per sample, per damper and per click).
+    slots: [Vec<Option<u32>>; 2],
+    rows: Vec<Vec<f64>>,
+}
+
+/// Setpoints below this get a direct lookup; larger ones use the map.
+const DIRECT_SETPOINTS: u32 = 256;
+
+fn direction_index(direction: Direction) -> usize {
+    match direction {
+        Direction::Compression => 0,
+        Direction::Rebound => 1,
+    }
 }
 
 impl DamperModel {
@@ -86,10 +100,33 @@ impl DamperModel {
         velocities_m_s: Vec<f64>,
         forces_n: BTreeMap<(Direction, u32), Vec<f64>>,
     ) -> DamperModel {
+        let mut slots: [Vec<Option<u32>>; 2] = [Vec::new(), Vec::new()];
+        let mut rows = Vec::new();
+        for (&(direction, setpoint), forces) in &forces_n {
+            if setpoint < DIRECT_SETPOINTS {
+                let slot = &mut slots[direction_index(direction)];
+                if slot.len() <= setpoint as usize {
+                    slot.resize(setpoint as usize + 1, None);
+                }
+                slot[setpoint as usize] = Some(rows.len() as u32);
+                rows.push(forces.clone());
+            }
+        }
         DamperModel {
             name,
             velocities_m_s,
             forces_n,
+            slots,
+            rows,
+        }
+    }
+
+    #[inline]
+    fn row(&self, direction: Direction, setpoint: u32) -> Option<&[f64]> {
+        match self.slots[direction_index(direction)].get(setpoint as usize) {
+            Some(Some(row)) => self.rows.get(*row as usize).map(Vec::as_slice),
+            Some(None) => None,
+            None => self.forces_n.get(&(direction, setpoint)).map(Vec::as_slice),
         }
     }
 
@@ -118,7 +155,7 @@ impl DamperModel {
         setpoint: u32,
         speed_m_s: f64,
     ) -> Option<ForceLookup> {
-        let forces = self.forces_n.get(&(direction, setpoint))?;
+        let forces = self.row(direction, setpoint)?;
         Some(interpolate_through_origin(
             &self.velocities_m_s,
             forces,
@@ -132,7 +169,7 @@ impl DamperModel {
         let speed = speed_m_s.abs();
         if speed == 0.0 {
             // The limit of F(v)/v at zero is the slope of the first segment.
-            let forces = self.forces_n.get(&(direction, setpoint))?;
+            let forces = self.row(direction, setpoint)?;
             return Some(forces[0] / self.velocities_m_s[0]);
         }
         self.force(direction, setpoint, speed)
