@@ -512,10 +512,7 @@ pub(crate) fn axle_samples(
     let axle = vehicle.axle(id);
     let mr = axle.corner.damper_motion_ratio.static_ratio();
     let track = axle.track_m;
-    let (l, r) = match id {
-        AxleId::Front => (&ch.corners[0], &ch.corners[1]),
-        AxleId::Rear => (&ch.corners[2], &ch.corners[3]),
-    };
+    let (l, r) = ch.axle_corners(id);
     let heave = ch.heave.iter().find(|h| h.axle == id);
     let has_heave_damper = axle.heave_damper.is_some();
     for &(a, b) in runs {
@@ -572,10 +569,7 @@ fn effective_for(
         let cc = axle_design.critical_damping_ns_per_m;
         let mr = axle.corner.damper_motion_ratio.static_ratio();
         let track = axle.track_m;
-        let (l, r) = match id {
-            AxleId::Front => (&ch.corners[0], &ch.corners[1]),
-            AxleId::Rear => (&ch.corners[2], &ch.corners[3]),
-        };
+        let (l, r) = ch.axle_corners(id);
         let heave = ch.heave.iter().find(|h| h.axle == id);
         let heave_damper = axle.heave_damper.as_ref();
         let mut acc_l = DirectionAccumulators::default();

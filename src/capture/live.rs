@@ -73,8 +73,22 @@ impl<'d> LiveView<'d> {
         }
     }
 
-    /// Takes one frame into the statistics.
+    /// Takes one frame into the statistics, decoding it.
     pub fn frame(&mut self, frame: &Frame) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.clear();
+        if let (Some(dbc), FrameKind::Data, false) = (self.dbc, frame.kind, self.pots.is_empty()) {
+            dbc.decode(frame.key(), frame.payload(), |index, value| {
+                scratch.push((index, value))
+            });
+        }
+        self.frame_decoded(frame, &scratch);
+        self.scratch = scratch;
+    }
+
+    /// Takes one frame and the signals already decoded from it (DBC signal index,
+    /// value) into the statistics.
+    pub fn frame_decoded(&mut self, frame: &Frame, decoded: &[(usize, f64)]) {
         let start = *self.window_start_ns.get_or_insert(frame.timestamp_ns);
         self.window_frames += 1;
         let span = frame.timestamp_ns - start;
@@ -83,18 +97,7 @@ impl<'d> LiveView<'d> {
             self.window_start_ns = Some(frame.timestamp_ns);
             self.window_frames = 0;
         }
-        let (Some(dbc), FrameKind::Data) = (self.dbc, frame.kind) else {
-            return;
-        };
-        if self.pots.is_empty() {
-            return;
-        }
-        self.scratch.clear();
-        let scratch = &mut self.scratch;
-        dbc.decode(frame.key(), frame.payload(), |index, value| {
-            scratch.push((index, value))
-        });
-        for &(index, raw) in &self.scratch {
+        for &(index, raw) in decoded {
             for pot in self.pots.iter_mut().filter(|p| p.signal == index) {
                 let x = pot.calibration.apply(raw);
                 if !x.is_finite() {

@@ -110,6 +110,10 @@ pub struct Outputs<'d, W: Write + Seek> {
     pub candump: Option<Box<dyn Write>>,
 }
 
+/// Called after every frame written: the frame, the signals the MCAP writer decoded from
+/// it (DBC signal index, value), the statistics so far.
+pub type LiveHook<'a> = dyn FnMut(&Frame, &[(usize, f64)], &CaptureReport) + 'a;
+
 /// What the receiving thread hands the writing one.
 enum Event {
     /// Frames in arrival order, and the kernel's drop count after the last.
@@ -127,8 +131,9 @@ const QUEUE_BATCHES: usize = 1 << 10;
 const BATCH_FRAMES: usize = 256;
 const BATCH_AGE: Duration = Duration::from_millis(20);
 
-/// Captures until a stop condition; `live` is called with the statistics after every
-/// frame (it decides itself how often to draw).
+/// Captures until a stop condition; `live` is called after every frame with the frame,
+/// the signals the MCAP writer decoded from it, and the statistics (it decides itself
+/// how often to draw).
 ///
 /// One thread only receives (so the kernel's buffer is drained while a chunk is
 /// compressed and synced to disk), the calling one writes.
@@ -137,7 +142,7 @@ pub fn run<W: Write + Seek>(
     outputs: &mut Outputs<'_, W>,
     settings: &CaptureSettings,
     stop: &AtomicBool,
-    live: &mut dyn FnMut(&Frame, Option<&CaptureReport>),
+    live: &mut LiveHook<'_>,
 ) -> Result<CaptureReport, CaptureError> {
     let abort = AtomicBool::new(false);
     let handoff = Handoff::default();
@@ -283,7 +288,7 @@ fn write<W: Write + Seek>(
     queue: &Handoff,
     outputs: &mut Outputs<'_, W>,
     settings: &CaptureSettings,
-    live: &mut dyn FnMut(&Frame, Option<&CaptureReport>),
+    live: &mut LiveHook<'_>,
 ) -> Result<CaptureReport, CaptureError> {
     let started = Instant::now();
     let mut report = CaptureReport {
@@ -366,7 +371,7 @@ fn write<W: Write + Seek>(
             report.first_ns.get_or_insert(frame.timestamp_ns);
             report.last_ns = Some(frame.timestamp_ns);
             report.wall_s = started.elapsed().as_secs_f64();
-            live(frame, Some(&report));
+            live(frame, outputs.mcap.decoded_values(), &report);
         }
     }
     report.wall_s = started.elapsed().as_secs_f64();

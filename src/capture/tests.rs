@@ -93,7 +93,7 @@ fn capture(
         mcap: writer,
         candump: Some(Box::new(Shared(candump.clone()))),
     };
-    let report = run(&mut source, &mut outputs, settings, stop, &mut |_, _| {}).unwrap();
+    let report = run(&mut source, &mut outputs, settings, stop, &mut |_, _, _| {}).unwrap();
     let text = candump.borrow().clone();
     (report, outputs.mcap, text)
 }
@@ -262,7 +262,14 @@ fn a_full_disk_stops_with_an_error_and_the_closed_chunks_stay_readable() {
         candump: None,
     };
     let settings = CaptureSettings::new("vcan0");
-    let error = run(&mut source, &mut outputs, &settings, &stop, &mut |_, _| {}).unwrap_err();
+    let error = run(
+        &mut source,
+        &mut outputs,
+        &settings,
+        &stop,
+        &mut |_, _, _| {},
+    )
+    .unwrap_err();
     assert!(matches!(error, CaptureError::Mcap(_)), "{error}");
     let bytes = outputs.mcap.abandon().bytes.into_inner();
     let (back, stats) = read_back(&bytes);

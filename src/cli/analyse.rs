@@ -47,20 +47,26 @@ pub fn session_name(log: &Path) -> String {
 }
 
 /// Clicks for a log: the flag, else `LOG-STEM.clicks` beside it.
-fn clicks_for(log: &Path, flag: Option<&str>) -> anyhow::Result<Option<(ClicksOverride, String)>> {
+fn clicks_for(
+    log: &Path,
+    flag: Option<&str>,
+    catalog: Option<&crate::ingest::mcap::McapStats>,
+) -> anyhow::Result<Option<(ClicksOverride, String)>> {
     let (spec, origin) = match flag {
         Some(spec) => (spec.to_owned(), "--clicks".to_owned()),
         None => {
             let sidecar = log.with_extension("clicks");
             match std::fs::read_to_string(&sidecar) {
                 Ok(text) => (text.trim().to_owned(), sidecar.display().to_string()),
-                Err(_) => match log_input::mcap_metadata(log, "shocklog", "clicks")? {
-                    Some(spec) if !spec.trim().is_empty() => (
-                        spec,
-                        format!("{} (metadata `shocklog.clicks`)", log.display()),
-                    ),
-                    _ => return Ok(None),
-                },
+                Err(_) => {
+                    match catalog.and_then(|c| log_input::mcap_metadata(c, "shocklog", "clicks")) {
+                        Some(spec) if !spec.trim().is_empty() => (
+                            spec,
+                            format!("{} (metadata `shocklog.clicks`)", log.display()),
+                        ),
+                        _ => return Ok(None),
+                    }
+                }
             }
         }
     };
@@ -99,9 +105,16 @@ pub fn analyse_session(
     clicks: Option<&str>,
     csv: &log_input::CsvArgs,
 ) -> anyhow::Result<Session> {
+    // Attachments and metadata of an MCAP log, read once for the vehicle, clicks and DBC.
+    let catalog = log_input::mcap_catalog(log)?;
     let (base, vehicle_origin) = match vehicle_path {
         Some(path) => (super::load_vehicle(Some(path))?, path.display().to_string()),
-        None => match log_input::attached_vehicle(log)? {
+        None => match catalog
+            .as_ref()
+            .map(|c| log_input::attached_vehicle(log, c))
+            .transpose()?
+            .flatten()
+        {
             Some(vehicle) => (vehicle, format!("{} (attached vehicle)", log.display())),
             None => (
                 super::load_vehicle(None)?,
@@ -109,11 +122,11 @@ pub fn analyse_session(
             ),
         },
     };
-    let vehicle = match clicks_for(log, clicks)? {
+    let vehicle = match clicks_for(log, clicks, catalog.as_ref())? {
         Some((clicks, _)) => clicks.apply(&base)?,
         None => base,
     };
-    let dbc = match log_input::dbc_for_log(log, dbc_path)? {
+    let dbc = match log_input::dbc_for_log(log, dbc_path, catalog.as_ref())? {
         log_input::LogDbc::Csv => None,
         log_input::LogDbc::Can(dbc) => Some(*dbc.with_context(|| {
             format!(

@@ -192,19 +192,21 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
         &mut outputs,
         &settings,
         &STOP,
-        &mut |frame, report| {
-            live.frame(frame);
-            if show_live && last_draw.elapsed() >= Duration::from_millis(200) {
-                if let Some(report) = report {
-                    let text = live.render(report);
-                    // Redraw in place: up over the previous view, clear to the end.
-                    let mut err = std::io::stderr().lock();
-                    if drawn_lines > 0 {
-                        let _ = write!(err, "\x1b[{drawn_lines}A\x1b[J");
-                    }
-                    let _ = err.write_all(text.as_bytes());
-                    drawn_lines = text.lines().count();
+        &mut |frame, decoded, report| {
+            // The live statistics only feed the view: nothing to keep when it is off.
+            if !show_live {
+                return;
+            }
+            live.frame_decoded(frame, decoded);
+            if last_draw.elapsed() >= Duration::from_millis(200) {
+                let text = live.render(report);
+                // Redraw in place: up over the previous view, clear to the end.
+                let mut err = std::io::stderr().lock();
+                if drawn_lines > 0 {
+                    let _ = write!(err, "\x1b[{drawn_lines}A\x1b[J");
                 }
+                let _ = err.write_all(text.as_bytes());
+                drawn_lines = text.lines().count();
                 last_draw = Instant::now();
             }
         },

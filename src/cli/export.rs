@@ -68,7 +68,11 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
     if format_of(&args.out) == Some(ExportFormat::Mcap) {
         return export_mcap(args);
     }
-    let found = log_input::dbc_for_log(&args.input.log, args.input.dbc.as_deref())?;
+    let found = log_input::dbc_for_log(
+        &args.input.log,
+        args.input.dbc.as_deref(),
+        log_input::mcap_catalog(&args.input.log)?.as_ref(),
+    )?;
     let log_input::LogDbc::Can(dbc) = found else {
         return export_csv_log(args);
     };
@@ -164,7 +168,11 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
             log.display()
         );
     }
-    let mut source = log_input::find_dbc_source(log, args.input.dbc.as_deref())?;
+    let mut source = log_input::find_dbc_source(
+        log,
+        args.input.dbc.as_deref(),
+        log_input::mcap_catalog(log)?.as_ref(),
+    )?;
     if let Some((dbc, ..)) = source.as_mut() {
         if !args.signals.is_empty() {
             let unknown = dbc.select(&args.signals);

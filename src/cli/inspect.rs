@@ -20,7 +20,11 @@ pub struct InspectArgs {
 }
 
 pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
-    let dbc = match log_input::dbc_for_log(&args.input.log, args.input.dbc.as_deref())? {
+    let dbc = match log_input::dbc_for_log(
+        &args.input.log,
+        args.input.dbc.as_deref(),
+        log_input::mcap_catalog(&args.input.log)?.as_ref(),
+    )? {
         log_input::LogDbc::Csv => None,
         log_input::LogDbc::Can(dbc) => dbc.map(|d| *d),
     };

@@ -64,7 +64,12 @@ pub enum LogDbc {
 
 /// [`find_dbc`] for a CAN log; nothing for a CSV (a `--dbc` given is ignored, with a
 /// note on stderr). Errors reading the log are left to the reader, which names them.
-pub fn dbc_for_log(log: &Path, dbc: Option<&Path>) -> anyhow::Result<LogDbc> {
+/// `catalog` is the log's [`mcap_catalog`], read once by the caller.
+pub fn dbc_for_log(
+    log: &Path,
+    dbc: Option<&Path>,
+    catalog: Option<&McapStats>,
+) -> anyhow::Result<LogDbc> {
     if matches!(ingest::sniff_format(log), Ok(LogFormat::Csv)) {
         if let Some(dbc) = dbc {
             eprintln!(
@@ -75,13 +80,17 @@ pub fn dbc_for_log(log: &Path, dbc: Option<&Path>) -> anyhow::Result<LogDbc> {
         }
         return Ok(LogDbc::Csv);
     }
-    Ok(LogDbc::Can(find_dbc(log, dbc)?.map(Box::new)))
+    Ok(LogDbc::Can(find_dbc(log, dbc, catalog)?.map(Box::new)))
 }
 
-/// The DBC named by `--dbc`, else the one attached to an MCAP log, else the one beside
-/// the log, else none.
-pub fn find_dbc(log: &Path, dbc: Option<&Path>) -> anyhow::Result<Option<Dbc>> {
-    Ok(find_dbc_source(log, dbc)?.map(|(dbc, _, _)| dbc))
+/// The DBC named by `--dbc`, else the one attached to an MCAP log (`catalog`), else the
+/// one beside the log, else none.
+pub fn find_dbc(
+    log: &Path,
+    dbc: Option<&Path>,
+    catalog: Option<&McapStats>,
+) -> anyhow::Result<Option<Dbc>> {
+    Ok(find_dbc_source(log, dbc, catalog)?.map(|(dbc, _, _)| dbc))
 }
 
 /// [`find_dbc`] with the DBC's file name and bytes (to attach to an MCAP written from
@@ -89,6 +98,7 @@ pub fn find_dbc(log: &Path, dbc: Option<&Path>) -> anyhow::Result<Option<Dbc>> {
 pub fn find_dbc_source(
     log: &Path,
     dbc: Option<&Path>,
+    catalog: Option<&McapStats>,
 ) -> anyhow::Result<Option<(Dbc, String, Vec<u8>)>> {
     let from_file = |path: &Path| -> anyhow::Result<(Dbc, String, Vec<u8>)> {
         let dbc = Dbc::load(path)?;
@@ -103,8 +113,8 @@ pub fn find_dbc_source(
     if let Some(path) = dbc {
         return from_file(path).map(Some);
     }
-    if let Some(catalog) = mcap_catalog(log)? {
-        if let Some((name, bytes)) = mcap_in::attached(&catalog, ".dbc") {
+    if let Some(catalog) = catalog {
+        if let Some((name, bytes)) = mcap_in::attached(catalog, ".dbc") {
             let origin = format!("{} (attached {name})", log.display());
             let dbc = Dbc::from_bytes(bytes, &origin)?;
             return Ok(Some((dbc, name.to_owned(), bytes.to_vec())));
@@ -134,11 +144,8 @@ pub fn mcap_catalog(log: &Path) -> anyhow::Result<Option<McapStats>> {
 
 /// The vehicle file attached to an MCAP log (a dyno CSV it names is taken from the
 /// attachments too), when the log has one.
-pub fn attached_vehicle(log: &Path) -> anyhow::Result<Option<Vehicle>> {
-    let Some(catalog) = mcap_catalog(log)? else {
-        return Ok(None);
-    };
-    let Some((name, bytes)) = mcap_in::attached(&catalog, ".toml") else {
+pub fn attached_vehicle(log: &Path, catalog: &McapStats) -> anyhow::Result<Option<Vehicle>> {
+    let Some((name, bytes)) = mcap_in::attached(catalog, ".toml") else {
         return Ok(None);
     };
     let origin = format!("{} (attached {name})", log.display());
@@ -163,13 +170,12 @@ pub fn attached_vehicle(log: &Path) -> anyhow::Result<Option<Vehicle>> {
 }
 
 /// A metadata value of an MCAP log (`shocklog` record, key `clicks`, say).
-pub fn mcap_metadata(log: &Path, record: &str, key: &str) -> anyhow::Result<Option<String>> {
-    Ok(mcap_catalog(log)?.and_then(|c| {
-        c.metadata
-            .iter()
-            .find(|m| m.name == record)
-            .and_then(|m| m.entries.get(key).cloned())
-    }))
+pub fn mcap_metadata(catalog: &McapStats, record: &str, key: &str) -> Option<String> {
+    catalog
+        .metadata
+        .iter()
+        .find(|m| m.name == record)
+        .and_then(|m| m.entries.get(key).cloned())
 }
 
 /// Reads the log, showing progress on a terminal.

@@ -134,7 +134,8 @@ pub struct Channels {
 }
 
 impl Channels {
-    fn axle_corners(&self, axle: AxleId) -> (&CornerSeries, &CornerSeries) {
+    /// The left and right corners of an axle.
+    pub fn axle_corners(&self, axle: AxleId) -> (&CornerSeries, &CornerSeries) {
         match axle {
             AxleId::Front => (&self.corners[0], &self.corners[1]),
             AxleId::Rear => (&self.corners[2], &self.corners[3]),
@@ -530,6 +531,30 @@ impl Source<'_> {
         }
     }
 
+    /// [`prepare`]s a channel, then frees its signal when no other role needs it.
+    #[allow(clippy::too_many_arguments)]
+    fn prepare(
+        &mut self,
+        role: &str,
+        channel: &Channel,
+        grid: &[i64],
+        log_start_ns: i64,
+        rate_hz: f64,
+        is_pot: bool,
+    ) -> Result<(Vec<f64>, ChannelQuality), SignalError> {
+        let prepared = prepare(
+            self.table(),
+            role,
+            channel,
+            grid,
+            log_start_ns,
+            rate_hz,
+            is_pot,
+        );
+        self.release(&channel.signal);
+        prepared
+    }
+
     /// Frees a signal's samples when the table is owned and no other role needs them.
     fn release(&mut self, name: &str) {
         if let Source::Owned(table, uses) = self {
@@ -603,16 +628,8 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
     let mut quality = Vec::new();
     let mut corners = Vec::new();
     for ((name, axle), channel) in CORNERS.iter().zip(pots) {
-        let (damper_mm, q) = prepare(
-            source.table(),
-            &format!("pots.{}", name.to_lowercase()),
-            channel,
-            &grid,
-            log_start_ns,
-            rate_hz,
-            true,
-        )?;
-        source.release(&channel.signal);
+        let role = format!("pots.{}", name.to_lowercase());
+        let (damper_mm, q) = source.prepare(&role, channel, &grid, log_start_ns, rate_hz, true)?;
         quality.push(q);
         let damper_velocity_mm_s = velocity(&damper_mm);
         let ratio = &vehicle.axle(*axle).corner.damper_motion_ratio;
@@ -641,16 +658,7 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
             continue;
         };
         let role = format!("pots.heave_{}", axle.as_str());
-        let (damper_mm, q) = prepare(
-            source.table(),
-            &role,
-            channel,
-            &grid,
-            log_start_ns,
-            rate_hz,
-            true,
-        )?;
-        source.release(&channel.signal);
+        let (damper_mm, q) = source.prepare(&role, channel, &grid, log_start_ns, rate_hz, true)?;
         quality.push(q);
         let damper_velocity_mm_s = velocity(&damper_mm);
         heave.push(HeaveSeries {
@@ -677,17 +685,7 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
             };
             // An optional channel the log lacks is left out with a warning; the analysis
             // works from the pots and a_y alone.
-            let prepared = prepare(
-                source.table(),
-                role,
-                channel,
-                &grid,
-                log_start_ns,
-                rate_hz,
-                false,
-            );
-            source.release(&channel.signal);
-            match prepared {
+            match source.prepare(role, channel, &grid, log_start_ns, rate_hz, false) {
                 Ok((values, q)) => {
                     quality.push(q);
                     Ok(Some(values))

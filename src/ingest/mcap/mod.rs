@@ -750,8 +750,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             return;
         };
         if claimed > MAX_CHUNK_BYTES {
-            let lost = None;
-            self.damage(at, format!("chunk claims {claimed} uncompressed bytes, over the {MAX_CHUNK_BYTES}-byte limit: skipped"), lost, Some(start), Some(end));
+            self.damage(at, format!("chunk claims {claimed} uncompressed bytes, over the {MAX_CHUNK_BYTES}-byte limit: skipped"), None, Some(start), Some(end));
             return;
         }
         let mut chunk = std::mem::take(&mut self.chunk);
@@ -760,10 +759,8 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
         let mut complete = true;
         match decompressed {
             Ok(()) => {}
-            Err(reason) if cut => {
-                let _ = reason;
-                complete = false;
-            }
+            // A cut chunk's stream ends early by nature; the cut itself is the damage.
+            Err(_) if cut => complete = false,
             Err(reason) => {
                 if chunk.is_empty() {
                     self.damage(

@@ -139,6 +139,7 @@ impl<'d, W: Write + Seek> LogWriter<'d, W> {
         )?;
         self.raw_sequence = self.raw_sequence.wrapping_add(1);
         self.frames += 1;
+        self.values.clear();
         if frame.kind == FrameKind::Data {
             self.decoded(frame, log_time)?;
         }
@@ -150,7 +151,6 @@ impl<'d, W: Write + Seek> LogWriter<'d, W> {
             return Ok(());
         };
         let key = frame.key();
-        self.values.clear();
         let values = &mut self.values;
         if dbc
             .decode(key, frame.payload(), |index, value| {
@@ -225,6 +225,12 @@ impl<'d, W: Write + Seek> LogWriter<'d, W> {
             .out
             .add_channel(schema_id, &format!("/{message}"), "json", &metadata)?;
         Ok(MessageChannel { id, sequence: 0 })
+    }
+
+    /// The signals decoded from the last frame written: (DBC signal index, value). The
+    /// live view reads them instead of decoding every frame a second time.
+    pub fn decoded_values(&self) -> &[(usize, f64)] {
+        &self.values
     }
 
     /// Closes the open chunk, so a crash from here on loses nothing written so far.
