@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # The cost of `analyse` on a 30-minute session (four corner pots and two heave pots at
 # 1 kHz, IMU at 200 Hz): the split between reading+decoding, analysing and rendering the
-# report (plots and index.html), and the peak memory of the whole run. Usage: scripts/bench_analyse.sh [MINUTES] (default 30).
+# report (plots and index.html), and the peak memory of the whole run.
+#
+# Each configuration runs RUNS times (default 3) and the median is printed: the analysis
+# on every core (rayon's default), and on one thread (RAYON_NUM_THREADS=1), which is its
+# CPU cost. Ingest is single-threaded either way, so the ratios compare like with like.
+# Usage: scripts/bench_analyse.sh [MINUTES] (default 30).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 minutes=${1:-30}
+runs=${RUNS:-3}
 dir=${BENCH_DIR:-target/bench-data}
 mkdir -p "$dir"
 command -v /usr/bin/time >/dev/null || { apt-get update -qq && apt-get install -y -qq time; }
@@ -12,8 +18,32 @@ command -v /usr/bin/time >/dev/null || { apt-get update -qq && apt-get install -
 # `cargo build` would build polars a second time).
 cargo test --no-run --quiet
 bin=${CARGO_TARGET_DIR:-target}/debug/shocklog
-"$bin" simulate --scenario endurance --duration $((minutes * 60)) --pot-rate 1000 --out "$dir/endurance"
-/usr/bin/time -v "$bin" analyse "$dir/endurance.log" --out "$dir/reports" > "$dir/analyse.txt" 2> "$dir/analyse-time.txt"
-grep -E "read and decoded|report written" "$dir/analyse-time.txt"
-awk -F: '/Maximum resident set size/ {gsub(/ /,"",$2); printf "peak RSS %.1f MB\n", $2/1000}' "$dir/analyse-time.txt"
-awk '/Elapsed \(wall clock\)/ {print "wall " $NF}' "$dir/analyse-time.txt"
+if [ ! -f "$dir/endurance-$minutes.log" ]; then
+  "$bin" simulate --scenario endurance --duration $((minutes * 60)) --pot-rate 1000 --out "$dir/endurance-$minutes" > /dev/null
+fi
+log="$dir/endurance-$minutes.log"
+ls -l "$log" | awk '{printf "log: %s, %.0f MB\n", $NF, $5 / 1e6}'
+
+median() { sort -n | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}'; }
+
+measure() { # label, then env assignments for the run
+  local label=$1; shift
+  local read=() analysed=() report=() peak=()
+  for _ in $(seq "$runs"); do
+    env "$@" /usr/bin/time -v "$bin" analyse "$log" --out "$dir/reports" > "$dir/analyse.txt" 2> "$dir/analyse-time.txt"
+    read+=("$(sed -nE 's/.*read and decoded .* in ([0-9.]+) s, analysed in ([0-9.]+) s.*/\1/p' "$dir/analyse-time.txt")")
+    analysed+=("$(sed -nE 's/.*read and decoded .* in ([0-9.]+) s, analysed in ([0-9.]+) s.*/\2/p' "$dir/analyse-time.txt")")
+    report+=("$(sed -nE 's/.*report written in ([0-9.]+) s.*/\1/p' "$dir/analyse-time.txt")")
+    peak+=("$(awk -F: '/Maximum resident set size/ {gsub(/ /, "", $2); print $2 / 1000}' "$dir/analyse-time.txt")")
+  done
+  local r a p m
+  r=$(printf '%s\n' "${read[@]}" | median)
+  a=$(printf '%s\n' "${analysed[@]}" | median)
+  p=$(printf '%s\n' "${report[@]}" | median)
+  m=$(printf '%s\n' "${peak[@]}" | median)
+  awk -v l="$label" -v r="$r" -v a="$a" -v p="$p" -v m="$m" 'BEGIN {
+    printf "%-28s read+decode %.2f s | analysis %.2f s (%.2fx ingest) | report %.2f s | peak RSS %.0f MB\n", l, r, a, a / r, p, m }'
+}
+
+measure "analysis on every core:"
+measure "analysis on one thread:" RAYON_NUM_THREADS=1

@@ -63,6 +63,50 @@ pub fn damper_force(model: &DamperModel, clicks: Clicks, velocity_m_s: f64) -> (
 }
 
 /// Per direction and both together.
+/// One damper's sample: its velocity and where its speed lies in the dyno table, found
+/// once and used for the force at the session's clicks and by the click search.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct DamperAt {
+    velocity_m_s: f64,
+    segment: Option<(usize, f64)>,
+}
+
+impl DamperAt {
+    #[inline]
+    pub(crate) fn new(model: &DamperModel, velocity_m_s: f64) -> DamperAt {
+        DamperAt {
+            velocity_m_s,
+            segment: model.segment(velocity_m_s.abs()),
+        }
+    }
+
+    pub(crate) fn velocity_m_s(&self) -> f64 {
+        self.velocity_m_s
+    }
+
+    /// `(j, t)` of [`DamperModel::segment`]; `None` beyond the table.
+    pub(crate) fn segment(&self) -> Option<(usize, f64)> {
+        self.segment
+    }
+
+    /// [`damper_force`] from the segment already found.
+    #[inline]
+    pub(crate) fn force(&self, model: &DamperModel, clicks: Clicks) -> (f64, bool) {
+        let Some((j, t)) = self.segment else {
+            return damper_force(model, clicks, self.velocity_m_s);
+        };
+        let direction = Direction::of_velocity(self.velocity_m_s);
+        match model.forces(direction, clicks.get(direction)) {
+            Some(row) => {
+                let f0 = if j > 0 { row[j - 1] } else { 0.0 };
+                let force = f0 + t * (row[j] - f0);
+                (force * self.velocity_m_s.signum(), false)
+            }
+            None => (f64::NAN, false),
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct ByDirection {
     pub compression: Option<Equivalent>,
@@ -131,10 +175,16 @@ impl BlockAccumulators {
     /// Adds a sample at analysis-clock index `index` (indices increase between calls).
     #[inline]
     pub fn add(&mut self, index: usize, force: f64, velocity: f64) {
+        self.add_in_block(index / self.block_samples, force, velocity);
+    }
+
+    /// [`Self::add`] given the sample's block (`index / block_samples`), for a caller
+    /// adding one sample to several accumulators.
+    #[inline]
+    pub fn add_in_block(&mut self, block: usize, force: f64, velocity: f64) {
         if velocity == 0.0 || !(force.is_finite() && velocity.is_finite()) {
             return;
         }
-        let block = index / self.block_samples;
         if self.current_block != Some(block) {
             self.current_block = Some(block);
             self.blocks.push([0.0; 4]);

@@ -70,64 +70,200 @@ pub struct HistogramSettings {
     pub seed: u64,
 }
 
-/// Builds the histogram of `velocities_mm_s` over the sample `runs` (index ranges of the
-/// condition, in order); NaN samples are skipped. `None` with no valid sample.
+/// The histogram of the finite values of `velocities_mm_s` over the sample `runs`
+/// (index ranges), or `None` without any. One pass bins (fine bins of 1/32 of a display
+/// bin), sums and counts per bootstrap block; the percentiles come from the fine bins,
+/// so no copy of the values is sorted.
 pub fn histogram(
     velocities_mm_s: &[f64],
     runs: &[(usize, usize)],
     s: &HistogramSettings,
 ) -> Option<Histogram> {
-    let values: Vec<f64> = runs
-        .iter()
-        .flat_map(|&(a, b)| velocities_mm_s[a..b].iter().copied())
-        .filter(|v| v.is_finite())
-        .collect();
-    if values.is_empty() {
-        return None;
-    }
-    // Bins centred on zero: k * bin for k in -K..=K, K = range / bin.
-    let half_bins = (s.range_mm_s / s.bin_mm_s).round() as i64;
-    let mut counts = vec![0u64; (2 * half_bins + 1) as usize];
-    let (mut below, mut above) = (0u64, 0u64);
-    for &v in &values {
-        let k = (v / s.bin_mm_s).round() as i64;
-        if k < -half_bins {
-            below += 1;
-        } else if k > half_bins {
-            above += 1;
-        } else {
-            counts[(k + half_bins) as usize] += 1;
+    let values = || {
+        runs.iter()
+            .flat_map(|&(a, b)| velocities_mm_s[a..b].iter().copied())
+            .filter(|v| v.is_finite())
+    };
+    // Bins centred on zero: k * bin for k in -K..=K, K = range / bin, each the half-open
+    // [(k - 1/2) bin, (k + 1/2) bin); the fine bins split each in 32.
+    let half_bins = (s.range_mm_s / s.bin_mm_s).round() as usize;
+    let fine = FineBins::new(half_bins, s.bin_mm_s);
+    let mut fine_counts = vec![0u32; fine.slots()];
+    let block = s.block_samples.max(1);
+    let mut blocks: Vec<[u32; 5]> = Vec::new();
+    let mut current = [0u32; 5];
+    let (mut n, mut sum, mut sum_sq, mut sum_cube) = (0usize, 0.0, 0.0, 0.0);
+    for &(a, b) in runs {
+        for &v in &velocities_mm_s[a..b] {
+            if !v.is_finite() {
+                continue;
+            }
+            fine_counts[fine.slot(v)] += 1;
+            current[0] += 1;
+            current[1] += u32::from(v > 0.0);
+            current[2] += u32::from(v < 0.0);
+            current[3] += u32::from(v.abs() <= s.knee_mm_s);
+            current[4] += u32::from(v.abs() > s.knee_mm_s);
+            if current[0] as usize == block {
+                blocks.push(current);
+                current = [0; 5];
+            }
+            n += 1;
+            sum += v;
+            sum_sq += v * v;
+            sum_cube += v * v * v;
         }
     }
-    let n = values.len() as f64;
-    let percent = counts.iter().map(|&c| 100.0 * c as f64 / n).collect();
+    if current[0] > 0 {
+        blocks.push(current);
+    }
+    if n == 0 {
+        return None;
+    }
+    let last = fine_counts.len() - 1;
+    let (below, above) = (fine_counts[0], fine_counts[last]);
+    let mut counts = vec![0u64; 2 * half_bins + 1];
+    for (slot, &c) in fine_counts.iter().enumerate().take(last).skip(1) {
+        counts[(slot - 1) / FineBins::PER_BIN] += u64::from(c);
+    }
+    let total = n as f64;
+    let percent = counts.iter().map(|&c| 100.0 * c as f64 / total).collect();
+    let mean = sum / total;
+    let m2 = (sum_sq / total - mean * mean).max(0.0);
+    let m3 = sum_cube / total - 3.0 * mean * sum_sq / total + 2.0 * mean.powi(3);
+    let [median, p5, p95] = fine.quantiles(&fine_counts, values, [0.5, 0.05, 0.95]);
+    let totals = blocks.iter().fold([0u64; 5], |mut acc, b| {
+        for (a, &c) in acc.iter_mut().zip(b) {
+            *a += u64::from(c);
+        }
+        acc
+    });
     Some(Histogram {
         bin_mm_s: s.bin_mm_s,
         first_centre_mm_s: -(half_bins as f64) * s.bin_mm_s,
         percent,
-        below_range_percent: 100.0 * below as f64 / n,
-        above_range_percent: 100.0 * above as f64 / n,
-        samples: values.len(),
-        duration_s: n / s.rate_hz,
+        below_range_percent: 100.0 * f64::from(below) / total,
+        above_range_percent: 100.0 * f64::from(above) / total,
+        samples: n,
+        duration_s: total / s.rate_hz,
         knee_mm_s: s.knee_mm_s,
-        shares: shares(&values, s),
-        moments: moments(&values),
+        shares: shares(&blocks, totals, s),
+        moments: Moments {
+            mean_mm_s: mean,
+            median_mm_s: median,
+            p5_mm_s: p5,
+            p95_mm_s: p95,
+            rms_mm_s: (sum_sq / total).sqrt(),
+            skew: if m2 > 0.0 { m3 / m2.powf(1.5) } else { 0.0 },
+        },
     })
 }
 
-fn moments(values: &[f64]) -> Moments {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let m2 = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-    let m3 = values.iter().map(|v| (v - mean).powi(3)).sum::<f64>() / n;
-    let mut scratch = values.to_vec();
-    Moments {
-        mean_mm_s: mean,
-        median_mm_s: select_quantile(&mut scratch, 0.5),
-        p5_mm_s: select_quantile(&mut scratch, 0.05),
-        p95_mm_s: select_quantile(&mut scratch, 0.95),
-        rms_mm_s: (values.iter().map(|v| v * v).sum::<f64>() / n).sqrt(),
-        skew: if m2 > 0.0 { m3 / m2.powf(1.5) } else { 0.0 },
+/// Fine bins: each display bin split in [`FineBins::PER_BIN`], plus one slot below the
+/// range and one above. They give the display counts and the percentiles.
+struct FineBins {
+    /// Lower edge of the range, mm/s.
+    low: f64,
+    /// Slots per mm/s.
+    scale: f64,
+    inside: usize,
+}
+
+impl FineBins {
+    const PER_BIN: usize = 32;
+
+    fn new(half_bins: usize, bin: f64) -> FineBins {
+        FineBins {
+            low: -(half_bins as f64 + 0.5) * bin,
+            scale: Self::PER_BIN as f64 / bin,
+            inside: (2 * half_bins + 1) * Self::PER_BIN,
+        }
+    }
+
+    fn slots(&self) -> usize {
+        self.inside + 2
+    }
+
+    /// Slot 0 below the range, `slots() - 1` above; monotone in `v`.
+    #[inline]
+    fn slot(&self, v: f64) -> usize {
+        let x = (v - self.low) * self.scale;
+        if x < 0.0 {
+            0
+        } else if x >= self.inside as f64 {
+            self.inside + 1
+        } else {
+            1 + x as usize
+        }
+    }
+
+    /// Quantiles (linear between order statistics, as [`select_quantile`]) from the
+    /// counts: an order statistic inside the range is placed within its fine bin as if
+    /// the bin's values were evenly spread (within 1/32 of a display bin, 0.16 mm/s by
+    /// default); one beyond the range is found exactly, by one more pass keeping the
+    /// values beyond it.
+    fn quantiles<I: Iterator<Item = f64>>(
+        &self,
+        counts: &[u32],
+        values: impl Fn() -> I,
+        qs: [f64; 3],
+    ) -> [f64; 3] {
+        let n: u64 = counts.iter().map(|&c| u64::from(c)).sum();
+        let ranks = qs.map(|q| {
+            let position = q.clamp(0.0, 1.0) * (n - 1) as f64;
+            let lo = position.floor() as u64;
+            (lo, (lo + 1).min(n - 1), position - lo as f64)
+        });
+        // The slot of a rank and the rank of the slot's first value.
+        let locate = |rank: u64| -> (usize, u64) {
+            let mut before = 0u64;
+            for (slot, &c) in counts.iter().enumerate() {
+                if rank < before + u64::from(c) {
+                    return (slot, before);
+                }
+                before += u64::from(c);
+            }
+            (counts.len() - 1, before)
+        };
+        let last = counts.len() - 1;
+        let beyond = ranks
+            .iter()
+            .flat_map(|&(lo, hi, _)| [lo, hi])
+            .any(|rank| matches!(locate(rank).0, 0) || locate(rank).0 == last);
+        // Beyond the range: the values there, sorted (rarely needed, and few).
+        let (mut below, mut above) = (Vec::new(), Vec::new());
+        if beyond {
+            for v in values() {
+                match self.slot(v) {
+                    0 => below.push(v),
+                    slot if slot == last => above.push(v),
+                    _ => {}
+                }
+            }
+            below.sort_unstable_by(f64::total_cmp);
+            above.sort_unstable_by(f64::total_cmp);
+        }
+        let width = 1.0 / self.scale;
+        let order_statistic = |rank: u64| -> f64 {
+            let (slot, first) = locate(rank);
+            let k = (rank - first) as usize;
+            match slot {
+                0 => below.get(k).copied().unwrap_or(f64::NAN),
+                slot if slot == last => above.get(k).copied().unwrap_or(f64::NAN),
+                slot => {
+                    let c = f64::from(counts[slot]);
+                    self.low + ((slot - 1) as f64 + (k as f64 + 0.5) / c) * width
+                }
+            }
+        };
+        ranks.map(|(lo, hi, fraction)| {
+            let low = order_statistic(lo);
+            if fraction > 0.0 {
+                low + (order_statistic(hi) - low) * fraction
+            } else {
+                low
+            }
+        })
     }
 }
 
@@ -170,52 +306,57 @@ impl SplitMix {
         z ^ (z >> 31)
     }
 
-    /// Uniform in `0..n` (n > 0).
+    /// Uniform in `0..n` (n > 0), by a widening multiply rather than a division (the
+    /// bootstraps draw millions; the bias is below n / 2^64).
+    #[inline]
     pub fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
+        ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
     }
 }
 
-/// Moving-block bootstrap interval of the mean of an indicator, from its prefix sums:
-/// blocks keep the serial correlation of a damper trace, so the interval is honest about
-/// a few seconds of data.
-fn block_bootstrap(prefix: &[u64], s: &HistogramSettings, rng: &mut SplitMix) -> (f64, f64) {
-    let n = prefix.len() - 1;
-    let block = s.block_samples.clamp(1, n);
-    let blocks = n.div_ceil(block);
-    let mut means: Vec<f64> = (0..s.bootstrap_resamples)
-        .map(|_| {
-            let mut total = 0u64;
-            for _ in 0..blocks {
-                let start = rng.below(n - block + 1);
-                total += prefix[start + block] - prefix[start];
-            }
-            100.0 * total as f64 / (blocks * block) as f64
-        })
-        .collect();
-    means.sort_by(f64::total_cmp);
-    let tail = (1.0 - s.confidence) / 2.0;
-    (quantile(&means, tail), quantile(&means, 1.0 - tail))
-}
-
-fn shares(values: &[f64], s: &HistogramSettings) -> Shares {
+/// The four shares with their block-bootstrap intervals: the blocks (of
+/// `block_samples` consecutive values, the last one shorter) drawn with replacement
+/// `bootstrap_resamples` times, each draw giving all four shares at once.
+fn shares(blocks: &[[u32; 5]], totals: [u64; 5], s: &HistogramSettings) -> Shares {
     let mut rng = SplitMix(s.seed);
-    let mut share = |indicator: &dyn Fn(f64) -> bool| -> Share {
-        let mut prefix = Vec::with_capacity(values.len() + 1);
-        prefix.push(0u64);
-        for &v in values {
-            let last = *prefix.last().unwrap_or(&0);
-            prefix.push(last + u64::from(indicator(v)));
+    let mut draws: [Vec<f64>; 4] = Default::default();
+    if blocks.len() > 1 {
+        for _ in 0..s.bootstrap_resamples {
+            let mut sums = [0u64; 5];
+            for _ in 0..blocks.len() {
+                let block = &blocks[rng.below(blocks.len())];
+                for (sum, &c) in sums.iter_mut().zip(block) {
+                    *sum += u64::from(c);
+                }
+            }
+            for (k, draw) in draws.iter_mut().enumerate() {
+                draw.push(100.0 * sums[k + 1] as f64 / sums[0].max(1) as f64);
+            }
         }
-        let percent = 100.0 * prefix[values.len()] as f64 / values.len() as f64;
-        let (low, high) = block_bootstrap(&prefix, s, &mut rng);
-        Share { percent, low, high }
-    };
+    }
+    let tail = (1.0 - s.confidence) / 2.0;
+    let [compression, rebound, low_speed, high_speed] = [0, 1, 2, 3].map(|k| {
+        let percent = 100.0 * totals[k + 1] as f64 / totals[0].max(1) as f64;
+        let draw = &mut draws[k];
+        if draw.is_empty() {
+            return Share {
+                percent,
+                low: percent,
+                high: percent,
+            };
+        }
+        draw.sort_by(f64::total_cmp);
+        Share {
+            percent,
+            low: quantile(draw, tail),
+            high: quantile(draw, 1.0 - tail),
+        }
+    });
     Shares {
-        compression: share(&|v| v > 0.0),
-        rebound: share(&|v| v < 0.0),
-        low_speed: share(&|v| v.abs() <= s.knee_mm_s),
-        high_speed: share(&|v| v.abs() > s.knee_mm_s),
+        compression,
+        rebound,
+        low_speed,
+        high_speed,
     }
 }
 
@@ -302,6 +443,31 @@ mod tests {
             width(&short),
             width(&long)
         );
+    }
+
+    #[test]
+    fn percentiles_are_within_a_fine_bin_and_exact_beyond_the_range() {
+        // A permutation of -150..250 mm/s in steps of 0.02.
+        let v: Vec<f64> = (0..20_001)
+            .map(|i| ((i * 7919) % 20_001) as f64 * 0.02 - 150.0)
+            .collect();
+        let h = histogram(&v, &[(0, v.len())], &settings(1000.0)).unwrap();
+        let mut copy = v.clone();
+        for (q, got) in [
+            (0.5, h.moments.median_mm_s),
+            (0.05, h.moments.p5_mm_s),
+            (0.95, h.moments.p95_mm_s),
+        ] {
+            let want = select_quantile(&mut copy, q);
+            assert!((got - want).abs() <= 5.0 / 32.0, "{q}: {got} vs {want}");
+        }
+        assert!((h.moments.median_mm_s - 50.0).abs() < 0.1);
+        // 9 % of the samples beyond the range: p95 lies among them and is exact.
+        let mut tail: Vec<f64> = (0..1000).map(|i| i as f64 * 0.1).collect();
+        tail.extend((0..100).map(|i| 300.0 + i as f64));
+        let h = histogram(&tail, &[(0, tail.len())], &settings(1000.0)).unwrap();
+        assert_eq!(h.moments.p95_mm_s, select_quantile(&mut tail.clone(), 0.95));
+        assert!((h.moments.p95_mm_s - 344.05).abs() < 1e-9);
     }
 
     #[test]

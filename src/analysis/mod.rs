@@ -14,10 +14,11 @@ use crate::vehicle::damper::Clicks;
 use crate::vehicle::design::Design;
 use crate::vehicle::{AxleId, Vehicle, Verdict};
 use effective::{
-    damper_force, BlockAccumulators, ByDirection, DirectionAccumulators, DirectionIntervals,
+    BlockAccumulators, ByDirection, DamperAt, DirectionAccumulators, DirectionIntervals,
 };
 use histogram::{Histogram, HistogramSettings};
 use identify::{FitSettings, RollIdentification};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -158,6 +159,9 @@ pub enum AnalysisError {
     NoLateral,
 }
 
+/// Sample index ranges `start..end`.
+type Runs = Vec<(usize, usize)>;
+
 fn condition_runs(
     segments: &[Segment],
     condition: Option<Condition>,
@@ -236,15 +240,21 @@ fn summarise(
     vehicle: &Vehicle,
     design: &Design,
 ) -> Result<Summary, AnalysisError> {
-    let lateral = ch.lateral_m_s2.as_deref().ok_or(AnalysisError::NoLateral)?;
-    let driver = conditions::Driver {
-        longitudinal_m_s2: ch.longitudinal_m_s2.as_deref(),
-        brake_bar: ch.brake_bar.as_deref(),
-        speed_kmh: ch.speed_kmh.as_deref(),
-        steering_deg: ch.steering_deg.as_deref(),
-    };
-    let labels = conditions::classify(lateral, driver, ch.rate_hz, &vehicle.analysis.conditions);
-    let segments = conditions::segments(&labels);
+    let lateral = ch
+        .slow
+        .lateral_m_s2
+        .as_deref()
+        .ok_or(AnalysisError::NoLateral)?;
+    // Conditions are labelled on the slow clock; their runs on the analysis clock.
+    let slow_segments = conditions::segments(&ch.slow.labels);
+    let segments: Vec<Segment> = slow_segments
+        .iter()
+        .map(|s| Segment {
+            start: ch.slow_block(s.start).0,
+            end: ch.slow_block(s.end - 1).1,
+            condition: s.condition,
+        })
+        .collect();
     let mut warnings: Vec<String> = ch
         .quality
         .iter()
@@ -298,43 +308,42 @@ fn summarise(
             h.damper_velocity_mm_s.as_slice(),
         )
     }));
-    let mut histograms = Vec::new();
-    for (k, (name, condition)) in condition_list.iter().enumerate() {
-        let runs = condition_runs(&segments, *condition, ch.len);
-        for (d, (damper, velocities)) in dampers.iter().enumerate() {
-            if let Some(histogram) =
-                histogram::histogram(velocities, &runs, &settings(1 + (k * 16 + d) as u64))
-            {
-                histograms.push(DamperHistogram {
-                    damper: damper.clone(),
-                    condition: name.clone(),
-                    histogram,
-                });
-            }
-        }
-    }
-    let effective: Vec<ConditionEffective> = condition_list
+    // The histograms, the effective damping and the click tables read the channels
+    // independently: they run on every core (rayon), each task in one pass.
+    let jobs: Vec<(usize, usize, Runs)> = condition_list
         .iter()
         .enumerate()
-        .map(|(k, (name, condition))| {
-            effective_for(
-                ch,
-                vehicle,
-                design,
-                name,
-                &condition_runs(&segments, *condition, ch.len),
-                1 + k as u64,
-            )
+        .flat_map(|(k, (_, condition))| {
+            let runs = condition_runs(&segments, *condition, ch.len);
+            (0..dampers.len()).map(move |d| (k, d, runs.clone()))
         })
         .collect();
-
-    // Roll from motion: slalom when there is enough of it, else every transient.
-    let slalom_runs = condition_runs(&segments, Some(Condition::Slalom), ch.len);
-    let slalom_s: f64 = slalom_runs.iter().map(|(a, b)| (b - a) as f64).sum::<f64>() / ch.rate_hz;
+    let (histograms, (effective, tables)) = rayon::join(
+        || -> Vec<DamperHistogram> {
+            jobs.par_iter()
+                .filter_map(|(k, d, runs)| {
+                    let (damper, velocities) = &dampers[*d];
+                    let histogram =
+                        histogram::histogram(velocities, runs, &settings(1 + (k * 16 + d) as u64))?;
+                    Some(DamperHistogram {
+                        damper: damper.clone(),
+                        condition: condition_list[*k].0.clone(),
+                        histogram,
+                    })
+                })
+                .collect()
+        },
+        || effective_by_condition(ch, vehicle, design, &condition_list, &segments),
+    );
+    // Roll from motion (on the slow clock): slalom when there is enough of it, else
+    // every transient.
+    let slalom_runs = condition_runs(&slow_segments, Some(Condition::Slalom), ch.slow.len);
+    let slalom_s: f64 =
+        slalom_runs.iter().map(|(a, b)| (b - a) as f64).sum::<f64>() / ch.slow.rate_hz;
     let (fit_runs, fit_source) = if slalom_s >= 5.0 {
         (slalom_runs, "slalom")
     } else {
-        let runs: Vec<(usize, usize)> = segments
+        let runs: Vec<(usize, usize)> = slow_segments
             .iter()
             .filter(|s| {
                 matches!(
@@ -351,26 +360,28 @@ fn summarise(
     };
     let mut identification = BTreeMap::new();
     let mut roll_gradient = BTreeMap::new();
-    for modes in &ch.modes {
-        let name = modes.axle.as_str();
+    let apex = condition_runs(&slow_segments, Some(Condition::Apex), ch.slow.len);
+    for axle in [AxleId::Front, AxleId::Rear] {
+        let name = axle.as_str();
+        let roll_deg = ch.slow.roll_deg(axle);
         identification.insert(
             name,
             identify::identify_roll(
-                &modes.roll_deg,
+                roll_deg,
                 lateral,
                 &fit_runs,
                 fit_source,
-                &FitSettings::new(ch.rate_hz),
+                &FitSettings::new(ch.slow.rate_hz),
             ),
         );
-        let apex = condition_runs(&segments, Some(Condition::Apex), ch.len);
-        let gradient = identify::steady_gradient(&modes.roll_deg, lateral, &apex).map(
-            |(deg_per_g, samples)| RollGradient {
-                deg_per_g,
-                samples,
-                source: "apex (steady cornering)",
-            },
-        );
+        let gradient =
+            identify::steady_gradient(roll_deg, lateral, &apex).map(|(deg_per_g, samples)| {
+                RollGradient {
+                    deg_per_g,
+                    samples,
+                    source: "apex (steady cornering)",
+                }
+            });
         if gradient.is_none() {
             warnings.push(format!(
                 "{name}: no steady cornering (apex) above 0.3 g; no measured roll gradient"
@@ -399,7 +410,13 @@ fn summarise(
                 .any(|c| !c.damper_velocity_mm_s[i].is_finite())
         })
         .count();
-    let unlabelled_samples = labels.iter().filter(|l| l.is_none()).count();
+    let unlabelled_samples = (0..ch.slow.len)
+        .filter(|&j| ch.slow.labels.get(j).is_none_or(Option::is_none))
+        .map(|j| {
+            let (a, b) = ch.slow_block(j);
+            b - a
+        })
+        .sum();
     let targets = Targets {
         damping_ratio_min: vehicle.targets.damping_ratio_min,
         damping_ratio_max: vehicle.targets.damping_ratio_max,
@@ -416,14 +433,10 @@ fn summarise(
             },
         );
     }
-    let all_runs = [(0, ch.len)];
-    let suggestions: Vec<suggest::Suggestion> = [AxleId::Front, AxleId::Rear]
-        .into_iter()
-        .filter_map(|id| Some((id, *clicks.get(id.as_str())?)))
-        .flat_map(|(id, current)| {
-            let table = suggest::AxleClickTable::build(ch, vehicle, design, id, &all_runs);
-            suggest::suggest(&table, vehicle, current)
-        })
+    let suggestions: Vec<suggest::Suggestion> = tables
+        .iter()
+        .filter_map(|table| Some((table, *clicks.get(table.axle.as_str())?)))
+        .flat_map(|(table, current)| suggest::suggest(table, vehicle, current))
         .collect();
     Ok(Summary {
         schema: SCHEMA,
@@ -449,7 +462,7 @@ fn summarise(
             unlabelled_samples,
         },
         conditions: Conditions {
-            source: condition_source(ch),
+            source: ch.slow.condition_source.clone(),
             segments: segments_out,
             durations_s,
         },
@@ -462,21 +475,6 @@ fn summarise(
         suggestions,
         warnings,
     })
-}
-
-fn condition_source(ch: &Channels) -> String {
-    let mut used = vec!["lateral acceleration"];
-    for (present, name) in [
-        (ch.longitudinal_m_s2.is_some(), "longitudinal acceleration"),
-        (ch.brake_bar.is_some(), "brake pressure"),
-        (ch.speed_kmh.is_some(), "speed"),
-        (ch.steering_deg.is_some(), "steering"),
-    ] {
-        if present {
-            used.push(name);
-        }
-    }
-    used.join(", ")
 }
 
 /// One analysis-clock sample of an axle as the mode formulas see it (m/s, rad/s).
@@ -510,7 +508,6 @@ pub(crate) fn axle_samples(
     mut f: impl FnMut(&AxleSample),
 ) {
     let axle = vehicle.axle(id);
-    let mr = axle.corner.damper_motion_ratio.static_ratio();
     let track = axle.track_m;
     let (l, r) = ch.axle_corners(id);
     let heave = ch.heave.iter().find(|h| h.axle == id);
@@ -524,11 +521,8 @@ pub(crate) fn axle_samples(
             if !(vl.is_finite() && vr.is_finite()) {
                 continue;
             }
-            let (vwl, vwr) = (
-                l.wheel_velocity_mm_s[i] * 1e-3,
-                r.wheel_velocity_mm_s[i] * 1e-3,
-            );
-            let ratio = |vw: f64, vd: f64| if vd != 0.0 { vw / vd } else { mr };
+            let (mr_l, mr_r) = (l.motion_ratio_at(i), r.motion_ratio_at(i));
+            let (vwl, vwr) = (vl * mr_l, vr * mr_r);
             let heave_damper_m_s = if has_heave_damper {
                 heave
                     .map(|series| series.damper_velocity_mm_s[i] * 1e-3)
@@ -540,8 +534,8 @@ pub(crate) fn axle_samples(
                 index: i,
                 damper_left_m_s: vl,
                 damper_right_m_s: vr,
-                motion_ratio_left: ratio(vwl, vl),
-                motion_ratio_right: ratio(vwr, vr),
+                motion_ratio_left: mr_l,
+                motion_ratio_right: mr_r,
                 roll_rate_rad_s: (vwl - vwr) / track,
                 heave_velocity_m_s: 0.5 * (vwl + vwr),
                 heave_damper_m_s,
@@ -551,100 +545,212 @@ pub(crate) fn axle_samples(
     }
 }
 
-fn effective_for(
+/// What one axle gives one condition.
+struct EffectiveParts {
+    corners: [(&'static str, ByDirection); 2],
+    heave_damper: Option<ByDirection>,
+    modes: ModeEffective,
+}
+
+/// The accumulators of one axle for one condition.
+struct AxleAccumulators {
+    left: DirectionAccumulators,
+    right: DirectionAccumulators,
+    heave_damper: DirectionAccumulators,
+    heave: DirectionAccumulators,
+    roll: DirectionAccumulators,
+    heave_blocks: BlockAccumulators,
+    roll_blocks: BlockAccumulators,
+}
+
+/// Effective damping for every condition of `conditions` (`None`: all samples), in one
+/// pass over each axle's samples: a sample adds to `all` and to its own condition, and
+/// to the axle's click table (of all samples), returned beside.
+fn effective_by_condition(
     ch: &Channels,
     vehicle: &Vehicle,
     design: &Design,
-    name: &str,
-    runs: &[(usize, usize)],
-    seed: u64,
-) -> ConditionEffective {
-    let samples: usize = runs.iter().map(|(a, b)| b - a).sum();
+    conditions: &[(String, Option<Condition>)],
+    segments: &[Segment],
+) -> (Vec<ConditionEffective>, Vec<suggest::AxleClickTable>) {
     let block_samples = ((vehicle.analysis.bootstrap_block_s * ch.rate_hz).round() as usize).max(1);
-    let mut corners = BTreeMap::new();
-    let mut heave_dampers = BTreeMap::new();
-    let mut axles = BTreeMap::new();
-    for (id, axle_design) in design.axles.iter() {
-        let axle = vehicle.axle(id);
-        let cc = axle_design.critical_damping_ns_per_m;
-        let mr = axle.corner.damper_motion_ratio.static_ratio();
-        let track = axle.track_m;
-        let (l, r) = ch.axle_corners(id);
-        let heave = ch.heave.iter().find(|h| h.axle == id);
-        let heave_damper = axle.heave_damper.as_ref();
-        let mut acc_l = DirectionAccumulators::default();
-        let mut acc_r = DirectionAccumulators::default();
-        let mut acc_3 = DirectionAccumulators::default();
-        let mut acc_heave = DirectionAccumulators::default();
-        let mut acc_roll = DirectionAccumulators::default();
-        let mut blocks_heave = BlockAccumulators::new(block_samples);
-        let mut blocks_roll = BlockAccumulators::new(block_samples);
-        axle_samples(ch, vehicle, id, runs, |s| {
-            let (vl, vr) = (s.damper_left_m_s, s.damper_right_m_s);
-            let (fl, out_l) = damper_force(&axle.corner.damper, axle.corner.clicks, vl);
-            let (fr, out_r) = damper_force(&axle.corner.damper, axle.corner.clicks, vr);
-            acc_l.add(fl, vl, out_l);
-            acc_r.add(fr, vr, out_r);
-            let (mr_l, mr_r) = (s.motion_ratio_left, s.motion_ratio_right);
-            // Roll: the heave damper does not move in pure roll and is not part of it.
-            let moment = (fl / mr_l - fr / mr_r) * track / 2.0;
-            acc_roll.add(moment, s.roll_rate_rad_s, out_l || out_r);
-            blocks_roll.add(s.index, moment, s.roll_rate_rad_s);
-            // Heave: with the heave damper's force at the wheel (F3/MR3) where fitted;
-            // a sample without a valid heave pot cannot give the heave mode.
-            if !s.heave_valid {
-                return;
+    // Slot of each condition in `conditions` (`all` is the slot of `None`).
+    let slot_of = |c: Option<Condition>| conditions.iter().position(|(_, k)| *k == c);
+    let all_slot = slot_of(None);
+    let mut slots = [None; Condition::ALL.len()];
+    for c in Condition::ALL {
+        slots[c as usize] = slot_of(Some(c));
+    }
+    // The slot of each slow sample's condition (a shift-free lookup per sample below).
+    let factor = ch.slow.factor;
+    let sample_slot: Vec<Option<usize>> = (0..ch.len.div_ceil(factor))
+        .map(|j| {
+            ch.slow
+                .labels
+                .get(j)
+                .copied()
+                .flatten()
+                .and_then(|c| slots[c as usize])
+        })
+        .collect();
+    let mut out: Vec<ConditionEffective> = conditions
+        .iter()
+        .map(|(name, condition)| ConditionEffective {
+            condition: name.clone(),
+            duration_s: condition_runs(segments, *condition, ch.len)
+                .iter()
+                .map(|(a, b)| b - a)
+                .sum::<usize>() as f64
+                / ch.rate_hz,
+            corners: BTreeMap::new(),
+            heave_dampers: BTreeMap::new(),
+            axles: BTreeMap::new(),
+        })
+        .collect();
+    let axles = design.axles.iter();
+    let per_axle: Vec<(Vec<(AxleId, EffectiveParts)>, suggest::AxleClickTable)> = axles
+        .par_iter()
+        .map(|&(id, axle_design)| {
+            let axle = vehicle.axle(id);
+            let cc = axle_design.critical_damping_ns_per_m;
+            let mr = axle.corner.damper_motion_ratio.static_ratio();
+            let track = axle.track_m;
+            let (l, r) = ch.axle_corners(id);
+            let heave = ch.heave.iter().find(|h| h.axle == id);
+            let heave_damper = axle.heave_damper.as_ref();
+            let mut acc: Vec<AxleAccumulators> = conditions
+                .iter()
+                .map(|_| AxleAccumulators {
+                    left: DirectionAccumulators::default(),
+                    right: DirectionAccumulators::default(),
+                    heave_damper: DirectionAccumulators::default(),
+                    heave: DirectionAccumulators::default(),
+                    roll: DirectionAccumulators::default(),
+                    heave_blocks: BlockAccumulators::new(block_samples),
+                    roll_blocks: BlockAccumulators::new(block_samples),
+                })
+                .collect();
+            // The click search's table (of all samples) fills in the same pass.
+            let mut table = suggest::AxleClickTable::new(ch, vehicle, design, id);
+            let corner_model = axle.corner.damper.as_ref();
+            let (mut block, mut block_end) = (0, 0);
+            axle_samples(ch, vehicle, id, &[(0, ch.len)], |s| {
+                let (vl, vr) = (s.damper_left_m_s, s.damper_right_m_s);
+                let (at_l, at_r) = (
+                    DamperAt::new(corner_model, vl),
+                    DamperAt::new(corner_model, vr),
+                );
+                let (fl, out_l) = at_l.force(corner_model, axle.corner.clicks);
+                let (fr, out_r) = at_r.force(corner_model, axle.corner.clicks);
+                let (mr_l, mr_r) = (s.motion_ratio_left, s.motion_ratio_right);
+                // Roll: the heave damper does not move in pure roll and is not part of it.
+                let moment = (fl / mr_l - fr / mr_r) * track / 2.0;
+                // Heave: with the heave damper's force at the wheel (F3/MR3) where fitted;
+                // a sample without a valid heave pot cannot give the heave mode.
+                let (mut third, mut at_3) = (None, None);
+                if let (Some(hd), Some(v3)) = (heave_damper, s.heave_damper_m_s) {
+                    let at = DamperAt::new(&hd.damper, v3);
+                    let (f3, outside) = at.force(&hd.damper, hd.clicks);
+                    third = Some((f3, v3, outside, f3 / hd.motion_ratio.static_ratio()));
+                    at_3 = Some(at);
+                }
+                let with_third = table.with_heave_damper;
+                table.add(s, &at_l, &at_r, at_3.as_ref().filter(|_| with_third));
+                let own = sample_slot[s.index / factor];
+                // The bootstrap block, divided out only when the index leaves it.
+                if s.index >= block_end {
+                    block = s.index / block_samples;
+                    block_end = (block + 1) * block_samples;
+                }
+                for slot in [all_slot, own.filter(|&k| Some(k) != all_slot)]
+                    .into_iter()
+                    .flatten()
+                {
+                    let a = &mut acc[slot];
+                    a.left.add(fl, vl, out_l);
+                    a.right.add(fr, vr, out_r);
+                    a.roll.add(moment, s.roll_rate_rad_s, out_l || out_r);
+                    a.roll_blocks.add_in_block(block, moment, s.roll_rate_rad_s);
+                    if !s.heave_valid {
+                        continue;
+                    }
+                    let (mut f3_wheel, mut out_3) = (0.0, false);
+                    if let Some((f3, v3, outside, at_wheel)) = third {
+                        a.heave_damper.add(f3, v3, outside);
+                        f3_wheel = at_wheel;
+                        out_3 = outside;
+                    }
+                    let force = fl / mr_l + fr / mr_r + f3_wheel;
+                    a.heave
+                        .add(force, s.heave_velocity_m_s, out_l || out_r || out_3);
+                    a.heave_blocks
+                        .add_in_block(block, force, s.heave_velocity_m_s);
+                }
+            });
+            let corner_critical = mr * mr * cc;
+            let confidence = vehicle.analysis.confidence;
+            let resamples = vehicle.analysis.bootstrap_resamples;
+            let roll_critical = axle_design.critical_roll_damping_nms_per_rad;
+            let parts = acc
+                .iter()
+                .enumerate()
+                .map(|(k, a)| {
+                    let axle_seed = (1 + k as u64).wrapping_mul(4) + id as u64 * 2;
+                    let heave_damper_ratio = heave_damper.filter(|_| heave.is_some()).map(|hd| {
+                        let mr3 = hd.motion_ratio.static_ratio();
+                        a.heave_damper.finish(mr3 * mr3 * cc)
+                    });
+                    (
+                        id,
+                        EffectiveParts {
+                            corners: [
+                                (l.name, a.left.finish(corner_critical)),
+                                (r.name, a.right.finish(corner_critical)),
+                            ],
+                            heave_damper: heave_damper_ratio,
+                            modes: ModeEffective {
+                                heave: a.heave.finish(2.0 * cc),
+                                roll: a.roll.finish(roll_critical),
+                                heave_critical: 2.0 * cc,
+                                roll_critical,
+                                roll_motion_ratio: mr,
+                                roll_motion_ratio_source: "corner damper motion ratio (physical)",
+                                intervals: ModeIntervals {
+                                    heave: a.heave_blocks.zeta_intervals(
+                                        2.0 * cc,
+                                        resamples,
+                                        confidence,
+                                        axle_seed,
+                                    ),
+                                    roll: a.roll_blocks.zeta_intervals(
+                                        roll_critical,
+                                        resamples,
+                                        confidence,
+                                        axle_seed + 1,
+                                    ),
+                                },
+                            },
+                        },
+                    )
+                })
+                .collect();
+            (parts, table)
+        })
+        .collect();
+    let mut tables = Vec::new();
+    for (parts, table) in per_axle {
+        tables.push(table);
+        for (effective, (id, part)) in out.iter_mut().zip(parts) {
+            for (name, ratio) in part.corners {
+                effective.corners.insert(name, ratio);
             }
-            let (mut f3_wheel, mut out_3) = (0.0, false);
-            if let (Some(hd), Some(v3)) = (heave_damper, s.heave_damper_m_s) {
-                let (f3, outside) = damper_force(&hd.damper, hd.clicks, v3);
-                acc_3.add(f3, v3, outside);
-                f3_wheel = f3 / hd.motion_ratio.static_ratio();
-                out_3 = outside;
+            if let Some(ratio) = part.heave_damper {
+                effective.heave_dampers.insert(id.as_str(), ratio);
             }
-            let force = fl / mr_l + fr / mr_r + f3_wheel;
-            acc_heave.add(force, s.heave_velocity_m_s, out_l || out_r || out_3);
-            blocks_heave.add(s.index, force, s.heave_velocity_m_s);
-        });
-        let corner_critical = mr * mr * cc;
-        corners.insert(l.name, acc_l.finish(corner_critical));
-        corners.insert(r.name, acc_r.finish(corner_critical));
-        if let Some(hd) = heave_damper.filter(|_| heave.is_some()) {
-            let mr3 = hd.motion_ratio.static_ratio();
-            heave_dampers.insert(id.as_str(), acc_3.finish(mr3 * mr3 * cc));
+            effective.axles.insert(id.as_str(), part.modes);
         }
-        let confidence = vehicle.analysis.confidence;
-        let resamples = vehicle.analysis.bootstrap_resamples;
-        let roll_critical = axle_design.critical_roll_damping_nms_per_rad;
-        let axle_seed = seed.wrapping_mul(4) + id as u64 * 2;
-        axles.insert(
-            id.as_str(),
-            ModeEffective {
-                heave: acc_heave.finish(2.0 * cc),
-                roll: acc_roll.finish(roll_critical),
-                heave_critical: 2.0 * cc,
-                roll_critical,
-                roll_motion_ratio: mr,
-                roll_motion_ratio_source: "corner damper motion ratio (physical)",
-                intervals: ModeIntervals {
-                    heave: blocks_heave.zeta_intervals(2.0 * cc, resamples, confidence, axle_seed),
-                    roll: blocks_roll.zeta_intervals(
-                        roll_critical,
-                        resamples,
-                        confidence,
-                        axle_seed + 1,
-                    ),
-                },
-            },
-        );
     }
-    ConditionEffective {
-        condition: name.to_owned(),
-        duration_s: samples as f64 / ch.rate_hz,
-        corners,
-        heave_dampers,
-        axles,
-    }
+    (out, tables)
 }
 
 fn verdict_line(vehicle: &Vehicle, figure: String, value: f64) -> VerdictLine {

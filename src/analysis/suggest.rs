@@ -9,32 +9,43 @@
 //! setpoint's share of `sum(F v)`. Any click combination is then a sum of four table
 //! entries, and the whole click range is searched without another pass.
 
-use super::{axle_samples, AxleClicks};
+use super::effective::DamperAt;
+use super::{axle_samples, AxleClicks, AxleSample};
 use crate::signals::Channels;
 use crate::vehicle::damper::{Clicks, DamperModel, Direction};
 use crate::vehicle::design::Design;
 use crate::vehicle::{AxleId, Targets, Vehicle, Verdict};
 use serde::Serialize;
 
-/// Per setpoint of one damper and one direction: the setpoint's part of `sum(F v)`.
+/// One damper and one direction: `sum(F v)`'s part, kept as weights on the dyno table's
+/// force points. Force is linear in the forces at the two points around the speed (or
+/// the origin), so `sum(F w)` over the samples is `sum_j F_j W_j` for every setpoint's
+/// row `F`: one table search per sample serves every setpoint. Samples beyond the table
+/// are summed per setpoint (the extended last segment is clamped at zero force).
 #[derive(Clone, Debug, Default)]
 struct SetpointSums {
     setpoints: Vec<u32>,
-    sums: Vec<f64>,
+    /// `W_j` per tabulated velocity.
+    weights: Vec<f64>,
+    /// Per setpoint, the part of samples beyond the table.
+    beyond: Vec<f64>,
 }
 
 impl SetpointSums {
     fn new(model: &DamperModel, direction: Direction) -> SetpointSums {
         let setpoints: Vec<u32> = model.setpoints(direction).collect();
         SetpointSums {
-            sums: vec![0.0; setpoints.len()],
+            weights: vec![0.0; model.velocities_m_s().len()],
+            beyond: vec![0.0; setpoints.len()],
             setpoints,
         }
     }
 
-    fn get(&self, setpoint: u32) -> Option<f64> {
+    fn get(&self, model: &DamperModel, direction: Direction, setpoint: u32) -> Option<f64> {
         let k = self.setpoints.iter().position(|&p| p == setpoint)?;
-        Some(self.sums[k])
+        let row = model.forces(direction, setpoint)?;
+        let inside: f64 = row.iter().zip(&self.weights).map(|(f, w)| f * w).sum();
+        Some(inside + self.beyond[k])
     }
 }
 
@@ -65,14 +76,21 @@ impl ModeBucket {
 
     /// `sum(F v) / sum(v^2)` at the clicks; `None` without motion or for a setpoint
     /// outside the table.
-    fn coefficient(&self, corner: Clicks, heave: Option<Clicks>) -> Option<f64> {
+    fn coefficient(
+        &self,
+        models: (&DamperModel, Option<&DamperModel>),
+        corner: Clicks,
+        heave: Option<Clicks>,
+    ) -> Option<f64> {
         if self.velocity_squared <= 0.0 {
             return None;
         }
-        let mut sum =
-            self.corner[0].get(corner.compression)? + self.corner[1].get(corner.rebound)?;
-        if let Some(h) = heave {
-            sum += self.heave[0].get(h.compression)? + self.heave[1].get(h.rebound)?;
+        let (c, r) = (Direction::Compression, Direction::Rebound);
+        let mut sum = self.corner[0].get(models.0, c, corner.compression)?
+            + self.corner[1].get(models.0, r, corner.rebound)?;
+        if let (Some(h), Some(model)) = (heave, models.1) {
+            sum += self.heave[0].get(model, c, h.compression)?
+                + self.heave[1].get(model, r, h.rebound)?;
         }
         Some(sum / self.velocity_squared)
     }
@@ -82,15 +100,27 @@ fn direction_index(velocity: f64) -> usize {
     usize::from(Direction::of_velocity(velocity) == Direction::Rebound)
 }
 
-/// Adds one damper moving at `velocity_m_s` whose force enters the mode sum with
-/// `weight` (`F * weight` is its part of `F_mode * v_mode`), for every setpoint.
-fn add_damper(sums: &mut [SetpointSums; 2], model: &DamperModel, velocity_m_s: f64, weight: f64) {
+/// Adds one damper sample whose force enters the mode sum with `weight` (`F * weight`
+/// is its part of `F_mode * v_mode`), for every setpoint.
+fn add_damper(sums: &mut [SetpointSums; 2], model: &DamperModel, at: &DamperAt, weight: f64) {
+    let velocity_m_s = at.velocity_m_s();
     let d = direction_index(velocity_m_s);
-    let direction = Direction::BOTH[d];
     let slot = &mut sums[d];
-    for (setpoint, sum) in slot.setpoints.iter().zip(slot.sums.iter_mut()) {
-        if let Some(lookup) = model.force(direction, *setpoint, velocity_m_s.abs()) {
-            *sum += lookup.force_n * velocity_m_s.signum() * weight;
+    let w = velocity_m_s.signum() * weight;
+    match at.segment() {
+        Some((j, t)) => {
+            if j > 0 {
+                slot.weights[j - 1] += (1.0 - t) * w;
+            }
+            slot.weights[j] += t * w;
+        }
+        None => {
+            let direction = Direction::BOTH[d];
+            for (setpoint, sum) in slot.setpoints.iter().zip(slot.beyond.iter_mut()) {
+                if let Some(lookup) = model.force(direction, *setpoint, velocity_m_s.abs()) {
+                    *sum += lookup.force_n * w;
+                }
+            }
         }
     }
 }
@@ -99,6 +129,8 @@ fn add_damper(sums: &mut [SetpointSums; 2], model: &DamperModel, velocity_m_s: f
 #[derive(Clone, Debug)]
 pub struct AxleClickTable {
     pub axle: AxleId,
+    corner_model: std::sync::Arc<DamperModel>,
+    heave_model: Option<std::sync::Arc<DamperModel>>,
     /// [compression, rebound] of the heave mode and of the roll mode.
     heave: [ModeBucket; 2],
     roll: [ModeBucket; 2],
@@ -106,6 +138,8 @@ pub struct AxleClickTable {
     pub roll_critical: f64,
     /// Whether the heave damper's clicks take part (fitted and its pot logged).
     pub with_heave_damper: bool,
+    half_track: f64,
+    heave_damper_ratio: Option<f64>,
 }
 
 /// The four ratios of an axle at one click choice.
@@ -143,6 +177,33 @@ impl AxleRatios {
 }
 
 impl AxleClickTable {
+    /// An empty table for an axle.
+    pub fn new(ch: &Channels, vehicle: &Vehicle, design: &Design, id: AxleId) -> AxleClickTable {
+        let axle = vehicle.axle(id);
+        let corner_model = &axle.corner.damper;
+        let with_heave_damper =
+            axle.heave_damper.is_some() && ch.heave.iter().any(|h| h.axle == id);
+        let heave_damper = axle.heave_damper.as_ref().filter(|_| with_heave_damper);
+        let heave_model = heave_damper.map(|h| h.damper.as_ref());
+        let bucket = || ModeBucket::new(corner_model, heave_model);
+        let axle_design = match id {
+            AxleId::Front => &design.axles.front,
+            AxleId::Rear => &design.axles.rear,
+        };
+        AxleClickTable {
+            axle: id,
+            corner_model: corner_model.clone(),
+            heave_model: heave_damper.map(|h| h.damper.clone()),
+            heave: [bucket(), bucket()],
+            roll: [bucket(), bucket()],
+            heave_critical: 2.0 * axle_design.critical_damping_ns_per_m,
+            roll_critical: axle_design.critical_roll_damping_nms_per_rad,
+            with_heave_damper,
+            half_track: axle.track_m / 2.0,
+            heave_damper_ratio: heave_damper.map(|h| h.motion_ratio.static_ratio()),
+        }
+    }
+
     /// One pass over `runs` of the axle's samples.
     pub fn build(
         ch: &Channels,
@@ -151,69 +212,76 @@ impl AxleClickTable {
         id: AxleId,
         runs: &[(usize, usize)],
     ) -> AxleClickTable {
-        let axle = vehicle.axle(id);
-        let corner_model = &axle.corner.damper;
-        let with_heave_damper =
-            axle.heave_damper.is_some() && ch.heave.iter().any(|h| h.axle == id);
-        let heave_damper = axle.heave_damper.as_ref().filter(|_| with_heave_damper);
-        let heave_model = heave_damper.map(|h| h.damper.as_ref());
-        let bucket = || ModeBucket::new(corner_model, heave_model);
-        let mut heave = [bucket(), bucket()];
-        let mut roll = [bucket(), bucket()];
-        let half_track = axle.track_m / 2.0;
+        let mut table = AxleClickTable::new(ch, vehicle, design, id);
+        let corner = table.corner_model.clone();
+        let heave = table.heave_model.clone();
         axle_samples(ch, vehicle, id, runs, |s| {
-            let (vl, vr) = (s.damper_left_m_s, s.damper_right_m_s);
-            let (mr_l, mr_r) = (s.motion_ratio_left, s.motion_ratio_right);
-            let roll_rate = s.roll_rate_rad_s;
-            if roll_rate != 0.0 {
-                let b = &mut roll[direction_index(roll_rate)];
-                b.velocity_squared += roll_rate * roll_rate;
-                // M phi' = (F_l/MR_l - F_r/MR_r) T/2 phi'.
-                add_damper(
-                    &mut b.corner,
-                    corner_model,
-                    vl,
-                    half_track * roll_rate / mr_l,
-                );
-                add_damper(
-                    &mut b.corner,
-                    corner_model,
-                    vr,
-                    -half_track * roll_rate / mr_r,
-                );
-            }
-            let v_heave = s.heave_velocity_m_s;
-            if !s.heave_valid || v_heave == 0.0 {
-                return;
-            }
-            let b = &mut heave[direction_index(v_heave)];
-            b.velocity_squared += v_heave * v_heave;
-            add_damper(&mut b.corner, corner_model, vl, v_heave / mr_l);
-            add_damper(&mut b.corner, corner_model, vr, v_heave / mr_r);
-            if let (Some(hd), Some(v3)) = (heave_damper, s.heave_damper_m_s) {
-                let weight = v_heave / hd.motion_ratio.static_ratio();
-                add_damper(&mut b.heave, &hd.damper, v3, weight);
-            }
+            let third = heave
+                .as_deref()
+                .zip(s.heave_damper_m_s)
+                .map(|(model, v3)| DamperAt::new(model, v3));
+            table.add(
+                s,
+                &DamperAt::new(&corner, s.damper_left_m_s),
+                &DamperAt::new(&corner, s.damper_right_m_s),
+                third.as_ref(),
+            );
         });
-        let axle_design = match id {
-            AxleId::Front => &design.axles.front,
-            AxleId::Rear => &design.axles.rear,
-        };
-        AxleClickTable {
-            axle: id,
-            heave,
-            roll,
-            heave_critical: 2.0 * axle_design.critical_damping_ns_per_m,
-            roll_critical: axle_design.critical_roll_damping_nms_per_rad,
-            with_heave_damper,
+        table
+    }
+
+    /// Adds one sample of the axle: its corner dampers where they are in the table, and
+    /// the heave damper's where it takes part.
+    pub(crate) fn add(
+        &mut self,
+        s: &AxleSample,
+        left: &DamperAt,
+        right: &DamperAt,
+        third: Option<&DamperAt>,
+    ) {
+        let corner_model = self.corner_model.as_ref();
+        let (mr_l, mr_r) = (s.motion_ratio_left, s.motion_ratio_right);
+        let roll_rate = s.roll_rate_rad_s;
+        let half_track = self.half_track;
+        if roll_rate != 0.0 {
+            let b = &mut self.roll[direction_index(roll_rate)];
+            b.velocity_squared += roll_rate * roll_rate;
+            // M phi' = (F_l/MR_l - F_r/MR_r) T/2 phi'.
+            add_damper(
+                &mut b.corner,
+                corner_model,
+                left,
+                half_track * roll_rate / mr_l,
+            );
+            add_damper(
+                &mut b.corner,
+                corner_model,
+                right,
+                -half_track * roll_rate / mr_r,
+            );
+        }
+        let v_heave = s.heave_velocity_m_s;
+        if !s.heave_valid || v_heave == 0.0 {
+            return;
+        }
+        let b = &mut self.heave[direction_index(v_heave)];
+        b.velocity_squared += v_heave * v_heave;
+        add_damper(&mut b.corner, corner_model, left, v_heave / mr_l);
+        add_damper(&mut b.corner, corner_model, right, v_heave / mr_r);
+        if let (Some(model), Some(ratio), Some(at)) =
+            (self.heave_model.as_deref(), self.heave_damper_ratio, third)
+        {
+            add_damper(&mut b.heave, model, at, v_heave / ratio);
         }
     }
 
     /// The four ratios at a click choice (`heave` ignored without a heave damper).
     pub fn ratios(&self, corner: Clicks, heave: Option<Clicks>) -> AxleRatios {
         let heave = heave.filter(|_| self.with_heave_damper);
-        let zeta =
-            |b: &ModeBucket, critical: f64| b.coefficient(corner, heave).map(|c| c / critical);
+        let models = (self.corner_model.as_ref(), self.heave_model.as_deref());
+        let zeta = |b: &ModeBucket, critical: f64| {
+            b.coefficient(models, corner, heave).map(|c| c / critical)
+        };
         AxleRatios {
             ride_compression: zeta(&self.heave[0], self.heave_critical),
             ride_rebound: zeta(&self.heave[1], self.heave_critical),
@@ -437,13 +505,14 @@ mod tests {
         let square: Vec<f64> = (0..n)
             .map(|i| if (i / 100) % 2 == 0 { 50.0 } else { -50.0 })
             .collect();
-        let corner = |name, axle, damper: Vec<f64>, ratio: f64| CornerSeries {
-            name,
-            axle,
-            damper_mm: vec![0.0; n],
-            wheel_mm: vec![0.0; n],
-            wheel_velocity_mm_s: damper.iter().map(|v| v * ratio).collect(),
-            damper_velocity_mm_s: damper,
+        let corner = |name, axle, damper: Vec<f64>, ratio: f64| {
+            CornerSeries::new(
+                name,
+                axle,
+                vec![0.0; n],
+                damper,
+                crate::vehicle::MotionRatio::constant(ratio),
+            )
         };
         let still = vec![0.0; n];
         Channels {
@@ -457,17 +526,20 @@ mod tests {
                 corner("RR", AxleId::Rear, still, 1.09),
             ],
             heave: Vec::new(),
-            modes: Vec::new(),
             track_mm: [
                 vehicle.front.track_m * 1000.0,
                 vehicle.rear.track_m * 1000.0,
             ],
             wheelbase_mm: 1575.0,
-            lateral_m_s2: None,
-            longitudinal_m_s2: None,
-            speed_kmh: None,
-            brake_bar: None,
-            steering_deg: None,
+            slow: crate::signals::SlowChannels {
+                factor: 1,
+                rate_hz: 500.0,
+                len: n,
+                lateral_m_s2: None,
+                labels: Vec::new(),
+                condition_source: String::new(),
+                roll_deg: [Vec::new(), Vec::new()],
+            },
             quality: Vec::new(),
             filter: FilterReport {
                 kind: "test",
@@ -505,9 +577,14 @@ mod tests {
         assert!((zeta(2260.0) - 0.5946).abs() < 1e-3);
         assert_eq!(now.ride_compression, None, "no heave pot: no heave mode");
         // The same figure as the effective-damping pass at the fitted clicks.
-        let effective =
-            super::super::effective_for(&ch, &vehicle, &design, "all", &[(0, ch.len)], 1);
-        let roll = effective.axles["front"].roll.compression.unwrap().zeta;
+        let effective = super::super::effective_by_condition(
+            &ch,
+            &vehicle,
+            &design,
+            &[("all".to_owned(), None)],
+            &[],
+        );
+        let roll = effective.0[0].axles["front"].roll.compression.unwrap().zeta;
         assert!((roll - zeta(2260.0)).abs() < 1e-9, "{roll}");
         // The only in-band pair at 50 mm/s is C1/R5: 420 + 2160 = 2580, zeta 0.679
         // (C4/R2 gives 2420 -> 0.637, C2/R5 2840 -> 0.747, C4/R3 2800 -> 0.737).

@@ -258,9 +258,15 @@ pub fn format_seconds(time_ns: i64) -> String {
 
 /// Median interval between samples, ns (0 for fewer than two samples).
 pub fn median_interval_ns(time_ns: &[i64]) -> i64 {
-    let mut intervals: Vec<i64> = time_ns
-        .windows(2)
-        .map(|w| w[1] - w[0])
+    // Past this many intervals, an evenly spaced subset: the median of a logger's
+    // intervals is set by its rate, and a full copy of a 30-minute 1 kHz channel's
+    // intervals would cost 14 MB and a selection per call.
+    const MOST: usize = 1 << 16;
+    let count = time_ns.len().saturating_sub(1);
+    let stride = count.div_ceil(MOST).max(1);
+    let mut intervals: Vec<i64> = (0..count)
+        .step_by(stride)
+        .map(|k| time_ns[k + 1] - time_ns[k])
         .filter(|&d| d > 0)
         .collect();
     if intervals.is_empty() {
@@ -275,8 +281,36 @@ pub fn median_interval_ns(time_ns: &[i64]) -> i64 {
 pub fn resample_linear(time_ns: &[i64], values: &[f64], grid: &[i64]) -> Vec<Option<f64>> {
     let max_gap = median_interval_ns(time_ns).saturating_mul(5);
     let mut out = Vec::with_capacity(grid.len());
+    resample_each(time_ns, values, grid.iter().copied(), max_gap, |v| {
+        out.push(v)
+    });
+    out
+}
+
+/// [`resample_linear`] as plain values, NaN where it gives `None`, with the gap limit
+/// given (the caller has the median interval already). A NaN sample makes the grid
+/// points between its neighbours NaN, since every interpolation touching it is NaN.
+pub fn resample_nan(
+    time_ns: &[i64],
+    values: &[f64],
+    grid: impl IntoIterator<Item = i64>,
+    max_gap_ns: i64,
+    out: &mut Vec<f64>,
+) {
+    resample_each(time_ns, values, grid, max_gap_ns, |v| {
+        out.push(v.unwrap_or(f64::NAN))
+    });
+}
+
+fn resample_each(
+    time_ns: &[i64],
+    values: &[f64],
+    grid: impl IntoIterator<Item = i64>,
+    max_gap: i64,
+    mut emit: impl FnMut(Option<f64>),
+) {
     let mut i = 0;
-    for &t in grid {
+    for t in grid {
         while i + 1 < time_ns.len() && time_ns[i + 1] < t {
             i += 1;
         }
@@ -295,9 +329,8 @@ pub fn resample_linear(time_ns: &[i64], values: &[f64], grid: &[i64]) -> Vec<Opt
             }
             _ => None,
         };
-        out.push(value);
+        emit(value);
     }
-    out
 }
 
 #[cfg(test)]

@@ -6,6 +6,8 @@
 use crate::analysis::identify::{self, FitSettings, RollIdentification};
 use crate::signals::Channels;
 use crate::units::G;
+use crate::vehicle::AxleId;
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 
 /// Columns of the trace envelopes: about one per pixel of the trace plots.
@@ -64,12 +66,17 @@ pub fn envelope(
         .chunks(per_column)
         .enumerate()
         .filter_map(|(k, chunk)| {
-            let (lo, hi) = chunk
-                .iter()
-                .filter(|v| v.is_finite())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                    (lo.min(v), hi.max(v))
-                });
+            // Plain comparisons: NaN fails both and is skipped.
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for &v in chunk {
+                if v < lo {
+                    lo = v;
+                }
+                if v > hi {
+                    hi = v;
+                }
+            }
+            let (lo, hi) = (lo.max(f64::MIN), hi.min(f64::MAX));
             (lo <= hi).then(|| (time_s(k * per_column + chunk.len() / 2), lo, hi))
         })
         .collect();
@@ -101,6 +108,7 @@ fn scatter(axle: &'static str, roll_deg: &[f64], lateral_m_s2: &[f64]) -> RollSc
     }
 }
 
+/// The fit's measured and modelled roll over its longest run (slow clock, as fitted).
 fn fit_trace(
     axle: &'static str,
     ch: &Channels,
@@ -109,18 +117,19 @@ fn fit_trace(
     fit: &RollIdentification,
 ) -> Option<FitTrace> {
     let model = fit.model.as_ref()?;
+    let rate = ch.slow.rate_hz;
     let &(a, e) = model.runs.iter().max_by_key(|(a, e)| e - a)?;
-    let e = e.min(a + (FIT_WINDOW_S * ch.rate_hz) as usize);
-    let settings = FitSettings::new(ch.rate_hz);
+    let e = e.min(a + (FIT_WINDOW_S * rate) as usize);
+    let settings = FitSettings::new(rate);
     let (phi, ay) = identify::prefiltered(roll_deg, lateral_m_s2, &settings);
-    let response = identify::model_response(&phi, &ay, (a, e), model, ch.rate_hz);
+    let response = identify::model_response(&phi, &ay, (a, e), model, rate);
     let step = (e - a).div_ceil(2000).max(1);
     let mut trace = FitTrace {
         axle,
         ..FitTrace::default()
     };
     for (k, i) in (a..e).enumerate().step_by(step) {
-        trace.time_s.push(ch.time_s(i));
+        trace.time_s.push(ch.slow_time_s(i));
         trace.measured_deg.push(phi[i]);
         trace.model_deg.push(*response.get(k)?);
     }
@@ -138,36 +147,46 @@ pub fn from_channels(
         end_s: ch.time_s(ch.len),
         ..ReportSeries::default()
     };
-    for c in &ch.corners {
-        series.damper_velocity_mm_s.push(envelope(
-            c.name,
-            &c.damper_velocity_mm_s,
-            time,
-            TRACE_COLUMNS,
-        ));
-        series
-            .damper_mm
-            .push(envelope(c.name, &c.damper_mm, time, TRACE_COLUMNS));
+    // Every pot's travel and velocity, each an envelope of its own (on every core).
+    let traces: Vec<(String, &[f64], &[f64])> = ch
+        .corners
+        .iter()
+        .map(|c| {
+            (
+                c.name.to_owned(),
+                c.damper_mm.as_slice(),
+                c.damper_velocity_mm_s.as_slice(),
+            )
+        })
+        .chain(ch.heave.iter().map(|h| {
+            (
+                format!("heave {}", h.axle.as_str()),
+                h.damper_mm.as_slice(),
+                h.damper_velocity_mm_s.as_slice(),
+            )
+        }))
+        .collect();
+    let envelopes: Vec<(Envelope, Envelope)> = traces
+        .par_iter()
+        .map(|(name, travel, velocity)| {
+            (
+                envelope(name, velocity, time, TRACE_COLUMNS),
+                envelope(name, travel, time, TRACE_COLUMNS),
+            )
+        })
+        .collect();
+    for (velocity, travel) in envelopes {
+        series.damper_velocity_mm_s.push(velocity);
+        series.damper_mm.push(travel);
     }
-    for h in &ch.heave {
-        let name = format!("heave {}", h.axle.as_str());
-        series.damper_velocity_mm_s.push(envelope(
-            &name,
-            &h.damper_velocity_mm_s,
-            time,
-            TRACE_COLUMNS,
-        ));
-        series
-            .damper_mm
-            .push(envelope(&name, &h.damper_mm, time, TRACE_COLUMNS));
-    }
-    if let Some(lateral) = ch.lateral_m_s2.as_deref() {
-        for modes in &ch.modes {
-            let axle = modes.axle.as_str();
-            series.roll.push(scatter(axle, &modes.roll_deg, lateral));
+    if let Some(lateral) = ch.slow.lateral_m_s2.as_deref() {
+        for id in [AxleId::Front, AxleId::Rear] {
+            let axle = id.as_str();
+            let roll_deg = ch.slow.roll_deg(id);
+            series.roll.push(scatter(axle, roll_deg, lateral));
             if let Some(trace) = identification
                 .get(axle)
-                .and_then(|fit| fit_trace(axle, ch, &modes.roll_deg, lateral, fit))
+                .and_then(|fit| fit_trace(axle, ch, roll_deg, lateral, fit))
             {
                 series.fits.push(trace);
             }

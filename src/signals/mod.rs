@@ -1,18 +1,28 @@
-//! From logged signals to the analysis channels on one uniform clock: calibration, zero,
-//! checks (flat, clipped, NaN runs, time going backwards, gaps, sample-rate changes),
-//! resampling, the velocity filter, wheel motion through the motion ratios, and the
-//! modal (heave, roll, pitch, warp) channels per axle.
+//! From logged signals to the analysis channels: calibration, zero, checks (flat,
+//! clipped, NaN runs, time going backwards, gaps, sample-rate changes), resampling, the
+//! velocity filter, wheel motion through the motion ratios, and the modal (heave, roll,
+//! pitch, warp) motion per axle.
+//!
+//! Two clocks. The pots are resampled onto the analysis clock (their own rate by
+//! default) and keep it: velocities, histograms and effective damping need every sample.
+//! Lateral acceleration, the driver channels and the roll angle live on the *slow clock*,
+//! the analysis clock decimated to about 200 Hz: the conditions and the roll fit are set
+//! by motions below 5 Hz, and an IMU logs at 100-500 Hz anyway. This keeps a 30-minute
+//! 1 kHz session's analysis under its ingest in time and within 300 MB.
 //!
 //! Invalid samples are NaN from here on; every consumer skips them, so they are counted,
 //! not folded into histograms.
 
 pub mod filter;
 
-use crate::ingest::table::{median_interval_ns, resample_linear};
+use crate::conditions::{self, Condition};
+use crate::ingest::table::{median_interval_ns, resample_nan};
 use crate::ingest::{SignalData, SignalTable};
-use crate::vehicle::channels::{Channel, ChannelMap, Zero};
+use crate::vehicle::channels::{Calibration, Channel, ChannelMap, Zero};
 use crate::vehicle::{AxleId, MotionRatio, Vehicle};
+use rayon::prelude::*;
 use serde::Serialize;
+use std::borrow::Cow;
 use std::collections::HashMap;
 
 #[derive(Debug, thiserror::Error)]
@@ -62,22 +72,68 @@ pub struct ChannelQuality {
     pub clipped_samples: usize,
     /// The channel barely moves (a disconnected or stuck sensor).
     pub flat: bool,
-    /// Resampled samples left invalid (NaN), of the analysis clock.
+    /// Resampled samples left invalid (NaN), of its clock (the analysis clock for the
+    /// pots, the slow clock for the others).
     pub invalid_resampled: usize,
     /// Zero subtracted, calibrated units.
     pub zero: f64,
     pub warnings: Vec<String>,
 }
 
-/// A corner: damper and wheel motion, mm and mm/s, NaN where invalid.
+/// A corner: damper motion, mm and mm/s, NaN where invalid, and the motion ratio that
+/// takes it to the wheel. Wheel motion is computed per sample ([`CornerSeries::wheel_mm`]
+/// and friends) rather than held: two more full-length vectors per corner otherwise.
 #[derive(Clone, Debug)]
 pub struct CornerSeries {
     pub name: &'static str,
     pub axle: AxleId,
     pub damper_mm: Vec<f64>,
     pub damper_velocity_mm_s: Vec<f64>,
-    pub wheel_mm: Vec<f64>,
-    pub wheel_velocity_mm_s: Vec<f64>,
+    motion_ratio: MotionRatio,
+    static_ratio: f64,
+}
+
+impl CornerSeries {
+    pub fn new(
+        name: &'static str,
+        axle: AxleId,
+        damper_mm: Vec<f64>,
+        damper_velocity_mm_s: Vec<f64>,
+        motion_ratio: MotionRatio,
+    ) -> CornerSeries {
+        let static_ratio = motion_ratio.static_ratio();
+        CornerSeries {
+            name,
+            axle,
+            damper_mm,
+            damper_velocity_mm_s,
+            motion_ratio,
+            static_ratio,
+        }
+    }
+
+    /// Wheel over damper motion at sample `i`: the ratio at the wheel travel the static
+    /// ratio gives (one fixed-point step), the static ratio for a constant one.
+    #[inline]
+    pub fn motion_ratio_at(&self, i: usize) -> f64 {
+        if self.motion_ratio.is_constant() {
+            return self.static_ratio;
+        }
+        self.motion_ratio
+            .at(self.damper_mm[i] * self.static_ratio * 1e-3)
+    }
+
+    /// Wheel travel at sample `i`, mm.
+    #[inline]
+    pub fn wheel_mm(&self, i: usize) -> f64 {
+        self.damper_mm[i] * self.motion_ratio_at(i)
+    }
+
+    /// Wheel velocity at sample `i`, mm/s.
+    #[inline]
+    pub fn wheel_velocity_mm_s(&self, i: usize) -> f64 {
+        self.damper_velocity_mm_s[i] * self.motion_ratio_at(i)
+    }
 }
 
 /// A heave damper's motion at the damper, mm and mm/s.
@@ -86,16 +142,6 @@ pub struct HeaveSeries {
     pub axle: AxleId,
     pub damper_mm: Vec<f64>,
     pub damper_velocity_mm_s: Vec<f64>,
-}
-
-/// Roll of an axle from its two corners (wheel travel). Heave, roll rate, pitch and warp
-/// are derived on demand ([`Channels::heave_mm`] and friends): a long session at 1 kHz
-/// would otherwise hold eight more full-length vectors the analysis does not read.
-#[derive(Clone, Debug)]
-pub struct AxleModes {
-    pub axle: AxleId,
-    /// Suspension roll `(x_left - x_right) / T`, deg (left compressed positive).
-    pub roll_deg: Vec<f64>,
 }
 
 /// The velocity filter as applied.
@@ -110,7 +156,57 @@ pub struct FilterReport {
     pub effect: String,
 }
 
-/// Every analysis channel on one clock.
+/// A uniform clock: sample `i` at `start_ns + i * step_ns` (rounded to the ns).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clock {
+    pub start_ns: i64,
+    pub step_ns: f64,
+    pub len: usize,
+}
+
+impl Clock {
+    #[inline]
+    pub fn time_ns(&self, i: usize) -> i64 {
+        // Rounded half up (the offset is never negative), without a libm call per sample.
+        self.start_ns + (i as f64 * self.step_ns + 0.5) as i64
+    }
+
+    pub fn rate_hz(&self) -> f64 {
+        1e9 / self.step_ns
+    }
+
+    pub fn times(&self) -> impl Iterator<Item = i64> + '_ {
+        (0..self.len).map(|i| self.time_ns(i))
+    }
+}
+
+/// The slow clock's channels (module docs): sample `j` stands for the analysis-clock
+/// samples `j * factor .. (j + 1) * factor` and sits at their centre.
+#[derive(Clone, Debug)]
+pub struct SlowChannels {
+    pub factor: usize,
+    pub rate_hz: f64,
+    pub len: usize,
+    /// Lateral acceleration, m/s^2 (left positive); `None` when the vehicle maps none.
+    pub lateral_m_s2: Option<Vec<f64>>,
+    /// The condition of every slow sample (`None` where a_y is invalid or the car stands);
+    /// empty without lateral acceleration.
+    pub labels: Vec<Option<Condition>>,
+    /// The channels the conditions were found from.
+    pub condition_source: String,
+    /// Suspension roll `(x_left - x_right) / T` per axle (front, rear), deg, left
+    /// compressed positive: the block mean of the wheel travels, NaN where a block holds
+    /// an invalid sample.
+    pub roll_deg: [Vec<f64>; 2],
+}
+
+impl SlowChannels {
+    pub fn roll_deg(&self, axle: AxleId) -> &[f64] {
+        &self.roll_deg[axle as usize]
+    }
+}
+
+/// Every analysis channel.
 #[derive(Clone, Debug)]
 pub struct Channels {
     pub rate_hz: f64,
@@ -120,15 +216,10 @@ pub struct Channels {
     /// FL, FR, RL, RR.
     pub corners: Vec<CornerSeries>,
     pub heave: Vec<HeaveSeries>,
-    pub modes: Vec<AxleModes>,
     /// Track widths front and rear, mm, and the wheelbase, mm: for the derived modes.
     pub track_mm: [f64; 2],
     pub wheelbase_mm: f64,
-    pub lateral_m_s2: Option<Vec<f64>>,
-    pub longitudinal_m_s2: Option<Vec<f64>>,
-    pub speed_kmh: Option<Vec<f64>>,
-    pub brake_bar: Option<Vec<f64>>,
-    pub steering_deg: Option<Vec<f64>>,
+    pub slow: SlowChannels,
     pub quality: Vec<ChannelQuality>,
     pub filter: FilterReport,
 }
@@ -152,41 +243,53 @@ impl Channels {
     /// Mean wheel travel of an axle, mm.
     pub fn heave_mm(&self, axle: AxleId) -> Vec<f64> {
         let (l, r) = self.axle_corners(axle);
-        pair(&l.wheel_mm, &r.wheel_mm, |x, y| 0.5 * (x + y))
+        (0..self.len)
+            .map(|i| 0.5 * (l.wheel_mm(i) + r.wheel_mm(i)))
+            .collect()
     }
 
     /// Heave velocity of an axle at the wheels, mm/s.
     pub fn heave_velocity_mm_s(&self, axle: AxleId) -> Vec<f64> {
         let (l, r) = self.axle_corners(axle);
-        pair(&l.wheel_velocity_mm_s, &r.wheel_velocity_mm_s, |x, y| {
-            0.5 * (x + y)
-        })
+        (0..self.len)
+            .map(|i| 0.5 * (l.wheel_velocity_mm_s(i) + r.wheel_velocity_mm_s(i)))
+            .collect()
+    }
+
+    /// Suspension roll of an axle at sample `i`, deg (left compressed positive).
+    #[inline]
+    pub fn roll_deg_at(&self, axle: AxleId, i: usize) -> f64 {
+        let (l, r) = self.axle_corners(axle);
+        (l.wheel_mm(i) - r.wheel_mm(i)) * (180.0 / std::f64::consts::PI) / self.track(axle)
     }
 
     /// Roll rate of an axle, deg/s.
     pub fn roll_rate_deg_s(&self, axle: AxleId) -> Vec<f64> {
         let (l, r) = self.axle_corners(axle);
         let to_deg = 180.0 / std::f64::consts::PI / self.track(axle);
-        pair(&l.wheel_velocity_mm_s, &r.wheel_velocity_mm_s, |x, y| {
-            (x - y) * to_deg
-        })
+        (0..self.len)
+            .map(|i| (l.wheel_velocity_mm_s(i) - r.wheel_velocity_mm_s(i)) * to_deg)
+            .collect()
     }
 
     /// Pitch `(heave_front - heave_rear) / wheelbase`, deg (nose down positive).
     pub fn pitch_deg(&self) -> Vec<f64> {
         let to_deg = 180.0 / std::f64::consts::PI / self.wheelbase_mm;
-        pair(
-            &self.heave_mm(AxleId::Front),
-            &self.heave_mm(AxleId::Rear),
-            |f, r| (f - r) * to_deg,
-        )
+        let c = &self.corners;
+        (0..self.len)
+            .map(|i| {
+                let front = 0.5 * (c[0].wheel_mm(i) + c[1].wheel_mm(i));
+                let rear = 0.5 * (c[2].wheel_mm(i) + c[3].wheel_mm(i));
+                (front - rear) * to_deg
+            })
+            .collect()
     }
 
     /// Warp `(FL - FR) - (RL - RR)` wheel travel, mm.
     pub fn warp_mm(&self) -> Vec<f64> {
         let c = &self.corners;
         (0..self.len)
-            .map(|i| (c[0].wheel_mm[i] - c[1].wheel_mm[i]) - (c[2].wheel_mm[i] - c[3].wheel_mm[i]))
+            .map(|i| (c[0].wheel_mm(i) - c[1].wheel_mm(i)) - (c[2].wheel_mm(i) - c[3].wheel_mm(i)))
             .collect()
     }
 
@@ -194,10 +297,28 @@ impl Channels {
     pub fn time_s(&self, i: usize) -> f64 {
         (self.start_ns as f64 + i as f64 * 1e9 / self.rate_hz) * 1e-9
     }
-}
 
-fn pair(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
-    a.iter().zip(b).map(|(&x, &y)| f(x, y)).collect()
+    /// Log time of slow sample `j` (the centre of its block), seconds.
+    pub fn slow_time_s(&self, j: usize) -> f64 {
+        let f = self.slow.factor as f64;
+        self.time_s(0) + (j as f64 * f + (f - 1.0) / 2.0) / self.rate_hz
+    }
+
+    /// The analysis-clock samples slow sample `j` stands for.
+    pub fn slow_block(&self, j: usize) -> (usize, usize) {
+        let f = self.slow.factor;
+        ((j * f).min(self.len), ((j + 1) * f).min(self.len))
+    }
+
+    /// The condition label of analysis-clock sample `i`.
+    #[inline]
+    pub fn label(&self, i: usize) -> Option<Condition> {
+        self.slow
+            .labels
+            .get(i / self.slow.factor)
+            .copied()
+            .flatten()
+    }
 }
 
 const CORNERS: [(&str, AxleId); 4] = [
@@ -207,15 +328,25 @@ const CORNERS: [(&str, AxleId); 4] = [
     ("RR", AxleId::Rear),
 ];
 
-fn find<'a>(
-    table: &'a SignalTable,
+/// The slow clock's target rate, Hz: the analysis clock is decimated by the whole factor
+/// that brings it nearest this from above.
+pub const SLOW_RATE_HZ: f64 = 200.0;
+
+/// The signal a channel maps; the error lists `names` (the log's signals with samples)
+/// and the closest of them.
+fn find_index(
+    table: &SignalTable,
+    names: &[&str],
     role: &str,
     channel: &Channel,
-) -> Result<&'a SignalData, SignalError> {
-    if let Some(signal) = table.get(&channel.signal).filter(|s| !s.is_empty()) {
-        return Ok(signal);
+) -> Result<usize, SignalError> {
+    if let Some(index) = table
+        .signals
+        .iter()
+        .position(|s| s.name == channel.signal && !s.is_empty())
+    {
+        return Ok(index);
     }
-    let names: Vec<&str> = table.non_empty().map(|s| s.name.as_str()).collect();
     let closest = crate::names::closest(&channel.signal, names.iter().copied());
     Err(SignalError::Missing {
         role: role.to_owned(),
@@ -240,49 +371,80 @@ fn find<'a>(
     })
 }
 
-/// Drops samples whose time goes backwards (keeps the first of each run) and counts
-/// NaN runs, gaps and rate changes.
-fn checked_samples(role: &str, signal: &SignalData) -> (Vec<i64>, Vec<f64>, ChannelQuality) {
+/// Drops samples whose time goes backwards (keeps the first of each run), in place, and
+/// counts gaps and rate changes. Returns the quality and the median interval.
+fn check_samples(
+    role: &str,
+    signal_name: &str,
+    times: &mut Cow<'_, [i64]>,
+    values: &mut Vec<f64>,
+) -> (ChannelQuality, i64) {
     let mut quality = ChannelQuality {
         role: role.to_owned(),
-        signal: signal.name.clone(),
-        samples: signal.len(),
-        rate_hz: signal.rate_hz(),
+        signal: signal_name.to_owned(),
+        samples: values.len(),
         ..ChannelQuality::default()
     };
-    let mut times = Vec::with_capacity(signal.len());
-    let mut values = Vec::with_capacity(signal.len());
-    let mut in_nan = false;
-    for (&t, &v) in signal.time_ns.iter().zip(&signal.values) {
-        if times.last().is_some_and(|&last| t <= last) {
-            quality.backwards_dropped += 1;
-            continue;
-        }
-        if v.is_nan() {
-            quality.nan_samples += 1;
-            if !in_nan {
-                quality.nan_runs += 1;
-            }
-            in_nan = true;
-        } else {
-            in_nan = false;
-        }
-        times.push(t);
-        values.push(v);
-    }
-    let median = median_interval_ns(&times);
-    if median > 0 {
+    // Backwards intervals are left out of the median, so it holds either way.
+    let median = median_interval_ns(times);
+    let max_gap = 5 * median;
+    let count_gaps = |times: &[i64], quality: &mut ChannelQuality| -> bool {
+        let (mut gaps, mut longest, mut backwards) = (0, 0, false);
         for w in times.windows(2) {
             let interval = w[1] - w[0];
-            if interval > 5 * median {
-                quality.gaps += 1;
-                quality.longest_gap_s = quality.longest_gap_s.max(interval as f64 * 1e-9);
+            backwards |= interval <= 0;
+            if interval > max_gap && median > 0 {
+                gaps += 1;
+                longest = longest.max(interval);
             }
         }
+        quality.gaps = gaps;
+        quality.longest_gap_s = longest as f64 * 1e-9;
+        backwards
+    };
+    if count_gaps(times, &mut quality) {
+        let times = times.to_mut();
+        let mut kept = 0;
+        for k in 0..times.len() {
+            if kept > 0 && times[k] <= times[kept - 1] {
+                quality.backwards_dropped += 1;
+                continue;
+            }
+            times[kept] = times[k];
+            values[kept] = values[k];
+            kept += 1;
+        }
+        times.truncate(kept);
+        values.truncate(kept);
+        count_gaps(times, &mut quality);
+    }
+    let times: &[i64] = times;
+    quality.rate_hz = match (times.first(), times.last()) {
+        (Some(&first), Some(&last)) if last > first && times.len() > 1 => {
+            (times.len() - 1) as f64 / ((last - first) as f64 * 1e-9)
+        }
+        _ => 0.0,
+    };
+    if median > 0 {
+        // One-second blocks, each block's median interval (of at most 64 evenly spaced
+        // intervals: a rate change moves all of them; one scratch buffer for all).
         let block = (1_000_000_000 / median).max(8) as usize;
+        let stride = block.div_ceil(64).max(1);
+        let mut scratch: Vec<i64> = Vec::with_capacity(64);
         for chunk in times.chunks(block) {
-            let block_median = median_interval_ns(chunk);
-            if block_median > 0 && ((block_median - median).abs() as f64) > 0.2 * median as f64 {
+            scratch.clear();
+            scratch.extend(
+                (0..chunk.len().saturating_sub(1))
+                    .step_by(stride)
+                    .map(|k| chunk[k + 1] - chunk[k])
+                    .filter(|&d| d > 0),
+            );
+            if scratch.is_empty() {
+                continue;
+            }
+            let middle = scratch.len() / 2;
+            let block_median = *scratch.select_nth_unstable(middle).1;
+            if ((block_median - median).abs() as f64) > 0.2 * median as f64 {
                 quality.rate_change_blocks += 1;
             }
         }
@@ -291,12 +453,6 @@ fn checked_samples(role: &str, signal: &SignalData) -> (Vec<i64>, Vec<f64>, Chan
         quality.warnings.push(format!(
             "{} samples with time going backwards were dropped",
             quality.backwards_dropped
-        ));
-    }
-    if quality.nan_runs > 0 {
-        quality.warnings.push(format!(
-            "{} NaN samples in {} runs are left out",
-            quality.nan_samples, quality.nan_runs
         ));
     }
     if quality.gaps > 0 {
@@ -311,21 +467,69 @@ fn checked_samples(role: &str, signal: &SignalData) -> (Vec<i64>, Vec<f64>, Chan
             quality.rate_change_blocks
         ));
     }
-    (times, values, quality)
+    (quality, median)
 }
 
-/// Marks runs of at least `min_run` samples held at the channel's minimum or maximum
-/// (clipping, ADC saturation) as NaN; returns how many. A run at an extreme that the
-/// signal visits only in passing is not clipping.
-fn mask_clipping(values: &mut [f64], min_run: usize) -> usize {
-    let (lo, hi) = values
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-    if lo >= hi || !lo.is_finite() {
-        return 0;
+/// Calibrates in place and counts NaN samples and runs; returns the finite minimum and
+/// maximum.
+fn calibrate(values: &mut [f64], channel: &Channel, quality: &mut ChannelQuality) -> (f64, f64) {
+    let ((lo, hi), nan_samples, nan_runs) = match channel.calibration {
+        Calibration::Linear { gain, offset } => calibrate_with(values, |v| gain * v + offset),
+        ref polynomial => calibrate_with(values, |v| polynomial.apply(v)),
+    };
+    quality.nan_samples += nan_samples;
+    quality.nan_runs += nan_runs;
+    if quality.nan_runs > 0 {
+        quality.warnings.push(format!(
+            "{} NaN samples in {} runs are left out",
+            quality.nan_samples, quality.nan_runs
+        ));
+    }
+    (lo, hi)
+}
+
+/// The loop of [`calibrate`], one per calibration kind: `((lo, hi), NaN samples, runs)`.
+#[inline]
+fn calibrate_with(values: &mut [f64], apply: impl Fn(f64) -> f64) -> ((f64, f64), usize, usize) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut nan_samples, mut nan_runs, mut in_nan) = (0, 0, false);
+    for v in values.iter_mut() {
+        if v.is_nan() {
+            nan_samples += 1;
+            nan_runs += usize::from(!in_nan);
+            in_nan = true;
+            continue;
+        }
+        in_nan = false;
+        *v = apply(*v);
+        // Infinite values count as extremes: a run held at one is masked like clipping.
+        if *v < lo {
+            lo = *v;
+        }
+        if *v > hi {
+            hi = *v;
+        }
+    }
+    ((lo, hi), nan_samples, nan_runs)
+}
+
+/// Marks runs of at least `min_run` samples held at the channel's minimum `lo` or
+/// maximum `hi` (clipping, ADC saturation) as NaN; returns how many, with the count, sum
+/// and sum of squares of the finite samples left. A run at an extreme that the signal
+/// visits only in passing is not clipping.
+fn mask_clipping(values: &mut [f64], (lo, hi): (f64, f64), min_run: usize) -> (usize, [f64; 3]) {
+    let mut kept = [0.0; 3];
+    let mut keep = |v: f64| {
+        if v.is_finite() {
+            kept[0] += 1.0;
+            kept[1] += v;
+            kept[2] += v * v;
+        }
+    };
+    // (Never NaN: both come from comparisons, starting at the infinities.)
+    if lo >= hi {
+        values.iter().for_each(|&v| keep(v));
+        return (0, kept);
     }
     let mut masked = 0;
     let mut i = 0;
@@ -341,19 +545,21 @@ fn mask_clipping(values: &mut [f64], min_run: usize) -> usize {
                     *value = f64::NAN;
                 }
                 masked += i - start;
+            } else {
+                (start..i).for_each(|_| keep(v));
             }
         } else {
+            keep(v);
             i += 1;
         }
     }
-    masked
+    (masked, kept)
 }
 
 fn zero_value(
     zero: &Zero,
-    grid_start_ns: i64,
+    clock: &Clock,
     log_start_ns: i64,
-    rate_hz: f64,
     values: &[f64],
 ) -> (f64, Option<String>) {
     match *zero {
@@ -362,60 +568,47 @@ fn zero_value(
         Zero::Window { start_s, end_s } => {
             let index = |s: f64| {
                 let t = log_start_ns as f64 + s * 1e9;
-                (((t - grid_start_ns as f64) * 1e-9 * rate_hz).max(0.0) as usize).min(values.len())
+                (((t - clock.start_ns as f64) / clock.step_ns).max(0.0) as usize).min(values.len())
             };
-            let window = &values[index(start_s)..index(end_s)];
-            let finite: Vec<f64> = window.iter().copied().filter(|v| v.is_finite()).collect();
-            if finite.is_empty() {
+            let (from, to) = (index(start_s), index(end_s));
+            let (sum, count) = values[from..to.max(from)]
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold((0.0, 0usize), |(sum, n), &v| (sum + v, n + 1));
+            if count == 0 {
                 (0.0, Some(format!("the zero window [{start_s}, {end_s}] s has no valid samples; zero left at 0")))
             } else {
-                (finite.iter().sum::<f64>() / finite.len() as f64, None)
+                (sum / count as f64, None)
             }
         }
     }
 }
 
-/// Resampled, calibrated, zeroed and checked values of one channel.
-fn prepare(
-    table: &SignalTable,
+/// Resampled, calibrated, zeroed and checked values of one channel on `clock`, from its
+/// samples (`values` raw, calibrated here in place).
+fn prepare_samples(
     role: &str,
     channel: &Channel,
-    grid: &[i64],
+    samples: Samples<'_>,
+    clock: &Clock,
     log_start_ns: i64,
-    rate_hz: f64,
     is_pot: bool,
-) -> Result<(Vec<f64>, ChannelQuality), SignalError> {
-    let signal = find(table, role, channel)?;
-    if signal.len() < 16 {
-        return Err(SignalError::TooShort {
-            role: role.to_owned(),
-            signal: signal.name.clone(),
-            samples: signal.len(),
-            minimum: 16,
-        });
-    }
-    let (times, values, mut quality) = checked_samples(role, signal);
-    let mut calibrated: Vec<f64> = values
-        .iter()
-        .map(|&v| channel.calibration.apply(v))
-        .collect();
+) -> (Vec<f64>, ChannelQuality) {
+    let Samples { mut times, values } = samples;
+    let mut values = values.into_owned();
+    let (mut quality, median) = check_samples(role, &channel.signal, &mut times, &mut values);
+    let extremes = calibrate(&mut values, channel, &mut quality);
     if is_pot {
-        quality.clipped_samples = mask_clipping(&mut calibrated, 5);
-        if quality.clipped_samples > 0 {
+        let (clipped, [n, sum, sum_sq]) = mask_clipping(&mut values, extremes, 5);
+        quality.clipped_samples = clipped;
+        if clipped > 0 {
             quality.warnings.push(format!(
-                "{} samples held at the pot's extreme (clipped or saturated) are left out",
-                quality.clipped_samples
+                "{clipped} samples held at the pot's extreme (clipped or saturated) are left out"
             ));
         }
-        let finite: Vec<f64> = calibrated
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect();
-        let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-        let std = (finite.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
-            / finite.len().max(1) as f64)
-            .sqrt();
+        let n = n.max(1.0);
+        let mean = sum / n;
+        let std = (sum_sq / n - mean * mean).max(0.0).sqrt();
         if std < 0.01 {
             quality.flat = true;
             quality.warnings.push(format!(
@@ -423,67 +616,32 @@ fn prepare(
             ));
         }
     }
-    // Resample over the valid samples only: NaN samples act as gaps.
-    let (valid_t, valid_v): (Vec<i64>, Vec<f64>) = times
-        .iter()
-        .zip(&calibrated)
-        .filter(|(_, v)| v.is_finite())
-        .map(|(&t, &v)| (t, v))
-        .unzip();
-    let mut resampled: Vec<f64> = resample_linear(&valid_t, &valid_v, grid)
-        .into_iter()
-        .map(|v| v.unwrap_or(f64::NAN))
-        .collect();
+    // NaN samples (NaN runs, clipping) stay invalid: every interpolation touching one is
+    // NaN, and gaps over five median intervals are not bridged.
+    let mut resampled = Vec::with_capacity(clock.len);
     if quality.flat {
-        resampled.iter_mut().for_each(|v| *v = f64::NAN);
+        resampled.resize(clock.len, f64::NAN);
+    } else {
+        resample_nan(
+            &times,
+            &values,
+            clock.times(),
+            median.saturating_mul(5),
+            &mut resampled,
+        );
     }
-    // Invalid stretches of the source (NaN runs, clipping) stay invalid after resampling.
-    mark_invalid_spans(&times, &calibrated, grid, &mut resampled);
-    let (zero, warning) = zero_value(&channel.zero, grid[0], log_start_ns, rate_hz, &resampled);
+    drop(values);
+    drop(times);
+    let (zero, warning) = zero_value(&channel.zero, clock, log_start_ns, &resampled);
     quality.zero = zero;
     quality.warnings.extend(warning);
+    let mut invalid = 0;
     for v in &mut resampled {
         *v -= zero;
+        invalid += usize::from(v.is_nan());
     }
-    quality.invalid_resampled = resampled.iter().filter(|v| v.is_nan()).count();
-    Ok((resampled, quality))
-}
-
-/// Grid points that fall between a NaN source sample and its neighbours become NaN.
-fn mark_invalid_spans(times: &[i64], values: &[f64], grid: &[i64], out: &mut [f64]) {
-    let mut g = 0;
-    for i in 0..values.len() {
-        if values[i].is_finite() {
-            continue;
-        }
-        let from = if i > 0 { times[i - 1] } else { times[i] };
-        let to = times.get(i + 1).copied().unwrap_or(times[i]);
-        while g < grid.len() && grid[g] <= from {
-            g += 1;
-        }
-        let mut k = g;
-        while k < grid.len() && grid[k] < to {
-            out[k] = f64::NAN;
-            k += 1;
-        }
-    }
-}
-
-fn wheel_motion(
-    damper_mm: &[f64],
-    damper_velocity: &[f64],
-    ratio: &MotionRatio,
-) -> (Vec<f64>, Vec<f64>) {
-    let mut wheel = Vec::with_capacity(damper_mm.len());
-    let mut wheel_velocity = Vec::with_capacity(damper_mm.len());
-    for (&x, &v) in damper_mm.iter().zip(damper_velocity) {
-        // One fixed-point step: the ratio at the wheel travel the static ratio gives.
-        let first = x * ratio.static_ratio();
-        let mr = ratio.at(first * 1e-3);
-        wheel.push(x * mr);
-        wheel_velocity.push(v * mr);
-    }
-    (wheel, wheel_velocity)
+    quality.invalid_resampled = invalid;
+    (resampled, quality)
 }
 
 /// Builds every channel from the table, per the vehicle's channel map and settings.
@@ -492,83 +650,147 @@ pub fn build(table: &SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalE
 }
 
 /// [`build`] consuming the table: each signal's samples are freed once its channel is on
-/// the analysis clock, so the decoded log and the channels are never both held whole.
+/// its clock, so the decoded log and the channels are never both held whole.
 pub fn build_owned(table: SignalTable, vehicle: &Vehicle) -> Result<Channels, SignalError> {
-    // A signal is freed when the last role mapping it has been prepared.
+    // A signal is handed over when the last role mapping it is prepared.
     let mut uses: HashMap<String, usize> = HashMap::new();
     if let Some(map) = &vehicle.channels {
-        let pots = [&map.pots.fl, &map.pots.fr, &map.pots.rl, &map.pots.rr];
-        let optional = [
-            &map.pots.heave_front,
-            &map.pots.heave_rear,
-            &map.lateral_acceleration,
-            &map.longitudinal_acceleration,
-            &map.speed,
-            &map.brake_pressure,
-            &map.steering_angle,
-        ];
-        let names = pots
-            .into_iter()
-            .map(|c| &c.signal)
-            .chain(optional.into_iter().flatten().map(|c| &c.signal));
-        for name in names {
-            *uses.entry(name.clone()).or_default() += 1;
+        for channel in mapped(map) {
+            *uses.entry(channel.signal.clone()).or_default() += 1;
         }
     }
-    build_inner(&mut Source::Owned(table, uses), vehicle)
+    let names = table.non_empty().map(|s| s.name.clone()).collect();
+    let mut table = table;
+    // Signals no role maps are never read: free them before the channels are built
+    // (their names stay for the messages about missing channels).
+    for signal in &mut table.signals {
+        if !uses.contains_key(&signal.name) {
+            signal.time_ns = Vec::new();
+            signal.values = Vec::new();
+        }
+    }
+    build_inner(&mut Source::Owned(table, uses, names), vehicle)
+}
+
+/// Every channel the map names (pots, then the optional ones).
+fn mapped(map: &ChannelMap) -> impl Iterator<Item = &Channel> {
+    [&map.pots.fl, &map.pots.fr, &map.pots.rl, &map.pots.rr]
+        .into_iter()
+        .chain(
+            [
+                &map.pots.heave_front,
+                &map.pots.heave_rear,
+                &map.lateral_acceleration,
+                &map.longitudinal_acceleration,
+                &map.speed,
+                &map.brake_pressure,
+                &map.steering_angle,
+            ]
+            .into_iter()
+            .flatten(),
+        )
 }
 
 enum Source<'a> {
     Borrowed(&'a SignalTable),
-    Owned(SignalTable, HashMap<String, usize>),
+    /// The table, the uses left per signal, and the names of the signals with samples.
+    Owned(SignalTable, HashMap<String, usize>, Vec<String>),
 }
 
-impl Source<'_> {
+impl<'a> Source<'a> {
     fn table(&self) -> &SignalTable {
         match self {
             Source::Borrowed(t) => t,
-            Source::Owned(t, _) => t,
+            Source::Owned(t, _, _) => t,
         }
     }
 
-    /// [`prepare`]s a channel, then frees its signal when no other role needs it.
-    #[allow(clippy::too_many_arguments)]
+    /// The log's signals with samples (before any was handed over).
+    fn names(&self) -> Vec<&str> {
+        match self {
+            Source::Borrowed(t) => t.non_empty().map(|s| s.name.as_str()).collect(),
+            Source::Owned(_, _, names) => names.iter().map(String::as_str).collect(),
+        }
+    }
+
+    /// A channel's samples. An owned table hands them over (no copy) when no other role
+    /// needs them; a borrowed one lends them.
+    fn take(&mut self, role: &str, channel: &Channel) -> Result<Samples<'a>, SignalError> {
+        let index = find_index(self.table(), &self.names(), role, channel)?;
+        let samples = self.table().signals[index].len();
+        if samples < 16 {
+            return Err(SignalError::TooShort {
+                role: role.to_owned(),
+                signal: channel.signal.clone(),
+                samples,
+                minimum: 16,
+            });
+        }
+        Ok(match self {
+            Source::Owned(table, uses, _) => {
+                let left = uses.entry(channel.signal.clone()).or_insert(1);
+                *left = left.saturating_sub(1);
+                let signal = &mut table.signals[index];
+                let (times, values) = if *left == 0 {
+                    (
+                        std::mem::take(&mut signal.time_ns),
+                        std::mem::take(&mut signal.values),
+                    )
+                } else {
+                    (signal.time_ns.clone(), signal.values.clone())
+                };
+                Samples {
+                    times: Cow::Owned(times),
+                    values: Cow::Owned(values),
+                }
+            }
+            Source::Borrowed(table) => {
+                let table: &'a SignalTable = table;
+                let signal = &table.signals[index];
+                Samples {
+                    times: Cow::Borrowed(&signal.time_ns),
+                    values: Cow::Borrowed(&signal.values),
+                }
+            }
+        })
+    }
+
+    /// [`Self::take`]s a channel and prepares it on `clock`.
     fn prepare(
         &mut self,
         role: &str,
         channel: &Channel,
-        grid: &[i64],
+        clock: &Clock,
         log_start_ns: i64,
-        rate_hz: f64,
         is_pot: bool,
     ) -> Result<(Vec<f64>, ChannelQuality), SignalError> {
-        let prepared = prepare(
-            self.table(),
+        let samples = self.take(role, channel)?;
+        Ok(prepare_samples(
             role,
             channel,
-            grid,
+            samples,
+            clock,
             log_start_ns,
-            rate_hz,
             is_pot,
-        );
-        self.release(&channel.signal);
-        prepared
+        ))
     }
+}
 
-    /// Frees a signal's samples when the table is owned and no other role needs them.
-    fn release(&mut self, name: &str) {
-        if let Source::Owned(table, uses) = self {
-            let left = uses.entry(name.to_owned()).or_insert(1);
-            *left = left.saturating_sub(1);
-            if *left > 0 {
-                return;
-            }
-            if let Some(signal) = table.signals.iter_mut().find(|s| s.name == name) {
-                signal.time_ns = Vec::new();
-                signal.values = Vec::new();
-            }
-        }
-    }
+/// One signal's samples as handed to [`prepare_samples`].
+struct Samples<'a> {
+    times: Cow<'a, [i64]>,
+    values: Cow<'a, [f64]>,
+}
+
+/// The block means of `value(i)` over the analysis-clock samples of each slow sample,
+/// NaN where a block holds an invalid sample.
+fn block_means(len: usize, factor: usize, value: impl Fn(usize) -> f64) -> Vec<f64> {
+    (0..len.div_ceil(factor))
+        .map(|j| {
+            let (a, b) = (j * factor, ((j + 1) * factor).min(len));
+            (a..b).map(&value).sum::<f64>() / (b - a) as f64
+        })
+        .collect()
 }
 
 fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, SignalError> {
@@ -577,8 +799,10 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
     let pots = [&map.pots.fl, &map.pots.fr, &map.pots.rl, &map.pots.rr];
     let mut spans = Vec::new();
     let mut pot_rates = Vec::new();
+    let names = source.names();
     for ((name, _), channel) in CORNERS.iter().zip(pots) {
-        let signal = find(table, &format!("pots.{}", name.to_lowercase()), channel)?;
+        let role = format!("pots.{}", name.to_lowercase());
+        let signal = &table.signals[find_index(table, &names, &role, channel)?];
         spans.push((signal.time_ns[0], signal.time_ns[signal.len() - 1]));
         pot_rates.push(median_interval_ns(&signal.time_ns));
     }
@@ -611,9 +835,17 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
         });
     }
     let len = span_samples.floor() as usize + 1;
-    let grid: Vec<i64> = (0..len)
-        .map(|i| start + (i as f64 * step_ns).round() as i64)
-        .collect();
+    let clock = Clock {
+        start_ns: start,
+        step_ns,
+        len,
+    };
+    let factor = ((rate_hz / SLOW_RATE_HZ).floor() as usize).max(1);
+    let slow_clock = Clock {
+        start_ns: start + ((factor - 1) as f64 * step_ns / 2.0 + 0.5) as i64,
+        step_ns: step_ns * factor as f64,
+        len: len.div_ceil(factor),
+    };
 
     let settings = &vehicle.analysis.velocity_filter;
     let window_samples = (((settings.window_ms * 1e-3 * rate_hz).round() as usize) | 1).max(3);
@@ -625,27 +857,16 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
     let cutoff_hz = filter::derivative_cutoff_hz(&coefficients, rate_hz);
     let velocity = |x: &[f64]| filter::convolve_centred(x, &coefficients, rate_hz);
 
-    let mut quality = Vec::new();
-    let mut corners = Vec::new();
-    for ((name, axle), channel) in CORNERS.iter().zip(pots) {
+    // The pots: handed over in order (the first missing one is the error), then
+    // prepared and differentiated on every core.
+    let mut pot_jobs: Vec<(String, &Channel, Samples<'_>)> = Vec::new();
+    for ((name, _), channel) in CORNERS.iter().zip(pots) {
         let role = format!("pots.{}", name.to_lowercase());
-        let (damper_mm, q) = source.prepare(&role, channel, &grid, log_start_ns, rate_hz, true)?;
-        quality.push(q);
-        let damper_velocity_mm_s = velocity(&damper_mm);
-        let ratio = &vehicle.axle(*axle).corner.damper_motion_ratio;
-        let (wheel_mm, wheel_velocity_mm_s) =
-            wheel_motion(&damper_mm, &damper_velocity_mm_s, ratio);
-        corners.push(CornerSeries {
-            name,
-            axle: *axle,
-            damper_mm,
-            damper_velocity_mm_s,
-            wheel_mm,
-            wheel_velocity_mm_s,
-        });
+        let samples = source.take(&role, channel)?;
+        pot_jobs.push((role, channel, samples));
     }
-    let mut heave = Vec::new();
     let mut unmapped_heave = Vec::new();
+    let mut heave_axles = Vec::new();
     for (axle, channel) in [
         (AxleId::Front, &map.pots.heave_front),
         (AxleId::Rear, &map.pots.heave_rear),
@@ -658,14 +879,39 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
             continue;
         };
         let role = format!("pots.heave_{}", axle.as_str());
-        let (damper_mm, q) = source.prepare(&role, channel, &grid, log_start_ns, rate_hz, true)?;
+        let samples = source.take(&role, channel)?;
+        pot_jobs.push((role, channel, samples));
+        heave_axles.push(axle);
+    }
+    let prepared: Vec<(Vec<f64>, Vec<f64>, ChannelQuality)> = pot_jobs
+        .into_par_iter()
+        .map(|(role, channel, samples)| {
+            let (damper_mm, q) =
+                prepare_samples(&role, channel, samples, &clock, log_start_ns, true);
+            let damper_velocity_mm_s = velocity(&damper_mm);
+            (damper_mm, damper_velocity_mm_s, q)
+        })
+        .collect();
+    let mut quality = Vec::new();
+    let mut corners = Vec::new();
+    let mut heave = Vec::new();
+    for (k, (damper_mm, damper_velocity_mm_s, q)) in prepared.into_iter().enumerate() {
         quality.push(q);
-        let damper_velocity_mm_s = velocity(&damper_mm);
-        heave.push(HeaveSeries {
-            axle,
-            damper_mm,
-            damper_velocity_mm_s,
-        });
+        if let Some(&(name, axle)) = CORNERS.get(k) {
+            corners.push(CornerSeries::new(
+                name,
+                axle,
+                damper_mm,
+                damper_velocity_mm_s,
+                vehicle.axle(axle).corner.damper_motion_ratio.clone(),
+            ));
+        } else if let Some(&axle) = heave_axles.get(k - CORNERS.len()) {
+            heave.push(HeaveSeries {
+                axle,
+                damper_mm,
+                damper_velocity_mm_s,
+            });
+        }
     }
     for axle in unmapped_heave {
         quality.push(ChannelQuality {
@@ -685,7 +931,7 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
             };
             // An optional channel the log lacks is left out with a warning; the analysis
             // works from the pots and a_y alone.
-            match source.prepare(role, channel, &grid, log_start_ns, rate_hz, false) {
+            match source.prepare(role, channel, &slow_clock, log_start_ns, false) {
                 Ok((values, q)) => {
                     quality.push(q);
                     Ok(Some(values))
@@ -717,36 +963,59 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
     let speed_kmh = optional("speed", &map.speed)?;
     let brake_bar = optional("brake_pressure", &map.brake_pressure)?;
     let steering_deg = optional("steering_angle", &map.steering_angle)?;
+    // The driver channels serve the conditions only: labelled here, then dropped.
+    let labels = lateral_m_s2.as_deref().map_or_else(Vec::new, |lateral| {
+        conditions::classify(
+            lateral,
+            conditions::Driver {
+                longitudinal_m_s2: longitudinal_m_s2.as_deref(),
+                brake_bar: brake_bar.as_deref(),
+                speed_kmh: speed_kmh.as_deref(),
+                steering_deg: steering_deg.as_deref(),
+            },
+            slow_clock.rate_hz(),
+            &vehicle.analysis.conditions,
+        )
+    });
+    let mut used = vec!["lateral acceleration"];
+    for (present, name) in [
+        (longitudinal_m_s2.is_some(), "longitudinal acceleration"),
+        (brake_bar.is_some(), "brake pressure"),
+        (speed_kmh.is_some(), "speed"),
+        (steering_deg.is_some(), "steering"),
+    ] {
+        if present {
+            used.push(name);
+        }
+    }
+    let condition_source = used.join(", ");
+    drop((longitudinal_m_s2, speed_kmh, brake_bar, steering_deg));
 
-    let modes: Vec<AxleModes> = [(AxleId::Front, 0, 1), (AxleId::Rear, 2, 3)]
-        .iter()
-        .map(|&(axle, l, r)| {
-            let to_deg = 180.0 / std::f64::consts::PI / (vehicle.axle(axle).track_m * 1000.0);
-            AxleModes {
-                axle,
-                roll_deg: pair(&corners[l].wheel_mm, &corners[r].wheel_mm, |x, y| {
-                    (x - y) * to_deg
-                }),
-            }
-        })
-        .collect();
+    let roll_deg = [(AxleId::Front, 0, 1), (AxleId::Rear, 2, 3)].map(|(axle, l, r)| {
+        let to_deg = 180.0 / std::f64::consts::PI / (vehicle.axle(axle).track_m * 1000.0);
+        let (l, r) = (&corners[l], &corners[r]);
+        block_means(len, factor, |i| (l.wheel_mm(i) - r.wheel_mm(i)) * to_deg)
+    });
     Ok(Channels {
         rate_hz,
         start_ns: start,
         len,
         corners,
         heave,
-        modes,
         track_mm: [
             vehicle.axle(AxleId::Front).track_m * 1000.0,
             vehicle.axle(AxleId::Rear).track_m * 1000.0,
         ],
         wheelbase_mm: vehicle.wheelbase_m.unwrap_or(1.575) * 1000.0,
-        lateral_m_s2,
-        longitudinal_m_s2,
-        speed_kmh,
-        brake_bar,
-        steering_deg,
+        slow: SlowChannels {
+            factor,
+            rate_hz: slow_clock.rate_hz(),
+            len: slow_clock.len,
+            lateral_m_s2,
+            labels,
+            condition_source,
+            roll_deg,
+        },
         quality,
         filter: FilterReport {
             kind: "savitzky_golay",
@@ -769,7 +1038,9 @@ mod tests {
     #[test]
     fn clipping_runs_are_masked_but_passing_extremes_are_not() {
         let mut values = vec![1.0, 2.0, 5.0, 5.0, 5.0, 5.0, 5.0, 5.0, 2.0, 0.0, 1.0];
-        assert_eq!(mask_clipping(&mut values, 5), 6);
+        let (masked, [n, sum, _]) = mask_clipping(&mut values, (0.0, 5.0), 5);
+        assert_eq!(masked, 6);
+        assert_eq!((n, sum), (5.0, 6.0), "the five samples left, 1+2+2+0+1");
         assert!(values[2..8].iter().all(|v| v.is_nan()));
         assert_eq!(values[9], 0.0, "a single sample at the minimum stays");
     }
@@ -783,7 +1054,20 @@ mod tests {
             signal.push(t, if (20..23).contains(&i) { f64::NAN } else { 1.0 });
         }
         signal.push(t - 1, 1.0);
-        let (times, _, q) = checked_samples("pots.fl", &signal);
+        let mut times = Cow::Borrowed(&signal.time_ns[..]);
+        let mut values = signal.values.clone();
+        let (mut q, median) = check_samples("pots.fl", "S", &mut times, &mut values);
+        let channel = Channel {
+            signal: "S".into(),
+            calibration: crate::vehicle::channels::Calibration::Linear {
+                gain: 1.0,
+                offset: 0.0,
+            },
+            zero: Zero::None,
+        };
+        calibrate(&mut values, &channel, &mut q);
+        assert_eq!(median, 2_000_000);
+        assert_eq!(values.len(), 100);
         assert_eq!(times.len(), 100);
         assert_eq!(
             (q.backwards_dropped, q.nan_samples, q.nan_runs, q.gaps),

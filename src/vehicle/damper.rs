@@ -130,6 +130,25 @@ impl DamperModel {
         }
     }
 
+    /// The tabulated force magnitudes of a setpoint, one per velocity, N.
+    pub fn forces(&self, direction: Direction, setpoint: u32) -> Option<&[f64]> {
+        self.row(direction, setpoint)
+    }
+
+    /// Where `speed_m_s` (>= 0) lies in the table: `(j, t)` with the force
+    /// `(1 - t) F[j-1] + t F[j]` for every setpoint's row `F` (`F[-1]` the origin, zero);
+    /// `None` beyond the last tabulated velocity. The same interpolation as [`Self::force`].
+    pub fn segment(&self, speed_m_s: f64) -> Option<(usize, f64)> {
+        let j = self.velocities_m_s.partition_point(|&v| v < speed_m_s);
+        let v1 = *self.velocities_m_s.get(j)?;
+        let v0 = if j > 0 {
+            self.velocities_m_s[j - 1]
+        } else {
+            0.0
+        };
+        Some((j, (speed_m_s - v0) / (v1 - v0)))
+    }
+
     /// The tabulated piston velocities, m/s.
     pub fn velocities_m_s(&self) -> &[f64] {
         &self.velocities_m_s
@@ -254,6 +273,14 @@ mod tests {
         // The sign of the velocity does not matter: magnitudes.
         let f = m.force(Direction::Compression, 3, -0.010).unwrap();
         assert!((f.force_n - 9.6).abs() < 1e-9);
+        // The segment weights give the same forces for every row (the click search).
+        let row = m.forces(Direction::Compression, 3).unwrap();
+        for (speed, want) in [(0.0, 0.0), (0.010, 9.6), (0.025, 24.0), (0.0375, 36.5)] {
+            let (j, t) = m.segment(speed).unwrap();
+            let f0 = if j > 0 { row[j - 1] } else { 0.0 };
+            assert!(((1.0 - t) * f0 + t * row[j] - want).abs() < 1e-9, "{speed}");
+        }
+        assert_eq!(m.segment(1.0), None, "beyond the table");
     }
 
     #[test]
