@@ -79,89 +79,191 @@ pub fn histogram(
     runs: &[(usize, usize)],
     s: &HistogramSettings,
 ) -> Option<Histogram> {
-    let values = || {
+    let fine = FineBins::new(s);
+    let mut acc = Accumulator::new(&fine, s);
+    for &(a, b) in runs {
+        for &v in &velocities_mm_s[a..b] {
+            if v.is_finite() {
+                acc.add(v, fine.slot(v), s.knee_mm_s);
+            }
+        }
+    }
+    acc.finish(&fine, s, || {
         runs.iter()
             .flat_map(|&(a, b)| velocities_mm_s[a..b].iter().copied())
             .filter(|v| v.is_finite())
-    };
-    // Bins centred on zero: k * bin for k in -K..=K, K = range / bin, each the half-open
-    // [(k - 1/2) bin, (k + 1/2) bin); the fine bins split each in 32.
-    let half_bins = (s.range_mm_s / s.bin_mm_s).round() as usize;
-    let fine = FineBins::new(half_bins, s.bin_mm_s);
-    let mut fine_counts = vec![0u32; fine.slots()];
-    let block = s.block_samples.max(1);
-    let mut blocks: Vec<[u32; 5]> = Vec::new();
-    let mut current = [0u32; 5];
-    let (mut n, mut sum, mut sum_sq, mut sum_cube) = (0usize, 0.0, 0.0, 0.0);
-    for &(a, b) in runs {
-        for &v in &velocities_mm_s[a..b] {
-            if !v.is_finite() {
-                continue;
-            }
-            fine_counts[fine.slot(v)] += 1;
-            current[0] += 1;
-            current[1] += u32::from(v > 0.0);
-            current[2] += u32::from(v < 0.0);
-            current[3] += u32::from(v.abs() <= s.knee_mm_s);
-            current[4] += u32::from(v.abs() > s.knee_mm_s);
-            if current[0] as usize == block {
-                blocks.push(current);
-                current = [0; 5];
-            }
-            n += 1;
-            sum += v;
-            sum_sq += v * v;
-            sum_cube += v * v * v;
-        }
-    }
-    if current[0] > 0 {
-        blocks.push(current);
-    }
-    if n == 0 {
-        return None;
-    }
-    let last = fine_counts.len() - 1;
-    let (below, above) = (fine_counts[0], fine_counts[last]);
-    let mut counts = vec![0u64; 2 * half_bins + 1];
-    for (slot, &c) in fine_counts.iter().enumerate().take(last).skip(1) {
-        counts[(slot - 1) / FineBins::PER_BIN] += u64::from(c);
-    }
-    let total = n as f64;
-    let percent = counts.iter().map(|&c| 100.0 * c as f64 / total).collect();
-    let mean = sum / total;
-    let m2 = (sum_sq / total - mean * mean).max(0.0);
-    let m3 = sum_cube / total - 3.0 * mean * sum_sq / total + 2.0 * mean.powi(3);
-    let [median, p5, p95] = fine.quantiles(&fine_counts, values, [0.5, 0.05, 0.95]);
-    let totals = blocks.iter().fold([0u64; 5], |mut acc, b| {
-        for (a, &c) in acc.iter_mut().zip(b) {
-            *a += u64::from(c);
-        }
-        acc
-    });
-    Some(Histogram {
-        bin_mm_s: s.bin_mm_s,
-        first_centre_mm_s: -(half_bins as f64) * s.bin_mm_s,
-        percent,
-        below_range_percent: 100.0 * f64::from(below) / total,
-        above_range_percent: 100.0 * f64::from(above) / total,
-        samples: n,
-        duration_s: total / s.rate_hz,
-        knee_mm_s: s.knee_mm_s,
-        shares: shares(&blocks, totals, s),
-        moments: Moments {
-            mean_mm_s: mean,
-            median_mm_s: median,
-            p5_mm_s: p5,
-            p95_mm_s: p95,
-            rms_mm_s: (sum_sq / total).sqrt(),
-            skew: if m2 > 0.0 { m3 / m2.powf(1.5) } else { 0.0 },
-        },
     })
+}
+
+/// No label: the sample counts in `all` only.
+pub const UNLABELLED: u8 = u8::MAX;
+
+/// The histograms of one damper for all samples and for each label at once, in one pass:
+/// `labels[i]` is sample `i`'s label (below `settings.len() - 1`, or [`UNLABELLED`]),
+/// `settings[0]` is for all samples and `settings[1 + k]` for label `k`. All shares the
+/// labels' bins and sums and keeps only its own bootstrap blocks.
+pub fn histograms_by_label(
+    velocities_mm_s: &[f64],
+    labels: &[u8],
+    settings: &[HistogramSettings],
+) -> Vec<Option<Histogram>> {
+    let Some(all_settings) = settings.first() else {
+        return Vec::new();
+    };
+    let fine = FineBins::new(all_settings);
+    let knee = all_settings.knee_mm_s;
+    let labelled = settings.len() - 1;
+    // One per label, then one for the unlabelled samples (bins and sums only).
+    let mut accs: Vec<Accumulator> = settings[1..]
+        .iter()
+        .chain(std::iter::once(all_settings))
+        .map(|s| Accumulator::new(&fine, s))
+        .collect();
+    let mut all = Accumulator::new(&fine, all_settings);
+    for (&v, &label) in velocities_mm_s.iter().zip(labels) {
+        if !v.is_finite() {
+            continue;
+        }
+        let k = usize::from(label).min(labelled);
+        accs[k].add(v, fine.slot(v), knee);
+        all.add_to_block(v, knee);
+    }
+    all.absorb(&accs);
+    let values = |k: Option<usize>| {
+        velocities_mm_s
+            .iter()
+            .zip(labels)
+            .filter(move |(v, l)| v.is_finite() && k.is_none_or(|k| usize::from(**l) == k))
+            .map(|(v, _)| *v)
+    };
+    let mut out = vec![all.finish(&fine, all_settings, || values(None))];
+    for (k, (acc, s)) in accs.into_iter().zip(&settings[1..]).enumerate() {
+        out.push(acc.finish(&fine, s, || values(Some(k))));
+    }
+    out
+}
+
+/// What one histogram gathers in its pass.
+struct Accumulator {
+    fine_counts: Vec<u32>,
+    blocks: Vec<[u32; 5]>,
+    /// The open block: samples, compression, rebound, low speed, high speed.
+    current: [u32; 5],
+    block: u32,
+    n: usize,
+    /// Sums of v, v^2, v^3.
+    sums: [f64; 3],
+}
+
+impl Accumulator {
+    fn new(fine: &FineBins, s: &HistogramSettings) -> Accumulator {
+        Accumulator {
+            fine_counts: vec![0; fine.slots()],
+            blocks: Vec::new(),
+            current: [0; 5],
+            block: u32::try_from(s.block_samples.max(1)).unwrap_or(u32::MAX),
+            n: 0,
+            sums: [0.0; 3],
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, v: f64, slot: usize, knee: f64) {
+        self.fine_counts[slot] += 1;
+        self.add_to_block(v, knee);
+        self.n += 1;
+        self.sums[0] += v;
+        self.sums[1] += v * v;
+        self.sums[2] += v * v * v;
+    }
+
+    #[inline]
+    fn add_to_block(&mut self, v: f64, knee: f64) {
+        let c = &mut self.current;
+        c[0] += 1;
+        c[1] += u32::from(v > 0.0);
+        c[2] += u32::from(v < 0.0);
+        c[3] += u32::from(v.abs() <= knee);
+        c[4] += u32::from(v.abs() > knee);
+        if c[0] == self.block {
+            self.blocks.push(*c);
+            *c = [0; 5];
+        }
+    }
+
+    /// Takes the bins and sums of `parts` (which together hold this one's samples).
+    fn absorb(&mut self, parts: &[Accumulator]) {
+        for part in parts {
+            for (a, b) in self.fine_counts.iter_mut().zip(&part.fine_counts) {
+                *a += b;
+            }
+            self.n += part.n;
+            for (a, b) in self.sums.iter_mut().zip(part.sums) {
+                *a += b;
+            }
+        }
+    }
+
+    fn finish<I: Iterator<Item = f64>>(
+        mut self,
+        fine: &FineBins,
+        s: &HistogramSettings,
+        values: impl Fn() -> I,
+    ) -> Option<Histogram> {
+        if self.current[0] > 0 {
+            self.blocks.push(self.current);
+        }
+        if self.n == 0 {
+            return None;
+        }
+        let fine_counts = &self.fine_counts;
+        let last = fine_counts.len() - 1;
+        let (below, above) = (fine_counts[0], fine_counts[last]);
+        let mut counts = vec![0u64; fine.half_bins * 2 + 1];
+        for (slot, &c) in fine_counts.iter().enumerate().take(last).skip(1) {
+            counts[(slot - 1) / FineBins::PER_BIN] += u64::from(c);
+        }
+        let total = self.n as f64;
+        let percent = counts.iter().map(|&c| 100.0 * c as f64 / total).collect();
+        let [sum, sum_sq, sum_cube] = self.sums;
+        let mean = sum / total;
+        let m2 = (sum_sq / total - mean * mean).max(0.0);
+        let m3 = sum_cube / total - 3.0 * mean * sum_sq / total + 2.0 * mean.powi(3);
+        let [median, p5, p95] = fine.quantiles(fine_counts, values, [0.5, 0.05, 0.95]);
+        let totals = self.blocks.iter().fold([0u64; 5], |mut acc, b| {
+            for (a, &c) in acc.iter_mut().zip(b) {
+                *a += u64::from(c);
+            }
+            acc
+        });
+        Some(Histogram {
+            bin_mm_s: s.bin_mm_s,
+            first_centre_mm_s: -(fine.half_bins as f64) * s.bin_mm_s,
+            percent,
+            below_range_percent: 100.0 * f64::from(below) / total,
+            above_range_percent: 100.0 * f64::from(above) / total,
+            samples: self.n,
+            duration_s: total / s.rate_hz,
+            knee_mm_s: s.knee_mm_s,
+            shares: shares(&self.blocks, totals, s),
+            moments: Moments {
+                mean_mm_s: mean,
+                median_mm_s: median,
+                p5_mm_s: p5,
+                p95_mm_s: p95,
+                rms_mm_s: (sum_sq / total).sqrt(),
+                skew: if m2 > 0.0 { m3 / m2.powf(1.5) } else { 0.0 },
+            },
+        })
+    }
 }
 
 /// Fine bins: each display bin split in [`FineBins::PER_BIN`], plus one slot below the
 /// range and one above. They give the display counts and the percentiles.
 struct FineBins {
+    /// Display bins each side of the one on zero (`K`: bins centred on `k * bin`,
+    /// `-K..=K`, each the half-open `[(k - 1/2) bin, (k + 1/2) bin)`).
+    half_bins: usize,
     /// Lower edge of the range, mm/s.
     low: f64,
     /// Slots per mm/s.
@@ -172,8 +274,10 @@ struct FineBins {
 impl FineBins {
     const PER_BIN: usize = 32;
 
-    fn new(half_bins: usize, bin: f64) -> FineBins {
+    fn new(s: &HistogramSettings) -> FineBins {
+        let (half_bins, bin) = ((s.range_mm_s / s.bin_mm_s).round() as usize, s.bin_mm_s);
         FineBins {
+            half_bins,
             low: -(half_bins as f64 + 0.5) * bin,
             scale: Self::PER_BIN as f64 / bin,
             inside: (2 * half_bins + 1) * Self::PER_BIN,

@@ -159,8 +159,31 @@ pub enum AnalysisError {
     NoLateral,
 }
 
-/// Sample index ranges `start..end`.
-type Runs = Vec<(usize, usize)>;
+/// Every analysis-clock sample's label for [`histogram::histograms_by_label`]: its
+/// condition's place in `conditions` less one (`conditions[0]` is `all`), or
+/// [`histogram::UNLABELLED`].
+fn sample_labels(ch: &Channels, conditions: &[(String, Option<Condition>)]) -> Vec<u8> {
+    let mut place = [histogram::UNLABELLED; Condition::ALL.len()];
+    for (k, (_, condition)) in conditions.iter().enumerate() {
+        if let (Some(c), Some(label)) = (condition, k.checked_sub(1)) {
+            place[*c as usize] = u8::try_from(label).unwrap_or(histogram::UNLABELLED);
+        }
+    }
+    let mut labels = Vec::with_capacity(ch.len);
+    for j in 0..ch.slow.len {
+        let label = ch
+            .slow
+            .labels
+            .get(j)
+            .copied()
+            .flatten()
+            .map_or(histogram::UNLABELLED, |c| place[c as usize]);
+        let (a, b) = ch.slow_block(j);
+        labels.extend(std::iter::repeat_n(label, b - a));
+    }
+    labels.resize(ch.len, histogram::UNLABELLED);
+    labels
+}
 
 fn condition_runs(
     segments: &[Segment],
@@ -308,33 +331,38 @@ fn summarise(
             h.damper_velocity_mm_s.as_slice(),
         )
     }));
-    // The histograms, the effective damping and the click tables read the channels
-    // independently: they run on every core (rayon), each task in one pass.
-    let jobs: Vec<(usize, usize, Runs)> = condition_list
-        .iter()
-        .enumerate()
-        .flat_map(|(k, (_, condition))| {
-            let runs = condition_runs(&segments, *condition, ch.len);
-            (0..dampers.len()).map(move |d| (k, d, runs.clone()))
-        })
-        .collect();
-    let (histograms, (effective, tables)) = rayon::join(
-        || -> Vec<DamperHistogram> {
-            jobs.par_iter()
-                .filter_map(|(k, d, runs)| {
-                    let (damper, velocities) = &dampers[*d];
-                    let histogram =
-                        histogram::histogram(velocities, runs, &settings(1 + (k * 16 + d) as u64))?;
-                    Some(DamperHistogram {
-                        damper: damper.clone(),
-                        condition: condition_list[*k].0.clone(),
-                        histogram,
-                    })
+    // Each analysis sample's condition as its place in `condition_list` less one (the
+    // histograms' label), or `UNLABELLED`.
+    let labels = sample_labels(ch, &condition_list);
+    // The histograms (one task per damper) and the effective damping with the click
+    // tables (one task per axle) read the channels independently, on every core.
+    let (by_damper, (effective, tables)) = rayon::join(
+        || -> Vec<Vec<Option<Histogram>>> {
+            dampers
+                .par_iter()
+                .enumerate()
+                .map(|(d, (_, velocities))| {
+                    let per_condition: Vec<HistogramSettings> = (0..condition_list.len())
+                        .map(|k| settings(1 + (k * 16 + d) as u64))
+                        .collect();
+                    histogram::histograms_by_label(velocities, &labels, &per_condition)
                 })
                 .collect()
         },
-        || effective_by_condition(ch, vehicle, design, &condition_list, &segments),
+        || effective_by_condition(ch, vehicle, design, &condition_list, &segments, &labels),
     );
+    let mut histograms = Vec::new();
+    for (k, (condition, _)) in condition_list.iter().enumerate() {
+        for ((damper, _), per_condition) in dampers.iter().zip(&by_damper) {
+            if let Some(Some(histogram)) = per_condition.get(k) {
+                histograms.push(DamperHistogram {
+                    damper: damper.clone(),
+                    condition: condition.clone(),
+                    histogram: histogram.clone(),
+                });
+            }
+        }
+    }
     // Roll from motion (on the slow clock): slalom when there is enough of it, else
     // every transient.
     let slalom_runs = condition_runs(&slow_segments, Some(Condition::Slalom), ch.slow.len);
@@ -572,27 +600,12 @@ fn effective_by_condition(
     design: &Design,
     conditions: &[(String, Option<Condition>)],
     segments: &[Segment],
+    labels: &[u8],
 ) -> (Vec<ConditionEffective>, Vec<suggest::AxleClickTable>) {
     let block_samples = ((vehicle.analysis.bootstrap_block_s * ch.rate_hz).round() as usize).max(1);
-    // Slot of each condition in `conditions` (`all` is the slot of `None`).
-    let slot_of = |c: Option<Condition>| conditions.iter().position(|(_, k)| *k == c);
-    let all_slot = slot_of(None);
-    let mut slots = [None; Condition::ALL.len()];
-    for c in Condition::ALL {
-        slots[c as usize] = slot_of(Some(c));
-    }
-    // The slot of each slow sample's condition (a shift-free lookup per sample below).
-    let factor = ch.slow.factor;
-    let sample_slot: Vec<Option<usize>> = (0..ch.len.div_ceil(factor))
-        .map(|j| {
-            ch.slow
-                .labels
-                .get(j)
-                .copied()
-                .flatten()
-                .and_then(|c| slots[c as usize])
-        })
-        .collect();
+    // Slot of each condition in `conditions` (`all` is the slot of `None`); a sample's
+    // own is its label plus one.
+    let all_slot = conditions.iter().position(|(_, k)| k.is_none());
     let mut out: Vec<ConditionEffective> = conditions
         .iter()
         .map(|(name, condition)| ConditionEffective {
@@ -656,7 +669,11 @@ fn effective_by_condition(
                 }
                 let with_third = table.with_heave_damper;
                 table.add(s, &at_l, &at_r, at_3.as_ref().filter(|_| with_third));
-                let own = sample_slot[s.index / factor];
+                let own = labels
+                    .get(s.index)
+                    .filter(|&&l| l != histogram::UNLABELLED)
+                    .map(|&l| usize::from(l) + 1)
+                    .filter(|&k| k < conditions.len());
                 // The bootstrap block, divided out only when the index leaves it.
                 if s.index >= block_end {
                     block = s.index / block_samples;

@@ -583,6 +583,7 @@ mod tests {
             &design,
             &[("all".to_owned(), None)],
             &[],
+            &vec![super::super::histogram::UNLABELLED; ch.len],
         );
         let roll = effective.0[0].axles["front"].roll.compression.unwrap().zeta;
         assert!((roll - zeta(2260.0)).abs() < 1e-9, "{roll}");

@@ -309,25 +309,30 @@ fn resample_each(
     max_gap: i64,
     mut emit: impl FnMut(Option<f64>),
 ) {
+    let n = time_ns.len().min(values.len());
     let mut i = 0;
     for t in grid {
-        while i + 1 < time_ns.len() && time_ns[i + 1] < t {
+        while i + 1 < n && time_ns[i + 1] < t {
             i += 1;
         }
-        let value = match (time_ns.get(i), time_ns.get(i + 1)) {
-            (Some(&t0), _) if t0 == t => Some(values[i]),
-            (_, Some(&t1)) if t1 == t => Some(values[i + 1]),
-            (Some(&t0), Some(&t1)) if t0 <= t && t <= t1 => {
-                if t1 - t0 > max_gap && max_gap > 0 {
-                    None
-                } else if t1 == t0 {
-                    Some(values[i + 1])
-                } else {
-                    let f = (t - t0) as f64 / (t1 - t0) as f64;
-                    Some(values[i] + f * (values[i + 1] - values[i]))
-                }
+        // Now `t <= time_ns[i + 1]`, and `time_ns[i] < t` unless `t` is at or before the
+        // first sample.
+        let value = if i + 1 < n {
+            let (t0, t1) = (time_ns[i], time_ns[i + 1]);
+            if t0 == t {
+                Some(values[i])
+            } else if t1 == t {
+                Some(values[i + 1])
+            } else if t < t0 || (t1 - t0 > max_gap && max_gap > 0) {
+                None
+            } else {
+                let f = (t - t0) as f64 / (t1 - t0) as f64;
+                Some(values[i] + f * (values[i + 1] - values[i]))
             }
-            _ => None,
+        } else if n > 0 && time_ns[i] == t {
+            Some(values[i])
+        } else {
+            None
         };
         emit(value);
     }
