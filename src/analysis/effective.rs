@@ -122,6 +122,19 @@ pub struct DirectionAccumulators {
 }
 
 impl DirectionAccumulators {
+    /// Adds another's sums (of other samples).
+    pub fn merge(&mut self, other: &DirectionAccumulators) {
+        for (a, b) in [
+            (&mut self.compression, &other.compression),
+            (&mut self.rebound, &other.rebound),
+        ] {
+            a.force_velocity += b.force_velocity;
+            a.velocity_squared += b.velocity_squared;
+            a.samples += b.samples;
+            a.outside += b.outside;
+        }
+    }
+
     #[inline]
     pub fn add(&mut self, force: f64, velocity: f64, outside: bool) {
         if velocity > 0.0 {
@@ -159,8 +172,8 @@ pub struct DirectionIntervals {
 pub struct BlockAccumulators {
     block_samples: usize,
     current_block: Option<usize>,
-    /// Per block: (compression sum F v, sum v^2, rebound sum F v, sum v^2).
-    blocks: Vec<[f64; 4]>,
+    /// Per block, its index and (compression sum F v, sum v^2, rebound sum F v, sum v^2).
+    blocks: Vec<(usize, [f64; 4])>,
 }
 
 impl BlockAccumulators {
@@ -187,12 +200,40 @@ impl BlockAccumulators {
         }
         if self.current_block != Some(block) {
             self.current_block = Some(block);
-            self.blocks.push([0.0; 4]);
+            self.blocks.push((block, [0.0; 4]));
         }
-        if let Some(last) = self.blocks.last_mut() {
+        if let Some((_, last)) = self.blocks.last_mut() {
             let k = if velocity > 0.0 { 0 } else { 2 };
             last[k] += force * velocity;
             last[k + 1] += velocity * velocity;
+        }
+    }
+
+    /// The blocks of `parts` (samples of one clock split between them) summed block by
+    /// block: what one accumulator of all their samples would hold.
+    pub fn merged<'a>(parts: impl IntoIterator<Item = &'a BlockAccumulators>) -> BlockAccumulators {
+        let mut block_samples = 1;
+        let mut blocks: Vec<(usize, [f64; 4])> = Vec::new();
+        for part in parts {
+            block_samples = part.block_samples;
+            blocks.extend_from_slice(&part.blocks);
+        }
+        blocks.sort_by_key(|(index, _)| *index);
+        let mut out: Vec<(usize, [f64; 4])> = Vec::with_capacity(blocks.len());
+        for (index, sums) in blocks {
+            match out.last_mut() {
+                Some((last, total)) if *last == index => {
+                    for (t, s) in total.iter_mut().zip(sums) {
+                        *t += s;
+                    }
+                }
+                _ => out.push((index, sums)),
+            }
+        }
+        BlockAccumulators {
+            block_samples,
+            current_block: out.last().map(|(index, _)| *index),
+            blocks: out,
         }
     }
 
@@ -215,7 +256,7 @@ impl BlockAccumulators {
         for _ in 0..resamples {
             let mut sums = [0.0; 4];
             for _ in 0..n {
-                let block = &self.blocks[rng.below(n)];
+                let (_, block) = &self.blocks[rng.below(n)];
                 for (sum, value) in sums.iter_mut().zip(block) {
                     *sum += value;
                 }

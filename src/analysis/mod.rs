@@ -591,6 +591,29 @@ struct AxleAccumulators {
     roll_blocks: BlockAccumulators,
 }
 
+impl AxleAccumulators {
+    /// The sums of all of `parts` (each holding other samples).
+    fn merged(parts: &[AxleAccumulators]) -> AxleAccumulators {
+        let mut out = AxleAccumulators {
+            left: DirectionAccumulators::default(),
+            right: DirectionAccumulators::default(),
+            heave_damper: DirectionAccumulators::default(),
+            heave: DirectionAccumulators::default(),
+            roll: DirectionAccumulators::default(),
+            heave_blocks: BlockAccumulators::merged(parts.iter().map(|p| &p.heave_blocks)),
+            roll_blocks: BlockAccumulators::merged(parts.iter().map(|p| &p.roll_blocks)),
+        };
+        for p in parts {
+            out.left.merge(&p.left);
+            out.right.merge(&p.right);
+            out.heave_damper.merge(&p.heave_damper);
+            out.heave.merge(&p.heave);
+            out.roll.merge(&p.roll);
+        }
+        out
+    }
+}
+
 /// Effective damping for every condition of `conditions` (`None`: all samples), in one
 /// pass over each axle's samples: a sample adds to `all` and to its own condition, and
 /// to the axle's click table (of all samples), returned beside.
@@ -631,8 +654,9 @@ fn effective_by_condition(
             let (l, r) = ch.axle_corners(id);
             let heave = ch.heave.iter().find(|h| h.axle == id);
             let heave_damper = axle.heave_damper.as_ref();
-            let mut acc: Vec<AxleAccumulators> = conditions
-                .iter()
+            // One per condition, then one for the samples without a condition.
+            let unlabelled = conditions.len();
+            let mut acc: Vec<AxleAccumulators> = (0..=conditions.len())
                 .map(|_| AxleAccumulators {
                     left: DirectionAccumulators::default(),
                     right: DirectionAccumulators::default(),
@@ -669,41 +693,43 @@ fn effective_by_condition(
                 }
                 let with_third = table.with_heave_damper;
                 table.add(s, &at_l, &at_r, at_3.as_ref().filter(|_| with_third));
-                let own = labels
+                // Each sample adds to its own condition only (or the unlabelled slot
+                // past the conditions); `all` is their sum, taken after the pass.
+                let slot = labels
                     .get(s.index)
-                    .filter(|&&l| l != histogram::UNLABELLED)
                     .map(|&l| usize::from(l) + 1)
-                    .filter(|&k| k < conditions.len());
+                    .filter(|&k| k < conditions.len() && Some(k) != all_slot)
+                    .unwrap_or(unlabelled);
                 // The bootstrap block, divided out only when the index leaves it.
                 if s.index >= block_end {
                     block = s.index / block_samples;
                     block_end = (block + 1) * block_samples;
                 }
-                for slot in [all_slot, own.filter(|&k| Some(k) != all_slot)]
-                    .into_iter()
-                    .flatten()
-                {
-                    let a = &mut acc[slot];
-                    a.left.add(fl, vl, out_l);
-                    a.right.add(fr, vr, out_r);
-                    a.roll.add(moment, s.roll_rate_rad_s, out_l || out_r);
-                    a.roll_blocks.add_in_block(block, moment, s.roll_rate_rad_s);
-                    if !s.heave_valid {
-                        continue;
-                    }
-                    let (mut f3_wheel, mut out_3) = (0.0, false);
-                    if let Some((f3, v3, outside, at_wheel)) = third {
-                        a.heave_damper.add(f3, v3, outside);
-                        f3_wheel = at_wheel;
-                        out_3 = outside;
-                    }
-                    let force = fl / mr_l + fr / mr_r + f3_wheel;
-                    a.heave
-                        .add(force, s.heave_velocity_m_s, out_l || out_r || out_3);
-                    a.heave_blocks
-                        .add_in_block(block, force, s.heave_velocity_m_s);
+                let a = &mut acc[slot];
+                a.left.add(fl, vl, out_l);
+                a.right.add(fr, vr, out_r);
+                a.roll.add(moment, s.roll_rate_rad_s, out_l || out_r);
+                a.roll_blocks.add_in_block(block, moment, s.roll_rate_rad_s);
+                if !s.heave_valid {
+                    return;
                 }
+                let (mut f3_wheel, mut out_3) = (0.0, false);
+                if let Some((f3, v3, outside, at_wheel)) = third {
+                    a.heave_damper.add(f3, v3, outside);
+                    f3_wheel = at_wheel;
+                    out_3 = outside;
+                }
+                let force = fl / mr_l + fr / mr_r + f3_wheel;
+                a.heave
+                    .add(force, s.heave_velocity_m_s, out_l || out_r || out_3);
+                a.heave_blocks
+                    .add_in_block(block, force, s.heave_velocity_m_s);
             });
+            if let Some(all) = all_slot {
+                let merged = AxleAccumulators::merged(&acc);
+                acc[all] = merged;
+            }
+            acc.truncate(conditions.len());
             let corner_critical = mr * mr * cc;
             let confidence = vehicle.analysis.confidence;
             let resamples = vehicle.analysis.bootstrap_resamples;
