@@ -309,16 +309,6 @@ impl Channels {
         let f = self.slow.factor;
         ((j * f).min(self.len), ((j + 1) * f).min(self.len))
     }
-
-    /// The condition label of analysis-clock sample `i`.
-    #[inline]
-    pub fn label(&self, i: usize) -> Option<Condition> {
-        self.slow
-            .labels
-            .get(i / self.slow.factor)
-            .copied()
-            .flatten()
-    }
 }
 
 const CORNERS: [(&str, AxleId); 4] = [
@@ -1034,6 +1024,61 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn modes_follow_the_hand_formulas() {
+        // Damper travel 10, 6, 4, 2 mm at a constant motion ratio of 1.25 (wheel 12.5,
+        // 7.5, 5, 2.5 mm), velocities 100, -100, 40, 0 mm/s; track 1250/1200 mm.
+        let corner = |name, axle, x: f64, v: f64| {
+            CornerSeries::new(
+                name,
+                axle,
+                vec![x; 3],
+                vec![v; 3],
+                MotionRatio::constant(1.25),
+            )
+        };
+        let ch = Channels {
+            rate_hz: 500.0,
+            start_ns: 0,
+            len: 3,
+            corners: vec![
+                corner("FL", AxleId::Front, 10.0, 100.0),
+                corner("FR", AxleId::Front, 6.0, -100.0),
+                corner("RL", AxleId::Rear, 4.0, 40.0),
+                corner("RR", AxleId::Rear, 2.0, 0.0),
+            ],
+            heave: Vec::new(),
+            track_mm: [1250.0, 1200.0],
+            wheelbase_mm: 1575.0,
+            slow: SlowChannels {
+                factor: 1,
+                rate_hz: 500.0,
+                len: 3,
+                lateral_m_s2: None,
+                labels: Vec::new(),
+                condition_source: String::new(),
+                roll_deg: [Vec::new(), Vec::new()],
+            },
+            quality: Vec::new(),
+            filter: FilterReport {
+                kind: "test",
+                order: 2,
+                window_samples: 3,
+                window_ms: 6.0,
+                cutoff_hz: 0.0,
+                effect: String::new(),
+            },
+        };
+        let deg = 180.0 / std::f64::consts::PI;
+        assert_eq!(ch.heave_mm(AxleId::Front)[0], 10.0);
+        assert_eq!(ch.heave_mm(AxleId::Rear)[0], 3.75);
+        assert_eq!(ch.heave_velocity_mm_s(AxleId::Rear)[0], 25.0);
+        assert!((ch.roll_deg_at(AxleId::Front, 0) - 5.0 / 1250.0 * deg).abs() < 1e-12);
+        assert!((ch.roll_rate_deg_s(AxleId::Front)[0] - 250.0 / 1250.0 * deg).abs() < 1e-12);
+        assert!((ch.pitch_deg()[0] - (10.0 - 3.75) / 1575.0 * deg).abs() < 1e-12);
+        assert_eq!(ch.warp_mm()[0], (12.5 - 7.5) - (5.0 - 2.5));
+    }
 
     #[test]
     fn clipping_runs_are_masked_but_passing_extremes_are_not() {
