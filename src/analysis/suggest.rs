@@ -495,7 +495,7 @@ impl Ord for OrderedF64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::signals::{CornerSeries, FilterReport};
+    use crate::signals::CornerSeries;
 
     /// The front axle in pure roll at a steady 50 mm/s of damper speed (a square wave),
     /// the rear standing still, no heave pots.
@@ -515,41 +515,19 @@ mod tests {
             )
         };
         let still = vec![0.0; n];
-        Channels {
-            rate_hz: 500.0,
-            start_ns: 0,
-            len: n,
-            corners: vec![
+        Channels::for_tests(
+            500.0,
+            vec![
                 corner("FL", AxleId::Front, square.clone(), mr),
                 corner("FR", AxleId::Front, square.iter().map(|v| -v).collect(), mr),
                 corner("RL", AxleId::Rear, still.clone(), 1.09),
                 corner("RR", AxleId::Rear, still, 1.09),
             ],
-            heave: Vec::new(),
-            track_mm: [
+            [
                 vehicle.front.track_m * 1000.0,
                 vehicle.rear.track_m * 1000.0,
             ],
-            wheelbase_mm: 1575.0,
-            slow: crate::signals::SlowChannels {
-                factor: 1,
-                rate_hz: 500.0,
-                len: n,
-                lateral_m_s2: None,
-                labels: Vec::new(),
-                condition_source: String::new(),
-                roll_deg: [Vec::new(), Vec::new()],
-            },
-            quality: Vec::new(),
-            filter: FilterReport {
-                kind: "test",
-                order: 2,
-                window_samples: 1,
-                window_ms: 2.0,
-                cutoff_hz: 100.0,
-                effect: String::new(),
-            },
-        }
+        )
     }
 
     #[test]

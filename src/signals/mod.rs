@@ -311,6 +311,45 @@ impl Channels {
     }
 }
 
+#[cfg(test)]
+impl Channels {
+    /// Channels of four corners for unit tests: no heave dampers, no slow channels.
+    pub(crate) fn for_tests(
+        rate_hz: f64,
+        corners: Vec<CornerSeries>,
+        track_mm: [f64; 2],
+    ) -> Channels {
+        let len = corners.first().map_or(0, |c| c.damper_mm.len());
+        Channels {
+            rate_hz,
+            start_ns: 0,
+            len,
+            corners,
+            heave: Vec::new(),
+            track_mm,
+            wheelbase_mm: 1575.0,
+            slow: SlowChannels {
+                factor: 1,
+                rate_hz,
+                len,
+                lateral_m_s2: None,
+                labels: Vec::new(),
+                condition_source: String::new(),
+                roll_deg: [Vec::new(), Vec::new()],
+            },
+            quality: Vec::new(),
+            filter: FilterReport {
+                kind: "test",
+                order: 2,
+                window_samples: 3,
+                window_ms: 3.0 / rate_hz * 1000.0,
+                cutoff_hz: 0.0,
+                effect: String::new(),
+            },
+        }
+    }
+}
+
 const CORNERS: [(&str, AxleId); 4] = [
     ("FL", AxleId::Front),
     ("FR", AxleId::Front),
@@ -1038,38 +1077,16 @@ mod tests {
                 MotionRatio::constant(1.25),
             )
         };
-        let ch = Channels {
-            rate_hz: 500.0,
-            start_ns: 0,
-            len: 3,
-            corners: vec![
+        let ch = Channels::for_tests(
+            500.0,
+            vec![
                 corner("FL", AxleId::Front, 10.0, 100.0),
                 corner("FR", AxleId::Front, 6.0, -100.0),
                 corner("RL", AxleId::Rear, 4.0, 40.0),
                 corner("RR", AxleId::Rear, 2.0, 0.0),
             ],
-            heave: Vec::new(),
-            track_mm: [1250.0, 1200.0],
-            wheelbase_mm: 1575.0,
-            slow: SlowChannels {
-                factor: 1,
-                rate_hz: 500.0,
-                len: 3,
-                lateral_m_s2: None,
-                labels: Vec::new(),
-                condition_source: String::new(),
-                roll_deg: [Vec::new(), Vec::new()],
-            },
-            quality: Vec::new(),
-            filter: FilterReport {
-                kind: "test",
-                order: 2,
-                window_samples: 3,
-                window_ms: 6.0,
-                cutoff_hz: 0.0,
-                effect: String::new(),
-            },
-        };
+            [1250.0, 1200.0],
+        );
         let deg = 180.0 / std::f64::consts::PI;
         assert_eq!(ch.heave_mm(AxleId::Front)[0], 10.0);
         assert_eq!(ch.heave_mm(AxleId::Rear)[0], 3.75);
