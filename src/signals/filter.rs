@@ -35,14 +35,23 @@ pub fn savitzky_golay_coefficients(
 /// Applies centred coefficients; output is NaN where the window reaches past the ends or
 /// covers a NaN.
 pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    convolve_centred_into(values, coefficients, scale, &mut out);
+    out
+}
+
+/// [`convolve_centred`] into `out` (cleared first), so a caller can give it a buffer it
+/// has done with: a session-length vector is cheaper reused than freshly paged in.
+pub fn convolve_centred_into(values: &[f64], coefficients: &[f64], scale: f64, out: &mut Vec<f64>) {
     let half = coefficients.len() / 2;
-    let mut out = vec![f64::NAN; values.len()];
+    out.clear();
+    out.resize(values.len(), f64::NAN);
     if values.len() < coefficients.len() {
-        return out;
+        return;
     }
     if let Some(slope) = linear_ramp(coefficients) {
-        ramp_convolve(values, half, slope * scale, &mut out);
-        return out;
+        ramp_convolve(values, half, slope * scale, out);
+        return;
     }
     for (i, slot) in out
         .iter_mut()
@@ -54,7 +63,6 @@ pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec
         let sum: f64 = window.iter().zip(coefficients).map(|(v, c)| v * c).sum();
         *slot = sum * scale;
     }
-    out
 }
 
 /// `c` when the coefficients are `c * k` for `k = -half..=half` (the Savitzky-Golay first

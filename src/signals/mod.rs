@@ -622,7 +622,7 @@ fn prepare_samples(
     clock: &Clock,
     log_start_ns: i64,
     is_pot: bool,
-) -> (Vec<f64>, ChannelQuality) {
+) -> (Vec<f64>, ChannelQuality, Vec<f64>) {
     let Samples { mut times, values } = samples;
     let mut values = values.into_owned();
     let (mut quality, median) = check_samples(role, &channel.signal, &mut times, &mut values);
@@ -659,7 +659,6 @@ fn prepare_samples(
             &mut resampled,
         );
     }
-    drop(values);
     drop(times);
     let (zero, warning) = zero_value(&channel.zero, clock, log_start_ns, &resampled);
     quality.zero = zero;
@@ -670,7 +669,8 @@ fn prepare_samples(
         invalid += usize::from(v.is_nan());
     }
     quality.invalid_resampled = invalid;
-    (resampled, quality)
+    // The source values' buffer, done with: the caller may reuse it.
+    (resampled, quality, values)
 }
 
 /// Builds every channel from the table, per the vehicle's channel map and settings.
@@ -794,14 +794,9 @@ impl<'a> Source<'a> {
         is_pot: bool,
     ) -> Result<(Vec<f64>, ChannelQuality), SignalError> {
         let samples = self.take(role, channel)?;
-        Ok(prepare_samples(
-            role,
-            channel,
-            samples,
-            clock,
-            log_start_ns,
-            is_pot,
-        ))
+        let (values, quality, _) =
+            prepare_samples(role, channel, samples, clock, log_start_ns, is_pot);
+        Ok((values, quality))
     }
 }
 
@@ -884,7 +879,6 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
         order: settings.order,
     })?;
     let cutoff_hz = filter::derivative_cutoff_hz(&coefficients, rate_hz);
-    let velocity = |x: &[f64]| filter::convolve_centred(x, &coefficients, rate_hz);
 
     // The pots: handed over in order (the first missing one is the error), then
     // prepared and differentiated on every core.
@@ -915,9 +909,16 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
     let prepared: Vec<(Vec<f64>, Vec<f64>, ChannelQuality)> = pot_jobs
         .into_par_iter()
         .map(|(role, channel, samples)| {
-            let (damper_mm, q) =
+            let (damper_mm, q, mut damper_velocity_mm_s) =
                 prepare_samples(&role, channel, samples, &clock, log_start_ns, true);
-            let damper_velocity_mm_s = velocity(&damper_mm);
+            // Into the source samples' buffer, already paged in.
+            filter::convolve_centred_into(
+                &damper_mm,
+                &coefficients,
+                rate_hz,
+                &mut damper_velocity_mm_s,
+            );
+            damper_velocity_mm_s.shrink_to_fit();
             (damper_mm, damper_velocity_mm_s, q)
         })
         .collect();
