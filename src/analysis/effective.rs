@@ -62,7 +62,6 @@ pub fn damper_force(model: &DamperModel, clicks: Clicks, velocity_m_s: f64) -> (
     }
 }
 
-/// Per direction and both together.
 /// One damper's sample: its velocity and where its speed lies in the dyno table, found
 /// once and used for the force at the session's clicks and by the click search.
 #[derive(Clone, Copy, Debug)]
@@ -107,6 +106,7 @@ impl DamperAt {
     }
 }
 
+/// Per direction and both together.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct ByDirection {
     pub compression: Option<Equivalent>,

@@ -72,7 +72,7 @@ pub struct HistogramSettings {
 
 /// The histogram of the finite values of `velocities_mm_s` over the sample `runs`
 /// (index ranges), or `None` without any. One pass bins (fine bins of 1/32 of a display
-/// bin), sums and counts per bootstrap block; the percentiles come from the fine bins,
+/// bin, fewer past 2048 bins), sums and counts per bootstrap block; the percentiles come from the fine bins,
 /// so no copy of the values is sorted.
 pub fn histogram(
     velocities_mm_s: &[f64],
@@ -120,10 +120,12 @@ pub fn histograms_by_label(
         .map(|s| Accumulator::new(&fine, s))
         .collect();
     let mut all = Accumulator::new(&fine, all_settings);
-    for (&v, &label) in velocities_mm_s.iter().zip(labels) {
+    for (i, &v) in velocities_mm_s.iter().enumerate() {
         if !v.is_finite() {
             continue;
         }
+        // A sample past the labels counts as unlabelled, in `all` only.
+        let label = labels.get(i).copied().unwrap_or(UNLABELLED);
         let k = usize::from(label).min(labelled);
         accs[k].add(v, fine.slot(v), knee);
         all.add_to_block(v, knee);
@@ -132,9 +134,11 @@ pub fn histograms_by_label(
     let values = |k: Option<usize>| {
         velocities_mm_s
             .iter()
-            .zip(labels)
-            .filter(move |(v, l)| v.is_finite() && k.is_none_or(|k| usize::from(**l) == k))
-            .map(|(v, _)| *v)
+            .enumerate()
+            .filter_map(move |(i, &v)| {
+                let label = labels.get(i).copied().unwrap_or(UNLABELLED);
+                (v.is_finite() && k.is_none_or(|k| usize::from(label) == k)).then_some(v)
+            })
     };
     let mut out = vec![all.finish(&fine, all_settings, || values(None))];
     for (k, (acc, s)) in accs.into_iter().zip(&settings[1..]).enumerate() {
@@ -221,7 +225,7 @@ impl Accumulator {
         let (below, above) = (fine_counts[0], fine_counts[last]);
         let mut counts = vec![0u64; fine.half_bins * 2 + 1];
         for (slot, &c) in fine_counts.iter().enumerate().take(last).skip(1) {
-            counts[(slot - 1) / FineBins::PER_BIN] += u64::from(c);
+            counts[(slot - 1) / fine.per_bin] += u64::from(c);
         }
         let total = self.n as f64;
         let percent = counts.iter().map(|&c| 100.0 * c as f64 / total).collect();
@@ -258,7 +262,7 @@ impl Accumulator {
     }
 }
 
-/// Fine bins: each display bin split in [`FineBins::PER_BIN`], plus one slot below the
+/// Fine bins: each display bin split in `per_bin`, plus one slot below the
 /// range and one above. They give the display counts and the percentiles.
 struct FineBins {
     /// Display bins each side of the one on zero (`K`: bins centred on `k * bin`,
@@ -268,19 +272,21 @@ struct FineBins {
     low: f64,
     /// Slots per mm/s.
     scale: f64,
+    /// Fine bins per display bin: 32, fewer past 2048 display bins (at most 65 536 slots).
+    per_bin: usize,
     inside: usize,
 }
 
 impl FineBins {
-    const PER_BIN: usize = 32;
-
     fn new(s: &HistogramSettings) -> FineBins {
         let (half_bins, bin) = ((s.range_mm_s / s.bin_mm_s).round() as usize, s.bin_mm_s);
+        let per_bin = (65_536 / (2 * half_bins + 1)).clamp(1, 32);
         FineBins {
             half_bins,
             low: -(half_bins as f64 + 0.5) * bin,
-            scale: Self::PER_BIN as f64 / bin,
-            inside: (2 * half_bins + 1) * Self::PER_BIN,
+            scale: per_bin as f64 / bin,
+            per_bin,
+            inside: (2 * half_bins + 1) * per_bin,
         }
     }
 
@@ -303,7 +309,7 @@ impl FineBins {
 
     /// Quantiles (linear between order statistics, as [`select_quantile`]) from the
     /// counts: an order statistic inside the range is placed within its fine bin as if
-    /// the bin's values were evenly spread (within 1/32 of a display bin, 0.16 mm/s by
+    /// the bin's values were evenly spread (within one fine bin, 0.16 mm/s by
     /// default); one beyond the range is found exactly, by one more pass keeping the
     /// values beyond it.
     fn quantiles<I: Iterator<Item = f64>>(
@@ -318,16 +324,17 @@ impl FineBins {
             let lo = position.floor() as u64;
             (lo, (lo + 1).min(n - 1), position - lo as f64)
         });
-        // The slot of a rank and the rank of the slot's first value.
+        // The slot of a rank and the rank of the slot's first value, from the counts
+        // before each slot.
+        let mut before: Vec<u64> = Vec::with_capacity(counts.len());
+        let mut total = 0u64;
+        for &c in counts {
+            before.push(total);
+            total += u64::from(c);
+        }
         let locate = |rank: u64| -> (usize, u64) {
-            let mut before = 0u64;
-            for (slot, &c) in counts.iter().enumerate() {
-                if rank < before + u64::from(c) {
-                    return (slot, before);
-                }
-                before += u64::from(c);
-            }
-            (counts.len() - 1, before)
+            let slot = before.partition_point(|&b| b <= rank).saturating_sub(1);
+            (slot, before[slot])
         };
         let last = counts.len() - 1;
         let beyond = ranks

@@ -311,11 +311,13 @@ fn simulated_r_squared(
 }
 
 /// Steady roll gradient: the slope of roll against a_y over the runs (least squares with
-/// an intercept), deg/g magnitude, with the samples used.
+/// an intercept), deg/g magnitude, with the samples used (of the signals' clock at
+/// `rate_hz`); `None` under 0.1 s of samples or without 0.3 g of lateral acceleration.
 pub fn steady_gradient(
     roll_deg: &[f64],
     lateral_m_s2: &[f64],
     runs: &[(usize, usize)],
+    rate_hz: f64,
 ) -> Option<(f64, usize)> {
     let mut x = Vec::new();
     let mut y = Vec::new();
@@ -329,7 +331,7 @@ pub fn steady_gradient(
     }
     let ones = vec![1.0; x.len()];
     let spread = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
-    if x.len() < 50 || spread < 0.3 {
+    if (x.len() as f64) < 0.1 * rate_hz || x.len() < 3 || spread < 0.3 {
         return None;
     }
     let (solution, _) = least_squares(&[&x, &ones], &y)?;
@@ -424,8 +426,11 @@ mod tests {
     fn the_steady_gradient_is_the_slope() {
         let ay: Vec<f64> = (0..1000).map(|i| (i as f64 / 1000.0) * 1.4 * G).collect();
         let roll: Vec<f64> = ay.iter().map(|a| -0.8 * a / G + 0.1).collect();
-        let (gradient, n) = steady_gradient(&roll, &ay, &[(0, 1000)]).unwrap();
+        let (gradient, n) = steady_gradient(&roll, &ay, &[(0, 1000)], 500.0).unwrap();
         assert!((gradient - 0.8).abs() < 1e-9);
         assert_eq!(n, 1000);
+        // Under 0.1 s of samples: no gradient.
+        assert!(steady_gradient(&roll, &ay, &[(900, 949)], 500.0).is_none());
+        assert!(steady_gradient(&roll, &ay, &[(900, 950)], 500.0).is_some());
     }
 }

@@ -402,14 +402,13 @@ fn summarise(
                 &FitSettings::new(ch.slow.rate_hz),
             ),
         );
-        let gradient =
-            identify::steady_gradient(roll_deg, lateral, &apex).map(|(deg_per_g, samples)| {
-                RollGradient {
-                    deg_per_g,
-                    samples,
-                    source: "apex (steady cornering)",
-                }
-            });
+        let gradient = identify::steady_gradient(roll_deg, lateral, &apex, ch.slow.rate_hz).map(
+            |(deg_per_g, samples)| RollGradient {
+                deg_per_g,
+                samples,
+                source: "apex (steady cornering)",
+            },
+        );
         if gradient.is_none() {
             warnings.push(format!(
                 "{name}: no steady cornering (apex) above 0.3 g; no measured roll gradient"
@@ -615,8 +614,9 @@ impl AxleAccumulators {
 }
 
 /// Effective damping for every condition of `conditions` (`None`: all samples), in one
-/// pass over each axle's samples: a sample adds to `all` and to its own condition, and
-/// to the axle's click table (of all samples), returned beside.
+/// pass over each axle's samples: a sample adds to its own condition (or to an
+/// unlabelled slot), `all` is their sum taken after the pass, and every sample adds to
+/// the axle's click table (of all samples), returned beside.
 fn effective_by_condition(
     ch: &Channels,
     vehicle: &Vehicle,

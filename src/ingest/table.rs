@@ -258,17 +258,33 @@ pub fn format_seconds(time_ns: i64) -> String {
 
 /// Median interval between samples, ns (0 for fewer than two samples).
 pub fn median_interval_ns(time_ns: &[i64]) -> i64 {
-    // Past this many intervals, an evenly spaced subset: the median of a logger's
-    // intervals is set by its rate, and a full copy of a 30-minute 1 kHz channel's
-    // intervals would cost 14 MB and a selection per call.
-    const MOST: usize = 1 << 16;
+    median_interval_sampled(time_ns, 1 << 16)
+}
+
+/// [`median_interval_ns`] of at most `most` intervals: past that, intervals at
+/// pseudo-random places (a fixed seed: repeatable), so that no periodic jitter lines up
+/// with the picks. The median of a logger's intervals is set by its rate; a full copy of
+/// a 30-minute 1 kHz channel's intervals would cost 14 MB and a selection per call.
+pub fn median_interval_sampled(time_ns: &[i64], most: usize) -> i64 {
     let count = time_ns.len().saturating_sub(1);
-    let stride = count.div_ceil(MOST).max(1);
-    let mut intervals: Vec<i64> = (0..count)
-        .step_by(stride)
-        .map(|k| time_ns[k + 1] - time_ns[k])
-        .filter(|&d| d > 0)
-        .collect();
+    let interval = |k: usize| time_ns[k + 1] - time_ns[k];
+    let mut intervals: Vec<i64> = if count <= most.max(1) {
+        (0..count).map(interval).filter(|&d| d > 0).collect()
+    } else {
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        (0..most)
+            .map(|_| {
+                // xorshift64*, then a multiply-shift into 0..count.
+                state ^= state >> 12;
+                state ^= state << 25;
+                state ^= state >> 27;
+                let r = state.wrapping_mul(0x2545_F491_4F6C_DD1D);
+                ((u128::from(r) * count as u128) >> 64) as usize
+            })
+            .map(interval)
+            .filter(|&d| d > 0)
+            .collect()
+    };
     if intervals.is_empty() {
         return 0;
     }

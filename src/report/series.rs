@@ -66,17 +66,14 @@ pub fn envelope(
         .chunks(per_column)
         .enumerate()
         .filter_map(|(k, chunk)| {
-            // Plain comparisons: NaN fails both and is skipped.
+            // Finite samples only (NaN is an invalid sample).
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for &v in chunk {
-                if v < lo {
-                    lo = v;
-                }
-                if v > hi {
-                    hi = v;
+                if v.is_finite() {
+                    lo = lo.min(v);
+                    hi = hi.max(v);
                 }
             }
-            let (lo, hi) = (lo.max(f64::MIN), hi.min(f64::MAX));
             (lo <= hi).then(|| (time_s(k * per_column + chunk.len() / 2), lo, hi))
         })
         .collect();

@@ -16,7 +16,7 @@
 pub mod filter;
 
 use crate::conditions::{self, Condition};
-use crate::ingest::table::{median_interval_ns, resample_nan};
+use crate::ingest::table::{median_interval_ns, median_interval_sampled, resample_nan};
 use crate::ingest::{SignalData, SignalTable};
 use crate::vehicle::channels::{Calibration, Channel, ChannelMap, Zero};
 use crate::vehicle::{AxleId, MotionRatio, Vehicle};
@@ -412,11 +412,18 @@ fn check_samples(
         role: role.to_owned(),
         signal: signal_name.to_owned(),
         samples: values.len(),
+        // Of the samples as logged, like `samples`.
+        rate_hz: match (times.first(), times.last()) {
+            (Some(&first), Some(&last)) if last > first && times.len() > 1 => {
+                (times.len() - 1) as f64 / ((last - first) as f64 * 1e-9)
+            }
+            _ => 0.0,
+        },
         ..ChannelQuality::default()
     };
     // Backwards intervals are left out of the median, so it holds either way.
     let median = median_interval_ns(times);
-    let max_gap = 5 * median;
+    let max_gap = median.saturating_mul(5);
     let count_gaps = |times: &[i64], quality: &mut ChannelQuality| -> bool {
         let (mut gaps, mut longest, mut backwards) = (0, 0, false);
         for w in times.windows(2) {
@@ -448,32 +455,13 @@ fn check_samples(
         count_gaps(times, &mut quality);
     }
     let times: &[i64] = times;
-    quality.rate_hz = match (times.first(), times.last()) {
-        (Some(&first), Some(&last)) if last > first && times.len() > 1 => {
-            (times.len() - 1) as f64 / ((last - first) as f64 * 1e-9)
-        }
-        _ => 0.0,
-    };
     if median > 0 {
-        // One-second blocks, each block's median interval (of at most 64 evenly spaced
-        // intervals: a rate change moves all of them; one scratch buffer for all).
+        // One-second blocks, each block's median interval (of at most 64 of its
+        // intervals, at pseudo-random places).
         let block = (1_000_000_000 / median).max(8) as usize;
-        let stride = block.div_ceil(64).max(1);
-        let mut scratch: Vec<i64> = Vec::with_capacity(64);
         for chunk in times.chunks(block) {
-            scratch.clear();
-            scratch.extend(
-                (0..chunk.len().saturating_sub(1))
-                    .step_by(stride)
-                    .map(|k| chunk[k + 1] - chunk[k])
-                    .filter(|&d| d > 0),
-            );
-            if scratch.is_empty() {
-                continue;
-            }
-            let middle = scratch.len() / 2;
-            let block_median = *scratch.select_nth_unstable(middle).1;
-            if ((block_median - median).abs() as f64) > 0.2 * median as f64 {
+            let block_median = median_interval_sampled(chunk, 64);
+            if block_median > 0 && ((block_median - median).abs() as f64) > 0.2 * median as f64 {
                 quality.rate_change_blocks += 1;
             }
         }
@@ -531,12 +519,10 @@ fn calibrate_with(values: &mut [f64], apply: impl Fn(f64) -> f64) -> ((f64, f64)
         }
         in_nan = false;
         *v = apply(*v);
-        // Infinite values count as extremes: a run held at one is masked like clipping.
-        if *v < lo {
-            lo = *v;
-        }
-        if *v > hi {
-            hi = *v;
+        // The finite extremes (an infinite sample is not where a pot clips).
+        if v.is_finite() {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
         }
     }
     ((lo, hi), nan_samples, nan_runs)
@@ -689,6 +675,7 @@ pub fn build_owned(table: SignalTable, vehicle: &Vehicle) -> Result<Channels, Si
         }
     }
     let names = table.non_empty().map(|s| s.name.clone()).collect();
+    let log_start_ns = table.span_ns().map(|s| s.0);
     let mut table = table;
     // Signals no role maps are never read: free them before the channels are built
     // (their names stay for the messages about missing channels).
@@ -698,7 +685,10 @@ pub fn build_owned(table: SignalTable, vehicle: &Vehicle) -> Result<Channels, Si
             signal.values = Vec::new();
         }
     }
-    build_inner(&mut Source::Owned(table, uses, names), vehicle)
+    build_inner(
+        &mut Source::Owned(table, uses, names, log_start_ns),
+        vehicle,
+    )
 }
 
 /// Every channel the map names (pots, then the optional ones).
@@ -722,15 +712,21 @@ fn mapped(map: &ChannelMap) -> impl Iterator<Item = &Channel> {
 
 enum Source<'a> {
     Borrowed(&'a SignalTable),
-    /// The table, the uses left per signal, and the names of the signals with samples.
-    Owned(SignalTable, HashMap<String, usize>, Vec<String>),
+    /// The table, the uses left per signal, the names of the signals with samples, and
+    /// the log's first timestamp (all before any signal was freed).
+    Owned(
+        SignalTable,
+        HashMap<String, usize>,
+        Vec<String>,
+        Option<i64>,
+    ),
 }
 
 impl<'a> Source<'a> {
     fn table(&self) -> &SignalTable {
         match self {
             Source::Borrowed(t) => t,
-            Source::Owned(t, _, _) => t,
+            Source::Owned(t, _, _, _) => t,
         }
     }
 
@@ -738,7 +734,15 @@ impl<'a> Source<'a> {
     fn names(&self) -> Vec<&str> {
         match self {
             Source::Borrowed(t) => t.non_empty().map(|s| s.name.as_str()).collect(),
-            Source::Owned(_, _, names) => names.iter().map(String::as_str).collect(),
+            Source::Owned(_, _, names, _) => names.iter().map(String::as_str).collect(),
+        }
+    }
+
+    /// The log's first timestamp, ns (what zero windows count from).
+    fn log_start_ns(&self) -> Option<i64> {
+        match self {
+            Source::Borrowed(t) => t.span_ns().map(|s| s.0),
+            Source::Owned(_, _, _, start) => *start,
         }
     }
 
@@ -756,7 +760,7 @@ impl<'a> Source<'a> {
             });
         }
         Ok(match self {
-            Source::Owned(table, uses, _) => {
+            Source::Owned(table, uses, _, _) => {
                 let left = uses.entry(channel.signal.clone()).or_insert(1);
                 *left = left.saturating_sub(1);
                 let signal = &mut table.signals[index];
@@ -835,7 +839,7 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
     if end <= start {
         return Err(SignalError::NoOverlap);
     }
-    let log_start_ns = table.span_ns().map_or(start, |s| s.0);
+    let log_start_ns = source.log_start_ns().unwrap_or(start);
     let rate_hz = vehicle.analysis.rate_hz.unwrap_or_else(|| {
         let median = pot_rates.iter().copied().max().unwrap_or(2_000_000).max(1);
         (1e9 / median as f64).round()
@@ -959,9 +963,27 @@ fn build_inner(source: &mut Source<'_>, vehicle: &Vehicle) -> Result<Channels, S
             let Some(channel) = channel else {
                 return Ok(None);
             };
+            // A channel logged faster than the slow clock is resampled on the analysis
+            // clock and block-averaged, as roll is: no aliasing, and a_y and roll see
+            // the same filter in the roll fit.
+            let source_rate = source
+                .table()
+                .get(&channel.signal)
+                .map_or(0.0, SignalData::rate_hz);
+            let prepared = if source_rate > 1.05 * slow_clock.rate_hz() && factor > 1 {
+                source
+                    .prepare(role, channel, &clock, log_start_ns, false)
+                    .map(|(full, mut q)| {
+                        let slow = block_means(len, factor, |i| full[i]);
+                        q.invalid_resampled = slow.iter().filter(|v| v.is_nan()).count();
+                        (slow, q)
+                    })
+            } else {
+                source.prepare(role, channel, &slow_clock, log_start_ns, false)
+            };
             // An optional channel the log lacks is left out with a warning; the analysis
             // works from the pots and a_y alone.
-            match source.prepare(role, channel, &slow_clock, log_start_ns, false) {
+            match prepared {
                 Ok((values, q)) => {
                     quality.push(q);
                     Ok(Some(values))
@@ -1096,6 +1118,113 @@ mod tests {
         assert!((ch.roll_rate_deg_s(AxleId::Front)[0] - 250.0 / 1250.0 * deg).abs() < 1e-12);
         assert!((ch.pitch_deg()[0] - (10.0 - 3.75) / 1575.0 * deg).abs() < 1e-12);
         assert_eq!(ch.warp_mm()[0], (12.5 - 7.5) - (5.0 - 2.5));
+    }
+
+    #[test]
+    fn a_flat_pot_and_a_nan_run_with_a_motion_ratio_table_are_left_out_not_a_panic() {
+        // Front corners on a travel-dependent motion ratio; FL flat (disconnected), FR
+        // with a NaN run. A NaN travel used to index the table before its first point.
+        let mut car = crate::vehicle::default_vehicle().unwrap();
+        car.front.corner.damper_motion_ratio =
+            MotionRatio::table(vec![-0.025, 0.0, 0.025], vec![1.12, 1.10, 1.07]);
+        let pot = |k: usize, i: i64, rate: f64| match k {
+            0 => 25.0,
+            1 if (1000..1200).contains(&i) => f64::NAN,
+            _ => wave(k, i, rate),
+        };
+        let table = pots_table(500.0, 10.0, pot, |t| 4.0 * (2.0 * t).sin(), Vec::new());
+        let ch = build(&table, &car).unwrap();
+        assert!(ch.quality[0].flat, "FL is flat");
+        assert!(ch.corners[0].wheel_mm(100).is_nan());
+        assert!(ch.corners[1].wheel_mm(1100).is_nan(), "inside the NaN run");
+        assert!(ch.corners[1].wheel_mm(3000).is_finite());
+        assert!(ch.slow.roll_deg(AxleId::Front).iter().all(|v| v.is_nan()));
+        assert!(ch.slow.roll_deg(AxleId::Rear).iter().any(|v| v.is_finite()));
+        let design = crate::vehicle::design::design(&car);
+        let stats = crate::ingest::IngestStats::default();
+        let summary = crate::analysis::analyse("t", &table, &stats, &car, &design).unwrap();
+        assert!(
+            summary.histograms.iter().all(|h| h.damper != "FL"),
+            "FL left out"
+        );
+        assert!(summary.histograms.iter().any(|h| h.damper == "FR"));
+    }
+
+    /// Pot `k`'s sample `i`, mm: 25 mm plus a 2 Hz wave.
+    fn wave(_: usize, i: i64, rate: f64) -> f64 {
+        25.0 + 3.0 * (2.0 * std::f64::consts::TAU * i as f64 / rate).sin()
+    }
+
+    /// Six pots (`pot(k, i, rate)`) and a_y (`ay(t)`) at `rate` Hz for `seconds`, plus
+    /// `extra` signals.
+    fn pots_table(
+        rate: f64,
+        seconds: f64,
+        pot: impl Fn(usize, i64, f64) -> f64,
+        ay: impl Fn(f64) -> f64,
+        extra: Vec<SignalData>,
+    ) -> SignalTable {
+        // The default car's channel map names the signals: the four corner pots, the
+        // two heave pots, then a_y.
+        let car = crate::vehicle::default_vehicle().unwrap();
+        let map = car.channels.unwrap();
+        let mut signals: Vec<SignalData> = mapped(&map)
+            .take(6)
+            .map(|c| SignalData::new(c.signal.clone(), ""))
+            .collect();
+        let lateral_name = map.lateral_acceleration.map(|c| c.signal).unwrap();
+        let mut lateral = SignalData::new(lateral_name, "");
+        let step = (1e9 / rate) as i64;
+        for i in 0..(seconds * rate) as i64 {
+            let t = i as f64 / rate;
+            for (k, signal) in signals.iter_mut().enumerate() {
+                signal.push(i * step, pot(k, i, rate));
+            }
+            lateral.push(i * step, ay(t));
+        }
+        signals.push(lateral);
+        signals.extend(extra);
+        SignalTable { signals }
+    }
+
+    #[test]
+    fn a_fast_imu_is_averaged_onto_the_slow_clock_not_aliased() {
+        // a_y at 1 kHz: 1 m/s^2 plus 5 m/s^2 at 199 Hz. Point samples at 200 Hz would show
+        // a 1 Hz, 5 m/s^2 wave; block means of 5 leave about 0.03 m/s^2 of it.
+        let car = crate::vehicle::default_vehicle().unwrap();
+        let table = pots_table(
+            1000.0,
+            10.0,
+            wave,
+            |t| 1.0 + 5.0 * (std::f64::consts::TAU * 199.0 * t).sin(),
+            Vec::new(),
+        );
+        let ch = build(&table, &car).unwrap();
+        assert_eq!((ch.slow.factor, ch.slow.rate_hz), (5, 200.0));
+        let lateral = ch.slow.lateral_m_s2.as_deref().unwrap();
+        let worst = lateral
+            .iter()
+            .filter(|v| v.is_finite())
+            .map(|v| (v - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 0.1, "{worst}");
+    }
+
+    #[test]
+    fn the_zero_window_counts_from_the_log_start_whichever_signals_are_mapped() {
+        // An unmapped signal starts 2 s before the pots: the default pot zero window, the
+        // first second of the log, holds no pot samples, on both paths alike.
+        let car = crate::vehicle::default_vehicle().unwrap();
+        let mut early = SignalData::new("ECU.status", "");
+        for i in 0..100i64 {
+            early.push(-2_000_000_000 + i * 10_000_000, 1.0);
+        }
+        let table = pots_table(500.0, 10.0, wave, |_| 0.0, vec![early]);
+        let borrowed = build(&table, &car).unwrap();
+        let owned = build_owned(table, &car).unwrap();
+        let zeros = |ch: &Channels| ch.quality.iter().map(|q| q.zero).collect::<Vec<_>>();
+        assert_eq!(zeros(&borrowed), zeros(&owned));
+        assert_eq!(borrowed.quality[0].zero, 0.0);
     }
 
     #[test]

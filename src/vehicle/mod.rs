@@ -184,9 +184,13 @@ impl MotionRatio {
         MotionRatio { travel_m, ratio }
     }
 
-    /// The ratio at a wheel travel from static ride height (m).
+    /// The ratio at a wheel travel from static ride height (m); NaN at a NaN travel
+    /// (an invalid pot sample) for a table.
     pub fn at(&self, wheel_travel_m: f64) -> f64 {
         let n = self.travel_m.len();
+        if n > 1 && wheel_travel_m.is_nan() {
+            return f64::NAN;
+        }
         if n == 1 || wheel_travel_m <= self.travel_m[0] {
             return self.ratio[0];
         }
