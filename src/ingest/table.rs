@@ -261,29 +261,31 @@ pub fn median_interval_ns(time_ns: &[i64]) -> i64 {
     median_interval_sampled(time_ns, 1 << 16)
 }
 
-/// [`median_interval_ns`] of at most `most` intervals: past that, intervals at
-/// pseudo-random places (a fixed seed: repeatable), so that no periodic jitter lines up
-/// with the picks. The median of a logger's intervals is set by its rate; a full copy of
-/// a 30-minute 1 kHz channel's intervals would cost 14 MB and a selection per call.
+/// [`median_interval_ns`] of at most `most` intervals: past that, runs of 64 consecutive
+/// intervals starting at pseudo-random places (a fixed seed: repeatable), so that no
+/// periodic jitter lines up with the picks and memory is read in runs, not scattered.
+/// The median of a logger's intervals is set by its rate; a full copy of a 30-minute
+/// 1 kHz channel's intervals would cost 14 MB and a selection per call.
 pub fn median_interval_sampled(time_ns: &[i64], most: usize) -> i64 {
+    const RUN: usize = 64;
     let count = time_ns.len().saturating_sub(1);
     let interval = |k: usize| time_ns[k + 1] - time_ns[k];
-    let mut intervals: Vec<i64> = if count <= most.max(1) {
+    let mut intervals: Vec<i64> = if count <= most.max(RUN) {
         (0..count).map(interval).filter(|&d| d > 0).collect()
     } else {
+        let starts = count - RUN + 1;
         let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-        (0..most)
-            .map(|_| {
-                // xorshift64*, then a multiply-shift into 0..count.
-                state ^= state >> 12;
-                state ^= state << 25;
-                state ^= state >> 27;
-                let r = state.wrapping_mul(0x2545_F491_4F6C_DD1D);
-                ((u128::from(r) * count as u128) >> 64) as usize
-            })
-            .map(interval)
-            .filter(|&d| d > 0)
-            .collect()
+        let mut picks = Vec::with_capacity(most);
+        for _ in 0..most.div_ceil(RUN) {
+            // xorshift64*, then a multiply-shift into 0..starts.
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            let r = state.wrapping_mul(0x2545_F491_4F6C_DD1D);
+            let start = ((u128::from(r) * starts as u128) >> 64) as usize;
+            picks.extend((start..start + RUN).map(interval).filter(|&d| d > 0));
+        }
+        picks
     };
     if intervals.is_empty() {
         return 0;
@@ -440,6 +442,21 @@ mod tests {
             "1765432100.000000123"
         );
         assert_eq!(format_seconds(-1_500_000), "-0.001500");
+    }
+
+    #[test]
+    fn the_median_interval_of_a_long_channel_does_not_lock_onto_periodic_jitter() {
+        // 2 million samples at 1 ms with every 28th interval 10 ms (a logger flushing):
+        // evenly strided picks every 28th interval would all land on the 10 ms ones.
+        let mut t = 0i64;
+        let times: Vec<i64> = (0..2_000_000)
+            .map(|k| {
+                t += if k % 28 == 0 { 10_000_000 } else { 1_000_000 };
+                t
+            })
+            .collect();
+        assert_eq!(median_interval_ns(&times), 1_000_000);
+        assert_eq!(median_interval_sampled(&times[..1000], 64), 1_000_000);
     }
 
     #[test]
