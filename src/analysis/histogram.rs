@@ -171,7 +171,7 @@ impl Accumulator {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn add(&mut self, v: f64, slot: usize, knee: f64) {
         self.fine_counts[slot] += 1;
         self.add_to_block(v, knee);
@@ -181,7 +181,7 @@ impl Accumulator {
         self.sums[2] += v * v * v;
     }
 
-    #[inline]
+    #[inline(always)]
     fn add_to_block(&mut self, v: f64, knee: f64) {
         let c = &mut self.current;
         c[0] += 1;

@@ -131,6 +131,7 @@ impl DamperModel {
     }
 
     /// The tabulated force magnitudes of a setpoint, one per velocity, N.
+    #[inline]
     pub fn forces(&self, direction: Direction, setpoint: u32) -> Option<&[f64]> {
         self.row(direction, setpoint)
     }
@@ -138,15 +139,18 @@ impl DamperModel {
     /// Where `speed_m_s` (>= 0) lies in the table: `(j, t)` with the force
     /// `(1 - t) F[j-1] + t F[j]` for every setpoint's row `F` (`F[-1]` the origin, zero);
     /// `None` beyond the last tabulated velocity. The same interpolation as [`Self::force`].
+    #[inline]
     pub fn segment(&self, speed_m_s: f64) -> Option<(usize, f64)> {
-        let j = self.velocities_m_s.partition_point(|&v| v < speed_m_s);
-        let v1 = *self.velocities_m_s.get(j)?;
-        let v0 = if j > 0 {
-            self.velocities_m_s[j - 1]
-        } else {
-            0.0
-        };
-        Some((j, (speed_m_s - v0) / (v1 - v0)))
+        // A linear scan: dyno tables have a handful of velocities, and most samples lie
+        // on the first segments.
+        let mut v0 = 0.0;
+        for (j, &v1) in self.velocities_m_s.iter().enumerate() {
+            if speed_m_s <= v1 {
+                return Some((j, (speed_m_s - v0) / (v1 - v0)));
+            }
+            v0 = v1;
+        }
+        None
     }
 
     /// The tabulated piston velocities, m/s.
