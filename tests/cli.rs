@@ -1,26 +1,9 @@
 //! The process boundary: exit codes, stdout/stderr separation, the JSON shape.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{repo, shocklog, stderr, stdout};
 
-fn shocklog(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shocklog"))
-        .args(args)
-        .output()
-        .expect("the shocklog binary runs")
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
-}
+use std::path::PathBuf;
 
 /// A copy of the default vehicle with one edit, in a fresh temp dir with its dyno CSV.
 fn edited_vehicle(name: &str, from: &str, to: &str) -> PathBuf {

@@ -1,33 +1,10 @@
 //! CSV logs at the process boundary: a wide export of a CAN session analyses like the
 //! session itself, and a CSV with bad rows exits 3 naming them.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{repo, shocklog, stderr, stdout, temp_dir};
 
-fn shocklog(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shocklog"))
-        .args(args)
-        .output()
-        .expect("the shocklog binary runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shocklog-csv-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::path::Path;
 
 /// (condition, axle, mode, direction) -> zeta from a summary.json.
 fn zetas(summary: &Path) -> Vec<(String, f64)> {
@@ -50,7 +27,7 @@ fn zetas(summary: &Path) -> Vec<(String, f64)> {
 
 #[test]
 fn a_wide_csv_export_analyses_like_the_can_log() {
-    let dir = temp_dir("wide");
+    let dir = temp_dir("csv", "wide");
     let csv = dir.join("autocross-wide.csv");
     let output = shocklog(&[
         "export",
@@ -100,7 +77,7 @@ fn a_wide_csv_export_analyses_like_the_can_log() {
 
 #[test]
 fn a_csv_with_bad_rows_exits_3_naming_the_lines() {
-    let dir = temp_dir("bad");
+    let dir = temp_dir("csv", "bad");
     let path = dir.join("bad.csv");
     std::fs::write(
         &path,
@@ -137,14 +114,17 @@ fn a_csv_with_bad_rows_exits_3_naming_the_lines() {
 
     // Export reads CSV without a DBC; unknown signals are named with the known ones.
     let out = dir.join("long.csv");
-    let output = shocklog(&[
-        "export",
-        path.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--signals",
-        "pot_fl",
-    ]);
+    let export = |signals: &str| {
+        shocklog(&[
+            "export",
+            path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--signals",
+            signals,
+        ])
+    };
+    let output = export("pot_fl");
     assert_eq!(output.status.code(), Some(3), "{}", stderr(&output));
     let long = std::fs::read_to_string(&out).unwrap();
     assert_eq!(
@@ -156,14 +136,7 @@ fn a_csv_with_bad_rows_exits_3_naming_the_lines() {
             "0.006000,pot_fl,26.0"
         ]
     );
-    let output = shocklog(&[
-        "export",
-        path.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--signals",
-        "pot_f",
-    ]);
+    let output = export("pot_f");
     assert_eq!(output.status.code(), Some(1));
     assert!(
         stderr(&output).contains("pot_fl, pot_fr"),
@@ -177,7 +150,7 @@ fn csv_flags_parse_and_bad_delimiters_are_usage_errors() {
     let output = shocklog(&["inspect", "x.csv", "--delimiter", "ab"]);
     assert_eq!(output.status.code(), Some(2));
     assert!(stderr(&output).contains("one ASCII character"));
-    let dir = temp_dir("flags");
+    let dir = temp_dir("csv", "flags");
     let path = dir.join("tabs.txt");
     std::fs::write(&path, "t_ms\tstamp\tv\n0\t5\t1\n1\t4\t2\n").unwrap();
     let output = shocklog(&[

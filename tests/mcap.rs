@@ -1,32 +1,14 @@
 //! MCAP at the process boundary: export to MCAP and back, the DBC and vehicle taken from
 //! the attachments, a damaged file read up to the damage with exit code 3.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn shocklog(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shocklog"))
-        .args(args)
-        .output()
-        .expect("the shocklog binary runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
+mod common;
+use common::{shocklog, stderr, temp_dir};
 
 fn repo(path: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(path)
-        .display()
-        .to_string()
+    common::repo(path).display().to_string()
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shocklog-mcap-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::process::Output;
 
 fn inspect_json(path: &str) -> (serde_json::Value, Output) {
     let output = shocklog(&["inspect", path, "--json"]);
@@ -36,7 +18,7 @@ fn inspect_json(path: &str) -> (serde_json::Value, Output) {
 
 #[test]
 fn export_to_mcap_reads_back_with_the_attached_dbc_and_the_same_frames() {
-    let dir = temp_dir("export");
+    let dir = temp_dir("mcap", "export");
     let out = dir.join("fixture.mcap").display().to_string();
     let output = shocklog(&["export", &repo("fixtures/small.log"), "-o", &out]);
     assert!(
@@ -60,7 +42,7 @@ fn export_to_mcap_reads_back_with_the_attached_dbc_and_the_same_frames() {
 
 #[test]
 fn a_simulated_mcap_analyses_like_its_candump_log_with_vehicle_and_clicks_attached() {
-    let dir = temp_dir("simulate");
+    let dir = temp_dir("mcap", "simulate");
     let prefix = dir.join("run").display().to_string();
     let output = shocklog(&[
         "simulate",
@@ -75,7 +57,7 @@ fn a_simulated_mcap_analyses_like_its_candump_log_with_vehicle_and_clicks_attach
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
     // Only the MCAP in its own folder: no DBC, vehicle or clicks file beside it.
-    let alone = temp_dir("simulate-alone");
+    let alone = temp_dir("mcap", "simulate-alone");
     std::fs::copy(format!("{prefix}.mcap"), alone.join("run.mcap")).unwrap();
     let reports = dir.join("reports").display().to_string();
     let from_mcap = shocklog(&[
@@ -104,7 +86,7 @@ fn a_simulated_mcap_analyses_like_its_candump_log_with_vehicle_and_clicks_attach
 
 #[test]
 fn a_cut_mcap_gives_what_is_before_the_cut_and_exit_3() {
-    let dir = temp_dir("cut");
+    let dir = temp_dir("mcap", "cut");
     let prefix = dir.join("run").display().to_string();
     assert!(shocklog(&[
         "simulate",

@@ -1,29 +1,12 @@
 //! `shocklog simulate` at the process boundary: the four files, their formats, the exit
 //! codes of bad arguments.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn shocklog(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shocklog"))
-        .args(args)
-        .output()
-        .expect("the shocklog binary runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shocklog-sim-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
+mod common;
+use common::{shocklog, stderr, temp_path as temp_dir};
 
 #[test]
 fn simulate_writes_a_candump_log_a_dbc_and_the_truth() {
-    let dir = temp_dir("corner");
+    let dir = temp_dir("sim", "corner");
     let prefix = dir.join("logs").join("corner");
     let prefix_text = prefix.to_str().unwrap();
     let output = shocklog(&[
@@ -110,7 +93,7 @@ fn simulate_writes_a_candump_log_a_dbc_and_the_truth() {
 
 #[test]
 fn bad_arguments_fail_with_a_message_and_no_panic() {
-    let dir = temp_dir("bad");
+    let dir = temp_dir("sim", "bad");
     let out = dir.join("x");
     let out = out.to_str().unwrap();
     let cases: [(&[&str], i32, &[&str]); 5] = [
@@ -155,7 +138,7 @@ fn bad_arguments_fail_with_a_message_and_no_panic() {
 
 #[test]
 fn the_same_seed_writes_the_same_files() {
-    let dir = temp_dir("seed");
+    let dir = temp_dir("sim", "seed");
     let run = |name: &str, seed: &str| {
         // Same file names in different folders: the MCAP names its DBC attachment after
         // the prefix.

@@ -172,6 +172,8 @@ pub struct DirectionIntervals {
 pub struct BlockAccumulators {
     block_samples: usize,
     current_block: Option<usize>,
+    /// One past the last index of the open block.
+    block_end: usize,
     /// Per block, its index and (compression sum F v, sum v^2, rebound sum F v, sum v^2).
     blocks: Vec<(usize, [f64; 4])>,
 }
@@ -181,25 +183,22 @@ impl BlockAccumulators {
         BlockAccumulators {
             block_samples: block_samples.max(1),
             current_block: None,
+            block_end: 0,
             blocks: Vec::new(),
         }
     }
 
     /// Adds a sample at analysis-clock index `index` (indices increase between calls).
+    /// The block index is divided out only when `index` leaves the open block.
     #[inline]
     pub fn add(&mut self, index: usize, force: f64, velocity: f64) {
-        self.add_in_block(index / self.block_samples, force, velocity);
-    }
-
-    /// [`Self::add`] given the sample's block (`index / block_samples`), for a caller
-    /// adding one sample to several accumulators.
-    #[inline]
-    pub fn add_in_block(&mut self, block: usize, force: f64, velocity: f64) {
         if velocity == 0.0 || !(force.is_finite() && velocity.is_finite()) {
             return;
         }
-        if self.current_block != Some(block) {
+        if self.current_block.is_none() || index >= self.block_end {
+            let block = index / self.block_samples;
             self.current_block = Some(block);
+            self.block_end = (block + 1) * self.block_samples;
             self.blocks.push((block, [0.0; 4]));
         }
         if let Some((_, last)) = self.blocks.last_mut() {
@@ -233,6 +232,9 @@ impl BlockAccumulators {
         BlockAccumulators {
             block_samples,
             current_block: out.last().map(|(index, _)| *index),
+            block_end: out
+                .last()
+                .map_or(0, |(index, _)| (index + 1) * block_samples),
             blocks: out,
         }
     }

@@ -670,7 +670,6 @@ fn effective_by_condition(
             // The click search's table (of all samples) fills in the same pass.
             let mut table = suggest::AxleClickTable::new(ch, vehicle, design, id);
             let corner_model = axle.corner.damper.as_ref();
-            let (mut block, mut block_end) = (0, 0);
             axle_samples(ch, vehicle, id, &[(0, ch.len)], |s| {
                 let (vl, vr) = (s.damper_left_m_s, s.damper_right_m_s);
                 let (at_l, at_r) = (
@@ -700,16 +699,11 @@ fn effective_by_condition(
                     .map(|&l| usize::from(l) + 1)
                     .filter(|&k| k < conditions.len() && Some(k) != all_slot)
                     .unwrap_or(unlabelled);
-                // The bootstrap block, divided out only when the index leaves it.
-                if s.index >= block_end {
-                    block = s.index / block_samples;
-                    block_end = (block + 1) * block_samples;
-                }
                 let a = &mut acc[slot];
                 a.left.add(fl, vl, out_l);
                 a.right.add(fr, vr, out_r);
                 a.roll.add(moment, s.roll_rate_rad_s, out_l || out_r);
-                a.roll_blocks.add_in_block(block, moment, s.roll_rate_rad_s);
+                a.roll_blocks.add(s.index, moment, s.roll_rate_rad_s);
                 if !s.heave_valid {
                     return;
                 }
@@ -722,8 +716,7 @@ fn effective_by_condition(
                 let force = fl / mr_l + fr / mr_r + f3_wheel;
                 a.heave
                     .add(force, s.heave_velocity_m_s, out_l || out_r || out_3);
-                a.heave_blocks
-                    .add_in_block(block, force, s.heave_velocity_m_s);
+                a.heave_blocks.add(s.index, force, s.heave_velocity_m_s);
             });
             if let Some(all) = all_slot {
                 let merged = AxleAccumulators::merged(&acc);

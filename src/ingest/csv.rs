@@ -45,7 +45,7 @@
 //! skipped by the line reader. Memory: the first lines (at most [`PREAMBLE_LINES`]) are
 //! held until the layout is known, then rows stream into the columns.
 
-use super::lines::{self, Line, LineReader};
+use super::lines::{self, for_each_line, Line};
 use super::{Ingest, IngestStats, LogFormat, SignalData, SignalTable, EXAMPLES};
 use std::io::BufRead;
 
@@ -162,24 +162,14 @@ pub fn read_csv<R: BufRead>(
     options: &CsvOptions,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Ingest, CsvError> {
-    let mut lines = LineReader::new(reader);
     let mut csv = CsvReader::new(options.clone());
-    let mut number = 0u64;
-    loop {
-        let bytes_read = lines.bytes_read();
-        let Some(line) = lines.next_line()? else {
-            break;
-        };
-        number += 1;
-        if number % 65_536 == 0 {
-            progress(bytes_read);
-        }
+    for_each_line(reader, progress, |number, _, line| {
         match line {
             Line::Text(text) => csv.push_line(number, text)?,
             Line::Overlong(length) => csv.push_overlong(number, length),
         }
-    }
-    progress(lines.bytes_read());
+        Ok::<(), CsvError>(())
+    })?;
     csv.finish()
 }
 

@@ -15,6 +15,34 @@ pub enum Line<'a> {
     Overlong(u64),
 }
 
+/// How often [`for_each_line`] reports progress, in lines.
+const PROGRESS_EVERY_LINES: u64 = 65_536;
+
+/// Calls `each(number, bytes_before, line)` for every line of `reader` (numbers from 1;
+/// `bytes_before`: the bytes consumed before the line), and `progress(bytes_read)` every
+/// 65,536 lines and once at the end. Returns how many lines there were.
+pub fn for_each_line<R: BufRead, E: From<io::Error>>(
+    reader: R,
+    progress: &mut dyn FnMut(u64),
+    mut each: impl FnMut(u64, u64, Line<'_>) -> Result<(), E>,
+) -> Result<u64, E> {
+    let mut lines = LineReader::new(reader);
+    let mut number = 0u64;
+    loop {
+        let bytes_before = lines.bytes_read();
+        let Some(line) = lines.next_line()? else {
+            break;
+        };
+        number += 1;
+        if number % PROGRESS_EVERY_LINES == 0 {
+            progress(bytes_before);
+        }
+        each(number, bytes_before, line)?;
+    }
+    progress(lines.bytes_read());
+    Ok(number)
+}
+
 pub struct LineReader<R> {
     reader: R,
     buffer: Vec<u8>,

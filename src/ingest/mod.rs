@@ -16,7 +16,7 @@ pub mod table;
 use candump::{Record, StampKind, StdoutRecord};
 use dbc::Dbc;
 use frame::{Frame, FrameKind};
-use lines::{Line, LineReader};
+use lines::Line;
 use std::collections::BTreeMap;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
@@ -408,23 +408,13 @@ fn ingest_lines_into<R: BufRead>(
     size_bytes: Option<u64>,
 ) -> std::io::Result<Ingest> {
     sink.stats.format = Some(format);
-    let mut lines = LineReader::new(reader);
     let mut asc = asc::AscParser::default();
     let mut clock = StdoutClock::default();
-    let mut number = 0u64;
-    loop {
-        let bytes_read = lines.bytes_read();
-        let Some(line) = lines.next_line()? else {
-            break;
-        };
-        number += 1;
+    let lines = lines::for_each_line(reader, progress, |number, bytes_before, line| {
         if number == RESERVE_AFTER_LINES {
             if let Some(total) = size_bytes {
-                sink.reserve_for(total as f64 / bytes_read.max(1) as f64);
+                sink.reserve_for(total as f64 / bytes_before.max(1) as f64);
             }
-        }
-        if number % 65_536 == 0 {
-            progress(bytes_read);
         }
         let text = match line {
             Line::Text(text) => text,
@@ -437,7 +427,7 @@ fn ingest_lines_into<R: BufRead>(
                         lines::MAX_LINE_BYTES
                     ),
                 );
-                continue;
+                return Ok(());
             }
         };
         let record = match format {
@@ -448,7 +438,7 @@ fn ingest_lines_into<R: BufRead>(
                     for frame in clock.push(frame, stamp) {
                         sink.frame(&frame);
                     }
-                    continue;
+                    return Ok(());
                 }
                 StdoutRecord::Other(record) => record,
             },
@@ -463,7 +453,8 @@ fn ingest_lines_into<R: BufRead>(
             }
             Record::Malformed(reason) => sink.stats.malformed(number, reason),
         }
-    }
+        Ok::<(), std::io::Error>(())
+    })?;
     for frame in clock.finish() {
         sink.frame(&frame);
     }
@@ -473,8 +464,7 @@ fn ingest_lines_into<R: BufRead>(
     if let Some(date) = asc.date.take() {
         sink.stats.notes.push(format!("ASC date header: {date}"));
     }
-    sink.stats.lines = number;
-    progress(lines.bytes_read());
+    sink.stats.lines = lines;
     Ok(sink.finish())
 }
 

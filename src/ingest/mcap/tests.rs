@@ -248,18 +248,22 @@ fn a_crc_mismatch_drops_that_chunk_only_and_says_how_many_messages() {
     assert!(stats.is_damaged());
 }
 
+/// 1500 frames in an indexed MCAP of 2 KiB zstd chunks, with the DBC attached.
+fn zstd_sample() -> Vec<u8> {
+    write(
+        &frames_of(&candump(1500)),
+        &settings(Some(mcap::Compression::Zstd), 2048),
+        true,
+    )
+}
+
 fn patch_u64(bytes: &mut [u8], at: u64, value: u64) {
     bytes[at as usize..at as usize + 8].copy_from_slice(&value.to_le_bytes());
 }
 
 #[test]
 fn a_chunk_length_past_the_end_resyncs_on_the_index() {
-    let frames = frames_of(&candump(1500));
-    let mut bytes = write(
-        &frames,
-        &settings(Some(mcap::Compression::Zstd), 2048),
-        true,
-    );
+    let mut bytes = zstd_sample();
     let layout = chunk_layout(&bytes);
     let (start, _, messages) = layout[2];
     patch_u64(&mut bytes, start + 1, u64::MAX / 2);
@@ -278,12 +282,7 @@ fn a_chunk_length_past_the_end_resyncs_on_the_index() {
 
 #[test]
 fn a_zstd_chunk_claiming_a_huge_size_is_skipped_without_allocating_it() {
-    let frames = frames_of(&candump(1500));
-    let mut bytes = write(
-        &frames,
-        &settings(Some(mcap::Compression::Zstd), 2048),
-        true,
-    );
+    let mut bytes = zstd_sample();
     let layout = chunk_layout(&bytes);
     let (start, _, messages) = layout[1];
     // Body: start time, end time, uncompressed size.
@@ -298,11 +297,7 @@ fn a_zstd_chunk_claiming_a_huge_size_is_skipped_without_allocating_it() {
     );
     assert_eq!(stats.lost_messages(), Some(messages));
     // Claiming less than it holds: the output is capped, the mismatch reported.
-    let mut bytes = write(
-        &frames,
-        &settings(Some(mcap::Compression::Zstd), 2048),
-        true,
-    );
+    let mut bytes = zstd_sample();
     patch_u64(&mut bytes, start + 9 + 16, 100);
     let stats = read(&bytes, None).stats.mcap.unwrap();
     assert!(
@@ -315,24 +310,14 @@ fn a_zstd_chunk_claiming_a_huge_size_is_skipped_without_allocating_it() {
 #[test]
 fn ros2_can_channels_decode_through_the_dbc_and_unknown_ones_are_listed() {
     let mut out = mcap::Writer::new(Cursor::new(Vec::new())).unwrap();
-    let frame_schema = out
-        .add_schema("can_msgs/msg/Frame", "ros2msg", b"uint32 id")
-        .unwrap();
-    let frames = out
-        .add_channel(frame_schema, "/can/rx", "cdr", &BTreeMap::new())
-        .unwrap();
-    let fd_schema = out
-        .add_schema("ros2_socketcan_msgs/msg/FdFrame", "ros2msg", b"")
-        .unwrap();
-    let fd = out
-        .add_channel(fd_schema, "/can/fd", "cdr", &BTreeMap::new())
-        .unwrap();
-    let image_schema = out
-        .add_schema("sensor_msgs/msg/Image", "ros2msg", b"")
-        .unwrap();
-    let images = out
-        .add_channel(image_schema, "/camera", "cdr", &BTreeMap::new())
-        .unwrap();
+    // A ROS 2 message schema and a CDR channel of it.
+    let mut cdr_channel = |schema: &str, data: &[u8], topic: &str| {
+        let id = out.add_schema(schema, "ros2msg", data).unwrap();
+        out.add_channel(id, topic, "cdr", &BTreeMap::new()).unwrap()
+    };
+    let frames = cdr_channel("can_msgs/msg/Frame", b"uint32 id", "/can/rx");
+    let fd = cdr_channel("ros2_socketcan_msgs/msg/FdFrame", b"", "/can/fd");
+    let images = cdr_channel("sensor_msgs/msg/Image", b"", "/camera");
     let proto = out
         .add_channel(0, "/proto", "protobuf", &BTreeMap::new())
         .unwrap();

@@ -1,0 +1,41 @@
+//! Helpers the integration tests share: running the binary, its output, repository
+//! paths, scratch directories.
+// Each test crate uses its own subset of these.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn shocklog(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shocklog"))
+        .args(args)
+        .output()
+        .expect("the shocklog binary runs")
+}
+
+pub fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// A path in the repository.
+pub fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// A scratch path `shocklog-PREFIX-PID-NAME` in the system's temp dir, not there yet.
+pub fn temp_path(prefix: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shocklog-{prefix}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// [`temp_path`], created empty.
+pub fn temp_dir(prefix: &str, name: &str) -> PathBuf {
+    let dir = temp_path(prefix, name);
+    std::fs::create_dir_all(&dir).expect("a scratch directory");
+    dir
+}
