@@ -1,7 +1,9 @@
 //! The `shocklog` binary: parse arguments, run, map the outcome to an exit code.
 
 use clap::Parser as _;
-use shocklog::cli::{self, Cli, EXIT_ERROR, EXIT_USAGE};
+mod cli;
+
+use cli::{Cli, EXIT_ERROR, EXIT_USAGE};
 use std::io::Write as _;
 use std::process::ExitCode;
 

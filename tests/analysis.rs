@@ -1,14 +1,14 @@
 //! Ground truth for the analysis: simulated sessions with known damping (the simulator's
 //! truth), decoded in memory through the DBC the simulator writes, analysed, compared.
 
-use shocklog::analysis::{self, Summary};
-use shocklog::conditions::Condition;
-use shocklog::ingest::dbc::Dbc;
-use shocklog::ingest::frame::Frame;
-use shocklog::ingest::FrameSink;
-use shocklog::sim::truth::Truth;
-use shocklog::sim::{self, ClicksOverride, ScenarioKind, SimSettings};
-use shocklog::vehicle::{self, design, Vehicle};
+use shocklog_analysis::conditions::Condition;
+use shocklog_analysis::{self as analysis, Summary};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::frame::Frame;
+use shocklog_ingest::FrameSink;
+use shocklog_sim::truth::Truth;
+use shocklog_sim::{self as sim, ClicksOverride, ScenarioKind, SimSettings};
+use shocklog_vehicle::{self as vehicle, design, Vehicle};
 
 struct Run {
     summary: Summary,
@@ -251,8 +251,8 @@ fn synthetic(
     pot_mm: [&dyn Fn(f64) -> f64; 6],
     lateral_m_s2: &dyn Fn(f64) -> f64,
     seconds: f64,
-) -> shocklog::ingest::SignalTable {
-    use shocklog::ingest::SignalData;
+) -> shocklog_ingest::SignalTable {
+    use shocklog_ingest::SignalData;
     let names = [
         "SHOCK_POTS.pot_fl",
         "SHOCK_POTS.pot_fr",
@@ -273,12 +273,12 @@ fn synthetic(
         ay.push(time_ns, lateral_m_s2(t));
     }
     signals.push(ay);
-    shocklog::ingest::SignalTable { signals }
+    shocklog_ingest::SignalTable { signals }
 }
 
-fn analyse_table(table: &shocklog::ingest::SignalTable) -> Summary {
+fn analyse_table(table: &shocklog_ingest::SignalTable) -> Summary {
     let car = vehicle::default_vehicle().unwrap();
-    let stats = shocklog::ingest::IngestStats::default();
+    let stats = shocklog_ingest::IngestStats::default();
     analysis::analyse("synthetic", table, &stats, &car, &design::design(&car)).unwrap()
 }
 
@@ -341,7 +341,7 @@ fn a_sine_pot_gives_the_known_velocity_histogram_through_the_whole_chain() {
         .unwrap();
     // The Savitzky-Golay derivative (order 2, 13 samples at 500 Hz) passes 5 Hz with the
     // gain of its coefficients, sum c_k sin(w k) / w: 0.983, computed here by hand.
-    let c = shocklog::signals::filter::savitzky_golay_coefficients(6, 2, 1).unwrap();
+    let c = shocklog_analysis::dsp::savitzky_golay_coefficients(6, 2, 1).unwrap();
     let w = 2.0 * std::f64::consts::PI * 5.0 / 500.0;
     let gain: f64 = c
         .iter()

@@ -3,8 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use shocklog::ingest::asc::AscParser;
-use shocklog::ingest::candump::Record;
+use shocklog_ingest::asc::AscParser;
+use shocklog_ingest::candump::Record;
 
 fuzz_target!(|data: &[u8]| {
     let mut parser = AscParser::default();

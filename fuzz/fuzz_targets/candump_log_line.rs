@@ -2,7 +2,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use shocklog::ingest::candump::{parse_log_line, Record};
+use shocklog_ingest::candump::{parse_log_line, Record};
 
 fuzz_target!(|data: &[u8]| {
     if let Record::Frame(frame) = parse_log_line(data) {

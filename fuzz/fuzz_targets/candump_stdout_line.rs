@@ -2,7 +2,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use shocklog::ingest::candump::{parse_stdout_line, StdoutRecord};
+use shocklog_ingest::candump::{parse_stdout_line, StdoutRecord};
 
 fuzz_target!(|data: &[u8]| {
     if let StdoutRecord::Frame { frame, .. } = parse_stdout_line(data) {

@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use shocklog::ingest::csv::{read_csv, CsvOptions};
+use shocklog_ingest::csv::{read_csv, CsvOptions};
 
 fuzz_target!(|data: &[u8]| {
     for options in [

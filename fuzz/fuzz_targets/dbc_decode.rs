@@ -5,7 +5,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use shocklog::ingest::dbc::Dbc;
+use shocklog_ingest::dbc::Dbc;
 
 fuzz_target!(|data: &[u8]| {
     let (dbc_bytes, mut frames) = match data.iter().position(|&b| b == 0) {

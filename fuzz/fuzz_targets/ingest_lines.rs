@@ -3,8 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use shocklog::ingest::dbc::Dbc;
-use shocklog::ingest::{ingest_lines, LogFormat};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::{ingest_lines, LogFormat};
 use std::sync::OnceLock;
 
 const DBC: &str = r#"VERSION ""

@@ -4,8 +4,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use shocklog::ingest::dbc::Dbc;
-use shocklog::ingest::mcap::{catalog, read_mcap};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::mcap::{catalog, read_mcap};
 use std::io::Cursor;
 use std::sync::OnceLock;
 

@@ -5,11 +5,11 @@
 
 use super::design::fmt_num;
 use super::log_input;
-use super::table::Table;
 use super::Outcome;
-use crate::analysis::{self, Summary};
-use crate::sim::ClicksOverride;
 use anyhow::Context as _;
+use shocklog_analysis::{self as analysis, Summary};
+use shocklog_report::table::Table;
+use shocklog_sim::ClicksOverride;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -50,7 +50,7 @@ pub fn session_name(log: &Path) -> String {
 fn clicks_for(
     log: &Path,
     flag: Option<&str>,
-    catalog: Option<&crate::ingest::mcap::McapStats>,
+    catalog: Option<&shocklog_ingest::mcap::McapStats>,
 ) -> anyhow::Result<Option<(ClicksOverride, String)>> {
     let (spec, origin) = match flag {
         Some(spec) => (spec.to_owned(), "--clicks".to_owned()),
@@ -85,9 +85,9 @@ pub struct Analysed {
 /// A log read and analysed, with what the report draws and the car as fitted.
 pub struct Session {
     pub summary: Summary,
-    pub series: crate::report::series::ReportSeries,
-    pub vehicle: crate::vehicle::Vehicle,
-    pub design: crate::vehicle::design::Design,
+    pub series: shocklog_analysis::traces::ReportSeries,
+    pub vehicle: shocklog_vehicle::Vehicle,
+    pub design: shocklog_vehicle::design::Design,
     pub vehicle_origin: String,
     pub outcome: Outcome,
 }
@@ -118,7 +118,7 @@ pub fn analyse_session(
             Some(vehicle) => (vehicle, format!("{} (attached vehicle)", log.display())),
             None => (
                 super::load_vehicle(None)?,
-                crate::vehicle::DEFAULT_VEHICLE_ORIGIN.to_owned(),
+                shocklog_vehicle::DEFAULT_VEHICLE_ORIGIN.to_owned(),
             ),
         },
     };
@@ -140,7 +140,7 @@ pub fn analyse_session(
     let ingest = log_input::read(log, dbc.as_ref(), csv)?;
     let read_s = started.elapsed().as_secs_f64();
     let outcome = log_input::report_losses(&ingest.stats);
-    let design = crate::vehicle::design::design(&vehicle);
+    let design = shocklog_vehicle::design::design(&vehicle);
     let session = session_name(log);
     let read_what = match &ingest.stats.csv {
         Some(csv) => format!("{} CSV rows", csv.data_rows),
@@ -187,14 +187,14 @@ pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, 
     let long = summary.duration_s > 300.0;
     let bar = super::progress::stages(6, &format!("report {}", summary.session), long);
     let design_text = super::design::render(&session.design, &session.vehicle_origin, None);
-    let report = crate::report::SessionReport {
+    let report = shocklog_report::SessionReport {
         summary,
         series: &session.series,
         vehicle: &session.vehicle,
         vehicle_origin: &session.vehicle_origin,
         design_text: &design_text,
     };
-    let page = crate::report::write_session(&dir, &report, &mut |stage| {
+    let page = shocklog_report::write_session(&dir, &report, &mut |stage| {
         bar.set_message(stage.to_owned());
         bar.inc(1);
     })?;

@@ -3,11 +3,11 @@
 //! crash-safe MCAP, with a live view on a terminal.
 
 use super::Outcome;
-use crate::capture::live::LiveView;
-use crate::capture::{self, CaptureSettings, EndReason, Outputs, SyncedFile};
-use crate::ingest::dbc::Dbc;
-use crate::ingest::mcap::writer::{LogWriter, WriterSettings};
 use anyhow::Context as _;
+use shocklog_capture::live::LiveView;
+use shocklog_capture::{self as capture, CaptureSettings, EndReason, Outputs, SyncedFile};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
 use std::io::{IsTerminal as _, Write};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -55,12 +55,12 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
         (a, b)
     });
     let (a, b) = (a?, b?);
-    let dir = args
-        .out
-        .join(crate::report::compare::folder_name(&a.summary, &b.summary));
+    let dir = args.out.join(shocklog_report::compare::folder_name(
+        &a.summary, &b.summary,
+    ));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
-    let page = crate::report::compare::write_compare(&dir, &a.summary, &b.summary)?;
-    out.write_all(crate::report::compare::render_text(&a.summary, &b.summary).as_bytes())?;
+    let page = shocklog_report::compare::write_compare(&dir, &a.summary, &b.summary)?;
+    out.write_all(shocklog_report::compare::render_text(&a.summary, &b.summary).as_bytes())?;
     writeln!(out, "  report: {}", page.display())?;
     Ok(
         if a.outcome == Outcome::PartialInput || b.outcome == Outcome::PartialInput {

@@ -1,10 +1,10 @@
 //! `shocklog design`: the paper's procedure for the vehicle, as tables or JSON.
 
-use super::table::Table;
 use super::{DesignArgs, Outcome};
-use crate::vehicle::design::{self, AxleDesign, Design, SpringChoice};
-use crate::vehicle::Direction;
 use anyhow::Context as _;
+use shocklog_report::table::Table;
+use shocklog_vehicle::design::{self, AxleDesign, Design, SpringChoice};
+use shocklog_vehicle::Direction;
 use std::io::Write;
 
 pub fn run(args: &DesignArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
@@ -26,7 +26,7 @@ pub fn run(args: &DesignArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     }
     let origin = match &args.vehicle {
         Some(path) => path.display().to_string(),
-        None => crate::vehicle::DEFAULT_VEHICLE_ORIGIN.to_owned(),
+        None => shocklog_vehicle::DEFAULT_VEHICLE_ORIGIN.to_owned(),
     };
     out.write_all(render(&result, &origin, args.velocity).as_bytes())?;
     Ok(Outcome::Ok)

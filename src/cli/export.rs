@@ -3,11 +3,12 @@
 //! the log's own clock, values at full precision) or a resampled wide table; or the
 //! frames as MCAP (raw-frame channel, decoded JSON channels, the DBC attached).
 
+use super::frames;
 use super::log_input::{self, LogArgs};
 use super::Outcome;
-use crate::ingest::{table, SignalTable};
 use anyhow::Context as _;
 use polars::prelude::*;
+use shocklog_ingest::SignalTable;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -132,7 +133,7 @@ fn check_signals(unknown: &[String], known: &[&str], source: &str) -> anyhow::Re
     )
 }
 
-fn write_export(args: &ExportArgs, ingest: crate::ingest::Ingest) -> anyhow::Result<Outcome> {
+fn write_export(args: &ExportArgs, ingest: shocklog_ingest::Ingest) -> anyhow::Result<Outcome> {
     let mut table = ingest.table;
     if !args.signals.is_empty() {
         table.signals.retain(|s| args.signals.contains(&s.name));
@@ -157,11 +158,11 @@ fn write_export(args: &ExportArgs, ingest: crate::ingest::Ingest) -> anyhow::Res
 /// The log's frames to MCAP, streamed: the raw-frame channel, and with a DBC (flag,
 /// attached or beside the log) the decoded JSON channels and the DBC attached.
 fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
-    use crate::ingest::mcap::writer::{LogWriter, WriterSettings};
+    use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
     let log = &args.input.log;
     if matches!(
-        crate::ingest::sniff_format(log),
-        Ok(crate::ingest::LogFormat::Csv)
+        shocklog_ingest::sniff_format(log),
+        Ok(shocklog_ingest::LogFormat::Csv)
     ) {
         anyhow::bail!(
             "`{}` is a CSV: MCAP export writes CAN frames, and a CSV has none\nhint: export it to `.csv` or `.parquet`",
@@ -198,7 +199,7 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     let total = std::fs::metadata(log).map(|m| m.len()).unwrap_or(0);
     let bar = super::progress::bytes(total, &format!("exporting {}", log.display()));
     let stats =
-        crate::ingest::read_frames(log, &mut |bytes| bar.set_position(bytes), &mut |frame| {
+        shocklog_ingest::read_frames(log, &mut |bytes| bar.set_position(bytes), &mut |frame| {
             if failure.is_none() {
                 failure = writer.frame(frame).err();
             }
@@ -240,14 +241,14 @@ pub fn write_table(
         parquet: None,
     };
     let time: fn(&[i64]) -> Column = match format {
-        ExportFormat::Csv => table::time_column_text,
-        ExportFormat::Parquet => table::time_column_seconds,
+        ExportFormat::Csv => frames::time_column_text,
+        ExportFormat::Parquet => frames::time_column_seconds,
         ExportFormat::Mcap => anyhow::bail!("MCAP is written from frames, not from a signal table"),
     };
     match wide_rate_hz {
-        Some(rate) => writer.write(table.wide_frame(rate, time)?)?,
+        Some(rate) => writer.write(frames::wide_frame(table, rate, time)?)?,
         None => table.long_batches(1 << 20, |times, names, values| {
-            writer.write(table::long_frame(time(times), names, values)?)
+            writer.write(frames::long_frame(time(times), names, values)?)
         })?,
     }
     writer.finish()?;

@@ -3,11 +3,11 @@
 
 use super::design::fmt_num;
 use super::log_input::{self, LogArgs};
-use super::table::Table;
 use super::Outcome;
-use crate::ingest::dbc::Dbc;
-use crate::ingest::frame::format_key;
-use crate::ingest::Ingest;
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::frame::format_key;
+use shocklog_ingest::Ingest;
+use shocklog_report::table::Table;
 use std::io::Write;
 
 #[derive(Debug, clap::Args)]
@@ -68,7 +68,7 @@ fn json(ingest: &Ingest, dbc: Option<&Dbc>) -> serde_json::Value {
     })
 }
 
-fn render_mcap(mcap: &crate::ingest::mcap::McapStats) -> String {
+fn render_mcap(mcap: &shocklog_ingest::mcap::McapStats) -> String {
     let mut text = format!(
         "mcap: {} messages{}, {} chunks ({}), summary {}, written by `{}`{}\n",
         mcap.messages,
@@ -232,7 +232,7 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
 }
 
 /// A CSV log: its layout, what went wrong, notes (metadata among them) and the signals.
-fn render_csv(ingest: &Ingest, csv: &crate::ingest::csv::CsvStats) -> String {
+fn render_csv(ingest: &Ingest, csv: &shocklog_ingest::csv::CsvStats) -> String {
     let s = &ingest.stats;
     let span = match ingest.table.span_ns() {
         Some((first, last)) => format!(

@@ -2,10 +2,10 @@
 //! progress, and the warning plus exit code 3 when part of it could not be read.
 
 use super::Outcome;
-use crate::ingest::mcap::{self as mcap_in, McapStats};
-use crate::ingest::{self, csv::CsvOptions, dbc::Dbc, Ingest, IngestStats, LogFormat};
-use crate::vehicle::Vehicle;
 use anyhow::Context as _;
+use shocklog_ingest::mcap::{self as mcap_in, McapStats};
+use shocklog_ingest::{self as ingest, csv::CsvOptions, dbc::Dbc, Ingest, IngestStats, LogFormat};
+use shocklog_vehicle::Vehicle;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, clap::Args)]
@@ -164,7 +164,7 @@ pub fn attached_vehicle(log: &Path, catalog: &McapStats) -> anyhow::Result<Optio
                 )
             })
     };
-    Ok(Some(crate::vehicle::config::parse_str(
+    Ok(Some(shocklog_vehicle::config::parse_str(
         &text, &origin, &read_csv,
     )?))
 }

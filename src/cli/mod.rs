@@ -7,13 +7,13 @@ mod capture;
 mod compare;
 mod design;
 mod export;
+mod frames;
 mod inspect;
 mod log_input;
 mod progress;
 #[cfg(target_os = "linux")]
 mod replay;
 mod simulate;
-pub mod table;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -145,10 +145,10 @@ pub struct DesignArgs {
 }
 
 /// Loads the vehicle a command names, or the built-in default.
-pub fn load_vehicle(path: Option<&std::path::Path>) -> anyhow::Result<crate::vehicle::Vehicle> {
+pub fn load_vehicle(path: Option<&std::path::Path>) -> anyhow::Result<shocklog_vehicle::Vehicle> {
     Ok(match path {
-        Some(path) => crate::vehicle::load_file(path)?,
-        None => crate::vehicle::default_vehicle()?,
+        Some(path) => shocklog_vehicle::load_file(path)?,
+        None => shocklog_vehicle::default_vehicle()?,
     })
 }
 
@@ -170,7 +170,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
 
 /// ` (did you mean `X`?)` for the known name closest to `name`, or nothing.
 pub fn closest_hint(name: &str, known: &[&str]) -> String {
-    match crate::names::closest(name, known.iter().copied()).first() {
+    match shocklog_ingest::names::closest(name, known.iter().copied()).first() {
         Some(best) => format!(" (did you mean `{best}`?)"),
         None => String::new(),
     }

@@ -4,8 +4,8 @@
 
 use super::log_input;
 use super::Outcome;
-use crate::capture::socket::SocketCanSender;
 use anyhow::Context as _;
+use shocklog_capture::socket::SocketCanSender;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -37,7 +37,7 @@ pub fn run(args: &ReplayArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let mut first_ns: Option<i64> = None;
     let mut sent = 0u64;
     let mut failure: Option<std::io::Error> = None;
-    let stats = crate::ingest::read_frames(&args.log, &mut |_| {}, &mut |frame| {
+    let stats = shocklog_ingest::read_frames(&args.log, &mut |_| {}, &mut |frame| {
         if failure.is_some() {
             return;
         }

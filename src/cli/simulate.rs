@@ -4,8 +4,8 @@
 //! `PREFIX.truth.json`.
 
 use super::{Outcome, ScenarioArg, SimulateArgs};
-use crate::sim::{self, ClicksOverride, ScenarioKind, Session, SimSettings};
 use anyhow::Context as _;
+use shocklog_sim::{self as sim, ClicksOverride, ScenarioKind, Session, SimSettings};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -74,11 +74,11 @@ fn vehicle_files(path: Option<&Path>) -> anyhow::Result<Vec<(String, Vec<u8>)>> 
         return Ok(vec![
             (
                 "fs2019.toml".into(),
-                crate::vehicle::DEFAULT_VEHICLE_TOML.as_bytes().to_vec(),
+                shocklog_vehicle::DEFAULT_VEHICLE_TOML.as_bytes().to_vec(),
             ),
             (
                 "fs2019-dyno.csv".into(),
-                crate::vehicle::DEFAULT_DYNO_CSV.as_bytes().to_vec(),
+                shocklog_vehicle::DEFAULT_DYNO_CSV.as_bytes().to_vec(),
             ),
         ]);
     };
@@ -168,9 +168,9 @@ fn write_mcap(
     vehicle_files: &[(String, Vec<u8>)],
     metadata: std::collections::BTreeMap<String, String>,
 ) -> anyhow::Result<()> {
-    use crate::ingest::frame::Frame;
-    use crate::ingest::mcap::writer::{LogWriter, WriterSettings};
-    let dbc = crate::ingest::dbc::Dbc::from_bytes(session.dbc.as_bytes(), "simulated DBC")?;
+    use shocklog_ingest::frame::Frame;
+    use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
+    let dbc = shocklog_ingest::dbc::Dbc::from_bytes(session.dbc.as_bytes(), "simulated DBC")?;
     let file = std::fs::File::create(path)?;
     let dbc_name = path.with_extension("dbc").file_name().map_or_else(
         || "session.dbc".to_owned(),

@@ -1,0 +1,377 @@
+//! Effective damping from measured velocities and the dyno curves at the session's
+//! clicks: the energy-equivalent linear coefficient `c_eq = sum(F v) / sum(v^2)` per corner
+//! and direction, and the heave- and roll-mode ratios per axle with the heave damper
+//! included (damping.md, "Effective damping measured from a log").
+
+use serde::Serialize;
+use shocklog_vehicle::damper::{Clicks, DamperModel, Direction};
+
+/// One energy-equivalent coefficient and its ratio.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Equivalent {
+    pub samples: usize,
+    /// N*s/m at the damper (corners, heave dampers); N*s/m at the wheel (heave mode);
+    /// N*m*s/rad (roll mode).
+    pub coefficient: f64,
+    pub zeta: f64,
+    /// Share of samples beyond the dyno table's highest velocity (force extrapolated).
+    pub outside_table_share: f64,
+}
+
+/// Accumulates `sum(F v)`, `sum(v^2)` and the samples beyond the table.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Accumulator {
+    force_velocity: f64,
+    velocity_squared: f64,
+    samples: usize,
+    outside: usize,
+}
+
+impl Accumulator {
+    #[inline]
+    pub fn add(&mut self, force: f64, velocity: f64, outside_table: bool) {
+        self.force_velocity += force * velocity;
+        self.velocity_squared += velocity * velocity;
+        self.samples += 1;
+        self.outside += usize::from(outside_table);
+    }
+
+    /// `None` without samples or motion.
+    pub fn finish(&self, critical: f64) -> Option<Equivalent> {
+        if self.samples == 0 || self.velocity_squared <= 0.0 {
+            return None;
+        }
+        let coefficient = self.force_velocity / self.velocity_squared;
+        Some(Equivalent {
+            samples: self.samples,
+            coefficient,
+            zeta: coefficient / critical,
+            outside_table_share: self.outside as f64 / self.samples as f64,
+        })
+    }
+}
+
+/// Signed damper force at a damper velocity (m/s): the dyno force for the direction at
+/// the clicks, in the velocity's sign. Returns (force N, outside table).
+#[inline]
+pub fn damper_force(model: &DamperModel, clicks: Clicks, velocity_m_s: f64) -> (f64, bool) {
+    let direction = Direction::of_velocity(velocity_m_s);
+    match model.force(direction, clicks.get(direction), velocity_m_s.abs()) {
+        Some(lookup) => (lookup.force_n * velocity_m_s.signum(), lookup.outside_table),
+        None => (f64::NAN, false),
+    }
+}
+
+/// One damper's sample: its velocity and where its speed lies in the dyno table, found
+/// once and used for the force at the session's clicks and by the click search.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct DamperAt {
+    velocity_m_s: f64,
+    segment: Option<(usize, f64)>,
+}
+
+impl DamperAt {
+    #[inline]
+    pub(crate) fn new(model: &DamperModel, velocity_m_s: f64) -> DamperAt {
+        DamperAt {
+            velocity_m_s,
+            segment: model.segment(velocity_m_s.abs()),
+        }
+    }
+
+    pub(crate) fn velocity_m_s(&self) -> f64 {
+        self.velocity_m_s
+    }
+
+    /// `(j, t)` of [`DamperModel::segment`]; `None` beyond the table.
+    pub(crate) fn segment(&self) -> Option<(usize, f64)> {
+        self.segment
+    }
+
+    /// [`damper_force`] from the segment already found.
+    #[inline]
+    pub(crate) fn force(&self, model: &DamperModel, clicks: Clicks) -> (f64, bool) {
+        let Some((j, t)) = self.segment else {
+            return damper_force(model, clicks, self.velocity_m_s);
+        };
+        let direction = Direction::of_velocity(self.velocity_m_s);
+        match model.forces(direction, clicks.get(direction)) {
+            Some(row) => {
+                let f0 = if j > 0 { row[j - 1] } else { 0.0 };
+                let force = f0 + t * (row[j] - f0);
+                (force * self.velocity_m_s.signum(), false)
+            }
+            None => (f64::NAN, false),
+        }
+    }
+}
+
+/// Per direction and both together.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct ByDirection {
+    pub compression: Option<Equivalent>,
+    pub rebound: Option<Equivalent>,
+    pub both: Option<Equivalent>,
+}
+
+/// Accumulators per direction, split by the sign of the mode or damper velocity.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DirectionAccumulators {
+    pub compression: Accumulator,
+    pub rebound: Accumulator,
+}
+
+impl DirectionAccumulators {
+    /// Adds another's sums (of other samples).
+    pub fn merge(&mut self, other: &DirectionAccumulators) {
+        for (a, b) in [
+            (&mut self.compression, &other.compression),
+            (&mut self.rebound, &other.rebound),
+        ] {
+            a.force_velocity += b.force_velocity;
+            a.velocity_squared += b.velocity_squared;
+            a.samples += b.samples;
+            a.outside += b.outside;
+        }
+    }
+
+    #[inline]
+    pub fn add(&mut self, force: f64, velocity: f64, outside: bool) {
+        if velocity > 0.0 {
+            self.compression.add(force, velocity, outside);
+        } else if velocity < 0.0 {
+            self.rebound.add(force, velocity, outside);
+        }
+    }
+
+    pub fn finish(&self, critical: f64) -> ByDirection {
+        let mut both = self.compression;
+        both.force_velocity += self.rebound.force_velocity;
+        both.velocity_squared += self.rebound.velocity_squared;
+        both.samples += self.rebound.samples;
+        both.outside += self.rebound.outside;
+        ByDirection {
+            compression: self.compression.finish(critical),
+            rebound: self.rebound.finish(critical),
+            both: both.finish(critical),
+        }
+    }
+}
+
+/// A 90 % (or other) interval of a ratio per direction: `[low, high]`.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct DirectionIntervals {
+    pub compression: Option<[f64; 2]>,
+    pub rebound: Option<[f64; 2]>,
+}
+
+/// `sum(F v)` and `sum(v^2)` per block of consecutive samples and direction, for a block
+/// bootstrap of `c_eq`: damper motion is correlated over tenths of a second, so samples
+/// are not independent, blocks of about half a second nearly are.
+#[derive(Clone, Debug)]
+pub struct BlockAccumulators {
+    block_samples: usize,
+    current_block: Option<usize>,
+    /// One past the last index of the open block.
+    block_end: usize,
+    /// Per block, its index and (compression sum F v, sum v^2, rebound sum F v, sum v^2).
+    blocks: Vec<(usize, [f64; 4])>,
+}
+
+impl BlockAccumulators {
+    pub fn new(block_samples: usize) -> BlockAccumulators {
+        BlockAccumulators {
+            block_samples: block_samples.max(1),
+            current_block: None,
+            block_end: 0,
+            blocks: Vec::new(),
+        }
+    }
+
+    /// Adds a sample at analysis-clock index `index` (indices increase between calls).
+    /// The block index is divided out only when `index` leaves the open block.
+    #[inline]
+    pub fn add(&mut self, index: usize, force: f64, velocity: f64) {
+        if velocity == 0.0 || !(force.is_finite() && velocity.is_finite()) {
+            return;
+        }
+        if self.current_block.is_none() || index >= self.block_end {
+            let block = index / self.block_samples;
+            self.current_block = Some(block);
+            self.block_end = (block + 1) * self.block_samples;
+            self.blocks.push((block, [0.0; 4]));
+        }
+        if let Some((_, last)) = self.blocks.last_mut() {
+            let k = if velocity > 0.0 { 0 } else { 2 };
+            last[k] += force * velocity;
+            last[k + 1] += velocity * velocity;
+        }
+    }
+
+    /// The blocks of `parts` (samples of one clock split between them) summed block by
+    /// block: what one accumulator of all their samples would hold.
+    pub fn merged<'a>(parts: impl IntoIterator<Item = &'a BlockAccumulators>) -> BlockAccumulators {
+        let mut block_samples = 1;
+        let mut blocks: Vec<(usize, [f64; 4])> = Vec::new();
+        for part in parts {
+            block_samples = part.block_samples;
+            blocks.extend_from_slice(&part.blocks);
+        }
+        blocks.sort_by_key(|(index, _)| *index);
+        let mut out: Vec<(usize, [f64; 4])> = Vec::with_capacity(blocks.len());
+        for (index, sums) in blocks {
+            match out.last_mut() {
+                Some((last, total)) if *last == index => {
+                    for (t, s) in total.iter_mut().zip(sums) {
+                        *t += s;
+                    }
+                }
+                _ => out.push((index, sums)),
+            }
+        }
+        BlockAccumulators {
+            block_samples,
+            current_block: out.last().map(|(index, _)| *index),
+            block_end: out
+                .last()
+                .map_or(0, |(index, _)| (index + 1) * block_samples),
+            blocks: out,
+        }
+    }
+
+    /// Bootstrap intervals of `c_eq / critical` per direction (blocks drawn with
+    /// replacement, `resamples` times, seeded); `None` for a direction with under two
+    /// blocks of motion.
+    pub fn zeta_intervals(
+        &self,
+        critical: f64,
+        resamples: usize,
+        confidence: f64,
+        seed: u64,
+    ) -> DirectionIntervals {
+        let n = self.blocks.len();
+        if n < 2 || resamples == 0 {
+            return DirectionIntervals::default();
+        }
+        let mut rng = super::histogram::SplitMix(seed);
+        let mut ratios: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for _ in 0..resamples {
+            let mut sums = [0.0; 4];
+            for _ in 0..n {
+                let (_, block) = &self.blocks[rng.below(n)];
+                for (sum, value) in sums.iter_mut().zip(block) {
+                    *sum += value;
+                }
+            }
+            for (d, ratio) in ratios.iter_mut().enumerate() {
+                if sums[2 * d + 1] > 0.0 {
+                    ratio.push(sums[2 * d] / sums[2 * d + 1] / critical);
+                }
+            }
+        }
+        let tail = (1.0 - confidence) / 2.0;
+        let interval = |values: &mut Vec<f64>| -> Option<[f64; 2]> {
+            let blocks_with_motion = values.len();
+            if blocks_with_motion < resamples / 2 {
+                return None;
+            }
+            values.sort_by(f64::total_cmp);
+            Some([
+                super::histogram::quantile(values, tail),
+                super::histogram::quantile(values, 1.0 - tail),
+            ])
+        };
+        let [mut compression, mut rebound] = ratios;
+        DirectionIntervals {
+            compression: interval(&mut compression),
+            rebound: interval(&mut rebound),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    /// A linear damper: F = 1500 v in both directions, tabulated to 0.1 m/s.
+    fn linear() -> DamperModel {
+        let velocities = vec![0.05, 0.1];
+        let mut forces = BTreeMap::new();
+        forces.insert((Direction::Compression, 1), vec![75.0, 150.0]);
+        forces.insert((Direction::Rebound, 1), vec![75.0, 150.0]);
+        DamperModel::from_forces("linear".into(), velocities, forces)
+    }
+
+    #[test]
+    fn a_linear_damper_gives_its_coefficient_exactly() {
+        let model = linear();
+        let clicks = Clicks {
+            compression: 1,
+            rebound: 1,
+        };
+        let mut acc = DirectionAccumulators::default();
+        for i in 0..1000 {
+            let v = 0.08 * (i as f64 * 0.01).sin();
+            let (f, outside) = damper_force(&model, clicks, v);
+            acc.add(f, v, outside);
+        }
+        let result = acc.finish(3000.0);
+        for e in [
+            result.compression.unwrap(),
+            result.rebound.unwrap(),
+            result.both.unwrap(),
+        ] {
+            assert!((e.coefficient - 1500.0).abs() < 1e-9, "{e:?}");
+            assert!((e.zeta - 0.5).abs() < 1e-12);
+            assert_eq!(e.outside_table_share, 0.0);
+        }
+    }
+
+    #[test]
+    fn a_digressive_damper_weights_the_velocities_it_sees() {
+        // Paper compression setpoint 3: C = 960 at 25 mm/s, 1260 at 100 mm/s. A damper
+        // held at 25 mm/s has c_eq = 960; at 100 mm/s, 1260; beyond the table, flagged.
+        let vehicle = shocklog_vehicle::default_vehicle().unwrap();
+        let model = &vehicle.front.corner.damper;
+        let clicks = Clicks {
+            compression: 3,
+            rebound: 4,
+        };
+        for (v, want) in [(0.025, 960.0), (0.1, 1260.0), (-0.05, 1280.0)] {
+            let mut acc = Accumulator::default();
+            let (f, outside) = damper_force(model, clicks, v);
+            acc.add(f, v, outside);
+            assert!((acc.finish(1.0).unwrap().coefficient - want).abs() < 1e-6);
+        }
+        let (_, outside) = damper_force(model, clicks, 0.2);
+        assert!(outside);
+    }
+
+    #[test]
+    fn block_intervals_bracket_a_steady_ratio_and_widen_with_scatter() {
+        // Every block with F = 3000 v: the ratio is 3000/1500 = 2 in every resample.
+        let mut steady = BlockAccumulators::new(10);
+        let mut scattered = BlockAccumulators::new(10);
+        for i in 0..1000 {
+            let v = if i % 2 == 0 { 0.05 } else { -0.05 };
+            steady.add(i, 3000.0 * v, v);
+            // Blocks alternate between 2000 and 4000 N*s/m: mean 3000, spread.
+            let c = if (i / 10) % 2 == 0 { 2000.0 } else { 4000.0 };
+            scattered.add(i, c * v, v);
+        }
+        let s = steady.zeta_intervals(1500.0, 200, 0.9, 1);
+        let [low, high] = s.compression.unwrap();
+        assert!((low - 2.0).abs() < 1e-12 && (high - 2.0).abs() < 1e-12);
+        let [low, high] = scattered
+            .zeta_intervals(1500.0, 200, 0.9, 1)
+            .rebound
+            .unwrap();
+        assert!(low < 2.0 && high > 2.0 && high - low < 0.5, "{low} {high}");
+    }
+
+    #[test]
+    fn no_motion_gives_nothing() {
+        assert!(Accumulator::default().finish(1.0).is_none());
+    }
+}

@@ -1,0 +1,220 @@
+//! What the report needs from the analysis channels, taken once and small: min/max
+//! envelopes per pixel column of the traces (a 30-minute session draws as fast as a
+//! minute), a decimated roll against a_y scatter, and the roll fit's measured and
+//! modelled roll. [`from_channels`] is the one place the report reads `Channels`.
+
+use crate::identify::{self, FitSettings, RollIdentification};
+use crate::signals::Channels;
+use rayon::prelude::*;
+use shocklog_vehicle::units::G;
+use shocklog_vehicle::AxleId;
+use std::collections::BTreeMap;
+
+/// Columns of the trace envelopes: about one per pixel of the trace plots.
+pub const TRACE_COLUMNS: usize = 1200;
+/// Points of the roll scatter per axle, at most.
+pub const SCATTER_POINTS: usize = 4000;
+/// Longest stretch of the roll fit shown, s.
+pub const FIT_WINDOW_S: f64 = 20.0;
+
+/// One signal as min/max per column: `(time_s, min, max)`, NaN-free columns only.
+#[derive(Clone, Debug, Default)]
+pub struct Envelope {
+    pub name: String,
+    pub columns: Vec<(f64, f64, f64)>,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct RollScatter {
+    pub axle: &'static str,
+    /// `(a_y g, roll deg)`.
+    pub points: Vec<(f64, f64)>,
+    /// Sign of the roll-against-a_y slope (+1 or -1): the summary gives magnitudes.
+    pub slope_sign: f64,
+    /// Mean roll and a_y of the points, where a fitted line is drawn through.
+    pub centre: (f64, f64),
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct FitTrace {
+    pub axle: &'static str,
+    pub time_s: Vec<f64>,
+    pub measured_deg: Vec<f64>,
+    pub model_deg: Vec<f64>,
+}
+
+/// Everything the plots draw beyond the summary.
+#[derive(Clone, Debug, Default)]
+pub struct ReportSeries {
+    pub start_s: f64,
+    pub end_s: f64,
+    pub damper_velocity_mm_s: Vec<Envelope>,
+    pub damper_mm: Vec<Envelope>,
+    pub roll: Vec<RollScatter>,
+    pub fits: Vec<FitTrace>,
+}
+
+/// Min and max of `values` per column of about `len / columns` samples.
+pub fn envelope(
+    name: &str,
+    values: &[f64],
+    time_s: impl Fn(usize) -> f64,
+    columns: usize,
+) -> Envelope {
+    let per_column = values.len().div_ceil(columns.max(1)).max(1);
+    let columns = values
+        .chunks(per_column)
+        .enumerate()
+        .filter_map(|(k, chunk)| {
+            // Finite samples only (NaN is an invalid sample).
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for &v in chunk {
+                if v.is_finite() {
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+            }
+            (lo <= hi).then(|| (time_s(k * per_column + chunk.len() / 2), lo, hi))
+        })
+        .collect();
+    Envelope {
+        name: name.to_owned(),
+        columns,
+    }
+}
+
+fn scatter(axle: &'static str, roll_deg: &[f64], lateral_m_s2: &[f64]) -> RollScatter {
+    let step = roll_deg.len().div_ceil(SCATTER_POINTS).max(1);
+    let points: Vec<(f64, f64)> = roll_deg
+        .iter()
+        .zip(lateral_m_s2)
+        .step_by(step)
+        .filter(|(r, a)| r.is_finite() && a.is_finite())
+        .map(|(r, a)| (a / G, *r))
+        .collect();
+    let n = points.len().max(1) as f64;
+    let (mx, my) = points
+        .iter()
+        .fold((0.0, 0.0), |(x, y), p| (x + p.0 / n, y + p.1 / n));
+    let covariance: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    RollScatter {
+        axle,
+        points,
+        slope_sign: if covariance < 0.0 { -1.0 } else { 1.0 },
+        centre: (mx, my),
+    }
+}
+
+/// The fit's measured and modelled roll over its longest run (slow clock, as fitted).
+fn fit_trace(
+    axle: &'static str,
+    ch: &Channels,
+    roll_deg: &[f64],
+    lateral_m_s2: &[f64],
+    fit: &RollIdentification,
+) -> Option<FitTrace> {
+    let model = fit.model.as_ref()?;
+    let rate = ch.slow.rate_hz;
+    let &(a, e) = model.runs.iter().max_by_key(|(a, e)| e - a)?;
+    let e = e.min(a + (FIT_WINDOW_S * rate) as usize);
+    let settings = FitSettings::new(rate);
+    let (phi, ay) = identify::prefiltered(roll_deg, lateral_m_s2, &settings);
+    let response = identify::model_response(&phi, &ay, (a, e), model, rate);
+    let step = (e - a).div_ceil(2000).max(1);
+    let mut trace = FitTrace {
+        axle,
+        ..FitTrace::default()
+    };
+    for (k, i) in (a..e).enumerate().step_by(step) {
+        trace.time_s.push(ch.slow_time_s(i));
+        trace.measured_deg.push(phi[i]);
+        trace.model_deg.push(*response.get(k)?);
+    }
+    Some(trace)
+}
+
+/// Takes what the plots need from the analysis channels.
+pub fn from_channels(
+    ch: &Channels,
+    identification: &BTreeMap<&'static str, RollIdentification>,
+) -> ReportSeries {
+    let time = |i: usize| ch.time_s(i);
+    let mut series = ReportSeries {
+        start_s: ch.time_s(0),
+        end_s: ch.time_s(ch.len),
+        ..ReportSeries::default()
+    };
+    // Every pot's travel and velocity, each an envelope of its own (on every core).
+    let traces: Vec<(String, &[f64], &[f64])> = ch
+        .corners
+        .iter()
+        .map(|c| {
+            (
+                c.name.to_owned(),
+                c.damper_mm.as_slice(),
+                c.damper_velocity_mm_s.as_slice(),
+            )
+        })
+        .chain(ch.heave.iter().map(|h| {
+            (
+                format!("heave {}", h.axle.as_str()),
+                h.damper_mm.as_slice(),
+                h.damper_velocity_mm_s.as_slice(),
+            )
+        }))
+        .collect();
+    let envelopes: Vec<(Envelope, Envelope)> = traces
+        .par_iter()
+        .map(|(name, travel, velocity)| {
+            (
+                envelope(name, velocity, time, TRACE_COLUMNS),
+                envelope(name, travel, time, TRACE_COLUMNS),
+            )
+        })
+        .collect();
+    for (velocity, travel) in envelopes {
+        series.damper_velocity_mm_s.push(velocity);
+        series.damper_mm.push(travel);
+    }
+    if let Some(lateral) = ch.slow.lateral_m_s2.as_deref() {
+        for id in [AxleId::Front, AxleId::Rear] {
+            let axle = id.as_str();
+            let roll_deg = ch.slow.roll_deg(id);
+            series.roll.push(scatter(axle, roll_deg, lateral));
+            if let Some(trace) = identification
+                .get(axle)
+                .and_then(|fit| fit_trace(axle, ch, roll_deg, lateral, fit))
+            {
+                series.fits.push(trace);
+            }
+        }
+    }
+    series
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn envelopes_keep_the_extremes_of_each_column() {
+        let values: Vec<f64> = (0..1000)
+            .map(|i| if i == 517 { 90.0 } else { (i % 10) as f64 })
+            .collect();
+        let e = envelope("x", &values, |i| i as f64 * 0.01, 10);
+        assert_eq!(e.columns.len(), 10);
+        assert_eq!(
+            e.columns[5],
+            (5.5, 0.0, 90.0),
+            "the spike survives decimation"
+        );
+        assert_eq!(e.columns[0], (0.5, 0.0, 9.0));
+        let gappy = [f64::NAN, f64::NAN, 1.0, 2.0];
+        let e = envelope("x", &gappy, |i| i as f64, 2);
+        assert_eq!(
+            e.columns,
+            vec![(3.0, 1.0, 2.0)],
+            "an all-NaN column is left out"
+        );
+    }
+}

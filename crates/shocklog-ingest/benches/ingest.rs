@@ -1,0 +1,127 @@
+//! Ingest throughput on 5 million frames of the synthetic bus (4 pots at 1 kHz, an IMU
+//! at 500 Hz, 20 unrelated IDs at 100 Hz), in memory so the disk is not measured.
+//! Baseline in the same run: splitting the text into lines and nothing else; the
+//! ratios say what parsing and decoding cost on top of touching every byte once.
+//! `SHOCKLOG_BENCH_FRAMES` changes the size.
+//!
+//! MCAP: the same frames as an indexed, zstd-chunked MCAP (shocklog's raw-frame
+//! channel), read by shocklog (frames only, and decoded through the DBC) against the
+//! `mcap` crate's own `MessageStream` iterating the same bytes.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::frame::Frame;
+use shocklog_ingest::lines::{Line, LineReader};
+use shocklog_ingest::mcap::{read_mcap, writer};
+use shocklog_ingest::{ingest_lines, ingest_lines_sized, synthetic, FrameSink, LogFormat};
+use std::hint::black_box;
+
+fn frames() -> u64 {
+    std::env::var("SHOCKLOG_BENCH_FRAMES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(5_000_000)
+}
+
+fn ingest(c: &mut Criterion) {
+    let frames = frames();
+    let mut log = Vec::new();
+    synthetic::write_bench_log(&mut log, frames, 1, 1_765_432_100).expect("in-memory write");
+    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
+        .expect("the bench DBC compiles");
+    let mut group = c.benchmark_group(format!("candump_{frames}_frames"));
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frames));
+    group.bench_function("baseline_line_split", |b| {
+        b.iter(|| {
+            let mut reader = LineReader::new(&log[..]);
+            let mut bytes = 0usize;
+            while let Ok(Some(line)) = reader.next_line() {
+                if let Line::Text(text) = line {
+                    bytes += text.len();
+                }
+            }
+            black_box(bytes)
+        })
+    });
+    group.bench_function("parse_frames", |b| {
+        b.iter(|| {
+            black_box(
+                ingest_lines(&log[..], LogFormat::CandumpLog, None, &mut |_| {})
+                    .map(|i| i.stats.frames),
+            )
+        })
+    });
+    group.bench_function("parse_and_decode", |b| {
+        b.iter(|| {
+            black_box(
+                // Sized like `read_can_log` does from the file length.
+                ingest_lines_sized(
+                    &log[..],
+                    LogFormat::CandumpLog,
+                    Some(&dbc),
+                    &mut |_| {},
+                    Some(log.len() as u64),
+                )
+                .map(|i| i.table.sample_count()),
+            )
+        })
+    });
+    group.finish();
+}
+
+/// The synthetic bus as an indexed, zstd-chunked MCAP, in memory.
+fn bench_mcap(frames: u64) -> Vec<u8> {
+    let mut log = Vec::new();
+    synthetic::write_bench_log(&mut log, frames, 1, 1_765_432_100).expect("in-memory write");
+    let mut out = writer::LogWriter::new(
+        std::io::Cursor::new(Vec::new()),
+        &writer::WriterSettings::default(),
+        None,
+    )
+    .expect("in-memory MCAP");
+    let mut tap = |frame: &Frame| out.frame(frame).expect("in-memory MCAP");
+    shocklog_ingest::ingest_lines_with(
+        &log[..],
+        LogFormat::CandumpLog,
+        FrameSink::new(None).with_tap(&mut tap),
+    )
+    .expect("in-memory log");
+    out.finish().expect("in-memory MCAP").into_inner()
+}
+
+fn mcap(c: &mut Criterion) {
+    let frames = frames();
+    let bytes = bench_mcap(frames);
+    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
+        .expect("the bench DBC compiles");
+    let mut group = c.benchmark_group(format!("mcap_zstd_{frames}_frames"));
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frames));
+    group.bench_function("baseline_mcap_message_stream", |b| {
+        b.iter(|| {
+            let mut payload_bytes = 0usize;
+            for message in mcap::MessageStream::new(&bytes).expect("valid MCAP") {
+                payload_bytes += message.expect("valid message").data.len();
+            }
+            black_box(payload_bytes)
+        })
+    });
+    let read = |dbc: Option<&Dbc>| {
+        read_mcap(
+            std::io::Cursor::new(&bytes[..]),
+            bytes.len() as u64,
+            dbc,
+            &mut |_| {},
+        )
+        .map(|i| (i.stats.frames, i.table.sample_count()))
+    };
+    group.bench_function("shocklog_frames", |b| b.iter(|| black_box(read(None))));
+    group.bench_function("shocklog_frames_and_decode", |b| {
+        b.iter(|| black_box(read(Some(&dbc))))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, ingest, mcap);
+criterion_main!(benches);

@@ -1,0 +1,323 @@
+//! A CAN frame as every reader hands it on, and the small byte-level parsers the text
+//! formats share (hex digits, timestamps with checked arithmetic).
+
+/// What kind of frame a log line holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameKind {
+    Data,
+    /// Remote transmission request: no data; `len` is the requested length.
+    Remote,
+    /// An error frame (CAN_ERR_FLAG): counted, not decoded.
+    Error,
+}
+
+/// One CAN or CAN FD frame with its log timestamp.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Frame {
+    /// The log's own timestamp in nanoseconds (epoch or since start, as the log has it).
+    pub timestamp_ns: i64,
+    /// The identifier without flag bits.
+    pub id: u32,
+    pub extended: bool,
+    pub kind: FrameKind,
+    pub fd: bool,
+    /// CAN FD flags (BRS = 1, ESI = 2) as candump writes them after `##`.
+    pub fd_flags: u8,
+    /// Classic CAN data length code 9..15 where the log gives one (`_9`..`_F`), else 0.
+    pub len8_dlc: u8,
+    /// Number of data bytes (0..=64).
+    pub len: u8,
+    pub data: [u8; 64],
+}
+
+impl Frame {
+    pub fn new(timestamp_ns: i64, id: u32, extended: bool) -> Frame {
+        Frame {
+            timestamp_ns,
+            id,
+            extended,
+            kind: FrameKind::Data,
+            fd: false,
+            fd_flags: 0,
+            len8_dlc: 0,
+            len: 0,
+            data: [0; 64],
+        }
+    }
+
+    /// The data bytes.
+    pub fn payload(&self) -> &[u8] {
+        &self.data[..usize::from(self.len)]
+    }
+
+    /// Identifier with the extended flag in bit 31, as DBC files and maps key it.
+    pub fn key(&self) -> u32 {
+        frame_key(self.id, self.extended)
+    }
+}
+
+/// Bit 31 marks an extended identifier in keys (the DBC convention).
+pub const EXTENDED_FLAG: u32 = 0x8000_0000;
+/// SocketCAN's error-frame flag in a 32-bit CAN ID.
+pub const ERROR_FLAG: u32 = 0x2000_0000;
+
+pub fn frame_key(id: u32, extended: bool) -> u32 {
+    if extended {
+        id | EXTENDED_FLAG
+    } else {
+        id
+    }
+}
+
+/// Appends a frame as a `candump -l` line (`(1436509053.850870) can0 123#DEADBEEF\n`):
+/// FD as `ID##<flags><data>`, remote as `ID#R<len>`, a classic DLC over 8 as `_X`, error
+/// frames with the error flag in an 8-digit ID. `parse_log_line` reads it back.
+pub fn write_candump_line(frame: &Frame, iface: &str, out: &mut String) {
+    use std::fmt::Write as _;
+    let us = frame.timestamp_ns.div_euclid(1000);
+    let _ = write!(
+        out,
+        "({}.{:06}) {iface} ",
+        us.div_euclid(1_000_000),
+        us.rem_euclid(1_000_000)
+    );
+    match frame.kind {
+        FrameKind::Error => {
+            let _ = write!(out, "{:08X}#", (frame.id & 0x1FFF_FFFF) | ERROR_FLAG);
+        }
+        _ if frame.extended => {
+            let _ = write!(out, "{:08X}#", frame.id & 0x1FFF_FFFF);
+        }
+        _ => {
+            let _ = write!(out, "{:03X}#", frame.id & 0x7FF);
+        }
+    }
+    if frame.kind == FrameKind::Remote {
+        out.push('R');
+        if frame.len > 0 && frame.len <= 8 {
+            out.push(char::from(b'0' + frame.len));
+        }
+    } else {
+        if frame.fd {
+            let _ = write!(out, "#{:X}", frame.fd_flags & 0xF);
+        }
+        for byte in frame.payload() {
+            let _ = write!(out, "{byte:02X}");
+        }
+        if !frame.fd && frame.len == 8 && frame.len8_dlc > 8 {
+            let _ = write!(out, "_{:X}", frame.len8_dlc & 0xF);
+        }
+    }
+    out.push('\n');
+}
+
+/// Shows a key as candump writes the ID: 3 hex digits standard, 8 extended.
+pub fn format_key(key: u32) -> String {
+    if key & EXTENDED_FLAG != 0 {
+        format!("{:08X}", key & !EXTENDED_FLAG)
+    } else {
+        format!("{key:03X}")
+    }
+}
+
+/// Hex digit values by byte; 0xFF for bytes that are not hex digits.
+const HEX: [u8; 256] = {
+    let mut table = [0xFF; 256];
+    let mut i = 0;
+    while i < 10 {
+        table[b'0' as usize + i] = i as u8;
+        i += 1;
+    }
+    let mut i = 0;
+    while i < 6 {
+        table[b'a' as usize + i] = 10 + i as u8;
+        table[b'A' as usize + i] = 10 + i as u8;
+        i += 1;
+    }
+    table
+};
+
+/// Value of an ASCII hex digit.
+#[inline]
+pub fn hex_value(byte: u8) -> Option<u8> {
+    let value = HEX[usize::from(byte)];
+    (value != 0xFF).then_some(value)
+}
+
+/// Decodes pairs of hex digits into `out` (`digits.len()` even, `out` long enough);
+/// false when a byte is not a hex digit.
+#[inline]
+pub fn decode_hex_pairs(digits: &[u8], out: &mut [u8]) -> bool {
+    let mut bad = 0u8;
+    for (pair, slot) in digits.chunks_exact(2).zip(out.iter_mut()) {
+        let (high, low) = (HEX[usize::from(pair[0])], HEX[usize::from(pair[1])]);
+        bad |= (high | low) & 0xF0;
+        *slot = high << 4 | (low & 0x0F);
+    }
+    bad == 0
+}
+
+/// Parses 1..=8 hex digits.
+pub fn parse_hex_u32(digits: &[u8]) -> Option<u32> {
+    if digits.is_empty() || digits.len() > 8 {
+        return None;
+    }
+    digits
+        .iter()
+        .try_fold(0u32, |acc, &b| Some(acc << 4 | u32::from(hex_value(b)?)))
+}
+
+/// Parses a decimal integer (at most 19 digits, so it cannot overflow).
+pub fn parse_decimal_u64(digits: &[u8]) -> Option<u64> {
+    if digits.is_empty() || digits.len() > 19 {
+        return None;
+    }
+    digits.iter().try_fold(0u64, |acc, &b| {
+        b.is_ascii_digit().then(|| acc * 10 + u64::from(b - b'0'))
+    })
+}
+
+/// Parses `seconds.fraction` (fraction of 1 to 9 digits; an optional leading `-`) into
+/// nanoseconds, with checked arithmetic.
+pub fn parse_seconds_ns(text: &[u8]) -> Option<i64> {
+    let (negative, text) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let (whole, fraction) = match memchr::memchr(b'.', text) {
+        Some(dot) => (&text[..dot], &text[dot + 1..]),
+        None => (text, &b""[..]),
+    };
+    if fraction.len() > 9 || (whole.is_empty() && fraction.is_empty()) {
+        return None;
+    }
+    // At most 2^32 s (136 years): any two timestamps then differ by far less than i64
+    // nanoseconds can hold, so no later subtraction can overflow.
+    if whole.len() > 10 {
+        return None;
+    }
+    let seconds = if whole.is_empty() {
+        0
+    } else {
+        parse_decimal_u64(whole)?
+    };
+    let mut nanos = if fraction.is_empty() {
+        0
+    } else {
+        parse_decimal_u64(fraction)?
+    };
+    for _ in fraction.len()..9 {
+        nanos *= 10;
+    }
+    if seconds > u64::from(u32::MAX) {
+        return None;
+    }
+    let total = i64::try_from(seconds)
+        .ok()?
+        .checked_mul(1_000_000_000)?
+        .checked_add(i64::try_from(nanos).ok()?)?;
+    Some(if negative { -total } else { total })
+}
+
+/// Days since 1970-01-01 of a proleptic Gregorian date (Howard Hinnant's algorithm).
+pub fn days_from_civil(year: i64, month: u32, day: u32) -> i64 {
+    let year = if month <= 2 { year - 1 } else { year };
+    let era = year.div_euclid(400);
+    let year_of_era = year - era * 400;
+    let month = i64::from(month);
+    let day_of_year =
+        (153 * (if month > 2 { month - 3 } else { month + 9 }) + 2) / 5 + i64::from(day) - 1;
+    let day_of_era = year_of_era * 365 + year_of_era / 4 - year_of_era / 100 + day_of_year;
+    era * 146_097 + day_of_era - 719_468
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn candump_lines_written_read_back_to_the_same_frame() {
+        use crate::candump::{parse_log_line, Record};
+        let mut classic = Frame::new(1_436_509_053_850_870_000, 0x123, false);
+        classic.len = 4;
+        classic.data[..4].copy_from_slice(&[0xDE, 0xAD, 0xBE, 0xEF]);
+        let mut fd = Frame::new(1_000_000, 0x1ABC_DEF0, true);
+        fd.fd = true;
+        fd.fd_flags = 1;
+        fd.len = 12;
+        fd.data[..12].copy_from_slice(&[7; 12]);
+        let mut remote = Frame::new(2_000_000, 0x7FF, false);
+        remote.kind = FrameKind::Remote;
+        remote.len = 5;
+        let mut dlc = Frame::new(3_000_000, 0x10, false);
+        dlc.len = 8;
+        dlc.len8_dlc = 0xC;
+        // Error frames read back as standard-ID frames with the error class as ID.
+        let mut error = Frame::new(4_000_000, 0x80, false);
+        error.kind = FrameKind::Error;
+        error.len = 8;
+        for frame in [classic, fd, remote, dlc, error] {
+            let mut line = String::new();
+            write_candump_line(&frame, "can0", &mut line);
+            assert!(line.ends_with('\n'));
+            match parse_log_line(line.trim_end().as_bytes()) {
+                Record::Frame(back) => assert_eq!(back, frame, "{line}"),
+                _ => panic!("`{line}` does not read back"),
+            }
+        }
+        let mut line = String::new();
+        write_candump_line(&classic, "vcan0", &mut line);
+        assert_eq!(line, "(1436509053.850870) vcan0 123#DEADBEEF\n");
+    }
+
+    #[test]
+    fn seconds_parse_to_exact_nanoseconds() {
+        assert_eq!(
+            parse_seconds_ns(b"1436509053.850870"),
+            Some(1_436_509_053_850_870_000)
+        );
+        assert_eq!(
+            parse_seconds_ns(b"1436509053.850870123"),
+            Some(1_436_509_053_850_870_123)
+        );
+        assert_eq!(parse_seconds_ns(b"0.5"), Some(500_000_000));
+        assert_eq!(parse_seconds_ns(b"12"), Some(12_000_000_000));
+        assert_eq!(parse_seconds_ns(b"-0.001"), Some(-1_000_000));
+        assert_eq!(
+            parse_seconds_ns(b"1.1234567890"),
+            None,
+            "ten fraction digits"
+        );
+        assert_eq!(
+            parse_seconds_ns(b"99999999999999999.0"),
+            None,
+            "overflows i64 ns"
+        );
+        assert_eq!(parse_seconds_ns(b"1.2x"), None);
+        assert_eq!(parse_seconds_ns(b"."), None);
+    }
+
+    #[test]
+    fn hex_pairs_decode_and_reject_junk() {
+        let mut out = [0u8; 4];
+        assert!(decode_hex_pairs(b"DEadBE0f", &mut out));
+        assert_eq!(out, [0xDE, 0xAD, 0xBE, 0x0F]);
+        assert!(!decode_hex_pairs(b"DEaG", &mut out));
+        assert!(!decode_hex_pairs(b"0x", &mut out));
+    }
+
+    #[test]
+    fn hex_ids_parse() {
+        assert_eq!(parse_hex_u32(b"7FF"), Some(0x7FF));
+        assert_eq!(parse_hex_u32(b"1fffffff"), Some(0x1FFF_FFFF));
+        assert_eq!(parse_hex_u32(b"123456789"), None);
+        assert_eq!(parse_hex_u32(b"12G"), None);
+    }
+
+    #[test]
+    fn civil_dates_count_days() {
+        assert_eq!(days_from_civil(1970, 1, 1), 0);
+        assert_eq!(days_from_civil(2000, 3, 1), 11_017);
+        assert_eq!(days_from_civil(2015, 7, 10), 16_626);
+    }
+}

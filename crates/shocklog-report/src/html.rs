@@ -1,0 +1,348 @@
+//! The self-contained HTML pages: inline CSS, images beside the page referenced by
+//! relative name, no script and no network resource. Every string that comes from a
+//! log, a vehicle file, a path or a signal name goes through [`escape`].
+
+use shocklog_analysis::conditions::Condition;
+use shocklog_analysis::histogram::Share;
+use shocklog_analysis::Summary;
+use shocklog_vehicle::Verdict;
+use std::fmt::Write as _;
+
+/// HTML-escapes text for element content and quoted attribute values.
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+const STYLE: &str = "
+body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:0;color:#1d1d1f;background:#fafafa;line-height:1.45}
+main{max-width:1100px;margin:0 auto;padding:12px 16px 48px}
+h1{font-size:1.5rem;margin:.6em 0 .2em}h2{font-size:1.25rem;margin-top:1.6em;border-bottom:1px solid #ddd}
+h3{font-size:1.05rem;margin-bottom:.3em}
+img{width:100%;height:auto;border:1px solid #e3e3e3;background:#fff}
+figure{margin:12px 0 20px}figcaption{font-size:.92rem;color:#444}
+.verdict li{margin:.35em 0;font-size:1.05rem}
+.over{color:#a40000}.under{color:#8a4b00}.ok{color:#1d6b2f}
+.table{overflow-x:auto}table{border-collapse:collapse;font-size:.9rem;margin:6px 0 12px}
+td,th{border:1px solid #ddd;padding:3px 8px;text-align:left;white-space:nowrap}th{background:#f0f0f0}
+td.num{text-align:right;font-variant-numeric:tabular-nums}
+pre{overflow-x:auto;font-size:.78rem;background:#fff;border:1px solid #e3e3e3;padding:8px}
+.key span{display:inline-block;padding:0 8px;margin:2px 4px 2px 0;border:1px solid #ccc;font-size:.85rem}
+.noise{color:#666}.meta td:first-child{font-weight:600}
+";
+
+/// The document head and opening of `main`.
+pub fn open(title: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<main>\n",
+        escape(title)
+    )
+}
+
+pub fn close() -> &'static str {
+    "</main>\n</body>\n</html>\n"
+}
+
+/// A figure: an image file beside the page, its alternative text and caption; the image
+/// links to itself so a phone can open it at full size.
+pub fn figure(file: &str, alt: &str, caption: &str) -> String {
+    format!(
+        "<figure><a href=\"{0}\"><img src=\"{0}\" alt=\"{1}\" loading=\"eager\"></a><figcaption>{2}</figcaption></figure>\n",
+        escape(file),
+        escape(alt),
+        escape(caption)
+    )
+}
+
+/// A table from a header and rows of (already plain) cells, every cell escaped; cells
+/// that parse as numbers are right-aligned.
+pub fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
+    let mut s = String::from("<div class=\"table\"><table><tr>");
+    for h in header {
+        let _ = write!(s, "<th>{}</th>", escape(h));
+    }
+    s += "</tr>\n";
+    for row in rows {
+        s += "<tr>";
+        for cell in row {
+            let cell = cell.as_ref();
+            let numeric = cell
+                .trim_end_matches(" %")
+                .split_whitespace()
+                .next()
+                .is_some_and(|w| w.parse::<f64>().is_ok());
+            let class = if numeric { " class=\"num\"" } else { "" };
+            let _ = write!(s, "<td{class}>{}</td>", escape(cell));
+        }
+        s += "</tr>\n";
+    }
+    s + "</table></div>\n"
+}
+
+fn verdict_class(verdict: Verdict) -> &'static str {
+    match verdict {
+        Verdict::Above => "over",
+        Verdict::Below => "under",
+        Verdict::Inside => "ok",
+        Verdict::Unknown => "",
+    }
+}
+
+/// The verdict section: the click suggestions first (what to turn), then every figure
+/// against its target.
+pub fn verdict_section(summary: &Summary) -> String {
+    let mut s = String::from("<section id=\"verdict\" class=\"verdict\">\n<h2>Verdict</h2>\n");
+    if summary.suggestions.is_empty() {
+        s += "<p class=\"ok\">Every ride and roll damping ratio (all conditions together) is inside the target band: no click change suggested.</p>\n";
+    } else {
+        // Per axle, the figure furthest off target first: the one to act on.
+        let distance = |x: &shocklog_analysis::suggest::Suggestion| {
+            (x.value - summary.targets.damping_ratio_max)
+                .max(summary.targets.damping_ratio_min - x.value)
+        };
+        let mut headlines = Vec::new();
+        let mut others = Vec::new();
+        for axle in ["front", "rear"] {
+            let mut of_axle: Vec<_> = summary
+                .suggestions
+                .iter()
+                .filter(|x| x.axle == axle)
+                .collect();
+            of_axle.sort_by(|a, b| distance(b).total_cmp(&distance(a)));
+            if let Some((first, rest)) = of_axle.split_first() {
+                headlines.push(*first);
+                others.extend(rest.iter().copied());
+            }
+        }
+        let item = |x: &shocklog_analysis::suggest::Suggestion| {
+            format!(
+                "<li class=\"{}\">{}</li>\n",
+                verdict_class(x.verdict),
+                escape(&x.text)
+            )
+        };
+        s += "<ul>\n";
+        for x in &headlines {
+            s += &item(x);
+        }
+        s += "</ul>\n";
+        if !others.is_empty() {
+            let _ = writeln!(
+                s,
+                "<details><summary>{} more figures off target, with their own click changes</summary>\n<ul>",
+                others.len()
+            );
+            for x in &others {
+                s += &item(x);
+            }
+            s += "</ul></details>\n";
+        }
+        s += "<p>Click changes predicted from this session's measured damper velocities through the dyno curves at the other clicks (energy-equivalent damping, all conditions): the one that brings the figure into the band keeping most of the axle's other figures inside, with the fewest clickers turned.</p>\n";
+    }
+    s += "<details><summary>every figure against its target</summary>\n<ul>\n";
+    for line in &summary.verdicts {
+        let _ = writeln!(
+            s,
+            "<li class=\"{}\">{}</li>",
+            verdict_class(line.verdict),
+            escape(&line.text)
+        );
+    }
+    s += "</ul>\n</details>\n</section>\n";
+    s
+}
+
+/// `52.1 % (50.3-54.0)`.
+pub fn share(share: &Share) -> String {
+    format!(
+        "{:.1} % ({:.1}-{:.1})",
+        share.percent, share.low, share.high
+    )
+}
+
+/// Shares per damper and condition, with their intervals.
+pub fn shares_table(summary: &Summary) -> String {
+    let rows: Vec<Vec<String>> = summary
+        .histograms
+        .iter()
+        .map(|h| {
+            let s = &h.histogram.shares;
+            vec![
+                h.damper.clone(),
+                h.condition.clone(),
+                format!("{:.1}", h.histogram.duration_s),
+                share(&s.compression),
+                share(&s.rebound),
+                share(&s.low_speed),
+                share(&s.high_speed),
+                format!("{:.0}", h.histogram.moments.rms_mm_s),
+            ]
+        })
+        .collect();
+    table(
+        &[
+            "damper",
+            "condition",
+            "s",
+            "compression",
+            "rebound",
+            "low speed",
+            "high speed",
+            "rms mm/s",
+        ],
+        &rows,
+    )
+}
+
+/// Colour key of the condition shading.
+pub fn condition_key() -> String {
+    let mut s = String::from("<p class=\"key\">");
+    for c in Condition::ALL {
+        let plotters::style::RGBColor(r, g, b) = super::plots::condition_colour(c);
+        let _ = write!(
+            s,
+            "<span style=\"background:rgb({r},{g},{b})\">{}</span>",
+            c.as_str()
+        );
+    }
+    s + "</p>\n"
+}
+
+/// Session metadata: log, duration, channels and their rates, filter, data lost,
+/// warnings.
+pub fn metadata_section(summary: &Summary, vehicle_origin: &str) -> String {
+    let mut s = String::from("<section id=\"session\" class=\"meta\">\n<h2>Session</h2>\n");
+    let clicks: Vec<String> = summary
+        .clicks
+        .iter()
+        .map(|(axle, c)| {
+            let heave = c.heave.map_or("no heave damper".to_owned(), |h| {
+                format!("heave C{}/R{}", h.compression, h.rebound)
+            });
+            format!(
+                "{axle}: corner C{}/R{}, {heave}",
+                c.corner.compression, c.corner.rebound
+            )
+        })
+        .collect();
+    let f = &summary.filter;
+    let lost = &summary.data_lost;
+    let rows: Vec<Vec<String>> = vec![
+        vec!["log".into(), summary.log.clone()],
+        vec!["format".into(), summary.log_format.unwrap_or("unknown").to_owned()],
+        vec!["vehicle".into(), format!("{} ({vehicle_origin})", summary.vehicle)],
+        vec![
+            "analysed".into(),
+            format!(
+                "{:.1} s from {:.2} s at {:.0} Hz",
+                summary.duration_s, summary.start_s, summary.rate_hz
+            ),
+        ],
+        vec!["clicks".into(), clicks.join("; ")],
+        vec![
+            "velocity filter".into(),
+            format!(
+                "{} order {}, {} samples ({:.0} ms), -3 dB at {:.0} Hz",
+                f.kind, f.order, f.window_samples, f.window_ms, f.cutoff_hz
+            ),
+        ],
+        vec!["conditions from".into(), summary.conditions.source.clone()],
+        vec![
+            "data lost".into(),
+            format!(
+                "{} unreadable lines ({} malformed), {} unknown-ID, {} error, {} dropped frames, {} short-frame signals, {} invalid corner samples, {} unlabelled samples",
+                lost.unreadable_lines,
+                lost.malformed_lines,
+                lost.unknown_id_frames,
+                lost.error_frames,
+                lost.dropped_frames,
+                lost.short_frame_signals,
+                lost.invalid_corner_samples,
+                lost.unlabelled_samples
+            ),
+        ],
+    ];
+    s += &table(&["", ""], &rows);
+    if !lost.malformed_examples.is_empty() {
+        s += "<p>First unreadable lines:</p>\n<ul>\n";
+        for (line, reason) in lost.malformed_examples.iter().take(5) {
+            let _ = writeln!(s, "<li>line {line}: {}</li>", escape(reason));
+        }
+        s += "</ul>\n";
+    }
+    s += "<h3>Channels used</h3>\n";
+    let rows: Vec<Vec<String>> = summary
+        .channels
+        .iter()
+        .map(|q| {
+            vec![
+                q.role.clone(),
+                q.signal.clone(),
+                q.samples.to_string(),
+                format!("{:.1}", q.rate_hz),
+                q.gaps.to_string(),
+                q.nan_samples.to_string(),
+                q.clipped_samples.to_string(),
+                q.invalid_resampled.to_string(),
+            ]
+        })
+        .collect();
+    s += &table(
+        &[
+            "role",
+            "signal",
+            "samples",
+            "rate Hz",
+            "gaps",
+            "NaN",
+            "clipped",
+            "invalid on clock",
+        ],
+        &rows,
+    );
+    s += "<h3>Warnings</h3>\n";
+    if summary.warnings.is_empty() {
+        s += "<p>none</p>\n";
+    } else {
+        s += "<ul>\n";
+        for w in &summary.warnings {
+            let _ = writeln!(s, "<li>{}</li>", escape(w));
+        }
+        s += "</ul>\n";
+    }
+    s + "</section>\n"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escape_neutralises_markup_and_both_quotes() {
+        assert_eq!(
+            escape("<script>alert(1)</script>\"quotes'&"),
+            "&lt;script&gt;alert(1)&lt;/script&gt;&quot;quotes&#39;&amp;"
+        );
+        assert_eq!(escape("FL pot 0-100 mm"), "FL pot 0-100 mm");
+    }
+
+    #[test]
+    fn tables_escape_every_cell_and_align_numbers() {
+        let t = table(&["a<b"], &[vec!["<i>x</i>"], vec!["12.5 %"]]);
+        assert!(t.contains("<th>a&lt;b</th>"), "{t}");
+        assert!(t.contains("<td>&lt;i&gt;x&lt;/i&gt;</td>"), "{t}");
+        assert!(t.contains("<td class=\"num\">12.5 %</td>"), "{t}");
+    }
+}

@@ -1,0 +1,327 @@
+//! Reports: the PNG plots and the self-contained HTML page of a session
+//! (`DIR/<session>/index.html` beside `summary.json`), and the before/after comparison
+//! of two sessions (`shocklog compare`). See `docs/report.md`.
+
+pub mod compare;
+pub mod html;
+pub mod plots;
+pub mod table;
+
+use shocklog_analysis::traces::ReportSeries;
+use shocklog_analysis::Summary;
+use shocklog_vehicle::Vehicle;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("drawing `{file}`: {message}")]
+    Plot { file: PathBuf, message: String },
+    #[error("writing `{file}`: {source}")]
+    Write {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// What a session's report is made from.
+pub struct SessionReport<'a> {
+    pub summary: &'a Summary,
+    pub series: &'a ReportSeries,
+    pub vehicle: &'a Vehicle,
+    /// Where the vehicle came from (its file, or the built-in default), shown on the page.
+    pub vehicle_origin: &'a str,
+    /// The design procedure as text (`shocklog design`), shown in the design section.
+    pub design_text: &'a str,
+}
+
+/// A file-name-safe form of a condition or session name.
+fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Draws one plot into `dir`, naming the file in any error.
+pub(crate) fn draw(
+    dir: &Path,
+    file: &str,
+    plot: impl FnOnce(&Path) -> Result<(), Box<dyn std::error::Error>>,
+) -> Result<String, ReportError> {
+    let path = dir.join(file);
+    plot(&path).map_err(|e| ReportError::Plot {
+        file: path.clone(),
+        message: e.to_string(),
+    })?;
+    Ok(file.to_owned())
+}
+
+pub(crate) fn write_page(path: &Path, page: &str) -> Result<(), ReportError> {
+    std::fs::write(path, page).map_err(|source| ReportError::Write {
+        file: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Writes the plots and `index.html` of a session into `dir` (which exists); `step` is
+/// told each stage (a progress bar). Returns the page's path.
+pub fn write_session(
+    dir: &Path,
+    report: &SessionReport<'_>,
+    step: &mut dyn FnMut(&str),
+) -> Result<PathBuf, ReportError> {
+    let s = report.summary;
+    let y_max = plots::histogram_scale(&[s]);
+    let mut body = html::open(&format!("shocklog: {}", s.session));
+    body += &format!(
+        "<h1>{}</h1>\n<p>{} &middot; {:.1} s &middot; {}</p>\n",
+        html::escape(&s.session),
+        html::escape(&s.vehicle),
+        s.duration_s,
+        html::escape(&s.log)
+    );
+    body += &html::verdict_section(s);
+    body += "<section id=\"evidence\">\n<h2>Evidence</h2>\n";
+
+    step("plotting effective damping");
+    let f = draw(dir, "damping.png", |p| plots::damping(p, s, None))?;
+    body += "<h3>Effective damping against the target band</h3>\n";
+    body += &html::figure(&f, "effective damping ratio per axle, mode and condition", "Energy-equivalent damping ratio per axle, mode and condition (dyno curves at the session's clicks), compression and rebound, with 90 % block-bootstrap intervals; the green band is the target.");
+
+    step("plotting histograms");
+    body += "<h3>Damper velocity histograms</h3>\n";
+    let f = draw(dir, "histograms-all.png", |p| {
+        plots::histograms(p, s, None, "all", y_max)
+    })?;
+    body += &html::figure(&f, "damper velocity histograms, all conditions", "Damper velocity histograms, whole session, one scale for every panel and condition. C/R: compression and rebound share of time with the 90 % interval; |v| > knee: the high-speed share (vertical lines: the knee).");
+    let conditions: Vec<String> = s
+        .histograms
+        .iter()
+        .map(|h| h.condition.clone())
+        .filter(|c| c != "all")
+        .fold(Vec::new(), |mut v, c| {
+            if !v.contains(&c) {
+                v.push(c);
+            }
+            v
+        });
+    for condition in &conditions {
+        let name = format!("histograms-{}.png", file_stem(condition));
+        let f = draw(dir, &name, |p| {
+            plots::histograms(p, s, None, condition, y_max)
+        })?;
+        body += &format!(
+            "<details><summary>{}</summary>\n{}</details>\n",
+            html::escape(condition),
+            html::figure(
+                &f,
+                &format!("damper velocity histograms, {condition}"),
+                &format!("Damper velocity histograms in {condition}, same scale as above.")
+            )
+        );
+    }
+    body += "<details><summary>shares with intervals, every damper and condition</summary>\n";
+    body += &html::shares_table(s);
+    body += "</details>\n";
+
+    step("plotting dyno curves");
+    let f = draw(dir, "dyno.png", |p| plots::dyno(p, s, report.vehicle))?;
+    body += "<h3>Dyno curves at the session's clicks</h3>\n";
+    body += &html::figure(&f, "damper force against velocity with the measured velocity distribution", "Damper force against velocity at the session's clicks (dashed: the end of the dyno table, beyond it the last segment is extended), with the measured velocity distribution of the axle's corner dampers (grey, right axis).");
+
+    step("plotting traces");
+    let f = draw(dir, "traces.png", |p| plots::traces(p, s, report.series))?;
+    body += "<h3>Damper traces</h3>\n";
+    body += &html::figure(&f, "damper velocity and travel against time", "Damper velocity and travel against log time (minimum to maximum per pixel column), conditions shaded:");
+    body += &html::condition_key();
+
+    step("plotting roll");
+    let f = draw(dir, "roll-gradient.png", |p| {
+        plots::roll_gradient(p, s, report.series)
+    })?;
+    body += "<h3>Roll against lateral acceleration</h3>\n";
+    body += &html::figure(&f, "roll angle against lateral acceleration", "Suspension roll against lateral acceleration (decimated samples), the gradient fitted over steady cornering (red) and the target gradient (green, dashed), both through the data's centre.");
+    let f = draw(dir, "roll-fit.png", |p| {
+        plots::identification(p, s, report.series)
+    })?;
+    body += "<h3>Roll identified from motion</h3>\n";
+    body += &html::figure(&f, "roll identification fit", "The low-passed measured roll and the fitted second-order model driven by the measured lateral acceleration, over the longest fitted stretch (at most 20 s).");
+    body += "</section>\n";
+
+    step("writing the page");
+    body += "<section id=\"design\">\n<h2>Design tables</h2>\n<p>The design procedure for this vehicle (<code>shocklog design</code>).</p>\n<pre>";
+    body += &html::escape(report.design_text);
+    body += "</pre>\n</section>\n";
+    body += &html::metadata_section(s, report.vehicle_origin);
+    body += html::close();
+    let path = dir.join("index.html");
+    write_page(&path, &body)?;
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shocklog_ingest::dbc::Dbc;
+    use shocklog_vehicle::DEFAULT_DYNO_CSV;
+
+    const EVIL: &str = "<script>alert(1)</script>\"quotes'";
+
+    /// A shipped sample session analysed for the report, with the car as fitted.
+    fn sample(stem: &str, vehicle: &Vehicle) -> (Summary, ReportSeries) {
+        let log = PathBuf::from(format!(
+            "{}/../../logs/{stem}.log",
+            env!("CARGO_MANIFEST_DIR")
+        ));
+        let dbc = Dbc::load(&log.with_extension("dbc")).unwrap();
+        let ingest = shocklog_ingest::read_can_log(&log, Some(&dbc), &mut |_| {}).unwrap();
+        let design = shocklog_vehicle::design::design(vehicle);
+        shocklog_analysis::analyse_owned_for_report(
+            stem,
+            ingest.table,
+            &ingest.stats,
+            vehicle,
+            &design,
+        )
+        .unwrap()
+    }
+
+    fn no_heave_car() -> Vehicle {
+        let base = shocklog_vehicle::default_vehicle().unwrap();
+        shocklog_sim::ClicksOverride::parse("corner=5/6,heave=none")
+            .unwrap()
+            .apply(&base)
+            .unwrap()
+    }
+
+    /// Width and height from a PNG's signature and IHDR chunk.
+    fn png_size(path: &Path) -> (u32, u32) {
+        let bytes = std::fs::read(path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+        assert_eq!(&bytes[12..16], b"IHDR");
+        let be =
+            |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+        (be(16), be(20))
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("shocklog-report-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn every_user_string_is_escaped_and_the_plots_are_pngs() {
+        // A vehicle file whose name and a signal name carry markup and both quotes.
+        let toml = shocklog_vehicle::DEFAULT_VEHICLE_TOML.replace(
+            "name = \"FS2019 (paper)\"",
+            "name = \"<script>alert(1)</script>\\\"quotes'\"",
+        );
+        assert_ne!(
+            toml,
+            shocklog_vehicle::DEFAULT_VEHICLE_TOML,
+            "the name line was replaced"
+        );
+        let vehicle =
+            shocklog_vehicle::parse_str(&toml, EVIL, &|_| Ok(DEFAULT_DYNO_CSV.to_owned())).unwrap();
+        assert_eq!(vehicle.name, EVIL);
+        let (mut summary, series) = sample("autocross", &vehicle);
+        summary.channels[0].signal = EVIL.to_owned();
+        summary.warnings.push(format!("{EVIL} warning"));
+        summary.log = format!("logs/{EVIL}.log");
+        summary.session = EVIL.to_owned();
+        let dir = scratch("escape");
+        let report = SessionReport {
+            summary: &summary,
+            series: &series,
+            vehicle: &vehicle,
+            vehicle_origin: EVIL,
+            design_text: &format!("shocklog design: {EVIL}"),
+        };
+        let mut stages = Vec::new();
+        let page = write_session(&dir, &report, &mut |s| stages.push(s.to_owned())).unwrap();
+        let html = std::fs::read_to_string(&page).unwrap();
+        assert!(
+            !html.contains("<script"),
+            "no raw script tag from the inputs"
+        );
+        assert!(!html.contains("quotes'"), "single quotes escaped too");
+        assert!(html.contains("&lt;script&gt;alert(1)&lt;/script&gt;&quot;quotes&#39;"));
+        // Vehicle name, signal, warning, log path, session and origin: each shows escaped.
+        assert!(
+            html.matches("&lt;script&gt;").count() >= 6,
+            "{}",
+            html.matches("&lt;script&gt;").count()
+        );
+        assert_eq!(stages.len(), 6, "{stages:?}");
+        // The verdict comes before the evidence, the evidence before the design tables.
+        let at = |needle: &str| html.find(needle).unwrap_or_else(|| panic!("{needle}"));
+        assert!(
+            at("id=\"verdict\"") < at("id=\"evidence\"")
+                && at("id=\"evidence\"") < at("id=\"design\"")
+        );
+        let images: Vec<&str> = html
+            .split("<img src=\"")
+            .skip(1)
+            .filter_map(|s| s.split('"').next())
+            .collect();
+        assert_eq!(images.len(), 12, "{images:?}");
+        for image in images {
+            assert!(
+                !image.contains('/') && image.ends_with(".png"),
+                "relative, beside the page: {image}"
+            );
+            let (w, h) = png_size(&dir.join(image));
+            assert_eq!(w, 1200, "{image}");
+            assert!((500..=2000).contains(&h), "{image}: {h}");
+        }
+        assert!(
+            !html.contains("http://") && !html.contains("https://"),
+            "no network resource"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn compare_finds_the_roll_damping_change_outside_the_noise() {
+        let with_heave = shocklog_vehicle::default_vehicle().unwrap();
+        let (a, _) = sample("autocross", &with_heave);
+        let (b, _) = sample("autocross-no-heave", &no_heave_car());
+        let differences = compare::damping_differences(&a, &b);
+        let roll = differences
+            .iter()
+            .find(|d| d.condition == "all" && d.figure == "front roll compression")
+            .unwrap();
+        // Heave dampers carry no roll: corner C3/R4 gives about 0.57, corner C5/R6 about
+        // 1.8 (the paper's 0.69 against 2.2 at 25 mm/s, lower at the measured speeds).
+        assert!((roll.a - 0.57).abs() < 0.05, "{roll:?}");
+        assert!((roll.b - 1.80).abs() < 0.1, "{roll:?}");
+        assert!(!roll.inside_noise, "{roll:?}");
+        let [lo, hi] = roll.a_interval.unwrap();
+        assert!(lo < roll.a && roll.a < hi && hi - lo < 0.1, "{roll:?}");
+        // The same session against itself: every difference inside the noise.
+        assert!(compare::damping_differences(&a, &a)
+            .iter()
+            .all(|d| d.inside_noise));
+        let dir = scratch("compare");
+        let page = compare::write_compare(&dir, &a, &b).unwrap();
+        let html = std::fs::read_to_string(page).unwrap();
+        assert!(
+            html.contains("front roll compression damping 0.57 -&gt; 1.80"),
+            "{html}"
+        );
+        assert!(html.contains("outside the noise"));
+        assert_eq!(png_size(&dir.join("histograms.png")).0, 1200);
+        assert_eq!(png_size(&dir.join("damping.png")).0, 1200);
+        let text = compare::render_text(&a, &b);
+        assert!(text.contains("front roll compression"), "{text}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

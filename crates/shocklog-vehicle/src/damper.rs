@@ -1,0 +1,306 @@
+//! Damper models from dyno data: a damping coefficient or a force per clicker setpoint
+//! and direction at tabulated piston velocities.
+//!
+//! Force is interpolated piecewise-linearly in velocity through the origin (damping.md);
+//! beyond the last tabulated velocity the last segment is extended and the caller is
+//! told, so analyses can report the share of samples outside the table.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Compression (bump, positive velocity) or rebound (negative velocity).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    Compression,
+    Rebound,
+}
+
+impl Direction {
+    pub const BOTH: [Direction; 2] = [Direction::Compression, Direction::Rebound];
+
+    /// The direction of a damper moving at `velocity_m_s` (compression positive).
+    pub fn of_velocity(velocity_m_s: f64) -> Direction {
+        if velocity_m_s >= 0.0 {
+            Direction::Compression
+        } else {
+            Direction::Rebound
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Direction::Compression => "compression",
+            Direction::Rebound => "rebound",
+        }
+    }
+}
+
+impl std::fmt::Display for Direction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Clicker setpoints of one damper, one per direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Clicks {
+    pub compression: u32,
+    pub rebound: u32,
+}
+
+impl Clicks {
+    pub fn get(&self, direction: Direction) -> u32 {
+        match direction {
+            Direction::Compression => self.compression,
+            Direction::Rebound => self.rebound,
+        }
+    }
+}
+
+/// A force at a velocity, with whether the velocity was beyond the tabulated range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceLookup {
+    /// Force magnitude in newtons (always >= 0).
+    pub force_n: f64,
+    /// The speed lay beyond the last tabulated velocity (the last segment was extended).
+    pub outside_table: bool,
+}
+
+/// One damper model: tabulated piston velocities and, per direction and setpoint,
+/// the force magnitude at each velocity.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DamperModel {
+    pub name: String,
+    velocities_m_s: Vec<f64>,
+    forces_n: BTreeMap<(Direction, u32), Vec<f64>>,
+    /// Per direction, the row of each small setpoint in `rows` (a direct lookup on the
+    /// hot path: the analysis asks for a force per sample, per damper and per click).
+    slots: [Vec<Option<u32>>; 2],
+    rows: Vec<Vec<f64>>,
+}
+
+/// Setpoints below this get a direct lookup; larger ones use the map.
+const DIRECT_SETPOINTS: u32 = 256;
+
+fn direction_index(direction: Direction) -> usize {
+    match direction {
+        Direction::Compression => 0,
+        Direction::Rebound => 1,
+    }
+}
+
+impl DamperModel {
+    /// Builds a model from force magnitudes. The caller has validated that velocities
+    /// are positive and strictly increasing and that every row has one force per
+    /// velocity (see `vehicle::config`).
+    pub fn from_forces(
+        name: String,
+        velocities_m_s: Vec<f64>,
+        forces_n: BTreeMap<(Direction, u32), Vec<f64>>,
+    ) -> DamperModel {
+        let mut slots: [Vec<Option<u32>>; 2] = [Vec::new(), Vec::new()];
+        let mut rows = Vec::new();
+        for (&(direction, setpoint), forces) in &forces_n {
+            if setpoint < DIRECT_SETPOINTS {
+                let slot = &mut slots[direction_index(direction)];
+                if slot.len() <= setpoint as usize {
+                    slot.resize(setpoint as usize + 1, None);
+                }
+                slot[setpoint as usize] = Some(rows.len() as u32);
+                rows.push(forces.clone());
+            }
+        }
+        DamperModel {
+            name,
+            velocities_m_s,
+            forces_n,
+            slots,
+            rows,
+        }
+    }
+
+    #[inline]
+    fn row(&self, direction: Direction, setpoint: u32) -> Option<&[f64]> {
+        match self.slots[direction_index(direction)].get(setpoint as usize) {
+            Some(Some(row)) => self.rows.get(*row as usize).map(Vec::as_slice),
+            Some(None) => None,
+            None => self.forces_n.get(&(direction, setpoint)).map(Vec::as_slice),
+        }
+    }
+
+    /// The tabulated force magnitudes of a setpoint, one per velocity, N.
+    #[inline]
+    pub fn forces(&self, direction: Direction, setpoint: u32) -> Option<&[f64]> {
+        self.row(direction, setpoint)
+    }
+
+    /// Where `speed_m_s` (>= 0) lies in the table: `(j, t)` with the force
+    /// `(1 - t) F[j-1] + t F[j]` for every setpoint's row `F` (`F[-1]` the origin, zero);
+    /// `None` beyond the last tabulated velocity. The same interpolation as [`Self::force`].
+    #[inline]
+    pub fn segment(&self, speed_m_s: f64) -> Option<(usize, f64)> {
+        // A linear scan: dyno tables have a handful of velocities, and most samples lie
+        // on the first segments.
+        let mut v0 = 0.0;
+        for (j, &v1) in self.velocities_m_s.iter().enumerate() {
+            if speed_m_s <= v1 {
+                return Some((j, (speed_m_s - v0) / (v1 - v0)));
+            }
+            v0 = v1;
+        }
+        None
+    }
+
+    /// The tabulated piston velocities, m/s.
+    pub fn velocities_m_s(&self) -> &[f64] {
+        &self.velocities_m_s
+    }
+
+    /// The setpoints tabulated for a direction, in increasing order.
+    pub fn setpoints(&self, direction: Direction) -> impl Iterator<Item = u32> + '_ {
+        self.forces_n
+            .keys()
+            .filter(move |(d, _)| *d == direction)
+            .map(|(_, setpoint)| *setpoint)
+    }
+
+    pub fn has_setpoint(&self, direction: Direction, setpoint: u32) -> bool {
+        self.forces_n.contains_key(&(direction, setpoint))
+    }
+
+    /// Force magnitude at `speed_m_s` (>= 0) for a setpoint; `None` when the setpoint is
+    /// not in the table.
+    pub fn force(
+        &self,
+        direction: Direction,
+        setpoint: u32,
+        speed_m_s: f64,
+    ) -> Option<ForceLookup> {
+        let forces = self.row(direction, setpoint)?;
+        Some(interpolate_through_origin(
+            &self.velocities_m_s,
+            forces,
+            speed_m_s.abs(),
+        ))
+    }
+
+    /// Damping coefficient `F(v)/v` in N*s/m at `speed_m_s` (> 0); exact at tabulated
+    /// velocities. `None` when the setpoint is not in the table.
+    pub fn coefficient(&self, direction: Direction, setpoint: u32, speed_m_s: f64) -> Option<f64> {
+        let speed = speed_m_s.abs();
+        if speed == 0.0 {
+            // The limit of F(v)/v at zero is the slope of the first segment.
+            let forces = self.row(direction, setpoint)?;
+            return Some(forces[0] / self.velocities_m_s[0]);
+        }
+        self.force(direction, setpoint, speed)
+            .map(|lookup| lookup.force_n / speed)
+    }
+}
+
+/// Piecewise-linear interpolation of `forces` over `velocities` with an implied point at
+/// the origin; beyond the last point the last segment is extended.
+fn interpolate_through_origin(velocities: &[f64], forces: &[f64], speed: f64) -> ForceLookup {
+    let mut previous = (0.0, 0.0);
+    for (&velocity, &force) in velocities.iter().zip(forces) {
+        if speed <= velocity {
+            let (v0, f0) = previous;
+            let t = (speed - v0) / (velocity - v0);
+            return ForceLookup {
+                force_n: f0 + t * (force - f0),
+                outside_table: false,
+            };
+        }
+        previous = (velocity, force);
+    }
+    // Beyond the table: extend the last segment (the origin segment for a one-point table).
+    let n = velocities.len();
+    let (v0, f0) = if n >= 2 {
+        (velocities[n - 2], forces[n - 2])
+    } else {
+        (0.0, 0.0)
+    };
+    let (v1, f1) = previous;
+    let slope = (f1 - f0) / (v1 - v0);
+    ForceLookup {
+        force_n: (f1 + slope * (speed - v1)).max(0.0),
+        outside_table: true,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model() -> DamperModel {
+        let mut forces = BTreeMap::new();
+        // Coefficients 960, 980, 1160, 1260 N*s/m at 25..100 mm/s (paper, compression 3).
+        let velocities = vec![0.025, 0.05, 0.075, 0.1];
+        let coefficients = [960.0, 980.0, 1160.0, 1260.0];
+        forces.insert(
+            (Direction::Compression, 3),
+            velocities
+                .iter()
+                .zip(coefficients)
+                .map(|(v, c)| v * c)
+                .collect(),
+        );
+        DamperModel::from_forces("test".into(), velocities, forces)
+    }
+
+    #[test]
+    fn coefficients_are_exact_at_tabulated_velocities() {
+        let m = model();
+        for (v, c) in [
+            (0.025, 960.0),
+            (0.05, 980.0),
+            (0.075, 1160.0),
+            (0.1, 1260.0),
+        ] {
+            let got = m.coefficient(Direction::Compression, 3, v).unwrap();
+            assert!((got - c).abs() < 1e-9, "{v}: {got}");
+        }
+    }
+
+    #[test]
+    fn force_is_linear_between_points_and_through_origin() {
+        let m = model();
+        // Halfway between 25 mm/s (24 N) and 50 mm/s (49 N): 36.5 N.
+        let f = m.force(Direction::Compression, 3, 0.0375).unwrap();
+        assert!((f.force_n - 36.5).abs() < 1e-9);
+        assert!(!f.outside_table);
+        // 10 mm/s on the origin segment: 24 N * 10/25 = 9.6 N.
+        let f = m.force(Direction::Compression, 3, 0.010).unwrap();
+        assert!((f.force_n - 9.6).abs() < 1e-9);
+        // The sign of the velocity does not matter: magnitudes.
+        let f = m.force(Direction::Compression, 3, -0.010).unwrap();
+        assert!((f.force_n - 9.6).abs() < 1e-9);
+        // The segment weights give the same forces for every row (the click search).
+        let row = m.forces(Direction::Compression, 3).unwrap();
+        for (speed, want) in [(0.0, 0.0), (0.010, 9.6), (0.025, 24.0), (0.0375, 36.5)] {
+            let (j, t) = m.segment(speed).unwrap();
+            let f0 = if j > 0 { row[j - 1] } else { 0.0 };
+            assert!(((1.0 - t) * f0 + t * row[j] - want).abs() < 1e-9, "{speed}");
+        }
+        assert_eq!(m.segment(1.0), None, "beyond the table");
+    }
+
+    #[test]
+    fn beyond_the_table_the_last_segment_is_extended_and_flagged() {
+        let m = model();
+        // Last segment: 87 N at 75 mm/s to 126 N at 100 mm/s, slope 1560 N*s/m.
+        let f = m.force(Direction::Compression, 3, 0.2).unwrap();
+        assert!(f.outside_table);
+        assert!((f.force_n - (126.0 + 1560.0 * 0.1)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn unknown_setpoints_give_none() {
+        assert!(model().force(Direction::Rebound, 3, 0.05).is_none());
+        assert!(model()
+            .coefficient(Direction::Compression, 9, 0.05)
+            .is_none());
+    }
+}
