@@ -21,47 +21,57 @@ pub struct CanFrame {
     pub id: u16,
     /// Data length, 0..=8.
     pub len: u8,
+    /// Data bytes; those past `len` are zero.
     pub data: [u8; 8],
 }
 
 impl CanFrame {
     /// The data bytes.
-    pub fn payload(&self) -> &[u8] {
+    pub(crate) fn payload(&self) -> &[u8] {
         &self.data[..usize::from(self.len.min(8))]
     }
 
     /// Absolute time in seconds since the epoch.
-    pub fn time_s(&self) -> f64 {
+    #[cfg(test)]
+    pub(crate) fn time_s(&self) -> f64 {
         self.timestamp_ns as f64 * 1e-9
     }
 }
 
 /// `SHOCK_POTS`: the four corner pots.
-pub const SHOCK_POTS_ID: u16 = 0x100;
+pub(crate) const SHOCK_POTS_ID: u16 = 0x100;
 /// `HEAVE_POTS`: the heave damper pots fitted.
-pub const HEAVE_POTS_ID: u16 = 0x101;
+pub(crate) const HEAVE_POTS_ID: u16 = 0x101;
 /// `IMU_ACCEL`: ax, ay, az.
-pub const IMU_ACCEL_ID: u16 = 0x110;
+pub(crate) const IMU_ACCEL_ID: u16 = 0x110;
 /// `IMU_GYRO`: yaw rate (big-endian), roll rate.
-pub const IMU_GYRO_ID: u16 = 0x111;
+pub(crate) const IMU_GYRO_ID: u16 = 0x111;
 /// `VEHICLE`: speed, steering, brake pressure, throttle.
-pub const VEHICLE_ID: u16 = 0x120;
+pub(crate) const VEHICLE_ID: u16 = 0x120;
 
 /// Pot stroke, mm: the 12-bit ADC spans it.
-pub const POT_STROKE_MM: f64 = 75.0;
+pub(crate) const POT_STROKE_MM: f64 = 75.0;
 /// Counts of the pot ADC (12 bits).
-pub const POT_ADC_COUNTS: u16 = 4096;
+pub(crate) const POT_ADC_COUNTS: u16 = 4096;
 /// One ADC count in mm (exact in decimal: 75/4096).
-pub const POT_MM_PER_COUNT: f64 = POT_STROKE_MM / POT_ADC_COUNTS as f64;
+pub(crate) const POT_MM_PER_COUNT: f64 = POT_STROKE_MM / POT_ADC_COUNTS as f64;
 /// IMU acceleration factor, m/s^2 per bit.
-pub const ACCEL_FACTOR: f64 = 0.001;
+pub(crate) const ACCEL_FACTOR: f64 = 0.001;
 /// IMU rate factor, deg/s per bit.
-pub const GYRO_FACTOR: f64 = 0.01;
-/// `VEHICLE` factors: km/h, deg, bar, % per bit.
-pub const SPEED_FACTOR_KMH: f64 = 0.01;
-pub const STEERING_FACTOR_DEG: f64 = 0.1;
-pub const BRAKE_FACTOR_BAR: f64 = 0.01;
-pub const THROTTLE_FACTOR_PCT: f64 = 0.1;
+pub(crate) const GYRO_FACTOR: f64 = 0.01;
+/// `VEHICLE` speed factor, km/h per bit.
+pub(crate) const SPEED_FACTOR_KMH: f64 = 0.01;
+/// `VEHICLE` steering-wheel angle factor, deg per bit.
+pub(crate) const STEERING_FACTOR_DEG: f64 = 0.1;
+/// `VEHICLE` brake pressure factor, bar per bit.
+pub(crate) const BRAKE_FACTOR_BAR: f64 = 0.01;
+/// `VEHICLE` throttle factor, % per bit.
+pub(crate) const THROTTLE_FACTOR_PCT: f64 = 0.1;
+
+/// Corner pot signals, `[axle][side]`.
+pub(crate) const CORNER_SIGNALS: [[&str; 2]; 2] = [["pot_fl", "pot_fr"], ["pot_rl", "pot_rr"]];
+/// Heave pot signals, `[axle]`.
+pub(crate) const HEAVE_SIGNALS: [&str; 2] = ["pot_heave_front", "pot_heave_rear"];
 
 /// Raw value of a physical value at a factor, rounded and saturated to i16.
 pub(crate) fn raw_i16(value: f64, factor: f64) -> i16 {

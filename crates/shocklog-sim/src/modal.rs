@@ -3,14 +3,17 @@
 //! each a 2-DOF system (body and wheels), whose eigenvalues give damping ratio and
 //! natural frequency of the body mode and of the wheel-hop mode.
 
-use super::model::AxleModel;
+use crate::model::AxleModel;
 use nalgebra::{Complex, Matrix2, Matrix4};
 use serde::{Deserialize, Serialize};
+use shocklog_vehicle::units::G;
 
 /// One mode: damping ratio and undamped natural frequency.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Mode {
+    /// Damping ratio (1 is critical; over-damped modes give more).
     pub zeta: f64,
+    /// Undamped natural frequency, Hz.
     pub natural_frequency_hz: f64,
 }
 
@@ -18,21 +21,27 @@ pub struct Mode {
 /// views of the body modes.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AxleModes {
-    /// Eigen-analysis of the 4-DOF model (tyres and unsprung masses included).
+    /// Body heave from the eigen-analysis of the 4-DOF model (tyres and unsprung masses
+    /// included).
     pub heave: Mode,
+    /// Body roll, likewise.
     pub roll: Mode,
+    /// The wheels moving together, likewise.
     pub heave_wheel_hop: Mode,
+    /// The wheels moving against each other, likewise.
     pub roll_wheel_hop: Mode,
-    /// The half-car of damping.md: rigid tyres, no wheel motion
+    /// Heave of the half-car of damping.md: rigid tyres, no wheel motion
     /// (`zeta = C/(2 sqrt(K m))` with the tyre-free stiffness).
     pub heave_rigid_tyres: Mode,
+    /// Roll of that half-car.
     pub roll_rigid_tyres: Mode,
     /// The second-order system the suspension travel (what the pots see) follows at low
     /// frequency: the transfer function from body load to suspension travel expanded to
     /// `s^2`, giving `w^2 = K / (m (1 + K/K_t))` and `2 zeta w = C / (m (1 + K/K_t))`.
     /// This is what a least-squares fit of `phi'' + 2 zeta w phi' + w^2 phi = b a_y` to the
-    /// pots' roll identifies when `a_y` is well below the roll frequency.
+    /// pots' roll identifies when `a_y` is well below the roll frequency. Heave here.
     pub heave_suspension_low_frequency: Mode,
+    /// The same low-frequency view in roll.
     pub roll_suspension_low_frequency: Mode,
 }
 
@@ -48,7 +57,9 @@ fn second_order(m: f64, c: f64, k: f64) -> Mode {
 /// Linear damper coefficients at the dampers, N*s/m.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct LinearDampers {
+    /// Each corner damper.
     pub corner_ns_per_m: f64,
+    /// The heave damper (ignored without one).
     pub heave_ns_per_m: f64,
 }
 
@@ -162,6 +173,22 @@ fn pair_modes(eigenvalues: &[Complex<f64>]) -> Vec<Mode> {
         }
     }
     modes
+}
+
+/// Static roll per g of the linear axle model, deg/g: (body to road, suspension).
+pub(crate) fn static_roll_per_g_deg(axle: &AxleModel) -> (f64, f64) {
+    // Roll half at rest: [T^2/2 k_d, -T k_d; -T/2 k_d, k_d + k_t] [phi; w] = [M; 0].
+    let t = axle.track_m;
+    let k_d = axle.corner_wheel_rate_n_per_m + 2.0 * axle.anti_roll_bar_nm_per_rad / (t * t);
+    let k_t = axle.tyre_rate_n_per_m;
+    let moment = axle.sprung_mass_kg * G * axle.roll_arm_m;
+    let (a, b, c, d) = (0.5 * t * t * k_d, -t * k_d, -0.5 * t * k_d, k_d + k_t);
+    let det = a * d - b * c;
+    let phi = d * moment / det;
+    let w = -c * moment / det;
+    // Suspension roll (s_r - s_l)/T = -2 (w - phi T/2) / T.
+    let suspension = -2.0 * (w - 0.5 * phi * t) / t;
+    (phi.to_degrees(), suspension.to_degrees())
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 //! common part (`correlation` of the variance). A 0.1 m moving average stands for the
 //! tyre's contact patch. The rear wheels run over the same profile, a wheelbase later.
 
-use super::rng::Rng;
+use crate::rng::Rng;
 
 /// ISO 8608 reference spatial frequency, cycles/m.
 const N0_CYCLES_PER_M: f64 = 0.1;
@@ -29,12 +29,13 @@ pub struct RoadSettings {
 
 impl RoadSettings {
     /// A smooth, class-A tarmac track (a quarter of the class-A mean).
-    pub const SMOOTH_TRACK: RoadSettings = RoadSettings {
+    pub(crate) const SMOOTH_TRACK: RoadSettings = RoadSettings {
         displacement_psd_m3: 12e-6,
         left_right_correlation: 0.6,
     };
     /// No roughness at all (tests).
-    pub const FLAT: RoadSettings = RoadSettings {
+    #[cfg(test)]
+    pub(crate) const FLAT: RoadSettings = RoadSettings {
         displacement_psd_m3: 0.0,
         left_right_correlation: 0.0,
     };

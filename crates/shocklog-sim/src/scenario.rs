@@ -10,7 +10,7 @@
 //! Signs (ISO 8855): `a_x` forward positive (braking negative), `a_y` to the left
 //! positive (a left turn), yaw rate positive turning left, steering positive to the left.
 
-use super::rng::{Rng, Stream};
+use crate::rng::{Rng, Stream};
 use serde::{Deserialize, Serialize};
 use shocklog_vehicle::units::G;
 
@@ -30,7 +30,8 @@ pub enum ScenarioKind {
 
 impl ScenarioKind {
     /// Every scenario.
-    pub const ALL: [ScenarioKind; 4] = [
+    #[cfg(test)]
+    pub(crate) const ALL: [ScenarioKind; 4] = [
         ScenarioKind::Slalom,
         ScenarioKind::Corner,
         ScenarioKind::Autocross,
@@ -38,7 +39,7 @@ impl ScenarioKind {
     ];
 
     /// The name on the command line.
-    pub fn as_str(self) -> &'static str {
+    pub(crate) fn as_str(self) -> &'static str {
         match self {
             ScenarioKind::Slalom => "slalom",
             ScenarioKind::Corner => "corner",
@@ -48,7 +49,7 @@ impl ScenarioKind {
     }
 
     /// The duration used when none is given, s.
-    pub fn default_duration_s(self) -> f64 {
+    pub(crate) fn default_duration_s(self) -> f64 {
         match self {
             ScenarioKind::Slalom => 30.0,
             ScenarioKind::Corner => 20.0,
@@ -66,27 +67,36 @@ impl std::fmt::Display for ScenarioKind {
 
 /// The driving conditions of the script are the analysis's: the truth's segments and the
 /// detected ones are compared label by label.
-pub use shocklog_analysis::conditions::Condition;
+pub(crate) use shocklog_analysis::conditions::Condition;
 
 /// A stretch of the script in one condition, in script time (s from the start).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Segment {
-    pub start_s: f64,
-    pub end_s: f64,
-    pub condition: Condition,
+pub(crate) struct Segment {
+    /// Start, s from the start of the script.
+    pub(crate) start_s: f64,
+    /// End, s from the start of the script.
+    pub(crate) end_s: f64,
+    /// What the car is doing.
+    pub(crate) condition: Condition,
 }
 
 /// What the driver and the car do at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Drive {
-    pub speed_m_s: f64,
-    pub a_x_m_s2: f64,
-    pub a_y_m_s2: f64,
-    pub yaw_rate_rad_s: f64,
-    /// Steering-wheel angle, left positive.
-    pub steering_deg: f64,
-    pub brake_pressure_bar: f64,
-    pub throttle_pct: f64,
+pub(crate) struct Drive {
+    /// Forward speed, m/s.
+    pub(crate) speed_m_s: f64,
+    /// Longitudinal acceleration, forward positive, m/s^2.
+    pub(crate) a_x_m_s2: f64,
+    /// Lateral acceleration, left positive, m/s^2.
+    pub(crate) a_y_m_s2: f64,
+    /// Yaw rate, turning left positive, rad/s.
+    pub(crate) yaw_rate_rad_s: f64,
+    /// Steering-wheel angle, left positive, deg.
+    pub(crate) steering_deg: f64,
+    /// Brake line pressure, bar.
+    pub(crate) brake_pressure_bar: f64,
+    /// Throttle pedal, %.
+    pub(crate) throttle_pct: f64,
 }
 
 /// Steering ratio (steering wheel over road wheel).
@@ -156,17 +166,16 @@ impl Keyframes {
 
 /// A scenario as keyframes and true segments.
 #[derive(Clone, Debug)]
-pub struct Script {
+pub(crate) struct Script {
     speed_m_s: Keyframes,
     lateral_m_s2: Keyframes,
     segments: Vec<Segment>,
-    duration_s: f64,
     wheelbase_m: f64,
 }
 
 impl Script {
     /// Builds the script of a scenario for a duration; endurance laps vary with the seed.
-    pub fn new(kind: ScenarioKind, duration_s: f64, seed: u64, wheelbase_m: f64) -> Script {
+    pub(crate) fn new(kind: ScenarioKind, duration_s: f64, seed: u64, wheelbase_m: f64) -> Script {
         let mut b = Builder::new(match kind {
             ScenarioKind::Slalom => SLALOM_SPEED_M_S,
             ScenarioKind::Corner => 22.0,
@@ -201,33 +210,28 @@ impl Script {
         b.finish(duration_s, wheelbase_m)
     }
 
-    /// Length of the session, s.
-    pub fn duration_s(&self) -> f64 {
-        self.duration_s
-    }
-
     /// The true segments, clipped to the duration, in script time.
-    pub fn segments(&self) -> &[Segment] {
+    pub(crate) fn segments(&self) -> &[Segment] {
         &self.segments
     }
 
     /// The highest speed of the script, m/s.
-    pub fn max_speed_m_s(&self) -> f64 {
+    pub(crate) fn max_speed_m_s(&self) -> f64 {
         self.speed_m_s.value.iter().copied().fold(0.0, f64::max)
     }
 
     /// Longitudinal and lateral acceleration at `t_s` (the model's excitation).
-    pub fn accelerations_m_s2(&self, t_s: f64) -> (f64, f64) {
+    pub(crate) fn accelerations_m_s2(&self, t_s: f64) -> (f64, f64) {
         (self.speed_m_s.at(t_s).1, self.lateral_m_s2.at(t_s).0)
     }
 
     /// Speed at `t_s`, m/s.
-    pub fn speed_m_s(&self, t_s: f64) -> f64 {
+    pub(crate) fn speed_m_s(&self, t_s: f64) -> f64 {
         self.speed_m_s.at(t_s).0
     }
 
     /// Everything the driver channels show at `t_s`.
-    pub fn drive(&self, t_s: f64) -> Drive {
+    pub(crate) fn drive(&self, t_s: f64) -> Drive {
         let (speed, a_x) = self.speed_m_s.at(t_s);
         let (a_y, _) = self.lateral_m_s2.at(t_s);
         let speed_safe = speed.max(1.0);
@@ -380,7 +384,6 @@ impl Builder {
             speed_m_s: self.speed,
             lateral_m_s2: self.lateral,
             segments: self.segments,
-            duration_s,
             wheelbase_m,
         }
     }
@@ -456,30 +459,31 @@ fn lap(b: &mut Builder, style: LapStyle) {
 mod tests {
     use super::*;
 
-    fn covers(script: &Script) {
+    fn covers(script: &Script, duration_s: f64) {
         let segments = script.segments();
         assert!((segments[0].start_s).abs() < 1e-12);
         for pair in segments.windows(2) {
             assert!((pair[0].end_s - pair[1].start_s).abs() < 1e-9, "{pair:?}");
         }
         let last = segments.last().unwrap();
-        assert!((last.end_s - script.duration_s()).abs() < 1e-9, "{last:?}");
+        assert!((last.end_s - duration_s).abs() < 1e-9, "{last:?}");
     }
 
     #[test]
     fn scripts_cover_their_duration_with_segments() {
         for kind in ScenarioKind::ALL {
             let duration = kind.default_duration_s().min(300.0);
-            covers(&Script::new(kind, duration, 1, 1.575));
+            covers(&Script::new(kind, duration, 1, 1.575), duration);
         }
     }
 
     #[test]
     fn speeds_and_accelerations_stay_plausible() {
         for kind in ScenarioKind::ALL {
-            let script = Script::new(kind, kind.default_duration_s().min(300.0), 3, 1.575);
+            let duration = kind.default_duration_s().min(300.0);
+            let script = Script::new(kind, duration, 3, 1.575);
             let mut t = 0.0;
-            while t < script.duration_s() {
+            while t < duration {
                 let d = script.drive(t);
                 assert!(d.speed_m_s > 8.0 && d.speed_m_s < 30.0, "{kind} {t}: {d:?}");
                 assert!(d.a_x_m_s2.abs() < 1.6 * G, "{kind} {t}: {d:?}");

@@ -1,11 +1,16 @@
 //! Physics and session tests: free decays against the damping ratio, roll against the
 //! heave damper, determinism, and the frames decoded back.
 
+use super::can;
+use super::car::axle_model;
+use super::modal::{self, static_roll_per_g_deg};
 use super::model::{AxleModel, DamperLaw, HeaveDamperModel, Loads, State};
-use super::session::static_roll_per_g_deg;
+use super::scenario::{self, Condition};
+use super::timing::{INTEGRATION_RATE_HZ, START_EPOCH_S};
 use super::*;
 use shocklog_vehicle::default_vehicle;
 use shocklog_vehicle::units::G;
+use shocklog_vehicle::AxleId;
 use shocklog_vehicle::{design, Clicks};
 use std::f64::consts::PI;
 

@@ -1,0 +1,43 @@
+//! What can go wrong in a simulation.
+
+use crate::timing::{INTEGRATION_RATE_HZ, MAX_DURATION_S};
+
+/// Errors in the settings of a simulation; messages name the value and the choices.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A `--clicks` spec that does not parse or names setpoints the dampers lack.
+    #[error("--clicks `{spec}`: {message}")]
+    Clicks {
+        /// The spec, or the part of it refused.
+        spec: String,
+        /// What is wrong and what would be accepted.
+        message: String,
+    },
+    /// A session length that is not positive or longer than the limit.
+    #[error("--duration {value}: expected a positive number of seconds up to {MAX_DURATION_S}")]
+    Duration {
+        /// The length asked for, s.
+        value: f64,
+    },
+    /// A sensor rate outside 1 Hz to the integration rate.
+    #[error("--{flag} {value}: expected a rate in Hz from 1 to {INTEGRATION_RATE_HZ} (the integration rate)")]
+    Rate {
+        /// The command-line flag the rate came from (`pot-rate`, `imu-rate`).
+        flag: &'static str,
+        /// The rate asked for, Hz.
+        value: f64,
+    },
+    /// A vehicle the model cannot be built from (clicks missing from a dyno table).
+    #[error("{0}")]
+    Vehicle(String),
+    /// The fixed-step integration blew up: the vehicle is too stiff for the step.
+    #[error(
+        "the integration diverged at t = {time_s:.4} s: the vehicle's damping or stiffness \
+         is too high for the {INTEGRATION_RATE_HZ} Hz step (check the unsprung masses, tyre \
+         rates and dyno data)"
+    )]
+    Unstable {
+        /// Script time of the first non-finite state, s.
+        time_s: f64,
+    },
+}

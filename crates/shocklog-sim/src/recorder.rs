@@ -1,0 +1,267 @@
+//! The sensors fed the state at every step: pots, IMU and the vehicle channels sampled at
+//! their rates with noise and bias, frames put on the bus late by a jitter and now and
+//! then lost; and the truth's sums fed from the same samples.
+
+use crate::can::{self, CanFrame};
+use crate::car::Car;
+use crate::model::{AxleModel, Loads, State};
+use crate::rng::{Rng, Stream};
+use crate::scenario::{Condition, Script, Segment};
+use crate::settings::SimSettings;
+use crate::sums::TruthSums;
+use crate::timing::{INTEGRATION_RATE_HZ, START_EPOCH_S, VEHICLE_RATE_HZ};
+use shocklog_vehicle::units::G;
+
+/// Pot reading at static ride height, corner dampers, mm.
+pub(crate) const CORNER_POT_OFFSET_MM: f64 = 25.0;
+/// Pot reading at static ride height, heave dampers, mm.
+pub(crate) const HEAVE_POT_OFFSET_MM: f64 = 30.0;
+/// White noise on every pot reading, mm rms.
+pub(crate) const POT_NOISE_MM_RMS: f64 = 0.02;
+/// Accelerometer white noise, m/s^2 rms.
+pub(crate) const ACCEL_NOISE_M_S2_RMS: f64 = 0.05;
+/// Gyro white noise, deg/s rms.
+pub(crate) const GYRO_NOISE_DEG_S_RMS: f64 = 0.1;
+/// Constant accelerometer bias (ax, ay, az), m/s^2.
+pub(crate) const ACCEL_BIAS_M_S2: [f64; 3] = [0.03, -0.04, 0.05];
+/// Constant gyro bias (yaw, roll), deg/s.
+pub(crate) const GYRO_BIAS_DEG_S: [f64; 2] = [0.2, -0.15];
+/// Frames are late by a uniform 0 .. this many microseconds.
+pub(crate) const JITTER_US_MAX: u32 = 100;
+/// Probability that a frame is lost.
+pub(crate) const DROP_PROBABILITY: f64 = 0.0005;
+
+/// A sampling schedule: sample `j` at nominal time `j / rate`, taken at the nearest step.
+struct Schedule {
+    rate_hz: f64,
+    next: u64,
+}
+
+impl Schedule {
+    fn new(rate_hz: f64) -> Schedule {
+        Schedule { rate_hz, next: 0 }
+    }
+
+    /// The nominal time (µs from t = 0) of the next sample when it is due at `step`.
+    fn due(&mut self, step: u64) -> Option<u64> {
+        let due_step = (self.next as f64 / self.rate_hz * INTEGRATION_RATE_HZ).round() as u64;
+        if due_step == step {
+            let us = (self.next as f64 * 1e6 / self.rate_hz).round() as u64;
+            self.next += 1;
+            Some(us)
+        } else {
+            None
+        }
+    }
+}
+
+/// Puts frames on the bus: jitter, drops, counts.
+pub(crate) struct Bus {
+    rng: Rng,
+    /// The frames that arrived, in the order sent (jitter may reorder their times).
+    pub(crate) frames: Vec<CanFrame>,
+    /// Frames lost.
+    pub(crate) dropped: u64,
+}
+
+impl Bus {
+    /// Sends a frame sampled at `nominal_us` from t = 0: late by the jitter, or lost.
+    fn send(&mut self, nominal_us: u64, id: u16, (data, len): ([u8; 8], u8)) {
+        let jitter_us = (self.rng.uniform() * f64::from(JITTER_US_MAX)) as u64;
+        if self.rng.uniform() < DROP_PROBABILITY {
+            self.dropped += 1;
+            return;
+        }
+        self.frames.push(CanFrame {
+            timestamp_ns: (START_EPOCH_S * 1_000_000 + nominal_us + jitter_us) * 1000,
+            id,
+            len,
+            data,
+        });
+    }
+}
+
+/// A pot reading in ADC counts: 12 bits over the stroke, saturated.
+fn pot_counts(displacement_mm: f64) -> u16 {
+    (displacement_mm / can::POT_MM_PER_COUNT)
+        .round()
+        .clamp(0.0, f64::from(can::POT_ADC_COUNTS - 1)) as u16
+}
+
+/// The sensors and the truth, fed the state at every step.
+pub(crate) struct Recorder {
+    /// Which heave pots the frames carry.
+    pub(crate) layout: can::Layout,
+    /// The frames sent so far.
+    pub(crate) bus: Bus,
+    pot_rng: Rng,
+    imu_rng: Rng,
+    pots: Schedule,
+    imu: Schedule,
+    vehicle: Schedule,
+    segments: Vec<Segment>,
+    segment_cursor: usize,
+    /// The truth's sums from the same samples as the pots.
+    pub(crate) truth: TruthSums,
+}
+
+impl Recorder {
+    /// Sensors at the settings' rates, seeded from the settings' seed.
+    pub(crate) fn new(
+        settings: &SimSettings,
+        axles: &[AxleModel; 2],
+        segments: &[Segment],
+    ) -> Recorder {
+        let frames_expected = settings.duration_s
+            * (2.0 * settings.pot_rate_hz + 2.0 * settings.imu_rate_hz + VEHICLE_RATE_HZ);
+        Recorder {
+            layout: can::Layout {
+                heave_front: axles[0].heave_damper.is_some(),
+                heave_rear: axles[1].heave_damper.is_some(),
+            },
+            bus: Bus {
+                rng: Rng::new(settings.seed, Stream::Timing),
+                frames: Vec::with_capacity(frames_expected as usize + 16),
+                dropped: 0,
+            },
+            pot_rng: Rng::new(settings.seed, Stream::PotNoise),
+            imu_rng: Rng::new(settings.seed, Stream::ImuNoise),
+            pots: Schedule::new(settings.pot_rate_hz),
+            imu: Schedule::new(settings.imu_rate_hz),
+            vehicle: Schedule::new(VEHICLE_RATE_HZ),
+            segments: segments.to_vec(),
+            segment_cursor: 0,
+            truth: TruthSums::new(),
+        }
+    }
+
+    /// Takes every sample due at integration step `step` from the states and loads of
+    /// both axles at that step.
+    pub(crate) fn sample(
+        &mut self,
+        step: u64,
+        axles: &[AxleModel; 2],
+        states: &[State; 2],
+        loads: &[Loads; 2],
+        car: &Car,
+        script: &Script,
+    ) {
+        while let Some(nominal_us) = self.pots.due(step) {
+            self.pots_and_truth(nominal_us, axles, states, script);
+        }
+        while let Some(nominal_us) = self.imu.due(step) {
+            self.imu_frames(nominal_us, axles, states, loads, car, script);
+        }
+        while let Some(nominal_us) = self.vehicle.due(step) {
+            let drive = script.drive(nominal_us as f64 * 1e-6);
+            let words = [
+                can::raw_u16(drive.speed_m_s * 3.6, can::SPEED_FACTOR_KMH),
+                can::raw_i16(drive.steering_deg, can::STEERING_FACTOR_DEG) as u16,
+                can::raw_u16(drive.brake_pressure_bar, can::BRAKE_FACTOR_BAR),
+                can::raw_u16(drive.throttle_pct, can::THROTTLE_FACTOR_PCT),
+            ];
+            self.bus
+                .send(nominal_us, can::VEHICLE_ID, can::le_words(&words));
+        }
+    }
+
+    /// The script's segment at a time; samples come in time order, so a cursor moves on.
+    fn segment_at(&mut self, t_s: f64) -> Option<Segment> {
+        while self.segment_cursor + 1 < self.segments.len()
+            && self.segments[self.segment_cursor].end_s <= t_s
+        {
+            self.segment_cursor += 1;
+        }
+        self.segments.get(self.segment_cursor).copied()
+    }
+
+    /// One pot sample: the `SHOCK_POTS` and `HEAVE_POTS` frames, and the same instant
+    /// into the truth's sums.
+    fn pots_and_truth(
+        &mut self,
+        nominal_us: u64,
+        axles: &[AxleModel; 2],
+        states: &[State; 2],
+        script: &Script,
+    ) {
+        let t_s = nominal_us as f64 * 1e-6;
+        let segment = self.segment_at(t_s);
+        let mut corner_words = [0u16; 4];
+        let mut heave_words = Vec::with_capacity(2);
+        for (i, axle) in axles.iter().enumerate() {
+            let s = axle.suspension(&states[i]);
+            let mr = axle.corner_damper_motion_ratio;
+            for side in 0..2 {
+                let mm = s.travel_m[side] / mr * 1000.0
+                    + CORNER_POT_OFFSET_MM
+                    + POT_NOISE_MM_RMS * self.pot_rng.normal();
+                corner_words[2 * i + side] = pot_counts(mm);
+            }
+            if let Some(heave) = &axle.heave_damper {
+                let s_h = 0.5 * (s.travel_m[0] + s.travel_m[1]);
+                let mm = s_h / heave.motion_ratio * 1000.0
+                    + HEAVE_POT_OFFSET_MM
+                    + POT_NOISE_MM_RMS * self.pot_rng.normal();
+                heave_words.push(pot_counts(mm));
+            }
+            self.truth.add(i, axle, &s, segment.map(|s| s.condition));
+            if let Some(seg) = segment.filter(|seg| seg.condition == Condition::Apex) {
+                // Steady part only: each apex less its first second.
+                if t_s >= seg.start_s + 1.0 {
+                    let a_g = script.accelerations_m_s2(t_s).1 / G;
+                    let body_deg = states[i][1].to_degrees();
+                    let suspension_deg =
+                        ((s.travel_m[1] - s.travel_m[0]) / axle.track_m).to_degrees();
+                    self.truth
+                        .add_steady_roll(i, [body_deg, suspension_deg], a_g);
+                }
+            }
+        }
+        self.bus
+            .send(nominal_us, can::SHOCK_POTS_ID, can::le_words(&corner_words));
+        if !heave_words.is_empty() {
+            self.bus
+                .send(nominal_us, can::HEAVE_POTS_ID, can::le_words(&heave_words));
+        }
+    }
+
+    /// One IMU sample: the `IMU_ACCEL` and `IMU_GYRO` frames, at the CG.
+    fn imu_frames(
+        &mut self,
+        nominal_us: u64,
+        axles: &[AxleModel; 2],
+        states: &[State; 2],
+        loads: &[Loads; 2],
+        car: &Car,
+        script: &Script,
+    ) {
+        let drive = script.drive(nominal_us as f64 * 1e-6);
+        let heave_accel = [0, 1].map(|i| axles[i].accelerations(&states[i], &loads[i])[0]);
+        let w = car.front_weight;
+        let vertical = w * heave_accel[0] + (1.0 - w) * heave_accel[1];
+        let roll_rate = w * states[0][5] + (1.0 - w) * states[1][5];
+        let rng = &mut self.imu_rng;
+        let mut noisy = |value: f64, bias: f64, sd: f64| value + bias + sd * rng.normal();
+        let ax = noisy(drive.a_x_m_s2, ACCEL_BIAS_M_S2[0], ACCEL_NOISE_M_S2_RMS);
+        let ay = noisy(drive.a_y_m_s2, ACCEL_BIAS_M_S2[1], ACCEL_NOISE_M_S2_RMS);
+        let az = noisy(G + vertical, ACCEL_BIAS_M_S2[2], ACCEL_NOISE_M_S2_RMS);
+        let yaw = noisy(
+            drive.yaw_rate_rad_s.to_degrees(),
+            GYRO_BIAS_DEG_S[0],
+            GYRO_NOISE_DEG_S_RMS,
+        );
+        let roll = noisy(
+            roll_rate.to_degrees(),
+            GYRO_BIAS_DEG_S[1],
+            GYRO_NOISE_DEG_S_RMS,
+        );
+        let words = [ax, ay, az].map(|a| can::raw_i16(a, can::ACCEL_FACTOR) as u16);
+        self.bus
+            .send(nominal_us, can::IMU_ACCEL_ID, can::le_words(&words));
+        let mut gyro = [0u8; 8];
+        // Yaw rate big-endian (Motorola), roll rate little-endian.
+        gyro[0..2].copy_from_slice(&can::raw_i16(yaw, can::GYRO_FACTOR).to_be_bytes());
+        gyro[2..4].copy_from_slice(&can::raw_i16(roll, can::GYRO_FACTOR).to_le_bytes());
+        self.bus.send(nominal_us, can::IMU_GYRO_ID, (gyro, 4));
+    }
+}

@@ -1,0 +1,98 @@
+//! The run loop: the loads on both axles from the script and the road, and the fixed-step
+//! RK4 integration that hands every step's state to the recorder.
+
+use crate::car::Car;
+use crate::error::SimError;
+use crate::model::{AxleModel, Loads, State};
+use crate::recorder::Recorder;
+use crate::road::Road;
+use crate::scenario::Script;
+use crate::timing::INTEGRATION_RATE_HZ;
+
+/// The loads on both axles at a time and distance travelled (front axle).
+fn loads_at(
+    axles: &[AxleModel; 2],
+    car: &Car,
+    script: &Script,
+    road: &Road,
+    t_s: f64,
+    distance_m: f64,
+) -> [Loads; 2] {
+    let (a_x, a_y) = script.accelerations_m_s2(t_s);
+    let pitch = car.pitch_n_per_m_s2 * a_x;
+    [0, 1].map(|i| {
+        let x = if i == 0 {
+            distance_m
+        } else {
+            distance_m - car.wheelbase_m
+        };
+        let (left, right) = road.heights_m(x);
+        Loads {
+            road_left_m: left,
+            road_right_m: right,
+            roll_moment_nm: axles[i].sprung_mass_kg * a_y * axles[i].roll_arm_m,
+            // Braking (a_x < 0) pushes the front down and lifts the rear.
+            heave_force_n: if i == 0 { pitch } else { -pitch },
+        }
+    })
+}
+
+/// The fixed-step loop: samples the state at every step the recorder asks for, then
+/// advances both axles by one RK4 step.
+pub(crate) fn integrate(
+    axles: &[AxleModel; 2],
+    car: &Car,
+    script: &Script,
+    road: &Road,
+    duration_s: f64,
+    recorder: &mut Recorder,
+) -> Result<(), SimError> {
+    let dt = 1.0 / INTEGRATION_RATE_HZ;
+    let steps = (duration_s * INTEGRATION_RATE_HZ).round() as u64;
+    // Start in static equilibrium on the road under each axle.
+    let mut states: [State; 2] = [0, 1].map(|i| {
+        let x = if i == 0 { 0.0 } else { -car.wheelbase_m };
+        let (l, r) = road.heights_m(x);
+        [
+            0.5 * (l + r),
+            (l - r) / axles[i].track_m,
+            l,
+            r,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ]
+    });
+    let mut distance_m = 0.0;
+    for step in 0..=steps {
+        let t = step as f64 * dt;
+        let loads = loads_at(axles, car, script, road, t, distance_m);
+        recorder.sample(step, axles, &states, &loads, car, script);
+        if step == steps {
+            break;
+        }
+        // Distance at the middle and end of the step from the speed (Simpson's rule).
+        let (v0, v_mid, v1) = (
+            script.speed_m_s(t),
+            script.speed_m_s(t + 0.5 * dt),
+            script.speed_m_s(t + dt),
+        );
+        let distance_mid = distance_m + dt * (5.0 * v0 + 8.0 * v_mid - v1) / 24.0;
+        let distance_end = distance_m + dt * (v0 + 4.0 * v_mid + v1) / 6.0;
+        let loads_mid = loads_at(axles, car, script, road, t + 0.5 * dt, distance_mid);
+        let loads_end = loads_at(axles, car, script, road, t + dt, distance_end);
+        for i in 0..2 {
+            axles[i].rk4_step(
+                &mut states[i],
+                dt,
+                [&loads[i], &loads_mid[i], &loads_end[i]],
+            );
+        }
+        if !states.iter().flatten().all(|x| x.is_finite()) {
+            return Err(SimError::Unstable { time_s: t + dt });
+        }
+        distance_m = distance_end;
+    }
+    Ok(())
+}

@@ -1,0 +1,63 @@
+//! The settings of one simulation besides the vehicle.
+
+use crate::clicks::ClicksOverride;
+use crate::error::SimError;
+use crate::road::RoadSettings;
+use crate::scenario::ScenarioKind;
+use crate::timing::{INTEGRATION_RATE_HZ, MAX_DURATION_S};
+
+/// Everything a simulation needs besides the vehicle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimSettings {
+    /// What the driver does.
+    pub scenario: ScenarioKind,
+    /// Length of the session, s (up to an hour).
+    pub duration_s: f64,
+    /// Seed of every random stream (road, sensor noise, timing, endurance laps): the same
+    /// seed gives the same bytes.
+    pub seed: u64,
+    /// Damper setpoints replacing the vehicle file's.
+    pub clicks: ClicksOverride,
+    /// Sample rate of the damper pots (`SHOCK_POTS`, `HEAVE_POTS`), Hz.
+    pub pot_rate_hz: f64,
+    /// Sample rate of the IMU (`IMU_ACCEL`, `IMU_GYRO`), Hz.
+    pub imu_rate_hz: f64,
+    /// Roughness of the track.
+    pub road: RoadSettings,
+}
+
+impl SimSettings {
+    /// The defaults: the scenario's duration, seed 1, pots 500 Hz, IMU 200 Hz, smooth track.
+    pub fn new(scenario: ScenarioKind) -> SimSettings {
+        SimSettings {
+            scenario,
+            duration_s: scenario.default_duration_s(),
+            seed: 1,
+            clicks: ClicksOverride::default(),
+            pot_rate_hz: 500.0,
+            imu_rate_hz: 200.0,
+            road: RoadSettings::SMOOTH_TRACK,
+        }
+    }
+
+    /// Checks durations and rates.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if !(self.duration_s.is_finite()
+            && self.duration_s > 0.0
+            && self.duration_s <= MAX_DURATION_S)
+        {
+            return Err(SimError::Duration {
+                value: self.duration_s,
+            });
+        }
+        for (flag, value) in [
+            ("pot-rate", self.pot_rate_hz),
+            ("imu-rate", self.imu_rate_hz),
+        ] {
+            if !(value.is_finite() && (1.0..=INTEGRATION_RATE_HZ).contains(&value)) {
+                return Err(SimError::Rate { flag, value });
+            }
+        }
+        Ok(())
+    }
+}

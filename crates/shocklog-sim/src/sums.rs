@@ -1,0 +1,335 @@
+//! The truth's sums, fed from the true damper velocities and forces during the run, and
+//! the effective damping, linearised modes and roll gradients made from them
+//! (damping.md, "Effective damping measured from a log").
+
+use crate::car::{axle_design, per_axle};
+use crate::modal::{self, static_roll_per_g_deg};
+use crate::model::{AxleModel, Suspension};
+use crate::scenario::Condition;
+use crate::truth::{
+    AxleEffective, ConditionEffective, Corners, DamperEffective, DirectionEffective, ModalTruth,
+    ModeEffective, RollGradient,
+};
+use shocklog_vehicle::design::Design;
+use shocklog_vehicle::{AxleId, PerAxle};
+use std::collections::BTreeMap;
+
+/// Conditions, and the index of the sums over all samples after them.
+const ALL: usize = Condition::ALL.len();
+
+/// Energy sums of one force against one velocity: `sum(F v)`, `sum(v^2)` and the count,
+/// SI.
+#[derive(Clone, Copy, Debug, Default)]
+struct Sums {
+    fv: f64,
+    v2: f64,
+    n: u64,
+}
+
+impl Sums {
+    #[inline]
+    fn add(&mut self, force: f64, velocity: f64) {
+        self.fv += force * velocity;
+        self.v2 += velocity * velocity;
+        self.n += 1;
+    }
+
+    fn merged(a: Sums, b: Sums) -> Sums {
+        Sums {
+            fv: a.fv + b.fv,
+            v2: a.v2 + b.v2,
+            n: a.n + b.n,
+        }
+    }
+
+    /// The energy-equivalent linear coefficient `sum(F v)/sum(v^2)`; none without motion.
+    fn coefficient(&self) -> Option<f64> {
+        (self.n > 0 && self.v2 > 0.0).then(|| self.fv / self.v2)
+    }
+}
+
+/// Sums of one damper, [compression, rebound].
+type DamperSums = [Sums; 2];
+
+/// A damper sample into the sums of its direction (compression is `v >= 0`).
+#[inline]
+fn add_damper(sums: &mut DamperSums, force: f64, velocity: f64) {
+    let i = usize::from(velocity < 0.0);
+    sums[i].add(force, velocity);
+}
+
+/// Sums of one condition.
+#[derive(Clone, Copy, Debug, Default)]
+struct ConditionSums {
+    /// Pot-rate samples (of the front axle; the rear has as many).
+    samples: u64,
+    /// Corner dampers at the damper, `[axle][side]`.
+    corners: [[DamperSums; 2]; 2],
+    /// Heave dampers at the damper, per axle.
+    heave_dampers: [DamperSums; 2],
+    /// Heave mode per axle: total wheel force against mean wheel travel velocity.
+    heave_mode: [Sums; 2],
+    /// Roll mode per axle: roll moment against suspension roll rate.
+    roll_mode: [Sums; 2],
+}
+
+/// What the effective figures are divided by, per axle.
+#[derive(Clone, Copy, Debug)]
+struct Normalisation {
+    corner_motion_ratio: f64,
+    heave_motion_ratio: Option<f64>,
+    /// Critical damping per corner, N*s/m.
+    critical_ns_per_m: f64,
+    /// Critical roll damping, N*m*s/rad.
+    critical_roll_nms_per_rad: f64,
+}
+
+/// The figures of one damper direction; `scale` turns a coefficient into a ratio.
+fn direction(sums: Sums, scale: f64) -> DirectionEffective {
+    let c = sums.coefficient();
+    DirectionEffective {
+        samples: sums.n,
+        c_eq_ns_per_m: c,
+        zeta_eff: c.map(|c| c / scale),
+        rms_velocity_mm_s: (sums.n > 0).then(|| (sums.v2 / sums.n as f64).sqrt() * 1000.0),
+    }
+}
+
+/// One damper's figures; `zeta = c_eq / (MR^2 Cc)`.
+fn damper_effective(sums: &DamperSums, motion_ratio: f64, critical: f64) -> DamperEffective {
+    let scale = motion_ratio * motion_ratio * critical;
+    DamperEffective {
+        compression: direction(sums[0], scale),
+        rebound: direction(sums[1], scale),
+        both: direction(Sums::merged(sums[0], sums[1]), scale),
+    }
+}
+
+impl ConditionSums {
+    /// The effective figures of this condition's samples.
+    fn effective(&self, norm: &[Normalisation; 2], pot_rate_hz: f64) -> ConditionEffective {
+        let mode = |sums: Sums, critical: f64| {
+            let c = sums.coefficient();
+            ModeEffective {
+                coefficient: c,
+                critical,
+                zeta: c.map(|c| c / critical),
+            }
+        };
+        let axle = |i: usize| AxleEffective {
+            heave: mode(self.heave_mode[i], 2.0 * norm[i].critical_ns_per_m),
+            roll: mode(self.roll_mode[i], norm[i].critical_roll_nms_per_rad),
+        };
+        let heave = |i: usize| {
+            norm[i]
+                .heave_motion_ratio
+                .map(|mr| damper_effective(&self.heave_dampers[i], mr, norm[i].critical_ns_per_m))
+        };
+        ConditionEffective {
+            samples: self.samples,
+            duration_s: self.samples as f64 / pot_rate_hz,
+            corners: Corners::from_fn(|a, s| {
+                damper_effective(
+                    &self.corners[a][s],
+                    norm[a].corner_motion_ratio,
+                    norm[a].critical_ns_per_m,
+                )
+            }),
+            heave_dampers: PerAxle {
+                front: heave(0),
+                rear: heave(1),
+            },
+            axles: PerAxle {
+                front: axle(0),
+                rear: axle(1),
+            },
+        }
+    }
+}
+
+/// Everything the truth accumulates over a session.
+#[derive(Clone, Debug)]
+pub(crate) struct TruthSums {
+    /// Per condition (`Condition as usize`) and, last, all samples.
+    sums: [ConditionSums; ALL + 1],
+    /// Roll over steady apexes: `(sum(angle a), sum(a^2))`, `[axle][body, suspension]`,
+    /// angle in deg, a in g.
+    gradient: [[(f64, f64); 2]; 2],
+}
+
+impl TruthSums {
+    /// No samples yet.
+    pub(crate) fn new() -> TruthSums {
+        TruthSums {
+            sums: [ConditionSums::default(); ALL + 1],
+            gradient: [[(0.0, 0.0); 2]; 2],
+        }
+    }
+
+    /// One pot-rate sample of axle `i` (0 front, 1 rear): the true damper velocities
+    /// and forces, into its condition's sums (when the script is in one) and into all.
+    pub(crate) fn add(
+        &mut self,
+        i: usize,
+        axle: &AxleModel,
+        s: &Suspension,
+        condition: Option<Condition>,
+    ) {
+        let mr = axle.corner_damper_motion_ratio;
+        let heave_mr = axle.heave_damper.as_ref().map(|h| h.motion_ratio);
+        let v_w = s.travel_velocity_m_s;
+        let f_w = [s.damper_force_n[0] / mr, s.damper_force_n[1] / mr];
+        let f3_w = heave_mr.map_or(0.0, |m| s.heave_damper_force_n / m);
+        let v_h = 0.5 * (v_w[0] + v_w[1]);
+        let roll_rate = (v_w[0] - v_w[1]) / axle.track_m;
+        let moment = (f_w[0] - f_w[1]) * 0.5 * axle.track_m;
+        for index in [condition.map(|c| c as usize), Some(ALL)]
+            .into_iter()
+            .flatten()
+        {
+            let c = &mut self.sums[index];
+            if i == 0 {
+                c.samples += 1;
+            }
+            for side in 0..2 {
+                add_damper(
+                    &mut c.corners[i][side],
+                    s.damper_force_n[side],
+                    s.damper_velocity_m_s[side],
+                );
+            }
+            if heave_mr.is_some() {
+                add_damper(
+                    &mut c.heave_dampers[i],
+                    s.heave_damper_force_n,
+                    s.heave_damper_velocity_m_s,
+                );
+            }
+            c.heave_mode[i].add(f_w[0] + f_w[1] + f3_w, v_h);
+            c.roll_mode[i].add(moment, roll_rate);
+        }
+    }
+
+    /// One steady-apex sample of an axle's roll angles (body to road, suspension), deg,
+    /// at a lateral acceleration, g.
+    pub(crate) fn add_steady_roll(&mut self, i: usize, angles_deg: [f64; 2], a_g: f64) {
+        for (k, angle) in angles_deg.into_iter().enumerate() {
+            self.gradient[i][k].0 += angle * a_g;
+            self.gradient[i][k].1 += a_g * a_g;
+        }
+    }
+
+    /// Effective damping per condition present, and over `all` samples.
+    pub(crate) fn effective(
+        &self,
+        axles: &[AxleModel; 2],
+        design: &Design,
+        pot_rate_hz: f64,
+    ) -> BTreeMap<String, ConditionEffective> {
+        let sums = &self.sums;
+        let norms = [AxleId::Front, AxleId::Rear].map(|id| {
+            let axle = &axles[id as usize];
+            Normalisation {
+                corner_motion_ratio: axle.corner_damper_motion_ratio,
+                heave_motion_ratio: axle.heave_damper.as_ref().map(|h| h.motion_ratio),
+                critical_ns_per_m: axle_design(design, id).critical_damping_ns_per_m,
+                critical_roll_nms_per_rad: axle_design(design, id)
+                    .critical_roll_damping_nms_per_rad,
+            }
+        });
+        let mut out = BTreeMap::new();
+        for condition in Condition::ALL {
+            let s = &sums[condition as usize];
+            if s.samples > 0 {
+                out.insert(
+                    condition.as_str().to_owned(),
+                    s.effective(&norms, pot_rate_hz),
+                );
+            }
+        }
+        out.insert("all".to_owned(), sums[ALL].effective(&norms, pot_rate_hz));
+        out
+    }
+
+    /// Modes with the dampers linearised at their energy-equivalent coefficients (both
+    /// directions pooled) over the slalom, or over everything without a slalom.
+    pub(crate) fn modal(&self, axles: &[AxleModel; 2]) -> PerAxle<ModalTruth> {
+        let sums = &self.sums;
+        let slalom = Condition::Slalom as usize;
+        let (index, over) = if sums[slalom].samples > 0 {
+            (slalom, "slalom")
+        } else {
+            (ALL, "all")
+        };
+        let s = &sums[index];
+        per_axle(|id| {
+            let i = id as usize;
+            let pooled = |dampers: &[&DamperSums]| {
+                let (fv, v2) = dampers
+                    .iter()
+                    .flat_map(|d| d.iter())
+                    .fold((0.0, 0.0), |(fv, v2), x| (fv + x.fv, v2 + x.v2));
+                if v2 > 0.0 {
+                    fv / v2
+                } else {
+                    0.0
+                }
+            };
+            let corner = pooled(&[&s.corners[i][0], &s.corners[i][1]]);
+            let heave = axles[i]
+                .heave_damper
+                .as_ref()
+                .map(|_| pooled(&[&s.heave_dampers[i]]));
+            let modes = modal::axle_modes(
+                &axles[i],
+                modal::LinearDampers {
+                    corner_ns_per_m: corner,
+                    heave_ns_per_m: heave.unwrap_or(0.0),
+                },
+            );
+            ModalTruth {
+                modes,
+                linearised_over: over.to_owned(),
+                corner_damper_ns_per_m: corner,
+                heave_damper_ns_per_m: heave,
+            }
+        })
+    }
+
+    /// Roll per g over the steady apexes, beside the linear model's static values.
+    pub(crate) fn roll_gradients(&self, axles: &[AxleModel; 2]) -> PerAxle<RollGradient> {
+        per_axle(|id| {
+            let i = id as usize;
+            let (static_body, static_suspension) = static_roll_per_g_deg(&axles[i]);
+            let slope = |(xy, xx): (f64, f64)| (xx > 0.0).then(|| xy / xx);
+            RollGradient {
+                apex_body: slope(self.gradient[i][0]),
+                apex_suspension: slope(self.gradient[i][1]),
+                static_body,
+                static_suspension,
+            }
+        })
+    }
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn energy_equivalent_coefficients_of_a_linear_damper_are_its_coefficient() {
+        let mut sums: DamperSums = Default::default();
+        for i in -50..=50 {
+            let v = i as f64 * 0.002;
+            let c = if v >= 0.0 { 1500.0 } else { 2500.0 };
+            add_damper(&mut sums, c * v, v);
+        }
+        let e = damper_effective(&sums, 1.1, 3000.0);
+        assert!((e.compression.c_eq_ns_per_m.unwrap() - 1500.0).abs() < 1e-9);
+        assert!((e.rebound.c_eq_ns_per_m.unwrap() - 2500.0).abs() < 1e-9);
+        assert!((e.both.c_eq_ns_per_m.unwrap() - 2000.0).abs() < 20.0);
+        assert!((e.compression.zeta_eff.unwrap() - 1500.0 / (1.21 * 3000.0)).abs() < 1e-12);
+        assert_eq!(e.compression.samples, 51);
+        let empty = damper_effective(&Default::default(), 1.1, 3000.0);
+        assert_eq!(empty.rebound.c_eq_ns_per_m, None);
+    }
+}
