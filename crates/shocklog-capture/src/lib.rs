@@ -8,10 +8,16 @@
 //! the file is finished cleanly, and a chunk being compressed and synced never keeps
 //! the socket from being drained.
 
+#![warn(missing_docs)]
+
+mod handoff;
 pub mod live;
+// SocketCAN, and every use of the Linux-only dependencies (socketcan, nix, libc), is in
+// here: the pipeline below runs on any `FrameSource`.
 #[cfg(target_os = "linux")]
 pub mod socket;
 
+use crate::handoff::Handoff;
 use shocklog_ingest::frame::{self, Frame, FrameKind};
 use shocklog_ingest::mcap::writer::{LogWriter, WriteError};
 use std::io::{Seek, Write};
@@ -21,6 +27,7 @@ use std::time::{Duration, Instant};
 /// What a source gives on one call.
 #[derive(Debug)]
 pub enum Received {
+    /// A frame, stamped with its receive time (ns since the Unix epoch).
     Frame(Frame),
     /// Nothing within the timeout.
     Idle,
@@ -36,16 +43,22 @@ pub trait FrameSource {
     fn kernel_drops(&self) -> Option<u64>;
 }
 
+/// Why a capture stopped early; what was written before stays readable.
 #[derive(Debug, thiserror::Error)]
 pub enum CaptureError {
+    /// The source failed (not merely closed).
     #[error("receiving from `{iface}`: {source}")]
     Receive {
+        /// The interface received from.
         iface: String,
+        /// What the source reported.
         #[source]
         source: std::io::Error,
     },
+    /// Writing the MCAP failed (a full disk, a closed file).
     #[error("writing the MCAP: {0}")]
     Mcap(#[from] WriteError),
+    /// Writing the candump text failed.
     #[error("writing the candump file: {0}")]
     Candump(#[source] std::io::Error),
 }
@@ -53,16 +66,21 @@ pub enum CaptureError {
 /// When to stop and how often to close a chunk.
 #[derive(Clone, Debug)]
 pub struct CaptureSettings {
-    pub iface: String,
+    /// The interface, as the candump lines and the errors name it.
+    pub(crate) iface: String,
+    /// Stop after this many frames; no limit when `None`.
     pub max_frames: Option<u64>,
+    /// Stop after this long (wall time); no limit when `None`.
     pub duration: Option<Duration>,
     /// Longest a chunk stays open, in log time and in wall time.
-    pub chunk_interval: Duration,
+    pub(crate) chunk_interval: Duration,
     /// How long one receive call waits (the stop flag is checked between calls).
-    pub poll: Duration,
+    pub(crate) poll: Duration,
 }
 
 impl CaptureSettings {
+    /// No frame or time limit, chunks closed every second, the stop flag checked every
+    /// 100 ms.
     pub fn new(iface: &str) -> CaptureSettings {
         CaptureSettings {
             iface: iface.to_owned(),
@@ -78,7 +96,9 @@ impl CaptureSettings {
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EndReason {
+    /// `max_frames` reached.
     FrameCount,
+    /// `duration` reached.
     Duration,
     /// Ctrl-C or SIGTERM.
     Stopped,
@@ -89,22 +109,31 @@ pub enum EndReason {
 /// What a capture did.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct CaptureReport {
+    /// Frames written, of every kind.
     pub frames: u64,
+    /// Error frames among them (bus errors the controller reported).
     pub error_frames: u64,
-    pub remote_frames: u64,
-    pub fd_frames: u64,
+    /// Remote (RTR) frames among them.
+    pub(crate) remote_frames: u64,
+    /// CAN FD frames among them.
+    pub(crate) fd_frames: u64,
     /// Frames the kernel dropped (SO_RXQ_OVFL), when the source reports it.
     pub kernel_drops: Option<u64>,
     /// Chunks closed while capturing (each a point a crash cannot lose data before).
-    pub chunks_closed: u64,
-    pub first_ns: Option<i64>,
-    pub last_ns: Option<i64>,
+    pub(crate) chunks_closed: u64,
+    /// Receive time of the first frame, ns since the Unix epoch.
+    pub(crate) first_ns: Option<i64>,
+    /// Receive time of the last frame, ns since the Unix epoch.
+    pub(crate) last_ns: Option<i64>,
+    /// Wall time since the capture started, s.
     pub wall_s: f64,
+    /// Why the capture ended.
     pub ended: EndReason,
 }
 
 /// Where the frames go.
 pub struct Outputs<'d, W: Write + Seek> {
+    /// The MCAP, chunks closed by the capture's clock.
     pub mcap: LogWriter<'d, W>,
     /// `candump -l` lines, written through (line-buffered by the caller's writer).
     pub candump: Option<Box<dyn Write>>,
@@ -126,9 +155,11 @@ enum Event {
 /// Batches queued between the receiving and the writing thread (up to about 24 MB): a
 /// chunk close (compression, fdatasync) stalls the writer, never the socket reads.
 const QUEUE_BATCHES: usize = 1 << 10;
-/// Frames per batch, and the longest a frame waits in one: handing over one frame at a
-/// time costs a thread wake-up per frame, which on a small machine is most of the work.
+/// Frames per batch: handing over one frame at a time costs a thread wake-up per frame,
+/// which on a small machine is most of the work.
 const BATCH_FRAMES: usize = 256;
+/// The longest a frame waits in a batch, so the live view and the chunks keep up with a
+/// slow bus.
 const BATCH_AGE: Duration = Duration::from_millis(20);
 
 /// Captures until a stop condition; `live` is called after every frame with the frame,
@@ -145,7 +176,7 @@ pub fn run<W: Write + Seek>(
     live: &mut LiveHook<'_>,
 ) -> Result<CaptureReport, CaptureError> {
     let abort = AtomicBool::new(false);
-    let handoff = Handoff::default();
+    let handoff = Handoff::new(QUEUE_BATCHES);
     std::thread::scope(|scope| {
         let (abort, handoff) = (&abort, &handoff);
         scope.spawn(move || {
@@ -160,71 +191,14 @@ pub fn run<W: Write + Seek>(
     })
 }
 
-/// A bounded queue of events between the two threads: a mutex and condition variables,
-/// so a waiting side sleeps at once (a channel spins a little first).
-#[derive(Default)]
-struct Handoff {
-    state: std::sync::Mutex<HandoffState>,
-    ready: std::sync::Condvar,
-    room: std::sync::Condvar,
-}
-
-#[derive(Default)]
-struct HandoffState {
-    events: std::collections::VecDeque<Event>,
-    closed: bool,
-}
-
-impl Handoff {
-    /// Queues an event, waiting while the queue is full; false once closed.
-    fn send(&self, event: Event) -> bool {
-        let Ok(mut state) = self.state.lock() else {
-            return false;
-        };
-        while state.events.len() >= QUEUE_BATCHES && !state.closed {
-            state = match self.room.wait(state) {
-                Ok(state) => state,
-                Err(_) => return false,
-            };
-        }
-        if state.closed {
-            return false;
-        }
-        state.events.push_back(event);
-        self.ready.notify_one();
-        true
-    }
-
-    /// The next event; `None` once closed and drained.
-    fn recv(&self) -> Option<Event> {
-        let mut state = self.state.lock().ok()?;
-        loop {
-            if let Some(event) = state.events.pop_front() {
-                self.room.notify_one();
-                return Some(event);
-            }
-            if state.closed {
-                return None;
-            }
-            state = self.ready.wait(state).ok()?;
-        }
-    }
-
-    fn close(&self) {
-        if let Ok(mut state) = self.state.lock() {
-            state.closed = true;
-        }
-        self.ready.notify_all();
-        self.room.notify_all();
-    }
-}
-
+/// The receiving thread: pulls frames until a stop condition, the source closes or the
+/// writer goes away, and hands them over in batches.
 fn receive(
     source: &mut (dyn FrameSource + Send),
     settings: &CaptureSettings,
     stop: &AtomicBool,
     abort: &AtomicBool,
-    events: &Handoff,
+    events: &Handoff<Event>,
 ) {
     let started = Instant::now();
     let mut frames = 0u64;
@@ -284,8 +258,10 @@ fn receive(
     events.send(Event::End(end));
 }
 
+/// The writing thread: frames into the MCAP (closing chunks on time) and the candump
+/// file, the report kept up to date and shown to the live hook.
 fn write<W: Write + Seek>(
-    queue: &Handoff,
+    queue: &Handoff<Event>,
     outputs: &mut Outputs<'_, W>,
     settings: &CaptureSettings,
     live: &mut LiveHook<'_>,

@@ -2,7 +2,7 @@
 //! position, the damper velocity and a damper-velocity histogram that builds up while the
 //! car is pushed, swept or shaken.
 
-use super::CaptureReport;
+use crate::CaptureReport;
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::{Frame, FrameKind};
 use shocklog_vehicle::channels::{Calibration, ChannelMap};
@@ -28,10 +28,11 @@ struct Pot {
 pub struct LiveView<'d> {
     dbc: Option<&'d Dbc>,
     pots: Vec<Pot>,
-    /// Frames per second over the last whole second of log time.
+    /// Start of the second being counted, ns since the Unix epoch.
     window_start_ns: Option<i64>,
     window_frames: u64,
-    pub frames_per_s: f64,
+    /// Frames per second over the last whole second of log time.
+    pub(crate) frames_per_s: f64,
     scratch: Vec<(usize, f64)>,
 }
 
@@ -73,8 +74,10 @@ impl<'d> LiveView<'d> {
         }
     }
 
-    /// Takes one frame into the statistics, decoding it.
-    pub fn frame(&mut self, frame: &Frame) {
+    /// Takes one frame into the statistics, decoding it (the capture has the MCAP writer
+    /// decode instead, once for both).
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) fn frame(&mut self, frame: &Frame) {
         let mut scratch = std::mem::take(&mut self.scratch);
         scratch.clear();
         if let (Some(dbc), FrameKind::Data, false) = (self.dbc, frame.kind, self.pots.is_empty()) {
@@ -169,7 +172,8 @@ impl<'d> LiveView<'d> {
     }
 
     /// Histogram counts of a pot, for tests.
-    pub fn histogram(&self, pot: &str) -> Option<&[u64]> {
+    #[cfg(test)]
+    pub(crate) fn histogram(&self, pot: &str) -> Option<&[u64]> {
         self.pots
             .iter()
             .find(|p| p.name == pot)

@@ -2,7 +2,7 @@
 //! `recvmsg` for the kernel's receive timestamp (SO_TIMESTAMPNS) and drop counter
 //! (SO_RXQ_OVFL), classic and FD frames both; and a sender for `replay`.
 
-use super::{FrameSource, Received};
+use crate::{FrameSource, Received};
 use nix::errno::Errno;
 use nix::sys::socket::{recvmsg, setsockopt, sockopt, ControlMessageOwned, MsgFlags};
 use shocklog_ingest::frame::{Frame, FrameKind};
@@ -19,20 +19,34 @@ const ERR_FLAG: u32 = 0x2000_0000;
 /// CAN error classes counted as errors from the controller (all of them).
 const CAN_ERR_MASK: u32 = 0x1FFF_FFFF;
 
+/// Why a CAN socket could not be opened; messages carry the command that would help.
 #[derive(Debug, thiserror::Error)]
 pub enum OpenError {
+    /// No network interface of that name.
     #[error("no CAN interface `{iface}` (see `ip -details link show`)\nhint: for a virtual bus: `ip link add dev {iface} type vcan && ip link set up {iface}`")]
-    Missing { iface: String },
+    Missing {
+        /// The interface asked for.
+        iface: String,
+    },
+    /// The interface exists but is not up.
     #[error("the interface `{iface}` is down\nhint: `ip link set {iface} up type can bitrate 500000` (or `ip link set up {iface}` for vcan)")]
-    Down { iface: String },
+    Down {
+        /// The interface asked for.
+        iface: String,
+    },
+    /// The kernel refuses AF_CAN sockets (modules not loaded).
     #[error("this kernel has no SocketCAN (opening an AF_CAN socket failed: {source})\nhint: load the modules: `modprobe can can-raw` (and `vcan` for a virtual bus)")]
     NoSocketCan {
+        /// What opening the socket reported.
         #[source]
         source: std::io::Error,
     },
+    /// Any other failure opening or configuring the socket.
     #[error("opening `{iface}`: {source}")]
     Io {
+        /// The interface asked for.
         iface: String,
+        /// What the system call reported.
         #[source]
         source: std::io::Error,
     },
@@ -45,6 +59,7 @@ pub struct SocketSettings {
     pub filters: Vec<(u32, u32)>,
     /// Receive buffer asked for, bytes (SO_RCVBUFFORCE when permitted, else SO_RCVBUF).
     pub receive_buffer: usize,
+    /// Longest one receive waits before reporting the bus idle.
     pub poll: Duration,
 }
 
@@ -91,6 +106,8 @@ fn open_socket(iface: &str) -> Result<CanFdSocket, OpenError> {
 }
 
 impl SocketCanSource {
+    /// Opens a CAN_RAW socket on `iface` for classic and FD frames, with the filters,
+    /// error frames, receive buffer, kernel timestamps and drop counter set up.
     pub fn open(iface: &str, settings: &SocketSettings) -> Result<SocketCanSource, OpenError> {
         let socket = open_socket(iface)?;
         check_interface(iface)?;
@@ -135,7 +152,7 @@ impl SocketCanSource {
 }
 
 /// A frame from the bytes of a `can_frame` (16) or `canfd_frame` (72).
-pub fn frame_from_bytes(bytes: &[u8], timestamp_ns: i64) -> Option<Frame> {
+fn frame_from_bytes(bytes: &[u8], timestamp_ns: i64) -> Option<Frame> {
     let fd = match bytes.len() {
         CAN_MTU => false,
         CANFD_MTU => true,
@@ -171,7 +188,7 @@ pub fn frame_from_bytes(bytes: &[u8], timestamp_ns: i64) -> Option<Frame> {
 }
 
 /// The `can_frame` / `canfd_frame` bytes of a frame, for writing.
-pub fn frame_to_bytes(frame: &Frame, out: &mut Vec<u8>) {
+fn frame_to_bytes(frame: &Frame, out: &mut Vec<u8>) {
     out.clear();
     let mut can_id = frame.id & if frame.extended { 0x1FFF_FFFF } else { 0x7FF };
     if frame.extended {
@@ -257,6 +274,7 @@ pub struct SocketCanSender {
 }
 
 impl SocketCanSender {
+    /// Opens a CAN_RAW socket on `iface` for sending classic and FD frames.
     pub fn open(iface: &str) -> Result<SocketCanSender, OpenError> {
         let socket = open_socket(iface)?;
         check_interface(iface)?;
