@@ -1,14 +1,15 @@
 //! Ground truth for the analysis: simulated sessions with known damping (the simulator's
 //! truth), decoded in memory through the DBC the simulator writes, analysed, compared.
 
-use shocklog_analysis::conditions::Condition;
+use shocklog_analysis::conditions::{Condition, ConditionKey};
+use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::{self as analysis, Summary};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::Frame;
 use shocklog_ingest::FrameSink;
 use shocklog_sim::truth::Truth;
 use shocklog_sim::{self as sim, ClicksOverride, ScenarioKind, SimSettings};
-use shocklog_vehicle::{self as vehicle, design, Vehicle};
+use shocklog_vehicle::{self as vehicle, AxleId, Vehicle};
 
 struct Run {
     summary: Summary,
@@ -34,14 +35,14 @@ fn run(scenario: ScenarioKind, clicks: Option<&str>) -> Run {
     }
     let ingest = sink.finish();
     assert_eq!(ingest.stats.unknown_id_frames, 0);
-    let summary = analysis::analyse(
-        "sim",
-        &ingest.table,
-        &ingest.stats,
-        &car,
-        &design::design(&car),
-    )
-    .unwrap();
+    let session = analysis::SessionInfo {
+        name: "sim",
+        ingest: &ingest.stats,
+    };
+    let settings = analysis::Settings::for_vehicle(&car);
+    let summary = analysis::analyse_table(ingest.table, &car, &settings, &session)
+        .unwrap()
+        .summary;
     Run {
         summary,
         truth: session.truth,
@@ -53,16 +54,16 @@ fn relative_error(got: f64, want: f64) -> f64 {
 }
 
 /// Heave- and roll-mode ratios per axle of a condition, against the truth, within `tol`.
-fn check_modes(run: &Run, condition: &str, tol: f64) {
-    let truth = &run.truth.effective[condition];
+fn check_modes(run: &Run, condition: ConditionKey, tol: f64) {
+    let truth = &run.truth.effective[condition.as_str()];
     let got = run
         .summary
         .effective
         .iter()
         .find(|e| e.condition == condition)
         .unwrap_or_else(|| panic!("no {condition} in the summary"));
-    for axle in ["front", "rear"] {
-        let t = if axle == "front" {
+    for axle in AxleId::BOTH {
+        let t = if axle == AxleId::Front {
             &truth.axles.front
         } else {
             &truth.axles.rear
@@ -118,12 +119,12 @@ fn segment_agreement(run: &Run) -> f64 {
 #[test]
 fn slalom_effective_ratios_identification_and_segments_match_the_truth() {
     let run = run(ScenarioKind::Slalom, None);
-    check_modes(&run, "all", 0.05);
-    check_modes(&run, "slalom", 0.05);
-    for axle in ["front", "rear"] {
+    check_modes(&run, ConditionKey::All, 0.05);
+    check_modes(&run, ConditionKey::Only(Condition::Slalom), 0.05);
+    for axle in AxleId::BOTH {
         let fit = &run.summary.identification[axle];
-        assert_eq!(fit.status, "identified", "{fit:?}");
-        let truth = if axle == "front" {
+        assert_eq!(fit.status, FitStatus::Identified, "{fit:?}");
+        let truth = if axle == AxleId::Front {
             &run.truth.modal.front
         } else {
             &run.truth.modal.rear
@@ -145,7 +146,7 @@ fn slalom_effective_ratios_identification_and_segments_match_the_truth() {
     );
     // Corner ratios per direction too (one corner, both directions).
     let truth = &run.truth.effective["all"].corners.fl;
-    let got = &run.summary.effective[0].corners["FL"];
+    let got = &run.summary.effective[0].corners.fl;
     assert!(
         relative_error(
             got.compression.unwrap().zeta,
@@ -158,7 +159,13 @@ fn slalom_effective_ratios_identification_and_segments_match_the_truth() {
 #[test]
 fn autocross_conditions_and_ratios_match_the_truth() {
     let run = run(ScenarioKind::Autocross, None);
-    for condition in ["all", "straight", "apex", "slalom", "braking"] {
+    for condition in [
+        ConditionKey::All,
+        ConditionKey::Only(Condition::Straight),
+        ConditionKey::Only(Condition::Apex),
+        ConditionKey::Only(Condition::Slalom),
+        ConditionKey::Only(Condition::Braking),
+    ] {
         check_modes(&run, condition, 0.05);
     }
     let agreement = segment_agreement(&run);
@@ -194,8 +201,8 @@ fn autocross_conditions_and_ratios_match_the_truth() {
 #[test]
 fn without_heave_dampers_roll_is_over_damped_as_the_paper_finds() {
     let run = run(ScenarioKind::Slalom, Some("corner=5/6,heave=none"));
-    check_modes(&run, "all", 0.05);
-    let roll = run.summary.effective[0].axles["front"]
+    check_modes(&run, ConditionKey::All, 0.05);
+    let roll = run.summary.effective[0].axles.front
         .roll
         .both
         .unwrap()
@@ -276,10 +283,16 @@ fn synthetic(
     shocklog_ingest::SignalTable { signals }
 }
 
-fn analyse_table(table: &shocklog_ingest::SignalTable) -> Summary {
+fn analyse_table(table: shocklog_ingest::SignalTable) -> Summary {
     let car = vehicle::default_vehicle().unwrap();
     let stats = shocklog_ingest::IngestStats::default();
-    analysis::analyse("synthetic", table, &stats, &car, &design::design(&car)).unwrap()
+    let session = analysis::SessionInfo {
+        name: "synthetic",
+        ingest: &stats,
+    };
+    analysis::analyse_table(table, &car, &analysis::Settings::for_vehicle(&car), &session)
+        .unwrap()
+        .summary
 }
 
 #[test]
@@ -294,9 +307,9 @@ fn pure_roll_gives_no_heave_damper_contribution_and_the_hand_computed_roll_dampi
         &|_| 0.0,
         20.0,
     );
-    let summary = analyse_table(&table);
+    let summary = analyse_table(table);
     let all = &summary.effective[0];
-    let front = &all.axles["front"];
+    let front = &all.axles.front;
     // No heave motion: no heave-mode samples; no heave damper data.
     assert!(
         front.heave.both.is_none_or(|e| e.coefficient.abs() < 1e-6),
@@ -305,14 +318,14 @@ fn pure_roll_gives_no_heave_damper_contribution_and_the_hand_computed_roll_dampi
     );
     assert!(all
         .heave_dampers
-        .get("front")
+        .get(&AxleId::Front)
         .is_none_or(|d| d.both.is_none()));
     // Roll from the corner dampers alone, by hand: with F(v) = c_eq v per corner and
     // v_w = MR v_d, M = (F_l - F_r)/MR * T/2 and phi' = (v_wl - v_wr)/T, so
     // C_r = c_eq T^2 / (2 MR^2) with the corner's own energy-equivalent c_eq.
     let car = vehicle::default_vehicle().unwrap();
-    let fl = all.corners["FL"].both.unwrap().coefficient;
-    let fr = all.corners["FR"].both.unwrap().coefficient;
+    let fl = all.corners.fl.both.unwrap().coefficient;
+    let fr = all.corners.fr.both.unwrap().coefficient;
     let (track, mr) = (
         car.front.track_m,
         car.front.corner.damper_motion_ratio.static_ratio(),
@@ -333,11 +346,11 @@ fn a_sine_pot_gives_the_known_velocity_histogram_through_the_whole_chain() {
     let sine = |t: f64| 3.0 * (2.0 * std::f64::consts::PI * 5.0 * t).sin();
     let still = |_: f64| 0.0;
     let table = synthetic([&sine, &sine, &sine, &sine, &still, &still], &|_| 0.0, 20.0);
-    let summary = analyse_table(&table);
+    let summary = analyse_table(table);
     let fl = summary
         .histograms
         .iter()
-        .find(|h| h.damper == "FL" && h.condition == "all")
+        .find(|h| h.damper == "FL" && h.condition == ConditionKey::All)
         .unwrap();
     // The Savitzky-Golay derivative (order 2, 13 samples at 500 Hz) passes 5 Hz with the
     // gain of its coefficients, sum c_k sin(w k) / w: 0.983, computed here by hand.

@@ -5,11 +5,12 @@
 
 use super::design::fmt_num;
 use super::log_input;
+use super::session::{self, Session};
 use super::Outcome;
 use anyhow::Context as _;
+use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::{self as analysis, Summary};
 use shocklog_report::table::Table;
-use shocklog_sim::ClicksOverride;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -36,42 +37,10 @@ pub struct AnalyseArgs {
     /// Output folder; one subfolder per session.
     #[arg(long, value_name = "DIR", default_value = "reports")]
     pub out: PathBuf,
-}
-
-/// The session name of a log: its file stem.
-pub fn session_name(log: &Path) -> String {
-    log.file_stem().map_or_else(
-        || "session".to_owned(),
-        |s| s.to_string_lossy().into_owned(),
-    )
-}
-
-/// Clicks for a log: the flag, else `LOG-STEM.clicks` beside it.
-fn clicks_for(
-    log: &Path,
-    flag: Option<&str>,
-    catalog: Option<&shocklog_ingest::mcap::McapStats>,
-) -> anyhow::Result<Option<(ClicksOverride, String)>> {
-    let (spec, origin) = match flag {
-        Some(spec) => (spec.to_owned(), "--clicks".to_owned()),
-        None => {
-            let sidecar = log.with_extension("clicks");
-            match std::fs::read_to_string(&sidecar) {
-                Ok(text) => (text.trim().to_owned(), sidecar.display().to_string()),
-                Err(_) => {
-                    match catalog.and_then(|c| log_input::mcap_metadata(c, "shocklog", "clicks")) {
-                        Some(spec) if !spec.trim().is_empty() => (
-                            spec,
-                            format!("{} (metadata `shocklog.clicks`)", log.display()),
-                        ),
-                        _ => return Ok(None),
-                    }
-                }
-            }
-        }
-    };
-    let parsed = ClicksOverride::parse(&spec).with_context(|| format!("clicks from {origin}"))?;
-    Ok(Some((parsed, origin)))
+    /// Logs analysed at a time; default: the available cores. Each holds its session in
+    /// memory while it runs.
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
 }
 
 /// One analysed session: its summary, where it was written, its report page.
@@ -82,100 +51,11 @@ pub struct Analysed {
     pub outcome: Outcome,
 }
 
-/// A log read and analysed, with what the report draws and the car as fitted.
-pub struct Session {
-    pub summary: Summary,
-    pub series: shocklog_analysis::traces::ReportSeries,
-    pub vehicle: shocklog_vehicle::Vehicle,
-    pub design: shocklog_vehicle::design::Design,
-    pub vehicle_origin: String,
-    pub outcome: Outcome,
-}
-
-/// Files over this size get progress bars on a terminal.
-const LONG_LOG_BYTES: u64 = 8 * 1024 * 1024;
-
-/// Reads, decodes and analyses one log: the vehicle from `vehicle_path`, else one
-/// attached to an MCAP log, else the built-in car; the clicks from `clicks`, else the
-/// sidecar or MCAP metadata.
-pub fn analyse_session(
-    log: &Path,
-    vehicle_path: Option<&Path>,
-    dbc_path: Option<&Path>,
-    clicks: Option<&str>,
-    csv: &log_input::CsvArgs,
-) -> anyhow::Result<Session> {
-    // Attachments and metadata of an MCAP log, read once for the vehicle, clicks and DBC.
-    let catalog = log_input::mcap_catalog(log)?;
-    let (base, vehicle_origin) = match vehicle_path {
-        Some(path) => (super::load_vehicle(Some(path))?, path.display().to_string()),
-        None => match catalog
-            .as_ref()
-            .map(|c| log_input::attached_vehicle(log, c))
-            .transpose()?
-            .flatten()
-        {
-            Some(vehicle) => (vehicle, format!("{} (attached vehicle)", log.display())),
-            None => (
-                super::load_vehicle(None)?,
-                shocklog_vehicle::DEFAULT_VEHICLE_ORIGIN.to_owned(),
-            ),
-        },
-    };
-    let vehicle = match clicks_for(log, clicks, catalog.as_ref())? {
-        Some((clicks, _)) => clicks.apply(&base)?,
-        None => base,
-    };
-    let dbc = match log_input::dbc_for_log(log, dbc_path, catalog.as_ref())? {
-        log_input::LogDbc::Csv => None,
-        log_input::LogDbc::Can(dbc) => Some(*dbc.with_context(|| {
-            format!(
-                "`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log",
-                log.display(),
-                log.with_extension("dbc").display()
-            )
-        })?),
-    };
-    let started = std::time::Instant::now();
-    let ingest = log_input::read(log, dbc.as_ref(), csv)?;
-    let read_s = started.elapsed().as_secs_f64();
-    let outcome = log_input::report_losses(&ingest.stats);
-    let design = shocklog_vehicle::design::design(&vehicle);
-    let session = session_name(log);
-    let read_what = match &ingest.stats.csv {
-        Some(csv) => format!("{} CSV rows", csv.data_rows),
-        None => format!("{} frames", ingest.stats.frames),
-    };
-    let long = std::fs::metadata(log).is_ok_and(|m| m.len() >= LONG_LOG_BYTES);
-    let bar = super::progress::spinner(&format!("analysing {session}"), long);
-    let (summary, series) = analysis::analyse_owned_for_report(
-        &session,
-        ingest.table,
-        &ingest.stats,
-        &vehicle,
-        &design,
-    )
-    .with_context(|| format!("analysing `{}`", log.display()))?;
-    bar.finish_and_clear();
-    let analysis_s = started.elapsed().as_secs_f64() - read_s;
-    eprintln!(
-        "{}: read and decoded {read_what} in {read_s:.2} s, analysed in {analysis_s:.2} s",
-        log.display()
-    );
-    Ok(Session {
-        summary,
-        series,
-        vehicle,
-        design,
-        vehicle_origin,
-        outcome,
-    })
-}
 
 /// Writes a session's `summary.json` and its report (`index.html` and the plots) into
 /// `out/<session>/`; returns the two paths.
 pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, PathBuf)> {
-    let summary = &session.summary;
+    let summary = &session.analysis.summary;
     let dir = out.join(&summary.session);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
     let path = dir.join("summary.json");
@@ -186,12 +66,12 @@ pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, 
     let started = std::time::Instant::now();
     let long = summary.duration_s > 300.0;
     let bar = super::progress::stages(6, &format!("report {}", summary.session), long);
-    let design_text = super::design::render(&session.design, &session.vehicle_origin, None);
+    let setup = &session.plan.setup;
+    let design = shocklog_vehicle::design::design(&setup.vehicle);
+    let design_text = super::design::render(&design, &setup.origin, None);
     let report = shocklog_report::SessionReport {
-        summary,
-        series: &session.series,
-        vehicle: &session.vehicle,
-        vehicle_origin: &session.vehicle_origin,
+        analysis: &session.analysis,
+        vehicle_origin: &setup.origin,
         design_text: &design_text,
     };
     let page = shocklog_report::write_session(&dir, &report, &mut |stage| {
@@ -207,18 +87,13 @@ pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, 
     Ok((path, page))
 }
 
-/// Analyses one log completely: read, decode, analyse, write the summary and report.
-pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<Analysed> {
-    let session = analyse_session(
-        log,
-        args.vehicle.as_deref(),
-        args.dbc.as_deref(),
-        args.clicks.as_deref(),
-        &args.csv,
-    )?;
-    let (summary_path, page) = write_session(&args.out, &session)?;
+/// Analyses one planned log completely: read, decode, analyse, write the summary and
+/// report.
+fn analyse_log(plan: session::Plan, out: &Path) -> anyhow::Result<Analysed> {
+    let session = session::analyse(plan)?;
+    let (summary_path, page) = write_session(out, &session)?;
     Ok(Analysed {
-        summary: session.summary,
+        summary: session.analysis.summary,
         summary_path,
         page,
         outcome: session.outcome,
@@ -228,45 +103,31 @@ pub fn analyse_log(log: &Path, args: &AnalyseArgs) -> anyhow::Result<Analysed> {
 pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let mut seen = std::collections::BTreeMap::new();
     for log in &args.logs {
-        if let Some(other) = seen.insert(session_name(log), log) {
+        if let Some(other) = seen.insert(session::session_name(log), log) {
             anyhow::bail!(
                 "`{}` and `{}` are both session `{}`: their summaries would overwrite each other in `{}`\nhint: rename one, or analyse them with different `--out` folders",
                 other.display(),
                 log.display(),
-                session_name(log),
+                session::session_name(log),
                 args.out.display()
             );
         }
     }
-    // At most two logs at a time: the machines this runs on have two cores, and each
-    // analysis holds a session in memory.
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, 2);
-    let mut results: Vec<Option<anyhow::Result<Analysed>>> =
-        (0..args.logs.len()).map(|_| None).collect();
-    for (chunk_index, chunk) in args.logs.chunks(workers).enumerate() {
-        let chunk_results: Vec<anyhow::Result<Analysed>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = chunk
-                .iter()
-                .map(|log| scope.spawn(move || analyse_log(log, args)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join()
-                        .unwrap_or_else(|_| Err(anyhow::anyhow!("the analysis thread panicked")))
-                })
-                .collect()
-        });
-        for (i, result) in chunk_results.into_iter().enumerate() {
-            results[chunk_index * workers + i] = Some(result);
-        }
-    }
+    // The flags once, then every log resolved, before any worker starts: a bad vehicle
+    // file or clicks spec is one error, not one per log.
+    let common = session::Common::resolve(args.vehicle.as_deref(), args.dbc.as_deref(), &args.csv)?;
+    let clicks = session::parse_clicks(args.clicks.as_deref(), "--clicks")?;
+    let plans: Vec<anyhow::Result<session::Plan>> = args
+        .logs
+        .iter()
+        .map(|log| session::plan(log, &common, clicks.as_ref()))
+        .collect();
+    let jobs = args.jobs.map_or_else(session::default_jobs, usize::from);
+    let results = session::run_jobs(plans, jobs, |plan| analyse_log(plan?, &args.out));
     let mut outcome = Outcome::Ok;
     let mut failures = 0;
-    for (log, result) in args.logs.iter().zip(results.into_iter().flatten()) {
-        match result {
+    for (log, result) in args.logs.iter().zip(results) {
+        match result.unwrap_or_else(|| Err(anyhow::anyhow!("the analysis thread panicked"))) {
             Ok(done) => {
                 out.write_all(render(&done.summary, &done.summary_path, &done.page).as_bytes())?;
                 if done.outcome == Outcome::PartialInput {
@@ -313,12 +174,12 @@ pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
         2,
     );
     for e in &summary.effective {
-        for (axle, m) in &e.axles {
+        for (axle, m) in e.axles.iter() {
             let z = |x: Option<analysis::effective::Equivalent>| {
                 x.map_or("-".to_owned(), |e| fmt_num(e.zeta, 2))
             };
             t.row([
-                e.condition.clone(),
+                e.condition.to_string(),
                 axle.to_string(),
                 z(m.heave.compression),
                 z(m.heave.rebound),
@@ -329,9 +190,9 @@ pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
     }
     s += "  effective damping ratio (energy-equivalent, dyno curves at the session's clicks)\n";
     s += &t.render(4);
-    for (axle, fit) in &summary.identification {
+    for (axle, fit) in summary.identification.iter() {
         s += &match (fit.status, fit.zeta, fit.natural_frequency_hz) {
-            ("identified", Some(z), Some(f)) => format!(
+            (FitStatus::Identified, Some(z), Some(f)) => format!(
                 "  {axle} roll from motion ({}): zeta {}, f_n {} Hz, {} deg/g, fit R^2 {}\n",
                 fit.segments,
                 fmt_num(z, 2),

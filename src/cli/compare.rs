@@ -2,7 +2,7 @@
 //! change) analysed and set side by side in `DIR/compare-A-vs-B/index.html`, with a short
 //! table of the effective damping change on stdout.
 
-use super::analyse::{analyse_session, Session};
+use super::session;
 use super::Outcome;
 use anyhow::Context as _;
 use std::io::Write;
@@ -35,35 +35,37 @@ pub struct CompareArgs {
 }
 
 pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
-    let analyse = |log: &PathBuf, clicks: Option<&str>| -> anyhow::Result<Session> {
-        analyse_session(
-            log,
-            args.vehicle.as_deref(),
-            args.dbc.as_deref(),
-            clicks,
-            &Default::default(),
-        )
-        .with_context(|| format!("analysing `{}`", log.display()))
+    // Flags once, both logs resolved, then the two sessions at once.
+    let common = session::Common::resolve(
+        args.vehicle.as_deref(),
+        args.dbc.as_deref(),
+        &Default::default(),
+    )?;
+    let clicks_a = session::parse_clicks(args.clicks_a.as_deref(), "--clicks-a")?;
+    let clicks_b = session::parse_clicks(args.clicks_b.as_deref(), "--clicks-b")?;
+    let plan = |log: &PathBuf, clicks: Option<&session::Clicks>| {
+        session::plan(log, &common, clicks).with_context(|| format!("`{}`", log.display()))
     };
-    // The two sessions at once: two cores.
-    let (a, b) = std::thread::scope(|scope| {
-        let a = scope.spawn(|| analyse(&args.a, args.clicks_a.as_deref()));
-        let b = analyse(&args.b, args.clicks_b.as_deref());
-        let a = a
-            .join()
-            .unwrap_or_else(|_| Err(anyhow::anyhow!("the analysis thread panicked")));
-        (a, b)
-    });
+    let plans = vec![plan(&args.a, clicks_a.as_ref())?, plan(&args.b, clicks_b.as_ref())?];
+    let mut results = session::run_jobs(plans, 2, |plan| {
+        let log = plan.log.clone();
+        session::analyse(plan).with_context(|| format!("analysing `{}`", log.display()))
+    })
+    .into_iter()
+    .map(|r| r.unwrap_or_else(|| Err(anyhow::anyhow!("the analysis thread panicked"))));
+    let (Some(a), Some(b)) = (results.next(), results.next()) else {
+        anyhow::bail!("the comparison lost a session");
+    };
     let (a, b) = (a?, b?);
-    let dir = args.out.join(shocklog_report::compare::folder_name(
-        &a.summary, &b.summary,
-    ));
+    let partial = a.outcome == Outcome::PartialInput || b.outcome == Outcome::PartialInput;
+    let (a, b) = (&a.analysis.summary, &b.analysis.summary);
+    let dir = args.out.join(shocklog_report::compare::folder_name(a, b));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
-    let page = shocklog_report::compare::write_compare(&dir, &a.summary, &b.summary)?;
-    out.write_all(shocklog_report::compare::render_text(&a.summary, &b.summary).as_bytes())?;
+    let page = shocklog_report::compare::write_compare(&dir, a, b)?;
+    out.write_all(shocklog_report::compare::render_text(a, b).as_bytes())?;
     writeln!(out, "  report: {}", page.display())?;
     Ok(
-        if a.outcome == Outcome::PartialInput || b.outcome == Outcome::PartialInput {
+        if partial {
             Outcome::PartialInput
         } else {
             Outcome::Ok

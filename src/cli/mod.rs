@@ -13,6 +13,7 @@ mod log_input;
 mod progress;
 #[cfg(target_os = "linux")]
 mod replay;
+mod session;
 mod simulate;
 
 use clap::{Parser, Subcommand};

@@ -57,6 +57,39 @@ impl Histogram {
     }
 }
 
+/// The histogram bins of the vehicle file's `[analysis]`, defaults resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bins {
+    /// Display bin width, mm/s.
+    pub bin_mm_s: f64,
+    /// The histograms span `-range_mm_s..range_mm_s`.
+    pub range_mm_s: f64,
+    /// Low/high-speed knee, mm/s (the file's value, else the corner damper's highest
+    /// tabulated velocity).
+    pub knee_mm_s: f64,
+}
+
+/// The block bootstrap behind every interval (histogram shares, damping ratios).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bootstrap {
+    /// Resamples per interval.
+    pub resamples: usize,
+    /// Block length, s: at least the damper motion's correlation time.
+    pub block_s: f64,
+    /// Coverage of the intervals, e.g. 0.9.
+    pub confidence: f64,
+}
+
+impl Default for Bootstrap {
+    fn default() -> Self {
+        Bootstrap {
+            resamples: 200,
+            block_s: 0.5,
+            confidence: 0.9,
+        }
+    }
+}
+
 /// Settings of the histograms and their intervals.
 #[derive(Clone, Copy, Debug)]
 pub struct HistogramSettings {

@@ -11,10 +11,21 @@ use crate::dsp::{self, least_squares};
 use serde::Serialize;
 use shocklog_vehicle::units::G;
 
+/// Whether the roll fit gave a figure to act on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum FitStatus {
+    /// The fit passed its checks; `zeta` and `natural_frequency_hz` are set.
+    #[serde(rename = "identified")]
+    Identified,
+    /// Not enough excitation or a failed check; `reason` says which.
+    #[serde(rename = "not identifiable")]
+    NotIdentifiable,
+}
+
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct RollIdentification {
-    /// `identified` or `not identifiable`.
-    pub status: &'static str,
+    /// Identified, or not identifiable (with the reason).
+    pub status: FitStatus,
     pub reason: Option<String>,
     pub zeta: Option<f64>,
     pub natural_frequency_hz: Option<f64>,
@@ -75,7 +86,7 @@ fn not_identifiable(
     segments: &'static str,
 ) -> RollIdentification {
     RollIdentification {
-        status: "not identifiable",
+        status: FitStatus::NotIdentifiable,
         reason: Some(reason),
         zeta: None,
         natural_frequency_hz: None,
@@ -185,7 +196,7 @@ pub fn identify_roll(
     let fn_hz = wn / (2.0 * std::f64::consts::PI);
     let r_squared = simulated_r_squared(&phi, &ay, &used_runs, two_zeta_w, w2, b, c, s.rate_hz);
     let mut result = RollIdentification {
-        status: "identified",
+        status: FitStatus::Identified,
         reason: None,
         zeta: Some(zeta),
         natural_frequency_hz: Some(fn_hz),
@@ -203,7 +214,7 @@ pub fn identify_roll(
         }),
     };
     if r_squared < s.min_r_squared || !(0.3..=40.0).contains(&fn_hz) {
-        result.status = "not identifiable";
+        result.status = FitStatus::NotIdentifiable;
         result.reason = Some(format!(
             "the fitted model explains {:.0} % of the roll (need {:.0} %), f_n {fn_hz:.1} Hz",
             100.0 * r_squared,
@@ -387,7 +398,7 @@ mod tests {
             "test",
             &FitSettings::new(500.0),
         );
-        assert_eq!(result.status, "identified", "{result:?}");
+        assert_eq!(result.status, FitStatus::Identified, "{result:?}");
         assert!(
             (result.zeta.unwrap() - 0.45).abs() / 0.45 < 0.1,
             "{result:?}"
@@ -415,7 +426,7 @@ mod tests {
             "test",
             &FitSettings::new(500.0),
         );
-        assert_eq!(result.status, "not identifiable");
+        assert_eq!(result.status, FitStatus::NotIdentifiable);
         assert!(result.reason.unwrap().contains("too weak"));
         let result = identify_roll(&phi, &ay, &[(0, 500)], "test", &FitSettings::new(500.0));
         assert!(result.reason.unwrap().contains("usable"));

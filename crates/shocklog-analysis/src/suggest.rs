@@ -10,7 +10,8 @@
 //! entries, and the whole click range is searched without another pass.
 
 use super::effective::DamperAt;
-use super::{axle_samples, AxleClicks, AxleSample};
+use crate::kinematics::{axle_samples, AxleSample};
+use crate::summary::AxleClicks;
 use crate::signals::Channels;
 use serde::Serialize;
 use shocklog_vehicle::damper::{Clicks, DamperModel, Direction};
@@ -555,15 +556,16 @@ mod tests {
         assert!((zeta(2260.0) - 0.5946).abs() < 1e-3);
         assert_eq!(now.ride_compression, None, "no heave pot: no heave mode");
         // The same figure as the effective-damping pass at the fitted clicks.
-        let effective = super::super::effective_by_condition(
+        let effective = crate::by_condition::effective_by_condition(
             &ch,
             &vehicle,
+            &crate::histogram::Bootstrap::default(),
             &design,
-            &[("all".to_owned(), None)],
+            &[crate::ConditionKey::All],
             &[],
-            &vec![super::super::histogram::UNLABELLED; ch.len],
+            &vec![crate::histogram::UNLABELLED; ch.len],
         );
-        let roll = effective.0[0].axles["front"].roll.compression.unwrap().zeta;
+        let roll = effective.0[0].axles.front.roll.compression.unwrap().zeta;
         assert!((roll - zeta(2260.0)).abs() < 1e-9, "{roll}");
         // The only in-band pair at 50 mm/s is C1/R5: 420 + 2160 = 2580, zeta 0.679
         // (C4/R2 gives 2420 -> 0.637, C2/R5 2840 -> 0.747, C4/R3 2800 -> 0.737).

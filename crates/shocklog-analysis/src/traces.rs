@@ -8,7 +8,9 @@ use crate::signals::Channels;
 use rayon::prelude::*;
 use shocklog_vehicle::units::G;
 use shocklog_vehicle::AxleId;
-use std::collections::BTreeMap;
+use crate::effective::damper_force;
+use shocklog_vehicle::damper::{Clicks, DamperModel};
+use shocklog_vehicle::{PerAxle, Vehicle};
 
 /// Columns of the trace envelopes: about one per pixel of the trace plots.
 pub const TRACE_COLUMNS: usize = 1200;
@@ -43,15 +45,39 @@ pub struct FitTrace {
     pub model_deg: Vec<f64>,
 }
 
+/// A damper's force against velocity at the session's clicks: `(mm/s, N)`, signed
+/// (compression positive), over the histograms' range and past the dyno table.
+#[derive(Clone, Debug, Default)]
+pub struct DynoCurve {
+    /// The setpoint the curve is drawn at.
+    pub clicks: Clicks,
+    /// `(damper velocity mm/s, damper force N)`.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// An axle's dyno curves at the session's clicks.
+#[derive(Clone, Debug, Default)]
+pub struct AxleDyno {
+    /// The corner damper's highest tabulated velocity, mm/s (beyond it the force is
+    /// extrapolated).
+    pub table_max_mm_s: f64,
+    /// The corner damper.
+    pub corner: DynoCurve,
+    /// The heave damper, where the axle has one.
+    pub heave: Option<DynoCurve>,
+}
+
 /// Everything the plots draw beyond the summary.
 #[derive(Clone, Debug, Default)]
-pub struct ReportSeries {
+pub struct Traces {
     pub start_s: f64,
     pub end_s: f64,
     pub damper_velocity_mm_s: Vec<Envelope>,
     pub damper_mm: Vec<Envelope>,
     pub roll: Vec<RollScatter>,
     pub fits: Vec<FitTrace>,
+    /// Per axle, the dyno curves at the session's clicks.
+    pub dyno: PerAxle<AxleDyno>,
 }
 
 /// Min and max of `values` per column of about `len / columns` samples.
@@ -133,16 +159,55 @@ fn fit_trace(
     Some(trace)
 }
 
-/// Takes what the plots need from the analysis channels.
+/// Signed damper force over `-range_mm_s..range_mm_s` at `clicks`.
+fn dyno_curve(model: &DamperModel, clicks: Clicks, range_mm_s: f64) -> DynoCurve {
+    let steps = 400;
+    let points = (0..=steps)
+        .map(|k| {
+            let v = -range_mm_s + 2.0 * range_mm_s * k as f64 / steps as f64;
+            (v, damper_force(model, clicks, v * 1e-3).0)
+        })
+        .filter(|(_, f)| f.is_finite())
+        .collect();
+    DynoCurve { clicks, points }
+}
+
+/// An axle's dyno curves over the wider of the histograms' range and 1.2 times the
+/// corner damper's table.
+fn axle_dyno(vehicle: &Vehicle, id: AxleId, range_mm_s: f64) -> AxleDyno {
+    let axle = vehicle.axle(id);
+    let table_max_mm_s = axle
+        .corner
+        .damper
+        .velocities_m_s()
+        .last()
+        .copied()
+        .unwrap_or(0.1)
+        * 1000.0;
+    let range = range_mm_s.max(table_max_mm_s * 1.2);
+    AxleDyno {
+        table_max_mm_s,
+        corner: dyno_curve(&axle.corner.damper, axle.corner.clicks, range),
+        heave: axle
+            .heave_damper
+            .as_ref()
+            .map(|hd| dyno_curve(&hd.damper, hd.clicks, range)),
+    }
+}
+
+/// Takes what the plots need from the analysis channels and the car as fitted.
 pub fn from_channels(
     ch: &Channels,
-    identification: &BTreeMap<&'static str, RollIdentification>,
-) -> ReportSeries {
+    vehicle: &Vehicle,
+    range_mm_s: f64,
+    identification: &PerAxle<RollIdentification>,
+) -> Traces {
     let time = |i: usize| ch.time_s(i);
-    let mut series = ReportSeries {
+    let mut series = Traces {
         start_s: ch.time_s(0),
         end_s: ch.time_s(ch.len),
-        ..ReportSeries::default()
+        dyno: PerAxle::from_fn(|id| axle_dyno(vehicle, id, range_mm_s)),
+        ..Traces::default()
     };
     // Every pot's travel and velocity, each an envelope of its own (on every core).
     let traces: Vec<(String, &[f64], &[f64])> = ch
@@ -181,10 +246,7 @@ pub fn from_channels(
             let axle = id.as_str();
             let roll_deg = ch.slow.roll_deg(id);
             series.roll.push(scatter(axle, roll_deg, lateral));
-            if let Some(trace) = identification
-                .get(axle)
-                .and_then(|fit| fit_trace(axle, ch, roll_deg, lateral, fit))
-            {
+            if let Some(trace) = fit_trace(axle, ch, roll_deg, lateral, &identification[id]) {
                 series.fits.push(trace);
             }
         }

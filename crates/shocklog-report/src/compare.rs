@@ -4,6 +4,7 @@
 //! intervals overlap.
 
 use super::{draw, html, plots, write_page, ReportError};
+use shocklog_analysis::conditions::ConditionKey;
 use shocklog_analysis::histogram::Share;
 use shocklog_analysis::Summary;
 use std::fmt::Write as _;
@@ -13,7 +14,7 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Difference {
     pub figure: String,
-    pub condition: String,
+    pub condition: ConditionKey,
     pub a: f64,
     pub b: f64,
     pub a_interval: Option<[f64; 2]>,
@@ -25,7 +26,7 @@ pub struct Difference {
 impl Difference {
     fn new(
         figure: String,
-        condition: &str,
+        condition: ConditionKey,
         a: (f64, Option<[f64; 2]>),
         b: (f64, Option<[f64; 2]>),
     ) -> Difference {
@@ -35,7 +36,7 @@ impl Difference {
         };
         Difference {
             figure,
-            condition: condition.to_owned(),
+            condition,
             a: a.0,
             b: b.0,
             a_interval: a.1,
@@ -65,10 +66,9 @@ pub fn damping_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
         let Some(eb) = b.effective.iter().find(|e| e.condition == ea.condition) else {
             continue;
         };
-        for (axle, ma) in &ea.axles {
-            let Some(mb) = eb.axles.get(axle) else {
-                continue;
-            };
+        for (id, ma) in ea.axles.iter() {
+            let axle = id.as_str();
+            let mb = &eb.axles[id];
             for (mode, (va, ia), (vb, ib)) in [
                 (
                     "ride (heave)",
@@ -94,7 +94,7 @@ pub fn damping_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
                     if let (Some(xa), Some(xb)) = (xa, xb) {
                         out.push(Difference::new(
                             format!("{axle} {mode} {direction}"),
-                            &ea.condition,
+                            ea.condition,
                             (xa.zeta, ja),
                             (xb.zeta, jb),
                         ));
@@ -109,24 +109,24 @@ pub fn damping_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
 /// Compression and high-speed shares per damper, condition `all`.
 pub fn share_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
     let mut out = Vec::new();
-    for ha in a.histograms.iter().filter(|h| h.condition == "all") {
+    for ha in a.histograms.iter().filter(|h| h.condition == ConditionKey::All) {
         let Some(hb) = b
             .histograms
             .iter()
-            .find(|h| h.condition == "all" && h.damper == ha.damper)
+            .find(|h| h.condition == ConditionKey::All && h.damper == ha.damper)
         else {
             continue;
         };
         let (sa, sb) = (&ha.histogram.shares, &hb.histogram.shares);
         out.push(Difference::new(
             format!("{} compression share %", ha.damper),
-            "all",
+            ConditionKey::All,
             share_pair(&sa.compression),
             share_pair(&sb.compression),
         ));
         out.push(Difference::new(
             format!("{} high-speed share %", ha.damper),
-            "all",
+            ConditionKey::All,
             share_pair(&sa.high_speed),
             share_pair(&sb.high_speed),
         ));
@@ -144,7 +144,7 @@ fn rows(differences: &[Difference]) -> Vec<Vec<String>> {
         .map(|d| {
             vec![
                 d.figure.clone(),
-                d.condition.clone(),
+                d.condition.to_string(),
                 format!("{:.2}", d.a),
                 interval(d.a_interval),
                 format!("{:.2}", d.b),
@@ -191,6 +191,7 @@ pub fn write_compare(dir: &Path, a: &Summary, b: &Summary) -> Result<PathBuf, Re
         s.clicks
             .iter()
             .map(|(axle, c)| {
+                let axle = axle.as_str();
                 let heave = c.heave.map_or("no heave".to_owned(), |h| {
                     format!("heave C{}/R{}", h.compression, h.rebound)
                 });
@@ -204,7 +205,7 @@ pub fn write_compare(dir: &Path, a: &Summary, b: &Summary) -> Result<PathBuf, Re
     };
     let _ = writeln!(body, "<li>clicks A: {}</li>", html::escape(&clicks(a)));
     let _ = writeln!(body, "<li>clicks B: {}</li>", html::escape(&clicks(b)));
-    for d in damping.iter().filter(|d| d.condition == "all") {
+    for d in damping.iter().filter(|d| d.condition == ConditionKey::All) {
         let _ = writeln!(
             body,
             "<li class=\"{}\">{} damping {:.2} -&gt; {:.2} ({:+.2}): {}</li>",
@@ -221,7 +222,7 @@ pub fn write_compare(dir: &Path, a: &Summary, b: &Summary) -> Result<PathBuf, Re
     let f = draw(dir, "damping.png", |p| plots::damping(p, a, Some(b)))?;
     body += &html::figure(&f, "effective damping of A and B", "Effective damping ratio per axle, mode and condition: A blue, B red, with 90 % intervals; green: target band.");
     let f = draw(dir, "histograms.png", |p| {
-        plots::histograms(p, a, Some(b), "all", y_max)
+        plots::histograms(p, a, Some(b), ConditionKey::All, y_max)
     })?;
     body += &html::figure(
         &f,
@@ -245,7 +246,7 @@ pub fn render_text(a: &Summary, b: &Summary) -> String {
     let mut t = crate::table::Table::new(["figure", "A", "B", "B - A", "note"], 1);
     for d in damping_differences(a, b)
         .iter()
-        .filter(|d| d.condition == "all")
+        .filter(|d| d.condition == ConditionKey::All)
     {
         t.row([
             d.figure.clone(),
@@ -271,23 +272,24 @@ mod tests {
     fn overlapping_intervals_are_inside_the_noise() {
         let d = Difference::new(
             "x".into(),
-            "all",
+            ConditionKey::All,
             (0.60, Some([0.55, 0.65])),
             (0.66, Some([0.62, 0.70])),
         );
         assert!(d.inside_noise);
         let d = Difference::new(
             "x".into(),
-            "all",
+            ConditionKey::All,
             (0.60, Some([0.55, 0.65])),
             (2.10, Some([1.9, 2.3])),
         );
         assert!(!d.inside_noise);
         assert_eq!(d.note(), "outside the noise");
-        let d = Difference::new("x".into(), "all", (0.60, None), (2.10, Some([1.9, 2.3])));
+        let d = Difference::new("x".into(), ConditionKey::All, (0.60, None), (2.10, Some([1.9, 2.3])));
         assert!(
             d.inside_noise,
             "without an interval nothing is shown to be real"
         );
     }
 }
+

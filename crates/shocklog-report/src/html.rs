@@ -181,7 +181,7 @@ pub fn shares_table(summary: &Summary) -> String {
             let s = &h.histogram.shares;
             vec![
                 h.damper.clone(),
-                h.condition.clone(),
+                h.condition.to_string(),
                 format!("{:.1}", h.histogram.duration_s),
                 share(&s.compression),
                 share(&s.rebound),
@@ -228,6 +228,7 @@ pub fn metadata_section(summary: &Summary, vehicle_origin: &str) -> String {
         .clicks
         .iter()
         .map(|(axle, c)| {
+            let axle = axle.as_str();
             let heave = c.heave.map_or("no heave damper".to_owned(), |h| {
                 format!("heave C{}/R{}", h.compression, h.rebound)
             });

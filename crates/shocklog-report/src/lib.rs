@@ -7,9 +7,8 @@ pub mod html;
 pub mod plots;
 pub mod table;
 
-use shocklog_analysis::traces::ReportSeries;
-use shocklog_analysis::Summary;
-use shocklog_vehicle::Vehicle;
+use shocklog_analysis::conditions::ConditionKey;
+use shocklog_analysis::Analysis;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -25,9 +24,8 @@ pub enum ReportError {
 
 /// What a session's report is made from.
 pub struct SessionReport<'a> {
-    pub summary: &'a Summary,
-    pub series: &'a ReportSeries,
-    pub vehicle: &'a Vehicle,
+    /// The session's analysis: its summary and traces.
+    pub analysis: &'a Analysis,
     /// Where the vehicle came from (its file, or the built-in default), shown on the page.
     pub vehicle_origin: &'a str,
     /// The design procedure as text (`shocklog design`), shown in the design section.
@@ -75,7 +73,8 @@ pub fn write_session(
     report: &SessionReport<'_>,
     step: &mut dyn FnMut(&str),
 ) -> Result<PathBuf, ReportError> {
-    let s = report.summary;
+    let s = &report.analysis.summary;
+    let traces = &report.analysis.traces;
     let y_max = plots::histogram_scale(&[s]);
     let mut body = html::open(&format!("shocklog: {}", s.session));
     body += &format!(
@@ -96,14 +95,14 @@ pub fn write_session(
     step("plotting histograms");
     body += "<h3>Damper velocity histograms</h3>\n";
     let f = draw(dir, "histograms-all.png", |p| {
-        plots::histograms(p, s, None, "all", y_max)
+        plots::histograms(p, s, None, ConditionKey::All, y_max)
     })?;
     body += &html::figure(&f, "damper velocity histograms, all conditions", "Damper velocity histograms, whole session, one scale for every panel and condition. C/R: compression and rebound share of time with the 90 % interval; |v| > knee: the high-speed share (vertical lines: the knee).");
-    let conditions: Vec<String> = s
+    let conditions: Vec<ConditionKey> = s
         .histograms
         .iter()
-        .map(|h| h.condition.clone())
-        .filter(|c| c != "all")
+        .map(|h| h.condition)
+        .filter(|c| *c != ConditionKey::All)
         .fold(Vec::new(), |mut v, c| {
             if !v.contains(&c) {
                 v.push(c);
@@ -111,13 +110,13 @@ pub fn write_session(
             v
         });
     for condition in &conditions {
-        let name = format!("histograms-{}.png", file_stem(condition));
+        let name = format!("histograms-{}.png", file_stem(condition.as_str()));
         let f = draw(dir, &name, |p| {
-            plots::histograms(p, s, None, condition, y_max)
+            plots::histograms(p, s, None, *condition, y_max)
         })?;
         body += &format!(
             "<details><summary>{}</summary>\n{}</details>\n",
-            html::escape(condition),
+            html::escape(condition.as_str()),
             html::figure(
                 &f,
                 &format!("damper velocity histograms, {condition}"),
@@ -130,24 +129,24 @@ pub fn write_session(
     body += "</details>\n";
 
     step("plotting dyno curves");
-    let f = draw(dir, "dyno.png", |p| plots::dyno(p, s, report.vehicle))?;
+    let f = draw(dir, "dyno.png", |p| plots::dyno(p, s, traces))?;
     body += "<h3>Dyno curves at the session's clicks</h3>\n";
     body += &html::figure(&f, "damper force against velocity with the measured velocity distribution", "Damper force against velocity at the session's clicks (dashed: the end of the dyno table, beyond it the last segment is extended), with the measured velocity distribution of the axle's corner dampers (grey, right axis).");
 
     step("plotting traces");
-    let f = draw(dir, "traces.png", |p| plots::traces(p, s, report.series))?;
+    let f = draw(dir, "traces.png", |p| plots::traces(p, s, traces))?;
     body += "<h3>Damper traces</h3>\n";
     body += &html::figure(&f, "damper velocity and travel against time", "Damper velocity and travel against log time (minimum to maximum per pixel column), conditions shaded:");
     body += &html::condition_key();
 
     step("plotting roll");
     let f = draw(dir, "roll-gradient.png", |p| {
-        plots::roll_gradient(p, s, report.series)
+        plots::roll_gradient(p, s, traces)
     })?;
     body += "<h3>Roll against lateral acceleration</h3>\n";
     body += &html::figure(&f, "roll angle against lateral acceleration", "Suspension roll against lateral acceleration (decimated samples), the gradient fitted over steady cornering (red) and the target gradient (green, dashed), both through the data's centre.");
     let f = draw(dir, "roll-fit.png", |p| {
-        plots::identification(p, s, report.series)
+        plots::identification(p, s, traces)
     })?;
     body += "<h3>Roll identified from motion</h3>\n";
     body += &html::figure(&f, "roll identification fit", "The low-passed measured roll and the fitted second-order model driven by the measured lateral acceleration, over the longest fitted stretch (at most 20 s).");
@@ -168,27 +167,28 @@ pub fn write_session(
 mod tests {
     use super::*;
     use shocklog_ingest::dbc::Dbc;
-    use shocklog_vehicle::DEFAULT_DYNO_CSV;
+    use shocklog_vehicle::{Vehicle, DEFAULT_DYNO_CSV};
 
     const EVIL: &str = "<script>alert(1)</script>\"quotes'";
 
     /// A shipped sample session analysed for the report, with the car as fitted.
-    fn sample(stem: &str, vehicle: &Vehicle) -> (Summary, ReportSeries) {
+    fn sample(stem: &str, vehicle: &Vehicle) -> Analysis {
         let log = PathBuf::from(format!(
             "{}/../../logs/{stem}.log",
             env!("CARGO_MANIFEST_DIR")
         ));
         let dbc = Dbc::load(&log.with_extension("dbc")).unwrap();
-        let ingest = shocklog_ingest::read_can_log(&log, Some(&dbc), &mut |_| {}).unwrap();
-        let design = shocklog_vehicle::design::design(vehicle);
-        shocklog_analysis::analyse_owned_for_report(
-            stem,
-            ingest.table,
-            &ingest.stats,
-            vehicle,
-            &design,
-        )
-        .unwrap()
+        let options = shocklog_ingest::ReadOptions {
+            dbc: Some(&dbc),
+            ..shocklog_ingest::ReadOptions::default()
+        };
+        let ingest = shocklog_ingest::read(&log, &options).unwrap();
+        let session = shocklog_analysis::SessionInfo {
+            name: stem,
+            ingest: &ingest.stats,
+        };
+        let settings = shocklog_analysis::Settings::for_vehicle(vehicle);
+        shocklog_analysis::analyse_table(ingest.table, vehicle, &settings, &session).unwrap()
     }
 
     fn no_heave_car() -> Vehicle {
@@ -232,16 +232,15 @@ mod tests {
         let vehicle =
             shocklog_vehicle::parse_str(&toml, EVIL, &|_| Ok(DEFAULT_DYNO_CSV.to_owned())).unwrap();
         assert_eq!(vehicle.name, EVIL);
-        let (mut summary, series) = sample("autocross", &vehicle);
+        let mut analysis = sample("autocross", &vehicle);
+        let summary = &mut analysis.summary;
         summary.channels[0].signal = EVIL.to_owned();
         summary.warnings.push(format!("{EVIL} warning"));
         summary.log = format!("logs/{EVIL}.log");
         summary.session = EVIL.to_owned();
         let dir = scratch("escape");
         let report = SessionReport {
-            summary: &summary,
-            series: &series,
-            vehicle: &vehicle,
+            analysis: &analysis,
             vehicle_origin: EVIL,
             design_text: &format!("shocklog design: {EVIL}"),
         };
@@ -292,12 +291,12 @@ mod tests {
     #[test]
     fn compare_finds_the_roll_damping_change_outside_the_noise() {
         let with_heave = shocklog_vehicle::default_vehicle().unwrap();
-        let (a, _) = sample("autocross", &with_heave);
-        let (b, _) = sample("autocross-no-heave", &no_heave_car());
+        let a = sample("autocross", &with_heave).summary;
+        let b = sample("autocross-no-heave", &no_heave_car()).summary;
         let differences = compare::damping_differences(&a, &b);
         let roll = differences
             .iter()
-            .find(|d| d.condition == "all" && d.figure == "front roll compression")
+            .find(|d| d.condition == ConditionKey::All && d.figure == "front roll compression")
             .unwrap();
         // Heave dampers carry no roll: corner C3/R4 gives about 0.57, corner C5/R6 about
         // 1.8 (the paper's 0.69 against 2.2 at 25 mm/s, lower at the measured speeds).

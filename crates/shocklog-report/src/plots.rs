@@ -4,12 +4,12 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use shocklog_analysis::conditions::Condition;
-use shocklog_analysis::effective::damper_force;
-use shocklog_analysis::traces::{Envelope, ReportSeries};
-use shocklog_analysis::{DamperHistogram, ModeEffective, Summary};
-use shocklog_vehicle::damper::{Clicks, DamperModel};
-use shocklog_vehicle::Vehicle;
+use shocklog_analysis::conditions::{Condition, ConditionKey};
+use shocklog_analysis::identify::FitStatus;
+use shocklog_analysis::summary::{DamperHistogram, ModeEffective};
+use shocklog_analysis::traces::{DynoCurve, Envelope, Traces};
+use shocklog_analysis::Summary;
+use shocklog_vehicle::{AxleId, CornerId};
 use std::error::Error;
 use std::path::Path;
 
@@ -124,7 +124,7 @@ fn pct(share: &shocklog_analysis::histogram::Share) -> String {
 }
 
 /// The histograms to draw for one condition, in damper order.
-fn of_condition<'a>(summary: &'a Summary, condition: &str) -> Vec<&'a DamperHistogram> {
+fn of_condition(summary: &Summary, condition: ConditionKey) -> Vec<&DamperHistogram> {
     summary
         .histograms
         .iter()
@@ -149,7 +149,7 @@ pub fn histograms(
     path: &Path,
     summary: &Summary,
     other: Option<&Summary>,
-    condition: &str,
+    condition: ConditionKey,
     y_max: f64,
 ) -> PlotResult {
     let hists = of_condition(summary, condition);
@@ -233,41 +233,25 @@ pub fn histograms(
     Ok(())
 }
 
-/// Signed damper force over -range..range mm/s at the clicks: `(mm/s, N)`.
-fn dyno_curve(model: &DamperModel, clicks: Clicks, range_mm_s: f64) -> Vec<(f64, f64)> {
-    let steps = 200;
-    (0..=steps)
-        .map(|k| {
-            let v = -range_mm_s + 2.0 * range_mm_s * k as f64 / steps as f64;
-            (v, damper_force(model, clicks, v * 1e-3).0)
-        })
-        .filter(|(_, f)| f.is_finite())
-        .collect()
-}
-
 /// Per axle: the dyno curves at the session's clicks, with the measured velocity
 /// distribution of the axle's corner dampers laid over them (right axis).
-pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
+pub fn dyno(path: &Path, summary: &Summary, traces: &Traces) -> PlotResult {
     let root = canvas(path, (1200, 860))?;
     let panels = root.margin(5, 5, 5, 5).split_evenly((2, 1));
-    for (panel, (id, axle)) in panels.iter().zip(vehicle.axles()) {
+    for (panel, (id, dyno)) in panels.iter().zip(traces.dyno.iter()) {
         let name = id.as_str();
-        let clicks = summary.clicks.get(name).copied();
-        let corner_clicks = clicks.map_or(axle.corner.clicks, |c| c.corner);
-        let table_max = axle
-            .corner
-            .damper
-            .velocities_m_s()
-            .last()
-            .copied()
-            .unwrap_or(0.1)
-            * 1000.0;
+        let table_max = dyno.table_max_mm_s;
         let range = velocity_range(&[summary], table_max * 1.2);
-        let corner = dyno_curve(&axle.corner.damper, corner_clicks, range);
-        let heave_damper = axle.heave_damper.as_ref().and_then(|hd| {
-            let c = clicks.and_then(|c| c.heave)?;
-            Some((dyno_curve(&hd.damper, c, range), c))
-        });
+        let within = |curve: &DynoCurve| -> Vec<(f64, f64)> {
+            curve
+                .points
+                .iter()
+                .copied()
+                .filter(|(v, _)| v.abs() <= range + 1e-9)
+                .collect()
+        };
+        let corner = within(&dyno.corner);
+        let heave_damper = dyno.heave.as_ref().map(|c| (within(c), c.clicks));
         let force_max = corner
             .iter()
             .chain(heave_damper.iter().flat_map(|(c, _)| c))
@@ -279,7 +263,7 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
             let hs: Vec<_> = summary
                 .histograms
                 .iter()
-                .filter(|h| h.condition == "all" && corner_names(name).contains(&h.damper.as_str()))
+                .filter(|h| h.condition == ConditionKey::All && corner_names(id).contains(&h.damper.as_str()))
                 .collect();
             match hs.first() {
                 Some(first) => first
@@ -345,7 +329,7 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
             .draw_series(LineSeries::new(corner, DAMPER_COLOURS[0].stroke_width(3)))?
             .label(format!(
                 "corner C{}/R{}",
-                corner_clicks.compression, corner_clicks.rebound
+                dyno.corner.clicks.compression, dyno.corner.clicks.rebound
             ))
             .legend(|(x, y)| {
                 PathElement::new([(x, y), (x + 20, y)], DAMPER_COLOURS[0].stroke_width(3))
@@ -370,12 +354,8 @@ pub fn dyno(path: &Path, summary: &Summary, vehicle: &Vehicle) -> PlotResult {
     Ok(())
 }
 
-fn corner_names(axle: &str) -> [&'static str; 2] {
-    if axle == "front" {
-        ["FL", "FR"]
-    } else {
-        ["RL", "RR"]
-    }
+fn corner_names(axle: AxleId) -> [&'static str; 2] {
+    CornerId::of_axle(axle).map(CornerId::as_str)
 }
 
 /// One panel per axle and mode: the ratio per condition, compression and rebound with
@@ -384,15 +364,11 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
     let root = canvas(path, (1200, 1140))?;
     let (top, bottom) = root.split_vertically(1100);
     let panels = top.margin(5, 5, 5, 5).split_evenly((4, 1));
-    let conditions: Vec<&str> = summary
-        .effective
-        .iter()
-        .map(|e| e.condition.as_str())
-        .collect();
+    let conditions: Vec<ConditionKey> = summary.effective.iter().map(|e| e.condition).collect();
     let n = conditions.len().max(1) as f64;
     let t = &summary.targets;
     let mut k = 0;
-    for axle in ["front", "rear"] {
+    for axle in AxleId::BOTH {
         for mode in ["ride (heave)", "roll"] {
             let panel = &panels[k];
             k += 1;
@@ -413,7 +389,7 @@ pub fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -> PlotR
                         .effective
                         .iter()
                         .find(|e| e.condition == *condition)
-                        .and_then(|e| e.axles.get(axle))
+                        .map(|e| &e.axles[axle])
                     else {
                         continue;
                     };
@@ -543,7 +519,7 @@ fn envelope_range(envelopes: &[Envelope]) -> (f64, f64) {
 
 /// Damper velocity and pot traces against time (min/max per pixel column), with the
 /// condition segments shaded.
-pub fn traces(path: &Path, summary: &Summary, series: &ReportSeries) -> PlotResult {
+pub fn traces(path: &Path, summary: &Summary, series: &Traces) -> PlotResult {
     let root = canvas(path, (1200, 860))?;
     let panels = root.margin(5, 5, 5, 5).split_evenly((2, 1));
     let t0 = series.start_s;
@@ -604,7 +580,7 @@ pub fn traces(path: &Path, summary: &Summary, series: &ReportSeries) -> PlotResu
 
 /// Roll angle against lateral acceleration per axle, with the steady-cornering gradient
 /// and the target gradient through the data's centre.
-pub fn roll_gradient(path: &Path, summary: &Summary, series: &ReportSeries) -> PlotResult {
+pub fn roll_gradient(path: &Path, summary: &Summary, series: &Traces) -> PlotResult {
     let root = canvas(path, (1200, 560))?;
     let panels = root.margin(5, 5, 5, 5).split_evenly((1, 2));
     for (panel, scatter) in panels.iter().zip(&series.roll) {
@@ -639,7 +615,7 @@ pub fn roll_gradient(path: &Path, summary: &Summary, series: &ReportSeries) -> P
                 (x_max, cy + slope * (x_max - cx)),
             ]
         };
-        if let Some(Some(g)) = summary.roll_gradient.get(scatter.axle) {
+        if let Some(g) = axle_of(scatter.axle).and_then(|a| summary.roll_gradient[a]) {
             chart
                 .draw_series(LineSeries::new(
                     line(scatter.slope_sign * g.deg_per_g),
@@ -674,7 +650,7 @@ pub fn roll_gradient(path: &Path, summary: &Summary, series: &ReportSeries) -> P
 
 /// The roll identification: the (low-passed) measured roll and the fitted model driven
 /// by a_y over the longest fitted stretch, per axle.
-pub fn identification(path: &Path, summary: &Summary, series: &ReportSeries) -> PlotResult {
+pub fn identification(path: &Path, summary: &Summary, series: &Traces) -> PlotResult {
     let rows = series.fits.len().max(1);
     let root = canvas(path, (1200, 380 * rows as u32 + 10))?;
     let panels = root.margin(5, 5, 5, 5).split_evenly((rows, 1));
@@ -693,7 +669,7 @@ pub fn identification(path: &Path, summary: &Summary, series: &ReportSeries) -> 
             .map(|v| v.abs())
             .fold(0.1, f64::max)
             * 1.2;
-        let caption = match summary.identification.get(fit.axle) {
+        let caption = match axle_of(fit.axle).map(|a| &summary.identification[a]) {
             Some(id) => format!(
                 "{} roll fit: zeta {}, f_n {} Hz, R^2 {} ({})",
                 fit.axle,
@@ -701,7 +677,10 @@ pub fn identification(path: &Path, summary: &Summary, series: &ReportSeries) -> 
                 id.natural_frequency_hz
                     .map_or("-".into(), |f| format!("{f:.1}")),
                 id.fit_r_squared.map_or("-".into(), |r| format!("{r:.2}")),
-                id.status
+                match id.status {
+                    FitStatus::Identified => "identified",
+                    FitStatus::NotIdentifiable => "not identifiable",
+                }
             ),
             None => format!("{} roll fit", fit.axle),
         };
@@ -755,4 +734,9 @@ pub fn identification(path: &Path, summary: &Summary, series: &ReportSeries) -> 
     }
     root.present()?;
     Ok(())
+}
+
+/// The axle a trace names (`front`, `rear`).
+fn axle_of(name: &str) -> Option<AxleId> {
+    AxleId::BOTH.into_iter().find(|a| a.as_str() == name)
 }

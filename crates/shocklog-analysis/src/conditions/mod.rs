@@ -12,16 +12,70 @@
 //!    (a slow low-g part goes to entry or exit by the sign of the change);
 //! 3. otherwise braking when a_x is below `-braking_g` or the brake pressure is above
 //!    `brake_pressure_bar`, else straight;
-//! 4. runs shorter than 0.15 s take the label of the run before them.
+//! 4. runs shorter than `flicker_s` (0.15 s) take the label of the run before them.
 //!
 //! Where logged: below `standstill_kmh` there is no condition (the car stands), and a
 //! steering-wheel angle growing faster than `turn_in_deg_per_s` is corner entry even
 //! before a_y builds up (turn-in leads the lateral acceleration).
 
 use crate::dsp;
+use crate::signals::{Channels, DriverChannels};
 use serde::{Deserialize, Serialize};
-use shocklog_vehicle::channels::ConditionThresholds;
 use shocklog_vehicle::units::G;
+
+/// Condition thresholds (g and g/s), see `docs/analysis.md`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Thresholds {
+    /// Low-pass of a_x and a_y before classification: moving-average length, s.
+    pub smoothing_s: f64,
+    /// |a_y| above this is cornering.
+    pub cornering_g: f64,
+    /// |a_y| above this with a small rate is a steady apex.
+    pub apex_g: f64,
+    /// d|a_y|/dt beyond this is entry (rising) or exit (falling).
+    pub transient_g_per_s: f64,
+    /// a_x below minus this is braking.
+    pub braking_g: f64,
+    /// Brake pressure above this is braking (when logged), bar.
+    pub brake_pressure_bar: f64,
+    /// Below this speed (when logged) the car is standing: no condition, km/h.
+    pub standstill_kmh: f64,
+    /// Steering-wheel angle growing faster than this (when logged) is turn-in, a corner
+    /// entry even before a_y builds up, deg/s.
+    pub turn_in_deg_per_s: f64,
+    /// Slalom: at least this many alternating-sign lateral peaks...
+    pub slalom_min_peaks: usize,
+    /// ...each above this |a_y|...
+    pub slalom_peak_g: f64,
+    /// ...at most this far apart, s.
+    pub slalom_max_half_period_s: f64,
+    /// Runs shorter than this take the label of the run before them (a condition must
+    /// last to count), s.
+    pub flicker_s: f64,
+    /// Window of the Savitzky-Golay derivative that gives d|a_y|/dt (and the steering
+    /// rate), s.
+    pub rate_window_s: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Thresholds {
+            smoothing_s: 0.1,
+            cornering_g: 0.1,
+            apex_g: 0.5,
+            transient_g_per_s: 0.25,
+            braking_g: 0.1,
+            brake_pressure_bar: 5.0,
+            standstill_kmh: 5.0,
+            turn_in_deg_per_s: 60.0,
+            slalom_min_peaks: 3,
+            slalom_peak_g: 0.5,
+            slalom_max_half_period_s: 2.0,
+            flicker_s: 0.15,
+            rate_window_s: 0.2,
+        }
+    }
+}
 
 /// A driving condition.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -63,6 +117,89 @@ impl Condition {
     }
 }
 
+/// A key of the per-condition figures: every sample, or one condition's. Serialised as
+/// `"all"` or the condition's name, as summary.json has always written it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ConditionKey {
+    /// Every sample of the session.
+    All,
+    /// The samples of one condition.
+    Only(Condition),
+}
+
+impl ConditionKey {
+    /// `all` or the condition's name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ConditionKey::All => "all",
+            ConditionKey::Only(c) => c.as_str(),
+        }
+    }
+
+    /// The condition, `None` for [`ConditionKey::All`].
+    pub fn condition(self) -> Option<Condition> {
+        match self {
+            ConditionKey::All => None,
+            ConditionKey::Only(c) => Some(c),
+        }
+    }
+}
+
+impl std::fmt::Display for ConditionKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for ConditionKey {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
+/// Every slow-clock sample's condition, and the channels they were found from.
+#[derive(Clone, Debug, Default)]
+pub struct Labels {
+    /// One per slow-clock sample (`None` where a_y is invalid or the car stands); empty
+    /// without lateral acceleration.
+    pub slow: Vec<Option<Condition>>,
+    /// The channels the conditions were found from, e.g. `lateral acceleration, speed`.
+    pub source: String,
+}
+
+/// Labels the session's conditions on the slow clock from a_y and the driver channels.
+pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Thresholds) -> Labels {
+    let Some(lateral) = channels.slow.lateral_m_s2.as_deref() else {
+        return Labels::default();
+    };
+    let slow = classify(
+        lateral,
+        Driver {
+            longitudinal_m_s2: driver.longitudinal_m_s2.as_deref(),
+            brake_bar: driver.brake_bar.as_deref(),
+            speed_kmh: driver.speed_kmh.as_deref(),
+            steering_deg: driver.steering_deg.as_deref(),
+        },
+        channels.slow.rate_hz,
+        thresholds,
+    );
+    let mut used = vec!["lateral acceleration"];
+    for (present, name) in [
+        (driver.longitudinal_m_s2.is_some(), "longitudinal acceleration"),
+        (driver.brake_bar.is_some(), "brake pressure"),
+        (driver.speed_kmh.is_some(), "speed"),
+        (driver.steering_deg.is_some(), "steering"),
+    ] {
+        if present {
+            used.push(name);
+        }
+    }
+    Labels {
+        slow,
+        source: used.join(", "),
+    }
+}
+
 /// A run of samples `[start, end)` in one condition.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Segment {
@@ -86,7 +223,7 @@ pub fn classify(
     lateral_m_s2: &[f64],
     driver: Driver<'_>,
     rate_hz: f64,
-    t: &ConditionThresholds,
+    t: &Thresholds,
 ) -> Vec<Option<Condition>> {
     let Driver {
         longitudinal_m_s2,
@@ -100,7 +237,7 @@ pub fn classify(
     let ax = longitudinal_m_s2
         .map(|a| smooth(&filled(a).iter().map(|v| v / G).collect::<Vec<_>>(), window));
     let magnitude: Vec<f64> = ay.iter().map(|v| v.abs()).collect();
-    let rate_window = ((0.2 * rate_hz).round() as usize).max(3) | 1;
+    let rate_window = ((t.rate_window_s * rate_hz).round() as usize).max(3) | 1;
     let rate = dsp::savitzky_golay_derivative(&magnitude, rate_hz, rate_window, 2)
         .unwrap_or_else(|| vec![0.0; ay.len()]);
     let slalom = slalom_mask(&ay, rate_hz, t);
@@ -156,7 +293,7 @@ pub fn classify(
             })
         })
         .collect();
-    merge_flicker(labels, ((0.15 * rate_hz).round() as usize).max(1))
+    merge_flicker(labels, ((t.flicker_s * rate_hz).round() as usize).max(1))
 }
 
 /// Runs shorter than `min_len` samples take the label of the run before them: a
@@ -213,7 +350,7 @@ fn smooth(values: &[f64], window: usize) -> Vec<f64> {
 }
 
 /// Samples inside slalom runs.
-fn slalom_mask(ay_g: &[f64], rate_hz: f64, t: &ConditionThresholds) -> Vec<bool> {
+fn slalom_mask(ay_g: &[f64], rate_hz: f64, t: &Thresholds) -> Vec<bool> {
     // Lobes between zero crossings: (start, end, peak index, sign).
     let mut lobes: Vec<(usize, usize, usize, f64)> = Vec::new();
     let mut start = 0;
@@ -321,7 +458,7 @@ mod tests {
                 ..Driver::default()
             },
             RATE,
-            &ConditionThresholds::default(),
+            &Thresholds::default(),
         );
         let at = |t: f64| labels[(t * RATE) as usize].unwrap();
         assert_eq!(at(1.0), Condition::Straight);
@@ -357,7 +494,7 @@ mod tests {
             &ay,
             Driver::default(),
             RATE,
-            &ConditionThresholds::default(),
+            &Thresholds::default(),
         );
         assert_eq!(labels[(5.0 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(2.6 * RATE) as usize], Some(Condition::Slalom));
@@ -376,7 +513,7 @@ mod tests {
             &one,
             Driver::default(),
             RATE,
-            &ConditionThresholds::default(),
+            &Thresholds::default(),
         );
         assert!(!labels.contains(&Some(Condition::Slalom)));
     }
@@ -389,7 +526,7 @@ mod tests {
             &ay,
             Driver::default(),
             RATE,
-            &ConditionThresholds::default(),
+            &Thresholds::default(),
         );
         assert_eq!(labels[50], None);
         assert_eq!(segments(&labels).len(), 2);
@@ -405,7 +542,7 @@ mod tests {
             steering_deg: Some(&steering),
             ..Driver::default()
         };
-        let labels = classify(&ay, driver, RATE, &ConditionThresholds::default());
+        let labels = classify(&ay, driver, RATE, &Thresholds::default());
         assert_eq!(labels[50], None);
         assert_eq!(labels[150], Some(Condition::Straight));
         assert_eq!(labels[260], Some(Condition::CornerEntry));
@@ -422,7 +559,7 @@ mod tests {
                 ..Driver::default()
             },
             RATE,
-            &ConditionThresholds::default(),
+            &Thresholds::default(),
         );
         assert_eq!(labels[80], Some(Condition::Braking));
         assert_eq!(labels[20], Some(Condition::Straight));

@@ -1,0 +1,300 @@
+//! The analysis settings: the `[analysis]` table of the vehicle file, checked, with every
+//! default resolved once (the knee from the damper's dyno table). Each room owns its
+//! part: the velocity filter ([`VelocityFilter`], signals), the histogram bins and the
+//! bootstrap ([`Bins`], [`Bootstrap`], histograms) and the condition thresholds
+//! ([`Thresholds`], conditions); this module only reads them from the file.
+
+use crate::conditions::Thresholds;
+use crate::histogram::{Bins, Bootstrap};
+use crate::signals::VelocityFilter;
+use serde::Deserialize;
+use shocklog_vehicle::file::{deserialize, Checker, VehicleError};
+use shocklog_vehicle::{Vehicle, VehicleFile};
+use std::path::Path;
+
+/// Everything the analysis is told by the vehicle file's `[analysis]`, defaults resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Uniform analysis clock, Hz; `None`: the corner pots' median rate.
+    pub rate_hz: Option<f64>,
+    /// Damper velocity from pot position.
+    pub velocity_filter: VelocityFilter,
+    /// Histogram bins and knee.
+    pub bins: Bins,
+    /// Interval settings.
+    pub bootstrap: Bootstrap,
+    /// Condition thresholds.
+    pub conditions: Thresholds,
+}
+
+impl Settings {
+    /// The defaults for `vehicle`: the knee at its front corner damper's highest
+    /// tabulated velocity.
+    pub fn for_vehicle(vehicle: &Vehicle) -> Settings {
+        let knee_mm_s = vehicle
+            .front
+            .corner
+            .damper
+            .velocities_m_s()
+            .last()
+            .copied()
+            .unwrap_or(0.1)
+            * 1000.0;
+        Settings {
+            rate_hz: None,
+            velocity_filter: VelocityFilter::default(),
+            bins: Bins {
+                bin_mm_s: 5.0,
+                range_mm_s: 250.0,
+                knee_mm_s,
+            },
+            bootstrap: Bootstrap::default(),
+            conditions: Thresholds::default(),
+        }
+    }
+
+    /// Reads and checks the `[analysis]` table of vehicle TOML `text` (the rest of the
+    /// file is the car's, checked by `shocklog_vehicle::parse_str`); `origin` names the
+    /// file in errors.
+    pub fn parse_str(text: &str, origin: &str, vehicle: &Vehicle) -> Result<Settings, VehicleError> {
+        let file: RawFile = deserialize(text, origin)?;
+        check(&Checker { origin }, file.analysis, vehicle)
+    }
+}
+
+/// A car and its analysis settings, from one vehicle file read once.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    /// The car, as fitted in the session once clicks are applied.
+    pub vehicle: Vehicle,
+    /// The analysis settings of the same file, defaults resolved for that car.
+    pub settings: Settings,
+    /// Where the file came from, as shown in messages and reports.
+    pub origin: String,
+}
+
+impl Setup {
+    /// The car and settings of a vehicle file read as `file`.
+    pub fn from_file(file: VehicleFile) -> Result<Setup, VehicleError> {
+        let settings = Settings::parse_str(&file.text, &file.origin, &file.vehicle)?;
+        Ok(Setup {
+            vehicle: file.vehicle,
+            settings,
+            origin: file.origin,
+        })
+    }
+
+    /// Reads and checks the vehicle file at `path`.
+    pub fn load(path: &Path) -> Result<Setup, VehicleError> {
+        Setup::from_file(shocklog_vehicle::read_file(path)?)
+    }
+
+    /// The built-in car of the paper.
+    pub fn built_in() -> Result<Setup, VehicleError> {
+        Setup::from_file(shocklog_vehicle::default_file()?)
+    }
+}
+
+/// The vehicle file as this module sees it: only `[analysis]` (other keys are the car's).
+#[derive(Deserialize)]
+struct RawFile {
+    analysis: Option<RawAnalysis>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVelocityFilter {
+    kind: String,
+    window_ms: Option<f64>,
+    order: Option<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawConditions {
+    smoothing_s: Option<f64>,
+    cornering_g: Option<f64>,
+    apex_g: Option<f64>,
+    transient_g_per_s: Option<f64>,
+    braking_g: Option<f64>,
+    brake_pressure_bar: Option<f64>,
+    standstill_kmh: Option<f64>,
+    turn_in_deg_per_s: Option<f64>,
+    slalom_min_peaks: Option<usize>,
+    slalom_peak_g: Option<f64>,
+    slalom_max_half_period_s: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAnalysis {
+    rate_hz: Option<f64>,
+    velocity_filter: Option<RawVelocityFilter>,
+    bin_mm_s: Option<f64>,
+    range_mm_s: Option<f64>,
+    knee_mm_s: Option<f64>,
+    bootstrap_resamples: Option<usize>,
+    bootstrap_block_s: Option<f64>,
+    confidence: Option<f64>,
+    conditions: Option<RawConditions>,
+}
+
+
+fn check(
+checker: &Checker<'_>,
+raw: Option<RawAnalysis>,
+vehicle: &Vehicle,
+) -> Result<Settings, VehicleError> {
+let mut settings = Settings::for_vehicle(vehicle);
+let Some(raw) = raw else {
+    return Ok(settings);
+};
+    if let Some(rate) = raw.rate_hz {
+        let rate = checker.positive("analysis.rate_hz", rate)?;
+        if rate > 100_000.0 {
+            return Err(checker.invalid("analysis.rate_hz", rate, "expected at most 100000 Hz"));
+        }
+        settings.rate_hz = Some(rate);
+    }
+    if let Some(filter) = raw.velocity_filter {
+        if filter.kind != "savitzky_golay" {
+            return Err(checker.invalid(
+                "analysis.velocity_filter.kind",
+                format!("{:?}", filter.kind),
+                "expected \"savitzky_golay\"",
+            ));
+        }
+        if let Some(window) = filter.window_ms {
+            settings.velocity_filter.window_ms =
+                checker.positive("analysis.velocity_filter.window_ms", window)?;
+            if settings.velocity_filter.window_ms > 1000.0 {
+                return Err(checker.invalid(
+                    "analysis.velocity_filter.window_ms",
+                    window,
+                    "expected at most 1000 ms",
+                ));
+            }
+        }
+        if let Some(order) = filter.order {
+            if !(1..=5).contains(&order) {
+                return Err(checker.invalid(
+                    "analysis.velocity_filter.order",
+                    order,
+                    "expected 1 to 5",
+                ));
+            }
+            settings.velocity_filter.order = order;
+        }
+    }
+    let positive =
+        |key: &str, value: Option<f64>, target: &mut f64| -> Result<(), VehicleError> {
+            if let Some(value) = value {
+                *target = checker.positive(key, value)?;
+            }
+            Ok(())
+        };
+    positive("analysis.bin_mm_s", raw.bin_mm_s, &mut settings.bins.bin_mm_s)?;
+    positive(
+        "analysis.range_mm_s",
+        raw.range_mm_s,
+        &mut settings.bins.range_mm_s,
+    )?;
+    if settings.bins.range_mm_s / settings.bins.bin_mm_s > 10_000.0 {
+        return Err(checker.invalid(
+            "analysis.bin_mm_s",
+            settings.bins.bin_mm_s,
+            "more than 20000 bins; use wider bins",
+        ));
+    }
+    if let Some(knee) = raw.knee_mm_s {
+        settings.bins.knee_mm_s = checker.positive("analysis.knee_mm_s", knee)?;
+    }
+    if let Some(n) = raw.bootstrap_resamples {
+        if !(10..=2000).contains(&n) {
+            return Err(checker.invalid("analysis.bootstrap_resamples", n, "expected 10 to 2000"));
+        }
+        settings.bootstrap.resamples = n;
+    }
+    positive(
+        "analysis.bootstrap_block_s",
+        raw.bootstrap_block_s,
+        &mut settings.bootstrap.block_s,
+    )?;
+    if settings.bootstrap.block_s < 0.1 {
+        return Err(checker.invalid(
+            "analysis.bootstrap_block_s",
+            settings.bootstrap.block_s,
+            "expected at least 0.1 s (a block must span the damper's correlation time)",
+        ));
+    }
+    if let Some(confidence) = raw.confidence {
+        if !(confidence > 0.0 && confidence < 1.0) {
+            return Err(checker.invalid(
+                "analysis.confidence",
+                confidence,
+                "expected a fraction between 0 and 1, e.g. 0.9",
+            ));
+        }
+        settings.bootstrap.confidence = confidence;
+    }
+    if let Some(c) = raw.conditions {
+        let t = &mut settings.conditions;
+        positive(
+            "analysis.conditions.smoothing_s",
+            c.smoothing_s,
+            &mut t.smoothing_s,
+        )?;
+        positive(
+            "analysis.conditions.cornering_g",
+            c.cornering_g,
+            &mut t.cornering_g,
+        )?;
+        positive("analysis.conditions.apex_g", c.apex_g, &mut t.apex_g)?;
+        positive(
+            "analysis.conditions.transient_g_per_s",
+            c.transient_g_per_s,
+            &mut t.transient_g_per_s,
+        )?;
+        positive(
+            "analysis.conditions.braking_g",
+            c.braking_g,
+            &mut t.braking_g,
+        )?;
+        positive(
+            "analysis.conditions.brake_pressure_bar",
+            c.brake_pressure_bar,
+            &mut t.brake_pressure_bar,
+        )?;
+        positive(
+            "analysis.conditions.standstill_kmh",
+            c.standstill_kmh,
+            &mut t.standstill_kmh,
+        )?;
+        positive(
+            "analysis.conditions.turn_in_deg_per_s",
+            c.turn_in_deg_per_s,
+            &mut t.turn_in_deg_per_s,
+        )?;
+        positive(
+            "analysis.conditions.slalom_peak_g",
+            c.slalom_peak_g,
+            &mut t.slalom_peak_g,
+        )?;
+        positive(
+            "analysis.conditions.slalom_max_half_period_s",
+            c.slalom_max_half_period_s,
+            &mut t.slalom_max_half_period_s,
+        )?;
+        if let Some(n) = c.slalom_min_peaks {
+            if !(2..=100).contains(&n) {
+                return Err(checker.invalid(
+                    "analysis.conditions.slalom_min_peaks",
+                    n,
+                    "expected 2 to 100",
+                ));
+            }
+            t.slalom_min_peaks = n;
+        }
+    }
+    Ok(settings)
+}

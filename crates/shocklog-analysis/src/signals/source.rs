@@ -1,0 +1,168 @@
+//! Where a channel's samples come from: a borrowed signal table (lent) or an owned one
+//! (handed over without a copy once no other role maps the signal).
+
+use super::prepare::prepare_samples;
+use super::{ChannelQuality, Clock, SignalError};
+use shocklog_ingest::SignalTable;
+use shocklog_vehicle::channels::{Channel, ChannelMap};
+use std::borrow::Cow;
+use std::collections::HashMap;
+
+/// The signal a channel maps; the error lists `names` (the log's signals with samples)
+/// and the closest of them.
+pub(super) fn find_index(
+    table: &SignalTable,
+    names: &[&str],
+    role: &str,
+    channel: &Channel,
+) -> Result<usize, SignalError> {
+    if let Some(index) = table
+        .signals
+        .iter()
+        .position(|s| s.name == channel.signal && !s.is_empty())
+    {
+        return Ok(index);
+    }
+    let closest = shocklog_ingest::names::closest(&channel.signal, names.iter().copied());
+    Err(SignalError::Missing {
+        role: role.to_owned(),
+        signal: channel.signal.clone(),
+        hint: if closest.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " (closest: {})",
+                closest
+                    .iter()
+                    .map(|c| format!("`{c}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        },
+        available: if names.is_empty() {
+            "no decoded signals".to_owned()
+        } else {
+            names.join(", ")
+        },
+    })
+}
+
+/// Every channel the map names (pots, then the optional ones).
+pub(super) fn mapped(map: &ChannelMap) -> impl Iterator<Item = &Channel> {
+    [&map.pots.fl, &map.pots.fr, &map.pots.rl, &map.pots.rr]
+        .into_iter()
+        .chain(
+            [
+                &map.pots.heave_front,
+                &map.pots.heave_rear,
+                &map.lateral_acceleration,
+                &map.longitudinal_acceleration,
+                &map.speed,
+                &map.brake_pressure,
+                &map.steering_angle,
+            ]
+            .into_iter()
+            .flatten(),
+        )
+}
+
+pub(super) enum Source<'a> {
+    Borrowed(&'a SignalTable),
+    /// The table, the uses left per signal, the names of the signals with samples, and
+    /// the log's first timestamp (all before any signal was freed).
+    Owned(
+        SignalTable,
+        HashMap<String, usize>,
+        Vec<String>,
+        Option<i64>,
+    ),
+}
+
+impl<'a> Source<'a> {
+    pub(super) fn table(&self) -> &SignalTable {
+        match self {
+            Source::Borrowed(t) => t,
+            Source::Owned(t, _, _, _) => t,
+        }
+    }
+
+    /// The log's signals with samples (before any was handed over).
+    pub(super) fn names(&self) -> Vec<&str> {
+        match self {
+            Source::Borrowed(t) => t.non_empty().map(|s| s.name.as_str()).collect(),
+            Source::Owned(_, _, names, _) => names.iter().map(String::as_str).collect(),
+        }
+    }
+
+    /// The log's first timestamp, ns (what zero windows count from).
+    pub(super) fn log_start_ns(&self) -> Option<i64> {
+        match self {
+            Source::Borrowed(t) => t.span_ns().map(|s| s.0),
+            Source::Owned(_, _, _, start) => *start,
+        }
+    }
+
+    /// A channel's samples. An owned table hands them over (no copy) when no other role
+    /// needs them; a borrowed one lends them.
+    pub(super) fn take(&mut self, role: &str, channel: &Channel) -> Result<Samples<'a>, SignalError> {
+        let index = find_index(self.table(), &self.names(), role, channel)?;
+        let samples = self.table().signals[index].len();
+        if samples < 16 {
+            return Err(SignalError::TooShort {
+                role: role.to_owned(),
+                signal: channel.signal.clone(),
+                samples,
+                minimum: 16,
+            });
+        }
+        Ok(match self {
+            Source::Owned(table, uses, _, _) => {
+                let left = uses.entry(channel.signal.clone()).or_insert(1);
+                *left = left.saturating_sub(1);
+                let signal = &mut table.signals[index];
+                let (times, values) = if *left == 0 {
+                    (
+                        std::mem::take(&mut signal.time_ns),
+                        std::mem::take(&mut signal.values),
+                    )
+                } else {
+                    (signal.time_ns.clone(), signal.values.clone())
+                };
+                Samples {
+                    times: Cow::Owned(times),
+                    values: Cow::Owned(values),
+                }
+            }
+            Source::Borrowed(table) => {
+                let table: &'a SignalTable = table;
+                let signal = &table.signals[index];
+                Samples {
+                    times: Cow::Borrowed(&signal.time_ns),
+                    values: Cow::Borrowed(&signal.values),
+                }
+            }
+        })
+    }
+
+    /// [`Self::take`]s a channel and prepares it on `clock`.
+    pub(super) fn prepare(
+        &mut self,
+        role: &str,
+        channel: &Channel,
+        clock: &Clock,
+        log_start_ns: i64,
+        is_pot: bool,
+    ) -> Result<(Vec<f64>, ChannelQuality), SignalError> {
+        let samples = self.take(role, channel)?;
+        let (values, quality, _) =
+            prepare_samples(role, channel, samples, clock, log_start_ns, is_pot);
+        Ok((values, quality))
+    }
+}
+
+/// One signal's samples as handed to [`prepare_samples`].
+pub(super) struct Samples<'a> {
+    pub(super) times: Cow<'a, [i64]>,
+    pub(super) values: Cow<'a, [f64]>,
+}
+

@@ -1,0 +1,258 @@
+//! One session's summary: histograms and effective damping per condition, roll from
+//! motion, verdicts and click suggestions.
+
+use crate::by_condition::effective_by_condition;
+use crate::conditions::{self, Condition, ConditionKey, Labels, Segment};
+use crate::histogram::{self, Histogram, HistogramSettings};
+use crate::identify::{self, FitSettings};
+use crate::segments::{condition_runs, sample_labels};
+use crate::settings::Settings;
+use crate::signals::Channels;
+use crate::suggest;
+use crate::summary::*;
+use crate::verdicts::verdicts;
+use crate::{AnalysisError, SessionInfo};
+use rayon::prelude::*;
+use shocklog_vehicle::design::Design;
+use shocklog_vehicle::{PerAxle, Vehicle};
+use std::collections::BTreeMap;
+
+/// The summary of one session from its channels and labels.
+pub(crate) fn summarise(
+    session: &SessionInfo<'_>,
+    ch: &Channels,
+    labels: &Labels,
+    vehicle: &Vehicle,
+    settings: &Settings,
+    design: &Design,
+) -> Result<Summary, AnalysisError> {
+    let stats = session.ingest;
+    let lateral = ch
+        .slow
+        .lateral_m_s2
+        .as_deref()
+        .ok_or(AnalysisError::NoLateral)?;
+    // Conditions are labelled on the slow clock; their runs on the analysis clock.
+    let slow_segments = conditions::segments(&labels.slow);
+    let segments: Vec<Segment> = slow_segments
+        .iter()
+        .map(|s| Segment {
+            start: ch.slow_block(s.start).0,
+            end: ch.slow_block(s.end - 1).1,
+            condition: s.condition,
+        })
+        .collect();
+    let mut warnings: Vec<String> = ch
+        .quality
+        .iter()
+        .flat_map(|q| {
+            q.warnings
+                .iter()
+                .map(move |w| format!("{} (`{}`): {w}", q.role, q.signal))
+        })
+        .collect();
+    let conditions_present: Vec<Condition> = Condition::ALL
+        .iter()
+        .copied()
+        .filter(|c| segments.iter().any(|s| s.condition == *c))
+        .collect();
+    let mut condition_list = vec![ConditionKey::All];
+    condition_list.extend(conditions_present.iter().map(|&c| ConditionKey::Only(c)));
+
+    let histogram_settings = |seed: u64| HistogramSettings {
+        bin_mm_s: settings.bins.bin_mm_s,
+        range_mm_s: settings.bins.range_mm_s,
+        knee_mm_s: settings.bins.knee_mm_s,
+        rate_hz: ch.rate_hz,
+        bootstrap_resamples: settings.bootstrap.resamples,
+        block_samples: ((settings.bootstrap.block_s * ch.rate_hz).round() as usize).max(1),
+        confidence: settings.bootstrap.confidence,
+        seed,
+    };
+    let mut dampers: Vec<(String, &[f64])> = ch
+        .corners
+        .iter()
+        .map(|c| (c.name.to_owned(), c.damper_velocity_mm_s.as_slice()))
+        .collect();
+    dampers.extend(ch.heave.iter().map(|h| {
+        (
+            format!("heave_{}", h.axle.as_str()),
+            h.damper_velocity_mm_s.as_slice(),
+        )
+    }));
+    // Each analysis sample's condition as its place in `condition_list` less one (the
+    // histograms' label), or `UNLABELLED`.
+    let sample_labels = sample_labels(ch, &labels.slow, &condition_list);
+    // The histograms (one task per damper) and the effective damping with the click
+    // tables (one task per axle) read the channels independently, on every core.
+    let (by_damper, (effective, tables)) = rayon::join(
+        || -> Vec<Vec<Option<Histogram>>> {
+            dampers
+                .par_iter()
+                .enumerate()
+                .map(|(d, (_, velocities))| {
+                    let per_condition: Vec<HistogramSettings> = (0..condition_list.len())
+                        .map(|k| histogram_settings(1 + (k * 16 + d) as u64))
+                        .collect();
+                    histogram::histograms_by_label(velocities, &sample_labels, &per_condition)
+                })
+                .collect()
+        },
+        || {
+            effective_by_condition(
+                ch,
+                vehicle,
+                &settings.bootstrap,
+                design,
+                &condition_list,
+                &segments,
+                &sample_labels,
+            )
+        },
+    );
+    let mut histograms = Vec::new();
+    for (k, &condition) in condition_list.iter().enumerate() {
+        for ((damper, _), per_condition) in dampers.iter().zip(&by_damper) {
+            if let Some(Some(histogram)) = per_condition.get(k) {
+                histograms.push(DamperHistogram {
+                    damper: damper.clone(),
+                    condition,
+                    histogram: histogram.clone(),
+                });
+            }
+        }
+    }
+    // Roll from motion (on the slow clock): slalom when there is enough of it, else
+    // every transient.
+    let slalom_runs = condition_runs(&slow_segments, Some(Condition::Slalom), ch.slow.len);
+    let slalom_s: f64 =
+        slalom_runs.iter().map(|(a, b)| (b - a) as f64).sum::<f64>() / ch.slow.rate_hz;
+    let (fit_runs, fit_source) = if slalom_s >= 5.0 {
+        (slalom_runs, "slalom")
+    } else {
+        let runs: Vec<(usize, usize)> = slow_segments
+            .iter()
+            .filter(|s| {
+                matches!(
+                    s.condition,
+                    Condition::CornerEntry
+                        | Condition::CornerExit
+                        | Condition::Slalom
+                        | Condition::Apex
+                )
+            })
+            .map(|s| (s.start, s.end))
+            .collect();
+        (runs, "corner entry, apex, exit and slalom")
+    };
+    let apex = condition_runs(&slow_segments, Some(Condition::Apex), ch.slow.len);
+    let identification = PerAxle::from_fn(|axle| {
+        identify::identify_roll(
+            ch.slow.roll_deg(axle),
+            lateral,
+            &fit_runs,
+            fit_source,
+            &FitSettings::new(ch.slow.rate_hz),
+        )
+    });
+    let roll_gradient = PerAxle::from_fn(|axle| {
+        let name = axle.as_str();
+        let roll_deg = ch.slow.roll_deg(axle);
+        let gradient = identify::steady_gradient(roll_deg, lateral, &apex, ch.slow.rate_hz).map(
+            |(deg_per_g, samples)| RollGradient {
+                deg_per_g,
+                samples,
+                source: "apex (steady cornering)",
+            },
+        );
+        if gradient.is_none() {
+            warnings.push(format!(
+                "{name}: no steady cornering (apex) above 0.3 g; no measured roll gradient"
+            ));
+        }
+        gradient
+    });
+
+    let mut durations_s = BTreeMap::new();
+    for segment in &segments {
+        *durations_s.entry(segment.condition.as_str()).or_insert(0.0) +=
+            (segment.end - segment.start) as f64 / ch.rate_hz;
+    }
+    let segments_out = segments
+        .iter()
+        .map(|s| SegmentOut {
+            start_s: ch.time_s(s.start),
+            end_s: ch.time_s(s.end),
+            condition: s.condition,
+        })
+        .collect();
+    let invalid_corner_samples = (0..ch.len)
+        .filter(|&i| {
+            ch.corners
+                .iter()
+                .any(|c| !c.damper_velocity_mm_s[i].is_finite())
+        })
+        .count();
+    let unlabelled_samples = (0..ch.slow.len)
+        .filter(|&j| labels.slow.get(j).is_none_or(Option::is_none))
+        .map(|j| {
+            let (a, b) = ch.slow_block(j);
+            b - a
+        })
+        .sum();
+    let targets = Targets {
+        damping_ratio_min: vehicle.targets.damping_ratio_min,
+        damping_ratio_max: vehicle.targets.damping_ratio_max,
+        roll_gradient_deg_per_g: vehicle.targets.roll_gradient_deg_per_g,
+    };
+    let verdicts = verdicts(vehicle, &effective, &identification, &roll_gradient);
+    let clicks = PerAxle::from_fn(|id| {
+        let axle = vehicle.axle(id);
+        AxleClicks {
+            corner: axle.corner.clicks,
+            heave: axle.heave_damper.as_ref().map(|h| h.clicks),
+        }
+    });
+    let suggestions: Vec<suggest::Suggestion> = tables
+        .iter()
+        .flat_map(|table| suggest::suggest(table, vehicle, clicks[table.axle]))
+        .collect();
+    Ok(Summary {
+        schema: SCHEMA,
+        session: session.name.to_owned(),
+        log: stats.source.clone(),
+        log_format: stats.format.map(|f| f.as_str()),
+        vehicle: vehicle.name.clone(),
+        start_s: ch.time_s(0),
+        duration_s: ch.len as f64 / ch.rate_hz,
+        rate_hz: ch.rate_hz,
+        clicks,
+        filter: ch.filter.clone(),
+        channels: ch.quality.clone(),
+        data_lost: DataLost {
+            unreadable_lines: stats.unreadable_lines(),
+            malformed_lines: stats.malformed_lines,
+            malformed_examples: stats.malformed_examples.clone(),
+            unknown_id_frames: stats.unknown_id_frames,
+            error_frames: stats.error_frames,
+            dropped_frames: stats.dropped_frames,
+            short_frame_signals: stats.short_frame_signals,
+            invalid_corner_samples,
+            unlabelled_samples,
+        },
+        conditions: Conditions {
+            source: labels.source.clone(),
+            segments: segments_out,
+            durations_s,
+        },
+        histograms,
+        effective,
+        identification,
+        roll_gradient,
+        targets,
+        verdicts,
+        suggestions,
+        warnings,
+    })
+}
+

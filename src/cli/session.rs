@@ -1,0 +1,332 @@
+//! The session layer of `analyse` and `compare` (ripgrep's low-level -> high-level
+//! arguments): the flags are checked once, the vehicle file, the DBC and the clicks read
+//! and parsed once, and every log resolved to a [`Plan`] before any worker starts. A
+//! worker gets a plan and looks nothing up; `--jobs` workers run at a time.
+
+use super::log_input::{self, CsvArgs};
+use super::Outcome;
+use anyhow::Context as _;
+use shocklog_analysis::{Analysis, SessionInfo, Setup};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::mcap::{self as mcap_in, McapStats};
+use shocklog_ingest::LogFormat;
+use shocklog_sim::ClicksOverride;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+/// What every log of one command shares, read and checked once.
+pub(crate) struct Common {
+    /// `--vehicle`, read once; `None`: per log, an attached vehicle or the built-in car.
+    setup: Option<Setup>,
+    /// `--dbc`, parsed once.
+    dbc: Option<(Arc<Dbc>, PathBuf)>,
+    /// How to read CSV logs.
+    csv: CsvArgs,
+}
+
+impl Common {
+    /// Reads `--vehicle` and `--dbc` once; an error names the file.
+    pub(crate) fn resolve(
+        vehicle: Option<&Path>,
+        dbc: Option<&Path>,
+        csv: &CsvArgs,
+    ) -> anyhow::Result<Common> {
+        let setup = vehicle
+            .map(|path| Setup::load(path).with_context(|| "reading `--vehicle`".to_owned()))
+            .transpose()?;
+        let dbc = dbc
+            .map(|path| -> anyhow::Result<(Arc<Dbc>, PathBuf)> {
+                Ok((Arc::new(Dbc::load(path)?), path.to_path_buf()))
+            })
+            .transpose()?;
+        Ok(Common {
+            setup,
+            dbc,
+            csv: csv.clone(),
+        })
+    }
+}
+
+/// `--clicks` (or `--clicks-a`/`--clicks-b`), parsed once.
+pub(crate) fn parse_clicks(flag: Option<&str>, name: &str) -> anyhow::Result<Option<Clicks>> {
+    flag.map(|spec| {
+        Ok(Clicks {
+            spec: ClicksOverride::parse(spec).with_context(|| format!("`{name}`"))?,
+            origin: name.to_owned(),
+        })
+    })
+    .transpose()
+}
+
+/// Clicks fitted in a session and where they were read.
+#[derive(Clone)]
+pub(crate) struct Clicks {
+    spec: ClicksOverride,
+    origin: String,
+}
+
+/// One log with everything resolved: a worker needs nothing else.
+pub(crate) struct Plan {
+    pub(crate) log: PathBuf,
+    /// The session's name: the log's file stem.
+    pub(crate) name: String,
+    /// The car as fitted in the session (clicks applied) and the analysis settings.
+    pub(crate) setup: Setup,
+    /// Where the clicks came from, when not from the vehicle file.
+    pub(crate) clicks_origin: Option<String>,
+    /// The DBC of a CAN log; `None` for a CSV.
+    dbc: Option<Arc<Dbc>>,
+    csv: CsvArgs,
+}
+
+/// The session name of a log: its file stem.
+pub(crate) fn session_name(log: &Path) -> String {
+    log.file_stem().map_or_else(
+        || "session".to_owned(),
+        |s| s.to_string_lossy().into_owned(),
+    )
+}
+
+/// Resolves one log: the vehicle (`--vehicle`, else one attached to an MCAP log, else
+/// the built-in car), the clicks (`clicks`, else `LOG-STEM.clicks` beside it, else an
+/// MCAP log's `shocklog.clicks` metadata, else the vehicle file's) and the DBC (`--dbc`,
+/// else attached, else beside it).
+pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyhow::Result<Plan> {
+    // Attachments and metadata of an MCAP log, read once for the vehicle, clicks and DBC.
+    let catalog = log_input::mcap_catalog(log)?;
+    let base = match &common.setup {
+        Some(setup) => setup.clone(),
+        None => match catalog
+            .as_ref()
+            .map(|c| attached_setup(log, c))
+            .transpose()?
+            .flatten()
+        {
+            Some(setup) => setup,
+            None => Setup::built_in()?,
+        },
+    };
+    let (setup, clicks_origin) = match clicks_for(log, clicks, catalog.as_ref())? {
+        Some(clicks) => (
+            Setup {
+                vehicle: clicks.spec.apply(&base.vehicle)?,
+                ..base
+            },
+            Some(clicks.origin),
+        ),
+        None => (base, None),
+    };
+    let is_csv = matches!(shocklog_ingest::sniff_format(log), Ok(LogFormat::Csv));
+    let dbc = if is_csv {
+        if let Some((_, path)) = &common.dbc {
+            eprintln!(
+                "note: `--dbc {}` is not used: `{}` is a CSV, its columns are the signals",
+                path.display(),
+                log.display()
+            );
+        }
+        None
+    } else {
+        Some(match &common.dbc {
+            Some((dbc, _)) => Arc::clone(dbc),
+            None => Arc::new(
+                log_input::find_dbc(log, None, catalog.as_ref())?.with_context(|| {
+                    format!(
+                        "`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log",
+                        log.display(),
+                        log.with_extension("dbc").display()
+                    )
+                })?,
+            ),
+        })
+    };
+    Ok(Plan {
+        log: log.to_path_buf(),
+        name: session_name(log),
+        setup,
+        clicks_origin,
+        dbc,
+        csv: common.csv.clone(),
+    })
+}
+
+/// The vehicle file attached to an MCAP log, with its dyno CSVs from the attachments.
+fn attached_setup(log: &Path, catalog: &McapStats) -> anyhow::Result<Option<Setup>> {
+    let Some((name, bytes)) = mcap_in::attached(catalog, ".toml") else {
+        return Ok(None);
+    };
+    let origin = format!("{} (attached {name})", log.display());
+    let text = String::from_utf8_lossy(bytes).into_owned();
+    let read_csv = |wanted: &str| {
+        catalog
+            .attachments
+            .iter()
+            .find(|a| a.name == wanted || a.name.rsplit('/').next() == Some(wanted))
+            .and_then(|a| a.data.as_ref())
+            .map(|d| String::from_utf8_lossy(d).into_owned())
+            .ok_or_else(|| {
+                std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    format!("`{wanted}` is not attached"),
+                )
+            })
+    };
+    let vehicle = shocklog_vehicle::parse_str(&text, &origin, &read_csv)?;
+    Ok(Some(Setup::from_file(shocklog_vehicle::VehicleFile {
+        vehicle,
+        text,
+        origin,
+    })?))
+}
+
+/// Clicks for a log: the flag's, else `LOG-STEM.clicks` beside it, else MCAP metadata.
+fn clicks_for(
+    log: &Path,
+    flag: Option<&Clicks>,
+    catalog: Option<&McapStats>,
+) -> anyhow::Result<Option<Clicks>> {
+    if let Some(clicks) = flag {
+        return Ok(Some(clicks.clone()));
+    }
+    let sidecar = log.with_extension("clicks");
+    let (spec, origin) = match std::fs::read_to_string(&sidecar) {
+        Ok(text) => (text.trim().to_owned(), sidecar.display().to_string()),
+        Err(_) => match catalog.and_then(|c| log_input::mcap_metadata(c, "shocklog", "clicks")) {
+            Some(spec) if !spec.trim().is_empty() => (
+                spec,
+                format!("{} (metadata `shocklog.clicks`)", log.display()),
+            ),
+            _ => return Ok(None),
+        },
+    };
+    let spec = ClicksOverride::parse(&spec).with_context(|| format!("clicks from {origin}"))?;
+    Ok(Some(Clicks { spec, origin }))
+}
+
+/// A log read and analysed, with the car as fitted.
+pub(crate) struct Session {
+    pub(crate) analysis: Analysis,
+    pub(crate) plan: Plan,
+    pub(crate) outcome: Outcome,
+}
+
+/// Files over this size get progress bars on a terminal.
+const LONG_LOG_BYTES: u64 = 8 * 1024 * 1024;
+
+/// Reads, decodes and analyses one planned log.
+pub(crate) fn analyse(plan: Plan) -> anyhow::Result<Session> {
+    let log = &plan.log;
+    let started = std::time::Instant::now();
+    let ingest = log_input::read(log, plan.dbc.as_deref(), &plan.csv)?;
+    let read_s = started.elapsed().as_secs_f64();
+    let outcome = log_input::report_losses(&ingest.stats);
+    let read_what = match &ingest.stats.csv {
+        Some(csv) => format!("{} CSV rows", csv.data_rows),
+        None => format!("{} frames", ingest.stats.frames),
+    };
+    let long = std::fs::metadata(log).is_ok_and(|m| m.len() >= LONG_LOG_BYTES);
+    let bar = super::progress::spinner(&format!("analysing {}", plan.name), long);
+    let session = SessionInfo {
+        name: &plan.name,
+        ingest: &ingest.stats,
+    };
+    let analysis = shocklog_analysis::analyse_table(
+        ingest.table,
+        &plan.setup.vehicle,
+        &plan.setup.settings,
+        &session,
+    )
+    .with_context(|| format!("analysing `{}`", log.display()))?;
+    bar.finish_and_clear();
+    let analysis_s = started.elapsed().as_secs_f64() - read_s;
+    eprintln!(
+        "{}: read and decoded {read_what} in {read_s:.2} s, analysed in {analysis_s:.2} s",
+        log.display()
+    );
+    Ok(Session {
+        analysis,
+        plan,
+        outcome,
+    })
+}
+
+/// The default `--jobs`: the cores available.
+pub(crate) fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Runs `work` on every item, at most `jobs` at a time, results in the items' order;
+/// `None` for an item whose worker panicked.
+pub(crate) fn run_jobs<T: Send, R: Send>(
+    items: Vec<T>,
+    jobs: usize,
+    work: impl Fn(T) -> R + Sync,
+) -> Vec<Option<R>> {
+    let count = items.len();
+    let jobs = jobs.clamp(1, count.max(1));
+    let queue: Vec<std::sync::Mutex<Option<T>>> = items
+        .into_iter()
+        .map(|item| std::sync::Mutex::new(Some(item)))
+        .collect();
+    let next = AtomicUsize::new(0);
+    let finished: Vec<(usize, Option<R>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(slot) = queue.get(k) else { break };
+                        // Each slot is taken exactly once (by the worker that drew `k`).
+                        let item = slot.lock().ok().and_then(|mut s| s.take());
+                        if let Some(item) = item {
+                            // A panic is that item's failure, not the others'.
+                            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
+                                || work(item),
+                            ));
+                            done.push((k, result.ok()));
+                        }
+                    }
+                    done
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap_or_default())
+            .collect()
+    });
+    let mut results: Vec<Option<R>> = (0..count).map(|_| None).collect();
+    for (k, r) in finished {
+        results[k] = r;
+    }
+    results
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jobs_keep_the_order_and_run_each_item_once() {
+        let items: Vec<usize> = (0..37).collect();
+        for jobs in [1, 2, 5, 100] {
+            let out = run_jobs(items.clone(), jobs, |k| k * 10);
+            assert_eq!(out, items.iter().map(|k| Some(k * 10)).collect::<Vec<_>>());
+        }
+        assert!(run_jobs(Vec::<u8>::new(), 4, |k| k).is_empty());
+    }
+
+    #[test]
+    fn a_bad_vehicle_file_fails_once_before_any_log() {
+        let error = Common::resolve(
+            Some(Path::new("/nonexistent/car.toml")),
+            None,
+            &CsvArgs::default(),
+        )
+        .err()
+        .unwrap();
+        assert!(format!("{error:#}").contains("/nonexistent/car.toml"));
+    }
+}
