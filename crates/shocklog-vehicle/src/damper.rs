@@ -43,7 +43,7 @@ impl std::fmt::Display for Direction {
 }
 
 /// Clicker setpoints of one damper, one per direction.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Clicks {
     pub compression: u32,

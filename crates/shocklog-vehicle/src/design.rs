@@ -7,7 +7,7 @@
 //! `{"vehicle": str, "axles": {"front": AXLE, "rear": AXLE}}`.
 
 use super::damper::{Clicks, DamperModel, Direction};
-use super::{Axle, AxleId, RollStiffnessSpec, Targets, Vehicle, Verdict};
+use super::{Axle, AxleId, PerAxle, RollStiffnessSpec, Targets, Vehicle, Verdict};
 use crate::units::{self, G};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -15,20 +15,9 @@ use std::f64::consts::PI;
 #[derive(Clone, Debug, Serialize)]
 pub struct Design {
     pub vehicle: String,
-    pub axles: AxlePair,
+    pub axles: PerAxle<AxleDesign>,
 }
 
-#[derive(Clone, Debug, Serialize)]
-pub struct AxlePair {
-    pub front: AxleDesign,
-    pub rear: AxleDesign,
-}
-
-impl AxlePair {
-    pub fn iter(&self) -> [(AxleId, &AxleDesign); 2] {
-        [(AxleId::Front, &self.front), (AxleId::Rear, &self.rear)]
-    }
-}
 
 #[derive(Clone, Debug, Serialize)]
 pub struct AxleDesign {
@@ -204,7 +193,7 @@ pub fn design(vehicle: &Vehicle) -> Design {
     let rear = AxleCalc::new(vehicle, AxleId::Rear, &split).design();
     Design {
         vehicle: vehicle.name.clone(),
-        axles: AxlePair { front, rear },
+        axles: PerAxle { front, rear },
     }
 }
 

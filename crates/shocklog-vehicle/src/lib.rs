@@ -6,12 +6,14 @@ pub mod channels;
 pub mod config;
 pub mod damper;
 pub mod design;
+pub mod file;
 pub mod units;
 
 use std::sync::Arc;
 
-pub use config::{load_file, parse_str, VehicleError};
+pub use config::{load_file, parse_str, read_file, VehicleFile};
 pub use damper::{Clicks, DamperModel, Direction};
+pub use file::VehicleError;
 
 /// The TOML of the default vehicle (the paper's car), built into the binary.
 pub const DEFAULT_VEHICLE_TOML: &str = include_str!("../../../vehicles/fs2019.toml");
@@ -22,7 +24,12 @@ pub const DEFAULT_VEHICLE_ORIGIN: &str = "built-in default vehicle (vehicles/fs2
 
 /// The paper's car, as shipped in `vehicles/fs2019.toml`.
 pub fn default_vehicle() -> Result<Vehicle, VehicleError> {
-    parse_str(
+    default_file().map(|file| file.vehicle)
+}
+
+/// [`default_vehicle`] with its text.
+pub fn default_file() -> Result<VehicleFile, VehicleError> {
+    let vehicle = parse_str(
         DEFAULT_VEHICLE_TOML,
         DEFAULT_VEHICLE_ORIGIN,
         &|name: &str| {
@@ -35,7 +42,12 @@ pub fn default_vehicle() -> Result<Vehicle, VehicleError> {
                 ))
             }
         },
-    )
+    )?;
+    Ok(VehicleFile {
+        vehicle,
+        text: DEFAULT_VEHICLE_TOML.to_owned(),
+        origin: DEFAULT_VEHICLE_ORIGIN.to_owned(),
+    })
 }
 
 /// A validated vehicle, SI units throughout.
@@ -52,7 +64,6 @@ pub struct Vehicle {
     /// Which logged signal is which pot and IMU channel; `None`: the vehicle file has
     /// no `[channels]` (design-only use).
     pub channels: Option<channels::ChannelMap>,
-    pub analysis: channels::AnalysisSettings,
 }
 
 impl Vehicle {
@@ -76,18 +87,32 @@ impl Vehicle {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+/// An axle of the car.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum AxleId {
+    /// The front axle.
     Front,
+    /// The rear axle.
     Rear,
 }
 
 impl AxleId {
+    /// Both axles, front first.
+    pub const BOTH: [AxleId; 2] = [AxleId::Front, AxleId::Rear];
+
+    /// `front` or `rear`.
     pub fn as_str(self) -> &'static str {
         match self {
             AxleId::Front => "front",
             AxleId::Rear => "rear",
         }
+    }
+}
+
+impl std::fmt::Display for AxleId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 
@@ -215,7 +240,7 @@ impl MotionRatio {
 }
 
 /// Per-axle pair of values, as the TOML writes them (`{ front = .., rear = .. }`).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PerAxle<T> {
     pub front: T,
@@ -223,10 +248,159 @@ pub struct PerAxle<T> {
 }
 
 impl<T: Copy> PerAxle<T> {
+    /// The value of axle `id`, copied.
     pub fn get(&self, id: AxleId) -> T {
+        self[id]
+    }
+}
+
+impl<T> PerAxle<T> {
+    /// A value per axle from `f`, front first.
+    pub fn from_fn(mut f: impl FnMut(AxleId) -> T) -> PerAxle<T> {
+        PerAxle {
+            front: f(AxleId::Front),
+            rear: f(AxleId::Rear),
+        }
+    }
+
+    /// Both axles with their values, front first.
+    pub fn iter(&self) -> std::array::IntoIter<(AxleId, &T), 2> {
+        [(AxleId::Front, &self.front), (AxleId::Rear, &self.rear)].into_iter()
+    }
+
+    /// Each axle's value through `f`.
+    pub fn map<U>(&self, mut f: impl FnMut(AxleId, &T) -> U) -> PerAxle<U> {
+        PerAxle {
+            front: f(AxleId::Front, &self.front),
+            rear: f(AxleId::Rear, &self.rear),
+        }
+    }
+}
+
+impl<T> std::ops::Index<AxleId> for PerAxle<T> {
+    type Output = T;
+
+    fn index(&self, id: AxleId) -> &T {
         match id {
-            AxleId::Front => self.front,
-            AxleId::Rear => self.rear,
+            AxleId::Front => &self.front,
+            AxleId::Rear => &self.rear,
+        }
+    }
+}
+
+impl<T> std::ops::IndexMut<AxleId> for PerAxle<T> {
+    fn index_mut(&mut self, id: AxleId) -> &mut T {
+        match id {
+            AxleId::Front => &mut self.front,
+            AxleId::Rear => &mut self.rear,
+        }
+    }
+}
+
+/// A corner of the car.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum CornerId {
+    /// Front left.
+    Fl,
+    /// Front right.
+    Fr,
+    /// Rear left.
+    Rl,
+    /// Rear right.
+    Rr,
+}
+
+impl CornerId {
+    /// The four corners in the order logs and reports list them.
+    pub const ALL: [CornerId; 4] = [CornerId::Fl, CornerId::Fr, CornerId::Rl, CornerId::Rr];
+
+    /// `FL`, `FR`, `RL`, `RR`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CornerId::Fl => "FL",
+            CornerId::Fr => "FR",
+            CornerId::Rl => "RL",
+            CornerId::Rr => "RR",
+        }
+    }
+
+    /// The axle the corner is on.
+    pub fn axle(self) -> AxleId {
+        match self {
+            CornerId::Fl | CornerId::Fr => AxleId::Front,
+            CornerId::Rl | CornerId::Rr => AxleId::Rear,
+        }
+    }
+
+    /// The left and right corners of an axle.
+    pub fn of_axle(axle: AxleId) -> [CornerId; 2] {
+        match axle {
+            AxleId::Front => [CornerId::Fl, CornerId::Fr],
+            AxleId::Rear => [CornerId::Rl, CornerId::Rr],
+        }
+    }
+}
+
+/// A value per corner; serialised as `{ "FL": .., "FR": .., "RL": .., "RR": .. }`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PerCorner<T> {
+    /// Front left.
+    #[serde(rename = "FL")]
+    pub fl: T,
+    /// Front right.
+    #[serde(rename = "FR")]
+    pub fr: T,
+    /// Rear left.
+    #[serde(rename = "RL")]
+    pub rl: T,
+    /// Rear right.
+    #[serde(rename = "RR")]
+    pub rr: T,
+}
+
+impl<T> PerCorner<T> {
+    /// A value per corner from `f`, in [`CornerId::ALL`] order.
+    pub fn from_fn(mut f: impl FnMut(CornerId) -> T) -> PerCorner<T> {
+        PerCorner {
+            fl: f(CornerId::Fl),
+            fr: f(CornerId::Fr),
+            rl: f(CornerId::Rl),
+            rr: f(CornerId::Rr),
+        }
+    }
+
+    /// The corners with their values, in [`CornerId::ALL`] order.
+    pub fn iter(&self) -> std::array::IntoIter<(CornerId, &T), 4> {
+        [
+            (CornerId::Fl, &self.fl),
+            (CornerId::Fr, &self.fr),
+            (CornerId::Rl, &self.rl),
+            (CornerId::Rr, &self.rr),
+        ]
+        .into_iter()
+    }
+}
+
+impl<T> std::ops::Index<CornerId> for PerCorner<T> {
+    type Output = T;
+
+    fn index(&self, id: CornerId) -> &T {
+        match id {
+            CornerId::Fl => &self.fl,
+            CornerId::Fr => &self.fr,
+            CornerId::Rl => &self.rl,
+            CornerId::Rr => &self.rr,
+        }
+    }
+}
+
+impl<T> std::ops::IndexMut<CornerId> for PerCorner<T> {
+    fn index_mut(&mut self, id: CornerId) -> &mut T {
+        match id {
+            CornerId::Fl => &mut self.fl,
+            CornerId::Fr => &mut self.fr,
+            CornerId::Rl => &mut self.rl,
+            CornerId::Rr => &mut self.rr,
         }
     }
 }

@@ -1,0 +1,226 @@
+//! The vehicle file: its TOML as written ([`raw`]), the checks that turn it into the SI
+//! [`Vehicle`] (`check`, `channels`) and the dyno CSV it may name (`dyno`). Errors name
+//! the file, the line and column, the key path and the value, and say what was expected.
+
+mod channels;
+mod check;
+mod dyno;
+mod raw;
+
+use crate::file::{deserialize, read_bounded, Checker, VehicleError};
+use crate::Vehicle;
+use raw::RawVehicle;
+use std::path::Path;
+
+/// A vehicle file as read: the checked car and the text it came from (other rooms read
+/// their own tables of it, such as `[analysis]`).
+#[derive(Clone, Debug)]
+pub struct VehicleFile {
+    /// The checked car.
+    pub vehicle: Vehicle,
+    /// The file's TOML.
+    pub text: String,
+    /// The file as named in messages.
+    pub origin: String,
+}
+
+/// Reads and checks a vehicle file; a dyno CSV it names is read relative to it.
+pub fn load_file(path: &Path) -> Result<Vehicle, VehicleError> {
+    read_file(path).map(|file| file.vehicle)
+}
+
+/// [`load_file`] keeping the text, read once.
+pub fn read_file(path: &Path) -> Result<VehicleFile, VehicleError> {
+    let text = read_bounded(path)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let origin = path.display().to_string();
+    let vehicle = parse_str(&text, &origin, &|name: &str| {
+        let csv_path = dir.join(name);
+        read_bounded(&csv_path).map_err(|error| match error {
+            VehicleError::Read { source, .. } => source,
+            other => std::io::Error::other(other.to_string()),
+        })
+    })?;
+    Ok(VehicleFile {
+        vehicle,
+        text,
+        origin,
+    })
+}
+
+/// Parses and checks vehicle TOML. `origin` names it in errors; `read_csv` fetches a
+/// dyno CSV that the TOML names.
+pub fn parse_str(
+    text: &str,
+    origin: &str,
+    read_csv: &dyn Fn(&str) -> std::io::Result<String>,
+) -> Result<Vehicle, VehicleError> {
+    let raw: RawVehicle = deserialize(text, origin)?;
+    Checker { origin }.vehicle(raw, read_csv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::dyno::parse_dyno_csv;
+    use super::*;
+
+    fn no_csv(_: &str) -> std::io::Result<String> {
+        Err(std::io::Error::new(std::io::ErrorKind::NotFound, "none"))
+    }
+
+    fn with_default_csv(name: &str) -> std::io::Result<String> {
+        if name == "fs2019-dyno.csv" {
+            Ok(super::super::DEFAULT_DYNO_CSV.to_owned())
+        } else {
+            no_csv(name)
+        }
+    }
+
+    fn parse(text: &str) -> Result<Vehicle, VehicleError> {
+        parse_str(text, "car.toml", &with_default_csv)
+    }
+
+    fn default_text() -> &'static str {
+        super::super::DEFAULT_VEHICLE_TOML
+    }
+
+    #[test]
+    fn unknown_keys_name_line_column_and_path() {
+        let text = default_text().replace("track_mm = 1250", "track_mm = 1250\ntrack_width = 3");
+        let message = parse(&text).unwrap_err().to_string();
+        let line = text
+            .lines()
+            .position(|l| l.starts_with("track_width"))
+            .unwrap()
+            + 1;
+        assert!(
+            message.starts_with(&format!("car.toml:{line}:1: unknown field `track_width`")),
+            "{message}"
+        );
+        assert!(message.contains("front"), "{message}");
+    }
+
+    #[test]
+    fn wrong_types_name_the_key() {
+        let text = default_text().replace("sprung_mass_kg = 144.8", "sprung_mass_kg = \"heavy\"");
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(message.contains("rear.sprung_mass_kg"), "{message}");
+        assert!(message.contains("car.toml:"), "{message}");
+    }
+
+    #[test]
+    fn missing_keys_are_named() {
+        let text = default_text().replace("roll_inertia_kg_m2 = 9.94       # derived\n", "");
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("missing field `roll_inertia_kg_m2`"),
+            "{message}"
+        );
+        assert!(message.contains("rear"), "{message}");
+    }
+
+    #[test]
+    fn syntax_errors_give_the_line() {
+        let message = parse("name = \"x\"\ncg_height_mm = = 3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(message.starts_with("car.toml:2:"), "{message}");
+    }
+
+    #[test]
+    fn non_positive_masses_and_motion_ratios_are_refused() {
+        let text = default_text().replace("sprung_mass_kg = 116.2", "sprung_mass_kg = -1");
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(message.contains("`front.sprung_mass_kg` = -1"), "{message}");
+
+        let text = default_text().replace("damper_motion_ratio = 1.09", "damper_motion_ratio = 0");
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("`rear.corner.damper_motion_ratio` = 0"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn a_click_missing_from_the_table_is_refused() {
+        let text = default_text().replace(
+            "clicks = { compression = 3, rebound = 4 }\n\n[front.heave_spring]",
+            "clicks = { compression = 3, rebound = 9 }\n\n[front.heave_spring]",
+        );
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("`front.corner.clicks.rebound` = 9"),
+            "{message}"
+        );
+        assert!(message.contains("1, 2, 3, 4, 5, 6, 7"), "{message}");
+    }
+
+    #[test]
+    fn bad_spring_units_are_refused() {
+        let text = default_text().replace("spring_rate = \"450 lb/in\"", "spring_rate = \"450\"");
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("front.heave_spring.spring_rate"),
+            "{message}"
+        );
+        assert!(message.contains("no unit"), "{message}");
+    }
+
+    #[test]
+    fn dyno_velocities_must_increase_and_have_two_points() {
+        let inline = |velocities: &str| {
+            default_text().replace(
+                "csv = \"fs2019-dyno.csv\"",
+                &format!(
+                    "velocities_mm_s = {velocities}\ncompression = {{ 3 = [1, 2], 5 = [1, 2] }}\nrebound = {{ 4 = [1, 2], 6 = [1, 2] }}"
+                ),
+            )
+        };
+        assert!(parse(&inline("[25, 50]")).is_ok());
+        let message = parse(&inline("[50, 25]")).unwrap_err().to_string();
+        assert!(message.contains("strictly increasing"), "{message}");
+        let message = parse(&inline("[25]")).unwrap_err().to_string();
+        assert!(message.contains("at least two"), "{message}");
+    }
+
+    #[test]
+    fn dyno_csv_errors_carry_the_line() {
+        let error = parse_dyno_csv("direction,setpoint,v25,v50\ncompression,1,680\n").unwrap_err();
+        assert_eq!(error.0, 2);
+        assert!(
+            error.1.contains("expected 4 fields, found 3"),
+            "{}",
+            error.1
+        );
+        let error =
+            parse_dyno_csv("direction,setpoint,v25,v50\ncompression,1,680,x\n").unwrap_err();
+        assert_eq!(error.0, 2);
+        assert!(error.1.contains("`x` is not a number"));
+        let error = parse_dyno_csv("# c\nsideways,1,2,3\n").unwrap_err();
+        assert_eq!(error.0, 2);
+        let error = parse_dyno_csv("direction,setpoint,v25,v50\nsideways,1,2,3\n").unwrap_err();
+        assert!(error.1.contains("sideways"));
+    }
+
+    #[test]
+    fn the_corner_spring_frequency_must_stay_below_the_ride_frequency() {
+        let text = default_text().replace(
+            "corner_spring_frequency_hz = { front = 3.5,",
+            "corner_spring_frequency_hz = { front = 5.5,",
+        );
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("targets.corner_spring_frequency_hz.front"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn a_missing_dyno_file_names_it() {
+        let message = parse_str(default_text(), "car.toml", &no_csv)
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("fs2019-dyno.csv"), "{message}");
+        assert!(message.contains("dampers.fs2019.csv"), "{message}");
+    }
+}
