@@ -5,16 +5,19 @@
 /// `raw -> physical`: linear `gain * raw + offset` or a polynomial `c0 + c1 raw + ...`.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Calibration {
-    Linear { gain: f64, offset: f64 },
+    /// `gain * raw + offset`.
+    Linear {
+        /// Physical units per raw unit.
+        gain: f64,
+        /// Physical value at raw zero.
+        offset: f64,
+    },
+    /// `c0 + c1 raw + c2 raw^2 + ...`, coefficients from `c0`.
     Polynomial(Vec<f64>),
 }
 
 impl Calibration {
-    pub const IDENTITY: Calibration = Calibration::Linear {
-        gain: 1.0,
-        offset: 0.0,
-    };
-
+    /// The physical value of a raw sample.
     #[inline]
     pub fn apply(&self, raw: f64) -> f64 {
         match self {
@@ -34,7 +37,12 @@ pub enum Zero {
     /// An explicit static value, in calibrated units.
     Static(f64),
     /// The mean over a quiet window, seconds from the start of the log.
-    Window { start_s: f64, end_s: f64 },
+    Window {
+        /// Window start, s from the start of the log.
+        start_s: f64,
+        /// Window end, s from the start of the log.
+        end_s: f64,
+    },
 }
 
 /// One mapped channel.
@@ -42,18 +50,26 @@ pub enum Zero {
 pub struct Channel {
     /// The signal's name in the log (`MESSAGE.SIGNAL`, `topic.field`, a CSV column).
     pub signal: String,
+    /// Raw to physical units.
     pub calibration: Calibration,
+    /// Where the channel's zero comes from.
     pub zero: Zero,
 }
 
 /// Damper pots, at the damper, in mm after calibration, compression increasing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PotChannels {
+    /// Front-left corner damper pot.
     pub fl: Channel,
+    /// Front-right corner damper pot.
     pub fr: Channel,
+    /// Rear-left corner damper pot.
     pub rl: Channel,
+    /// Rear-right corner damper pot.
     pub rr: Channel,
+    /// Front heave damper pot, if logged.
     pub heave_front: Option<Channel>,
+    /// Rear heave damper pot, if logged.
     pub heave_rear: Option<Channel>,
 }
 
@@ -62,14 +78,23 @@ pub struct PotChannels {
 /// speed km/h, brake pressure bar, throttle %.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChannelMap {
+    /// The damper pots.
     pub pots: PotChannels,
+    /// Lateral acceleration a_y, m/s^2, left positive.
     pub lateral_acceleration: Option<Channel>,
+    /// Longitudinal acceleration a_x, m/s^2, forward positive.
     pub longitudinal_acceleration: Option<Channel>,
+    /// Yaw rate, deg/s.
     pub yaw_rate: Option<Channel>,
+    /// Steering angle, deg.
     pub steering_angle: Option<Channel>,
+    /// Vehicle speed, km/h.
     pub speed: Option<Channel>,
+    /// Brake pressure, bar.
     pub brake_pressure: Option<Channel>,
+    /// Throttle position, %.
     pub throttle: Option<Channel>,
+    /// Lap beacon (mapped, not used yet).
     pub lap_beacon: Option<Channel>,
 }
 
@@ -92,6 +117,5 @@ mod tests {
             Calibration::Polynomial(vec![1.0, 2.0, 3.0]).apply(2.0),
             17.0
         );
-        assert_eq!(Calibration::IDENTITY.apply(4.5), 4.5);
     }
 }

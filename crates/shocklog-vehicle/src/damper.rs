@@ -12,11 +12,14 @@ use std::collections::BTreeMap;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Direction {
+    /// Bump: the damper shortening, positive velocity.
     Compression,
+    /// The damper extending, negative velocity.
     Rebound,
 }
 
 impl Direction {
+    /// Both directions, compression first.
     pub const BOTH: [Direction; 2] = [Direction::Compression, Direction::Rebound];
 
     /// The direction of a damper moving at `velocity_m_s` (compression positive).
@@ -28,7 +31,8 @@ impl Direction {
         }
     }
 
-    pub fn as_str(self) -> &'static str {
+    /// `compression` or `rebound`.
+    pub(crate) fn as_str(self) -> &'static str {
         match self {
             Direction::Compression => "compression",
             Direction::Rebound => "rebound",
@@ -46,11 +50,14 @@ impl std::fmt::Display for Direction {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Clicks {
+    /// Compression clicker setpoint.
     pub compression: u32,
+    /// Rebound clicker setpoint.
     pub rebound: u32,
 }
 
 impl Clicks {
+    /// The setpoint of a direction.
     pub fn get(&self, direction: Direction) -> u32 {
         match direction {
             Direction::Compression => self.compression,
@@ -72,6 +79,7 @@ pub struct ForceLookup {
 /// the force magnitude at each velocity.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DamperModel {
+    /// The damper's name in the vehicle file's `[dampers]`.
     pub name: String,
     velocities_m_s: Vec<f64>,
     forces_n: BTreeMap<(Direction, u32), Vec<f64>>,
@@ -166,6 +174,7 @@ impl DamperModel {
             .map(|(_, setpoint)| *setpoint)
     }
 
+    /// Whether the table has a row for this direction and setpoint.
     pub fn has_setpoint(&self, direction: Direction, setpoint: u32) -> bool {
         self.forces_n.contains_key(&(direction, setpoint))
     }

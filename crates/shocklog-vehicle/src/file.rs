@@ -11,35 +11,64 @@ const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 /// What is wrong with a vehicle file or a dyno CSV it names.
 #[derive(Debug, thiserror::Error)]
 pub enum VehicleError {
+    /// A file could not be read.
     #[error("cannot read `{path}`")]
     Read {
+        /// The file, as shown in messages.
         path: String,
+        /// Why it could not be read.
         #[source]
         source: std::io::Error,
     },
+    /// A file over the size limit.
     #[error("`{path}` is {size} bytes; vehicle and dyno files are limited to {limit} bytes")]
-    TooLarge { path: String, size: u64, limit: u64 },
+    TooLarge {
+        /// The file, as shown in messages.
+        path: String,
+        /// Its size, bytes.
+        size: u64,
+        /// The limit, bytes.
+        limit: u64,
+    },
+    /// TOML that does not parse or does not fit the schema (unknown, missing or mistyped
+    /// keys).
     #[error("{origin}:{line}:{column}: {message}{}", key_suffix(key))]
     Schema {
+        /// The file, as shown in messages.
         origin: String,
+        /// 1-based line.
         line: usize,
+        /// 1-based column, in characters.
         column: usize,
+        /// Key path, such as `front.corner.clicks`; empty when unknown.
         key: String,
+        /// The TOML parser's message.
         message: String,
     },
+    /// A value out of range or a reference that does not resolve.
     #[error("{origin}: `{key}` = {value}: {expected}")]
     Invalid {
+        /// The file, as shown in messages.
         origin: String,
+        /// Key path of the value.
         key: String,
+        /// The value, as written.
         value: String,
+        /// What was expected.
         expected: String,
     },
+    /// A dyno CSV that does not parse.
     #[error("{origin}: damper `{damper}`, dyno file `{csv}` line {line}: {message}")]
     DynoCsv {
+        /// The vehicle file, as shown in messages.
         origin: String,
+        /// The damper whose CSV it is.
         damper: String,
+        /// The CSV, as the vehicle file names it.
         csv: String,
+        /// 1-based line in the CSV.
         line: usize,
+        /// What is wrong.
         message: String,
     },
 }
@@ -53,7 +82,7 @@ fn key_suffix(key: &str) -> String {
 }
 
 /// Reads a hand-written text file, refusing one over 16 MiB.
-pub fn read_bounded(path: &Path) -> Result<String, VehicleError> {
+pub(crate) fn read_bounded(path: &Path) -> Result<String, VehicleError> {
     let shown = path.display().to_string();
     let metadata = std::fs::metadata(path).map_err(|source| VehicleError::Read {
         path: shown.clone(),
@@ -121,6 +150,7 @@ pub struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// A [`VehicleError::Invalid`] for `key` = `value`, saying what was `expected`.
     pub fn invalid(
         &self,
         key: &str,
@@ -134,6 +164,8 @@ impl Checker<'_> {
             expected: expected.to_owned(),
         }
     }
+
+    /// `value` if positive and finite, else an error naming `key`.
     pub fn positive(&self, key: &str, value: f64) -> Result<f64, VehicleError> {
         if value.is_finite() && value > 0.0 {
             Ok(value)
@@ -141,14 +173,18 @@ impl Checker<'_> {
             Err(self.invalid(key, value, "expected a positive, finite number"))
         }
     }
-    pub fn non_negative(&self, key: &str, value: f64) -> Result<f64, VehicleError> {
+
+    /// `value` if finite and >= 0, else an error naming `key`.
+    pub(crate) fn non_negative(&self, key: &str, value: f64) -> Result<f64, VehicleError> {
         if value.is_finite() && value >= 0.0 {
             Ok(value)
         } else {
             Err(self.invalid(key, value, "expected a finite number >= 0"))
         }
     }
-    pub fn finite(&self, key: &str, value: f64) -> Result<f64, VehicleError> {
+
+    /// `value` if finite, else an error naming `key`.
+    pub(crate) fn finite(&self, key: &str, value: f64) -> Result<f64, VehicleError> {
         if value.is_finite() {
             Ok(value)
         } else {

@@ -7,10 +7,10 @@ use std::f64::consts::PI;
 pub const G: f64 = 9.81;
 
 /// One pound-force per inch in newtons per metre (4.4482216152605 N / 0.0254 m).
-pub const LB_PER_IN_IN_N_PER_M: f64 = 4.448_221_615_260_5 / 0.0254;
+pub(crate) const LB_PER_IN_IN_N_PER_M: f64 = 4.448_221_615_260_5 / 0.0254;
 
 /// Millimetres to metres.
-pub fn mm(value_mm: f64) -> f64 {
+pub(crate) fn mm(value_mm: f64) -> f64 {
     value_mm / 1000.0
 }
 
@@ -20,12 +20,12 @@ pub fn nm_per_deg_to_nm_per_rad(value: f64) -> f64 {
 }
 
 /// Newtons per metre to newtons per millimetre.
-pub fn n_per_m_to_n_per_mm(value: f64) -> f64 {
+pub(crate) fn n_per_m_to_n_per_mm(value: f64) -> f64 {
     value / 1000.0
 }
 
 /// Newtons per metre to pounds per inch.
-pub fn n_per_m_to_lb_per_in(value: f64) -> f64 {
+pub(crate) fn n_per_m_to_lb_per_in(value: f64) -> f64 {
     value / LB_PER_IN_IN_N_PER_M
 }
 
@@ -33,7 +33,7 @@ pub fn n_per_m_to_lb_per_in(value: f64) -> f64 {
 /// `35000 N/m` or `35 kN/m`, into newtons per metre.
 ///
 /// Returns a message saying what was expected when the text is not of that form.
-pub fn parse_rate_n_per_m(text: &str) -> Result<f64, String> {
+pub(crate) fn parse_rate_n_per_m(text: &str) -> Result<f64, String> {
     let trimmed = text.trim();
     // The unit starts at the first letter that is not a float exponent (`3.5e4 N/m`).
     let bytes = trimmed.as_bytes();

@@ -1,6 +1,9 @@
-//! The vehicle file: its TOML as written ([`raw`]), the checks that turn it into the SI
+//! The vehicle file: its TOML as written (`raw`), the checks that turn it into the SI
 //! [`Vehicle`] (`check`, `channels`) and the dyno CSV it may name (`dyno`). Errors name
 //! the file, the line and column, the key path and the value, and say what was expected.
+//!
+//! Callers use the re-exports at the crate root:
+//! `shocklog_vehicle::{load_file, parse_str, read_file, VehicleFile}`.
 
 mod channels;
 mod check;
