@@ -35,12 +35,12 @@ fn run(scenario: ScenarioKind, clicks: Option<&str>) -> Run {
     }
     let ingest = sink.finish();
     assert_eq!(ingest.stats.unknown_id_frames, 0);
-    let session = analysis::SessionInfo {
+    let info = analysis::SessionInfo {
         name: "sim",
         ingest: &ingest.stats,
     };
     let settings = analysis::Settings::for_vehicle(&car);
-    let summary = analysis::analyse_table(ingest.table, &car, &settings, &session)
+    let summary = analysis::analyse_table(ingest.table, &car, &settings, &info)
         .unwrap()
         .summary;
     Run {
@@ -185,7 +185,7 @@ fn autocross_conditions_and_ratios_match_the_truth() {
         assert!(present.contains(&condition), "{condition:?} found");
     }
     // Steady cornering gives the suspension roll gradient.
-    let measured = run.summary.roll_gradient["front"].unwrap().deg_per_g;
+    let measured = run.summary.roll_gradient.front.unwrap().deg_per_g;
     let truth = run
         .truth
         .roll_gradient_deg_per_g
