@@ -300,7 +300,7 @@ mod tests {
         let mut forces = BTreeMap::new();
         forces.insert((Direction::Compression, 1), vec![75.0, 150.0]);
         forces.insert((Direction::Rebound, 1), vec![75.0, 150.0]);
-        DamperModel::from_forces("linear".into(), velocities, forces)
+        DamperModel::from_forces("linear".into(), velocities, forces).unwrap()
     }
 
     #[test]

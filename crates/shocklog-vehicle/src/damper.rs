@@ -89,6 +89,50 @@ pub struct DamperModel {
     rows: Vec<Vec<f64>>,
 }
 
+/// Why [`DamperModel::from_forces`] refused a dyno table.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DamperModelError {
+    /// No tabulated piston velocities.
+    #[error("no tabulated piston velocities")]
+    NoVelocities,
+    /// A piston velocity that is not positive, finite and above the one before.
+    #[error(
+        "piston velocity [{index}] = {value} m/s: expected positive, finite and strictly increasing"
+    )]
+    Velocity {
+        /// Index of the velocity in the table.
+        index: usize,
+        /// The velocity, m/s.
+        value: f64,
+    },
+    /// A setpoint's row without one force per tabulated velocity.
+    #[error("{direction} setpoint {setpoint}: {found} forces for {expected} velocities")]
+    RowLength {
+        /// The row's direction.
+        direction: Direction,
+        /// The row's clicker setpoint.
+        setpoint: u32,
+        /// Number of tabulated velocities.
+        expected: usize,
+        /// Number of forces in the row.
+        found: usize,
+    },
+    /// A force that is not a finite magnitude (>= 0).
+    #[error(
+        "{direction} setpoint {setpoint}, force [{index}] = {value} N: expected finite and >= 0"
+    )]
+    Force {
+        /// The row's direction.
+        direction: Direction,
+        /// The row's clicker setpoint.
+        setpoint: u32,
+        /// Index of the force in the row.
+        index: usize,
+        /// The force, N.
+        value: f64,
+    },
+}
+
 /// Setpoints below this get a direct lookup; larger ones use the map.
 const DIRECT_SETPOINTS: u32 = 256;
 
@@ -100,14 +144,19 @@ fn direction_index(direction: Direction) -> usize {
 }
 
 impl DamperModel {
-    /// Builds a model from force magnitudes. The caller has validated that velocities
-    /// are positive and strictly increasing and that every row has one force per
-    /// velocity (see `vehicle::config`).
+    /// Builds a model named `name` from force magnitudes (N), one row per direction and
+    /// clicker setpoint with one force per tabulated piston velocity (m/s).
+    ///
+    /// # Errors
+    /// Unless there is at least one velocity, the velocities are positive, finite and
+    /// strictly increasing, every row has one force per velocity and every force is
+    /// finite and >= 0.
     pub fn from_forces(
         name: String,
         velocities_m_s: Vec<f64>,
         forces_n: BTreeMap<(Direction, u32), Vec<f64>>,
-    ) -> DamperModel {
+    ) -> Result<DamperModel, DamperModelError> {
+        check_table(&velocities_m_s, &forces_n)?;
         let mut slots: [Vec<Option<u32>>; 2] = [Vec::new(), Vec::new()];
         let mut rows = Vec::new();
         for (&(direction, setpoint), forces) in &forces_n {
@@ -120,13 +169,13 @@ impl DamperModel {
                 rows.push(forces.clone());
             }
         }
-        DamperModel {
+        Ok(DamperModel {
             name,
             velocities_m_s,
             forces_n,
             slots,
             rows,
-        }
+        })
     }
 
     #[inline]
@@ -209,6 +258,46 @@ impl DamperModel {
     }
 }
 
+/// The preconditions of [`DamperModel::from_forces`], which every lookup relies on.
+fn check_table(
+    velocities_m_s: &[f64],
+    forces_n: &BTreeMap<(Direction, u32), Vec<f64>>,
+) -> Result<(), DamperModelError> {
+    if velocities_m_s.is_empty() {
+        return Err(DamperModelError::NoVelocities);
+    }
+    let mut previous = 0.0;
+    for (index, &value) in velocities_m_s.iter().enumerate() {
+        if !(value.is_finite() && value > previous) {
+            return Err(DamperModelError::Velocity { index, value });
+        }
+        previous = value;
+    }
+    for (&(direction, setpoint), row) in forces_n {
+        if row.len() != velocities_m_s.len() {
+            return Err(DamperModelError::RowLength {
+                direction,
+                setpoint,
+                expected: velocities_m_s.len(),
+                found: row.len(),
+            });
+        }
+        if let Some((index, &value)) = row
+            .iter()
+            .enumerate()
+            .find(|(_, f)| !(f.is_finite() && **f >= 0.0))
+        {
+            return Err(DamperModelError::Force {
+                direction,
+                setpoint,
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Piecewise-linear interpolation of `forces` over `velocities` with an implied point at
 /// the origin; beyond the last point the last segment is extended.
 fn interpolate_through_origin(velocities: &[f64], forces: &[f64], speed: f64) -> ForceLookup {
@@ -256,7 +345,7 @@ mod tests {
                 .map(|(v, c)| v * c)
                 .collect(),
         );
-        DamperModel::from_forces("test".into(), velocities, forces)
+        DamperModel::from_forces("test".into(), velocities, forces).unwrap()
     }
 
     #[test]
@@ -303,6 +392,53 @@ mod tests {
         let f = m.force(Direction::Compression, 3, 0.2).unwrap();
         assert!(f.outside_table);
         assert!((f.force_n - (126.0 + 1560.0 * 0.1)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn bad_tables_are_refused_not_a_later_panic() {
+        use DamperModelError::*;
+        let build = |velocities: Vec<f64>, row: Vec<f64>| {
+            let mut forces = BTreeMap::new();
+            forces.insert((Direction::Rebound, 2), row);
+            DamperModel::from_forces("bad".into(), velocities, forces)
+        };
+        assert_eq!(build(vec![], vec![]), Err(NoVelocities));
+        assert_eq!(
+            build(vec![0.0, 0.05], vec![1.0, 2.0]),
+            Err(Velocity {
+                index: 0,
+                value: 0.0
+            })
+        );
+        assert_eq!(
+            build(vec![0.05, 0.025], vec![1.0, 2.0]),
+            Err(Velocity {
+                index: 1,
+                value: 0.025
+            })
+        );
+        assert!(matches!(
+            build(vec![0.025, f64::NAN], vec![1.0, 2.0]),
+            Err(Velocity { index: 1, .. })
+        ));
+        assert_eq!(
+            build(vec![0.025, 0.05], vec![1.0]),
+            Err(RowLength {
+                direction: Direction::Rebound,
+                setpoint: 2,
+                expected: 2,
+                found: 1
+            })
+        );
+        assert!(matches!(
+            build(vec![0.025, 0.05], vec![1.0, f64::NAN]),
+            Err(Force { index: 1, .. })
+        ));
+        assert!(matches!(
+            build(vec![0.025, 0.05], vec![-1.0, 2.0]),
+            Err(Force { index: 0, .. })
+        ));
+        assert!(build(vec![0.025], vec![1.0]).is_ok());
     }
 
     #[test]

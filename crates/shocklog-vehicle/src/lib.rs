@@ -25,11 +25,11 @@ mod vehicle;
 
 pub use axles::{AxleId, CornerId, PerAxle, PerCorner};
 pub use config::{load_file, parse_str, read_file, VehicleFile};
-pub use damper::{Clicks, DamperModel, Direction};
+pub use damper::{Clicks, DamperModel, DamperModelError, Direction};
 pub use defaults::{
     default_file, default_vehicle, DEFAULT_DYNO_CSV, DEFAULT_VEHICLE_ORIGIN, DEFAULT_VEHICLE_TOML,
 };
 pub use file::VehicleError;
-pub use motion_ratio::MotionRatio;
+pub use motion_ratio::{MotionRatio, MotionRatioError};
 pub use targets::{Targets, Verdict};
 pub use vehicle::{Axle, Corner, HeaveDamper, HeaveSpring, RollStiffnessSpec, Vehicle};

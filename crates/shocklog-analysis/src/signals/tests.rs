@@ -47,7 +47,7 @@ fn a_flat_pot_and_a_nan_run_with_a_motion_ratio_table_are_left_out_not_a_panic()
     // with a NaN run. A NaN travel used to index the table before its first point.
     let mut car = shocklog_vehicle::default_vehicle().unwrap();
     car.front.corner.damper_motion_ratio =
-        MotionRatio::table(vec![-0.025, 0.0, 0.025], vec![1.12, 1.10, 1.07]);
+        MotionRatio::table(vec![-0.025, 0.0, 0.025], vec![1.12, 1.10, 1.07]).unwrap();
     let pot = |k: usize, i: i64, rate: f64| match k {
         0 => 25.0,
         1 if (1000..1200).contains(&i) => f64::NAN,

@@ -56,14 +56,16 @@ impl Checker<'_> {
                 for (i, &ratio) in table.ratio.iter().enumerate() {
                     self.positive(&format!("{key}.ratio[{i}]"), ratio)?;
                 }
-                Ok(MotionRatio::table(
+                // The checks above are the table's own, with the key in the message.
+                MotionRatio::table(
                     table
                         .wheel_travel_mm
                         .iter()
                         .map(|&t| units::mm(t))
                         .collect(),
                     table.ratio,
-                ))
+                )
+                .map_err(|error| self.invalid(key, "(table)", &error.to_string()))
             }
         }
     }
@@ -456,10 +458,8 @@ impl Checker<'_> {
                 ));
             }
         }
-        Ok(DamperModel::from_forces(
-            name.to_owned(),
-            velocities_m_s,
-            forces,
-        ))
+        // The checks above are the model's own, with the key in the message.
+        DamperModel::from_forces(name.to_owned(), velocities_m_s, forces)
+            .map_err(|error| self.invalid(&key, "(dyno table)", &error.to_string()))
     }
 }
