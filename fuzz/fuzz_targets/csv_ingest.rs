@@ -1,20 +1,25 @@
-//! CSV: the whole input through `read_csv`, detected and with the flags a user could
-//! give (`;` with decimal commas, a named time column). Errors are fine (no header, no
+//! CSV: the whole input through `read_from` as CSV, detected and with the flags a user
+//! could give (`;` with decimal commas, a named time column). Errors are fine (no header, no
 //! time column); panics and counts that do not add up are findings.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use shocklog_ingest::csv::{read_csv, CsvOptions};
+use shocklog_ingest::csv::CsvOptions;
+use shocklog_ingest::{read_from, LogFormat, ReadOptions};
 
 fuzz_target!(|data: &[u8]| {
-    for options in [
+    for csv in [
         CsvOptions::default(),
         CsvOptions {
             delimiter: Some(b';'),
             time_column: Some("time".into()),
         },
     ] {
-        let Ok(ingest) = read_csv(data, &options, &mut |_| {}) else {
+        let options = ReadOptions {
+            csv,
+            ..ReadOptions::default()
+        };
+        let Ok(ingest) = read_from(data, LogFormat::Csv, &options, None) else {
             continue;
         };
         let stats = &ingest.stats;

@@ -1,10 +1,10 @@
-//! The whole input as a log, through `ingest_lines` for each text format, decoded with a
+//! The whole input as a log, through `read_from` for each text format, decoded with a
 //! small fixed DBC (Intel, Motorola, signed, float, multiplexed, extended ID, CAN FD).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use shocklog_ingest::dbc::Dbc;
-use shocklog_ingest::{ingest_lines, LogFormat};
+use shocklog_ingest::{read_from, LogFormat, ReadOptions};
 use std::sync::OnceLock;
 
 const DBC: &str = r#"VERSION ""
@@ -43,13 +43,17 @@ fn dbc() -> &'static Dbc {
 }
 
 fuzz_target!(|data: &[u8]| {
+    let options = ReadOptions {
+        dbc: Some(dbc()),
+        ..ReadOptions::default()
+    };
     for format in [
         LogFormat::CandumpLog,
         LogFormat::CandumpStdout,
         LogFormat::Asc,
     ] {
-        let ingest = ingest_lines(data, format, Some(dbc()), &mut |_| {})
-            .expect("reading from a slice cannot fail");
+        let ingest =
+            read_from(data, format, &options, None).expect("reading from a slice cannot fail");
         assert!(ingest.stats.frames <= ingest.stats.lines);
     }
 });

@@ -5,7 +5,8 @@
 
 use libfuzzer_sys::fuzz_target;
 use shocklog_ingest::dbc::Dbc;
-use shocklog_ingest::mcap::{catalog, read_mcap};
+use shocklog_ingest::mcap::catalog;
+use shocklog_ingest::{read_from, LogFormat, ReadOptions};
 use std::io::Cursor;
 use std::sync::OnceLock;
 
@@ -23,7 +24,12 @@ fuzz_target!(|data: &[u8]| {
     }
     file.extend_from_slice(data);
     let size = file.len() as u64;
-    let ingest = read_mcap(Cursor::new(&file), size, Some(dbc()), &mut |_| {})
+    let options = ReadOptions {
+        dbc: Some(dbc()),
+        size_bytes: Some(size),
+        ..ReadOptions::default()
+    };
+    let ingest = read_from(&file[..], LogFormat::Mcap, &options, None)
         .expect("reading from memory cannot fail");
     let mcap = ingest.stats.mcap.expect("MCAP stats");
     assert!(ingest.stats.frames <= mcap.messages);

@@ -198,12 +198,16 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     let mut failure = None;
     let total = std::fs::metadata(log).map(|m| m.len()).unwrap_or(0);
     let bar = super::progress::bytes(total, &format!("exporting {}", log.display()));
-    let stats =
-        shocklog_ingest::read_frames(log, &mut |bytes| bar.set_position(bytes), &mut |frame| {
-            if failure.is_none() {
-                failure = writer.frame(frame).err();
-            }
-        });
+    let progress = |bytes| bar.set_position(bytes);
+    let options = shocklog_ingest::ReadOptions {
+        progress: Some(&progress),
+        ..shocklog_ingest::ReadOptions::default()
+    };
+    let stats = shocklog_ingest::read_frames(log, &options, &mut |frame| {
+        if failure.is_none() {
+            failure = writer.frame(frame).err();
+        }
+    });
     bar.finish_and_clear();
     let stats = stats?;
     if let Some(error) = failure {

@@ -4,7 +4,9 @@
 use super::Outcome;
 use anyhow::Context as _;
 use shocklog_ingest::mcap::{self as mcap_in, McapStats};
-use shocklog_ingest::{self as ingest, csv::CsvOptions, dbc::Dbc, Ingest, IngestStats, LogFormat};
+use shocklog_ingest::{
+    self as ingest, csv::CsvOptions, dbc::Dbc, Ingest, IngestStats, LogFormat, ReadOptions,
+};
 use shocklog_vehicle::Vehicle;
 use std::path::{Path, PathBuf};
 
@@ -182,9 +184,14 @@ pub fn mcap_metadata(catalog: &McapStats, record: &str, key: &str) -> Option<Str
 pub fn read(log: &Path, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<Ingest> {
     let total = std::fs::metadata(log).map(|m| m.len()).unwrap_or(0);
     let bar = super::progress::bytes(total, &format!("reading {}", log.display()));
-    let result = ingest::read_log(log, dbc, &csv.options(), &mut |bytes| {
-        bar.set_position(bytes)
-    });
+    let progress = |bytes| bar.set_position(bytes);
+    let options = ReadOptions {
+        dbc,
+        csv: csv.options(),
+        progress: Some(&progress),
+        ..ReadOptions::default()
+    };
+    let result = ingest::read(log, &options);
     bar.finish_and_clear();
     Ok(result?)
 }

@@ -37,7 +37,8 @@ pub fn run(args: &ReplayArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let mut first_ns: Option<i64> = None;
     let mut sent = 0u64;
     let mut failure: Option<std::io::Error> = None;
-    let stats = shocklog_ingest::read_frames(&args.log, &mut |_| {}, &mut |frame| {
+    let options = shocklog_ingest::ReadOptions::default();
+    let stats = shocklog_ingest::read_frames(&args.log, &options, &mut |frame| {
         if failure.is_some() {
             return;
         }

@@ -101,12 +101,11 @@ fn capture(
 fn read_back(bytes: &[u8]) -> (Vec<Frame>, shocklog_ingest::mcap::McapStats) {
     let mut got = Vec::new();
     let mut tap = |f: &Frame| got.push(*f);
-    let sink = shocklog_ingest::FrameSink::new(None).with_tap(&mut tap);
-    let ingest = shocklog_ingest::mcap::read_mcap_into(
-        Cursor::new(bytes),
-        bytes.len() as u64,
-        sink,
-        &mut |_| {},
+    let ingest = shocklog_ingest::read_from(
+        bytes,
+        shocklog_ingest::LogFormat::Mcap,
+        &shocklog_ingest::ReadOptions::default(),
+        Some(&mut tap),
     )
     .unwrap();
     (got, ingest.stats.mcap.unwrap())
@@ -134,11 +133,11 @@ fn chunks_never_span_more_than_a_second_and_everything_reads_back() {
     assert!(!stats.is_damaged());
     assert_eq!(back, sent);
     // The candump file holds the same frames.
-    let ingest = shocklog_ingest::ingest_lines(
+    let ingest = shocklog_ingest::read_from(
         &candump[..],
         shocklog_ingest::LogFormat::CandumpLog,
+        &shocklog_ingest::ReadOptions::default(),
         None,
-        &mut |_| {},
     )
     .unwrap();
     assert_eq!(ingest.stats.frames, 5000);

@@ -12,8 +12,8 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::Frame;
 use shocklog_ingest::lines::{Line, LineReader};
-use shocklog_ingest::mcap::{read_mcap, writer};
-use shocklog_ingest::{ingest_lines, ingest_lines_sized, synthetic, FrameSink, LogFormat};
+use shocklog_ingest::mcap::writer;
+use shocklog_ingest::{read_from, synthetic, LogFormat, ReadOptions};
 use std::hint::black_box;
 
 fn frames() -> u64 {
@@ -47,23 +47,27 @@ fn ingest(c: &mut Criterion) {
     group.bench_function("parse_frames", |b| {
         b.iter(|| {
             black_box(
-                ingest_lines(&log[..], LogFormat::CandumpLog, None, &mut |_| {})
-                    .map(|i| i.stats.frames),
+                read_from(
+                    &log[..],
+                    LogFormat::CandumpLog,
+                    &ReadOptions::default(),
+                    None,
+                )
+                .map(|i| i.stats.frames),
             )
         })
     });
+    // Sized like `read` does from the file length.
+    let decode = ReadOptions {
+        dbc: Some(&dbc),
+        size_bytes: Some(log.len() as u64),
+        ..ReadOptions::default()
+    };
     group.bench_function("parse_and_decode", |b| {
         b.iter(|| {
             black_box(
-                // Sized like `read_can_log` does from the file length.
-                ingest_lines_sized(
-                    &log[..],
-                    LogFormat::CandumpLog,
-                    Some(&dbc),
-                    &mut |_| {},
-                    Some(log.len() as u64),
-                )
-                .map(|i| i.table.sample_count()),
+                read_from(&log[..], LogFormat::CandumpLog, &decode, None)
+                    .map(|i| i.table.sample_count()),
             )
         })
     });
@@ -81,10 +85,11 @@ fn bench_mcap(frames: u64) -> Vec<u8> {
     )
     .expect("in-memory MCAP");
     let mut tap = |frame: &Frame| out.frame(frame).expect("in-memory MCAP");
-    shocklog_ingest::ingest_lines_with(
+    read_from(
         &log[..],
         LogFormat::CandumpLog,
-        FrameSink::new(None).with_tap(&mut tap),
+        &ReadOptions::default(),
+        Some(&mut tap),
     )
     .expect("in-memory log");
     out.finish().expect("in-memory MCAP").into_inner()
@@ -107,14 +112,16 @@ fn mcap(c: &mut Criterion) {
             black_box(payload_bytes)
         })
     });
+    // `read_from` holds an MCAP stream in one buffer first (the size hint reserves it
+    // at once): a copy, small beside decompressing and parsing it.
     let read = |dbc: Option<&Dbc>| {
-        read_mcap(
-            std::io::Cursor::new(&bytes[..]),
-            bytes.len() as u64,
+        let options = ReadOptions {
             dbc,
-            &mut |_| {},
-        )
-        .map(|i| (i.stats.frames, i.table.sample_count()))
+            size_bytes: Some(bytes.len() as u64),
+            ..ReadOptions::default()
+        };
+        read_from(&bytes[..], LogFormat::Mcap, &options, None)
+            .map(|i| (i.stats.frames, i.table.sample_count()))
     };
     group.bench_function("shocklog_frames", |b| b.iter(|| black_box(read(None))));
     group.bench_function("shocklog_frames_and_decode", |b| {

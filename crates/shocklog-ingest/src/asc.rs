@@ -6,16 +6,22 @@
 //!
 //! Times are the log's own: seconds since the start of measurement.
 
-use super::candump::Record;
-use super::frame::{hex_value, parse_decimal_u64, parse_seconds_ns, Frame, FrameKind};
+use crate::candump::Record;
+use crate::frame::{
+    hex_value, parse_decimal_u64, parse_hex_u32, parse_seconds_ns, Frame, FrameKind,
+};
+use crate::sink::FrameSink;
+use crate::text::LineParser;
 
+/// A Vector ASC parser: one line at a time, keeping the header state (number base,
+/// absolute or relative times) from line to line.
 #[derive(Debug, Clone, Default)]
 pub struct AscParser {
     decimal: bool,
     relative: bool,
     last_ns: i64,
     /// The `date` header, as written.
-    pub date: Option<String>,
+    date: Option<String>,
 }
 
 fn tokens(line: &[u8]) -> impl Iterator<Item = &[u8]> {
@@ -89,7 +95,7 @@ impl AscParser {
         if self.decimal {
             parse_decimal_u64(text).and_then(|n| u32::try_from(n).ok())
         } else {
-            super::frame::parse_hex_u32(text)
+            parse_hex_u32(text)
         }
     }
 
@@ -212,6 +218,19 @@ impl AscParser {
         }
         frame.len = len as u8;
         Record::Frame(*frame)
+    }
+}
+
+impl LineParser for AscParser {
+    #[inline]
+    fn parse(&mut self, text: &[u8], _sink: &mut FrameSink<'_>) -> Option<Record> {
+        Some(self.parse_line(text))
+    }
+
+    fn finish(self, sink: &mut FrameSink<'_>) {
+        if let Some(date) = self.date {
+            sink.stats.notes.push(format!("ASC date header: {date}"));
+        }
     }
 }
 

@@ -3,14 +3,17 @@
 //! (`  can0  123   [4]  DE AD BE EF`, optionally behind a `-ta`/`-td`/`-tz`/`-tA`
 //! timestamp). Parsers take one line of bytes and do no I/O.
 
-use super::frame::{
-    days_from_civil, hex_value, parse_decimal_u64, parse_hex_u32, parse_seconds_ns, Frame,
-    FrameKind, ERROR_FLAG,
+use crate::frame::{
+    days_from_civil, decode_hex_pairs, hex_value, parse_decimal_u64, parse_hex_u32,
+    parse_seconds_ns, Frame, FrameKind, ERROR_FLAG,
 };
+use crate::sink::FrameSink;
+use crate::text::LineParser;
 
-/// What one line holds.
+/// What one line of a text log holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Record {
+    /// A CAN frame.
     Frame(Frame),
     /// A blank or comment line.
     Comment,
@@ -90,7 +93,7 @@ pub fn parse_log_line(line: &[u8]) -> Record {
 
 /// Parses candump's compact frame text: `123#DEADBEEF`, `12345678#R`, `123#R5`,
 /// `123#1122334455667788_E`, `123##1AABB` (CAN FD with flags digit).
-pub fn parse_frame(text: &[u8], timestamp_ns: i64) -> Result<Frame, &'static str> {
+fn parse_frame(text: &[u8], timestamp_ns: i64) -> Result<Frame, &'static str> {
     let hash = memchr::memchr(b'#', text).ok_or("expected `ID#DATA`")?;
     let id_digits = &text[..hash];
     let raw_id = parse_hex_u32(id_digits).ok_or("the CAN ID is not hexadecimal")?;
@@ -144,7 +147,7 @@ pub fn parse_frame(text: &[u8], timestamp_ns: i64) -> Result<Frame, &'static str
                 "more than 8 data bytes in a classic CAN frame"
             });
         }
-        if !super::frame::decode_hex_pairs(body, &mut frame.data[..len]) {
+        if !decode_hex_pairs(body, &mut frame.data[..len]) {
             return Err("data is not hexadecimal");
         }
         frame.len = len as u8;
@@ -204,7 +207,14 @@ pub enum StampKind {
 /// One line of candump's default stdout format, with the raw timestamp it carries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StdoutRecord {
-    Frame { frame: Frame, stamp: StampKind },
+    /// A frame, its timestamp as written (`-td` deltas are summed by the reader).
+    Frame {
+        /// The frame, with the timestamp as written (ns; 0 when the line has none).
+        frame: Frame,
+        /// What kind of timestamp the line had.
+        stamp: StampKind,
+    },
+    /// Anything else: a comment, a drop count, a malformed line.
     Other(Record),
 }
 
@@ -325,6 +335,118 @@ fn parse_date_time_ns(text: &[u8]) -> Option<i64> {
     let whole =
         (days * 86_400 + hours as i64 * 3600 + minutes as i64 * 60).checked_mul(1_000_000_000)?;
     whole.checked_add(seconds_ns)
+}
+
+/// `candump -l` logs, line by line.
+pub(crate) struct LogLines;
+
+impl LineParser for LogLines {
+    #[inline]
+    fn parse(&mut self, text: &[u8], _sink: &mut FrameSink<'_>) -> Option<Record> {
+        Some(parse_log_line(text))
+    }
+}
+
+/// candump's stdout format, line by line, with its timestamps told apart.
+#[derive(Default)]
+pub(crate) struct StdoutLines {
+    clock: StdoutClock,
+}
+
+impl LineParser for StdoutLines {
+    fn parse(&mut self, text: &[u8], sink: &mut FrameSink<'_>) -> Option<Record> {
+        match parse_stdout_line(text) {
+            StdoutRecord::Frame { frame, stamp } => {
+                for frame in self.clock.push(frame, stamp) {
+                    sink.frame(&frame);
+                }
+                None
+            }
+            StdoutRecord::Other(record) => Some(record),
+        }
+    }
+
+    fn finish(mut self, sink: &mut FrameSink<'_>) {
+        for frame in self.clock.finish() {
+            sink.frame(&frame);
+        }
+        if let Some(mode) = self.clock.mode_note() {
+            sink.stats.notes.push(mode);
+        }
+    }
+}
+
+/// candump stdout timestamps `(000.000123)` are either `-tz` (since start) or `-td`
+/// (since the previous frame); they look alike. The first frames are held back until
+/// the reading is clear: any decrease among them means deltas.
+#[derive(Default)]
+struct StdoutClock {
+    pending: Vec<Frame>,
+    decided: Option<bool>,
+    elapsed_ns: i64,
+}
+
+/// Frames held back at most before the timestamps are read as absolute.
+const CLOCK_LOOKAHEAD: usize = 32;
+
+impl StdoutClock {
+    fn push(&mut self, frame: Frame, stamp: StampKind) -> Vec<Frame> {
+        if stamp != StampKind::Absolute {
+            // No stamp or a date and time: nothing to decide.
+            return vec![frame];
+        }
+        match self.decided {
+            Some(delta) => vec![self.apply(frame, delta)],
+            None => {
+                self.pending.push(frame);
+                let decreasing = self
+                    .pending
+                    .windows(2)
+                    .any(|w| w[1].timestamp_ns <= w[0].timestamp_ns);
+                if decreasing || self.pending.len() >= CLOCK_LOOKAHEAD {
+                    self.decided = Some(decreasing);
+                    self.flush()
+                } else {
+                    Vec::new()
+                }
+            }
+        }
+    }
+
+    fn apply(&mut self, mut frame: Frame, delta: bool) -> Frame {
+        if delta {
+            self.elapsed_ns = self.elapsed_ns.saturating_add(frame.timestamp_ns);
+            frame.timestamp_ns = self.elapsed_ns;
+        }
+        frame
+    }
+
+    fn flush(&mut self) -> Vec<Frame> {
+        let delta = self.decided.unwrap_or(false);
+        let pending = std::mem::take(&mut self.pending);
+        pending.into_iter().map(|f| self.apply(f, delta)).collect()
+    }
+
+    fn finish(&mut self) -> Vec<Frame> {
+        if self.decided.is_none() && !self.pending.is_empty() {
+            let decreasing = self
+                .pending
+                .windows(2)
+                .any(|w| w[1].timestamp_ns <= w[0].timestamp_ns);
+            self.decided = Some(decreasing);
+        }
+        self.flush()
+    }
+
+    fn mode_note(&self) -> Option<String> {
+        match self.decided {
+            Some(true) => Some("timestamps read as -td deltas (they decrease) and summed".into()),
+            Some(false) => {
+                Some("timestamps read as absolute (-ta epoch or -tz since start)".into())
+            }
+            None => None,
+        }
+    }
 }
 
 #[cfg(test)]

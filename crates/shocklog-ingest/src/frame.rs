@@ -4,6 +4,7 @@
 /// What kind of frame a log line holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FrameKind {
+    /// A data frame: its payload is decoded.
     Data,
     /// Remote transmission request: no data; `len` is the requested length.
     Remote,
@@ -18,8 +19,11 @@ pub struct Frame {
     pub timestamp_ns: i64,
     /// The identifier without flag bits.
     pub id: u32,
+    /// A 29-bit (extended) identifier rather than 11-bit.
     pub extended: bool,
+    /// Data, remote request or error frame.
     pub kind: FrameKind,
+    /// A CAN FD frame (up to 64 data bytes).
     pub fd: bool,
     /// CAN FD flags (BRS = 1, ESI = 2) as candump writes them after `##`.
     pub fd_flags: u8,
@@ -27,10 +31,12 @@ pub struct Frame {
     pub len8_dlc: u8,
     /// Number of data bytes (0..=64).
     pub len: u8,
+    /// The data bytes; those past `len` are zero.
     pub data: [u8; 64],
 }
 
 impl Frame {
+    /// A classic data frame with no data bytes, at `timestamp_ns`.
     pub fn new(timestamp_ns: i64, id: u32, extended: bool) -> Frame {
         Frame {
             timestamp_ns,
@@ -57,11 +63,12 @@ impl Frame {
 }
 
 /// Bit 31 marks an extended identifier in keys (the DBC convention).
-pub const EXTENDED_FLAG: u32 = 0x8000_0000;
+const EXTENDED_FLAG: u32 = 0x8000_0000;
 /// SocketCAN's error-frame flag in a 32-bit CAN ID.
-pub const ERROR_FLAG: u32 = 0x2000_0000;
+pub(crate) const ERROR_FLAG: u32 = 0x2000_0000;
 
-pub fn frame_key(id: u32, extended: bool) -> u32 {
+/// The key of an identifier: `id` with [`EXTENDED_FLAG`] for extended IDs.
+pub(crate) fn frame_key(id: u32, extended: bool) -> u32 {
     if extended {
         id | EXTENDED_FLAG
     } else {
@@ -139,7 +146,7 @@ const HEX: [u8; 256] = {
 
 /// Value of an ASCII hex digit.
 #[inline]
-pub fn hex_value(byte: u8) -> Option<u8> {
+pub(crate) fn hex_value(byte: u8) -> Option<u8> {
     let value = HEX[usize::from(byte)];
     (value != 0xFF).then_some(value)
 }
@@ -147,7 +154,7 @@ pub fn hex_value(byte: u8) -> Option<u8> {
 /// Decodes pairs of hex digits into `out` (`digits.len()` even, `out` long enough);
 /// false when a byte is not a hex digit.
 #[inline]
-pub fn decode_hex_pairs(digits: &[u8], out: &mut [u8]) -> bool {
+pub(crate) fn decode_hex_pairs(digits: &[u8], out: &mut [u8]) -> bool {
     let mut bad = 0u8;
     for (pair, slot) in digits.chunks_exact(2).zip(out.iter_mut()) {
         let (high, low) = (HEX[usize::from(pair[0])], HEX[usize::from(pair[1])]);
@@ -158,7 +165,7 @@ pub fn decode_hex_pairs(digits: &[u8], out: &mut [u8]) -> bool {
 }
 
 /// Parses 1..=8 hex digits.
-pub fn parse_hex_u32(digits: &[u8]) -> Option<u32> {
+pub(crate) fn parse_hex_u32(digits: &[u8]) -> Option<u32> {
     if digits.is_empty() || digits.len() > 8 {
         return None;
     }
@@ -168,7 +175,7 @@ pub fn parse_hex_u32(digits: &[u8]) -> Option<u32> {
 }
 
 /// Parses a decimal integer (at most 19 digits, so it cannot overflow).
-pub fn parse_decimal_u64(digits: &[u8]) -> Option<u64> {
+pub(crate) fn parse_decimal_u64(digits: &[u8]) -> Option<u64> {
     if digits.is_empty() || digits.len() > 19 {
         return None;
     }
@@ -179,7 +186,7 @@ pub fn parse_decimal_u64(digits: &[u8]) -> Option<u64> {
 
 /// Parses `seconds.fraction` (fraction of 1 to 9 digits; an optional leading `-`) into
 /// nanoseconds, with checked arithmetic.
-pub fn parse_seconds_ns(text: &[u8]) -> Option<i64> {
+pub(crate) fn parse_seconds_ns(text: &[u8]) -> Option<i64> {
     let (negative, text) = match text.split_first() {
         Some((b'-', rest)) => (true, rest),
         _ => (false, text),
@@ -220,7 +227,7 @@ pub fn parse_seconds_ns(text: &[u8]) -> Option<i64> {
 }
 
 /// Days since 1970-01-01 of a proleptic Gregorian date (Howard Hinnant's algorithm).
-pub fn days_from_civil(year: i64, month: u32, day: u32) -> i64 {
+pub(crate) fn days_from_civil(year: i64, month: u32, day: u32) -> i64 {
     let year = if month <= 2 { year - 1 } else { year };
     let era = year.div_euclid(400);
     let year_of_era = year - era * 400;

@@ -1,11 +1,12 @@
 //! A line reader over any `BufRead` that never holds more than a bounded line: an
 //! overlong line (a 1 GB line of junk) is skipped to its end and reported, not buffered.
+//! Every text reader (candump, ASC, CSV) reads through it.
 
 use std::io::{self, BufRead};
 
 /// Lines longer than this are skipped (candump lines are < 300 bytes; 64 KiB is the cap
 /// socketcan-rs uses).
-pub const MAX_LINE_BYTES: usize = 64 * 1024;
+pub(crate) const MAX_LINE_BYTES: usize = 64 * 1024;
 
 /// One line from [`LineReader::next_line`].
 pub enum Line<'a> {
@@ -21,7 +22,7 @@ const PROGRESS_EVERY_LINES: u64 = 65_536;
 /// Calls `each(number, bytes_before, line)` for every line of `reader` (numbers from 1;
 /// `bytes_before`: the bytes consumed before the line), and `progress(bytes_read)` every
 /// 65,536 lines and once at the end. Returns how many lines there were.
-pub fn for_each_line<R: BufRead, E: From<io::Error>>(
+pub(crate) fn for_each_line<R: BufRead, E: From<io::Error>>(
     reader: R,
     progress: &mut dyn FnMut(u64),
     mut each: impl FnMut(u64, u64, Line<'_>) -> Result<(), E>,
@@ -43,30 +44,25 @@ pub fn for_each_line<R: BufRead, E: From<io::Error>>(
     Ok(number)
 }
 
+/// Reads bounded lines from a `BufRead`, reusing one buffer.
 pub struct LineReader<R> {
     reader: R,
     buffer: Vec<u8>,
-    line_number: u64,
     bytes_read: u64,
 }
 
 impl<R: BufRead> LineReader<R> {
+    /// A line reader over `reader`.
     pub fn new(reader: R) -> LineReader<R> {
         LineReader {
             reader,
             buffer: Vec::with_capacity(512),
-            line_number: 0,
             bytes_read: 0,
         }
     }
 
-    /// 1-based number of the line last returned.
-    pub fn line_number(&self) -> u64 {
-        self.line_number
-    }
-
     /// Bytes consumed so far (for progress).
-    pub fn bytes_read(&self) -> u64 {
+    pub(crate) fn bytes_read(&self) -> u64 {
         self.bytes_read
     }
 
@@ -108,7 +104,6 @@ impl<R: BufRead> LineReader<R> {
         if !saw_any {
             return Ok(None);
         }
-        self.line_number += 1;
         if let Some(length) = overlong {
             return Ok(Some(Line::Overlong(length)));
         }

@@ -6,9 +6,6 @@
 use std::fmt::Write as _;
 use std::io::{self, Write};
 
-/// Frames per second of the synthetic bus: 1000 pots + 2 x 500 IMU + 20 x 100 others.
-pub const FRAMES_PER_SECOND: u64 = 4000;
-
 /// The DBC of the synthetic bus.
 pub fn bench_dbc() -> String {
     let mut dbc = String::from("VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: LOGGER IMU ECU\n\n");
@@ -131,15 +128,18 @@ pub fn write_bench_log(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{dbc::Dbc, ingest_lines, LogFormat};
+    use crate::{dbc::Dbc, read_from, LogFormat, ReadOptions};
 
     #[test]
     fn the_synthetic_bus_decodes_with_its_dbc_at_the_stated_rates() {
         let dbc = Dbc::from_bytes(bench_dbc().as_bytes(), "bench.dbc").unwrap();
         let mut log = Vec::new();
         write_bench_log(&mut log, 40_000, 7, 1_765_432_100).unwrap();
-        let ingest =
-            ingest_lines(&log[..], LogFormat::CandumpLog, Some(&dbc), &mut |_| {}).unwrap();
+        let options = ReadOptions {
+            dbc: Some(&dbc),
+            ..ReadOptions::default()
+        };
+        let ingest = read_from(&log[..], LogFormat::CandumpLog, &options, None).unwrap();
         let s = &ingest.stats;
         assert_eq!(
             (s.frames, s.malformed_lines, s.unknown_id_frames),

@@ -6,16 +6,20 @@
 /// One signal's samples in the log's own clock.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SignalData {
+    /// `MESSAGE.SIGNAL` for CAN, `topic.field` for JSON channels, the column for CSV.
     pub name: String,
+    /// Physical unit as the source writes it (`mm`, `m/s^2`; may be empty).
     pub unit: String,
     /// Timestamps in nanoseconds, as the log has them (not shifted).
     pub time_ns: Vec<i64>,
+    /// Physical values, one per timestamp.
     pub values: Vec<f64>,
     /// Value table (raw value -> label), where the source has one.
     pub labels: Vec<(i64, String)>,
 }
 
 impl SignalData {
+    /// A signal with no samples yet.
     pub fn new(name: impl Into<String>, unit: impl Into<String>) -> SignalData {
         SignalData {
             name: name.into(),
@@ -24,16 +28,19 @@ impl SignalData {
         }
     }
 
+    /// Appends a sample at `time_ns`.
     #[inline]
     pub fn push(&mut self, time_ns: i64, value: f64) {
         self.time_ns.push(time_ns);
         self.values.push(value);
     }
 
+    /// Samples held.
     pub fn len(&self) -> usize {
         self.values.len()
     }
 
+    /// Whether it has no samples.
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()
     }
@@ -63,10 +70,12 @@ impl SignalData {
 /// All signals of one session.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SignalTable {
+    /// The signals, in the order their source declares them.
     pub signals: Vec<SignalData>,
 }
 
 impl SignalTable {
+    /// The signal named `name`, if any.
     pub fn get(&self, name: &str) -> Option<&SignalData> {
         self.signals.iter().find(|s| s.name == name)
     }
@@ -90,7 +99,7 @@ impl SignalTable {
 
     /// Visits every sample in time order (ties in signal order): a k-way merge over the
     /// per-signal columns, which are each in log order.
-    pub fn for_each_in_time_order<'a>(&'a self, mut visit: impl FnMut(&'a SignalData, i64, f64)) {
+    fn for_each_in_time_order<'a>(&'a self, mut visit: impl FnMut(&'a SignalData, i64, f64)) {
         use std::cmp::Reverse;
         use std::collections::BinaryHeap;
         let mut heads: BinaryHeap<Reverse<(i64, usize, usize)>> = self

@@ -6,11 +6,9 @@
 use crate::frame::{Frame, FrameKind};
 
 /// The message encoding of shocklog's raw-frame channel.
-pub const RAW_ENCODING: &str = "shocklog.can_frame";
-/// Its schema name (the schema has no data; the layout is fixed by the encoding).
-pub const RAW_SCHEMA: &str = "shocklog.CanFrame";
+pub(crate) const RAW_ENCODING: &str = "shocklog.can_frame";
 /// Channel metadata key naming the raw channel a JSON channel was decoded from.
-pub const DECODED_FROM: &str = "shocklog.decoded_from";
+pub(crate) const DECODED_FROM: &str = "shocklog.decoded_from";
 
 /// SocketCAN's `can_id` flag bits, used as is in the raw-frame payload.
 const EFF_FLAG: u32 = 0x8000_0000;
@@ -25,12 +23,12 @@ const FLAG_BRS: u8 = 2;
 const FLAG_ESI: u8 = 4;
 
 /// Bytes before the data in a raw-frame payload.
-pub const RAW_HEADER_BYTES: usize = 8;
+const RAW_HEADER_BYTES: usize = 8;
 
 /// Appends a frame's raw-frame payload: `u32 can_id` (little-endian, SocketCAN flag
 /// bits: 31 extended, 30 remote, 29 error), `u8 flags` (1 FD, 2 BRS, 4 ESI), `u8 len`,
 /// `u8 len8_dlc`, `u8 reserved = 0`, then `len` data bytes.
-pub fn encode_raw(frame: &Frame, out: &mut Vec<u8>) {
+pub(crate) fn encode_raw(frame: &Frame, out: &mut Vec<u8>) {
     let mut can_id = frame.id & if frame.extended { EFF_MASK } else { SFF_MASK };
     if frame.extended {
         can_id |= EFF_FLAG;
@@ -60,7 +58,7 @@ pub fn encode_raw(frame: &Frame, out: &mut Vec<u8>) {
 
 /// Reads a raw-frame payload; `Err` says what is wrong with it.
 #[inline]
-pub fn decode_raw(payload: &[u8], timestamp_ns: i64) -> Result<Frame, &'static str> {
+pub(crate) fn decode_raw(payload: &[u8], timestamp_ns: i64) -> Result<Frame, &'static str> {
     let Some((header, data)) = payload.split_first_chunk::<RAW_HEADER_BYTES>() else {
         return Err("raw frame shorter than its 8-byte header");
     };
@@ -160,7 +158,7 @@ impl<'a> Cdr<'a> {
 
 /// Which ROS 2 CAN message a channel carries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum RosFrame {
+pub(crate) enum RosFrame {
     /// `can_msgs/msg/Frame`: header, `uint32 id`, `bool is_rtr, is_extended, is_error`,
     /// `uint8 dlc`, `uint8[8] data`.
     Classic,
@@ -170,7 +168,8 @@ pub enum RosFrame {
 }
 
 impl RosFrame {
-    pub fn from_schema(name: &str) -> Option<RosFrame> {
+    /// The frame type of a ROS 2 schema name, if it is a CAN frame.
+    pub(crate) fn from_schema(name: &str) -> Option<RosFrame> {
         match name {
             "can_msgs/msg/Frame" | "can_msgs/Frame" => Some(RosFrame::Classic),
             "ros2_socketcan_msgs/msg/FdFrame" | "ros2_socketcan_msgs/FdFrame" => Some(RosFrame::Fd),
@@ -180,7 +179,7 @@ impl RosFrame {
 
     /// Decodes a CDR payload; the header stamp is the frame time when set, else
     /// `log_time_ns`.
-    pub fn decode(self, payload: &[u8], log_time_ns: i64) -> Result<Frame, &'static str> {
+    pub(crate) fn decode(self, payload: &[u8], log_time_ns: i64) -> Result<Frame, &'static str> {
         let mut cdr = Cdr::new(payload)?;
         let stamp = cdr.header_stamp()?.unwrap_or(log_time_ns);
         let id = cdr.u32()?;

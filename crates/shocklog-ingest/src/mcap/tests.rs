@@ -1,7 +1,12 @@
+use super::chunk::decompress;
+use super::records::count_messages;
 use super::writer::{LogWriter, WriterSettings};
 use super::*;
+use crate::dbc::Dbc;
 use crate::frame::Frame;
-use crate::{ingest_lines, SignalTable};
+use crate::{read_from, LogFormat, ReadOptions, SignalTable};
+use mcap::records::{op, Record};
+use std::collections::BTreeMap;
 use std::io::Cursor;
 
 const DBC_TEXT: &[u8] = b"VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: ECU\n\n\
@@ -45,13 +50,11 @@ fn candump(frames: usize) -> String {
 fn frames_of(text: &str) -> Vec<Frame> {
     let mut frames = Vec::new();
     let mut tap = |f: &Frame| frames.push(*f);
-    let sink = FrameSink::new(None).with_tap(&mut tap);
-    super::super::ingest_lines_into(
+    read_from(
         text.as_bytes(),
         LogFormat::CandumpLog,
-        sink,
-        &mut |_| {},
-        None,
+        &ReadOptions::default(),
+        Some(&mut tap),
     )
     .unwrap();
     frames
@@ -78,14 +81,15 @@ fn write(frames: &[Frame], settings: &WriterSettings, with_dbc: bool) -> Vec<u8>
 }
 
 fn read(bytes: &[u8], dbc: Option<&Dbc>) -> Ingest {
-    read_mcap(Cursor::new(bytes), bytes.len() as u64, dbc, &mut |_| {}).unwrap()
+    let sink = FrameSink::new(dbc);
+    super::read(Cursor::new(bytes), bytes.len() as u64, sink, &mut |_| {}).unwrap()
 }
 
 fn read_frames(bytes: &[u8]) -> (Vec<Frame>, McapStats) {
     let mut frames = Vec::new();
     let mut tap = |f: &Frame| frames.push(*f);
-    let sink = FrameSink::new(None).with_tap(&mut tap);
-    let ingest = read_mcap_into(Cursor::new(bytes), bytes.len() as u64, sink, &mut |_| {}).unwrap();
+    let sink = FrameSink::new(None).with_tap(Some(&mut tap));
+    let ingest = super::read(Cursor::new(bytes), bytes.len() as u64, sink, &mut |_| {}).unwrap();
     (frames, ingest.stats.mcap.unwrap())
 }
 
@@ -123,13 +127,11 @@ fn the_writers_output_reads_back_identically() {
     let text = candump(3000);
     let frames = frames_of(&text);
     let dbc = dbc();
-    let direct = ingest_lines(
-        text.as_bytes(),
-        LogFormat::CandumpLog,
-        Some(&dbc),
-        &mut |_| {},
-    )
-    .unwrap();
+    let options = ReadOptions {
+        dbc: Some(&dbc),
+        ..ReadOptions::default()
+    };
+    let direct = read_from(text.as_bytes(), LogFormat::CandumpLog, &options, None).unwrap();
     for compression in [
         Some(mcap::Compression::Zstd),
         Some(mcap::Compression::Lz4),

@@ -11,10 +11,13 @@ use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 use std::io::{Seek, Write};
 
+/// Why an MCAP could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
+    /// The `mcap` writer failed (I/O, most often).
     #[error("writing MCAP: {0}")]
     Mcap(#[from] mcap::McapError),
+    /// A frame timestamped before 1970 (ns): MCAP log times are unsigned.
     #[error("frame at {0} ns: MCAP log times cannot be negative")]
     NegativeTime(i64),
 }
@@ -56,6 +59,7 @@ pub struct LogWriter<'d, W: Write + Seek> {
     channels: HashMap<u32, MessageChannel>,
     payload: Vec<u8>,
     values: Vec<(usize, f64)>,
+    /// Frames written so far.
     pub frames: u64,
 }
 

@@ -1,0 +1,254 @@
+//! The signal columns of a CSV being filled row by row, once its layout is known.
+
+use super::error::CsvError;
+use super::stats::CsvStats;
+use super::tokens::{clip, parse_cell, parse_time_ns, split_unit, time_scale, Cell, Fields};
+use crate::stats::{IngestStats, EXAMPLES};
+use crate::table::{format_seconds, SignalData, SignalTable};
+
+/// Per column: how many cells were numbers and which were not.
+#[derive(Default)]
+struct ColumnCounts {
+    /// No header name (a trailing delimiter): dropped when it holds nothing either.
+    unnamed: bool,
+    numbers: u64,
+    texts: u64,
+    examples: Vec<(u64, String)>,
+}
+
+/// The columns being filled, once the layout is known.
+pub(super) struct Columns {
+    /// The field delimiter byte.
+    pub(super) delimiter: u8,
+    decimal_comma: bool,
+    time_index: usize,
+    /// The time column's name, without its unit.
+    pub(super) time_name: String,
+    /// `s`, `ms`, `us` or `ns`.
+    pub(super) time_unit: &'static str,
+    time_scale_ns: i64,
+    header_len: usize,
+    /// Per field: its signal slot (`None` for the time column).
+    slots: Vec<Option<usize>>,
+    signals: Vec<SignalData>,
+    counts: Vec<ColumnCounts>,
+    last_ns: Option<i64>,
+}
+
+impl Columns {
+    pub(super) fn new(
+        header: &[String],
+        units: Option<&Vec<String>>,
+        time_index: usize,
+        delimiter: u8,
+        decimal_comma: bool,
+        notes: &mut Vec<String>,
+    ) -> Result<Columns, CsvError> {
+        let unit_of = |i: usize| -> Option<String> {
+            let from_row = units.and_then(|u| u.get(i)).filter(|u| !u.is_empty());
+            from_row
+                .cloned()
+                .or_else(|| split_unit(&header[i]).1.map(str::to_owned))
+        };
+        let time_raw = header.get(time_index).cloned().unwrap_or_default();
+        let time_name = split_unit(&time_raw).0.to_owned();
+        let lower = time_name.to_ascii_lowercase();
+        let suffix_unit = ["ms", "us", "ns", "s"]
+            .into_iter()
+            .find(|u| lower.ends_with(&format!("_{u}")));
+        let unit_text = unit_of(time_index)
+            .or(suffix_unit.map(str::to_owned))
+            .unwrap_or_default();
+        let (time_scale_ns, time_unit) =
+            time_scale(&unit_text).ok_or_else(|| CsvError::TimeUnit {
+                column: time_name.clone(),
+                unit: unit_text.clone(),
+            })?;
+        let mut slots = Vec::with_capacity(header.len());
+        let mut signals: Vec<SignalData> = Vec::new();
+        for (i, raw) in header.iter().enumerate() {
+            if i == time_index {
+                slots.push(None);
+                continue;
+            }
+            let base = split_unit(raw).0;
+            let mut name = if base.is_empty() {
+                format!("column {}", i + 1)
+            } else {
+                base.to_owned()
+            };
+            if signals.iter().any(|s| s.name == name) {
+                let mut k = 2;
+                while signals.iter().any(|s| s.name == format!("{name} ({k})")) {
+                    k += 1;
+                }
+                let renamed = format!("{name} ({k})");
+                notes.push(format!(
+                    "column {} repeats the name `{name}`: read as `{renamed}`",
+                    i + 1
+                ));
+                name = renamed;
+            }
+            slots.push(Some(signals.len()));
+            signals.push(SignalData::new(name, unit_of(i).unwrap_or_default()));
+        }
+        let counts = slots
+            .iter()
+            .enumerate()
+            .filter(|(_, slot)| slot.is_some())
+            .map(|(i, _)| ColumnCounts {
+                unnamed: split_unit(&header[i]).0.is_empty(),
+                ..ColumnCounts::default()
+            })
+            .collect();
+        Ok(Columns {
+            delimiter,
+            decimal_comma,
+            time_index,
+            time_name,
+            time_unit,
+            time_scale_ns,
+            header_len: header.len(),
+            slots,
+            signals,
+            counts,
+            last_ns: None,
+        })
+    }
+
+    pub(super) fn row(
+        &mut self,
+        number: u64,
+        fields: &Fields,
+        stats: &mut IngestStats,
+        csv: &mut CsvStats,
+    ) {
+        if fields.len() <= self.time_index {
+            stats.malformed(
+                number,
+                format!(
+                    "{} fields; the time column `{}` is field {}",
+                    fields.len(),
+                    self.time_name,
+                    self.time_index + 1
+                ),
+            );
+            return;
+        }
+        let time_cell = fields.get(self.time_index);
+        if time_cell.is_empty() {
+            stats.malformed(number, format!("no time in column `{}`", self.time_name));
+            return;
+        }
+        let Some(t) = parse_time_ns(time_cell, self.time_scale_ns, self.decimal_comma) else {
+            stats.malformed(
+                number,
+                format!(
+                    "time `{}` is not a number of {} (or is out of range)",
+                    clip(time_cell),
+                    self.time_unit
+                ),
+            );
+            return;
+        };
+        csv.data_rows += 1;
+        if fields.len() != self.header_len {
+            csv.ragged_rows += 1;
+            if csv.ragged_examples.len() < EXAMPLES {
+                csv.ragged_examples.push((
+                    number,
+                    format!(
+                        "{} fields, the header has {}{}",
+                        fields.len(),
+                        self.header_len,
+                        if fields.len() > self.header_len {
+                            " (the extra ones are ignored)"
+                        } else {
+                            " (the missing ones are missing samples)"
+                        }
+                    ),
+                ));
+            }
+        }
+        if let Some(last) = self.last_ns {
+            let seconds = format_seconds(t);
+            if t == last {
+                csv.duplicate_times += 1;
+                if csv.duplicate_time_examples.len() < EXAMPLES {
+                    csv.duplicate_time_examples
+                        .push((number, format!("time {seconds} s repeats")));
+                }
+            } else if t < last {
+                csv.backwards_times += 1;
+                if csv.backwards_time_examples.len() < EXAMPLES {
+                    csv.backwards_time_examples.push((
+                        number,
+                        format!(
+                            "time {seconds} s is before the previous row's {} s",
+                            format_seconds(last)
+                        ),
+                    ));
+                }
+            }
+        }
+        self.last_ns = Some(t);
+        let width = fields.len().min(self.header_len);
+        for i in 0..width {
+            let Some(slot) = self.slots[i] else {
+                continue;
+            };
+            let cell = fields.get(i);
+            match parse_cell(cell, self.decimal_comma) {
+                Cell::Missing => {}
+                Cell::Number(v) => {
+                    self.signals[slot].push(t, v);
+                    self.counts[slot].numbers += 1;
+                }
+                Cell::Text => {
+                    let counts = &mut self.counts[slot];
+                    counts.texts += 1;
+                    if counts.examples.len() < EXAMPLES {
+                        counts.examples.push((number, clip(cell)));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The table without the text columns; the non-numeric cells of the others counted.
+    pub(super) fn finish(self, csv: &mut CsvStats, notes: &mut Vec<String>) -> SignalTable {
+        let mut examples = Vec::new();
+        let mut signals = Vec::with_capacity(self.signals.len());
+        for (signal, counts) in self.signals.into_iter().zip(self.counts) {
+            if counts.unnamed && counts.numbers == 0 && counts.texts == 0 {
+                continue;
+            }
+            if counts.numbers == 0 && counts.texts > 0 {
+                csv.text_columns.push(signal.name);
+                continue;
+            }
+            csv.non_numeric_cells += counts.texts;
+            examples.extend(
+                counts
+                    .examples
+                    .into_iter()
+                    .map(|(line, text)| (line, format!("column `{}`: `{text}`", signal.name))),
+            );
+            signals.push(signal);
+        }
+        examples.sort_by_key(|e| e.0);
+        examples.truncate(EXAMPLES);
+        csv.non_numeric_examples = examples;
+        if !csv.text_columns.is_empty() {
+            notes.push(format!(
+                "text columns skipped (no numbers in them): {}",
+                csv.text_columns
+                    .iter()
+                    .map(|c| format!("`{c}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        SignalTable { signals }
+    }
+}

@@ -1,0 +1,56 @@
+//! What is wrong with a DBC: unreadable, too large, a syntax error, a bad signal.
+
+/// DBC files larger than this are refused, bytes (a real one is well under a megabyte).
+pub(super) const MAX_DBC_BYTES: u64 = 64 * 1024 * 1024;
+
+/// A DBC that cannot be used, naming the file (and the line, where known).
+#[derive(Debug, thiserror::Error)]
+pub enum DbcError {
+    /// The file could not be read.
+    #[error("cannot read DBC `{path}`")]
+    Read {
+        /// The DBC file.
+        path: String,
+        /// What the OS said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is over the size limit.
+    #[error("DBC `{path}` is {size} bytes; the limit is {MAX_DBC_BYTES}")]
+    TooLarge {
+        /// The DBC file.
+        path: String,
+        /// Its size, bytes.
+        size: u64,
+    },
+    /// The text is not DBC syntax.
+    #[error("DBC `{origin}`{}: syntax error: {message}", line_suffix(*line))]
+    Syntax {
+        /// Where the DBC came from.
+        origin: String,
+        /// 1-based line of the error, where the parser says.
+        line: Option<usize>,
+        /// The parser's message, on one line.
+        message: String,
+    },
+    /// A signal that cannot be decoded as defined (outside its frame, overlapping,
+    /// badly multiplexed).
+    #[error("DBC `{origin}`{}: message `{message}` signal `{signal}`: {problem}", line_suffix(*line))]
+    Signal {
+        /// Where the DBC came from.
+        origin: String,
+        /// 1-based line of the signal's `SG_`, where found.
+        line: Option<usize>,
+        /// The message's name.
+        message: String,
+        /// The signal's name.
+        signal: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+}
+
+/// ` line N`, or nothing when the line is not known.
+fn line_suffix(line: Option<usize>) -> String {
+    line.map(|l| format!(" line {l}")).unwrap_or_default()
+}

@@ -1,0 +1,177 @@
+//! Channels and their messages: raw CAN frames and ROS 2 frames to the sink, JSON
+//! numeric fields to signals, everything else counted as skipped.
+
+use super::codec::{self, RosFrame};
+use super::json::{schema_units, visit_numbers, JsonChannel};
+use super::reader::Reader;
+use super::stats::ChannelStats;
+use crate::stats::EXAMPLES;
+use crate::table::{format_seconds, SignalData};
+use std::collections::HashMap;
+use std::io::{Read, Seek};
+
+/// How a channel's messages are read.
+#[derive(Debug)]
+pub(super) enum ChannelKind {
+    /// shocklog's raw-frame encoding.
+    Raw,
+    /// ROS 2 CAN frames in CDR.
+    Ros(RosFrame),
+    /// JSON: numeric fields become signals.
+    Json(JsonChannel),
+    /// Anything else: messages counted only.
+    Skipped,
+}
+
+impl<R: Read + Seek> Reader<'_, '_, R> {
+    /// Counts a message whose payload could not be read, keeping the first reasons.
+    fn bad_payload(&mut self, slot: Option<usize>, reason: &str) {
+        self.stats.bad_payloads += 1;
+        if let Some(channel) = slot.and_then(|s| self.stats.channels.get_mut(s)) {
+            channel.bad_payloads += 1;
+        }
+        if self.stats.bad_payload_examples.len() < EXAMPLES {
+            let at = self.last_log_time.map_or("start".to_owned(), |t| {
+                format!("{} s", format_seconds(t as i64))
+            });
+            self.stats.bad_payload_examples.push(format!(
+                "message {} (near {at}): {reason}",
+                self.stats.messages
+            ));
+        }
+    }
+
+    /// Declares a channel (once: chunks and the summary repeat them) and decides how
+    /// its messages are read.
+    pub(super) fn channel(&mut self, c: mcap::records::Channel) {
+        if self.channel_slot.contains_key(&c.id) {
+            return;
+        }
+        let (schema_name, schema_encoding, schema_data) = match self.schemas.get(&c.schema_id) {
+            Some((n, e, d)) => (n.clone(), e.clone(), d.as_slice()),
+            None => (String::new(), String::new(), &[][..]),
+        };
+        let derived = c.metadata.contains_key(codec::DECODED_FROM);
+        let (kind, read_as) = if c.message_encoding == codec::RAW_ENCODING {
+            (ChannelKind::Raw, "raw CAN frames".to_owned())
+        } else if c.message_encoding == "cdr" {
+            match RosFrame::from_schema(&schema_name) {
+                Some(ros) => (ChannelKind::Ros(ros), format!("ROS 2 {schema_name} frames")),
+                None => (
+                    ChannelKind::Skipped,
+                    format!("skipped: CDR schema `{schema_name}` is not a CAN frame"),
+                ),
+            }
+        } else if c.message_encoding == "json" {
+            if derived && self.sink.has_dbc() {
+                (
+                    ChannelKind::Skipped,
+                    "skipped: decoded copy of raw frames that are decoded with the DBC".to_owned(),
+                )
+            } else {
+                let units = if schema_encoding == "jsonschema" {
+                    schema_units(schema_data)
+                } else {
+                    HashMap::new()
+                };
+                let prefix = c.topic.trim_start_matches('/').replace('/', ".");
+                (
+                    ChannelKind::Json(JsonChannel {
+                        prefix,
+                        units,
+                        signals: HashMap::new(),
+                    }),
+                    "JSON numeric fields".to_owned(),
+                )
+            }
+        } else {
+            (
+                ChannelKind::Skipped,
+                format!(
+                    "skipped: message encoding `{}` is not read",
+                    c.message_encoding
+                ),
+            )
+        };
+        let skipped = matches!(kind, ChannelKind::Skipped);
+        let slot = self.stats.channels.len();
+        self.channel_slot.insert(c.id, slot);
+        self.stats.channels.push(ChannelStats {
+            id: c.id,
+            topic: c.topic,
+            message_encoding: c.message_encoding,
+            schema: schema_name,
+            read_as,
+            skipped,
+            messages: 0,
+            bad_payloads: 0,
+        });
+        self.kinds.push(Some(kind));
+    }
+
+    /// One message record: its channel's kind says where the payload goes.
+    #[inline]
+    pub(super) fn message(&mut self, body: &[u8]) {
+        self.stats.messages += 1;
+        let Some((header, data)) = body.split_first_chunk::<22>() else {
+            self.bad_payload(None, "message record shorter than its header");
+            return;
+        };
+        let channel_id = u16::from_le_bytes([header[0], header[1]]);
+        let log_time = u64::from_le_bytes(header[6..14].try_into().unwrap_or_default());
+        self.last_log_time = Some(log_time);
+        let Some(&slot) = self.channel_slot.get(&channel_id) else {
+            self.bad_payload(None, "message on a channel never declared");
+            return;
+        };
+        self.stats.channels[slot].messages += 1;
+        let Ok(time_ns) = i64::try_from(log_time) else {
+            self.bad_payload(Some(slot), "log time past the year 2262");
+            return;
+        };
+        let mut kind = self.kinds[slot].take();
+        match &mut kind {
+            Some(ChannelKind::Raw) => match codec::decode_raw(data, time_ns) {
+                Ok(frame) => self.sink.frame(&frame),
+                Err(reason) => self.bad_payload(Some(slot), reason),
+            },
+            Some(ChannelKind::Ros(ros)) => match ros.decode(data, time_ns) {
+                Ok(frame) => self.sink.frame(&frame),
+                Err(reason) => self.bad_payload(Some(slot), reason),
+            },
+            Some(ChannelKind::Json(json)) => self.json(slot, json, data, time_ns),
+            Some(ChannelKind::Skipped) | None => self.stats.skipped_messages += 1,
+        }
+        self.kinds[slot] = kind;
+    }
+
+    /// A JSON payload's numbers, each to its signal (made on first sight).
+    fn json(&mut self, slot: usize, channel: &mut JsonChannel, data: &[u8], time_ns: i64) {
+        let value: serde_json::Value = match serde_json::from_slice(data) {
+            Ok(v) => v,
+            Err(_) => {
+                self.bad_payload(Some(slot), "JSON payload does not parse");
+                return;
+            }
+        };
+        let mut path = String::new();
+        let signals = &mut self.sink.table.signals;
+        let names = &mut self.signal_names;
+        visit_numbers(&value, &mut path, 0, &mut |field, number| {
+            let index = match channel.signals.get(field) {
+                Some(&i) => i,
+                None => {
+                    let name = format!("{}.{field}", channel.prefix);
+                    let i = *names.entry(name.clone()).or_insert_with(|| {
+                        let unit = channel.units.get(field).cloned().unwrap_or_default();
+                        signals.push(SignalData::new(name, unit));
+                        signals.len() - 1
+                    });
+                    channel.signals.insert(field.to_owned(), i);
+                    i
+                }
+            };
+            signals[index].push(time_ns, number);
+        });
+    }
+}

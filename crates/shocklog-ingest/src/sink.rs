@@ -1,0 +1,145 @@
+//! Where every CAN reader's frames go: counted per ID, decoded through the DBC into the
+//! signal table, and handed to a tap (export, replay) when one is given.
+
+use crate::dbc::Dbc;
+use crate::frame::{Frame, FrameKind};
+use crate::stats::{IdStats, Ingest, IngestStats};
+use crate::table::{SignalData, SignalTable};
+use std::collections::HashMap;
+
+/// The most memory reserved for signal columns from a size estimate, bytes.
+const MAX_RESERVE_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// Takes frames from any source (a log reader, a simulation, a capture): counts them
+/// and decodes them into a [`SignalTable`].
+pub struct FrameSink<'a> {
+    dbc: Option<&'a Dbc>,
+    pub(crate) table: SignalTable,
+    pub(crate) stats: IngestStats,
+    last_ns: Option<i64>,
+    /// Per-ID statistics, found through a direct table for standard IDs and a map for
+    /// extended ones; gathered into `stats.per_id` at the end.
+    ids: Vec<(u32, IdStats)>,
+    standard_slots: Vec<u32>,
+    extended_slots: HashMap<u32, u32>,
+    /// Sees every frame as read (export to MCAP, replay).
+    tap: Option<&'a mut dyn FnMut(&Frame)>,
+}
+
+impl<'a> FrameSink<'a> {
+    /// A sink decoding with `dbc` (every frame only counted without one).
+    pub fn new(dbc: Option<&'a Dbc>) -> FrameSink<'a> {
+        let table = SignalTable {
+            signals: dbc
+                .map(|d| {
+                    d.signals
+                        .iter()
+                        .map(|info| SignalData {
+                            labels: info.labels.clone(),
+                            ..SignalData::new(info.name.clone(), info.unit.clone())
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
+        };
+        FrameSink {
+            dbc,
+            table,
+            stats: IngestStats::default(),
+            last_ns: None,
+            ids: Vec::new(),
+            standard_slots: vec![u32::MAX; 0x800],
+            extended_slots: HashMap::new(),
+            tap: None,
+        }
+    }
+
+    /// The sink also hands every frame to `tap`, before decoding it.
+    pub(crate) fn with_tap(mut self, tap: Option<&'a mut dyn FnMut(&Frame)>) -> FrameSink<'a> {
+        self.tap = tap;
+        self
+    }
+
+    /// Whether frames are decoded (MCAP then skips JSON copies of decoded frames).
+    pub(crate) fn has_dbc(&self) -> bool {
+        self.dbc.is_some()
+    }
+
+    /// Counts one frame and decodes its signals.
+    #[inline]
+    pub fn frame(&mut self, frame: &Frame) {
+        if let Some(tap) = self.tap.as_mut() {
+            tap(frame);
+        }
+        self.stats.frames += 1;
+        if self.last_ns.is_some_and(|last| frame.timestamp_ns < last) {
+            self.stats.backwards_timestamps += 1;
+        }
+        self.last_ns = Some(frame.timestamp_ns);
+        match frame.kind {
+            FrameKind::Error => {
+                self.stats.error_frames += 1;
+                return;
+            }
+            FrameKind::Remote => {
+                self.stats.remote_frames += 1;
+                return;
+            }
+            FrameKind::Data => {}
+        }
+        let key = frame.key();
+        let slot = if key < 0x800 {
+            &mut self.standard_slots[key as usize]
+        } else {
+            self.extended_slots.entry(key).or_insert(u32::MAX)
+        };
+        if *slot == u32::MAX {
+            *slot = self.ids.len() as u32;
+            self.ids.push((key, IdStats::default()));
+        }
+        let id_stats = &mut self.ids[*slot as usize].1;
+        id_stats.record(frame.timestamp_ns);
+        let Some(dbc) = self.dbc else {
+            return;
+        };
+        let signals = &mut self.table.signals;
+        let t = frame.timestamp_ns;
+        match dbc.decode(key, frame.payload(), |index, value| {
+            signals[index].push(t, value)
+        }) {
+            Some(decoded) => {
+                id_stats.decoded = true;
+                self.stats.short_frame_signals += u64::from(decoded.skipped_short);
+            }
+            None => self.stats.unknown_id_frames += 1,
+        }
+    }
+
+    /// Reserves every signal column for `factor` times the samples it has now (plus a
+    /// tenth). The estimate comes from the file size, which junk can inflate, so at most
+    /// `MAX_RESERVE_BYTES` are reserved up front; real data beyond grows as usual.
+    pub(crate) fn reserve_for(&mut self, factor: f64) {
+        let factor = factor.clamp(1.0, 1e6) * 1.1;
+        let samples: f64 = self.table.signals.iter().map(|s| s.len() as f64).sum();
+        let wanted_bytes = samples * factor * 16.0;
+        let factor = if wanted_bytes > MAX_RESERVE_BYTES {
+            factor * MAX_RESERVE_BYTES / wanted_bytes
+        } else {
+            factor
+        };
+        for signal in &mut self.table.signals {
+            let want = (signal.len() as f64 * factor) as usize;
+            signal.time_ns.reserve(want.saturating_sub(signal.len()));
+            signal.values.reserve(want.saturating_sub(signal.len()));
+        }
+    }
+
+    /// The table and the counts.
+    pub fn finish(mut self) -> Ingest {
+        self.stats.per_id.extend(self.ids);
+        Ingest {
+            table: self.table,
+            stats: self.stats,
+        }
+    }
+}

@@ -1,0 +1,162 @@
+//! What reading a log found, good and bad: the counts every reader keeps, per-ID frame
+//! statistics, and the format-specific stats (MCAP, CSV) in one place at the end.
+
+use crate::csv::CsvStats;
+use crate::format::LogFormat;
+use crate::lines::MAX_LINE_BYTES;
+use crate::mcap::McapStats;
+use crate::table::SignalTable;
+use std::collections::BTreeMap;
+
+/// How many examples of each kind of trouble (malformed lines, gaps, bad cells, bad
+/// payloads) are kept: enough to find them in the file, few enough to print.
+pub(crate) const EXAMPLES: usize = 10;
+
+/// Frame statistics of one CAN ID: count, time span, gaps.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct IdStats {
+    /// Frames with this ID.
+    pub count: u64,
+    /// Timestamp of the first frame, ns (the log's clock).
+    pub first_ns: i64,
+    /// Timestamp of the last frame, ns.
+    pub last_ns: i64,
+    /// Intervals longer than five times the running mean interval (and over 1 ms).
+    pub gaps: u64,
+    /// The longest of those gaps, ns.
+    pub longest_gap_ns: i64,
+    /// The first gaps: (start ns, length ns).
+    pub gap_examples: Vec<(i64, i64)>,
+    /// Whether the DBC decoded this ID.
+    pub decoded: bool,
+    #[serde(skip)]
+    mean_interval_ns: f64,
+    #[serde(skip)]
+    intervals: u64,
+}
+
+impl IdStats {
+    /// Counts a frame at `t` ns, noting a gap when the interval is far over the mean.
+    pub(crate) fn record(&mut self, t: i64) {
+        if self.count == 0 {
+            self.first_ns = t;
+        } else {
+            let interval = t - self.last_ns;
+            let gap = self.intervals >= 8
+                && interval as f64 > 5.0 * self.mean_interval_ns
+                && interval > 1_000_000;
+            if gap {
+                self.gaps += 1;
+                self.longest_gap_ns = self.longest_gap_ns.max(interval);
+                if self.gap_examples.len() < EXAMPLES {
+                    self.gap_examples.push((self.last_ns, interval));
+                }
+            } else if interval >= 0 {
+                self.intervals += 1;
+                let weight = if self.intervals >= 64 {
+                    1.0 / 64.0
+                } else {
+                    1.0 / self.intervals as f64
+                };
+                self.mean_interval_ns += weight * (interval as f64 - self.mean_interval_ns);
+            }
+        }
+        self.count += 1;
+        self.last_ns = t;
+    }
+
+    /// Mean frame rate over the span, Hz (0 with fewer than two frames).
+    pub fn rate_hz(&self) -> f64 {
+        if self.count > 1 && self.last_ns > self.first_ns {
+            (self.count - 1) as f64 / ((self.last_ns - self.first_ns) as f64 * 1e-9)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// What reading a log found, good and bad.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct IngestStats {
+    /// The log's path as shown to the user; empty for logs read from memory.
+    pub source: String,
+    /// The format it was read as.
+    pub format: Option<LogFormat>,
+    /// Lines read (0 for MCAP, which has none).
+    pub lines: u64,
+    /// CAN frames read, of every kind.
+    pub frames: u64,
+    /// Remote-request frames among them (counted, not decoded).
+    pub remote_frames: u64,
+    /// Error frames among them (counted, not decoded).
+    pub error_frames: u64,
+    /// Blank, comment and header lines.
+    pub comment_lines: u64,
+    /// Frames the capturing kernel dropped (candump `DROPCOUNT` lines).
+    pub dropped_frames: u64,
+    /// Lines that could not be read.
+    pub malformed_lines: u64,
+    /// The first malformed lines: (line number, what was wrong).
+    pub malformed_examples: Vec<(u64, String)>,
+    /// Lines over the length limit (skipped whole).
+    pub overlong_lines: u64,
+    /// Data frames whose ID the DBC lacks.
+    pub unknown_id_frames: u64,
+    /// Signals a frame was too short to hold.
+    pub short_frame_signals: u64,
+    /// Frames whose timestamp is earlier than the previous frame's.
+    pub backwards_timestamps: u64,
+    /// Per CAN ID, keyed by the ID with bit 31 set for extended IDs.
+    pub per_id: BTreeMap<u32, IdStats>,
+    /// The ASC `date` header, the stdout timestamp reading used, and similar notes.
+    pub notes: Vec<String>,
+    // The format-specific stats: one field per format that has any, set by its reader.
+    /// MCAP files: channels, attachments, metadata, damage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mcap: Option<McapStats>,
+    /// What a CSV log held beyond lines: layout, metadata, ragged rows, bad cells.
+    pub csv: Option<CsvStats>,
+}
+
+impl IngestStats {
+    /// Lines that could not be read at all: the figure behind exit code 3.
+    pub fn unreadable_lines(&self) -> u64 {
+        self.malformed_lines + self.overlong_lines
+    }
+
+    /// CSV rows read only in part (wrong field count) and cells of numeric columns that
+    /// were not numbers: with [`Self::unreadable_lines`], the figures behind exit code 3.
+    pub fn partly_read(&self) -> (u64, u64) {
+        self.csv
+            .as_ref()
+            .map_or((0, 0), |c| (c.ragged_rows, c.non_numeric_cells))
+    }
+
+    /// Counts an unreadable line, keeping the first few reasons.
+    pub(crate) fn malformed(&mut self, line: u64, reason: impl Into<String>) {
+        self.malformed_lines += 1;
+        if self.malformed_examples.len() < EXAMPLES {
+            self.malformed_examples.push((line, reason.into()));
+        }
+    }
+
+    /// Counts a line the line reader skipped for its length (`length` bytes).
+    pub(crate) fn overlong(&mut self, line: u64, length: u64) {
+        self.overlong_lines += 1;
+        if self.malformed_examples.len() < EXAMPLES {
+            self.malformed_examples.push((
+                line,
+                format!("line of {length} bytes skipped (limit {MAX_LINE_BYTES})"),
+            ));
+        }
+    }
+}
+
+/// A log read into signals.
+#[derive(Debug, Default)]
+pub struct Ingest {
+    /// The decoded signals.
+    pub table: SignalTable,
+    /// What was read and what was not.
+    pub stats: IngestStats,
+}
