@@ -2,11 +2,11 @@
 //! and what was not.
 //!
 //! One way in. [`read`] opens a log, tells its [`LogFormat`] from the content and hands
-//! it to that format's reader ([`sniff_format`] only tells); [`read_frames`] does the same for export and replay,
-//! handing every CAN frame on as it is read; [`read_from`] reads bytes already open
-//! (tests, benches, fuzz targets) in a format given. Every option is in
-//! [`ReadOptions`]. The parsers (candump, ASC, CSV, MCAP records) and the DBC decoder
-//! work on bytes and do no I/O; only this module opens files.
+//! it to that format's reader ([`sniff_format`] only tells); [`read_frames`] does the
+//! same for export and replay, handing every CAN frame on as it is read; [`read_from`]
+//! reads bytes already open (tests, benches, fuzz targets) in a format given. Every
+//! option is in [`ReadOptions`]. The parsers (candump, ASC, CSV, MCAP records) and the
+//! DBC decoder work on bytes and do no I/O; only this module opens files.
 //!
 //! A new format is its module and an arm in the dispatch here (and its detection in
 //! [`LogFormat::detect`]); a new text CAN format implements the line parser trait of
