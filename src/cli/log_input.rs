@@ -7,7 +7,6 @@ use shocklog_ingest::mcap::{self as mcap_in, McapStats};
 use shocklog_ingest::{
     self as ingest, csv::CsvOptions, dbc::Dbc, Ingest, IngestStats, LogFormat, ReadOptions,
 };
-use shocklog_vehicle::Vehicle;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, clap::Args)]
@@ -144,32 +143,6 @@ pub fn mcap_catalog(log: &Path) -> anyhow::Result<Option<McapStats>> {
     Ok(Some(catalog))
 }
 
-/// The vehicle file attached to an MCAP log (a dyno CSV it names is taken from the
-/// attachments too), when the log has one.
-pub fn attached_vehicle(log: &Path, catalog: &McapStats) -> anyhow::Result<Option<Vehicle>> {
-    let Some((name, bytes)) = mcap_in::attached(catalog, ".toml") else {
-        return Ok(None);
-    };
-    let origin = format!("{} (attached {name})", log.display());
-    let text = String::from_utf8_lossy(bytes);
-    let read_csv = |wanted: &str| {
-        catalog
-            .attachments
-            .iter()
-            .find(|a| a.name == wanted || a.name.rsplit('/').next() == Some(wanted))
-            .and_then(|a| a.data.as_ref())
-            .map(|d| String::from_utf8_lossy(d).into_owned())
-            .ok_or_else(|| {
-                std::io::Error::new(
-                    std::io::ErrorKind::NotFound,
-                    format!("`{wanted}` is not attached"),
-                )
-            })
-    };
-    Ok(Some(shocklog_vehicle::config::parse_str(
-        &text, &origin, &read_csv,
-    )?))
-}
 
 /// A metadata value of an MCAP log (`shocklog` record, key `clicks`, say).
 pub fn mcap_metadata(catalog: &McapStats, record: &str, key: &str) -> Option<String> {

@@ -8,8 +8,6 @@ use shocklog_vehicle::{AxleId, Clicks, DamperModel, PerAxle, Vehicle};
 
 /// Smallest unsprung mass per corner simulated, kg.
 pub(crate) const MIN_CORNER_UNSPRUNG_KG: f64 = 3.0;
-/// Wheelbase used when the vehicle file gives none, m.
-pub(crate) const DEFAULT_WHEELBASE_M: f64 = 1.575;
 
 /// A value per axle from a function of the axle.
 pub(crate) fn per_axle<T>(mut f: impl FnMut(AxleId) -> T) -> PerAxle<T> {
@@ -110,7 +108,7 @@ pub(crate) struct Car {
 impl Car {
     /// The shared quantities of a vehicle.
     pub(crate) fn new(vehicle: &Vehicle) -> Car {
-        let wheelbase_m = vehicle.wheelbase_m.unwrap_or(DEFAULT_WHEELBASE_M);
+        let wheelbase_m = vehicle.wheelbase_m;
         let mass = vehicle.total_mass_kg();
         Car {
             wheelbase_m,

@@ -11,7 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod channels;
-pub mod config;
+mod config;
 pub mod damper;
 pub mod design;
 pub mod file;
@@ -32,4 +32,6 @@ pub use defaults::{
 pub use file::VehicleError;
 pub use motion_ratio::{MotionRatio, MotionRatioError};
 pub use targets::{Targets, Verdict};
-pub use vehicle::{Axle, Corner, HeaveDamper, HeaveSpring, RollStiffnessSpec, Vehicle};
+pub use vehicle::{
+    Axle, Corner, HeaveDamper, HeaveSpring, RollStiffnessSpec, Vehicle, DEFAULT_WHEELBASE_M,
+};

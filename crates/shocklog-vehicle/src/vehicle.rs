@@ -8,6 +8,10 @@ use crate::motion_ratio::MotionRatio;
 use crate::targets::Targets;
 use std::sync::Arc;
 
+/// The wheelbase taken when a vehicle file gives none, m: the paper car's 1575 mm
+/// (it only scales pitch, and the simulator's road delay between the axles).
+pub const DEFAULT_WHEELBASE_M: f64 = 1.575;
+
 /// A validated vehicle, SI units throughout.
 #[derive(Clone, Debug)]
 pub struct Vehicle {
@@ -15,8 +19,8 @@ pub struct Vehicle {
     pub name: String,
     /// Height of the whole car's centre of gravity above the ground, m.
     pub cg_height_m: f64,
-    /// Wheelbase, m; `None` when the vehicle file does not give it.
-    pub wheelbase_m: Option<f64>,
+    /// Wheelbase, m ([`DEFAULT_WHEELBASE_M`] when the vehicle file does not give it).
+    pub wheelbase_m: f64,
     /// The front axle.
     pub front: Axle,
     /// The rear axle.

@@ -183,7 +183,9 @@ impl Checker<'_> {
             channels,
             name: raw.name,
             cg_height_m: units::mm(self.positive("cg_height_mm", raw.cg_height_mm)?),
-            wheelbase_m: raw.wheelbase_mm.map(units::mm),
+            wheelbase_m: raw
+                .wheelbase_mm
+                .map_or(crate::vehicle::DEFAULT_WHEELBASE_M, units::mm),
             front,
             rear,
             targets,
