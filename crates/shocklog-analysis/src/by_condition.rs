@@ -6,9 +6,9 @@ use crate::effective::{BlockAccumulators, ByDirection, DamperAt, DirectionAccumu
 use crate::histogram::Bootstrap;
 use crate::kinematics::axle_samples;
 use crate::segments::condition_runs;
-use crate::summary::{ConditionEffective, ModeEffective, ModeIntervals};
 use crate::signals::Channels;
 use crate::suggest;
+use crate::summary::{ConditionEffective, ModeEffective, ModeIntervals};
 use rayon::prelude::*;
 use shocklog_vehicle::design::Design;
 use shocklog_vehicle::{AxleId, CornerId, PerAxle, PerCorner, Vehicle};
@@ -79,8 +79,8 @@ pub(crate) fn effective_by_condition(
             (
                 key,
                 condition_runs(segments, key.condition(), ch.len)
-                .iter()
-                .map(|(a, b)| b - a)
+                    .iter()
+                    .map(|(a, b)| b - a)
                     .sum::<usize>() as f64
                     / ch.rate_hz,
             )

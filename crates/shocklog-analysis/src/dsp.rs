@@ -34,7 +34,7 @@ pub fn savitzky_golay_coefficients(
 
 /// Applies centred coefficients; output is NaN where the window reaches past the ends or
 /// covers a NaN.
-pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec<f64> {
+pub(crate) fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec<f64> {
     let mut out = Vec::new();
     convolve_centred_into(values, coefficients, scale, &mut out);
     out
@@ -42,7 +42,12 @@ pub fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec
 
 /// [`convolve_centred`] into `out` (cleared first), so a caller can give it a buffer it
 /// has done with: a session-length vector is cheaper reused than freshly paged in.
-pub fn convolve_centred_into(values: &[f64], coefficients: &[f64], scale: f64, out: &mut Vec<f64>) {
+pub(crate) fn convolve_centred_into(
+    values: &[f64],
+    coefficients: &[f64],
+    scale: f64,
+    out: &mut Vec<f64>,
+) {
     let half = coefficients.len() / 2;
     out.clear();
     out.resize(values.len(), f64::NAN);
@@ -123,7 +128,7 @@ fn ramp_convolve(values: &[f64], half: usize, c: f64, out: &mut [f64]) {
 
 /// The Savitzky-Golay first derivative of `values` sampled at `rate_hz`, window
 /// `window_samples` (odd), polynomial `order`.
-pub fn savitzky_golay_derivative(
+pub(crate) fn savitzky_golay_derivative(
     values: &[f64],
     rate_hz: f64,
     window_samples: usize,
@@ -135,7 +140,7 @@ pub fn savitzky_golay_derivative(
 
 /// Frequency where the derivative filter's gain has fallen 3 dB below an ideal
 /// differentiator's, Hz (found numerically on the coefficients).
-pub fn derivative_cutoff_hz(coefficients: &[f64], rate_hz: f64) -> f64 {
+pub(crate) fn derivative_cutoff_hz(coefficients: &[f64], rate_hz: f64) -> f64 {
     let half = (coefficients.len() / 2) as f64;
     let response = |f: f64| -> f64 {
         // H(w) = sum c_k e^{-j w k}; for antisymmetric c this is -j sum c_k sin(w k).
@@ -159,7 +164,7 @@ pub fn derivative_cutoff_hz(coefficients: &[f64], rate_hz: f64) -> f64 {
 
 /// Zero-phase moving average of `window` samples (odd); NaN poisons its windows.
 /// A running sum, so the cost does not grow with the window.
-pub fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
+pub(crate) fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
     let window = window.max(1) | 1;
     let half = window / 2;
     let mut out = vec![f64::NAN; values.len()];
@@ -193,7 +198,7 @@ pub fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
 
 /// Least squares `y = X b` (columns of X given), via the normal equations. `None` when
 /// the system is singular.
-pub fn least_squares(columns: &[&[f64]], y: &[f64]) -> Option<(Vec<f64>, f64)> {
+pub(crate) fn least_squares(columns: &[&[f64]], y: &[f64]) -> Option<(Vec<f64>, f64)> {
     let n = y.len();
     let k = columns.len();
     if n <= k {

@@ -9,10 +9,14 @@ use shocklog_vehicle::damper::{Clicks, DamperModel, Direction};
 /// One energy-equivalent coefficient and its ratio.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Equivalent {
+    /// Samples summed (of the direction, or both).
     pub samples: usize,
-    /// N*s/m at the damper (corners, heave dampers); N*s/m at the wheel (heave mode);
-    /// N*m*s/rad (roll mode).
+    /// The energy-equivalent linear coefficient `c_eq = sum(F v) / sum(v^2)`: N*s/m at
+    /// the damper (corners, heave dampers); N*s/m at the wheel (heave mode); N*m*s/rad
+    /// (roll mode).
     pub coefficient: f64,
+    /// Damping ratio zeta: the coefficient over the critical damping of the same
+    /// motion.
     pub zeta: f64,
     /// Share of samples beyond the dyno table's highest velocity (force extrapolated).
     pub outside_table_share: f64,
@@ -20,7 +24,7 @@ pub struct Equivalent {
 
 /// Accumulates `sum(F v)`, `sum(v^2)` and the samples beyond the table.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Accumulator {
+pub(crate) struct Accumulator {
     force_velocity: f64,
     velocity_squared: f64,
     samples: usize,
@@ -29,7 +33,7 @@ pub struct Accumulator {
 
 impl Accumulator {
     #[inline]
-    pub fn add(&mut self, force: f64, velocity: f64, outside_table: bool) {
+    pub(crate) fn add(&mut self, force: f64, velocity: f64, outside_table: bool) {
         self.force_velocity += force * velocity;
         self.velocity_squared += velocity * velocity;
         self.samples += 1;
@@ -37,7 +41,7 @@ impl Accumulator {
     }
 
     /// `None` without samples or motion.
-    pub fn finish(&self, critical: f64) -> Option<Equivalent> {
+    pub(crate) fn finish(&self, critical: f64) -> Option<Equivalent> {
         if self.samples == 0 || self.velocity_squared <= 0.0 {
             return None;
         }
@@ -54,7 +58,7 @@ impl Accumulator {
 /// Signed damper force at a damper velocity (m/s): the dyno force for the direction at
 /// the clicks, in the velocity's sign. Returns (force N, outside table).
 #[inline]
-pub fn damper_force(model: &DamperModel, clicks: Clicks, velocity_m_s: f64) -> (f64, bool) {
+pub(crate) fn damper_force(model: &DamperModel, clicks: Clicks, velocity_m_s: f64) -> (f64, bool) {
     let direction = Direction::of_velocity(velocity_m_s);
     match model.force(direction, clicks.get(direction), velocity_m_s.abs()) {
         Some(lookup) => (lookup.force_n * velocity_m_s.signum(), lookup.outside_table),
@@ -106,24 +110,27 @@ impl DamperAt {
     }
 }
 
-/// Per direction and both together.
+/// Per direction and both together; `None` without samples or motion.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct ByDirection {
+    /// Compression (velocity positive).
     pub compression: Option<Equivalent>,
+    /// Rebound (velocity negative).
     pub rebound: Option<Equivalent>,
+    /// Both directions in one coefficient.
     pub both: Option<Equivalent>,
 }
 
 /// Accumulators per direction, split by the sign of the mode or damper velocity.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct DirectionAccumulators {
-    pub compression: Accumulator,
-    pub rebound: Accumulator,
+pub(crate) struct DirectionAccumulators {
+    pub(crate) compression: Accumulator,
+    pub(crate) rebound: Accumulator,
 }
 
 impl DirectionAccumulators {
     /// Adds another's sums (of other samples).
-    pub fn merge(&mut self, other: &DirectionAccumulators) {
+    pub(crate) fn merge(&mut self, other: &DirectionAccumulators) {
         for (a, b) in [
             (&mut self.compression, &other.compression),
             (&mut self.rebound, &other.rebound),
@@ -136,7 +143,7 @@ impl DirectionAccumulators {
     }
 
     #[inline]
-    pub fn add(&mut self, force: f64, velocity: f64, outside: bool) {
+    pub(crate) fn add(&mut self, force: f64, velocity: f64, outside: bool) {
         if velocity > 0.0 {
             self.compression.add(force, velocity, outside);
         } else if velocity < 0.0 {
@@ -144,7 +151,7 @@ impl DirectionAccumulators {
         }
     }
 
-    pub fn finish(&self, critical: f64) -> ByDirection {
+    pub(crate) fn finish(&self, critical: f64) -> ByDirection {
         let mut both = self.compression;
         both.force_velocity += self.rebound.force_velocity;
         both.velocity_squared += self.rebound.velocity_squared;
@@ -161,7 +168,9 @@ impl DirectionAccumulators {
 /// A 90 % (or other) interval of a ratio per direction: `[low, high]`.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct DirectionIntervals {
+    /// Interval of the compression zeta; `None` with too few blocks of motion.
     pub compression: Option<[f64; 2]>,
+    /// Interval of the rebound zeta; `None` with too few blocks of motion.
     pub rebound: Option<[f64; 2]>,
 }
 
@@ -169,7 +178,7 @@ pub struct DirectionIntervals {
 /// bootstrap of `c_eq`: damper motion is correlated over tenths of a second, so samples
 /// are not independent, blocks of about half a second nearly are.
 #[derive(Clone, Debug)]
-pub struct BlockAccumulators {
+pub(crate) struct BlockAccumulators {
     block_samples: usize,
     current_block: Option<usize>,
     /// One past the last index of the open block.
@@ -179,7 +188,7 @@ pub struct BlockAccumulators {
 }
 
 impl BlockAccumulators {
-    pub fn new(block_samples: usize) -> BlockAccumulators {
+    pub(crate) fn new(block_samples: usize) -> BlockAccumulators {
         BlockAccumulators {
             block_samples: block_samples.max(1),
             current_block: None,
@@ -191,7 +200,7 @@ impl BlockAccumulators {
     /// Adds a sample at analysis-clock index `index` (indices increase between calls).
     /// The block index is divided out only when `index` leaves the open block.
     #[inline]
-    pub fn add(&mut self, index: usize, force: f64, velocity: f64) {
+    pub(crate) fn add(&mut self, index: usize, force: f64, velocity: f64) {
         if velocity == 0.0 || !(force.is_finite() && velocity.is_finite()) {
             return;
         }
@@ -210,7 +219,9 @@ impl BlockAccumulators {
 
     /// The blocks of `parts` (samples of one clock split between them) summed block by
     /// block: what one accumulator of all their samples would hold.
-    pub fn merged<'a>(parts: impl IntoIterator<Item = &'a BlockAccumulators>) -> BlockAccumulators {
+    pub(crate) fn merged<'a>(
+        parts: impl IntoIterator<Item = &'a BlockAccumulators>,
+    ) -> BlockAccumulators {
         let mut block_samples = 1;
         let mut blocks: Vec<(usize, [f64; 4])> = Vec::new();
         for part in parts {
@@ -242,7 +253,7 @@ impl BlockAccumulators {
     /// Bootstrap intervals of `c_eq / critical` per direction (blocks drawn with
     /// replacement, `resamples` times, seeded); `None` for a direction with under two
     /// blocks of motion.
-    pub fn zeta_intervals(
+    pub(crate) fn zeta_intervals(
         &self,
         critical: f64,
         resamples: usize,

@@ -7,51 +7,72 @@ use serde::Serialize;
 /// A share (percent of the condition's valid samples) with its bootstrap interval.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Share {
+    /// The share of the condition's valid samples, percent.
     pub percent: f64,
+    /// Lower end of its block-bootstrap interval, percent.
     pub low: f64,
+    /// Upper end of its block-bootstrap interval, percent.
     pub high: f64,
 }
 
+/// The shares practitioners read off a damper velocity histogram, with their intervals.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Shares {
     /// Velocity > 0 (bump).
     pub compression: Share,
     /// Velocity < 0.
     pub rebound: Share,
-    /// |v| <= knee.
+    /// |v| <= knee (the low-speed damper range).
     pub low_speed: Share,
-    /// |v| > knee.
+    /// |v| > knee (the high-speed range).
     pub high_speed: Share,
 }
 
+/// The damper velocity distribution's location, spread and skew.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Moments {
+    /// Mean damper velocity, mm/s.
     pub mean_mm_s: f64,
+    /// Median, mm/s (within a fine bin; exact beyond the histogram's range).
     pub median_mm_s: f64,
+    /// 5th percentile, mm/s.
     pub p5_mm_s: f64,
+    /// 95th percentile, mm/s.
     pub p95_mm_s: f64,
+    /// Root mean square, mm/s.
     pub rms_mm_s: f64,
     /// Fisher-Pearson skewness g1: positive means a longer compression (bump) tail.
     pub skew: f64,
 }
 
+/// A damper velocity histogram: percent of time per bin of damper velocity (mm/s,
+/// compression positive), one bin centred on zero.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Histogram {
+    /// Bin width, mm/s.
     pub bin_mm_s: f64,
-    /// Centre of the first bin; bins are `first_centre_mm_s + k * bin_mm_s`.
+    /// Centre of the first bin, mm/s; bins are `first_centre_mm_s + k * bin_mm_s`.
     pub first_centre_mm_s: f64,
+    /// Percent of the condition's valid samples per bin.
     pub percent: Vec<f64>,
-    /// Percent of samples beyond the range, each side.
+    /// Percent of samples below the range (faster rebound than the first bin).
     pub below_range_percent: f64,
+    /// Percent of samples above the range (faster compression than the last bin).
     pub above_range_percent: f64,
+    /// Valid samples counted.
     pub samples: usize,
+    /// The time they cover, s.
     pub duration_s: f64,
+    /// The low/high-speed knee, mm/s.
     pub knee_mm_s: f64,
+    /// Compression, rebound, low- and high-speed shares with intervals.
     pub shares: Shares,
+    /// Mean, median, percentiles, rms and skew.
     pub moments: Moments,
 }
 
 impl Histogram {
+    /// The bin centres, mm/s, one per entry of `percent`.
     pub fn centres(&self) -> impl Iterator<Item = f64> + '_ {
         (0..self.percent.len()).map(|k| self.first_centre_mm_s + k as f64 * self.bin_mm_s)
     }
@@ -59,25 +80,25 @@ impl Histogram {
 
 /// The histogram bins of the vehicle file's `[analysis]`, defaults resolved.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bins {
+pub(crate) struct Bins {
     /// Display bin width, mm/s.
-    pub bin_mm_s: f64,
+    pub(crate) bin_mm_s: f64,
     /// The histograms span `-range_mm_s..range_mm_s`.
-    pub range_mm_s: f64,
+    pub(crate) range_mm_s: f64,
     /// Low/high-speed knee, mm/s (the file's value, else the corner damper's highest
     /// tabulated velocity).
-    pub knee_mm_s: f64,
+    pub(crate) knee_mm_s: f64,
 }
 
 /// The block bootstrap behind every interval (histogram shares, damping ratios).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bootstrap {
+pub(crate) struct Bootstrap {
     /// Resamples per interval.
-    pub resamples: usize,
+    pub(crate) resamples: usize,
     /// Block length, s: at least the damper motion's correlation time.
-    pub block_s: f64,
+    pub(crate) block_s: f64,
     /// Coverage of the intervals, e.g. 0.9.
-    pub confidence: f64,
+    pub(crate) confidence: f64,
 }
 
 impl Default for Bootstrap {
@@ -92,22 +113,24 @@ impl Default for Bootstrap {
 
 /// Settings of the histograms and their intervals.
 #[derive(Clone, Copy, Debug)]
-pub struct HistogramSettings {
-    pub bin_mm_s: f64,
-    pub range_mm_s: f64,
-    pub knee_mm_s: f64,
-    pub rate_hz: f64,
-    pub bootstrap_resamples: usize,
-    pub block_samples: usize,
-    pub confidence: f64,
-    pub seed: u64,
+pub(crate) struct HistogramSettings {
+    pub(crate) bin_mm_s: f64,
+    pub(crate) range_mm_s: f64,
+    pub(crate) knee_mm_s: f64,
+    pub(crate) rate_hz: f64,
+    pub(crate) bootstrap_resamples: usize,
+    pub(crate) block_samples: usize,
+    pub(crate) confidence: f64,
+    pub(crate) seed: u64,
 }
 
 /// The histogram of the finite values of `velocities_mm_s` over the sample `runs`
 /// (index ranges), or `None` without any. One pass bins (fine bins of 1/32 of a display
 /// bin, fewer past 2048 bins), sums and counts per bootstrap block; the percentiles come from the fine bins,
-/// so no copy of the values is sorted.
-pub fn histogram(
+/// so no copy of the values is sorted. (The analysis uses [`histograms_by_label`]; this
+/// single histogram is the tests' reference.)
+#[cfg(test)]
+pub(crate) fn histogram(
     velocities_mm_s: &[f64],
     runs: &[(usize, usize)],
     s: &HistogramSettings,
@@ -129,13 +152,13 @@ pub fn histogram(
 }
 
 /// No label: the sample counts in `all` only.
-pub const UNLABELLED: u8 = u8::MAX;
+pub(crate) const UNLABELLED: u8 = u8::MAX;
 
 /// The histograms of one damper for all samples and for each label at once, in one pass:
 /// `labels[i]` is sample `i`'s label (below `settings.len() - 1`, or [`UNLABELLED`]),
 /// `settings[0]` is for all samples and `settings[1 + k]` for label `k`. All shares the
 /// labels' bins and sums and keeps only its own bootstrap blocks.
-pub fn histograms_by_label(
+pub(crate) fn histograms_by_label(
     velocities_mm_s: &[f64],
     labels: &[u8],
     settings: &[HistogramSettings],
@@ -412,8 +435,9 @@ impl FineBins {
 }
 
 /// The same linear-interpolated quantile as [`quantile`], by selection instead of a full
-/// sort (values are reordered).
-pub fn select_quantile(values: &mut [f64], q: f64) -> f64 {
+/// sort (values are reordered): the tests' reference for the percentiles.
+#[cfg(test)]
+pub(crate) fn select_quantile(values: &mut [f64], q: f64) -> f64 {
     if values.is_empty() {
         return f64::NAN;
     }
@@ -429,7 +453,7 @@ pub fn select_quantile(values: &mut [f64], q: f64) -> f64 {
 }
 
 /// Linear-interpolated quantile of sorted values.
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }
@@ -439,10 +463,10 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
 }
 
 /// splitmix64: the bootstrap's deterministic random numbers.
-pub struct SplitMix(pub u64);
+pub(crate) struct SplitMix(pub(crate) u64);
 
 impl SplitMix {
-    pub fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -453,7 +477,7 @@ impl SplitMix {
     /// Uniform in `0..n` (n > 0), by a widening multiply rather than a division (the
     /// bootstraps draw millions; the bias is below n / 2^64).
     #[inline]
-    pub fn below(&mut self, n: usize) -> usize {
+    pub(crate) fn below(&mut self, n: usize) -> usize {
         ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
     }
 }

@@ -22,52 +22,61 @@ pub enum FitStatus {
     NotIdentifiable,
 }
 
+/// An axle's roll damping identified from motion: the fitted second-order roll response
+/// to lateral acceleration.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct RollIdentification {
     /// Identified, or not identifiable (with the reason).
     pub status: FitStatus,
+    /// Why the fit is not identifiable, in words; `None` when identified.
     pub reason: Option<String>,
+    /// Damping ratio zeta of the fitted roll mode; `None` when no stable fit was found.
     pub zeta: Option<f64>,
+    /// Natural frequency f_n of the fitted roll mode, Hz.
     pub natural_frequency_hz: Option<f64>,
     /// Suspension roll per g of lateral acceleration from the fit (`b / w_n^2`), deg/g,
     /// magnitude.
     pub roll_gradient_deg_per_g: Option<f64>,
     /// Share of the (filtered) roll variance the fitted model reproduces from a_y.
     pub fit_r_squared: Option<f64>,
+    /// Usable data fitted over (all of roll, a_y and their derivatives valid), s.
     pub duration_s: f64,
+    /// Lateral acceleration rms over that data (after the prefilter), g: the
+    /// excitation.
     pub lateral_rms_g: f64,
+    /// The conditions fitted over, in words (`slalom`, or the cornering conditions).
     pub segments: &'static str,
     /// The fitted equation and the sample runs it was fitted over, for the report's fit
     /// plot (not in summary.json).
     #[serde(skip)]
-    pub model: Option<FitModel>,
+    pub(crate) model: Option<FitModel>,
 }
 
 /// `phi'' + a1 phi' + a0 phi = b a_y + c` as fitted, with the runs used.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FitModel {
-    pub two_zeta_w: f64,
-    pub w2: f64,
-    pub b: f64,
-    pub c: f64,
-    pub runs: Vec<(usize, usize)>,
+pub(crate) struct FitModel {
+    pub(crate) two_zeta_w: f64,
+    pub(crate) w2: f64,
+    pub(crate) b: f64,
+    pub(crate) c: f64,
+    pub(crate) runs: Vec<(usize, usize)>,
 }
 
 /// The settings of the fit.
 #[derive(Clone, Copy, Debug)]
-pub struct FitSettings {
-    pub rate_hz: f64,
+pub(crate) struct FitSettings {
+    pub(crate) rate_hz: f64,
     /// Length of each of the two moving averages of the pre-filter, s.
-    pub prefilter_s: f64,
+    pub(crate) prefilter_s: f64,
     /// Savitzky-Golay window for the derivatives, s.
-    pub derivative_window_s: f64,
-    pub min_duration_s: f64,
-    pub min_lateral_rms_g: f64,
-    pub min_r_squared: f64,
+    pub(crate) derivative_window_s: f64,
+    pub(crate) min_duration_s: f64,
+    pub(crate) min_lateral_rms_g: f64,
+    pub(crate) min_r_squared: f64,
 }
 
 impl FitSettings {
-    pub fn new(rate_hz: f64) -> FitSettings {
+    pub(crate) fn new(rate_hz: f64) -> FitSettings {
         FitSettings {
             rate_hz,
             prefilter_s: 0.2,
@@ -101,7 +110,7 @@ fn not_identifiable(
 
 /// Fits the roll response over the sample `runs` (index ranges). `roll_deg` and
 /// `lateral_m_s2` share one clock; NaN samples end the usable stretch around them.
-pub fn identify_roll(
+pub(crate) fn identify_roll(
     roll_deg: &[f64],
     lateral_m_s2: &[f64],
     runs: &[(usize, usize)],
@@ -225,7 +234,7 @@ pub fn identify_roll(
 }
 
 /// Roll and a_y through the fit's zero-phase low-pass (the same for both).
-pub fn prefiltered(
+pub(crate) fn prefiltered(
     roll_deg: &[f64],
     lateral_m_s2: &[f64],
     s: &FitSettings,
@@ -237,7 +246,7 @@ pub fn prefiltered(
 
 /// The fitted model's roll over one run `a..e` of the prefiltered signals, driven by a_y
 /// from the measured state at `a` (RK4), deg; empty for a run under 3 samples.
-pub fn model_response(
+pub(crate) fn model_response(
     phi: &[f64],
     ay: &[f64],
     (a, e): (usize, usize),
@@ -323,7 +332,7 @@ fn simulated_r_squared(
 /// Steady roll gradient: the slope of roll against a_y over the runs (least squares with
 /// an intercept), deg/g magnitude, with the samples used (of the signals' clock at
 /// `rate_hz`); `None` under 0.1 s of samples or without 0.3 g of lateral acceleration.
-pub fn steady_gradient(
+pub(crate) fn steady_gradient(
     roll_deg: &[f64],
     lateral_m_s2: &[f64],
     runs: &[(usize, usize)],

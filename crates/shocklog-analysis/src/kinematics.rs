@@ -71,4 +71,3 @@ pub(crate) fn axle_samples(
         }
     }
 }
-

@@ -1,10 +1,12 @@
-//! The damper analysis of one session, as plain functions along the pipeline:
-//! [`signals::build`] (channels on the analysis clock, plus the driver channels) ->
-//! [`conditions::label`] ([`Labels`] on the slow clock) -> [`analyse`] ([`Analysis`]: the
-//! [`Summary`] and the [`traces::Traces`] the report draws). The report computes nothing
-//! physical: everything it shows is in [`Analysis`]. Schema: `docs/analysis.md`.
+//! The damper analysis of one session. [`analyse_table`] runs the pipeline on a decoded
+//! log as plain functions: `signals::build_owned` (channels on the analysis clock, plus
+//! the driver channels) -> `conditions::label` (labels on the slow clock) -> `analyse`
+//! ([`Analysis`]: the [`Summary`] written as summary.json and the [`traces::Traces`] the
+//! report draws). The report computes nothing physical: everything it shows is in
+//! [`Analysis`]. Schema: `docs/analysis.md`.
 
 #![warn(missing_docs)]
+#![warn(unreachable_pub)]
 
 pub mod conditions;
 pub mod dsp;
@@ -23,10 +25,12 @@ mod segments;
 mod summarise;
 mod verdicts;
 
-pub use conditions::{Condition, ConditionKey, Labels};
+pub use conditions::{Condition, ConditionKey};
 pub use settings::{Settings, Setup};
-pub use signals::{Channels, Signals};
 pub use summary::Summary;
+
+use conditions::Labels;
+use signals::{Channels, Signals};
 
 use shocklog_ingest::{IngestStats, SignalTable};
 use shocklog_vehicle::Vehicle;
@@ -53,15 +57,16 @@ pub struct SessionInfo<'a> {
 /// Why a session cannot be analysed.
 #[derive(Debug, thiserror::Error)]
 pub enum AnalysisError {
+    /// The channels could not be built from the log.
     #[error(transparent)]
     Signals(#[from] signals::SignalError),
+    /// No lateral acceleration mapped: no conditions and no roll identification.
     #[error("the vehicle maps no lateral acceleration (`[channels] lateral_acceleration`): conditions and roll identification need it")]
     NoLateral,
 }
 
-
 /// Analyses one session's channels and labels for `vehicle` (as fitted in the session).
-pub fn analyse(
+pub(crate) fn analyse(
     channels: &Channels,
     labels: &Labels,
     vehicle: &Vehicle,
@@ -79,9 +84,10 @@ pub fn analyse(
     Ok(Analysis { summary, traces })
 }
 
-/// The whole pipeline on a decoded log: [`signals::build_owned`] (the table is freed
-/// signal by signal as the channels are built), [`conditions::label`] (the driver
-/// channels are dropped once labelled), [`analyse`].
+/// The whole analysis of one session from its decoded log, for `vehicle` as fitted in
+/// the session: the channels (the table is freed signal by signal as they are built),
+/// the conditions (the driver channels are dropped once labelled), then the summary and
+/// the traces.
 pub fn analyse_table(
     table: SignalTable,
     vehicle: &Vehicle,

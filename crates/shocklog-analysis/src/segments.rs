@@ -8,7 +8,11 @@ use crate::signals::Channels;
 /// Every analysis-clock sample's label for [`histogram::histograms_by_label`]: its
 /// condition's place in `conditions` less one (`conditions[0]` is `all`), or
 /// [`histogram::UNLABELLED`].
-pub(crate) fn sample_labels(ch: &Channels, slow: &[Option<Condition>], conditions: &[ConditionKey]) -> Vec<u8> {
+pub(crate) fn sample_labels(
+    ch: &Channels,
+    slow: &[Option<Condition>],
+    conditions: &[ConditionKey],
+) -> Vec<u8> {
     let mut place = [histogram::UNLABELLED; Condition::ALL.len()];
     for (k, key) in conditions.iter().enumerate() {
         if let (Some(c), Some(label)) = (key.condition(), k.checked_sub(1)) {
@@ -44,4 +48,3 @@ pub(crate) fn condition_runs(
             .collect(),
     }
 }
-

@@ -1,8 +1,8 @@
 //! The analysis settings: the `[analysis]` table of the vehicle file, checked, with every
 //! default resolved once (the knee from the damper's dyno table). Each room owns its
-//! part: the velocity filter ([`VelocityFilter`], signals), the histogram bins and the
-//! bootstrap ([`Bins`], [`Bootstrap`], histograms) and the condition thresholds
-//! ([`Thresholds`], conditions); this module only reads them from the file.
+//! part: the velocity filter (`signals::VelocityFilter`), the histogram bins and the
+//! bootstrap (`histogram::Bins`, `histogram::Bootstrap`) and the condition thresholds
+//! (`conditions::Thresholds`); this module only reads them from the file.
 
 use crate::conditions::Thresholds;
 use crate::histogram::{Bins, Bootstrap};
@@ -16,15 +16,15 @@ use std::path::Path;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
     /// Uniform analysis clock, Hz; `None`: the corner pots' median rate.
-    pub rate_hz: Option<f64>,
+    pub(crate) rate_hz: Option<f64>,
     /// Damper velocity from pot position.
-    pub velocity_filter: VelocityFilter,
+    pub(crate) velocity_filter: VelocityFilter,
     /// Histogram bins and knee.
-    pub bins: Bins,
+    pub(crate) bins: Bins,
     /// Interval settings.
-    pub bootstrap: Bootstrap,
+    pub(crate) bootstrap: Bootstrap,
     /// Condition thresholds.
-    pub conditions: Thresholds,
+    pub(crate) conditions: Thresholds,
 }
 
 impl Settings {
@@ -56,7 +56,11 @@ impl Settings {
     /// Reads and checks the `[analysis]` table of vehicle TOML `text` (the rest of the
     /// file is the car's, checked by `shocklog_vehicle::parse_str`); `origin` names the
     /// file in errors.
-    pub fn parse_str(text: &str, origin: &str, vehicle: &Vehicle) -> Result<Settings, VehicleError> {
+    pub(crate) fn parse_str(
+        text: &str,
+        origin: &str,
+        vehicle: &Vehicle,
+    ) -> Result<Settings, VehicleError> {
         let file: RawFile = deserialize(text, origin)?;
         check(&Checker { origin }, file.analysis, vehicle)
     }
@@ -139,16 +143,15 @@ struct RawAnalysis {
     conditions: Option<RawConditions>,
 }
 
-
 fn check(
-checker: &Checker<'_>,
-raw: Option<RawAnalysis>,
-vehicle: &Vehicle,
+    checker: &Checker<'_>,
+    raw: Option<RawAnalysis>,
+    vehicle: &Vehicle,
 ) -> Result<Settings, VehicleError> {
-let mut settings = Settings::for_vehicle(vehicle);
-let Some(raw) = raw else {
-    return Ok(settings);
-};
+    let mut settings = Settings::for_vehicle(vehicle);
+    let Some(raw) = raw else {
+        return Ok(settings);
+    };
     if let Some(rate) = raw.rate_hz {
         let rate = checker.positive("analysis.rate_hz", rate)?;
         if rate > 100_000.0 {
@@ -186,14 +189,17 @@ let Some(raw) = raw else {
             settings.velocity_filter.order = order;
         }
     }
-    let positive =
-        |key: &str, value: Option<f64>, target: &mut f64| -> Result<(), VehicleError> {
-            if let Some(value) = value {
-                *target = checker.positive(key, value)?;
-            }
-            Ok(())
-        };
-    positive("analysis.bin_mm_s", raw.bin_mm_s, &mut settings.bins.bin_mm_s)?;
+    let positive = |key: &str, value: Option<f64>, target: &mut f64| -> Result<(), VehicleError> {
+        if let Some(value) = value {
+            *target = checker.positive(key, value)?;
+        }
+        Ok(())
+    };
+    positive(
+        "analysis.bin_mm_s",
+        raw.bin_mm_s,
+        &mut settings.bins.bin_mm_s,
+    )?;
     positive(
         "analysis.range_mm_s",
         raw.range_mm_s,

@@ -10,9 +10,11 @@
 //! entries, and the whole click range is searched without another pass.
 
 use super::effective::DamperAt;
-use crate::kinematics::{axle_samples, AxleSample};
-use crate::summary::AxleClicks;
+#[cfg(test)]
+use crate::kinematics::axle_samples;
+use crate::kinematics::AxleSample;
 use crate::signals::Channels;
+use crate::summary::AxleClicks;
 use serde::Serialize;
 use shocklog_vehicle::damper::{Clicks, DamperModel, Direction};
 use shocklog_vehicle::design::Design;
@@ -128,17 +130,17 @@ fn add_damper(sums: &mut [SetpointSums; 2], model: &DamperModel, at: &DamperAt, 
 
 /// The tabulated sums of one axle.
 #[derive(Clone, Debug)]
-pub struct AxleClickTable {
-    pub axle: AxleId,
+pub(crate) struct AxleClickTable {
+    pub(crate) axle: AxleId,
     corner_model: std::sync::Arc<DamperModel>,
     heave_model: Option<std::sync::Arc<DamperModel>>,
     /// [compression, rebound] of the heave mode and of the roll mode.
     heave: [ModeBucket; 2],
     roll: [ModeBucket; 2],
-    pub heave_critical: f64,
-    pub roll_critical: f64,
+    pub(crate) heave_critical: f64,
+    pub(crate) roll_critical: f64,
     /// Whether the heave damper's clicks take part (fitted and its pot logged).
-    pub with_heave_damper: bool,
+    pub(crate) with_heave_damper: bool,
     half_track: f64,
     heave_damper_ratio: Option<f64>,
 }
@@ -146,9 +148,13 @@ pub struct AxleClickTable {
 /// The four ratios of an axle at one click choice.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct AxleRatios {
+    /// Ride (heave-mode) damping ratio zeta in compression.
     pub ride_compression: Option<f64>,
+    /// Ride (heave-mode) damping ratio zeta in rebound.
     pub ride_rebound: Option<f64>,
+    /// Roll-mode damping ratio zeta in compression (roll rate positive).
     pub roll_compression: Option<f64>,
+    /// Roll-mode damping ratio zeta in rebound (roll rate negative).
     pub roll_rebound: Option<f64>,
 }
 
@@ -179,7 +185,12 @@ impl AxleRatios {
 
 impl AxleClickTable {
     /// An empty table for an axle.
-    pub fn new(ch: &Channels, vehicle: &Vehicle, design: &Design, id: AxleId) -> AxleClickTable {
+    pub(crate) fn new(
+        ch: &Channels,
+        vehicle: &Vehicle,
+        design: &Design,
+        id: AxleId,
+    ) -> AxleClickTable {
         let axle = vehicle.axle(id);
         let corner_model = &axle.corner.damper;
         let with_heave_damper =
@@ -205,8 +216,10 @@ impl AxleClickTable {
         }
     }
 
-    /// One pass over `runs` of the axle's samples.
-    pub fn build(
+    /// One pass over `runs` of the axle's samples (the analysis fills its tables in the
+    /// effective-damping pass instead).
+    #[cfg(test)]
+    pub(crate) fn build(
         ch: &Channels,
         vehicle: &Vehicle,
         design: &Design,
@@ -277,7 +290,7 @@ impl AxleClickTable {
     }
 
     /// The four ratios at a click choice (`heave` ignored without a heave damper).
-    pub fn ratios(&self, corner: Clicks, heave: Option<Clicks>) -> AxleRatios {
+    pub(crate) fn ratios(&self, corner: Clicks, heave: Option<Clicks>) -> AxleRatios {
         let heave = heave.filter(|_| self.with_heave_damper);
         let models = (self.corner_model.as_ref(), self.heave_model.as_deref());
         let zeta = |b: &ModeBucket, critical: f64| {
@@ -297,23 +310,32 @@ impl AxleClickTable {
 pub struct ClickChange {
     /// `corner` or `heave`.
     pub damper: &'static str,
+    /// The clicker turned: compression or rebound.
     pub direction: Direction,
+    /// Clicks now.
     pub from: u32,
+    /// Clicks suggested.
     pub to: u32,
 }
 
 /// A click change for one figure off target.
 #[derive(Clone, Debug, Serialize)]
 pub struct Suggestion {
+    /// `front` or `rear`.
     pub axle: &'static str,
     /// `ride (heave)` or `roll`.
     pub mode: &'static str,
+    /// `compression` or `rebound`.
     pub direction: &'static str,
+    /// The damping ratio zeta at the session's clicks (condition `all`).
     pub value: f64,
+    /// Below or above the target band.
     pub verdict: Verdict,
+    /// The target band of zeta in words, e.g. `0.60-0.80`.
     pub target: String,
     /// Empty when no click choice changes the figure.
     pub changes: Vec<ClickChange>,
+    /// The axle's clicks with the changes made.
     pub clicks: AxleClicks,
     /// The figure at the suggested clicks.
     pub predicted: f64,
@@ -321,6 +343,7 @@ pub struct Suggestion {
     pub reaches_band: bool,
     /// All four of the axle's ratios at the suggested clicks.
     pub predicted_axle: AxleRatios,
+    /// The suggestion as a sentence.
     pub text: String,
 }
 
@@ -369,7 +392,11 @@ fn click_distance(from: AxleClicks, to: AxleClicks) -> (usize, u32) {
 /// of the axle's four figures inside, then changes the fewest clickers, then the fewest
 /// clicks, then lands nearest the band centre. When no choice reaches the band, the one
 /// nearest it (same tie-breaks).
-pub fn suggest(table: &AxleClickTable, vehicle: &Vehicle, current: AxleClicks) -> Vec<Suggestion> {
+pub(crate) fn suggest(
+    table: &AxleClickTable,
+    vehicle: &Vehicle,
+    current: AxleClicks,
+) -> Vec<Suggestion> {
     let targets = &vehicle.targets;
     let axle = vehicle.axle(table.axle);
     let heave_clicks = match (&axle.heave_damper, table.with_heave_damper) {
@@ -506,10 +533,9 @@ mod tests {
         let square: Vec<f64> = (0..n)
             .map(|i| if (i / 100) % 2 == 0 { 50.0 } else { -50.0 })
             .collect();
-        let corner = |name, axle, damper: Vec<f64>, ratio: f64| {
+        let corner = |name, _axle: AxleId, damper: Vec<f64>, ratio: f64| {
             CornerSeries::new(
                 name,
-                axle,
                 vec![0.0; n],
                 damper,
                 shocklog_vehicle::MotionRatio::constant(ratio),

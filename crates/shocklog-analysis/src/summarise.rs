@@ -255,4 +255,3 @@ pub(crate) fn summarise(
         warnings,
     })
 }
-

@@ -13,48 +13,82 @@ use shocklog_vehicle::damper::Clicks;
 use shocklog_vehicle::{AxleId, PerAxle, PerCorner, Verdict};
 use std::collections::BTreeMap;
 
+/// The schema name written as `schema` in every summary.json.
 pub const SCHEMA: &str = "shocklog.summary/1";
 
+/// Every figure of one session: what was analysed, the damper velocity histograms, the
+/// effective and identified damping, the verdicts and the click suggestions.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
+    /// Always [`SCHEMA`].
     pub schema: &'static str,
+    /// The session's name (the log's file stem).
     pub session: String,
+    /// The log's path as shown to the user.
     pub log: String,
+    /// The log's format as shown to users (`candump log`, `Vector ASC`, `MCAP`, ...).
     pub log_format: Option<&'static str>,
+    /// The vehicle's name.
     pub vehicle: String,
+    /// Log time of the analysis clock's first sample, s.
     pub start_s: f64,
+    /// Length of the analysed span (the span every corner pot covers), s.
     pub duration_s: f64,
+    /// The analysis clock's rate, Hz.
     pub rate_hz: f64,
+    /// Per axle, the clicks fitted in the session (the forces are taken at them).
     pub clicks: PerAxle<AxleClicks>,
+    /// The damper velocity filter as applied.
     pub filter: FilterReport,
+    /// What the checks found on each mapped channel.
     pub channels: Vec<ChannelQuality>,
+    /// What could not be read or used.
     pub data_lost: DataLost,
+    /// The driving conditions found and how long each lasted.
     pub conditions: Conditions,
+    /// Damper velocity histograms per damper and condition (`all` first).
     pub histograms: Vec<DamperHistogram>,
+    /// Effective damping per condition (`all` first).
     pub effective: Vec<ConditionEffective>,
+    /// Per axle, the roll damping identified from motion.
     pub identification: PerAxle<RollIdentification>,
+    /// Per axle, the steady-cornering roll gradient; `None` without enough apex.
     pub roll_gradient: PerAxle<Option<RollGradient>>,
+    /// The vehicle's targets the verdicts compare against.
     pub targets: Targets,
+    /// Each headline figure against its target, in words.
     pub verdicts: Vec<VerdictLine>,
     /// Click changes for the figures off target (condition `all`).
     pub suggestions: Vec<suggest::Suggestion>,
+    /// Everything the checks found, in words.
     pub warnings: Vec<String>,
 }
 
+/// An axle's clicker settings.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct AxleClicks {
+    /// The corner dampers' clicks (both sides share them), compression and rebound.
     pub corner: Clicks,
+    /// The heave damper's clicks; `None` without a heave damper.
     pub heave: Option<Clicks>,
 }
 
+/// What the reader and the analysis could not use.
 #[derive(Clone, Debug, Serialize)]
 pub struct DataLost {
+    /// Log lines that could not be read at all (malformed or over the length limit).
     pub unreadable_lines: u64,
+    /// Log lines that could not be parsed.
     pub malformed_lines: u64,
+    /// The first malformed lines: (line number, what was wrong).
     pub malformed_examples: Vec<(u64, String)>,
+    /// Data frames whose CAN ID the DBC lacks.
     pub unknown_id_frames: u64,
+    /// CAN error frames (counted, not decoded).
     pub error_frames: u64,
+    /// Frames the capturing kernel dropped (candump `DROPCOUNT`).
     pub dropped_frames: u64,
+    /// Signals a frame was too short to hold.
     pub short_frame_signals: u64,
     /// Analysis-clock samples with no valid pot value on some corner.
     pub invalid_corner_samples: usize,
@@ -62,40 +96,57 @@ pub struct DataLost {
     pub unlabelled_samples: usize,
 }
 
+/// A run of one condition, in log time.
 #[derive(Clone, Debug, Serialize)]
 pub struct SegmentOut {
+    /// Log time of the run's first sample, s.
     pub start_s: f64,
+    /// Log time one sample past the run's last, s.
     pub end_s: f64,
+    /// The condition of the run.
     pub condition: Condition,
 }
 
+/// The session split into driving conditions.
 #[derive(Clone, Debug, Serialize)]
 pub struct Conditions {
     /// The channels the conditions were found from.
     pub source: String,
+    /// The condition runs in time order (unlabelled stretches left out).
     pub segments: Vec<SegmentOut>,
+    /// Total time per condition present, s.
     pub durations_s: BTreeMap<&'static str, f64>,
 }
 
+/// One damper's velocity histogram in one condition.
 #[derive(Clone, Debug, Serialize)]
 pub struct DamperHistogram {
     /// `FL`, `FR`, `RL`, `RR`, `heave_front`, `heave_rear`.
     pub damper: String,
     /// A condition or `all`.
     pub condition: ConditionKey,
+    /// Damper velocity distribution (mm/s, compression positive) with its shares.
     pub histogram: Histogram,
 }
 
+/// An axle's effective damping in its heave (ride) and roll modes.
 #[derive(Clone, Debug, Serialize)]
 pub struct ModeEffective {
+    /// Heave mode: coefficient N*s/m at the wheel and damping ratio zeta = C_h / (2 Cc),
+    /// per direction of the heave velocity.
     pub heave: ByDirection,
+    /// Roll mode: coefficient N*m*s/rad and damping ratio zeta = C_r / Cc_roll, per
+    /// direction of the roll rate.
     pub roll: ByDirection,
-    /// Critical damping used: heave 2 Cc (N*s/m at the wheel), roll Cc_roll (N*m*s/rad).
+    /// Critical damping of the heave mode: 2 Cc, N*s/m at the wheel (Cc the design's
+    /// critical damping per corner).
     pub heave_critical: f64,
+    /// Critical roll damping Cc_roll of the design, N*m*s/rad.
     pub roll_critical: f64,
     /// Motion ratio in the roll moment: the physical corner damper ratio (the paper's
     /// roll tables use the vehicle's `roll_motion_ratio`, a design convention).
     pub roll_motion_ratio: f64,
+    /// Where `roll_motion_ratio` comes from, in words.
     pub roll_motion_ratio_source: &'static str,
     /// Bootstrap intervals of the mode ratios (blocks of `bootstrap_block_s`).
     pub intervals: ModeIntervals,
@@ -104,42 +155,63 @@ pub struct ModeEffective {
 /// Bootstrap intervals of the heave and roll ratios per direction.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct ModeIntervals {
+    /// Intervals of the heave-mode zeta.
     pub heave: DirectionIntervals,
+    /// Intervals of the roll-mode zeta.
     pub roll: DirectionIntervals,
 }
 
+/// Effective damping of one condition: per corner damper, heave damper and axle mode.
 #[derive(Clone, Debug, Serialize)]
 pub struct ConditionEffective {
+    /// A condition or `all`.
     pub condition: ConditionKey,
+    /// Time in the condition, s.
     pub duration_s: f64,
+    /// Per corner damper: coefficient N*s/m at the damper and zeta against the corner's
+    /// critical damping (MR^2 Cc), per direction of the damper velocity.
     pub corners: PerCorner<ByDirection>,
     /// The axles with a heave damper whose pot is mapped.
     pub heave_dampers: BTreeMap<AxleId, ByDirection>,
+    /// Per axle, the heave and roll modes.
     pub axles: PerAxle<ModeEffective>,
 }
 
+/// The suspension roll gradient measured in steady cornering.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct RollGradient {
+    /// Roll per g of lateral acceleration, deg/g (magnitude).
     pub deg_per_g: f64,
+    /// Slow-clock samples the gradient was fitted over.
     pub samples: usize,
+    /// The condition it was fitted in, in words.
     pub source: &'static str,
 }
 
+/// The vehicle's targets, as the verdicts used them.
 #[derive(Clone, Debug, Serialize)]
 pub struct Targets {
+    /// Lower edge of the target band of the damping ratio zeta.
     pub damping_ratio_min: f64,
+    /// Upper edge of the target band of the damping ratio zeta.
     pub damping_ratio_max: f64,
+    /// Highest suspension roll gradient wanted, deg/g.
     pub roll_gradient_deg_per_g: f64,
 }
 
+/// One figure against its target.
 #[derive(Clone, Debug, Serialize)]
 pub struct VerdictLine {
+    /// What the figure is, e.g. `front roll damping, compression`.
     pub figure: String,
+    /// The figure (a damping ratio zeta, or a roll gradient in deg/g).
     pub value: f64,
+    /// The target in words, e.g. `0.60-0.80` or `<= 1.50 deg/g`.
     pub target: String,
+    /// Below, inside or above the target.
     pub verdict: Verdict,
     /// How far outside the band (0 inside), in the figure's units.
     pub by: f64,
+    /// The verdict as a sentence.
     pub text: String,
 }
-

@@ -1,33 +1,39 @@
-//! What the report needs from the analysis channels, taken once and small: min/max
-//! envelopes per pixel column of the traces (a 30-minute session draws as fast as a
-//! minute), a decimated roll against a_y scatter, and the roll fit's measured and
-//! modelled roll. [`from_channels`] is the one place the report reads `Channels`.
+//! What the report needs from the analysis channels and the car, taken once and small:
+//! min/max envelopes per pixel column of the traces (a 30-minute session draws as fast
+//! as a minute), a decimated roll against a_y scatter, the roll fit's measured and
+//! modelled roll, and the dyno curves at the session's clicks. `from_channels` is the
+//! one place the report's data is taken from `Channels`.
 
+use crate::effective::damper_force;
 use crate::identify::{self, FitSettings, RollIdentification};
 use crate::signals::Channels;
 use rayon::prelude::*;
+use shocklog_vehicle::damper::{Clicks, DamperModel};
 use shocklog_vehicle::units::G;
 use shocklog_vehicle::AxleId;
-use crate::effective::damper_force;
-use shocklog_vehicle::damper::{Clicks, DamperModel};
 use shocklog_vehicle::{PerAxle, Vehicle};
 
 /// Columns of the trace envelopes: about one per pixel of the trace plots.
-pub const TRACE_COLUMNS: usize = 1200;
+pub(crate) const TRACE_COLUMNS: usize = 1200;
 /// Points of the roll scatter per axle, at most.
-pub const SCATTER_POINTS: usize = 4000;
+pub(crate) const SCATTER_POINTS: usize = 4000;
 /// Longest stretch of the roll fit shown, s.
-pub const FIT_WINDOW_S: f64 = 20.0;
+pub(crate) const FIT_WINDOW_S: f64 = 20.0;
 
 /// One signal as min/max per column: `(time_s, min, max)`, NaN-free columns only.
 #[derive(Clone, Debug, Default)]
 pub struct Envelope {
+    /// The damper: `FL`, `FR`, `RL`, `RR`, `heave front`, `heave rear`.
     pub name: String,
+    /// Per column: log time of its centre sample s, minimum, maximum (the signal's
+    /// units: mm or mm/s).
     pub columns: Vec<(f64, f64, f64)>,
 }
 
+/// An axle's suspension roll against lateral acceleration, decimated.
 #[derive(Clone, Debug, Default)]
 pub struct RollScatter {
+    /// `front` or `rear`.
     pub axle: &'static str,
     /// `(a_y g, roll deg)`.
     pub points: Vec<(f64, f64)>,
@@ -37,11 +43,18 @@ pub struct RollScatter {
     pub centre: (f64, f64),
 }
 
+/// An axle's roll fit over its longest fitted run (at most 20 s): the
+/// measured roll and the fitted model's response to the measured a_y.
 #[derive(Clone, Debug, Default)]
 pub struct FitTrace {
+    /// `front` or `rear`.
     pub axle: &'static str,
+    /// Log time of each point, s (slow clock, decimated to about 2000 points).
     pub time_s: Vec<f64>,
+    /// Measured suspension roll after the fit's low-pass, deg.
     pub measured_deg: Vec<f64>,
+    /// The fitted second-order model's roll, driven by a_y from the measured state at
+    /// the run's start, deg.
     pub model_deg: Vec<f64>,
 }
 
@@ -70,18 +83,25 @@ pub struct AxleDyno {
 /// Everything the plots draw beyond the summary.
 #[derive(Clone, Debug, Default)]
 pub struct Traces {
+    /// Log time of the analysis clock's first sample, s.
     pub start_s: f64,
+    /// Log time one sample past its last, s.
     pub end_s: f64,
+    /// Damper velocity envelopes, mm/s (compression positive): corners, then heave
+    /// dampers.
     pub damper_velocity_mm_s: Vec<Envelope>,
+    /// Damper travel envelopes, mm, in the same order.
     pub damper_mm: Vec<Envelope>,
+    /// Roll against a_y per axle (front, rear); empty without lateral acceleration.
     pub roll: Vec<RollScatter>,
+    /// The roll fit per axle that has a fitted model.
     pub fits: Vec<FitTrace>,
     /// Per axle, the dyno curves at the session's clicks.
     pub dyno: PerAxle<AxleDyno>,
 }
 
 /// Min and max of `values` per column of about `len / columns` samples.
-pub fn envelope(
+pub(crate) fn envelope(
     name: &str,
     values: &[f64],
     time_s: impl Fn(usize) -> f64,
@@ -196,7 +216,7 @@ fn axle_dyno(vehicle: &Vehicle, id: AxleId, range_mm_s: f64) -> AxleDyno {
 }
 
 /// Takes what the plots need from the analysis channels and the car as fitted.
-pub fn from_channels(
+pub(crate) fn from_channels(
     ch: &Channels,
     vehicle: &Vehicle,
     range_mm_s: f64,

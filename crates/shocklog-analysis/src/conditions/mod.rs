@@ -25,36 +25,36 @@ use shocklog_vehicle::units::G;
 
 /// Condition thresholds (g and g/s), see `docs/analysis.md`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Thresholds {
+pub(crate) struct Thresholds {
     /// Low-pass of a_x and a_y before classification: moving-average length, s.
-    pub smoothing_s: f64,
+    pub(crate) smoothing_s: f64,
     /// |a_y| above this is cornering.
-    pub cornering_g: f64,
+    pub(crate) cornering_g: f64,
     /// |a_y| above this with a small rate is a steady apex.
-    pub apex_g: f64,
+    pub(crate) apex_g: f64,
     /// d|a_y|/dt beyond this is entry (rising) or exit (falling).
-    pub transient_g_per_s: f64,
+    pub(crate) transient_g_per_s: f64,
     /// a_x below minus this is braking.
-    pub braking_g: f64,
+    pub(crate) braking_g: f64,
     /// Brake pressure above this is braking (when logged), bar.
-    pub brake_pressure_bar: f64,
+    pub(crate) brake_pressure_bar: f64,
     /// Below this speed (when logged) the car is standing: no condition, km/h.
-    pub standstill_kmh: f64,
+    pub(crate) standstill_kmh: f64,
     /// Steering-wheel angle growing faster than this (when logged) is turn-in, a corner
     /// entry even before a_y builds up, deg/s.
-    pub turn_in_deg_per_s: f64,
+    pub(crate) turn_in_deg_per_s: f64,
     /// Slalom: at least this many alternating-sign lateral peaks...
-    pub slalom_min_peaks: usize,
+    pub(crate) slalom_min_peaks: usize,
     /// ...each above this |a_y|...
-    pub slalom_peak_g: f64,
+    pub(crate) slalom_peak_g: f64,
     /// ...at most this far apart, s.
-    pub slalom_max_half_period_s: f64,
+    pub(crate) slalom_max_half_period_s: f64,
     /// Runs shorter than this take the label of the run before them (a condition must
     /// last to count), s.
-    pub flicker_s: f64,
+    pub(crate) flicker_s: f64,
     /// Window of the Savitzky-Golay derivative that gives d|a_y|/dt (and the steering
     /// rate), s.
-    pub rate_window_s: f64,
+    pub(crate) rate_window_s: f64,
 }
 
 impl Default for Thresholds {
@@ -96,6 +96,7 @@ pub enum Condition {
 }
 
 impl Condition {
+    /// Every condition, in the order the summary lists them.
     pub const ALL: [Condition; 6] = [
         Condition::Straight,
         Condition::Braking,
@@ -105,6 +106,7 @@ impl Condition {
         Condition::Slalom,
     ];
 
+    /// The condition's name as summary.json writes it (`corner_entry`, ...).
     pub fn as_str(self) -> &'static str {
         match self {
             Condition::Straight => "straight",
@@ -159,16 +161,20 @@ impl Serialize for ConditionKey {
 
 /// Every slow-clock sample's condition, and the channels they were found from.
 #[derive(Clone, Debug, Default)]
-pub struct Labels {
+pub(crate) struct Labels {
     /// One per slow-clock sample (`None` where a_y is invalid or the car stands); empty
     /// without lateral acceleration.
-    pub slow: Vec<Option<Condition>>,
+    pub(crate) slow: Vec<Option<Condition>>,
     /// The channels the conditions were found from, e.g. `lateral acceleration, speed`.
-    pub source: String,
+    pub(crate) source: String,
 }
 
 /// Labels the session's conditions on the slow clock from a_y and the driver channels.
-pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Thresholds) -> Labels {
+pub(crate) fn label(
+    channels: &Channels,
+    driver: &DriverChannels,
+    thresholds: &Thresholds,
+) -> Labels {
     let Some(lateral) = channels.slow.lateral_m_s2.as_deref() else {
         return Labels::default();
     };
@@ -185,7 +191,10 @@ pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Threshol
     );
     let mut used = vec!["lateral acceleration"];
     for (present, name) in [
-        (driver.longitudinal_m_s2.is_some(), "longitudinal acceleration"),
+        (
+            driver.longitudinal_m_s2.is_some(),
+            "longitudinal acceleration",
+        ),
         (driver.brake_bar.is_some(), "brake pressure"),
         (driver.speed_kmh.is_some(), "speed"),
         (driver.steering_deg.is_some(), "steering"),
@@ -202,24 +211,24 @@ pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Threshol
 
 /// A run of samples `[start, end)` in one condition.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Segment {
-    pub start: usize,
-    pub end: usize,
-    pub condition: Condition,
+pub(crate) struct Segment {
+    pub(crate) start: usize,
+    pub(crate) end: usize,
+    pub(crate) condition: Condition,
 }
 
-/// Labels every sample; `None` where a_y is invalid. `rate_hz` is the clock of the
-/// inputs (a_y required, a_x and brake pressure optional).
 /// The optional driver and speed channels, on the same clock as a_y.
 #[derive(Clone, Copy, Default)]
-pub struct Driver<'a> {
-    pub longitudinal_m_s2: Option<&'a [f64]>,
-    pub brake_bar: Option<&'a [f64]>,
-    pub speed_kmh: Option<&'a [f64]>,
-    pub steering_deg: Option<&'a [f64]>,
+pub(crate) struct Driver<'a> {
+    pub(crate) longitudinal_m_s2: Option<&'a [f64]>,
+    pub(crate) brake_bar: Option<&'a [f64]>,
+    pub(crate) speed_kmh: Option<&'a [f64]>,
+    pub(crate) steering_deg: Option<&'a [f64]>,
 }
 
-pub fn classify(
+/// Labels every sample; `None` where a_y is invalid or the car stands. `rate_hz` is the
+/// clock of the inputs (a_y required, the driver channels optional).
+pub(crate) fn classify(
     lateral_m_s2: &[f64],
     driver: Driver<'_>,
     rate_hz: f64,
@@ -400,7 +409,7 @@ fn slalom_mask(ay_g: &[f64], rate_hz: f64, t: &Thresholds) -> Vec<bool> {
 }
 
 /// Contiguous runs of one label (unlabelled samples end a run and are left out).
-pub fn segments(labels: &[Option<Condition>]) -> Vec<Segment> {
+pub(crate) fn segments(labels: &[Option<Condition>]) -> Vec<Segment> {
     let mut out: Vec<Segment> = Vec::new();
     for (i, label) in labels.iter().enumerate() {
         let Some(condition) = *label else { continue };
@@ -490,12 +499,7 @@ mod tests {
             },
             10.0,
         );
-        let labels = classify(
-            &ay,
-            Driver::default(),
-            RATE,
-            &Thresholds::default(),
-        );
+        let labels = classify(&ay, Driver::default(), RATE, &Thresholds::default());
         assert_eq!(labels[(5.0 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(2.6 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(9.0 * RATE) as usize], Some(Condition::Straight));
@@ -509,12 +513,7 @@ mod tests {
             },
             6.0,
         );
-        let labels = classify(
-            &one,
-            Driver::default(),
-            RATE,
-            &Thresholds::default(),
-        );
+        let labels = classify(&one, Driver::default(), RATE, &Thresholds::default());
         assert!(!labels.contains(&Some(Condition::Slalom)));
     }
 
@@ -522,12 +521,7 @@ mod tests {
     fn invalid_lateral_samples_have_no_label() {
         let mut ay = vec![0.0; 100];
         ay[50] = f64::NAN;
-        let labels = classify(
-            &ay,
-            Driver::default(),
-            RATE,
-            &Thresholds::default(),
-        );
+        let labels = classify(&ay, Driver::default(), RATE, &Thresholds::default());
         assert_eq!(labels[50], None);
         assert_eq!(segments(&labels).len(), 2);
     }

@@ -25,20 +25,22 @@ pub(super) const CORNERS: [(&str, AxleId); 4] = [
 
 /// The slow clock's target rate, Hz: the analysis clock is decimated by the whole factor
 /// that brings it nearest this from above.
-pub const SLOW_RATE_HZ: f64 = 200.0;
+pub(crate) const SLOW_RATE_HZ: f64 = 200.0;
 
-/// Builds every channel from the table, per the vehicle's channel map and the settings.
-pub fn build(
+/// [`build_owned`] on a copy of the table, for the tests that keep theirs.
+#[cfg(test)]
+pub(crate) fn build(
     table: &SignalTable,
     vehicle: &Vehicle,
     settings: &Settings,
 ) -> Result<Signals, SignalError> {
-    build_inner(&mut Source::Borrowed(table), vehicle, settings)
+    build_owned(table.clone(), vehicle, settings)
 }
 
-/// [`build`] consuming the table: each signal's samples are freed once its channel is on
+/// Builds every channel from the decoded log, per the vehicle's channel map and the
+/// settings, consuming the table: each signal's samples are freed once its channel is on
 /// its clock, so the decoded log and the channels are never both held whole.
-pub fn build_owned(
+pub(crate) fn build_owned(
     table: SignalTable,
     vehicle: &Vehicle,
     settings: &Settings,
@@ -62,7 +64,12 @@ pub fn build_owned(
         }
     }
     build_inner(
-        &mut Source::Owned(table, uses, names, log_start_ns),
+        &mut Source {
+            table,
+            uses,
+            names,
+            log_start_ns,
+        },
         vehicle,
         settings,
     )
@@ -80,11 +87,11 @@ fn block_means(len: usize, factor: usize, value: impl Fn(usize) -> f64) -> Vec<f
 }
 
 fn build_inner(
-    source: &mut Source<'_>,
+    source: &mut Source,
     vehicle: &Vehicle,
     settings: &Settings,
 ) -> Result<Signals, SignalError> {
-    let table = source.table();
+    let table = &source.table;
     let map: &ChannelMap = vehicle.channels.as_ref().ok_or(SignalError::NoChannelMap)?;
     let pots = [&map.pots.fl, &map.pots.fr, &map.pots.rl, &map.pots.rr];
     let mut spans = Vec::new();
@@ -101,7 +108,7 @@ fn build_inner(
     if end <= start {
         return Err(SignalError::NoOverlap);
     }
-    let log_start_ns = source.log_start_ns().unwrap_or(start);
+    let log_start_ns = source.log_start_ns.unwrap_or(start);
     let rate_hz = settings.rate_hz.unwrap_or_else(|| {
         let median = pot_rates.iter().copied().max().unwrap_or(2_000_000).max(1);
         (1e9 / median as f64).round()
@@ -138,12 +145,15 @@ fn build_inner(
     };
 
     let filter_settings = &settings.velocity_filter;
-    let window_samples = (((filter_settings.window_ms * 1e-3 * rate_hz).round() as usize) | 1).max(3);
-    let coefficients = dsp::savitzky_golay_coefficients(window_samples / 2, filter_settings.order, 1)
-        .ok_or(SignalError::Filter {
-            window: window_samples,
-            order: filter_settings.order,
-        })?;
+    let window_samples =
+        (((filter_settings.window_ms * 1e-3 * rate_hz).round() as usize) | 1).max(3);
+    let coefficients =
+        dsp::savitzky_golay_coefficients(window_samples / 2, filter_settings.order, 1).ok_or(
+            SignalError::Filter {
+                window: window_samples,
+                order: filter_settings.order,
+            },
+        )?;
     let cutoff_hz = dsp::derivative_cutoff_hz(&coefficients, rate_hz);
 
     // The pots: handed over in order (the first missing one is the error), then
@@ -196,7 +206,6 @@ fn build_inner(
         if let Some(&(name, axle)) = CORNERS.get(k) {
             corners.push(CornerSeries::new(
                 name,
-                axle,
                 damper_mm,
                 damper_velocity_mm_s,
                 vehicle.axle(axle).corner.damper_motion_ratio.clone(),
@@ -229,7 +238,7 @@ fn build_inner(
             // clock and block-averaged, as roll is: no aliasing, and a_y and roll see
             // the same filter in the roll fit.
             let source_rate = source
-                .table()
+                .table
                 .get(&channel.signal)
                 .map_or(0.0, SignalData::rate_hz);
             let prepared = if source_rate > 1.05 * slow_clock.rate_hz() && factor > 1 {
@@ -288,11 +297,13 @@ fn build_inner(
         len,
         corners,
         heave,
+        #[cfg(test)]
         track_mm: [
             vehicle.axle(AxleId::Front).track_m * 1000.0,
             vehicle.axle(AxleId::Rear).track_m * 1000.0,
         ],
-        wheelbase_mm: vehicle.wheelbase_m.unwrap_or(1.575) * 1000.0,
+        #[cfg(test)]
+        wheelbase_mm: vehicle.wheelbase_m * 1000.0,
         slow: SlowChannels {
             factor,
             rate_hz: slow_clock.rate_hz(),
@@ -323,4 +334,3 @@ fn build_inner(
         },
     })
 }
-

@@ -1,8 +1,8 @@
 //! One channel from its logged samples onto a clock: time order, gaps and rate
 //! changes counted, calibration, clipping and NaN runs masked, the zero, resampling.
 
-use super::{ChannelQuality, Clock};
 use super::source::Samples;
+use super::{ChannelQuality, Clock};
 use shocklog_ingest::table::{median_interval_ns, median_interval_sampled, resample_nan};
 use shocklog_vehicle::channels::{Calibration, Channel, Zero};
 use std::borrow::Cow;
@@ -96,7 +96,11 @@ pub(super) fn check_samples(
 
 /// Calibrates in place and counts NaN samples and runs; returns the finite minimum and
 /// maximum.
-pub(super) fn calibrate(values: &mut [f64], channel: &Channel, quality: &mut ChannelQuality) -> (f64, f64) {
+pub(super) fn calibrate(
+    values: &mut [f64],
+    channel: &Channel,
+    quality: &mut ChannelQuality,
+) -> (f64, f64) {
     let ((lo, hi), nan_samples, nan_runs) = match channel.calibration {
         Calibration::Linear { gain, offset } => calibrate_with(values, |v| gain * v + offset),
         ref polynomial => calibrate_with(values, |v| polynomial.apply(v)),
@@ -139,7 +143,11 @@ fn calibrate_with(values: &mut [f64], apply: impl Fn(f64) -> f64) -> ((f64, f64)
 /// maximum `hi` (clipping, ADC saturation) as NaN; returns how many, with the count, sum
 /// and sum of squares of the finite samples left. A run at an extreme that the signal
 /// visits only in passing is not clipping.
-pub(super) fn mask_clipping(values: &mut [f64], (lo, hi): (f64, f64), min_run: usize) -> (usize, [f64; 3]) {
+pub(super) fn mask_clipping(
+    values: &mut [f64],
+    (lo, hi): (f64, f64),
+    min_run: usize,
+) -> (usize, [f64; 3]) {
     let mut kept = [0.0; 3];
     let mut keep = |v: f64| {
         if v.is_finite() {
@@ -265,4 +273,3 @@ pub(super) fn prepare_samples(
     // The source values' buffer, done with: the caller may reuse it.
     (resampled, quality, values)
 }
-

@@ -1,5 +1,5 @@
-//! Where a channel's samples come from: a borrowed signal table (lent) or an owned one
-//! (handed over without a copy once no other role maps the signal).
+//! Where a channel's samples come from: the decoded log, owned, each signal handed over
+//! without a copy once no other role maps it.
 
 use super::prepare::prepare_samples;
 use super::{ChannelQuality, Clock, SignalError};
@@ -66,47 +66,33 @@ pub(super) fn mapped(map: &ChannelMap) -> impl Iterator<Item = &Channel> {
         )
 }
 
-pub(super) enum Source<'a> {
-    Borrowed(&'a SignalTable),
-    /// The table, the uses left per signal, the names of the signals with samples, and
-    /// the log's first timestamp (all before any signal was freed).
-    Owned(
-        SignalTable,
-        HashMap<String, usize>,
-        Vec<String>,
-        Option<i64>,
-    ),
+/// The decoded log the channels are taken from, owned: a signal's samples are handed
+/// over (no copy) once no other role maps it.
+pub(super) struct Source {
+    /// The table; a signal handed over is left empty.
+    pub(super) table: SignalTable,
+    /// Roles left to take each signal.
+    pub(super) uses: HashMap<String, usize>,
+    /// The names of the signals with samples (before any was handed over).
+    pub(super) names: Vec<String>,
+    /// The log's first timestamp, ns (before any signal was handed over).
+    pub(super) log_start_ns: Option<i64>,
 }
 
-impl<'a> Source<'a> {
-    pub(super) fn table(&self) -> &SignalTable {
-        match self {
-            Source::Borrowed(t) => t,
-            Source::Owned(t, _, _, _) => t,
-        }
-    }
-
+impl Source {
     /// The log's signals with samples (before any was handed over).
     pub(super) fn names(&self) -> Vec<&str> {
-        match self {
-            Source::Borrowed(t) => t.non_empty().map(|s| s.name.as_str()).collect(),
-            Source::Owned(_, _, names, _) => names.iter().map(String::as_str).collect(),
-        }
+        self.names.iter().map(String::as_str).collect()
     }
 
-    /// The log's first timestamp, ns (what zero windows count from).
-    pub(super) fn log_start_ns(&self) -> Option<i64> {
-        match self {
-            Source::Borrowed(t) => t.span_ns().map(|s| s.0),
-            Source::Owned(_, _, _, start) => *start,
-        }
-    }
-
-    /// A channel's samples. An owned table hands them over (no copy) when no other role
-    /// needs them; a borrowed one lends them.
-    pub(super) fn take(&mut self, role: &str, channel: &Channel) -> Result<Samples<'a>, SignalError> {
-        let index = find_index(self.table(), &self.names(), role, channel)?;
-        let samples = self.table().signals[index].len();
+    /// A channel's samples, handed over (no copy) when no other role needs them.
+    pub(super) fn take(
+        &mut self,
+        role: &str,
+        channel: &Channel,
+    ) -> Result<Samples<'static>, SignalError> {
+        let index = find_index(&self.table, &self.names(), role, channel)?;
+        let samples = self.table.signals[index].len();
         if samples < 16 {
             return Err(SignalError::TooShort {
                 role: role.to_owned(),
@@ -115,32 +101,20 @@ impl<'a> Source<'a> {
                 minimum: 16,
             });
         }
-        Ok(match self {
-            Source::Owned(table, uses, _, _) => {
-                let left = uses.entry(channel.signal.clone()).or_insert(1);
-                *left = left.saturating_sub(1);
-                let signal = &mut table.signals[index];
-                let (times, values) = if *left == 0 {
-                    (
-                        std::mem::take(&mut signal.time_ns),
-                        std::mem::take(&mut signal.values),
-                    )
-                } else {
-                    (signal.time_ns.clone(), signal.values.clone())
-                };
-                Samples {
-                    times: Cow::Owned(times),
-                    values: Cow::Owned(values),
-                }
-            }
-            Source::Borrowed(table) => {
-                let table: &'a SignalTable = table;
-                let signal = &table.signals[index];
-                Samples {
-                    times: Cow::Borrowed(&signal.time_ns),
-                    values: Cow::Borrowed(&signal.values),
-                }
-            }
+        let left = self.uses.entry(channel.signal.clone()).or_insert(1);
+        *left = left.saturating_sub(1);
+        let signal = &mut self.table.signals[index];
+        let (times, values) = if *left == 0 {
+            (
+                std::mem::take(&mut signal.time_ns),
+                std::mem::take(&mut signal.values),
+            )
+        } else {
+            (signal.time_ns.clone(), signal.values.clone())
+        };
+        Ok(Samples {
+            times: Cow::Owned(times),
+            values: Cow::Owned(values),
         })
     }
 
@@ -165,4 +139,3 @@ pub(super) struct Samples<'a> {
     pub(super) times: Cow<'a, [i64]>,
     pub(super) values: Cow<'a, [f64]>,
 }
-

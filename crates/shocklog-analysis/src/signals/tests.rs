@@ -1,25 +1,126 @@
 //! Tests of the signals room.
 
+use super::prepare::{calibrate, check_samples, mask_clipping};
 use super::source::mapped;
 use super::*;
 use crate::settings::Settings;
 use shocklog_ingest::{SignalData, SignalTable};
-use super::prepare::{calibrate, check_samples, mask_clipping};
 use shocklog_vehicle::channels::{Channel, Zero};
 use std::borrow::Cow;
+
+// The test-only helpers of the channels: four-corner channels without a log, and the
+// modal motion (heave, roll, pitch, warp) the analysis computes where it needs it.
+
+impl CornerSeries {
+    /// Wheel velocity at sample `i`, mm/s.
+    #[inline]
+    pub(crate) fn wheel_velocity_mm_s(&self, i: usize) -> f64 {
+        self.damper_velocity_mm_s[i] * self.motion_ratio_at(i)
+    }
+}
+
+impl Channels {
+    /// Channels of four corners for unit tests: no heave dampers, no slow channels.
+    pub(crate) fn for_tests(
+        rate_hz: f64,
+        corners: Vec<CornerSeries>,
+        track_mm: [f64; 2],
+    ) -> Channels {
+        let len = corners.first().map_or(0, |c| c.damper_mm.len());
+        Channels {
+            rate_hz,
+            start_ns: 0,
+            len,
+            corners,
+            heave: Vec::new(),
+            track_mm,
+            wheelbase_mm: 1575.0,
+            slow: SlowChannels {
+                factor: 1,
+                rate_hz,
+                len,
+                lateral_m_s2: None,
+                roll_deg: [Vec::new(), Vec::new()],
+            },
+            quality: Vec::new(),
+            filter: FilterReport {
+                kind: "test",
+                order: 2,
+                window_samples: 3,
+                window_ms: 3.0 / rate_hz * 1000.0,
+                cutoff_hz: 0.0,
+                effect: String::new(),
+            },
+        }
+    }
+
+    fn track(&self, axle: AxleId) -> f64 {
+        match axle {
+            AxleId::Front => self.track_mm[0],
+            AxleId::Rear => self.track_mm[1],
+        }
+    }
+
+    /// Mean wheel travel of an axle, mm.
+    pub(crate) fn heave_mm(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        (0..self.len)
+            .map(|i| 0.5 * (l.wheel_mm(i) + r.wheel_mm(i)))
+            .collect()
+    }
+
+    /// Heave velocity of an axle at the wheels, mm/s.
+    pub(crate) fn heave_velocity_mm_s(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        (0..self.len)
+            .map(|i| 0.5 * (l.wheel_velocity_mm_s(i) + r.wheel_velocity_mm_s(i)))
+            .collect()
+    }
+
+    /// Suspension roll of an axle at sample `i`, deg (left compressed positive).
+    #[inline]
+    pub(crate) fn roll_deg_at(&self, axle: AxleId, i: usize) -> f64 {
+        let (l, r) = self.axle_corners(axle);
+        (l.wheel_mm(i) - r.wheel_mm(i)) * (180.0 / std::f64::consts::PI) / self.track(axle)
+    }
+
+    /// Roll rate of an axle, deg/s.
+    pub(crate) fn roll_rate_deg_s(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        let to_deg = 180.0 / std::f64::consts::PI / self.track(axle);
+        (0..self.len)
+            .map(|i| (l.wheel_velocity_mm_s(i) - r.wheel_velocity_mm_s(i)) * to_deg)
+            .collect()
+    }
+
+    /// Pitch `(heave_front - heave_rear) / wheelbase`, deg (nose down positive).
+    pub(crate) fn pitch_deg(&self) -> Vec<f64> {
+        let to_deg = 180.0 / std::f64::consts::PI / self.wheelbase_mm;
+        let c = &self.corners;
+        (0..self.len)
+            .map(|i| {
+                let front = 0.5 * (c[0].wheel_mm(i) + c[1].wheel_mm(i));
+                let rear = 0.5 * (c[2].wheel_mm(i) + c[3].wheel_mm(i));
+                (front - rear) * to_deg
+            })
+            .collect()
+    }
+
+    /// Warp `(FL - FR) - (RL - RR)` wheel travel, mm.
+    pub(crate) fn warp_mm(&self) -> Vec<f64> {
+        let c = &self.corners;
+        (0..self.len)
+            .map(|i| (c[0].wheel_mm(i) - c[1].wheel_mm(i)) - (c[2].wheel_mm(i) - c[3].wheel_mm(i)))
+            .collect()
+    }
+}
 
 #[test]
 fn modes_follow_the_hand_formulas() {
     // Damper travel 10, 6, 4, 2 mm at a constant motion ratio of 1.25 (wheel 12.5,
     // 7.5, 5, 2.5 mm), velocities 100, -100, 40, 0 mm/s; track 1250/1200 mm.
-    let corner = |name, axle, x: f64, v: f64| {
-        CornerSeries::new(
-            name,
-            axle,
-            vec![x; 3],
-            vec![v; 3],
-            MotionRatio::constant(1.25),
-        )
+    let corner = |name, _axle: AxleId, x: f64, v: f64| {
+        CornerSeries::new(name, vec![x; 3], vec![v; 3], MotionRatio::constant(1.25))
     };
     let ch = Channels::for_tests(
         500.0,
@@ -54,7 +155,9 @@ fn a_flat_pot_and_a_nan_run_with_a_motion_ratio_table_are_left_out_not_a_panic()
         _ => wave(k, i, rate),
     };
     let table = pots_table(500.0, 10.0, pot, |t| 4.0 * (2.0 * t).sin(), Vec::new());
-    let ch = build(&table, &car, &Settings::for_vehicle(&car)).unwrap().channels;
+    let ch = build(&table, &car, &Settings::for_vehicle(&car))
+        .unwrap()
+        .channels;
     assert!(ch.quality[0].flat, "FL is flat");
     assert!(ch.corners[0].wheel_mm(100).is_nan());
     assert!(ch.corners[1].wheel_mm(1100).is_nan(), "inside the NaN run");
@@ -125,7 +228,9 @@ fn a_fast_imu_is_averaged_onto_the_slow_clock_not_aliased() {
         |t| 1.0 + 5.0 * (std::f64::consts::TAU * 199.0 * t).sin(),
         Vec::new(),
     );
-    let ch = build(&table, &car, &Settings::for_vehicle(&car)).unwrap().channels;
+    let ch = build(&table, &car, &Settings::for_vehicle(&car))
+        .unwrap()
+        .channels;
     assert_eq!((ch.slow.factor, ch.slow.rate_hz), (5, 200.0));
     let lateral = ch.slow.lateral_m_s2.as_deref().unwrap();
     let worst = lateral
@@ -195,4 +300,3 @@ fn backwards_times_nan_runs_and_gaps_are_counted() {
     assert!((q.longest_gap_s - 0.1).abs() < 1e-9);
     assert_eq!(q.warnings.len(), 3);
 }
-
