@@ -12,15 +12,21 @@ use std::path::{Path, PathBuf};
 
 /// One figure in both sessions.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Difference {
-    pub figure: String,
-    pub condition: ConditionKey,
-    pub a: f64,
-    pub b: f64,
-    pub a_interval: Option<[f64; 2]>,
-    pub b_interval: Option<[f64; 2]>,
+pub(crate) struct Difference {
+    /// What the figure is, e.g. `front roll compression` or `FL compression share %`.
+    pub(crate) figure: String,
+    /// The condition it is taken in.
+    pub(crate) condition: ConditionKey,
+    /// Its value in session A (a damping ratio zeta, or a share in percent).
+    pub(crate) a: f64,
+    /// Its value in session B.
+    pub(crate) b: f64,
+    /// A's 90 % block-bootstrap interval, where there is one.
+    pub(crate) a_interval: Option<[f64; 2]>,
+    /// B's 90 % block-bootstrap interval, where there is one.
+    pub(crate) b_interval: Option<[f64; 2]>,
     /// The intervals overlap (or one is missing): the change is not shown to be real.
-    pub inside_noise: bool,
+    pub(crate) inside_noise: bool,
 }
 
 impl Difference {
@@ -45,7 +51,8 @@ impl Difference {
         }
     }
 
-    pub fn note(&self) -> &'static str {
+    /// `inside the noise` or `outside the noise`.
+    pub(crate) fn note(&self) -> &'static str {
         if self.inside_noise {
             "inside the noise"
         } else {
@@ -60,7 +67,7 @@ fn share_pair(s: &Share) -> (f64, Option<[f64; 2]>) {
 
 /// Effective ride and roll damping per axle, mode, direction and condition present in
 /// both sessions.
-pub fn damping_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
+pub(crate) fn damping_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
     let mut out = Vec::new();
     for ea in &a.effective {
         let Some(eb) = b.effective.iter().find(|e| e.condition == ea.condition) else {
@@ -107,9 +114,13 @@ pub fn damping_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
 }
 
 /// Compression and high-speed shares per damper, condition `all`.
-pub fn share_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
+pub(crate) fn share_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
     let mut out = Vec::new();
-    for ha in a.histograms.iter().filter(|h| h.condition == ConditionKey::All) {
+    for ha in a
+        .histograms
+        .iter()
+        .filter(|h| h.condition == ConditionKey::All)
+    {
         let Some(hb) = b
             .histograms
             .iter()
@@ -285,11 +296,15 @@ mod tests {
         );
         assert!(!d.inside_noise);
         assert_eq!(d.note(), "outside the noise");
-        let d = Difference::new("x".into(), ConditionKey::All, (0.60, None), (2.10, Some([1.9, 2.3])));
+        let d = Difference::new(
+            "x".into(),
+            ConditionKey::All,
+            (0.60, None),
+            (2.10, Some([1.9, 2.3])),
+        );
         assert!(
             d.inside_noise,
             "without an interval nothing is shown to be real"
         );
     }
 }
-

@@ -9,7 +9,7 @@ use shocklog_vehicle::Verdict;
 use std::fmt::Write as _;
 
 /// HTML-escapes text for element content and quoted attribute values.
-pub fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
@@ -42,7 +42,7 @@ pre{overflow-x:auto;font-size:.78rem;background:#fff;border:1px solid #e3e3e3;pa
 ";
 
 /// The document head and opening of `main`.
-pub fn open(title: &str) -> String {
+pub(crate) fn open(title: &str) -> String {
     format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
@@ -51,13 +51,14 @@ pub fn open(title: &str) -> String {
     )
 }
 
-pub fn close() -> &'static str {
+/// The end of the page.
+pub(crate) fn close() -> &'static str {
     "</main>\n</body>\n</html>\n"
 }
 
 /// A figure: an image file beside the page, its alternative text and caption; the image
 /// links to itself so a phone can open it at full size.
-pub fn figure(file: &str, alt: &str, caption: &str) -> String {
+pub(crate) fn figure(file: &str, alt: &str, caption: &str) -> String {
     format!(
         "<figure><a href=\"{0}\"><img src=\"{0}\" alt=\"{1}\" loading=\"eager\"></a><figcaption>{2}</figcaption></figure>\n",
         escape(file),
@@ -68,7 +69,7 @@ pub fn figure(file: &str, alt: &str, caption: &str) -> String {
 
 /// A table from a header and rows of (already plain) cells, every cell escaped; cells
 /// that parse as numbers are right-aligned.
-pub fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
+pub(crate) fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
     let mut s = String::from("<div class=\"table\"><table><tr>");
     for h in header {
         let _ = write!(s, "<th>{}</th>", escape(h));
@@ -102,7 +103,7 @@ fn verdict_class(verdict: Verdict) -> &'static str {
 
 /// The verdict section: the click suggestions first (what to turn), then every figure
 /// against its target.
-pub fn verdict_section(summary: &Summary) -> String {
+pub(crate) fn verdict_section(summary: &Summary) -> String {
     let mut s = String::from("<section id=\"verdict\" class=\"verdict\">\n<h2>Verdict</h2>\n");
     if summary.suggestions.is_empty() {
         s += "<p class=\"ok\">Every ride and roll damping ratio (all conditions together) is inside the target band: no click change suggested.</p>\n";
@@ -165,7 +166,7 @@ pub fn verdict_section(summary: &Summary) -> String {
 }
 
 /// `52.1 % (50.3-54.0)`.
-pub fn share(share: &Share) -> String {
+pub(crate) fn share(share: &Share) -> String {
     format!(
         "{:.1} % ({:.1}-{:.1})",
         share.percent, share.low, share.high
@@ -173,7 +174,7 @@ pub fn share(share: &Share) -> String {
 }
 
 /// Shares per damper and condition, with their intervals.
-pub fn shares_table(summary: &Summary) -> String {
+pub(crate) fn shares_table(summary: &Summary) -> String {
     let rows: Vec<Vec<String>> = summary
         .histograms
         .iter()
@@ -207,7 +208,7 @@ pub fn shares_table(summary: &Summary) -> String {
 }
 
 /// Colour key of the condition shading.
-pub fn condition_key() -> String {
+pub(crate) fn condition_key() -> String {
     let mut s = String::from("<p class=\"key\">");
     for c in Condition::ALL {
         let plotters::style::RGBColor(r, g, b) = super::plots::condition_colour(c);
@@ -222,7 +223,7 @@ pub fn condition_key() -> String {
 
 /// Session metadata: log, duration, channels and their rates, filter, data lost,
 /// warnings.
-pub fn metadata_section(summary: &Summary, vehicle_origin: &str) -> String {
+pub(crate) fn metadata_section(summary: &Summary, vehicle_origin: &str) -> String {
     let mut s = String::from("<section id=\"session\" class=\"meta\">\n<h2>Session</h2>\n");
     let clicks: Vec<String> = summary
         .clicks

@@ -1,23 +1,38 @@
 //! Reports: the PNG plots and the self-contained HTML page of a session
 //! (`DIR/<session>/index.html` beside `summary.json`), and the before/after comparison
-//! of two sessions (`shocklog compare`). See `docs/report.md`.
+//! of two sessions (`shocklog compare`). See `docs/report.md`. The report computes
+//! nothing physical: it draws the `Summary` and the `Traces` of
+//! `shocklog_analysis::Analysis`.
+
+#![warn(missing_docs)]
+#![warn(unreachable_pub)]
 
 pub mod compare;
-pub mod html;
-pub mod plots;
+pub(crate) mod html;
+pub(crate) mod plots;
 pub mod table;
 
 use shocklog_analysis::conditions::ConditionKey;
 use shocklog_analysis::Analysis;
 use std::path::{Path, PathBuf};
 
+/// Why a report could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// A plot could not be drawn or saved.
     #[error("drawing `{file}`: {message}")]
-    Plot { file: PathBuf, message: String },
+    Plot {
+        /// The PNG being drawn.
+        file: PathBuf,
+        /// What plotters said.
+        message: String,
+    },
+    /// A page could not be written.
     #[error("writing `{file}`: {source}")]
     Write {
+        /// The page being written.
         file: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
 }
@@ -59,6 +74,7 @@ pub(crate) fn draw(
     Ok(file.to_owned())
 }
 
+/// Writes a page to `path`, naming the file in any error.
 pub(crate) fn write_page(path: &Path, page: &str) -> Result<(), ReportError> {
     std::fs::write(path, page).map_err(|source| ReportError::Write {
         file: path.to_path_buf(),
@@ -145,9 +161,7 @@ pub fn write_session(
     })?;
     body += "<h3>Roll against lateral acceleration</h3>\n";
     body += &html::figure(&f, "roll angle against lateral acceleration", "Suspension roll against lateral acceleration (decimated samples), the gradient fitted over steady cornering (red) and the target gradient (green, dashed), both through the data's centre.");
-    let f = draw(dir, "roll-fit.png", |p| {
-        plots::identification(p, s, traces)
-    })?;
+    let f = draw(dir, "roll-fit.png", |p| plots::identification(p, s, traces))?;
     body += "<h3>Roll identified from motion</h3>\n";
     body += &html::figure(&f, "roll identification fit", "The low-passed measured roll and the fitted second-order model driven by the measured lateral acceleration, over the longest fitted stretch (at most 20 s).");
     body += "</section>\n";

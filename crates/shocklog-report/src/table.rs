@@ -3,6 +3,7 @@
 
 use std::fmt::Write as _;
 
+/// A plain-text table: a header row and rows of cells, rendered with aligned columns.
 #[derive(Default)]
 pub struct Table {
     header: Vec<String>,
@@ -23,6 +24,7 @@ impl Table {
         }
     }
 
+    /// Adds a row of cells (a row may be shorter or longer than the header).
     pub fn row<S: Into<String>>(&mut self, cells: impl IntoIterator<Item = S>) {
         self.rows.push(cells.into_iter().map(Into::into).collect());
     }
