@@ -202,11 +202,7 @@ fn autocross_conditions_and_ratios_match_the_truth() {
 fn without_heave_dampers_roll_is_over_damped_as_the_paper_finds() {
     let run = run(ScenarioKind::Slalom, Some("corner=5/6,heave=none"));
     check_modes(&run, ConditionKey::All, 0.05);
-    let roll = run.summary.effective[0].axles.front
-        .roll
-        .both
-        .unwrap()
-        .zeta;
+    let roll = run.summary.effective[0].axles.front.roll.both.unwrap().zeta;
     assert!(
         roll > 1.2,
         "front roll zeta {roll}: far above the 0.65-0.70 band"
@@ -290,9 +286,14 @@ fn analyse_table(table: shocklog_ingest::SignalTable) -> Summary {
         name: "synthetic",
         ingest: &stats,
     };
-    analysis::analyse_table(table, &car, &analysis::Settings::for_vehicle(&car), &session)
-        .unwrap()
-        .summary
+    analysis::analyse_table(
+        table,
+        &car,
+        &analysis::Settings::for_vehicle(&car),
+        &session,
+    )
+    .unwrap()
+    .summary
 }
 
 #[test]

@@ -148,6 +148,33 @@ fn a_missing_vehicle_file_is_named() {
     );
 }
 
+/// Regression: `analyse` parsed `--vehicle` once per log inside its workers, so a bad
+/// file was reported once per log. Now it is checked once, before any log is read.
+#[test]
+fn a_bad_vehicle_file_is_reported_once_for_many_logs() {
+    let car = edited_vehicle(
+        "bad-analysis",
+        "throttle = { signal = \"VEHICLE.throttle\" }",
+        "throttle = { signal = \"VEHICLE.throttle\" }\n\n[analysis]\nbin_mm_s = -5.0",
+    );
+    let car = car.to_string_lossy().into_owned();
+    let out = std::env::temp_dir().join(format!("shocklog-cli-{}-badcar-out", std::process::id()));
+    let output = shocklog(&[
+        "analyse",
+        repo("logs/autocross.log").to_str().unwrap(),
+        repo("logs/autocross-no-heave.log").to_str().unwrap(),
+        "--vehicle",
+        &car,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    let err = stderr(&output);
+    assert_eq!(err.matches("analysis.bin_mm_s").count(), 1, "{err}");
+    assert!(!err.contains("read and decoded"), "no log was read: {err}");
+    assert!(!out.exists(), "nothing written");
+}
+
 #[test]
 fn a_vehicle_file_with_the_paper_fixture_gives_the_default_result() {
     let path = edited_vehicle("same", "name = \"FS2019 (paper)\"", "name = \"copy\"");

@@ -51,7 +51,6 @@ pub struct Analysed {
     pub outcome: Outcome,
 }
 
-
 /// Writes a session's `summary.json` and its report (`index.html` and the plots) into
 /// `out/<session>/`; returns the two paths.
 pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, PathBuf)> {

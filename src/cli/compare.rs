@@ -46,7 +46,10 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let plan = |log: &PathBuf, clicks: Option<&session::Clicks>| {
         session::plan(log, &common, clicks).with_context(|| format!("`{}`", log.display()))
     };
-    let plans = vec![plan(&args.a, clicks_a.as_ref())?, plan(&args.b, clicks_b.as_ref())?];
+    let plans = vec![
+        plan(&args.a, clicks_a.as_ref())?,
+        plan(&args.b, clicks_b.as_ref())?,
+    ];
     let mut results = session::run_jobs(plans, 2, |plan| {
         let log = plan.log.clone();
         session::analyse(plan).with_context(|| format!("analysing `{}`", log.display()))
@@ -64,11 +67,9 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let page = shocklog_report::compare::write_compare(&dir, a, b)?;
     out.write_all(shocklog_report::compare::render_text(a, b).as_bytes())?;
     writeln!(out, "  report: {}", page.display())?;
-    Ok(
-        if partial {
-            Outcome::PartialInput
-        } else {
-            Outcome::Ok
-        },
-    )
+    Ok(if partial {
+        Outcome::PartialInput
+    } else {
+        Outcome::Ok
+    })
 }

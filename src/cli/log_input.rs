@@ -143,7 +143,6 @@ pub fn mcap_catalog(log: &Path) -> anyhow::Result<Option<McapStats>> {
     Ok(Some(catalog))
 }
 
-
 /// A metadata value of an MCAP log (`shocklog` record, key `clicks`, say).
 pub fn mcap_metadata(catalog: &McapStats, record: &str, key: &str) -> Option<String> {
     catalog

@@ -193,6 +193,19 @@ mod tests {
     }
 
     #[test]
+    fn analyse_jobs_are_a_positive_count() {
+        let cli =
+            Cli::try_parse_from(["shocklog", "analyse", "a.log", "b.log", "-j", "3"]).unwrap();
+        let Command::Analyse(args) = cli.command else {
+            panic!("parsed as analyse");
+        };
+        assert_eq!((args.jobs, args.logs.len()), (Some(3), 2));
+        let error =
+            Cli::try_parse_from(["shocklog", "analyse", "a.log", "--jobs", "0"]).unwrap_err();
+        assert_eq!(error.exit_code(), 2);
+    }
+
+    #[test]
     fn export_needs_a_known_extension_and_wide_needs_a_rate() {
         assert!(Cli::try_parse_from(["shocklog", "export", "a.log", "-o", "out.csv"]).is_ok());
         let error =

@@ -73,8 +73,6 @@ pub(crate) struct Plan {
     pub(crate) name: String,
     /// The car as fitted in the session (clicks applied) and the analysis settings.
     pub(crate) setup: Setup,
-    /// Where the clicks came from, when not from the vehicle file.
-    pub(crate) clicks_origin: Option<String>,
     /// The DBC of a CAN log; `None` for a CSV.
     dbc: Option<Arc<Dbc>>,
     csv: CsvArgs,
@@ -107,15 +105,15 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
             None => Setup::built_in()?,
         },
     };
-    let (setup, clicks_origin) = match clicks_for(log, clicks, catalog.as_ref())? {
-        Some(clicks) => (
-            Setup {
-                vehicle: clicks.spec.apply(&base.vehicle)?,
-                ..base
-            },
-            Some(clicks.origin),
-        ),
-        None => (base, None),
+    let setup = match clicks_for(log, clicks, catalog.as_ref())? {
+        Some(clicks) => Setup {
+            vehicle: clicks
+                .spec
+                .apply(&base.vehicle)
+                .with_context(|| format!("clicks from {}", clicks.origin))?,
+            ..base
+        },
+        None => base,
     };
     let is_csv = matches!(shocklog_ingest::sniff_format(log), Ok(LogFormat::Csv));
     let dbc = if is_csv {
@@ -145,7 +143,6 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
         log: log.to_path_buf(),
         name: session_name(log),
         setup,
-        clicks_origin,
         dbc,
         csv: common.csv.clone(),
     })
@@ -282,9 +279,10 @@ pub(crate) fn run_jobs<T: Send, R: Send>(
                         let item = slot.lock().ok().and_then(|mut s| s.take());
                         if let Some(item) = item {
                             // A panic is that item's failure, not the others'.
-                            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
-                                || work(item),
-                            ));
+                            let result =
+                                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                                    work(item)
+                                }));
                             done.push((k, result.ok()));
                         }
                     }

@@ -80,25 +80,25 @@ impl Histogram {
 
 /// The histogram bins of the vehicle file's `[analysis]`, defaults resolved.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Bins {
+pub struct Bins {
     /// Display bin width, mm/s.
-    pub(crate) bin_mm_s: f64,
+    pub bin_mm_s: f64,
     /// The histograms span `-range_mm_s..range_mm_s`.
-    pub(crate) range_mm_s: f64,
+    pub range_mm_s: f64,
     /// Low/high-speed knee, mm/s (the file's value, else the corner damper's highest
     /// tabulated velocity).
-    pub(crate) knee_mm_s: f64,
+    pub knee_mm_s: f64,
 }
 
 /// The block bootstrap behind every interval (histogram shares, damping ratios).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Bootstrap {
+pub struct Bootstrap {
     /// Resamples per interval.
-    pub(crate) resamples: usize,
+    pub resamples: usize,
     /// Block length, s: at least the damper motion's correlation time.
-    pub(crate) block_s: f64,
+    pub block_s: f64,
     /// Coverage of the intervals, e.g. 0.9.
-    pub(crate) confidence: f64,
+    pub confidence: f64,
 }
 
 impl Default for Bootstrap {

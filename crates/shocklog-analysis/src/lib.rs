@@ -1,8 +1,8 @@
-//! The damper analysis of one session. [`analyse_table`] runs the pipeline on a decoded
-//! log as plain functions: `signals::build_owned` (channels on the analysis clock, plus
-//! the driver channels) -> `conditions::label` (labels on the slow clock) -> `analyse`
-//! ([`Analysis`]: the [`Summary`] written as summary.json and the [`traces::Traces`] the
-//! report draws). The report computes nothing physical: everything it shows is in
+//! The damper analysis of one session, as plain functions along the pipeline:
+//! [`signals::build`] (channels on the analysis clock, plus the driver channels) ->
+//! [`conditions::label`] ([`Labels`] on the slow clock) -> [`analyse`] ([`Analysis`]:
+//! the [`Summary`] written as summary.json and the [`traces::Traces`] the report draws);
+//! [`analyse_table`] chains the three. The report computes nothing physical: everything it shows is in
 //! [`Analysis`]. Schema: `docs/analysis.md`.
 
 #![warn(missing_docs)]
@@ -25,12 +25,10 @@ mod segments;
 mod summarise;
 mod verdicts;
 
-pub use conditions::{Condition, ConditionKey};
+pub use conditions::{Condition, ConditionKey, Labels};
 pub use settings::{Settings, Setup};
+pub use signals::{Channels, Signals};
 pub use summary::Summary;
-
-use conditions::Labels;
-use signals::{Channels, Signals};
 
 use shocklog_ingest::{IngestStats, SignalTable};
 use shocklog_vehicle::Vehicle;
@@ -66,7 +64,7 @@ pub enum AnalysisError {
 }
 
 /// Analyses one session's channels and labels for `vehicle` (as fitted in the session).
-pub(crate) fn analyse(
+pub fn analyse(
     channels: &Channels,
     labels: &Labels,
     vehicle: &Vehicle,
@@ -94,7 +92,7 @@ pub fn analyse_table(
     settings: &Settings,
     session: &SessionInfo<'_>,
 ) -> Result<Analysis, AnalysisError> {
-    let Signals { channels, driver } = signals::build_owned(table, vehicle, settings)?;
+    let Signals { channels, driver } = signals::build(table, vehicle, settings)?;
     let labels = conditions::label(&channels, &driver, &settings.conditions);
     drop(driver);
     analyse(&channels, &labels, vehicle, settings, session)

@@ -16,15 +16,15 @@ use std::path::Path;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
     /// Uniform analysis clock, Hz; `None`: the corner pots' median rate.
-    pub(crate) rate_hz: Option<f64>,
+    pub rate_hz: Option<f64>,
     /// Damper velocity from pot position.
-    pub(crate) velocity_filter: VelocityFilter,
+    pub velocity_filter: VelocityFilter,
     /// Histogram bins and knee.
-    pub(crate) bins: Bins,
+    pub bins: Bins,
     /// Interval settings.
-    pub(crate) bootstrap: Bootstrap,
+    pub bootstrap: Bootstrap,
     /// Condition thresholds.
-    pub(crate) conditions: Thresholds,
+    pub conditions: Thresholds,
 }
 
 impl Settings {
@@ -56,7 +56,7 @@ impl Settings {
     /// Reads and checks the `[analysis]` table of vehicle TOML `text` (the rest of the
     /// file is the car's, checked by `shocklog_vehicle::parse_str`); `origin` names the
     /// file in errors.
-    pub(crate) fn parse_str(
+    pub fn parse_str(
         text: &str,
         origin: &str,
         vehicle: &Vehicle,

@@ -25,36 +25,36 @@ use shocklog_vehicle::units::G;
 
 /// Condition thresholds (g and g/s), see `docs/analysis.md`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Thresholds {
+pub struct Thresholds {
     /// Low-pass of a_x and a_y before classification: moving-average length, s.
-    pub(crate) smoothing_s: f64,
+    pub smoothing_s: f64,
     /// |a_y| above this is cornering.
-    pub(crate) cornering_g: f64,
+    pub cornering_g: f64,
     /// |a_y| above this with a small rate is a steady apex.
-    pub(crate) apex_g: f64,
+    pub apex_g: f64,
     /// d|a_y|/dt beyond this is entry (rising) or exit (falling).
-    pub(crate) transient_g_per_s: f64,
+    pub transient_g_per_s: f64,
     /// a_x below minus this is braking.
-    pub(crate) braking_g: f64,
+    pub braking_g: f64,
     /// Brake pressure above this is braking (when logged), bar.
-    pub(crate) brake_pressure_bar: f64,
+    pub brake_pressure_bar: f64,
     /// Below this speed (when logged) the car is standing: no condition, km/h.
-    pub(crate) standstill_kmh: f64,
+    pub standstill_kmh: f64,
     /// Steering-wheel angle growing faster than this (when logged) is turn-in, a corner
     /// entry even before a_y builds up, deg/s.
-    pub(crate) turn_in_deg_per_s: f64,
+    pub turn_in_deg_per_s: f64,
     /// Slalom: at least this many alternating-sign lateral peaks...
-    pub(crate) slalom_min_peaks: usize,
+    pub slalom_min_peaks: usize,
     /// ...each above this |a_y|...
-    pub(crate) slalom_peak_g: f64,
+    pub slalom_peak_g: f64,
     /// ...at most this far apart, s.
-    pub(crate) slalom_max_half_period_s: f64,
+    pub slalom_max_half_period_s: f64,
     /// Runs shorter than this take the label of the run before them (a condition must
     /// last to count), s.
-    pub(crate) flicker_s: f64,
+    pub flicker_s: f64,
     /// Window of the Savitzky-Golay derivative that gives d|a_y|/dt (and the steering
     /// rate), s.
-    pub(crate) rate_window_s: f64,
+    pub rate_window_s: f64,
 }
 
 impl Default for Thresholds {
@@ -161,20 +161,16 @@ impl Serialize for ConditionKey {
 
 /// Every slow-clock sample's condition, and the channels they were found from.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Labels {
+pub struct Labels {
     /// One per slow-clock sample (`None` where a_y is invalid or the car stands); empty
     /// without lateral acceleration.
-    pub(crate) slow: Vec<Option<Condition>>,
+    pub slow: Vec<Option<Condition>>,
     /// The channels the conditions were found from, e.g. `lateral acceleration, speed`.
-    pub(crate) source: String,
+    pub source: String,
 }
 
 /// Labels the session's conditions on the slow clock from a_y and the driver channels.
-pub(crate) fn label(
-    channels: &Channels,
-    driver: &DriverChannels,
-    thresholds: &Thresholds,
-) -> Labels {
+pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Thresholds) -> Labels {
     let Some(lateral) = channels.slow.lateral_m_s2.as_deref() else {
         return Labels::default();
     };

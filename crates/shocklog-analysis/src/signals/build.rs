@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use shocklog_ingest::table::median_interval_ns;
 use shocklog_ingest::{SignalData, SignalTable};
 use shocklog_vehicle::channels::{Channel, ChannelMap};
-use shocklog_vehicle::{AxleId, Vehicle};
+use shocklog_vehicle::{AxleId, PerAxle, Vehicle};
 use std::collections::HashMap;
 
 pub(super) const CORNERS: [(&str, AxleId); 4] = [
@@ -25,22 +25,12 @@ pub(super) const CORNERS: [(&str, AxleId); 4] = [
 
 /// The slow clock's target rate, Hz: the analysis clock is decimated by the whole factor
 /// that brings it nearest this from above.
-pub(crate) const SLOW_RATE_HZ: f64 = 200.0;
-
-/// [`build_owned`] on a copy of the table, for the tests that keep theirs.
-#[cfg(test)]
-pub(crate) fn build(
-    table: &SignalTable,
-    vehicle: &Vehicle,
-    settings: &Settings,
-) -> Result<Signals, SignalError> {
-    build_owned(table.clone(), vehicle, settings)
-}
+pub const SLOW_RATE_HZ: f64 = 200.0;
 
 /// Builds every channel from the decoded log, per the vehicle's channel map and the
 /// settings, consuming the table: each signal's samples are freed once its channel is on
 /// its clock, so the decoded log and the channels are never both held whole.
-pub(crate) fn build_owned(
+pub fn build(
     table: SignalTable,
     vehicle: &Vehicle,
     settings: &Settings,
@@ -286,9 +276,12 @@ fn build_inner(
     let speed_kmh = optional("speed", &map.speed)?;
     let brake_bar = optional("brake_pressure", &map.brake_pressure)?;
     let steering_deg = optional("steering_angle", &map.steering_angle)?;
-    let roll_deg = [(AxleId::Front, 0, 1), (AxleId::Rear, 2, 3)].map(|(axle, l, r)| {
+    let roll_deg = PerAxle::from_fn(|axle| {
         let to_deg = 180.0 / std::f64::consts::PI / (vehicle.axle(axle).track_m * 1000.0);
-        let (l, r) = (&corners[l], &corners[r]);
+        let (l, r) = match axle {
+            AxleId::Front => (&corners[0], &corners[1]),
+            AxleId::Rear => (&corners[2], &corners[3]),
+        };
         block_means(len, factor, |i| (l.wheel_mm(i) - r.wheel_mm(i)) * to_deg)
     });
     let channels = Channels {
@@ -297,12 +290,7 @@ fn build_inner(
         len,
         corners,
         heave,
-        #[cfg(test)]
-        track_mm: [
-            vehicle.axle(AxleId::Front).track_m * 1000.0,
-            vehicle.axle(AxleId::Rear).track_m * 1000.0,
-        ],
-        #[cfg(test)]
+        track_mm: PerAxle::from_fn(|axle| vehicle.axle(axle).track_m * 1000.0),
         wheelbase_mm: vehicle.wheelbase_m * 1000.0,
         slow: SlowChannels {
             factor,

@@ -14,7 +14,7 @@
 //! not folded into histograms.
 
 use serde::Serialize;
-use shocklog_vehicle::{AxleId, MotionRatio};
+use shocklog_vehicle::{AxleId, MotionRatio, PerAxle};
 
 /// Why the analysis channels cannot be built from a log.
 #[derive(Debug, thiserror::Error)]
@@ -109,10 +109,13 @@ pub struct ChannelQuality {
 /// takes it to the wheel. Wheel motion is computed per sample ([`CornerSeries::wheel_mm`]
 /// and friends) rather than held: two more full-length vectors per corner otherwise.
 #[derive(Clone, Debug)]
-pub(crate) struct CornerSeries {
-    pub(crate) name: &'static str,
-    pub(crate) damper_mm: Vec<f64>,
-    pub(crate) damper_velocity_mm_s: Vec<f64>,
+pub struct CornerSeries {
+    /// `FL`, `FR`, `RL` or `RR`.
+    pub name: &'static str,
+    /// Damper travel from the zero, mm (compression positive), NaN where invalid.
+    pub damper_mm: Vec<f64>,
+    /// Damper velocity, mm/s (compression positive), NaN where invalid.
+    pub damper_velocity_mm_s: Vec<f64>,
     motion_ratio: MotionRatio,
     static_ratio: f64,
 }
@@ -137,7 +140,7 @@ impl CornerSeries {
     /// Wheel over damper motion at sample `i`: the ratio at the wheel travel the static
     /// ratio gives (one fixed-point step), the static ratio for a constant one.
     #[inline]
-    pub(crate) fn motion_ratio_at(&self, i: usize) -> f64 {
+    pub fn motion_ratio_at(&self, i: usize) -> f64 {
         if self.motion_ratio.is_constant() {
             return self.static_ratio;
         }
@@ -147,17 +150,26 @@ impl CornerSeries {
 
     /// Wheel travel at sample `i`, mm.
     #[inline]
-    pub(crate) fn wheel_mm(&self, i: usize) -> f64 {
+    pub fn wheel_mm(&self, i: usize) -> f64 {
         self.damper_mm[i] * self.motion_ratio_at(i)
+    }
+
+    /// Wheel velocity at sample `i`, mm/s.
+    #[inline]
+    pub fn wheel_velocity_mm_s(&self, i: usize) -> f64 {
+        self.damper_velocity_mm_s[i] * self.motion_ratio_at(i)
     }
 }
 
 /// A heave damper's motion at the damper, mm and mm/s.
 #[derive(Clone, Debug)]
-pub(crate) struct HeaveSeries {
-    pub(crate) axle: AxleId,
-    pub(crate) damper_mm: Vec<f64>,
-    pub(crate) damper_velocity_mm_s: Vec<f64>,
+pub struct HeaveSeries {
+    /// The axle of the heave (third) damper.
+    pub axle: AxleId,
+    /// Heave damper travel from the zero, mm, NaN where invalid.
+    pub damper_mm: Vec<f64>,
+    /// Heave damper velocity, mm/s, NaN where invalid.
+    pub damper_velocity_mm_s: Vec<f64>,
 }
 
 /// The damper velocity filter as applied.
@@ -179,11 +191,11 @@ pub struct FilterReport {
 
 /// Velocity from position: a Savitzky-Golay derivative.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct VelocityFilter {
+pub struct VelocityFilter {
     /// Window length in ms (rounded to an odd number of samples at the analysis rate).
-    pub(crate) window_ms: f64,
+    pub window_ms: f64,
     /// Polynomial order (2 or 3 recommended; the derivative of orders 1 and 2 is the same).
-    pub(crate) order: usize,
+    pub order: usize,
 }
 
 impl Default for VelocityFilter {
@@ -222,21 +234,24 @@ impl Clock {
 /// The slow clock's channels (module docs): sample `j` stands for the analysis-clock
 /// samples `j * factor .. (j + 1) * factor` and sits at their centre.
 #[derive(Clone, Debug)]
-pub(crate) struct SlowChannels {
-    pub(crate) factor: usize,
-    pub(crate) rate_hz: f64,
-    pub(crate) len: usize,
+pub struct SlowChannels {
+    /// Analysis-clock samples per slow sample.
+    pub factor: usize,
+    /// The slow clock, Hz (about [`SLOW_RATE_HZ`]).
+    pub rate_hz: f64,
+    /// Slow samples.
+    pub len: usize,
     /// Lateral acceleration, m/s^2 (left positive); `None` when the vehicle maps none.
-    pub(crate) lateral_m_s2: Option<Vec<f64>>,
-    /// Suspension roll `(x_left - x_right) / T` per axle (front, rear), deg, left
-    /// compressed positive: the block mean of the wheel travels, NaN where a block holds
-    /// an invalid sample.
-    pub(crate) roll_deg: [Vec<f64>; 2],
+    pub lateral_m_s2: Option<Vec<f64>>,
+    /// Suspension roll `(x_left - x_right) / T` per axle, deg, left compressed positive:
+    /// the block mean of the wheel travels, NaN where a block holds an invalid sample.
+    pub roll_deg: PerAxle<Vec<f64>>,
 }
 
 impl SlowChannels {
-    pub(crate) fn roll_deg(&self, axle: AxleId) -> &[f64] {
-        &self.roll_deg[axle as usize]
+    /// The suspension roll of `axle` on the slow clock, deg.
+    pub fn roll_deg(&self, axle: AxleId) -> &[f64] {
+        &self.roll_deg[axle]
     }
 }
 
@@ -244,51 +259,54 @@ impl SlowChannels {
 /// the log lacks it): what the conditions are found from besides a_y, and nothing else.
 /// The caller drops them once the conditions are labelled.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct DriverChannels {
+pub struct DriverChannels {
     /// Longitudinal acceleration, m/s^2 (forward positive).
-    pub(crate) longitudinal_m_s2: Option<Vec<f64>>,
+    pub longitudinal_m_s2: Option<Vec<f64>>,
     /// Vehicle speed, km/h.
-    pub(crate) speed_kmh: Option<Vec<f64>>,
+    pub speed_kmh: Option<Vec<f64>>,
     /// Brake pressure, bar.
-    pub(crate) brake_bar: Option<Vec<f64>>,
+    pub brake_bar: Option<Vec<f64>>,
     /// Steering-wheel angle, deg.
-    pub(crate) steering_deg: Option<Vec<f64>>,
+    pub steering_deg: Option<Vec<f64>>,
 }
 
 /// What [`build`] gives: the analysis channels and the driver channels.
 #[derive(Clone, Debug)]
-pub(crate) struct Signals {
+pub struct Signals {
     /// The pots, modes, a_y and roll.
-    pub(crate) channels: Channels,
+    pub channels: Channels,
     /// For the conditions only.
-    pub(crate) driver: DriverChannels,
+    pub driver: DriverChannels,
 }
 
 /// Every analysis channel.
 #[derive(Clone, Debug)]
-pub(crate) struct Channels {
-    pub(crate) rate_hz: f64,
+pub struct Channels {
+    /// The analysis clock, Hz.
+    pub rate_hz: f64,
     /// Log time of sample 0, ns.
-    pub(crate) start_ns: i64,
-    pub(crate) len: usize,
+    pub start_ns: i64,
+    /// Analysis-clock samples.
+    pub len: usize,
     /// FL, FR, RL, RR.
-    pub(crate) corners: Vec<CornerSeries>,
-    pub(crate) heave: Vec<HeaveSeries>,
-    /// Track widths front and rear, mm: for the modal formulas the tests check
-    /// (`signals/tests.rs`).
-    #[cfg(test)]
-    pub(crate) track_mm: [f64; 2],
-    /// The wheelbase, mm, for the same.
-    #[cfg(test)]
-    pub(crate) wheelbase_mm: f64,
-    pub(crate) slow: SlowChannels,
-    pub(crate) quality: Vec<ChannelQuality>,
-    pub(crate) filter: FilterReport,
+    pub corners: Vec<CornerSeries>,
+    /// The heave dampers with a mapped pot, front first.
+    pub heave: Vec<HeaveSeries>,
+    /// Track widths, mm: for the roll formulas.
+    pub track_mm: PerAxle<f64>,
+    /// The wheelbase, mm: for pitch.
+    pub wheelbase_mm: f64,
+    /// a_y and roll on the slow clock.
+    pub slow: SlowChannels,
+    /// What the checks found per channel.
+    pub quality: Vec<ChannelQuality>,
+    /// The velocity filter as applied.
+    pub filter: FilterReport,
 }
 
 impl Channels {
     /// The left and right corners of an axle.
-    pub(crate) fn axle_corners(&self, axle: AxleId) -> (&CornerSeries, &CornerSeries) {
+    pub fn axle_corners(&self, axle: AxleId) -> (&CornerSeries, &CornerSeries) {
         match axle {
             AxleId::Front => (&self.corners[0], &self.corners[1]),
             AxleId::Rear => (&self.corners[2], &self.corners[3]),
@@ -296,20 +314,73 @@ impl Channels {
     }
 
     /// Log time of sample `i`, seconds.
-    pub(crate) fn time_s(&self, i: usize) -> f64 {
+    pub fn time_s(&self, i: usize) -> f64 {
         (self.start_ns as f64 + i as f64 * 1e9 / self.rate_hz) * 1e-9
     }
 
     /// Log time of slow sample `j` (the centre of its block), seconds.
-    pub(crate) fn slow_time_s(&self, j: usize) -> f64 {
+    pub fn slow_time_s(&self, j: usize) -> f64 {
         let f = self.slow.factor as f64;
         self.time_s(0) + (j as f64 * f + (f - 1.0) / 2.0) / self.rate_hz
     }
 
     /// The analysis-clock samples slow sample `j` stands for.
-    pub(crate) fn slow_block(&self, j: usize) -> (usize, usize) {
+    pub fn slow_block(&self, j: usize) -> (usize, usize) {
         let f = self.slow.factor;
         ((j * f).min(self.len), ((j + 1) * f).min(self.len))
+    }
+
+    /// Mean wheel travel of an axle, mm.
+    pub fn heave_mm(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        (0..self.len)
+            .map(|i| 0.5 * (l.wheel_mm(i) + r.wheel_mm(i)))
+            .collect()
+    }
+
+    /// Heave velocity of an axle at the wheels, mm/s.
+    pub fn heave_velocity_mm_s(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        (0..self.len)
+            .map(|i| 0.5 * (l.wheel_velocity_mm_s(i) + r.wheel_velocity_mm_s(i)))
+            .collect()
+    }
+
+    /// Suspension roll of an axle at sample `i`, deg (left compressed positive).
+    #[inline]
+    pub fn roll_deg_at(&self, axle: AxleId, i: usize) -> f64 {
+        let (l, r) = self.axle_corners(axle);
+        (l.wheel_mm(i) - r.wheel_mm(i)) * (180.0 / std::f64::consts::PI) / self.track_mm[axle]
+    }
+
+    /// Roll rate of an axle, deg/s.
+    pub fn roll_rate_deg_s(&self, axle: AxleId) -> Vec<f64> {
+        let (l, r) = self.axle_corners(axle);
+        let to_deg = 180.0 / std::f64::consts::PI / self.track_mm[axle];
+        (0..self.len)
+            .map(|i| (l.wheel_velocity_mm_s(i) - r.wheel_velocity_mm_s(i)) * to_deg)
+            .collect()
+    }
+
+    /// Pitch `(heave_front - heave_rear) / wheelbase`, deg (nose down positive).
+    pub fn pitch_deg(&self) -> Vec<f64> {
+        let to_deg = 180.0 / std::f64::consts::PI / self.wheelbase_mm;
+        let c = &self.corners;
+        (0..self.len)
+            .map(|i| {
+                let front = 0.5 * (c[0].wheel_mm(i) + c[1].wheel_mm(i));
+                let rear = 0.5 * (c[2].wheel_mm(i) + c[3].wheel_mm(i));
+                (front - rear) * to_deg
+            })
+            .collect()
+    }
+
+    /// Warp `(FL - FR) - (RL - RR)` wheel travel, mm.
+    pub fn warp_mm(&self) -> Vec<f64> {
+        let c = &self.corners;
+        (0..self.len)
+            .map(|i| (c[0].wheel_mm(i) - c[1].wheel_mm(i)) - (c[2].wheel_mm(i) - c[3].wheel_mm(i)))
+            .collect()
     }
 }
 
@@ -317,9 +388,7 @@ mod build;
 mod prepare;
 mod source;
 
-#[cfg(test)]
-pub(crate) use build::build;
-pub(crate) use build::build_owned;
+pub use build::{build, SLOW_RATE_HZ};
 
 #[cfg(test)]
 mod tests;

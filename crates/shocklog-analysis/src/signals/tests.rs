@@ -6,18 +6,10 @@ use super::*;
 use crate::settings::Settings;
 use shocklog_ingest::{SignalData, SignalTable};
 use shocklog_vehicle::channels::{Channel, Zero};
+use shocklog_vehicle::PerAxle;
 use std::borrow::Cow;
 
-// The test-only helpers of the channels: four-corner channels without a log, and the
-// modal motion (heave, roll, pitch, warp) the analysis computes where it needs it.
-
-impl CornerSeries {
-    /// Wheel velocity at sample `i`, mm/s.
-    #[inline]
-    pub(crate) fn wheel_velocity_mm_s(&self, i: usize) -> f64 {
-        self.damper_velocity_mm_s[i] * self.motion_ratio_at(i)
-    }
-}
+// Channels of four corners for unit tests, without a log.
 
 impl Channels {
     /// Channels of four corners for unit tests: no heave dampers, no slow channels.
@@ -33,14 +25,17 @@ impl Channels {
             len,
             corners,
             heave: Vec::new(),
-            track_mm,
+            track_mm: PerAxle {
+                front: track_mm[0],
+                rear: track_mm[1],
+            },
             wheelbase_mm: 1575.0,
             slow: SlowChannels {
                 factor: 1,
                 rate_hz,
                 len,
                 lateral_m_s2: None,
-                roll_deg: [Vec::new(), Vec::new()],
+                roll_deg: PerAxle::default(),
             },
             quality: Vec::new(),
             filter: FilterReport {
@@ -52,66 +47,6 @@ impl Channels {
                 effect: String::new(),
             },
         }
-    }
-
-    fn track(&self, axle: AxleId) -> f64 {
-        match axle {
-            AxleId::Front => self.track_mm[0],
-            AxleId::Rear => self.track_mm[1],
-        }
-    }
-
-    /// Mean wheel travel of an axle, mm.
-    pub(crate) fn heave_mm(&self, axle: AxleId) -> Vec<f64> {
-        let (l, r) = self.axle_corners(axle);
-        (0..self.len)
-            .map(|i| 0.5 * (l.wheel_mm(i) + r.wheel_mm(i)))
-            .collect()
-    }
-
-    /// Heave velocity of an axle at the wheels, mm/s.
-    pub(crate) fn heave_velocity_mm_s(&self, axle: AxleId) -> Vec<f64> {
-        let (l, r) = self.axle_corners(axle);
-        (0..self.len)
-            .map(|i| 0.5 * (l.wheel_velocity_mm_s(i) + r.wheel_velocity_mm_s(i)))
-            .collect()
-    }
-
-    /// Suspension roll of an axle at sample `i`, deg (left compressed positive).
-    #[inline]
-    pub(crate) fn roll_deg_at(&self, axle: AxleId, i: usize) -> f64 {
-        let (l, r) = self.axle_corners(axle);
-        (l.wheel_mm(i) - r.wheel_mm(i)) * (180.0 / std::f64::consts::PI) / self.track(axle)
-    }
-
-    /// Roll rate of an axle, deg/s.
-    pub(crate) fn roll_rate_deg_s(&self, axle: AxleId) -> Vec<f64> {
-        let (l, r) = self.axle_corners(axle);
-        let to_deg = 180.0 / std::f64::consts::PI / self.track(axle);
-        (0..self.len)
-            .map(|i| (l.wheel_velocity_mm_s(i) - r.wheel_velocity_mm_s(i)) * to_deg)
-            .collect()
-    }
-
-    /// Pitch `(heave_front - heave_rear) / wheelbase`, deg (nose down positive).
-    pub(crate) fn pitch_deg(&self) -> Vec<f64> {
-        let to_deg = 180.0 / std::f64::consts::PI / self.wheelbase_mm;
-        let c = &self.corners;
-        (0..self.len)
-            .map(|i| {
-                let front = 0.5 * (c[0].wheel_mm(i) + c[1].wheel_mm(i));
-                let rear = 0.5 * (c[2].wheel_mm(i) + c[3].wheel_mm(i));
-                (front - rear) * to_deg
-            })
-            .collect()
-    }
-
-    /// Warp `(FL - FR) - (RL - RR)` wheel travel, mm.
-    pub(crate) fn warp_mm(&self) -> Vec<f64> {
-        let c = &self.corners;
-        (0..self.len)
-            .map(|i| (c[0].wheel_mm(i) - c[1].wheel_mm(i)) - (c[2].wheel_mm(i) - c[3].wheel_mm(i)))
-            .collect()
     }
 }
 
@@ -155,7 +90,7 @@ fn a_flat_pot_and_a_nan_run_with_a_motion_ratio_table_are_left_out_not_a_panic()
         _ => wave(k, i, rate),
     };
     let table = pots_table(500.0, 10.0, pot, |t| 4.0 * (2.0 * t).sin(), Vec::new());
-    let ch = build(&table, &car, &Settings::for_vehicle(&car))
+    let ch = build(table.clone(), &car, &Settings::for_vehicle(&car))
         .unwrap()
         .channels;
     assert!(ch.quality[0].flat, "FL is flat");
@@ -228,7 +163,7 @@ fn a_fast_imu_is_averaged_onto_the_slow_clock_not_aliased() {
         |t| 1.0 + 5.0 * (std::f64::consts::TAU * 199.0 * t).sin(),
         Vec::new(),
     );
-    let ch = build(&table, &car, &Settings::for_vehicle(&car))
+    let ch = build(table.clone(), &car, &Settings::for_vehicle(&car))
         .unwrap()
         .channels;
     assert_eq!((ch.slow.factor, ch.slow.rate_hz), (5, 200.0));
@@ -250,13 +185,22 @@ fn the_zero_window_counts_from_the_log_start_whichever_signals_are_mapped() {
     for i in 0..100i64 {
         early.push(-2_000_000_000 + i * 10_000_000, 1.0);
     }
-    let table = pots_table(500.0, 10.0, wave, |_| 0.0, vec![early]);
     let settings = Settings::for_vehicle(&car);
-    let borrowed = build(&table, &car, &settings).unwrap().channels;
-    let owned = build_owned(table, &car, &settings).unwrap().channels;
-    let zeros = |ch: &Channels| ch.quality.iter().map(|q| q.zero).collect::<Vec<_>>();
-    assert_eq!(zeros(&borrowed), zeros(&owned));
-    assert_eq!(borrowed.quality[0].zero, 0.0);
+    let zero = |extra: Vec<SignalData>| {
+        let table = pots_table(500.0, 10.0, wave, |_| 0.0, extra);
+        build(table, &car, &settings).unwrap().channels.quality[0].zero
+    };
+    // Without the early signal the window holds the pots' first second (mean 25 mm).
+    assert!(
+        (zero(Vec::new()) - 25.0).abs() < 0.5,
+        "{}",
+        zero(Vec::new())
+    );
+    assert_eq!(
+        zero(vec![early]),
+        0.0,
+        "the window counts from the log's start"
+    );
 }
 
 #[test]
