@@ -175,6 +175,54 @@ fn a_bad_vehicle_file_is_reported_once_for_many_logs() {
     assert!(!out.exists(), "nothing written");
 }
 
+/// Regression: `--clicks` was applied per log; a setpoint the dyno tables lack is now
+/// one error, before any log is read.
+#[test]
+fn bad_clicks_are_reported_once_for_many_logs() {
+    let output = shocklog(&[
+        "analyse",
+        repo("logs/autocross.log").to_str().unwrap(),
+        repo("logs/autocross-no-heave.log").to_str().unwrap(),
+        "--vehicle",
+        repo("vehicles/fs2019.toml").to_str().unwrap(),
+        "--clicks",
+        "corner=99/6",
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    let err = stderr(&output);
+    assert_eq!(err.matches("setpoint 99").count(), 1, "{err}");
+    assert!(!err.contains("read and decoded"), "no log was read: {err}");
+}
+
+/// One log that cannot be read does not stop the others: they are analysed and written,
+/// in the order given, and the command exits 1 naming the one that failed.
+#[test]
+fn one_failing_log_leaves_the_others_analysed() {
+    let out = std::env::temp_dir().join(format!("shocklog-cli-{}-onefails", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let missing = out.join("no-such.log");
+    let output = shocklog(&[
+        "analyse",
+        missing.to_str().unwrap(),
+        repo("logs/autocross.log").to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    let err = stderr(&output);
+    assert!(err.contains("no-such.log"), "{err}");
+    assert!(err.contains("1 of 2 logs could not be analysed"), "{err}");
+    assert!(
+        stdout(&output).starts_with("session autocross:"),
+        "{}",
+        stdout(&output)
+    );
+    assert!(out.join("autocross").join("summary.json").is_file());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 #[test]
 fn a_vehicle_file_with_the_paper_fixture_gives_the_default_result() {
     let path = edited_vehicle("same", "name = \"FS2019 (paper)\"", "name = \"copy\"");

@@ -116,6 +116,7 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     // file or clicks spec is one error, not one per log.
     let common = session::Common::resolve(args.vehicle.as_deref(), args.dbc.as_deref(), &args.csv)?;
     let clicks = session::parse_clicks(args.clicks.as_deref(), "--clicks")?;
+    common.check_clicks(clicks.as_ref())?;
     let plans: Vec<anyhow::Result<session::Plan>> = args
         .logs
         .iter()

@@ -43,6 +43,8 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     )?;
     let clicks_a = session::parse_clicks(args.clicks_a.as_deref(), "--clicks-a")?;
     let clicks_b = session::parse_clicks(args.clicks_b.as_deref(), "--clicks-b")?;
+    common.check_clicks(clicks_a.as_ref())?;
+    common.check_clicks(clicks_b.as_ref())?;
     let plan = |log: &PathBuf, clicks: Option<&session::Clicks>| {
         session::plan(log, &common, clicks).with_context(|| format!("`{}`", log.display()))
     };

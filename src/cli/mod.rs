@@ -145,10 +145,12 @@ pub struct DesignArgs {
     pub velocity: Option<f64>,
 }
 
-/// Loads the vehicle a command names, or the built-in default.
+/// Loads the vehicle a command names, or the built-in default, with the whole file
+/// checked (its `[analysis]` table too, though `design`, `simulate` and `capture` do not
+/// use it: a wrong value is an error wherever the file is read).
 pub fn load_vehicle(path: Option<&std::path::Path>) -> anyhow::Result<shocklog_vehicle::Vehicle> {
     Ok(match path {
-        Some(path) => shocklog_vehicle::load_file(path)?,
+        Some(path) => shocklog_analysis::Setup::load(path)?.vehicle,
         None => shocklog_vehicle::default_vehicle()?,
     })
 }

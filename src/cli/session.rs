@@ -10,7 +10,7 @@ use shocklog_analysis::{Analysis, SessionInfo, Setup};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::mcap::{self as mcap_in, McapStats};
 use shocklog_ingest::LogFormat;
-use shocklog_sim::ClicksOverride;
+use shocklog_vehicle::ClicksOverride;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -19,6 +19,8 @@ use std::sync::Arc;
 pub(crate) struct Common {
     /// `--vehicle`, read once; `None`: per log, an attached vehicle or the built-in car.
     setup: Option<Setup>,
+    /// The built-in car, parsed once, for logs without `--vehicle` or an attached one.
+    built_in: Setup,
     /// `--dbc`, parsed once.
     dbc: Option<(Arc<Dbc>, PathBuf)>,
     /// How to read CSV logs.
@@ -42,9 +44,20 @@ impl Common {
             .transpose()?;
         Ok(Common {
             setup,
+            built_in: Setup::built_in()?,
             dbc,
             csv: csv.clone(),
         })
+    }
+
+    /// Checks `--clicks` against `--vehicle` once, before any log: a setpoint the dyno
+    /// tables lack is one error, not one per log. (Against a vehicle attached to a log
+    /// the clicks are checked when that log is planned.)
+    pub(crate) fn check_clicks(&self, clicks: Option<&Clicks>) -> anyhow::Result<()> {
+        if let (Some(setup), Some(clicks)) = (&self.setup, clicks) {
+            clicks.spec.apply(&setup.vehicle)?;
+        }
+        Ok(())
     }
 }
 
@@ -102,7 +115,7 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
             .flatten()
         {
             Some(setup) => setup,
-            None => Setup::built_in()?,
+            None => common.built_in.clone(),
         },
     };
     let setup = match clicks_for(log, clicks, catalog.as_ref())? {
@@ -115,7 +128,7 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
         },
         None => base,
     };
-    let is_csv = matches!(shocklog_ingest::sniff_format(log), Ok(LogFormat::Csv));
+    let is_csv = shocklog_ingest::sniff_format(log)? == LogFormat::Csv;
     let dbc = if is_csv {
         if let Some((_, path)) = &common.dbc {
             eprintln!(
@@ -189,6 +202,10 @@ fn clicks_for(
     let sidecar = log.with_extension("clicks");
     let (spec, origin) = match std::fs::read_to_string(&sidecar) {
         Ok(text) => (text.trim().to_owned(), sidecar.display().to_string()),
+        // A sidecar that is there but unreadable is an error, not "no sidecar".
+        Err(error) if error.kind() != std::io::ErrorKind::NotFound => {
+            return Err(error).with_context(|| format!("reading `{}`", sidecar.display()));
+        }
         Err(_) => match catalog.and_then(|c| log_input::mcap_metadata(c, "shocklog", "clicks")) {
             Some(spec) if !spec.trim().is_empty() => (
                 spec,
@@ -233,9 +250,9 @@ pub(crate) fn analyse(plan: Plan) -> anyhow::Result<Session> {
         &plan.setup.vehicle,
         &plan.setup.settings,
         &session,
-    )
-    .with_context(|| format!("analysing `{}`", log.display()))?;
+    );
     bar.finish_and_clear();
+    let analysis = analysis.with_context(|| format!("analysing `{}`", log.display()))?;
     let analysis_s = started.elapsed().as_secs_f64() - read_s;
     eprintln!(
         "{}: read and decoded {read_what} in {read_s:.2} s, analysed in {analysis_s:.2} s",

@@ -207,7 +207,7 @@ mod tests {
 
     fn no_heave_car() -> Vehicle {
         let base = shocklog_vehicle::default_vehicle().unwrap();
-        shocklog_sim::ClicksOverride::parse("corner=5/6,heave=none")
+        shocklog_vehicle::ClicksOverride::parse("corner=5/6,heave=none")
             .unwrap()
             .apply(&base)
             .unwrap()

@@ -6,13 +6,8 @@ use crate::timing::{INTEGRATION_RATE_HZ, MAX_DURATION_S};
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     /// A `--clicks` spec that does not parse or names setpoints the dampers lack.
-    #[error("--clicks `{spec}`: {message}")]
-    Clicks {
-        /// The spec, or the part of it refused.
-        spec: String,
-        /// What is wrong and what would be accepted.
-        message: String,
-    },
+    #[error(transparent)]
+    Clicks(#[from] shocklog_vehicle::ClicksError),
     /// A session length that is not positive or longer than the limit.
     #[error("--duration {value}: expected a positive number of seconds up to {MAX_DURATION_S}")]
     Duration {

@@ -13,7 +13,6 @@
 
 mod can;
 mod car;
-mod clicks;
 mod error;
 mod modal;
 mod model;
@@ -29,13 +28,13 @@ mod timing;
 pub mod truth;
 
 pub use can::{write_candump, CanFrame};
-pub use clicks::{ClicksOverride, HeaveOverride};
 pub use error::SimError;
 pub use modal::{AxleModes, Mode};
 pub use road::RoadSettings;
 pub use scenario::ScenarioKind;
 pub use session::{simulate, Session};
 pub use settings::SimSettings;
+pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 
 #[cfg(test)]
 mod tests;

@@ -3,7 +3,6 @@
 
 use crate::can::{self, CanFrame, CORNER_SIGNALS, HEAVE_SIGNALS};
 use crate::car::{axle_design, axle_model, per_axle, Car};
-use crate::clicks::ClicksOverride;
 use crate::error::SimError;
 use crate::model::AxleModel;
 use crate::recorder::{
@@ -18,6 +17,7 @@ use crate::settings::SimSettings;
 use crate::timing::{INTEGRATION_RATE_HZ, START_EPOCH_S, VEHICLE_RATE_HZ};
 use crate::truth::{self, Truth};
 use shocklog_vehicle::design::{self, AxleDesign};
+use shocklog_vehicle::ClicksOverride;
 use shocklog_vehicle::{AxleId, PerAxle, Vehicle};
 
 /// A simulated session in memory.

@@ -1,10 +1,10 @@
 //! The settings of one simulation besides the vehicle.
 
-use crate::clicks::ClicksOverride;
 use crate::error::SimError;
 use crate::road::RoadSettings;
 use crate::scenario::ScenarioKind;
 use crate::timing::{INTEGRATION_RATE_HZ, MAX_DURATION_S};
+use shocklog_vehicle::ClicksOverride;
 
 /// Everything a simulation needs besides the vehicle.
 #[derive(Clone, Debug, PartialEq)]

@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod channels;
+mod clicks_override;
 mod config;
 pub mod damper;
 pub mod design;
@@ -24,6 +25,7 @@ mod targets;
 mod vehicle;
 
 pub use axles::{AxleId, CornerId, PerAxle, PerCorner};
+pub use clicks_override::{ClicksError, ClicksOverride, HeaveOverride};
 pub use config::{load_file, parse_str, read_file, VehicleFile};
 pub use damper::{Clicks, DamperModel, DamperModelError, Direction};
 pub use defaults::{

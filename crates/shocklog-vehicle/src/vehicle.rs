@@ -50,6 +50,14 @@ impl Vehicle {
             AxleId::Rear => &self.rear,
         }
     }
+
+    /// The axle `id`, to change (clicks, a heave damper removed).
+    pub fn axle_mut(&mut self, id: AxleId) -> &mut Axle {
+        match id {
+            AxleId::Front => &mut self.front,
+            AxleId::Rear => &mut self.rear,
+        }
+    }
 }
 
 /// One axle: both corners, the optional heave spring and heave damper.

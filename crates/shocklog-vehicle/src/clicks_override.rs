@@ -1,7 +1,17 @@
-//! `--clicks`: damper setpoints that replace the vehicle file's for a run.
+//! `--clicks`: damper setpoints that replace the vehicle file's for a session (the car
+//! as fitted when it was logged, or as a simulation should run it).
 
-use crate::error::SimError;
-use shocklog_vehicle::{AxleId, Clicks, DamperModel, Direction, Vehicle};
+use crate::{AxleId, Clicks, DamperModel, Direction, Vehicle};
+
+/// A `--clicks` spec that does not parse or names setpoints the dampers lack.
+#[derive(Debug, thiserror::Error)]
+#[error("--clicks `{spec}`: {message}")]
+pub struct ClicksError {
+    /// The spec, or the part of it refused.
+    pub spec: String,
+    /// What is wrong and what would be accepted.
+    pub message: String,
+}
 
 /// Heave damper setting from `--clicks`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -26,8 +36,8 @@ pub struct ClicksOverride {
 
 impl ClicksOverride {
     /// Parses `corner=C/R` and `heave=C/R` or `heave=none`, comma separated.
-    pub fn parse(spec: &str) -> Result<ClicksOverride, SimError> {
-        let fail = |message: String| SimError::Clicks {
+    pub fn parse(spec: &str) -> Result<ClicksOverride, ClicksError> {
+        let fail = |message: String| ClicksError {
             spec: spec.to_owned(),
             message,
         };
@@ -62,13 +72,10 @@ impl ClicksOverride {
     }
 
     /// The vehicle with these clicks; setpoints are checked against the dyno tables.
-    pub fn apply(&self, vehicle: &Vehicle) -> Result<Vehicle, SimError> {
+    pub fn apply(&self, vehicle: &Vehicle) -> Result<Vehicle, ClicksError> {
         let mut car = vehicle.clone();
-        for id in [AxleId::Front, AxleId::Rear] {
-            let axle = match id {
-                AxleId::Front => &mut car.front,
-                AxleId::Rear => &mut car.rear,
-            };
+        for id in AxleId::BOTH {
+            let axle = car.axle_mut(id);
             if let Some(clicks) = self.corner {
                 check_setpoints("corner", id, clicks, &axle.corner.damper)?;
                 axle.corner.clicks = clicks;
@@ -78,7 +85,7 @@ impl ClicksOverride {
                 HeaveOverride::Remove => axle.heave_damper = None,
                 HeaveOverride::Set(clicks) => {
                     let Some(heave) = axle.heave_damper.as_mut() else {
-                        return Err(SimError::Clicks {
+                        return Err(ClicksError {
                             spec: format!("heave={}/{}", clicks.compression, clicks.rebound),
                             message: format!(
                                 "the vehicle has no {} heave damper to set",
@@ -113,12 +120,12 @@ fn check_setpoints(
     axle: AxleId,
     clicks: Clicks,
     damper: &DamperModel,
-) -> Result<(), SimError> {
+) -> Result<(), ClicksError> {
     for direction in Direction::BOTH {
         let setpoint = clicks.get(direction);
         if !damper.has_setpoint(direction, setpoint) {
             let known: Vec<String> = damper.setpoints(direction).map(|s| s.to_string()).collect();
-            return Err(SimError::Clicks {
+            return Err(ClicksError {
                 spec: format!("{kind}={}/{}", clicks.compression, clicks.rebound),
                 message: format!(
                     "the {} {kind} damper `{}` has no {direction} setpoint {setpoint}; it has {}",
