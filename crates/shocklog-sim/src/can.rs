@@ -9,6 +9,7 @@
 //! | 0x111 | `IMU_GYRO` | `imu_yaw_rate`: i16 **big-endian**, 0.01 deg/s; `imu_roll_rate`: i16 LE |
 //! | 0x120 | `VEHICLE` | `speed`: u16 0.01 km/h; `steering_angle`: i16 0.1 deg; `brake_pressure`: u16 0.01 bar; `throttle`: u16 0.1 % |
 
+use shocklog_vehicle::PerAxle;
 use std::fmt::Write as _;
 use std::io::Write;
 
@@ -69,9 +70,15 @@ pub(crate) const BRAKE_FACTOR_BAR: f64 = 0.01;
 pub(crate) const THROTTLE_FACTOR_PCT: f64 = 0.1;
 
 /// Corner pot signals, `[axle][side]`.
-pub(crate) const CORNER_SIGNALS: [[&str; 2]; 2] = [["pot_fl", "pot_fr"], ["pot_rl", "pot_rr"]];
+pub(crate) const CORNER_SIGNALS: PerAxle<[&str; 2]> = PerAxle {
+    front: ["pot_fl", "pot_fr"],
+    rear: ["pot_rl", "pot_rr"],
+};
 /// Heave pot signals, `[axle]`.
-pub(crate) const HEAVE_SIGNALS: [&str; 2] = ["pot_heave_front", "pot_heave_rear"];
+pub(crate) const HEAVE_SIGNALS: PerAxle<&str> = PerAxle {
+    front: "pot_heave_front",
+    rear: "pot_heave_rear",
+};
 
 /// Raw value of a physical value at a factor, rounded and saturated to i16.
 pub(crate) fn raw_i16(value: f64, factor: f64) -> i16 {

@@ -3,27 +3,11 @@
 
 use crate::error::SimError;
 use crate::model::{AxleModel, DamperLaw, HeaveDamperModel, TableCurve};
-use shocklog_vehicle::design::{self, AxleDesign, Design};
-use shocklog_vehicle::{AxleId, Clicks, DamperModel, PerAxle, Vehicle};
+use shocklog_vehicle::design::{self, Design};
+use shocklog_vehicle::{AxleId, Clicks, DamperModel, Vehicle};
 
 /// Smallest unsprung mass per corner simulated, kg.
 pub(crate) const MIN_CORNER_UNSPRUNG_KG: f64 = 3.0;
-
-/// A value per axle from a function of the axle.
-pub(crate) fn per_axle<T>(mut f: impl FnMut(AxleId) -> T) -> PerAxle<T> {
-    PerAxle {
-        front: f(AxleId::Front),
-        rear: f(AxleId::Rear),
-    }
-}
-
-/// The design figures of one axle.
-pub(crate) fn axle_design(design: &Design, id: AxleId) -> &AxleDesign {
-    match id {
-        AxleId::Front => &design.axles.front,
-        AxleId::Rear => &design.axles.rear,
-    }
-}
 
 /// The per-axle model of a vehicle (clicks as in the vehicle).
 pub(crate) fn axle_model(
@@ -60,9 +44,7 @@ pub(crate) fn axle_model(
     });
     // Tyre-free roll stiffness as the design uses it, less the installed corner springs.
     let tyre_free = shocklog_vehicle::units::nm_per_deg_to_nm_per_rad(
-        axle_design(design, id)
-            .roll_stiffness
-            .tyre_free_used_nm_per_deg,
+        design.axles[id].roll_stiffness.tyre_free_used_nm_per_deg,
     );
     let springs = design::roll_stiffness_nm_per_rad(corner_wheel_rate, axle.track_m);
     Ok(AxleModel {

@@ -11,6 +11,7 @@ use crate::settings::SimSettings;
 use crate::sums::TruthSums;
 use crate::timing::{INTEGRATION_RATE_HZ, START_EPOCH_S, VEHICLE_RATE_HZ};
 use shocklog_vehicle::units::G;
+use shocklog_vehicle::PerAxle;
 
 /// Pot reading at static ride height, corner dampers, mm.
 pub(crate) const CORNER_POT_OFFSET_MM: f64 = 25.0;
@@ -109,15 +110,15 @@ impl Recorder {
     /// Sensors at the settings' rates, seeded from the settings' seed.
     pub(crate) fn new(
         settings: &SimSettings,
-        axles: &[AxleModel; 2],
+        axles: &PerAxle<AxleModel>,
         segments: &[Segment],
     ) -> Recorder {
         let frames_expected = settings.duration_s
             * (2.0 * settings.pot_rate_hz + 2.0 * settings.imu_rate_hz + VEHICLE_RATE_HZ);
         Recorder {
             layout: can::Layout {
-                heave_front: axles[0].heave_damper.is_some(),
-                heave_rear: axles[1].heave_damper.is_some(),
+                heave_front: axles.front.heave_damper.is_some(),
+                heave_rear: axles.rear.heave_damper.is_some(),
             },
             bus: Bus {
                 rng: Rng::new(settings.seed, Stream::Timing),
@@ -140,9 +141,9 @@ impl Recorder {
     pub(crate) fn sample(
         &mut self,
         step: u64,
-        axles: &[AxleModel; 2],
-        states: &[State; 2],
-        loads: &[Loads; 2],
+        axles: &PerAxle<AxleModel>,
+        states: &PerAxle<State>,
+        loads: &PerAxle<Loads>,
         car: &Car,
         script: &Script,
     ) {
@@ -180,22 +181,22 @@ impl Recorder {
     fn pots_and_truth(
         &mut self,
         nominal_us: u64,
-        axles: &[AxleModel; 2],
-        states: &[State; 2],
+        axles: &PerAxle<AxleModel>,
+        states: &PerAxle<State>,
         script: &Script,
     ) {
         let t_s = nominal_us as f64 * 1e-6;
         let segment = self.segment_at(t_s);
-        let mut corner_words = [0u16; 4];
+        let mut corner_words = PerAxle::<[u16; 2]>::default();
         let mut heave_words = Vec::with_capacity(2);
-        for (i, axle) in axles.iter().enumerate() {
-            let s = axle.suspension(&states[i]);
+        for (id, axle) in axles.iter() {
+            let s = axle.suspension(&states[id]);
             let mr = axle.corner_damper_motion_ratio;
             for side in 0..2 {
                 let mm = s.travel_m[side] / mr * 1000.0
                     + CORNER_POT_OFFSET_MM
                     + POT_NOISE_MM_RMS * self.pot_rng.normal();
-                corner_words[2 * i + side] = pot_counts(mm);
+                corner_words[id][side] = pot_counts(mm);
             }
             if let Some(heave) = &axle.heave_damper {
                 let s_h = 0.5 * (s.travel_m[0] + s.travel_m[1]);
@@ -204,21 +205,24 @@ impl Recorder {
                     + POT_NOISE_MM_RMS * self.pot_rng.normal();
                 heave_words.push(pot_counts(mm));
             }
-            self.truth.add(i, axle, &s, segment.map(|s| s.condition));
+            self.truth.add(id, axle, &s, segment.map(|s| s.condition));
             if let Some(seg) = segment.filter(|seg| seg.condition == Condition::Apex) {
                 // Steady part only: each apex less its first second.
                 if t_s >= seg.start_s + 1.0 {
                     let a_g = script.accelerations_m_s2(t_s).1 / G;
-                    let body_deg = states[i][1].to_degrees();
+                    let body_deg = states[id][1].to_degrees();
                     let suspension_deg =
                         ((s.travel_m[1] - s.travel_m[0]) / axle.track_m).to_degrees();
                     self.truth
-                        .add_steady_roll(i, [body_deg, suspension_deg], a_g);
+                        .add_steady_roll(id, [body_deg, suspension_deg], a_g);
                 }
             }
         }
-        self.bus
-            .send(nominal_us, can::SHOCK_POTS_ID, can::le_words(&corner_words));
+        self.bus.send(
+            nominal_us,
+            can::SHOCK_POTS_ID,
+            can::le_words([corner_words.front, corner_words.rear].as_flattened()),
+        );
         if !heave_words.is_empty() {
             self.bus
                 .send(nominal_us, can::HEAVE_POTS_ID, can::le_words(&heave_words));
@@ -229,17 +233,18 @@ impl Recorder {
     fn imu_frames(
         &mut self,
         nominal_us: u64,
-        axles: &[AxleModel; 2],
-        states: &[State; 2],
-        loads: &[Loads; 2],
+        axles: &PerAxle<AxleModel>,
+        states: &PerAxle<State>,
+        loads: &PerAxle<Loads>,
         car: &Car,
         script: &Script,
     ) {
         let drive = script.drive(nominal_us as f64 * 1e-6);
-        let heave_accel = [0, 1].map(|i| axles[i].accelerations(&states[i], &loads[i])[0]);
+        let heave_accel =
+            PerAxle::from_fn(|id| axles[id].accelerations(&states[id], &loads[id])[0]);
         let w = car.front_weight;
-        let vertical = w * heave_accel[0] + (1.0 - w) * heave_accel[1];
-        let roll_rate = w * states[0][5] + (1.0 - w) * states[1][5];
+        let vertical = w * heave_accel.front + (1.0 - w) * heave_accel.rear;
+        let roll_rate = w * states.front[5] + (1.0 - w) * states.rear[5];
         let rng = &mut self.imu_rng;
         let mut noisy = |value: f64, bias: f64, sd: f64| value + bias + sd * rng.normal();
         let ax = noisy(drive.a_x_m_s2, ACCEL_BIAS_M_S2[0], ACCEL_NOISE_M_S2_RMS);

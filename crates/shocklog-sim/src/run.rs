@@ -8,31 +8,34 @@ use crate::recorder::Recorder;
 use crate::road::Road;
 use crate::scenario::Script;
 use crate::timing::INTEGRATION_RATE_HZ;
+use shocklog_vehicle::{AxleId, PerAxle};
 
 /// The loads on both axles at a time and distance travelled (front axle).
 fn loads_at(
-    axles: &[AxleModel; 2],
+    axles: &PerAxle<AxleModel>,
     car: &Car,
     script: &Script,
     road: &Road,
     t_s: f64,
     distance_m: f64,
-) -> [Loads; 2] {
+) -> PerAxle<Loads> {
     let (a_x, a_y) = script.accelerations_m_s2(t_s);
     let pitch = car.pitch_n_per_m_s2 * a_x;
-    [0, 1].map(|i| {
-        let x = if i == 0 {
-            distance_m
-        } else {
-            distance_m - car.wheelbase_m
+    PerAxle::from_fn(|id| {
+        let x = match id {
+            AxleId::Front => distance_m,
+            AxleId::Rear => distance_m - car.wheelbase_m,
         };
         let (left, right) = road.heights_m(x);
         Loads {
             road_left_m: left,
             road_right_m: right,
-            roll_moment_nm: axles[i].sprung_mass_kg * a_y * axles[i].roll_arm_m,
+            roll_moment_nm: axles[id].sprung_mass_kg * a_y * axles[id].roll_arm_m,
             // Braking (a_x < 0) pushes the front down and lifts the rear.
-            heave_force_n: if i == 0 { pitch } else { -pitch },
+            heave_force_n: match id {
+                AxleId::Front => pitch,
+                AxleId::Rear => -pitch,
+            },
         }
     })
 }
@@ -40,7 +43,7 @@ fn loads_at(
 /// The fixed-step loop: samples the state at every step the recorder asks for, then
 /// advances both axles by one RK4 step.
 pub(crate) fn integrate(
-    axles: &[AxleModel; 2],
+    axles: &PerAxle<AxleModel>,
     car: &Car,
     script: &Script,
     road: &Road,
@@ -50,12 +53,15 @@ pub(crate) fn integrate(
     let dt = 1.0 / INTEGRATION_RATE_HZ;
     let steps = (duration_s * INTEGRATION_RATE_HZ).round() as u64;
     // Start in static equilibrium on the road under each axle.
-    let mut states: [State; 2] = [0, 1].map(|i| {
-        let x = if i == 0 { 0.0 } else { -car.wheelbase_m };
+    let mut states: PerAxle<State> = PerAxle::from_fn(|id| {
+        let x = match id {
+            AxleId::Front => 0.0,
+            AxleId::Rear => -car.wheelbase_m,
+        };
         let (l, r) = road.heights_m(x);
         [
             0.5 * (l + r),
-            (l - r) / axles[i].track_m,
+            (l - r) / axles[id].track_m,
             l,
             r,
             0.0,
@@ -82,14 +88,14 @@ pub(crate) fn integrate(
         let distance_end = distance_m + dt * (v0 + 4.0 * v_mid + v1) / 6.0;
         let loads_mid = loads_at(axles, car, script, road, t + 0.5 * dt, distance_mid);
         let loads_end = loads_at(axles, car, script, road, t + dt, distance_end);
-        for i in 0..2 {
-            axles[i].rk4_step(
-                &mut states[i],
+        for id in AxleId::BOTH {
+            axles[id].rk4_step(
+                &mut states[id],
                 dt,
-                [&loads[i], &loads_mid[i], &loads_end[i]],
+                [&loads[id], &loads_mid[id], &loads_end[id]],
             );
         }
-        if !states.iter().flatten().all(|x| x.is_finite()) {
+        if !states.iter().flat_map(|(_, x)| x).all(|x| x.is_finite()) {
             return Err(SimError::Unstable { time_s: t + dt });
         }
         distance_m = distance_end;

@@ -2,7 +2,7 @@
 //! DBC and the truth gathered from it.
 
 use crate::can::{self, CanFrame, CORNER_SIGNALS, HEAVE_SIGNALS};
-use crate::car::{axle_design, axle_model, per_axle, Car};
+use crate::car::{axle_model, Car};
 use crate::error::SimError;
 use crate::model::AxleModel;
 use crate::recorder::{
@@ -42,10 +42,10 @@ pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, Si
         settings.clicks.apply(vehicle)?
     };
     let design = design::design(&vehicle);
-    let axles = [
-        axle_model(&vehicle, AxleId::Front, &design)?,
-        axle_model(&vehicle, AxleId::Rear, &design)?,
-    ];
+    let axles = PerAxle {
+        front: axle_model(&vehicle, AxleId::Front, &design)?,
+        rear: axle_model(&vehicle, AxleId::Rear, &design)?,
+    };
     let car = Car::new(&vehicle);
     let script = Script::new(
         settings.scenario,
@@ -91,7 +91,7 @@ pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, Si
         seed: settings.seed,
         duration_s: settings.duration_s,
         start_time_s: START_EPOCH_S as f64,
-        clicks: per_axle(|id| truth::AxleClicks {
+        clicks: PerAxle::from_fn(|id| truth::AxleClicks {
             corner: vehicle.axle(id).corner.clicks,
             heave: vehicle.axle(id).heave_damper.as_ref().map(|h| h.clicks),
         }),
@@ -125,7 +125,7 @@ pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, Si
             frames_written: frames.len() as u64,
             frames_dropped: bus.dropped,
         },
-        model: per_axle(|id| parameters(&axles[id as usize], axle_design(&design, id))),
+        model: PerAxle::from_fn(|id| parameters(&axles[id], &design.axles[id])),
     };
     Ok(Session {
         frames,
@@ -136,7 +136,7 @@ pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, Si
 }
 
 /// The map from DBC signals to what they measure.
-fn channels(axles: &[AxleModel; 2], layout: can::Layout) -> truth::Channels {
+fn channels(axles: &PerAxle<AxleModel>, layout: can::Layout) -> truth::Channels {
     let pot = |message: &str, id: u16, signal: &str, motion_ratio: f64, offset_mm: f64| {
         truth::PotChannel {
             message: message.to_owned(),
@@ -148,21 +148,21 @@ fn channels(axles: &[AxleModel; 2], layout: can::Layout) -> truth::Channels {
             mm_per_count: can::POT_MM_PER_COUNT,
         }
     };
-    let corner_pots = truth::Corners::from_fn(|a, side| {
+    let corner_pots = truth::Corners::from_fn(|id, side| {
         pot(
             "SHOCK_POTS",
             can::SHOCK_POTS_ID,
-            CORNER_SIGNALS[a][side],
-            axles[a].corner_damper_motion_ratio,
+            CORNER_SIGNALS[id][side],
+            axles[id].corner_damper_motion_ratio,
             CORNER_POT_OFFSET_MM,
         )
     });
-    let heave = |i: usize, fitted: bool| {
-        axles[i].heave_damper.as_ref().filter(|_| fitted).map(|h| {
+    let heave = |id: AxleId, fitted: bool| {
+        axles[id].heave_damper.as_ref().filter(|_| fitted).map(|h| {
             pot(
                 "HEAVE_POTS",
                 can::HEAVE_POTS_ID,
-                HEAVE_SIGNALS[i],
+                HEAVE_SIGNALS[id],
                 h.motion_ratio,
                 HEAVE_POT_OFFSET_MM,
             )
@@ -185,8 +185,8 @@ fn channels(axles: &[AxleModel; 2], layout: can::Layout) -> truth::Channels {
     truth::Channels {
         corner_pots,
         heave_pots: PerAxle {
-            front: heave(0, layout.heave_front),
-            rear: heave(1, layout.heave_rear),
+            front: heave(AxleId::Front, layout.heave_front),
+            rear: heave(AxleId::Rear, layout.heave_rear),
         },
         signals,
     }
@@ -204,10 +204,7 @@ fn pot_notes(channels: &truth::Channels) -> Vec<can::PotNote> {
             ),
         });
     }
-    for (axle, channel) in [
-        ("front", &channels.heave_pots.front),
-        ("rear", &channels.heave_pots.rear),
-    ] {
+    for (axle, channel) in channels.heave_pots.iter() {
         if let Some(channel) = channel {
             notes.push(can::PotNote {
                 signal: channel.signal.clone(),

@@ -2,7 +2,6 @@
 //! the effective damping, linearised modes and roll gradients made from them
 //! (damping.md, "Effective damping measured from a log").
 
-use crate::car::{axle_design, per_axle};
 use crate::modal::{self, static_roll_per_g_deg};
 use crate::model::{AxleModel, Suspension};
 use crate::scenario::Condition;
@@ -64,13 +63,13 @@ struct ConditionSums {
     /// Pot-rate samples (of the front axle; the rear has as many).
     samples: u64,
     /// Corner dampers at the damper, `[axle][side]`.
-    corners: [[DamperSums; 2]; 2],
+    corners: PerAxle<[DamperSums; 2]>,
     /// Heave dampers at the damper, per axle.
-    heave_dampers: [DamperSums; 2],
+    heave_dampers: PerAxle<DamperSums>,
     /// Heave mode per axle: total wheel force against mean wheel travel velocity.
-    heave_mode: [Sums; 2],
+    heave_mode: PerAxle<Sums>,
     /// Roll mode per axle: roll moment against suspension roll rate.
-    roll_mode: [Sums; 2],
+    roll_mode: PerAxle<Sums>,
 }
 
 /// What the effective figures are divided by, per axle.
@@ -107,7 +106,7 @@ fn damper_effective(sums: &DamperSums, motion_ratio: f64, critical: f64) -> Damp
 
 impl ConditionSums {
     /// The effective figures of this condition's samples.
-    fn effective(&self, norm: &[Normalisation; 2], pot_rate_hz: f64) -> ConditionEffective {
+    fn effective(&self, norm: &PerAxle<Normalisation>, pot_rate_hz: f64) -> ConditionEffective {
         let mode = |sums: Sums, critical: f64| {
             let c = sums.coefficient();
             ModeEffective {
@@ -116,14 +115,14 @@ impl ConditionSums {
                 zeta: c.map(|c| c / critical),
             }
         };
-        let axle = |i: usize| AxleEffective {
-            heave: mode(self.heave_mode[i], 2.0 * norm[i].critical_ns_per_m),
-            roll: mode(self.roll_mode[i], norm[i].critical_roll_nms_per_rad),
+        let axle = |id: AxleId| AxleEffective {
+            heave: mode(self.heave_mode[id], 2.0 * norm[id].critical_ns_per_m),
+            roll: mode(self.roll_mode[id], norm[id].critical_roll_nms_per_rad),
         };
-        let heave = |i: usize| {
-            norm[i]
+        let heave = |id: AxleId| {
+            norm[id]
                 .heave_motion_ratio
-                .map(|mr| damper_effective(&self.heave_dampers[i], mr, norm[i].critical_ns_per_m))
+                .map(|mr| damper_effective(&self.heave_dampers[id], mr, norm[id].critical_ns_per_m))
         };
         ConditionEffective {
             samples: self.samples,
@@ -135,14 +134,8 @@ impl ConditionSums {
                     norm[a].critical_ns_per_m,
                 )
             }),
-            heave_dampers: PerAxle {
-                front: heave(0),
-                rear: heave(1),
-            },
-            axles: PerAxle {
-                front: axle(0),
-                rear: axle(1),
-            },
+            heave_dampers: PerAxle::from_fn(heave),
+            axles: PerAxle::from_fn(axle),
         }
     }
 }
@@ -154,7 +147,7 @@ pub(crate) struct TruthSums {
     sums: [ConditionSums; ALL + 1],
     /// Roll over steady apexes: `(sum(angle a), sum(a^2))`, `[axle][body, suspension]`,
     /// angle in deg, a in g.
-    gradient: [[(f64, f64); 2]; 2],
+    gradient: PerAxle<[(f64, f64); 2]>,
 }
 
 impl TruthSums {
@@ -162,15 +155,15 @@ impl TruthSums {
     pub(crate) fn new() -> TruthSums {
         TruthSums {
             sums: [ConditionSums::default(); ALL + 1],
-            gradient: [[(0.0, 0.0); 2]; 2],
+            gradient: PerAxle::default(),
         }
     }
 
-    /// One pot-rate sample of axle `i` (0 front, 1 rear): the true damper velocities
-    /// and forces, into its condition's sums (when the script is in one) and into all.
+    /// One pot-rate sample of axle `id`: the true damper velocities and forces, into its
+    /// condition's sums (when the script is in one) and into all.
     pub(crate) fn add(
         &mut self,
-        i: usize,
+        id: AxleId,
         axle: &AxleModel,
         s: &Suspension,
         condition: Option<Condition>,
@@ -188,53 +181,52 @@ impl TruthSums {
             .flatten()
         {
             let c = &mut self.sums[index];
-            if i == 0 {
+            if id == AxleId::Front {
                 c.samples += 1;
             }
             for side in 0..2 {
                 add_damper(
-                    &mut c.corners[i][side],
+                    &mut c.corners[id][side],
                     s.damper_force_n[side],
                     s.damper_velocity_m_s[side],
                 );
             }
             if heave_mr.is_some() {
                 add_damper(
-                    &mut c.heave_dampers[i],
+                    &mut c.heave_dampers[id],
                     s.heave_damper_force_n,
                     s.heave_damper_velocity_m_s,
                 );
             }
-            c.heave_mode[i].add(f_w[0] + f_w[1] + f3_w, v_h);
-            c.roll_mode[i].add(moment, roll_rate);
+            c.heave_mode[id].add(f_w[0] + f_w[1] + f3_w, v_h);
+            c.roll_mode[id].add(moment, roll_rate);
         }
     }
 
     /// One steady-apex sample of an axle's roll angles (body to road, suspension), deg,
     /// at a lateral acceleration, g.
-    pub(crate) fn add_steady_roll(&mut self, i: usize, angles_deg: [f64; 2], a_g: f64) {
+    pub(crate) fn add_steady_roll(&mut self, id: AxleId, angles_deg: [f64; 2], a_g: f64) {
         for (k, angle) in angles_deg.into_iter().enumerate() {
-            self.gradient[i][k].0 += angle * a_g;
-            self.gradient[i][k].1 += a_g * a_g;
+            self.gradient[id][k].0 += angle * a_g;
+            self.gradient[id][k].1 += a_g * a_g;
         }
     }
 
     /// Effective damping per condition present, and over `all` samples.
     pub(crate) fn effective(
         &self,
-        axles: &[AxleModel; 2],
+        axles: &PerAxle<AxleModel>,
         design: &Design,
         pot_rate_hz: f64,
     ) -> BTreeMap<String, ConditionEffective> {
         let sums = &self.sums;
-        let norms = [AxleId::Front, AxleId::Rear].map(|id| {
-            let axle = &axles[id as usize];
+        let norms = PerAxle::from_fn(|id| {
+            let axle = &axles[id];
             Normalisation {
                 corner_motion_ratio: axle.corner_damper_motion_ratio,
                 heave_motion_ratio: axle.heave_damper.as_ref().map(|h| h.motion_ratio),
-                critical_ns_per_m: axle_design(design, id).critical_damping_ns_per_m,
-                critical_roll_nms_per_rad: axle_design(design, id)
-                    .critical_roll_damping_nms_per_rad,
+                critical_ns_per_m: design.axles[id].critical_damping_ns_per_m,
+                critical_roll_nms_per_rad: design.axles[id].critical_roll_damping_nms_per_rad,
             }
         });
         let mut out = BTreeMap::new();
@@ -253,7 +245,7 @@ impl TruthSums {
 
     /// Modes with the dampers linearised at their energy-equivalent coefficients (both
     /// directions pooled) over the slalom, or over everything without a slalom.
-    pub(crate) fn modal(&self, axles: &[AxleModel; 2]) -> PerAxle<ModalTruth> {
+    pub(crate) fn modal(&self, axles: &PerAxle<AxleModel>) -> PerAxle<ModalTruth> {
         let sums = &self.sums;
         let slalom = Condition::Slalom as usize;
         let (index, over) = if sums[slalom].samples > 0 {
@@ -262,8 +254,7 @@ impl TruthSums {
             (ALL, "all")
         };
         let s = &sums[index];
-        per_axle(|id| {
-            let i = id as usize;
+        PerAxle::from_fn(|id| {
             let pooled = |dampers: &[&DamperSums]| {
                 let (fv, v2) = dampers
                     .iter()
@@ -275,13 +266,13 @@ impl TruthSums {
                     0.0
                 }
             };
-            let corner = pooled(&[&s.corners[i][0], &s.corners[i][1]]);
-            let heave = axles[i]
+            let corner = pooled(&[&s.corners[id][0], &s.corners[id][1]]);
+            let heave = axles[id]
                 .heave_damper
                 .as_ref()
-                .map(|_| pooled(&[&s.heave_dampers[i]]));
+                .map(|_| pooled(&[&s.heave_dampers[id]]));
             let modes = modal::axle_modes(
-                &axles[i],
+                &axles[id],
                 modal::LinearDampers {
                     corner_ns_per_m: corner,
                     heave_ns_per_m: heave.unwrap_or(0.0),
@@ -297,14 +288,13 @@ impl TruthSums {
     }
 
     /// Roll per g over the steady apexes, beside the linear model's static values.
-    pub(crate) fn roll_gradients(&self, axles: &[AxleModel; 2]) -> PerAxle<RollGradient> {
-        per_axle(|id| {
-            let i = id as usize;
-            let (static_body, static_suspension) = static_roll_per_g_deg(&axles[i]);
+    pub(crate) fn roll_gradients(&self, axles: &PerAxle<AxleModel>) -> PerAxle<RollGradient> {
+        PerAxle::from_fn(|id| {
+            let (static_body, static_suspension) = static_roll_per_g_deg(&axles[id]);
             let slope = |(xy, xx): (f64, f64)| (xx > 0.0).then(|| xy / xx);
             RollGradient {
-                apex_body: slope(self.gradient[i][0]),
-                apex_suspension: slope(self.gradient[i][1]),
+                apex_body: slope(self.gradient[id][0]),
+                apex_suspension: slope(self.gradient[id][1]),
                 static_body,
                 static_suspension,
             }

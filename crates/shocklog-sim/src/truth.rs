@@ -9,7 +9,7 @@ use crate::modal::AxleModes;
 use crate::road::RoadSettings;
 use crate::scenario::{Condition, ScenarioKind};
 use serde::{Deserialize, Serialize};
-use shocklog_vehicle::{Clicks, PerAxle};
+use shocklog_vehicle::{AxleId, Clicks, PerAxle};
 use std::collections::BTreeMap;
 
 /// Everything known about a simulated session.
@@ -91,13 +91,13 @@ pub struct Corners<T> {
 }
 
 impl<T> Corners<T> {
-    /// Builds from a function of (axle index 0 front / 1 rear, side 0 left / 1 right).
-    pub(crate) fn from_fn(mut f: impl FnMut(usize, usize) -> T) -> Corners<T> {
+    /// Builds from a function of (axle, side 0 left / 1 right), in the order FL, FR, RL, RR.
+    pub(crate) fn from_fn(mut f: impl FnMut(AxleId, usize) -> T) -> Corners<T> {
         Corners {
-            fl: f(0, 0),
-            fr: f(0, 1),
-            rl: f(1, 0),
-            rr: f(1, 1),
+            fl: f(AxleId::Front, 0),
+            fr: f(AxleId::Front, 1),
+            rl: f(AxleId::Rear, 0),
+            rr: f(AxleId::Rear, 1),
         }
     }
 
