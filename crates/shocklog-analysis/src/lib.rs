@@ -73,12 +73,7 @@ pub fn analyse(
 ) -> Result<Analysis, AnalysisError> {
     let design = shocklog_vehicle::design::design(vehicle);
     let summary = summarise::summarise(session, channels, labels, vehicle, settings, &design)?;
-    let traces = traces::from_channels(
-        channels,
-        vehicle,
-        settings.bins.range_mm_s,
-        &summary.identification,
-    );
+    let traces = traces::from_channels(channels, vehicle, settings.bins.range_mm_s, &summary);
     Ok(Analysis { summary, traces })
 }
 

@@ -145,6 +145,40 @@ pub(crate) struct AxleClickTable {
     heave_damper_ratio: Option<f64>,
 }
 
+/// A mode of an axle's motion the damping ratios are taken in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Ride: the axle's heave mode (`ride (heave)`).
+    Ride,
+    /// Roll (`roll`).
+    Roll,
+}
+
+impl Mode {
+    /// Both modes, ride first.
+    pub const BOTH: [Mode; 2] = [Mode::Ride, Mode::Roll];
+
+    /// `ride (heave)` or `roll`, as the summary and the report write it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Ride => "ride (heave)",
+            Mode::Roll => "roll",
+        }
+    }
+}
+
+impl std::fmt::Display for Mode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Serialize for Mode {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
 /// The four ratios of an axle at one click choice.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct AxleRatios {
@@ -159,16 +193,17 @@ pub struct AxleRatios {
 }
 
 impl AxleRatios {
-    fn all(&self) -> [(&'static str, &'static str, Option<f64>); 4] {
+    fn all(&self) -> [(Mode, Direction, Option<f64>); 4] {
+        use Direction::{Compression, Rebound};
         [
-            ("ride (heave)", "compression", self.ride_compression),
-            ("ride (heave)", "rebound", self.ride_rebound),
-            ("roll", "compression", self.roll_compression),
-            ("roll", "rebound", self.roll_rebound),
+            (Mode::Ride, Compression, self.ride_compression),
+            (Mode::Ride, Rebound, self.ride_rebound),
+            (Mode::Roll, Compression, self.roll_compression),
+            (Mode::Roll, Rebound, self.roll_rebound),
         ]
     }
 
-    fn get(&self, mode: &str, direction: &str) -> Option<f64> {
+    fn get(&self, mode: Mode, direction: Direction) -> Option<f64> {
         self.all()
             .into_iter()
             .find(|(m, d, _)| *m == mode && *d == direction)
@@ -321,12 +356,12 @@ pub struct ClickChange {
 /// A click change for one figure off target.
 #[derive(Clone, Debug, Serialize)]
 pub struct Suggestion {
-    /// `front` or `rear`.
-    pub axle: &'static str,
-    /// `ride (heave)` or `roll`.
-    pub mode: &'static str,
-    /// `compression` or `rebound`.
-    pub direction: &'static str,
+    /// The axle (serialised as `front` or `rear`).
+    pub axle: AxleId,
+    /// The mode (serialised as `ride (heave)` or `roll`).
+    pub mode: Mode,
+    /// The direction (serialised as `compression` or `rebound`).
+    pub direction: Direction,
     /// The damping ratio zeta at the session's clicks (condition `all`).
     pub value: f64,
     /// Below or above the target band.
@@ -481,7 +516,7 @@ pub(crate) fn suggest(
             }
         }
         out.push(Suggestion {
-            axle: name,
+            axle: table.axle,
             mode,
             direction,
             value,
@@ -602,7 +637,7 @@ mod tests {
         let suggestions = suggest(&table, &vehicle, current);
         assert_eq!(suggestions.len(), 2, "roll compression and rebound");
         let s = &suggestions[0];
-        assert_eq!((s.mode, s.direction), ("roll", "compression"));
+        assert_eq!((s.mode, s.direction), (Mode::Roll, Direction::Compression));
         assert!(s.reaches_band);
         assert_eq!(
             (s.clicks.corner.compression, s.clicks.corner.rebound),

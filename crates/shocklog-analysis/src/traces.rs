@@ -4,13 +4,15 @@
 //! modelled roll, and the dyno curves at the session's clicks. `from_channels` is the
 //! one place the report's data is taken from `Channels`.
 
+use crate::conditions::ConditionKey;
 use crate::effective::damper_force;
 use crate::identify::{self, FitSettings, RollIdentification};
 use crate::signals::Channels;
+use crate::summary::{DamperHistogram, Summary};
 use rayon::prelude::*;
 use shocklog_vehicle::damper::{Clicks, DamperModel};
 use shocklog_vehicle::units::G;
-use shocklog_vehicle::AxleId;
+use shocklog_vehicle::{AxleId, CornerId};
 use shocklog_vehicle::{PerAxle, Vehicle};
 
 /// Columns of the trace envelopes: about one per pixel of the trace plots.
@@ -31,10 +33,10 @@ pub struct Envelope {
 }
 
 /// An axle's suspension roll against lateral acceleration, decimated.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct RollScatter {
-    /// `front` or `rear`.
-    pub axle: &'static str,
+    /// The axle (displays as `front` or `rear`).
+    pub axle: AxleId,
     /// `(a_y g, roll deg)`.
     pub points: Vec<(f64, f64)>,
     /// Sign of the roll-against-a_y slope (+1 or -1): the summary gives magnitudes.
@@ -45,10 +47,10 @@ pub struct RollScatter {
 
 /// An axle's roll fit over its longest fitted run (at most 20 s): the
 /// measured roll and the fitted model's response to the measured a_y.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct FitTrace {
-    /// `front` or `rear`.
-    pub axle: &'static str,
+    /// The axle (displays as `front` or `rear`).
+    pub axle: AxleId,
     /// Log time of each point, s (slow clock, decimated to about 2000 points).
     pub time_s: Vec<f64>,
     /// Measured suspension roll after the fit's low-pass, deg.
@@ -78,6 +80,9 @@ pub struct AxleDyno {
     pub corner: DynoCurve,
     /// The heave damper, where the axle has one.
     pub heave: Option<DynoCurve>,
+    /// The measured velocity distribution of the axle's two corner dampers (condition
+    /// `all`): `(bin centre mm/s, % of time)`, the mean of the two corners' shares.
+    pub velocity_distribution: Vec<(f64, f64)>,
 }
 
 /// Everything the plots draw beyond the summary.
@@ -129,7 +134,7 @@ pub(crate) fn envelope(
     }
 }
 
-fn scatter(axle: &'static str, roll_deg: &[f64], lateral_m_s2: &[f64]) -> RollScatter {
+fn scatter(axle: AxleId, roll_deg: &[f64], lateral_m_s2: &[f64]) -> RollScatter {
     let step = roll_deg.len().div_ceil(SCATTER_POINTS).max(1);
     let points: Vec<(f64, f64)> = roll_deg
         .iter()
@@ -153,7 +158,7 @@ fn scatter(axle: &'static str, roll_deg: &[f64], lateral_m_s2: &[f64]) -> RollSc
 
 /// The fit's measured and modelled roll over its longest run (slow clock, as fitted).
 fn fit_trace(
-    axle: &'static str,
+    axle: AxleId,
     ch: &Channels,
     roll_deg: &[f64],
     lateral_m_s2: &[f64],
@@ -169,7 +174,9 @@ fn fit_trace(
     let step = (e - a).div_ceil(2000).max(1);
     let mut trace = FitTrace {
         axle,
-        ..FitTrace::default()
+        time_s: Vec::new(),
+        measured_deg: Vec::new(),
+        model_deg: Vec::new(),
     };
     for (k, i) in (a..e).enumerate().step_by(step) {
         trace.time_s.push(ch.slow_time_s(i));
@@ -194,7 +201,12 @@ fn dyno_curve(model: &DamperModel, clicks: Clicks, range_mm_s: f64) -> DynoCurve
 
 /// An axle's dyno curves over the wider of the histograms' range and 1.2 times the
 /// corner damper's table.
-fn axle_dyno(vehicle: &Vehicle, id: AxleId, range_mm_s: f64) -> AxleDyno {
+fn axle_dyno(
+    vehicle: &Vehicle,
+    id: AxleId,
+    range_mm_s: f64,
+    histograms: &[DamperHistogram],
+) -> AxleDyno {
     let axle = vehicle.axle(id);
     let table_max_mm_s = axle
         .corner
@@ -212,21 +224,50 @@ fn axle_dyno(vehicle: &Vehicle, id: AxleId, range_mm_s: f64) -> AxleDyno {
             .heave_damper
             .as_ref()
             .map(|hd| dyno_curve(&hd.damper, hd.clicks, range)),
+        velocity_distribution: velocity_distribution(id, histograms),
     }
 }
 
-/// Takes what the plots need from the analysis channels and the car as fitted.
+/// The mean of the axle's two corner histograms (condition `all`), per bin: what the
+/// corner damper's curve is used at.
+fn velocity_distribution(id: AxleId, histograms: &[DamperHistogram]) -> Vec<(f64, f64)> {
+    let corners = CornerId::of_axle(id).map(CornerId::as_str);
+    let hs: Vec<_> = histograms
+        .iter()
+        .filter(|h| h.condition == ConditionKey::All && corners.contains(&h.damper.as_str()))
+        .collect();
+    match hs.first() {
+        Some(first) => first
+            .histogram
+            .centres()
+            .enumerate()
+            .map(|(k, c)| {
+                let mean = hs
+                    .iter()
+                    .map(|h| h.histogram.percent.get(k).copied().unwrap_or(0.0))
+                    .sum::<f64>()
+                    / hs.len() as f64;
+                (c, mean)
+            })
+            .collect(),
+        None => Vec::new(),
+    }
+}
+
+/// Takes what the plots need from the analysis channels, the car as fitted and the
+/// summary (the roll fits, the histograms).
 pub(crate) fn from_channels(
     ch: &Channels,
     vehicle: &Vehicle,
     range_mm_s: f64,
-    identification: &PerAxle<RollIdentification>,
+    summary: &Summary,
 ) -> Traces {
+    let identification = &summary.identification;
     let time = |i: usize| ch.time_s(i);
     let mut series = Traces {
         start_s: ch.time_s(0),
         end_s: ch.time_s(ch.len),
-        dyno: PerAxle::from_fn(|id| axle_dyno(vehicle, id, range_mm_s)),
+        dyno: PerAxle::from_fn(|id| axle_dyno(vehicle, id, range_mm_s, &summary.histograms)),
         ..Traces::default()
     };
     // Every pot's travel and velocity, each an envelope of its own (on every core).
@@ -263,10 +304,9 @@ pub(crate) fn from_channels(
     }
     if let Some(lateral) = ch.slow.lateral_m_s2.as_deref() {
         for id in [AxleId::Front, AxleId::Rear] {
-            let axle = id.as_str();
             let roll_deg = ch.slow.roll_deg(id);
-            series.roll.push(scatter(axle, roll_deg, lateral));
-            if let Some(trace) = fit_trace(axle, ch, roll_deg, lateral, &identification[id]) {
+            series.roll.push(scatter(id, roll_deg, lateral));
+            if let Some(trace) = fit_trace(id, ch, roll_deg, lateral, &identification[id]) {
                 series.fits.push(trace);
             }
         }

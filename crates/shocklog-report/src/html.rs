@@ -5,7 +5,7 @@
 use shocklog_analysis::conditions::Condition;
 use shocklog_analysis::histogram::Share;
 use shocklog_analysis::Summary;
-use shocklog_vehicle::Verdict;
+use shocklog_vehicle::{AxleId, Verdict};
 use std::fmt::Write as _;
 
 /// HTML-escapes text for element content and quoted attribute values.
@@ -115,7 +115,7 @@ pub(crate) fn verdict_section(summary: &Summary) -> String {
         };
         let mut headlines = Vec::new();
         let mut others = Vec::new();
-        for axle in ["front", "rear"] {
+        for axle in AxleId::BOTH {
             let mut of_axle: Vec<_> = summary
                 .suggestions
                 .iter()

@@ -5,6 +5,7 @@ use super::style::{
 };
 use plotters::prelude::*;
 use shocklog_analysis::conditions::ConditionKey;
+use shocklog_analysis::suggest::Mode;
 use shocklog_analysis::summary::ModeEffective;
 use shocklog_analysis::Summary;
 use shocklog_vehicle::AxleId;
@@ -21,15 +22,12 @@ pub(crate) fn damping(path: &Path, summary: &Summary, other: Option<&Summary>) -
     let t = &summary.targets;
     let mut k = 0;
     for axle in AxleId::BOTH {
-        for mode in ["ride (heave)", "roll"] {
+        for mode in Mode::BOTH {
             let panel = &panels[k];
             k += 1;
-            let pick = |m: &ModeEffective| {
-                if mode == "roll" {
-                    (m.roll, m.intervals.roll)
-                } else {
-                    (m.heave, m.intervals.heave)
-                }
+            let pick = |m: &ModeEffective| match mode {
+                Mode::Roll => (m.roll, m.intervals.roll),
+                Mode::Ride => (m.heave, m.intervals.heave),
             };
             let mut points: Vec<RatioPoint> = Vec::new();
             for (session, colour, offset) in

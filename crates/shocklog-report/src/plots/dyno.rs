@@ -3,10 +3,8 @@
 use super::scale::velocity_range;
 use super::style::{canvas, tick, PlotResult, AXIS, DAMPER_COLOURS, FONT, LABEL, TITLE};
 use plotters::prelude::*;
-use shocklog_analysis::conditions::ConditionKey;
 use shocklog_analysis::traces::{DynoCurve, Traces};
 use shocklog_analysis::Summary;
-use shocklog_vehicle::{AxleId, CornerId};
 use std::path::Path;
 
 /// Per axle: the dyno curves at the session's clicks, with the measured velocity
@@ -34,33 +32,7 @@ pub(crate) fn dyno(path: &Path, summary: &Summary, traces: &Traces) -> PlotResul
             .map(|(_, f)| f.abs())
             .fold(100.0, f64::max)
             * 1.1;
-        // The axle's two corners, averaged: what the curve is used at.
-        let dist: Vec<(f64, f64)> = {
-            let hs: Vec<_> = summary
-                .histograms
-                .iter()
-                .filter(|h| {
-                    h.condition == ConditionKey::All
-                        && corner_names(id).contains(&h.damper.as_str())
-                })
-                .collect();
-            match hs.first() {
-                Some(first) => first
-                    .histogram
-                    .centres()
-                    .enumerate()
-                    .map(|(k, c)| {
-                        let mean = hs
-                            .iter()
-                            .map(|h| h.histogram.percent.get(k).copied().unwrap_or(0.0))
-                            .sum::<f64>()
-                            / hs.len() as f64;
-                        (c, mean)
-                    })
-                    .collect(),
-                None => Vec::new(),
-            }
-        };
+        let dist = dyno.velocity_distribution.clone();
         let dist_max = dist.iter().map(|p| p.1).fold(1.0, f64::max) * 1.2;
         let mut chart = ChartBuilder::on(panel)
             .caption(
@@ -131,9 +103,4 @@ pub(crate) fn dyno(path: &Path, summary: &Summary, traces: &Traces) -> PlotResul
     }
     root.present()?;
     Ok(())
-}
-
-/// The names of an axle's corner dampers, as the histograms name them.
-fn corner_names(axle: AxleId) -> [&'static str; 2] {
-    CornerId::of_axle(axle).map(CornerId::as_str)
 }

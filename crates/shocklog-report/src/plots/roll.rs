@@ -7,7 +7,6 @@ use plotters::prelude::*;
 use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::traces::Traces;
 use shocklog_analysis::Summary;
-use shocklog_vehicle::AxleId;
 use std::path::Path;
 
 /// Roll angle against lateral acceleration per axle, with the steady-cornering gradient
@@ -47,7 +46,7 @@ pub(crate) fn roll_gradient(path: &Path, summary: &Summary, series: &Traces) -> 
                 (x_max, cy + slope * (x_max - cx)),
             ]
         };
-        if let Some(g) = axle_of(scatter.axle).and_then(|a| summary.roll_gradient[a]) {
+        if let Some(g) = summary.roll_gradient[scatter.axle] {
             chart
                 .draw_series(LineSeries::new(
                     line(scatter.slope_sign * g.deg_per_g),
@@ -101,21 +100,19 @@ pub(crate) fn identification(path: &Path, summary: &Summary, series: &Traces) ->
             .map(|v| v.abs())
             .fold(0.1, f64::max)
             * 1.2;
-        let caption = match axle_of(fit.axle).map(|a| &summary.identification[a]) {
-            Some(id) => format!(
-                "{} roll fit: zeta {}, f_n {} Hz, R^2 {} ({})",
-                fit.axle,
-                id.zeta.map_or("-".into(), |z| format!("{z:.2}")),
-                id.natural_frequency_hz
-                    .map_or("-".into(), |f| format!("{f:.1}")),
-                id.fit_r_squared.map_or("-".into(), |r| format!("{r:.2}")),
-                match id.status {
-                    FitStatus::Identified => "identified",
-                    FitStatus::NotIdentifiable => "not identifiable",
-                }
-            ),
-            None => format!("{} roll fit", fit.axle),
-        };
+        let id = &summary.identification[fit.axle];
+        let caption = format!(
+            "{} roll fit: zeta {}, f_n {} Hz, R^2 {} ({})",
+            fit.axle,
+            id.zeta.map_or("-".into(), |z| format!("{z:.2}")),
+            id.natural_frequency_hz
+                .map_or("-".into(), |f| format!("{f:.1}")),
+            id.fit_r_squared.map_or("-".into(), |r| format!("{r:.2}")),
+            match id.status {
+                FitStatus::Identified => "identified",
+                FitStatus::NotIdentifiable => "not identifiable",
+            }
+        );
         let mut chart = ChartBuilder::on(panel)
             .caption(caption, (FONT, TITLE))
             .margin(8)
@@ -166,9 +163,4 @@ pub(crate) fn identification(path: &Path, summary: &Summary, series: &Traces) ->
     }
     root.present()?;
     Ok(())
-}
-
-/// The axle a trace names (`front`, `rear`).
-fn axle_of(name: &str) -> Option<AxleId> {
-    AxleId::BOTH.into_iter().find(|a| a.as_str() == name)
 }
