@@ -3,7 +3,8 @@
 //! is inside the noise: a difference is "inside the noise" when the two 90 % bootstrap
 //! intervals overlap.
 
-use super::{draw, html, plots, write_page, ReportError};
+use crate::page::{draw, file_stem, write_page, ReportError};
+use crate::{html, plots};
 use shocklog_analysis::conditions::ConditionKey;
 use shocklog_analysis::histogram::Share;
 use shocklog_analysis::Summary;
@@ -180,7 +181,7 @@ const HEADER: [&str; 8] = [
 
 /// The folder name of a comparison: `compare-A-vs-B`.
 pub fn folder_name(a: &Summary, b: &Summary) -> String {
-    super::file_stem(&format!("compare-{}-vs-{}", a.session, b.session))
+    file_stem(&format!("compare-{}-vs-{}", a.session, b.session))
 }
 
 /// Writes `dir/index.html` and its plots; returns the page.

@@ -9,33 +9,15 @@
 
 pub mod compare;
 pub(crate) mod html;
+mod page;
 pub(crate) mod plots;
 pub mod table;
 
+pub use page::ReportError;
+use page::{draw, file_stem, write_page};
 use shocklog_analysis::conditions::ConditionKey;
 use shocklog_analysis::Analysis;
 use std::path::{Path, PathBuf};
-
-/// Why a report could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum ReportError {
-    /// A plot could not be drawn or saved.
-    #[error("drawing `{file}`: {message}")]
-    Plot {
-        /// The PNG being drawn.
-        file: PathBuf,
-        /// What plotters said.
-        message: String,
-    },
-    /// A page could not be written.
-    #[error("writing `{file}`: {source}")]
-    Write {
-        /// The page being written.
-        file: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-}
 
 /// What a session's report is made from.
 pub struct SessionReport<'a> {
@@ -45,41 +27,6 @@ pub struct SessionReport<'a> {
     pub vehicle_origin: &'a str,
     /// The design procedure as text (`shocklog design`), shown in the design section.
     pub design_text: &'a str,
-}
-
-/// A file-name-safe form of a condition or session name.
-fn file_stem(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
-/// Draws one plot into `dir`, naming the file in any error.
-pub(crate) fn draw(
-    dir: &Path,
-    file: &str,
-    plot: impl FnOnce(&Path) -> Result<(), Box<dyn std::error::Error>>,
-) -> Result<String, ReportError> {
-    let path = dir.join(file);
-    plot(&path).map_err(|e| ReportError::Plot {
-        file: path.clone(),
-        message: e.to_string(),
-    })?;
-    Ok(file.to_owned())
-}
-
-/// Writes a page to `path`, naming the file in any error.
-pub(crate) fn write_page(path: &Path, page: &str) -> Result<(), ReportError> {
-    std::fs::write(path, page).map_err(|source| ReportError::Write {
-        file: path.to_path_buf(),
-        source,
-    })
 }
 
 /// Writes the plots and `index.html` of a session into `dir` (which exists); `step` is

@@ -1,0 +1,60 @@
+//! What every page of the report shares: the error type, file-name-safe stems, drawing
+//! one plot and writing one page, each naming its file in any error.
+
+use std::path::{Path, PathBuf};
+
+/// Why a report could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A plot could not be drawn or saved.
+    #[error("drawing `{file}`: {message}")]
+    Plot {
+        /// The PNG being drawn.
+        file: PathBuf,
+        /// What plotters said.
+        message: String,
+    },
+    /// A page could not be written.
+    #[error("writing `{file}`: {source}")]
+    Write {
+        /// The page being written.
+        file: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// A file-name-safe form of a condition or session name.
+pub(crate) fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Draws one plot into `dir`, naming the file in any error.
+pub(crate) fn draw(
+    dir: &Path,
+    file: &str,
+    plot: impl FnOnce(&Path) -> Result<(), Box<dyn std::error::Error>>,
+) -> Result<String, ReportError> {
+    let path = dir.join(file);
+    plot(&path).map_err(|e| ReportError::Plot {
+        file: path.clone(),
+        message: e.to_string(),
+    })?;
+    Ok(file.to_owned())
+}
+
+/// Writes a page to `path`, naming the file in any error.
+pub(crate) fn write_page(path: &Path, page: &str) -> Result<(), ReportError> {
+    std::fs::write(path, page).map_err(|source| ReportError::Write {
+        file: path.to_path_buf(),
+        source,
+    })
+}
