@@ -579,7 +579,7 @@ mod tests {
         let still = vec![0.0; n];
         Channels::for_tests(
             500.0,
-            vec![
+            [
                 corner("FL", AxleId::Front, square.clone(), mr),
                 corner("FR", AxleId::Front, square.iter().map(|v| -v).collect(), mr),
                 corner("RL", AxleId::Rear, still.clone(), 1.09),

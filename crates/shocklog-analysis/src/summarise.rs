@@ -71,7 +71,7 @@ pub(crate) fn summarise(
     };
     let mut dampers: Vec<(String, &[f64])> = ch
         .corners
-        .iter()
+        .values()
         .map(|c| (c.name.to_owned(), c.damper_velocity_mm_s.as_slice()))
         .collect();
     dampers.extend(ch.heave.iter().map(|h| {
@@ -189,7 +189,7 @@ pub(crate) fn summarise(
     let invalid_corner_samples = (0..ch.len)
         .filter(|&i| {
             ch.corners
-                .iter()
+                .values()
                 .any(|c| !c.damper_velocity_mm_s[i].is_finite())
         })
         .count();

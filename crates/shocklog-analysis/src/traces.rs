@@ -273,7 +273,7 @@ pub(crate) fn from_channels(
     // Every pot's travel and velocity, each an envelope of its own (on every core).
     let traces: Vec<(String, &[f64], &[f64])> = ch
         .corners
-        .iter()
+        .values()
         .map(|c| {
             (
                 c.name.to_owned(),

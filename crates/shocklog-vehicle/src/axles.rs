@@ -96,6 +96,17 @@ pub enum CornerId {
 }
 
 impl CornerId {
+    /// The four corners in the order logs and reports list them.
+    pub const ALL: [CornerId; 4] = [CornerId::Fl, CornerId::Fr, CornerId::Rl, CornerId::Rr];
+
+    /// The axle the corner is on.
+    pub fn axle(self) -> AxleId {
+        match self {
+            CornerId::Fl | CornerId::Fr => AxleId::Front,
+            CornerId::Rl | CornerId::Rr => AxleId::Rear,
+        }
+    }
+
     /// `FL`, `FR`, `RL`, `RR`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -130,6 +141,29 @@ pub struct PerCorner<T> {
     /// Rear right.
     #[serde(rename = "RR")]
     pub rr: T,
+}
+
+impl<T> PerCorner<T> {
+    /// Four values in [`CornerId::ALL`] order.
+    pub fn from_array([fl, fr, rl, rr]: [T; 4]) -> PerCorner<T> {
+        PerCorner { fl, fr, rl, rr }
+    }
+
+    /// The corners with their values, in [`CornerId::ALL`] order.
+    pub fn iter(&self) -> std::array::IntoIter<(CornerId, &T), 4> {
+        [
+            (CornerId::Fl, &self.fl),
+            (CornerId::Fr, &self.fr),
+            (CornerId::Rl, &self.rl),
+            (CornerId::Rr, &self.rr),
+        ]
+        .into_iter()
+    }
+
+    /// The values in [`CornerId::ALL`] order.
+    pub fn values(&self) -> impl Iterator<Item = &T> {
+        self.iter().map(|(_, value)| value)
+    }
 }
 
 impl<T> std::ops::Index<CornerId> for PerCorner<T> {

@@ -13,15 +13,8 @@ use rayon::prelude::*;
 use shocklog_ingest::table::median_interval_ns;
 use shocklog_ingest::{SignalData, SignalTable};
 use shocklog_vehicle::channels::{Channel, ChannelMap};
-use shocklog_vehicle::{AxleId, PerAxle, Vehicle};
+use shocklog_vehicle::{AxleId, CornerId, PerAxle, PerCorner, Vehicle};
 use std::collections::HashMap;
-
-pub(super) const CORNERS: [(&str, AxleId); 4] = [
-    ("FL", AxleId::Front),
-    ("FR", AxleId::Front),
-    ("RL", AxleId::Rear),
-    ("RR", AxleId::Rear),
-];
 
 /// The slow clock's target rate, Hz: the analysis clock is decimated by the whole factor
 /// that brings it nearest this from above.
@@ -87,8 +80,8 @@ fn build_inner(
     let mut spans = Vec::new();
     let mut pot_rates = Vec::new();
     let names = source.names();
-    for ((name, _), channel) in CORNERS.iter().zip(pots) {
-        let role = format!("pots.{}", name.to_lowercase());
+    for (corner, channel) in CornerId::ALL.into_iter().zip(pots) {
+        let role = format!("pots.{}", corner.as_str().to_lowercase());
         let signal = &table.signals[find_index(table, &names, &role, channel)?];
         spans.push((signal.time_ns[0], signal.time_ns[signal.len() - 1]));
         pot_rates.push(median_interval_ns(&signal.time_ns));
@@ -149,8 +142,8 @@ fn build_inner(
     // The pots: handed over in order (the first missing one is the error), then
     // prepared and differentiated on every core.
     let mut pot_jobs: Vec<(String, &Channel, Samples<'_>)> = Vec::new();
-    for ((name, _), channel) in CORNERS.iter().zip(pots) {
-        let role = format!("pots.{}", name.to_lowercase());
+    for (corner, channel) in CornerId::ALL.into_iter().zip(pots) {
+        let role = format!("pots.{}", corner.as_str().to_lowercase());
         let samples = source.take(&role, channel)?;
         pot_jobs.push((role, channel, samples));
     }
@@ -193,14 +186,18 @@ fn build_inner(
     let mut heave = Vec::new();
     for (k, (damper_mm, damper_velocity_mm_s, q)) in prepared.into_iter().enumerate() {
         quality.push(q);
-        if let Some(&(name, axle)) = CORNERS.get(k) {
+        if let Some(&corner) = CornerId::ALL.get(k) {
             corners.push(CornerSeries::new(
-                name,
+                corner.as_str(),
                 damper_mm,
                 damper_velocity_mm_s,
-                vehicle.axle(axle).corner.damper_motion_ratio.clone(),
+                vehicle
+                    .axle(corner.axle())
+                    .corner
+                    .damper_motion_ratio
+                    .clone(),
             ));
-        } else if let Some(&axle) = heave_axles.get(k - CORNERS.len()) {
+        } else if let Some(&axle) = heave_axles.get(k - CornerId::ALL.len()) {
             heave.push(HeaveSeries {
                 axle,
                 damper_mm,
@@ -208,6 +205,10 @@ fn build_inner(
             });
         }
     }
+    // The first four prepared channels are the corners, in `CornerId::ALL` order: four
+    // corner jobs were queued above (a missing pot returned early), so this holds.
+    let corners: [CornerSeries; 4] = corners.try_into().map_err(|_| SignalError::NoOverlap)?;
+    let corners = PerCorner::from_array(corners);
     for axle in unmapped_heave {
         quality.push(ChannelQuality {
             role: format!("pots.heave_{}", axle.as_str()),
@@ -278,10 +279,7 @@ fn build_inner(
     let steering_deg = optional("steering_angle", &map.steering_angle)?;
     let roll_deg = PerAxle::from_fn(|axle| {
         let to_deg = 180.0 / std::f64::consts::PI / (vehicle.axle(axle).track_m * 1000.0);
-        let (l, r) = match axle {
-            AxleId::Front => (&corners[0], &corners[1]),
-            AxleId::Rear => (&corners[2], &corners[3]),
-        };
+        let [l, r] = CornerId::of_axle(axle).map(|c| &corners[c]);
         block_means(len, factor, |i| (l.wheel_mm(i) - r.wheel_mm(i)) * to_deg)
     });
     let channels = Channels {

@@ -14,7 +14,7 @@
 //! not folded into histograms.
 
 use serde::Serialize;
-use shocklog_vehicle::{AxleId, MotionRatio, PerAxle};
+use shocklog_vehicle::{AxleId, MotionRatio, PerAxle, PerCorner};
 
 /// Why the analysis channels cannot be built from a log.
 #[derive(Debug, thiserror::Error)]
@@ -288,8 +288,8 @@ pub struct Channels {
     pub start_ns: i64,
     /// Analysis-clock samples.
     pub len: usize,
-    /// FL, FR, RL, RR.
-    pub corners: Vec<CornerSeries>,
+    /// The four corners.
+    pub corners: PerCorner<CornerSeries>,
     /// The heave dampers with a mapped pot, front first.
     pub heave: Vec<HeaveSeries>,
     /// Track widths, mm: for the roll formulas.
@@ -308,8 +308,8 @@ impl Channels {
     /// The left and right corners of an axle.
     pub fn axle_corners(&self, axle: AxleId) -> (&CornerSeries, &CornerSeries) {
         match axle {
-            AxleId::Front => (&self.corners[0], &self.corners[1]),
-            AxleId::Rear => (&self.corners[2], &self.corners[3]),
+            AxleId::Front => (&self.corners.fl, &self.corners.fr),
+            AxleId::Rear => (&self.corners.rl, &self.corners.rr),
         }
     }
 
@@ -368,8 +368,8 @@ impl Channels {
         let c = &self.corners;
         (0..self.len)
             .map(|i| {
-                let front = 0.5 * (c[0].wheel_mm(i) + c[1].wheel_mm(i));
-                let rear = 0.5 * (c[2].wheel_mm(i) + c[3].wheel_mm(i));
+                let front = 0.5 * (c.fl.wheel_mm(i) + c.fr.wheel_mm(i));
+                let rear = 0.5 * (c.rl.wheel_mm(i) + c.rr.wheel_mm(i));
                 (front - rear) * to_deg
             })
             .collect()
@@ -379,7 +379,7 @@ impl Channels {
     pub fn warp_mm(&self) -> Vec<f64> {
         let c = &self.corners;
         (0..self.len)
-            .map(|i| (c[0].wheel_mm(i) - c[1].wheel_mm(i)) - (c[2].wheel_mm(i) - c[3].wheel_mm(i)))
+            .map(|i| (c.fl.wheel_mm(i) - c.fr.wheel_mm(i)) - (c.rl.wheel_mm(i) - c.rr.wheel_mm(i)))
             .collect()
     }
 }

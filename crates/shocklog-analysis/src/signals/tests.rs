@@ -6,7 +6,7 @@ use super::*;
 use crate::settings::Settings;
 use shocklog_ingest::{SignalData, SignalTable};
 use shocklog_vehicle::channels::{Channel, Zero};
-use shocklog_vehicle::PerAxle;
+use shocklog_vehicle::{PerAxle, PerCorner};
 use std::borrow::Cow;
 
 // Channels of four corners for unit tests, without a log.
@@ -15,15 +15,15 @@ impl Channels {
     /// Channels of four corners for unit tests: no heave dampers, no slow channels.
     pub(crate) fn for_tests(
         rate_hz: f64,
-        corners: Vec<CornerSeries>,
+        corners: [CornerSeries; 4],
         track_mm: [f64; 2],
     ) -> Channels {
-        let len = corners.first().map_or(0, |c| c.damper_mm.len());
+        let len = corners[0].damper_mm.len();
         Channels {
             rate_hz,
             start_ns: 0,
             len,
-            corners,
+            corners: PerCorner::from_array(corners),
             heave: Vec::new(),
             track_mm: PerAxle {
                 front: track_mm[0],
@@ -59,7 +59,7 @@ fn modes_follow_the_hand_formulas() {
     };
     let ch = Channels::for_tests(
         500.0,
-        vec![
+        [
             corner("FL", AxleId::Front, 10.0, 100.0),
             corner("FR", AxleId::Front, 6.0, -100.0),
             corner("RL", AxleId::Rear, 4.0, 40.0),
@@ -94,9 +94,9 @@ fn a_flat_pot_and_a_nan_run_with_a_motion_ratio_table_are_left_out_not_a_panic()
         .unwrap()
         .channels;
     assert!(ch.quality[0].flat, "FL is flat");
-    assert!(ch.corners[0].wheel_mm(100).is_nan());
-    assert!(ch.corners[1].wheel_mm(1100).is_nan(), "inside the NaN run");
-    assert!(ch.corners[1].wheel_mm(3000).is_finite());
+    assert!(ch.corners.fl.wheel_mm(100).is_nan());
+    assert!(ch.corners.fr.wheel_mm(1100).is_nan(), "inside the NaN run");
+    assert!(ch.corners.fr.wheel_mm(3000).is_finite());
     assert!(ch.slow.roll_deg(AxleId::Front).iter().all(|v| v.is_nan()));
     assert!(ch.slow.roll_deg(AxleId::Rear).iter().any(|v| v.is_finite()));
     let stats = shocklog_ingest::IngestStats::default();
