@@ -128,7 +128,8 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
         },
         None => base,
     };
-    let is_csv = shocklog_ingest::sniff_format(log)? == LogFormat::Csv;
+    // An MCAP log was told by its catalog read above; only other logs are sniffed.
+    let is_csv = catalog.is_none() && shocklog_ingest::sniff_format(log)? == LogFormat::Csv;
     let dbc = if is_csv {
         if let Some((_, path)) = &common.dbc {
             eprintln!(

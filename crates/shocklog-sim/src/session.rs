@@ -18,7 +18,7 @@ use crate::timing::{INTEGRATION_RATE_HZ, START_EPOCH_S, VEHICLE_RATE_HZ};
 use crate::truth::{self, Truth};
 use shocklog_vehicle::design::{self, AxleDesign};
 use shocklog_vehicle::ClicksOverride;
-use shocklog_vehicle::{AxleId, PerAxle, Vehicle};
+use shocklog_vehicle::{AxleId, PerAxle, PerCorner, Vehicle};
 
 /// A simulated session in memory.
 #[derive(Clone, Debug)]
@@ -148,11 +148,12 @@ fn channels(axles: &PerAxle<AxleModel>, layout: can::Layout) -> truth::Channels 
             mm_per_count: can::POT_MM_PER_COUNT,
         }
     };
-    let corner_pots = truth::Corners::from_fn(|id, side| {
+    let corner_pots = PerCorner::from_fn(|corner| {
+        let id = corner.axle();
         pot(
             "SHOCK_POTS",
             can::SHOCK_POTS_ID,
-            CORNER_SIGNALS[id][side],
+            CORNER_SIGNALS[id][corner.side()],
             axles[id].corner_damper_motion_ratio,
             CORNER_POT_OFFSET_MM,
         )
@@ -195,7 +196,8 @@ fn channels(axles: &PerAxle<AxleModel>, layout: can::Layout) -> truth::Channels 
 /// The DBC's comment on each pot fitted.
 fn pot_notes(channels: &truth::Channels) -> Vec<can::PotNote> {
     let mut notes = Vec::new();
-    for (name, channel) in channels.corner_pots.iter() {
+    for (corner, channel) in channels.corner_pots.iter() {
+        let name = corner.as_str();
         notes.push(can::PotNote {
             signal: channel.signal.clone(),
             text: format!(

@@ -6,11 +6,11 @@ use crate::modal::{self, static_roll_per_g_deg};
 use crate::model::{AxleModel, Suspension};
 use crate::scenario::Condition;
 use crate::truth::{
-    AxleEffective, ConditionEffective, Corners, DamperEffective, DirectionEffective, ModalTruth,
+    AxleEffective, ConditionEffective, DamperEffective, DirectionEffective, ModalTruth,
     ModeEffective, RollGradient,
 };
 use shocklog_vehicle::design::Design;
-use shocklog_vehicle::{AxleId, PerAxle};
+use shocklog_vehicle::{AxleId, PerAxle, PerCorner};
 use std::collections::BTreeMap;
 
 /// Conditions, and the index of the sums over all samples after them.
@@ -127,9 +127,10 @@ impl ConditionSums {
         ConditionEffective {
             samples: self.samples,
             duration_s: self.samples as f64 / pot_rate_hz,
-            corners: Corners::from_fn(|a, s| {
+            corners: PerCorner::from_fn(|c| {
+                let a = c.axle();
                 damper_effective(
-                    &self.corners[a][s],
+                    &self.corners[a][c.side()],
                     norm[a].corner_motion_ratio,
                     norm[a].critical_ns_per_m,
                 )

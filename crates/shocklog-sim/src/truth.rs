@@ -9,7 +9,7 @@ use crate::modal::AxleModes;
 use crate::road::RoadSettings;
 use crate::scenario::{Condition, ScenarioKind};
 use serde::{Deserialize, Serialize};
-use shocklog_vehicle::{AxleId, Clicks, PerAxle};
+use shocklog_vehicle::{Clicks, PerAxle, PerCorner};
 use std::collections::BTreeMap;
 
 /// Everything known about a simulated session.
@@ -73,45 +73,6 @@ pub struct TruthSegment {
     pub condition: Condition,
 }
 
-/// The four corners, keyed `FL`, `FR`, `RL`, `RR` in JSON.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Corners<T> {
-    /// Front left.
-    #[serde(rename = "FL")]
-    pub fl: T,
-    /// Front right.
-    #[serde(rename = "FR")]
-    pub fr: T,
-    /// Rear left.
-    #[serde(rename = "RL")]
-    pub rl: T,
-    /// Rear right.
-    #[serde(rename = "RR")]
-    pub rr: T,
-}
-
-impl<T> Corners<T> {
-    /// Builds from a function of (axle, side 0 left / 1 right), in the order FL, FR, RL, RR.
-    pub(crate) fn from_fn(mut f: impl FnMut(AxleId, usize) -> T) -> Corners<T> {
-        Corners {
-            fl: f(AxleId::Front, 0),
-            fr: f(AxleId::Front, 1),
-            rl: f(AxleId::Rear, 0),
-            rr: f(AxleId::Rear, 1),
-        }
-    }
-
-    /// `(name, value)` in the order FL, FR, RL, RR.
-    pub(crate) fn iter(&self) -> [(&'static str, &T); 4] {
-        [
-            ("FL", &self.fl),
-            ("FR", &self.fr),
-            ("RL", &self.rl),
-            ("RR", &self.rr),
-        ]
-    }
-}
-
 /// Effective damping over the samples of one condition.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ConditionEffective {
@@ -120,7 +81,7 @@ pub struct ConditionEffective {
     /// The time those samples cover, s.
     pub duration_s: f64,
     /// Corner dampers: `c_eq = sum(F v)/sum(v^2)` at the damper, `zeta = c_eq/(MR^2 Cc)`.
-    pub corners: Corners<DamperEffective>,
+    pub corners: PerCorner<DamperEffective>,
     /// Heave dampers (null where none): `zeta = c_eq/(MR3^2 Cc)`.
     pub heave_dampers: PerAxle<Option<DamperEffective>>,
     /// Heave and roll modes of each axle (damping.md, "Effective damping measured from a log").
@@ -206,7 +167,7 @@ pub struct RollGradient {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Channels {
     /// The corner damper pots.
-    pub corner_pots: Corners<PotChannel>,
+    pub corner_pots: PerCorner<PotChannel>,
     /// The heave damper pots; null where none is fitted.
     pub heave_pots: PerAxle<Option<PotChannel>>,
     /// IMU and vehicle signals: meaning -> `MESSAGE.signal`.

@@ -99,6 +99,14 @@ impl CornerId {
     /// The four corners in the order logs and reports list them.
     pub const ALL: [CornerId; 4] = [CornerId::Fl, CornerId::Fr, CornerId::Rl, CornerId::Rr];
 
+    /// The side of the car: 0 left, 1 right (the index of per-side pairs).
+    pub fn side(self) -> usize {
+        match self {
+            CornerId::Fl | CornerId::Rl => 0,
+            CornerId::Fr | CornerId::Rr => 1,
+        }
+    }
+
     /// The axle the corner is on.
     pub fn axle(self) -> AxleId {
         match self {
@@ -127,7 +135,7 @@ impl CornerId {
 }
 
 /// A value per corner; serialised as `{ "FL": .., "FR": .., "RL": .., "RR": .. }`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PerCorner<T> {
     /// Front left.
     #[serde(rename = "FL")]
@@ -144,6 +152,16 @@ pub struct PerCorner<T> {
 }
 
 impl<T> PerCorner<T> {
+    /// A value per corner from `f`, in [`CornerId::ALL`] order.
+    pub fn from_fn(mut f: impl FnMut(CornerId) -> T) -> PerCorner<T> {
+        PerCorner {
+            fl: f(CornerId::Fl),
+            fr: f(CornerId::Fr),
+            rl: f(CornerId::Rl),
+            rr: f(CornerId::Rr),
+        }
+    }
+
     /// Four values in [`CornerId::ALL`] order.
     pub fn from_array([fl, fr, rl, rr]: [T; 4]) -> PerCorner<T> {
         PerCorner { fl, fr, rl, rr }
