@@ -26,11 +26,25 @@ fn main() -> ExitCode {
     match result {
         Ok(outcome) => ExitCode::from(outcome.exit_code()),
         Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,
+        Err(error) if is_usage(&error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::from(EXIT_USAGE)
+        }
         Err(error) => {
             eprintln!("error: {error:#}");
             ExitCode::from(EXIT_ERROR)
         }
     }
+}
+
+/// An output the user pointed at an input, or at a file that must be new: usage, not a
+/// failure of the tool.
+fn is_usage(error: &anyhow::Error) -> bool {
+    error.chain().any(|cause| {
+        cause
+            .downcast_ref::<shocklog_output::files::Error>()
+            .is_some_and(shocklog_output::files::Error::is_usage)
+    })
 }
 
 /// A reader that closed the pipe (`shocklog design | head`) is not an error.

@@ -1,15 +1,17 @@
 //! `shocklog analyse LOG... [--vehicle V] [--dbc D] [--clicks SPEC] [--out DIR]`: each log
 //! to `DIR/<session>/summary.json`, its report `DIR/<session>/index.html` with the plots,
 //! and a short table on stdout. Logs are analysed in
-//! parallel, one summary each.
+//! parallel, one summary each. A session folder is named after the log's stem made a
+//! plain name (suffixed when two logs share it) and written whole (docs/outputs.md).
 
 use super::design::fmt_num;
 use super::log_input;
 use super::session::{self, Session};
 use super::Outcome;
-use anyhow::Context as _;
 use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::{self as analysis, Summary};
+use shocklog_output::files::{AtomicFile, OutputFolder};
+use shocklog_output::terminal::Escaped;
 use shocklog_report::table::Table;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -51,17 +53,20 @@ pub struct Analysed {
     pub outcome: Outcome,
 }
 
-/// Writes a session's `summary.json` and its report (`index.html` and the plots) into
-/// `out/<session>/`; returns the two paths.
-pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, PathBuf)> {
+/// Writes a session's `summary.json` and its report (`index.html` and the plots) into a
+/// staging folder in `--out`, swapped into `out/<folder>/` as one (two runs into one
+/// folder never mix their files; nothing is written through a symlink); returns the
+/// two paths as placed.
+pub fn write_session(
+    out: &OutputFolder,
+    folder: &str,
+    session: &Session,
+) -> anyhow::Result<(PathBuf, PathBuf)> {
     let summary = &session.analysis.summary;
-    let dir = out.join(&summary.session);
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
-    let path = dir.join("summary.json");
-    let file =
-        std::fs::File::create(&path).with_context(|| format!("writing `{}`", path.display()))?;
-    serde_json::to_writer_pretty(std::io::BufWriter::new(file), summary)
-        .with_context(|| format!("writing `{}`", path.display()))?;
+    let staged = out.stage(folder)?;
+    AtomicFile::write_with(&staged.file("summary.json")?, |w| {
+        serde_json::to_writer_pretty(w, summary).map_err(std::io::Error::other)
+    })?;
     let started = std::time::Instant::now();
     let long = summary.duration_s > 300.0;
     let bar = super::progress::stages(6, &format!("report {}", summary.session), long);
@@ -73,24 +78,29 @@ pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, 
         vehicle_origin: &setup.origin,
         design_text: &design_text,
     };
-    let page = shocklog_report::write_session(&dir, &report, &mut |stage| {
+    shocklog_report::write_session(staged.path(), &report, &mut |stage| {
         bar.set_message(stage.to_owned());
         bar.inc(1);
     })?;
     bar.finish_and_clear();
+    let paths = (
+        staged.final_file("summary.json")?,
+        staged.final_file("index.html")?,
+    );
+    staged.commit()?;
     eprintln!(
         "{}: report written in {:.2} s",
         summary.session,
         started.elapsed().as_secs_f64()
     );
-    Ok((path, page))
+    Ok(paths)
 }
 
 /// Analyses one planned log completely: read, decode, analyse, write the summary and
-/// report.
-fn analyse_log(plan: session::Plan, out: &Path) -> anyhow::Result<Analysed> {
+/// report into its session folder.
+fn analyse_log(plan: session::Plan, out: &OutputFolder, folder: &str) -> anyhow::Result<Analysed> {
     let session = session::analyse(plan)?;
-    let (summary_path, page) = write_session(out, &session)?;
+    let (summary_path, page) = write_session(out, folder, &session)?;
     Ok(Analysed {
         summary: session.analysis.summary,
         summary_path,
@@ -99,31 +109,57 @@ fn analyse_log(plan: session::Plan, out: &Path) -> anyhow::Result<Analysed> {
     })
 }
 
-pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
-    let mut seen = std::collections::BTreeMap::new();
+/// The session folder of each log inside `--out`: its session name made a plain folder
+/// name, `-2`, `-3`, ... for a name another log has taken (each said on stderr). No
+/// folder may hold one of the run's inputs, as it is replaced whole.
+fn session_folders(args: &AnalyseArgs, out: &mut OutputFolder) -> anyhow::Result<Vec<String>> {
+    let inputs = session::inputs(&args.logs, &[args.vehicle.as_deref(), args.dbc.as_deref()]);
+    let mut first_of: std::collections::BTreeMap<String, &Path> = Default::default();
+    let mut folders = Vec::new();
     for log in &args.logs {
-        if let Some(other) = seen.insert(session::session_name(log), log) {
-            anyhow::bail!(
-                "`{}` and `{}` are both session `{}`: their summaries would overwrite each other in `{}`\nhint: rename one, or analyse them with different `--out` folders",
-                other.display(),
-                log.display(),
-                session::session_name(log),
-                args.out.display()
+        let name = session::session_name(log);
+        let claim = out.claim(&name);
+        let path = out.path_of(&claim.folder)?;
+        inputs.check_folder(&path)?;
+        if claim.changed {
+            let why = match first_of.get(&name) {
+                Some(first) => format!(
+                    "`{}` is session `{}` too",
+                    Escaped(&first.to_string_lossy()),
+                    Escaped(&name)
+                ),
+                None => format!("`{}` is not a plain folder name", Escaped(&name)),
+            };
+            eprintln!(
+                "note: `{}` is written to `{}`: {why}",
+                Escaped(&log.to_string_lossy()),
+                Escaped(&path.to_string_lossy())
             );
         }
+        first_of.entry(name).or_insert(log);
+        folders.push(claim.folder);
     }
+    Ok(folders)
+}
+
+pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    let mut folder = OutputFolder::new(&args.out);
+    let folders = session_folders(args, &mut folder)?;
     // The flags once, then every log resolved, before any worker starts: a bad vehicle
     // file or clicks spec is one error, not one per log.
     let common = session::Common::resolve(args.vehicle.as_deref(), args.dbc.as_deref(), &args.csv)?;
     let clicks = session::parse_clicks(args.clicks.as_deref(), "--clicks")?;
     common.check_clicks(clicks.as_ref())?;
-    let plans: Vec<anyhow::Result<session::Plan>> = args
+    let plans: Vec<(anyhow::Result<session::Plan>, &str)> = args
         .logs
         .iter()
-        .map(|log| session::plan(log, &common, clicks.as_ref()))
+        .zip(&folders)
+        .map(|(log, name)| (session::plan(log, &common, clicks.as_ref()), name.as_str()))
         .collect();
     let jobs = args.jobs.map_or_else(session::default_jobs, usize::from);
-    let results = session::run_jobs(plans, jobs, |plan| analyse_log(plan?, &args.out));
+    let results = session::run_jobs(plans, jobs, |(plan, name)| {
+        analyse_log(plan?, &folder, name)
+    });
     let mut outcome = Outcome::Ok;
     let mut failures = 0;
     for (log, result) in args.logs.iter().zip(results) {

@@ -8,6 +8,7 @@ use shocklog_capture::live::LiveView;
 use shocklog_capture::{self as capture, CaptureSettings, EndReason, Outputs, SyncedFile};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
+use shocklog_output::files;
 use std::io::{IsTerminal as _, Write};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -112,6 +113,12 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
             args.out.display()
         );
     }
+    // Both outputs must be new: told before the socket opens or the MCAP is begun.
+    for path in std::iter::once(&args.out).chain(args.candump.as_ref()) {
+        if std::fs::symlink_metadata(path).is_ok() {
+            return Err(files::Error::Exists { path: path.clone() }.into());
+        }
+    }
     let dbc_source = match &args.dbc {
         Some(path) => {
             let dbc = Dbc::load(path)?;
@@ -133,7 +140,9 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let mut source = capture::socket::SocketCanSource::open(&args.iface, &source_settings)?;
     install_stop_handlers()?;
     let shown = args.out.display().to_string();
-    let file = std::fs::File::create(&args.out).with_context(|| format!("creating `{shown}`"))?;
+    // Streamed in place (its closed chunks stay readable if the process dies), so not
+    // renamed at the end: a new file, never an existing one or a symlink's target.
+    let file = files::create_new_file(&args.out)?;
     let writer_settings = WriterSettings {
         bus: args.iface.clone(),
         ..WriterSettings::default()
@@ -165,8 +174,7 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     )?;
     let candump: Option<Box<dyn Write>> = match &args.candump {
         Some(path) => {
-            let file = std::fs::File::create(path)
-                .with_context(|| format!("creating `{}`", path.display()))?;
+            let file = files::create_new_file(path)?;
             Some(Box::new(std::io::LineWriter::new(file)))
         }
         None => None,

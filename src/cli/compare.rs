@@ -5,6 +5,7 @@
 use super::session;
 use super::Outcome;
 use anyhow::Context as _;
+use shocklog_output::files::OutputFolder;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -64,9 +65,20 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let (a, b) = (a?, b?);
     let partial = a.outcome == Outcome::PartialInput || b.outcome == Outcome::PartialInput;
     let (a, b) = (&a.analysis.summary, &b.analysis.summary);
-    let dir = args.out.join(shocklog_report::compare::folder_name(a, b));
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
-    let page = shocklog_report::compare::write_compare(&dir, a, b)?;
+    // The page's folder is staged and swapped into place whole, as `analyse` does.
+    let mut folders = OutputFolder::new(&args.out);
+    let folder = folders
+        .claim(&shocklog_report::compare::folder_name(a, b))
+        .folder;
+    session::inputs(
+        &[args.a.clone(), args.b.clone()],
+        &[args.vehicle.as_deref(), args.dbc.as_deref()],
+    )
+    .check_folder(&folders.path_of(&folder)?)?;
+    let staged = folders.stage(&folder)?;
+    shocklog_report::compare::write_compare(staged.path(), a, b)?;
+    let page = staged.final_file("index.html")?;
+    staged.commit()?;
     out.write_all(shocklog_report::compare::render_text(a, b).as_bytes())?;
     writeln!(out, "  report: {}", page.display())?;
     Ok(if partial {

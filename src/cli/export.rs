@@ -1,7 +1,9 @@
 //! `shocklog export LOG [--dbc D] -o OUT.csv|OUT.parquet|OUT.mcap [--wide --rate HZ]
 //! [--signals ..]`: the decoded signals as a long table `time_s, signal, value` (time in
-//! the log's own clock, values at full precision) or a resampled wide table; or the
-//! frames as MCAP (raw-frame channel, decoded JSON channels, the DBC attached).
+//! the log's own clock, values at full precision; Parquet also has the exact integer
+//! `time_ns` first) or a resampled wide table; or the frames as MCAP (raw-frame
+//! channel, decoded JSON channels, the DBC attached). The output is never one of the
+//! inputs (exit 2) and is written whole or not at all (docs/outputs.md).
 
 use super::frames;
 use super::log_input::{self, LogArgs};
@@ -9,6 +11,7 @@ use super::Outcome;
 use anyhow::Context as _;
 use polars::prelude::*;
 use shocklog_ingest::SignalTable;
+use shocklog_output::files::{AtomicFile, Inputs};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -66,6 +69,11 @@ pub fn format_of(path: &Path) -> Option<ExportFormat> {
 }
 
 pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    // Before anything is read or created: the output must not be the log or the DBC
+    // (through links too), or writing it would destroy what is being read.
+    Inputs::new()
+        .with(std::iter::once(&args.input.log).chain(args.input.dbc.as_ref()))
+        .check_file(&args.out)?;
     if format_of(&args.out) == Some(ExportFormat::Mcap) {
         return export_mcap(args);
     }
@@ -187,9 +195,11 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
         );
     }
     let shown = args.out.display().to_string();
-    let file = std::fs::File::create(&args.out).with_context(|| format!("creating `{shown}`"))?;
+    // Written under a temporary name and renamed into place only when complete: a
+    // failed export leaves an earlier file as it was.
+    let output = AtomicFile::create(&args.out)?;
     let mut writer = LogWriter::new(
-        std::io::BufWriter::with_capacity(1 << 20, file),
+        std::io::BufWriter::with_capacity(1 << 20, output.handle()?),
         &WriterSettings::default(),
         source
             .as_ref()
@@ -220,6 +230,7 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
         .with_context(|| format!("writing `{shown}`"))?
         .flush()
         .with_context(|| format!("writing `{shown}`"))?;
+    output.commit()?;
     eprintln!(
         "wrote {shown} ({frames} frames{})",
         source.map_or(", no DBC: raw frames only".to_owned(), |(dbc, ..)| format!(
@@ -230,24 +241,25 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     Ok(log_input::report_losses(&stats))
 }
 
-/// Writes the long form (or the wide form at `wide_rate_hz`) in `format`.
+/// Writes the long form (or the wide form at `wide_rate_hz`) in `format`, whole or not
+/// at all (a temporary file renamed over `path` when complete).
 pub fn write_table(
     table: &SignalTable,
     path: &Path,
     format: ExportFormat,
     wide_rate_hz: Option<f64>,
 ) -> anyhow::Result<()> {
-    let file = std::fs::File::create(path)?;
+    let time: frames::TimeColumns = match format {
+        ExportFormat::Csv => frames::time_columns_text,
+        ExportFormat::Parquet => frames::time_columns_parquet,
+        ExportFormat::Mcap => anyhow::bail!("MCAP is written from frames, not from a signal table"),
+    };
+    let output = AtomicFile::create(path)?;
     let mut writer = BatchWriter {
         format,
-        file: Some(file),
+        file: Some(output.handle()?),
         csv: None,
         parquet: None,
-    };
-    let time: fn(&[i64]) -> Column = match format {
-        ExportFormat::Csv => frames::time_column_text,
-        ExportFormat::Parquet => frames::time_column_seconds,
-        ExportFormat::Mcap => anyhow::bail!("MCAP is written from frames, not from a signal table"),
     };
     match wide_rate_hz {
         Some(rate) => writer.write(frames::wide_frame(table, rate, time)?)?,
@@ -256,6 +268,7 @@ pub fn write_table(
         })?,
     }
     writer.finish()?;
+    output.commit()?;
     Ok(())
 }
 

@@ -6,35 +6,38 @@ use polars::prelude::*;
 use shocklog_ingest::table::{format_seconds, resample_linear};
 use shocklog_ingest::SignalTable;
 
-/// A long-form batch with the given time column.
-pub(crate) fn long_frame(time: Column, names: &[&str], values: &[f64]) -> PolarsResult<DataFrame> {
-    DataFrame::new(
-        names.len(),
-        vec![
-            time,
-            Column::new("signal".into(), names),
-            Column::new("value".into(), values),
-        ],
-    )
+/// The time columns of a table from the log's integer nanoseconds.
+pub(crate) type TimeColumns = fn(&[i64]) -> Vec<Column>;
+
+/// A long-form batch with the given time columns.
+pub(crate) fn long_frame(
+    time: Vec<Column>,
+    names: &[&str],
+    values: &[f64],
+) -> PolarsResult<DataFrame> {
+    let mut columns = time;
+    columns.push(Column::new("signal".into(), names));
+    columns.push(Column::new("value".into(), values));
+    DataFrame::new(names.len(), columns)
 }
 
-/// `time_s` as seconds (f64).
-pub(crate) fn time_column_seconds(time_ns: &[i64]) -> Column {
-    Column::new(
-        "time_s".into(),
-        time_ns
-            .iter()
-            .map(|&t| t as f64 * 1e-9)
-            .collect::<Vec<f64>>(),
-    )
+/// Parquet's time: `time_ns`, the log time exactly (Int64 nanoseconds, as read), then
+/// `time_s` as f64 seconds for plotting tools (at epoch scale an f64 resolves about
+/// 0.2 us, so two samples 50 ns apart can share a `time_s`, never a `time_ns`).
+pub(crate) fn time_columns_parquet(time_ns: &[i64]) -> Vec<Column> {
+    let seconds: Vec<f64> = time_ns.iter().map(|&t| t as f64 * 1e-9).collect();
+    vec![
+        Column::new("time_ns".into(), time_ns),
+        Column::new("time_s".into(), seconds),
+    ]
 }
 
-/// `time_s` as exact decimal text from the integer nanoseconds: six decimals, nine
-/// where the log has sub-microsecond digits (f64 seconds cannot hold those at epoch
-/// scale).
-pub(crate) fn time_column_text(time_ns: &[i64]) -> Column {
+/// CSV's time: `time_s` as exact decimal text from the integer nanoseconds: six
+/// decimals, nine where the log has sub-microsecond digits (text loses nothing, so a
+/// spreadsheet gets one time column).
+pub(crate) fn time_columns_text(time_ns: &[i64]) -> Vec<Column> {
     let text: Vec<String> = time_ns.iter().map(|&t| format_seconds(t)).collect();
-    Column::new("time_s".into(), text)
+    vec![Column::new("time_s".into(), text)]
 }
 
 /// A wide table resampled on a uniform clock at `rate_hz` from the first to the last
@@ -44,12 +47,12 @@ pub(crate) fn time_column_text(time_ns: &[i64]) -> Column {
 pub(crate) fn wide_frame(
     table: &SignalTable,
     rate_hz: f64,
-    time: fn(&[i64]) -> Column,
+    time: TimeColumns,
 ) -> PolarsResult<DataFrame> {
     let grid = table
         .wide_grid(rate_hz)
         .map_err(|message| PolarsError::ComputeError(message.into()))?;
-    let mut columns = vec![time(&grid)];
+    let mut columns = time(&grid);
     for signal in table.non_empty() {
         let resampled = resample_linear(&signal.time_ns, &signal.values, &grid);
         let name = if signal.unit.is_empty() {
@@ -84,7 +87,7 @@ mod tests {
         let mut frame: Option<DataFrame> = None;
         table()
             .long_batches(3, |times, names, values| {
-                let batch = long_frame(time_column_seconds(times), names, values)?;
+                let batch = long_frame(time_columns_parquet(times), names, values)?;
                 match &mut frame {
                     Some(frame) => {
                         frame.vstack_mut(&batch)?;
@@ -95,7 +98,18 @@ mod tests {
             })
             .unwrap();
         let df = frame.unwrap();
-        assert_eq!(df.get_column_names(), ["time_s", "signal", "value"]);
+        assert_eq!(
+            df.get_column_names(),
+            ["time_ns", "time_s", "signal", "value"]
+        );
+        let exact: Vec<i64> = df
+            .column("time_ns")
+            .unwrap()
+            .i64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect();
+        assert_eq!(exact[..3], [0, 5_000_000, 10_000_000]);
         assert_eq!(df.height(), 10);
         let times: Vec<f64> = df
             .column("time_s")
@@ -118,7 +132,7 @@ mod tests {
 
     #[test]
     fn wide_resampling_interpolates_and_leaves_gaps_null() {
-        let df = wide_frame(&table(), 200.0, time_column_seconds).unwrap();
+        let df = wide_frame(&table(), 200.0, time_columns_parquet).unwrap();
         // 0..45 ms at 5 ms: 10 rows.
         assert_eq!(df.height(), 10);
         let a = df.column("M.A [mm]").unwrap().f64().unwrap();

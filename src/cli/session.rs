@@ -10,6 +10,7 @@ use shocklog_analysis::{Analysis, SessionInfo, Setup};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::mcap::{self as mcap_in, McapStats};
 use shocklog_ingest::LogFormat;
+use shocklog_output::files::Inputs;
 use shocklog_vehicle::ClicksOverride;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -97,6 +98,21 @@ pub(crate) fn session_name(log: &Path) -> String {
         || "session".to_owned(),
         |s| s.to_string_lossy().into_owned(),
     )
+}
+
+/// The files a run reads, so that no output replaces one: the logs, the files of the
+/// flags, and what sits beside each log (`LOG-STEM.dbc`, `LOG-STEM.clicks`).
+pub(crate) fn inputs(logs: &[PathBuf], flags: &[Option<&Path>]) -> Inputs {
+    let mut inputs = Inputs::new();
+    for log in logs {
+        inputs.add(log);
+        inputs.add(&log.with_extension("dbc"));
+        inputs.add(&log.with_extension("clicks"));
+    }
+    for path in flags.iter().flatten() {
+        inputs.add(path);
+    }
+    inputs
 }
 
 /// Resolves one log: the vehicle (`--vehicle`, else one attached to an MCAP log, else

@@ -1,10 +1,11 @@
 //! `shocklog simulate`: a synthetic session of the car, written as `PREFIX.log` (candump
 //! `-l`), `PREFIX.dbc`, `PREFIX.mcap` (the same frames, the DBC and the vehicle file
 //! attached, the scenario, seed and clicks in a `shocklog` metadata record) and
-//! `PREFIX.truth.json`.
+//! `PREFIX.truth.json`, each written whole (docs/outputs.md).
 
 use super::{Outcome, ScenarioArg, SimulateArgs};
 use anyhow::Context as _;
+use shocklog_output::files::{AtomicFile, Inputs};
 use shocklog_sim::{self as sim, ClicksOverride, ScenarioKind, Session, SimSettings};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -48,11 +49,12 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> 
         // The setup sheet of the run: `analyse` reads it from here for the MCAP.
         metadata.insert("clicks".to_owned(), spec.clone());
     }
-    let mut written = write_session_files(&session, &args.out, &files, metadata)?;
+    let inputs = vehicle_inputs(args.vehicle.as_deref(), &files);
+    let mut written = write_session_files(&session, &args.out, &files, metadata, &inputs)?;
     if let Some(spec) = &args.clicks {
         // The setup sheet of the run: `analyse` reads it beside the log.
         let path = with_suffix(&args.out, ".clicks");
-        write_file(&path, |w| writeln!(w, "{spec}"))?;
+        write_file(&path, &inputs, |w| writeln!(w, "{spec}"))?;
         written.push((path, spec.len() as u64 + 1));
     }
     for (path, bytes) in written {
@@ -103,6 +105,19 @@ fn vehicle_files(path: Option<&Path>) -> anyhow::Result<Vec<(String, Vec<u8>)>> 
     Ok(files)
 }
 
+/// The vehicle file and the dyno CSVs it names, as inputs no output may overwrite.
+fn vehicle_inputs(path: Option<&Path>, files: &[(String, Vec<u8>)]) -> Inputs {
+    let mut inputs = Inputs::new();
+    if let Some(path) = path {
+        inputs.add(path);
+        let dir = path.parent().unwrap_or(Path::new(""));
+        for (csv, _) in files.iter().skip(1) {
+            inputs.add(&dir.join(csv));
+        }
+    }
+    inputs
+}
+
 fn collect_csv_names(value: &toml::Value, out: &mut Vec<String>) {
     match value {
         toml::Value::Table(table) => {
@@ -120,7 +135,9 @@ fn collect_csv_names(value: &toml::Value, out: &mut Vec<String>) {
     }
 }
 
-/// Writes every file of a session; returns the paths and their sizes.
+/// Writes every file of a session; returns the paths and their sizes. Each file is
+/// written whole under a temporary name and renamed into place (a symlink there is
+/// replaced, never written through); none may be one of `inputs`.
 ///
 /// The frames are `session.frames` (time order) and the DBC `session.dbc`; the MCAP has
 /// the same frames with the DBC and `vehicle_files` attached.
@@ -129,6 +146,7 @@ pub fn write_session_files(
     prefix: &Path,
     vehicle_files: &[(String, Vec<u8>)],
     metadata: std::collections::BTreeMap<String, String>,
+    inputs: &Inputs,
 ) -> anyhow::Result<Vec<(PathBuf, u64)>> {
     if let Some(dir) = prefix.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
@@ -136,17 +154,18 @@ pub fn write_session_files(
     }
     let mut written = Vec::new();
     let log = with_suffix(prefix, ".log");
-    write_file(&log, |w| sim::write_candump(&session.frames, w))?;
+    write_file(&log, inputs, |w| sim::write_candump(&session.frames, w))?;
     written.push(log);
     let dbc = with_suffix(prefix, ".dbc");
-    write_file(&dbc, |w| w.write_all(session.dbc.as_bytes()))?;
+    write_file(&dbc, inputs, |w| w.write_all(session.dbc.as_bytes()))?;
     written.push(dbc);
     let mcap = with_suffix(prefix, ".mcap");
+    inputs.check_file(&mcap)?;
     write_mcap(session, &mcap, vehicle_files, metadata)
         .with_context(|| format!("writing `{}`", mcap.display()))?;
     written.push(mcap);
     let truth = with_suffix(prefix, ".truth.json");
-    write_file(&truth, |w| {
+    write_file(&truth, inputs, |w| {
         serde_json::to_writer_pretty(&mut *w, &session.truth).map_err(std::io::Error::other)?;
         w.write_all(b"\n")
     })?;
@@ -171,13 +190,13 @@ fn write_mcap(
     use shocklog_ingest::frame::Frame;
     use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
     let dbc = shocklog_ingest::dbc::Dbc::from_bytes(session.dbc.as_bytes(), "simulated DBC")?;
-    let file = std::fs::File::create(path)?;
+    let output = AtomicFile::create(path)?;
     let dbc_name = path.with_extension("dbc").file_name().map_or_else(
         || "session.dbc".to_owned(),
         |n| n.to_string_lossy().into_owned(),
     );
     let mut writer = LogWriter::new(
-        std::io::BufWriter::with_capacity(1 << 20, file),
+        std::io::BufWriter::with_capacity(1 << 20, output.handle()?),
         &WriterSettings::default(),
         Some((&dbc, &dbc_name, session.dbc.as_bytes())),
     )?;
@@ -199,19 +218,18 @@ fn write_mcap(
         writer.frame(&frame)?;
     }
     writer.finish()?.flush()?;
+    output.commit()?;
     Ok(())
 }
 
+/// One whole file at `path`, refused if it is one of `inputs`.
 fn write_file(
     path: &Path,
+    inputs: &Inputs,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> anyhow::Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("creating `{}`", path.display()))?;
-    let mut writer = std::io::BufWriter::new(file);
-    write(&mut writer)
-        .and_then(|()| writer.flush())
-        .with_context(|| format!("writing `{}`", path.display()))
+    inputs.check_file(path)?;
+    Ok(AtomicFile::write_with(path, write)?)
 }
 
 #[cfg(test)]

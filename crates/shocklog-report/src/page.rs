@@ -1,6 +1,9 @@
 //! What every page of the report shares: the error type, file-name-safe stems, drawing
-//! one plot and writing one page, each naming its file in any error.
+//! one plot and writing one page, each naming its file in any error. Every file is
+//! written whole under a temporary name and renamed into place (never through a
+//! symlink: `shocklog_output::files`).
 
+use shocklog_output::files::AtomicFile;
 use std::path::{Path, PathBuf};
 
 /// Why a report could not be written.
@@ -14,14 +17,9 @@ pub enum ReportError {
         /// What plotters said.
         message: String,
     },
-    /// A page could not be written.
-    #[error("writing `{file}`: {source}")]
-    Write {
-        /// The page being written.
-        file: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
+    /// A page or a plot's file could not be written.
+    #[error(transparent)]
+    Write(#[from] shocklog_output::files::Error),
 }
 
 /// A file-name-safe form of a condition or session name.
@@ -37,24 +35,26 @@ pub(crate) fn file_stem(name: &str) -> String {
         .collect()
 }
 
-/// Draws one plot into `dir`, naming the file in any error.
+/// Draws one plot into `dir`, naming the file in any error. plotters opens a path
+/// itself, so it draws into the temporary file, which is then renamed into place.
 pub(crate) fn draw(
     dir: &Path,
     file: &str,
     plot: impl FnOnce(&Path) -> Result<(), Box<dyn std::error::Error>>,
 ) -> Result<String, ReportError> {
     let path = dir.join(file);
-    plot(&path).map_err(|e| ReportError::Plot {
+    let output = AtomicFile::create(&path)?;
+    plot(output.temporary_path()).map_err(|e| ReportError::Plot {
         file: path.clone(),
         message: e.to_string(),
     })?;
+    output.commit()?;
     Ok(file.to_owned())
 }
 
 /// Writes a page to `path`, naming the file in any error.
 pub(crate) fn write_page(path: &Path, page: &str) -> Result<(), ReportError> {
-    std::fs::write(path, page).map_err(|source| ReportError::Write {
-        file: path.to_path_buf(),
-        source,
-    })
+    Ok(AtomicFile::write_with(path, |w| {
+        w.write_all(page.as_bytes())
+    })?)
 }
