@@ -90,7 +90,7 @@ pub fn write_session(
     staged.commit()?;
     eprintln!(
         "{}: report written in {:.2} s",
-        summary.session,
+        Escaped(&summary.session),
         started.elapsed().as_secs_f64()
     );
     Ok(paths)

@@ -423,3 +423,44 @@ fn simulate_does_not_write_through_a_symlink() {
         ]
     );
 }
+
+#[test]
+fn a_session_folder_holding_an_input_is_not_replaced() {
+    let dir = temp_dir(PREFIX, "input-inside");
+    let out = dir.join("out");
+    std::fs::create_dir_all(out.join("s")).unwrap();
+    let log = out.join("s/s.log");
+    copy(&session().join("slalom.log"), &log);
+    let before = std::fs::read(&log).unwrap();
+    let o = analyse(&[&log], &[], &out);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds the input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&log).unwrap(), before);
+    assert_eq!(names(&out), ["s"]);
+}
+
+#[test]
+fn compare_does_not_write_through_a_symlink() {
+    let dir = temp_dir(PREFIX, "compare");
+    let (a, b) = (dir.join("a.log"), dir.join("b.log"));
+    copy(&session().join("slalom.log"), &a);
+    copy(&session().join("slalom.log"), &b);
+    let out = dir.join("out");
+    let folder = out.join("compare-a-vs-b");
+    std::fs::create_dir_all(&folder).unwrap();
+    let target = dir.join("target.html");
+    std::fs::write(&target, "target").unwrap();
+    std::os::unix::fs::symlink(&target, folder.join("index.html")).unwrap();
+    let dbc = session().join("slalom.dbc");
+    let o = shocklog(&["compare", s(&a), s(&b), "--dbc", s(&dbc), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "target");
+    assert!(std::fs::symlink_metadata(folder.join("index.html"))
+        .unwrap()
+        .is_file());
+    assert_eq!(names(&out), ["compare-a-vs-b"]);
+    assert_eq!(
+        names(&folder),
+        ["damping.png", "histograms.png", "index.html"]
+    );
+}
