@@ -69,6 +69,12 @@ pub enum Error {
         /// The folder it must stay in.
         folder: PathBuf,
     },
+    /// A session folder's place holds a file.
+    #[error("`{}` is a file, not a session folder: not replaced\nhint: move it or choose another `--out`", path.display())]
+    NotAFolder {
+        /// The file.
+        path: PathBuf,
+    },
     /// A file that must be new exists already.
     #[error("`{}` exists already\nhint: choose another name or remove it first", path.display())]
     Exists {
@@ -83,7 +89,10 @@ impl Error {
     pub fn is_usage(&self) -> bool {
         matches!(
             self,
-            Error::SameAsInput { .. } | Error::InputInsideOutput { .. } | Error::Exists { .. }
+            Error::SameAsInput { .. }
+                | Error::InputInsideOutput { .. }
+                | Error::Exists { .. }
+                | Error::NotAFolder { .. }
         )
     }
 
@@ -451,6 +460,12 @@ impl OutputFolder {
     /// `folder`, swapped into place by [`StagedFolder::commit`].
     pub fn stage(&self, folder: &str) -> Result<StagedFolder> {
         let destination = self.path_of(folder)?;
+        // A folder (of an earlier run) or a symlink is replaced; a file is not ours.
+        if let Ok(metadata) = std::fs::symlink_metadata(&destination) {
+            if !metadata.is_dir() && !metadata.is_symlink() {
+                return Err(Error::NotAFolder { path: destination });
+            }
+        }
         std::fs::create_dir_all(&self.root).map_err(Error::io("creating", &self.root))?;
         let temporary = self.root.join(format!(".{folder}.tmp-{}", unique()));
         create_folder(&temporary).map_err(Error::io("creating", &temporary))?;
@@ -577,23 +592,32 @@ fn rename2(from: &Path, to: &Path, flags: libc::c_uint) -> io::Result<()> {
 /// Moves `staged` to `destination`; whatever was at `destination` ends at `staged`.
 #[cfg(target_os = "linux")]
 fn swap_into_place(staged: &Path, destination: &Path) -> io::Result<()> {
+    // A file system or kernel without renameat2's flags: the two-rename fallback.
+    let unsupported = |e: &io::Error| matches!(e.raw_os_error(), Some(libc::EINVAL | libc::ENOSYS));
     loop {
         match rename2(staged, destination, libc::RENAME_NOREPLACE) {
             Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {}
+            Err(e) if unsupported(&e) => return swap_by_renames(staged, destination),
             other => return other,
         }
         match rename2(staged, destination, libc::RENAME_EXCHANGE) {
             // Removed between the two calls: place it again.
             Err(e) if e.kind() == io::ErrorKind::NotFound => continue,
+            Err(e) if unsupported(&e) => return swap_by_renames(staged, destination),
             other => return other,
         }
     }
 }
 
-/// Moves `staged` to `destination` in two renames (no exchange outside Linux): the old
-/// entry is moved aside first, so a reader sees either folder whole, or briefly none.
+/// [`swap_by_renames`] where there is no exchange.
 #[cfg(not(target_os = "linux"))]
 fn swap_into_place(staged: &Path, destination: &Path) -> io::Result<()> {
+    swap_by_renames(staged, destination)
+}
+
+/// Moves `staged` to `destination` in two renames: the old entry is moved aside first,
+/// so a reader sees either folder whole, or for a moment none.
+fn swap_by_renames(staged: &Path, destination: &Path) -> io::Result<()> {
     if std::fs::symlink_metadata(destination).is_ok() {
         let aside = parent_of(destination).join(format!(".old.tmp-{}", unique()));
         std::fs::rename(destination, &aside)?;
@@ -730,6 +754,22 @@ mod tests {
         assert_eq!(names(&placed), ["a.txt"]);
         assert_eq!(std::fs::read_to_string(placed.join("a.txt")).unwrap(), "2");
         assert_eq!(names(&dir.join("out")), ["s"], "no staging folder left");
+        std::fs::write(dir.join("out/file"), "mine").unwrap();
+        assert!(out.stage("file").unwrap_err().is_usage());
+        assert_eq!(
+            std::fs::read_to_string(dir.join("out/file")).unwrap(),
+            "mine"
+        );
+        let (staged, destination) = (dir.join("out/.x"), dir.join("out/x"));
+        std::fs::create_dir(&staged).unwrap();
+        std::fs::create_dir(&destination).unwrap();
+        std::fs::write(staged.join("new"), "").unwrap();
+        swap_by_renames(&staged, &destination).unwrap();
+        assert_eq!(names(&destination), ["new"]);
+        assert!(
+            names(&staged).is_empty(),
+            "the old folder moved to the staging name"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
