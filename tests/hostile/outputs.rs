@@ -1,6 +1,8 @@
 //! See `main.rs`. Outputs: an output over an input is refused, every file is written
 //! whole or not at all, never through a symlink and never outside `--out`, and two runs
-//! into one folder never mix; Parquet carries the exact integer `time_ns`.
+//! into one folder never mix; Parquet carries the exact integer `time_ns`. Unix only:
+//! the cases are symlinks, hard links and inodes.
+#![cfg(unix)]
 
 use crate::common::*;
 use std::path::{Path, PathBuf};
@@ -463,4 +465,35 @@ fn compare_does_not_write_through_a_symlink() {
         names(&folder),
         ["damping.png", "histograms.png", "index.html"]
     );
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn capture_refuses_an_existing_output_or_a_symlink_before_opening_the_bus() {
+    let dir = temp_dir(PREFIX, "capture");
+    let earlier = dir.join("bench.mcap");
+    std::fs::write(&earlier, "earlier capture").unwrap();
+    let o = shocklog(&["capture", "--iface", "vcan-none", "--out", s(&earlier)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("exists already"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(&earlier).unwrap(),
+        "earlier capture"
+    );
+    let target = dir.join("target.log");
+    std::fs::write(&target, "target").unwrap();
+    let link = dir.join("bench.log");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let o = shocklog(&[
+        "capture",
+        "--iface",
+        "vcan-none",
+        "--out",
+        s(&dir.join("new.mcap")),
+        "--candump",
+        s(&link),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "target");
+    assert_eq!(names(&dir), ["bench.log", "bench.mcap", "target.log"]);
 }
