@@ -8,9 +8,10 @@ use super::design::fmt_num;
 use super::log_input;
 use super::session::{self, Session};
 use super::Outcome;
+use anyhow::Context as _;
 use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::{self as analysis, Summary};
-use shocklog_output::files::{AtomicFile, OutputFolder};
+use shocklog_output::files::{AtomicFile, OutputFolder, StagedFolder};
 use shocklog_output::terminal::Escaped;
 use shocklog_report::table::Table;
 use std::io::Write;
@@ -81,7 +82,8 @@ pub fn write_session(
     shocklog_report::write_session(staged.path(), &report, &mut |stage| {
         bar.set_message(stage.to_owned());
         bar.inc(1);
-    })?;
+    })
+    .with_context(|| staging_context(&staged))?;
     bar.finish_and_clear();
     let paths = (
         staged.final_file("summary.json")?,
@@ -94,6 +96,15 @@ pub fn write_session(
         started.elapsed().as_secs_f64()
     );
     Ok(paths)
+}
+
+/// Where a report's files really go, for an error that names the staging folder.
+pub(crate) fn staging_context(staged: &StagedFolder) -> String {
+    format!(
+        "writing the report into `{}` (staged in `{}`)",
+        staged.destination().display(),
+        staged.path().display()
+    )
 }
 
 /// Analyses one planned log completely: read, decode, analyse, write the summary and

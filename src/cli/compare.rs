@@ -76,7 +76,8 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     )
     .check_folder(&folders.path_of(&folder)?)?;
     let staged = folders.stage(&folder)?;
-    shocklog_report::compare::write_compare(staged.path(), a, b)?;
+    shocklog_report::compare::write_compare(staged.path(), a, b)
+        .with_context(|| super::analyse::staging_context(&staged))?;
     let page = staged.final_file("index.html")?;
     staged.commit()?;
     out.write_all(shocklog_report::compare::render_text(a, b).as_bytes())?;
