@@ -1,6 +1,20 @@
 //! The `shocklog` binary: parse arguments, run, map the outcome to an exit code.
 
 use clap::Parser as _;
+
+/// `eprintln!` for every diagnostic (errors, warnings, notes, what was written): the
+/// whole text with the control characters of any string from input inside escaped, its
+/// own line breaks kept (`shocklog_output::terminal::escape_message`). A string escaped
+/// where the message was put together is not escaped again: escaped text holds none.
+macro_rules! diag {
+    ($($arg:tt)*) => {
+        eprintln!(
+            "{}",
+            shocklog_output::terminal::escape_message(&format!($($arg)*))
+        )
+    };
+}
+
 mod cli;
 
 use cli::{Cli, EXIT_ERROR, EXIT_USAGE};
@@ -13,7 +27,7 @@ fn main() -> ExitCode {
         Err(error) => {
             // --help and --version are not errors; clap knows which is which.
             let code = if error.use_stderr() { EXIT_USAGE } else { 0 };
-            let _ = error.print();
+            print_clap(&error);
             return ExitCode::from(code);
         }
     };
@@ -27,9 +41,23 @@ fn main() -> ExitCode {
         Ok(outcome) => ExitCode::from(outcome.exit_code()),
         Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            diag!("error: {error:#}");
             ExitCode::from(EXIT_ERROR)
         }
+    }
+}
+
+/// A clap message (usage error, help, version). A usage error quotes the value given,
+/// which may be a file name from a glob: with a control character in it, the message is
+/// printed plain (without clap's colours) and escaped.
+fn print_clap(error: &clap::Error) {
+    let plain = error.render().to_string();
+    match shocklog_output::terminal::escape_message(&plain) {
+        std::borrow::Cow::Borrowed(_) => {
+            let _ = error.print();
+        }
+        std::borrow::Cow::Owned(escaped) if error.use_stderr() => eprint!("{escaped}"),
+        std::borrow::Cow::Owned(escaped) => print!("{escaped}"),
     }
 }
 

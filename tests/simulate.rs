@@ -98,10 +98,11 @@ fn bad_arguments_fail_with_a_message_and_no_panic() {
     let out = out.to_str().unwrap();
     let cases: [(&[&str], i32, &[&str]); 5] = [
         (&["--scenario", "drag"], 2, &["drag", "slalom", "endurance"]),
+        // Not a positive number: a usage error naming the flag and the value.
         (
             &["--scenario", "slalom", "--duration", "-3"],
-            1,
-            &["--duration -3"],
+            2,
+            &["--duration", "'-3'"],
         ),
         (
             &["--scenario", "slalom", "--clicks", "corner=8/8"],

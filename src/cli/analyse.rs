@@ -6,10 +6,11 @@
 use super::design::fmt_num;
 use super::log_input;
 use super::session::{self, Session};
-use super::Outcome;
+use super::{shown, Outcome};
 use anyhow::Context as _;
 use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::{self as analysis, Summary};
+use shocklog_output::terminal::{escape_message, Escaped};
 use shocklog_report::table::Table;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -39,7 +40,13 @@ pub struct AnalyseArgs {
     pub out: PathBuf,
     /// Logs analysed at a time; default: the available cores. Each holds its session in
     /// memory while it runs.
-    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(
+        long,
+        short = 'j',
+        value_name = "N",
+        value_parser = clap::value_parser!(u16).range(1..),
+        allow_hyphen_values = true
+    )]
     pub jobs: Option<u16>,
 }
 
@@ -78,9 +85,9 @@ pub fn write_session(out: &Path, session: &Session) -> anyhow::Result<(PathBuf, 
         bar.inc(1);
     })?;
     bar.finish_and_clear();
-    eprintln!(
+    diag!(
         "{}: report written in {:.2} s",
-        summary.session,
+        Escaped(&summary.session),
         started.elapsed().as_secs_f64()
     );
     Ok((path, page))
@@ -105,10 +112,10 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
         if let Some(other) = seen.insert(session::session_name(log), log) {
             anyhow::bail!(
                 "`{}` and `{}` are both session `{}`: their summaries would overwrite each other in `{}`\nhint: rename one, or analyse them with different `--out` folders",
-                other.display(),
-                log.display(),
-                session::session_name(log),
-                args.out.display()
+                shown(other),
+                shown(log),
+                Escaped(&session::session_name(log)),
+                shown(&args.out)
             );
         }
     }
@@ -129,14 +136,16 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     for (log, result) in args.logs.iter().zip(results) {
         match result.unwrap_or_else(|| Err(anyhow::anyhow!("the analysis thread panicked"))) {
             Ok(done) => {
-                out.write_all(render(&done.summary, &done.summary_path, &done.page).as_bytes())?;
+                let text = render(&done.summary, &done.summary_path, &done.page);
+                // Names were escaped as they were put in; this catches any missed.
+                out.write_all(escape_message(&text).as_bytes())?;
                 if done.outcome == Outcome::PartialInput {
                     outcome = Outcome::PartialInput;
                 }
             }
             Err(error) => {
                 failures += 1;
-                eprintln!("error: {}: {error:#}", log.display());
+                diag!("error: {}: {error:#}", shown(log));
             }
         }
     }
@@ -149,14 +158,15 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     Ok(outcome)
 }
 
-/// The short table of one session.
+/// The short table of one session; the names in it (session, vehicle, paths, the
+/// signals warnings quote) escaped for the terminal.
 pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
     let mut s = format!(
         "session {}: {} s at {} Hz, vehicle {}, filter {} (order {}, {} ms, -3 dB at {} Hz)\n",
-        summary.session,
+        Escaped(&summary.session),
         fmt_num(summary.duration_s, 1),
         fmt_num(summary.rate_hz, 0),
-        summary.vehicle,
+        Escaped(&summary.vehicle),
         summary.filter.kind,
         summary.filter.order,
         fmt_num(summary.filter.window_ms, 0),
@@ -202,20 +212,20 @@ pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
             ),
             _ => format!(
                 "  {axle} roll from motion: not identifiable: {}\n",
-                fit.reason.clone().unwrap_or_default()
+                Escaped(fit.reason.as_deref().unwrap_or_default())
             ),
         };
     }
     for line in &summary.verdicts {
-        s += &format!("  - {}\n", line.text);
+        s += &format!("  - {}\n", Escaped(&line.text));
     }
     for suggestion in &summary.suggestions {
-        s += &format!("  suggestion: {}\n", suggestion.text);
+        s += &format!("  suggestion: {}\n", Escaped(&suggestion.text));
     }
     for warning in &summary.warnings {
-        s += &format!("  warning: {warning}\n");
+        s += &format!("  warning: {}\n", Escaped(warning));
     }
-    s += &format!("  summary: {}\n", path.display());
-    s += &format!("  report: {}\n\n", page.display());
+    s += &format!("  summary: {}\n", shown(path));
+    s += &format!("  report: {}\n\n", shown(page));
     s
 }

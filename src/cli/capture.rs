@@ -8,6 +8,7 @@ use shocklog_capture::live::LiveView;
 use shocklog_capture::{self as capture, CaptureSettings, EndReason, Outputs, SyncedFile};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
+use shocklog_output::terminal::{escape_message, Escaped};
 use std::io::{IsTerminal as _, Write};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -31,17 +32,17 @@ pub struct CaptureArgs {
     #[arg(long, value_name = "FILE.log")]
     pub candump: Option<PathBuf>,
     /// Stop after this many seconds.
-    #[arg(long, value_name = "S", value_parser = positive_seconds)]
+    #[arg(long, value_name = "S", value_parser = positive_seconds, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Stop after this many frames.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub frames: Option<u64>,
     /// Receive only these IDs: `ID` or `ID:MASK` in hex, comma separated (SocketCAN filter
     /// semantics; IDs over 7FF are extended).
     #[arg(long, value_delimiter = ',', value_name = "ID[:MASK]", value_parser = parse_filter)]
     pub filter: Vec<(u32, u32)>,
     /// Socket receive buffer, bytes (SO_RCVBUFFORCE when permitted).
-    #[arg(long, value_name = "BYTES", default_value_t = 8 << 20)]
+    #[arg(long, value_name = "BYTES", default_value_t = 8 << 20, allow_hyphen_values = true)]
     pub receive_buffer: usize,
     /// No live view even on a terminal.
     #[arg(long)]
@@ -109,7 +110,7 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     if args.out.extension().and_then(|e| e.to_str()) != Some("mcap") {
         anyhow::bail!(
             "`{}`: the capture is written as MCAP; name it `.mcap`",
-            args.out.display()
+            super::shown(&args.out)
         );
     }
     let dbc_source = match &args.dbc {
@@ -132,7 +133,7 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     };
     let mut source = capture::socket::SocketCanSource::open(&args.iface, &source_settings)?;
     install_stop_handlers()?;
-    let shown = args.out.display().to_string();
+    let shown = super::shown(&args.out).to_string();
     let file = std::fs::File::create(&args.out).with_context(|| format!("creating `{shown}`"))?;
     let writer_settings = WriterSettings {
         bus: args.iface.clone(),
@@ -183,9 +184,10 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     );
     let mut last_draw = Instant::now();
     let mut drawn_lines = 0usize;
-    eprintln!(
+    diag!(
         "capturing `{}` into `{shown}` (receive buffer {} bytes); Ctrl-C to stop",
-        args.iface, source.receive_buffer
+        Escaped(&args.iface),
+        source.receive_buffer
     );
     let result = capture::run(
         &mut source,
@@ -199,7 +201,8 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
             }
             live.frame_decoded(frame, decoded);
             if last_draw.elapsed() >= Duration::from_millis(200) {
-                let text = live.render(report);
+                // Signal names and units in the view come from the DBC.
+                let text = escape_message(&live.render(report)).into_owned();
                 // Redraw in place: up over the previous view, clear to the end.
                 let mut err = std::io::stderr().lock();
                 if drawn_lines > 0 {
@@ -240,11 +243,11 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     )?;
     Ok(match report.ended {
         EndReason::SourceClosed(why) => {
-            eprintln!("warning: the capture ended early: {why}; `{shown}` is complete up to there");
+            diag!("warning: the capture ended early: {why}; `{shown}` is complete up to there");
             Outcome::PartialInput
         }
         _ if report.kernel_drops.is_some_and(|d| d > 0) => {
-            eprintln!(
+            diag!(
                 "warning: the kernel dropped {} frames (receive buffer {} bytes too small or the disk too slow)",
                 report.kernel_drops.unwrap_or(0),
                 source.receive_buffer

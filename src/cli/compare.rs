@@ -3,8 +3,9 @@
 //! table of the effective damping change on stdout.
 
 use super::session;
-use super::Outcome;
+use super::{shown, Outcome};
 use anyhow::Context as _;
+use shocklog_output::terminal::escape_message;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -46,7 +47,7 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     common.check_clicks(clicks_a.as_ref())?;
     common.check_clicks(clicks_b.as_ref())?;
     let plan = |log: &PathBuf, clicks: Option<&session::Clicks>| {
-        session::plan(log, &common, clicks).with_context(|| format!("`{}`", log.display()))
+        session::plan(log, &common, clicks).with_context(|| format!("`{}`", shown(log)))
     };
     let plans = vec![
         plan(&args.a, clicks_a.as_ref())?,
@@ -54,7 +55,7 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     ];
     let mut results = session::run_jobs(plans, 2, |plan| {
         let log = plan.log.clone();
-        session::analyse(plan).with_context(|| format!("analysing `{}`", log.display()))
+        session::analyse(plan).with_context(|| format!("analysing `{}`", shown(&log)))
     })
     .into_iter()
     .map(|r| r.unwrap_or_else(|| Err(anyhow::anyhow!("the analysis thread panicked"))));
@@ -67,8 +68,10 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let dir = args.out.join(shocklog_report::compare::folder_name(a, b));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
     let page = shocklog_report::compare::write_compare(&dir, a, b)?;
-    out.write_all(shocklog_report::compare::render_text(a, b).as_bytes())?;
-    writeln!(out, "  report: {}", page.display())?;
+    // The session names in the table come from file names.
+    let text = shocklog_report::compare::render_text(a, b);
+    out.write_all(escape_message(&text).as_bytes())?;
+    writeln!(out, "  report: {}", shown(&page))?;
     Ok(if partial {
         Outcome::PartialInput
     } else {

@@ -2,6 +2,7 @@
 
 use super::{DesignArgs, Outcome};
 use anyhow::Context as _;
+use shocklog_output::terminal::Escaped;
 use shocklog_report::table::Table;
 use shocklog_vehicle::design::{self, AxleDesign, Design, SpringChoice};
 use shocklog_vehicle::Direction;
@@ -37,8 +38,9 @@ pub fn render(result: &Design, origin: &str, only_velocity: Option<f64>) -> Stri
     let mut s = String::new();
     let (f, r) = (&result.axles.front, &result.axles.rear);
     s += &format!(
-        "shocklog design: {}\nvehicle file: {origin}\n\n",
-        result.vehicle
+        "shocklog design: {}\nvehicle file: {}\n\n",
+        Escaped(&result.vehicle),
+        Escaped(origin)
     );
 
     s += "Recommended clicks\n";

@@ -30,7 +30,13 @@ pub struct ExportArgs {
     #[arg(long, requires = "rate")]
     pub wide: bool,
     /// Resampling rate of `--wide`, Hz.
-    #[arg(long, value_name = "HZ", value_parser = positive_rate, requires = "wide")]
+    #[arg(
+        long,
+        value_name = "HZ",
+        value_parser = positive_rate,
+        requires = "wide",
+        allow_hyphen_values = true
+    )]
     pub rate: Option<f64>,
     /// Only these signals (`MESSAGE.SIGNAL`, comma separated); the rest are not decoded.
     #[arg(long, value_delimiter = ',', value_name = "NAMES")]
@@ -74,16 +80,13 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
         args.input.dbc.as_deref(),
         log_input::mcap_catalog(&args.input.log)?.as_ref(),
     )?;
-    let log_input::LogDbc::Can(dbc) = found else {
-        return export_csv_log(args);
+    let mut dbc = match found {
+        log_input::LogDbc::Csv => return export_decoded_log(args, "CSV"),
+        // An MCAP's JSON channels are signals without a DBC.
+        log_input::LogDbc::Mcap(None) => return export_decoded_log(args, "MCAP"),
+        log_input::LogDbc::Mcap(Some(dbc)) | log_input::LogDbc::Can(Some(dbc)) => *dbc,
+        log_input::LogDbc::Can(None) => return Err(log_input::dbc_needed(&args.input.log)),
     };
-    let mut dbc = *dbc.with_context(|| {
-        format!(
-            "`{}` needs a DBC to decode its frames into signals\nhint: give `--dbc FILE` or put `{}` beside the log",
-            args.input.log.display(),
-            args.input.log.with_extension("dbc").display()
-        )
-    })?;
     if !args.signals.is_empty() {
         let unknown = dbc.select(&args.signals);
         let known: Vec<&str> = dbc.signals.iter().map(|s| s.name.as_str()).collect();
@@ -93,9 +96,11 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
     write_export(args, ingest)
 }
 
-/// A CSV log's columns are its signals: `--signals` is checked against them once read.
-fn export_csv_log(args: &ExportArgs) -> anyhow::Result<Outcome> {
+/// A log read without a DBC: a CSV's columns or an MCAP's JSON channels are its
+/// signals, and `--signals` is checked against them once read (`what`: `CSV`, `MCAP`).
+fn export_decoded_log(args: &ExportArgs, what: &str) -> anyhow::Result<Outcome> {
     let ingest = log_input::read(&args.input.log, None, &args.input.csv)?;
+    log_input::check_decoded(&args.input.log, &ingest, false)?;
     let known: Vec<&str> = ingest
         .table
         .signals
@@ -111,7 +116,7 @@ fn export_csv_log(args: &ExportArgs) -> anyhow::Result<Outcome> {
     check_signals(
         &unknown,
         &known,
-        &format!("the CSV `{}`", args.input.log.display()),
+        &format!("the {what} `{}`", args.input.log.display()),
     )?;
     write_export(args, ingest)
 }
@@ -146,9 +151,9 @@ fn write_export(args: &ExportArgs, ingest: shocklog_ingest::Ingest) -> anyhow::R
         args.wide.then_some(args.rate).flatten(),
     )
     .with_context(|| format!("writing `{}`", args.out.display()))?;
-    eprintln!(
+    diag!(
         "wrote {} ({} signals, {} samples)",
-        args.out.display(),
+        super::shown(&args.out),
         table.non_empty().count(),
         table.sample_count()
     );
@@ -160,10 +165,8 @@ fn write_export(args: &ExportArgs, ingest: shocklog_ingest::Ingest) -> anyhow::R
 fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
     let log = &args.input.log;
-    if matches!(
-        shocklog_ingest::sniff_format(log),
-        Ok(shocklog_ingest::LogFormat::Csv)
-    ) {
+    // A log that cannot be read is named before the output is created.
+    if shocklog_ingest::sniff_format(log)? == shocklog_ingest::LogFormat::Csv {
         anyhow::bail!(
             "`{}` is a CSV: MCAP export writes CAN frames, and a CSV has none\nhint: export it to `.csv` or `.parquet`",
             log.display()
@@ -186,7 +189,7 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
             "`--wide` applies to CSV and Parquet; MCAP keeps every frame at its own time"
         );
     }
-    let shown = args.out.display().to_string();
+    let shown = super::shown(&args.out).to_string();
     let file = std::fs::File::create(&args.out).with_context(|| format!("creating `{shown}`"))?;
     let mut writer = LogWriter::new(
         std::io::BufWriter::with_capacity(1 << 20, file),
@@ -220,7 +223,7 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
         .with_context(|| format!("writing `{shown}`"))?
         .flush()
         .with_context(|| format!("writing `{shown}`"))?;
-    eprintln!(
+    diag!(
         "wrote {shown} ({frames} frames{})",
         source.map_or(", no DBC: raw frames only".to_owned(), |(dbc, ..)| format!(
             ", decoded with {}",

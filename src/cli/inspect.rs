@@ -1,5 +1,9 @@
 //! `shocklog inspect LOG [--dbc D] [--json]`: what a log holds: messages and signals with
 //! counts, rates, spans, gaps, ranges and units, and what could not be read.
+//!
+//! Every string from the log (names, topics, schemas, metadata, units, reasons quoting a
+//! line) goes through [`escape`] in the text form, before the table measures it; the
+//! JSON form keeps them as they are, JSON-escaped by serde.
 
 use super::design::fmt_num;
 use super::log_input::{self, LogArgs};
@@ -7,6 +11,7 @@ use super::Outcome;
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::format_key;
 use shocklog_ingest::Ingest;
+use shocklog_output::terminal::{escape, escape_message, Escaped};
 use shocklog_report::table::Table;
 use std::io::Write;
 
@@ -20,20 +25,20 @@ pub struct InspectArgs {
 }
 
 pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
-    let dbc = match log_input::dbc_for_log(
+    let dbc = log_input::dbc_for_log(
         &args.input.log,
         args.input.dbc.as_deref(),
         log_input::mcap_catalog(&args.input.log)?.as_ref(),
-    )? {
-        log_input::LogDbc::Csv => None,
-        log_input::LogDbc::Can(dbc) => dbc.map(|d| *d),
-    };
+    )?
+    .into_dbc();
     let ingest = log_input::read(&args.input.log, dbc.as_ref(), &args.input.csv)?;
     if args.json {
         serde_json::to_writer(&mut *out, &json(&ingest, dbc.as_ref()))?;
         writeln!(out)?;
     } else {
-        out.write_all(render(&ingest, dbc.as_ref()).as_bytes())?;
+        // Every string from the log was escaped as it was put in; this catches any missed.
+        let text = render(&ingest, dbc.as_ref());
+        out.write_all(escape_message(&text).as_bytes())?;
     }
     Ok(log_input::report_losses(&ingest.stats))
 }
@@ -82,27 +87,27 @@ fn render_mcap(mcap: &shocklog_ingest::mcap::McapStats) -> String {
                 .iter()
                 .map(|c| {
                     if c.is_empty() {
-                        "uncompressed"
+                        "uncompressed".into()
                     } else {
-                        c.as_str()
+                        escape(c)
                     }
                 })
                 .collect::<Vec<_>>()
                 .join(", ")
         },
         mcap.summary,
-        mcap.library,
+        Escaped(&mcap.library),
         if mcap.profile.is_empty() {
             String::new()
         } else {
-            format!(", profile `{}`", mcap.profile)
+            format!(", profile `{}`", Escaped(&mcap.profile))
         }
     );
     for damage in &mcap.damage {
-        text += &format!("  damage at {}\n", damage.describe());
+        text += &format!("  damage at {}\n", escape(&damage.describe()));
     }
     for example in &mcap.bad_payload_examples {
-        text += &format!("  undecodable: {example}\n");
+        text += &format!("  undecodable: {}\n", Escaped(example));
     }
     text += "\nChannels\n";
     let mut t = Table::new(
@@ -114,12 +119,12 @@ fn render_mcap(mcap: &shocklog_ingest::mcap::McapStats) -> String {
     for c in &mcap.channels {
         t.row([
             c.id.to_string(),
-            c.topic.clone(),
-            c.message_encoding.clone(),
-            c.schema.clone(),
+            escape(&c.topic).into_owned(),
+            escape(&c.message_encoding).into_owned(),
+            escape(&c.schema).into_owned(),
             c.messages.to_string(),
             c.bad_payloads.to_string(),
-            c.read_as.clone(),
+            escape(&c.read_as).into_owned(),
         ]);
     }
     text += &t.render(2);
@@ -127,15 +132,23 @@ fn render_mcap(mcap: &shocklog_ingest::mcap::McapStats) -> String {
         text += "\nAttachments\n";
         let mut t = Table::new(["name", "media type", "bytes"], 2);
         for a in &mcap.attachments {
-            t.row([a.name.clone(), a.media_type.clone(), a.bytes.to_string()]);
+            t.row([
+                escape(&a.name).into_owned(),
+                escape(&a.media_type).into_owned(),
+                a.bytes.to_string(),
+            ]);
         }
         text += &t.render(2);
     }
     if !mcap.metadata.is_empty() {
         text += "\nMetadata\n";
         for m in &mcap.metadata {
-            let entries: Vec<String> = m.entries.iter().map(|(k, v)| format!("{k}={v}")).collect();
-            text += &format!("  {}: {}\n", m.name, entries.join(", "));
+            let entries: Vec<String> = m
+                .entries
+                .iter()
+                .map(|(k, v)| format!("{}={}", Escaped(k), Escaped(v)))
+                .collect();
+            text += &format!("  {}: {}\n", Escaped(&m.name), entries.join(", "));
         }
     }
     text
@@ -161,27 +174,28 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
     }
     text += &format!(
         "log: {} ({}), {} lines, {} frames, {span}\n",
-        s.source,
+        Escaped(&s.source),
         s.format.map_or("?", |f| f.as_str()),
         s.lines,
         s.frames
     );
     text += &format!(
         "dbc: {}\n",
-        dbc.map_or(
-            "none (give --dbc or put LOG-STEM.dbc beside the log)".to_owned(),
-            |d| d.origin.clone()
-        )
+        match dbc {
+            Some(d) => escape(&d.origin).into_owned(),
+            None if s.frames == 0 => "none (no raw CAN frames to decode)".to_owned(),
+            None => "none (give --dbc or put LOG-STEM.dbc beside the log)".to_owned(),
+        }
     );
     text += &format!(
         "unreadable lines: {} malformed, {} over the length limit; error frames {}, remote frames {}, dropped by the kernel {}, frames with an ID the DBC lacks {}, signals a frame was too short for {}, timestamps going backwards {}\n",
         s.malformed_lines, s.overlong_lines, s.error_frames, s.remote_frames, s.dropped_frames, s.unknown_id_frames, s.short_frame_signals, s.backwards_timestamps
     );
     for (line, reason) in &s.malformed_examples {
-        text += &format!("  line {line}: {reason}\n");
+        text += &format!("  line {line}: {}\n", Escaped(reason));
     }
     for note in &s.notes {
-        text += &format!("note: {note}\n");
+        text += &format!("note: {}\n", Escaped(note));
     }
     if let Some(mcap) = &s.mcap {
         text += &render_mcap(mcap);
@@ -205,8 +219,7 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
             Some(d) => d
                 .message_names
                 .get(key)
-                .cloned()
-                .unwrap_or_else(|| "(not in DBC)".to_owned()),
+                .map_or_else(|| "(not in DBC)".to_owned(), |n| escape(n).into_owned()),
             None => String::new(),
         };
         t.row([
@@ -225,7 +238,8 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
         ]);
     }
     text += &t.render(2);
-    if dbc.is_some() {
+    // Decoded through the DBC, or an MCAP's JSON channels (signals without a DBC).
+    if dbc.is_some() || !ingest.table.signals.is_empty() {
         text += &signals_table(ingest);
     }
     text
@@ -245,7 +259,9 @@ fn render_csv(ingest: &Ingest, csv: &shocklog_ingest::csv::CsvStats) -> String {
     };
     let mut text = format!(
         "log: {} (CSV), {} lines, {} data rows, {span}\n",
-        s.source, s.lines, csv.data_rows
+        Escaped(&s.source),
+        s.lines,
+        csv.data_rows
     );
     text += &format!(
         "unreadable lines: {} malformed, {} over the length limit; rows with the wrong number of fields {}, cells that are not numbers {}, repeated times {}, times going backwards {}\n",
@@ -261,10 +277,10 @@ fn render_csv(ingest: &Ingest, csv: &shocklog_ingest::csv::CsvStats) -> String {
         .collect();
     examples.sort_by_key(|e| e.0);
     for (line, reason) in examples {
-        text += &format!("  line {line}: {reason}\n");
+        text += &format!("  line {line}: {}\n", Escaped(reason));
     }
     for note in &s.notes {
-        text += &format!("note: {note}\n");
+        text += &format!("note: {}\n", Escaped(note));
     }
     text + &signals_table(ingest)
 }
@@ -285,8 +301,8 @@ fn signals_table(ingest: &Ingest) -> String {
                     (format!("{lo}"), format!("{hi}"))
                 });
             t.row([
-                signal.name.clone(),
-                signal.unit.clone(),
+                escape(&signal.name).into_owned(),
+                escape(&signal.unit).into_owned(),
                 signal.len().to_string(),
                 fmt_num(signal.rate_hz(), 1),
                 signal

@@ -1,12 +1,16 @@
 //! What `inspect`, `export` and `analyse` share: a log path and its DBC, read with
 //! progress, and the warning plus exit code 3 when part of it could not be read.
+//!
+//! A DBC is needed only where raw CAN frames must be decoded: a CSV's columns and an
+//! MCAP's JSON channels are signals as they are.
 
-use super::Outcome;
+use super::{shown, Outcome};
 use anyhow::Context as _;
 use shocklog_ingest::mcap::{self as mcap_in, McapStats};
 use shocklog_ingest::{
     self as ingest, csv::CsvOptions, dbc::Dbc, Ingest, IngestStats, LogFormat, ReadOptions,
 };
+use shocklog_output::terminal::Escaped;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, clap::Args)]
@@ -59,29 +63,104 @@ fn delimiter(text: &str) -> Result<u8, String> {
 pub enum LogDbc {
     /// A CSV: its columns are the signals.
     Csv,
-    /// A CAN log and its DBC, if one was found (boxed: a DBC is large, `Csv` empty).
+    /// An MCAP log: its JSON channels are signals; the DBC, if one was found, decodes
+    /// its raw frames (boxed: a DBC is large, `Csv` empty).
+    Mcap(Option<Box<Dbc>>),
+    /// A candump or ASC log: frames only, signals only through a DBC.
     Can(Option<Box<Dbc>>),
 }
 
-/// [`find_dbc`] for a CAN log; nothing for a CSV (a `--dbc` given is ignored, with a
-/// note on stderr). Errors reading the log are left to the reader, which names them.
+impl LogDbc {
+    /// The DBC found, if any.
+    pub fn into_dbc(self) -> Option<Dbc> {
+        match self {
+            LogDbc::Csv => None,
+            LogDbc::Mcap(dbc) | LogDbc::Can(dbc) => dbc.map(|d| *d),
+        }
+    }
+}
+
+/// [`find_dbc`] for a CAN or MCAP log; nothing for a CSV (a `--dbc` given is ignored,
+/// with a note on stderr). A log that cannot be opened or read (missing, a directory,
+/// no permission, empty) is an error naming it, before anything is said of DBCs.
 /// `catalog` is the log's [`mcap_catalog`], read once by the caller.
 pub fn dbc_for_log(
     log: &Path,
     dbc: Option<&Path>,
     catalog: Option<&McapStats>,
 ) -> anyhow::Result<LogDbc> {
-    if matches!(ingest::sniff_format(log), Ok(LogFormat::Csv)) {
+    let format = match catalog {
+        Some(_) => LogFormat::Mcap,
+        None => ingest::sniff_format(log)?,
+    };
+    if format == LogFormat::Csv {
         if let Some(dbc) = dbc {
-            eprintln!(
-                "note: `--dbc {}` is not used: `{}` is a CSV, its columns are the signals",
-                dbc.display(),
-                log.display()
-            );
+            note_dbc_unused(dbc, log);
         }
         return Ok(LogDbc::Csv);
     }
-    Ok(LogDbc::Can(find_dbc(log, dbc, catalog)?.map(Box::new)))
+    let found = find_dbc(log, dbc, catalog)?.map(Box::new);
+    Ok(match format {
+        LogFormat::Mcap => LogDbc::Mcap(found),
+        _ => LogDbc::Can(found),
+    })
+}
+
+/// The note that `--dbc` is not used for a CSV.
+pub fn note_dbc_unused(dbc: &Path, log: &Path) {
+    diag!(
+        "note: `--dbc {}` is not used: `{}` is a CSV, its columns are the signals",
+        shown(dbc),
+        shown(log)
+    );
+}
+
+/// The error of a candump or ASC log with no DBC: its frames cannot become signals.
+pub fn dbc_needed(log: &Path) -> anyhow::Error {
+    anyhow::anyhow!(
+        "`{}` needs a DBC to decode its frames into signals\nhint: give `--dbc FILE` or put `{}` beside the log",
+        shown(log),
+        shown(&log.with_extension("dbc"))
+    )
+}
+
+/// After reading a log without a DBC: raw CAN frames no DBC decoded are an error when
+/// they were all the log held (nothing to analyse or export), else a note (the signals
+/// came from an MCAP's JSON channels). Nothing for a log read with a DBC, or a CSV.
+pub fn check_decoded(log: &Path, read: &Ingest, with_dbc: bool) -> anyhow::Result<()> {
+    let stats = &read.stats;
+    if with_dbc || stats.csv.is_some() || stats.frames == 0 {
+        return Ok(());
+    }
+    let on_channels: Vec<String> = stats
+        .mcap
+        .iter()
+        .flat_map(|mcap| &mcap.channels)
+        .filter(|c| !c.skipped && c.message_encoding != "json")
+        .map(|c| (c, c.messages.saturating_sub(c.bad_payloads)))
+        .filter(|&(_, frames)| frames > 0)
+        .map(|(c, frames)| format!("{frames} raw CAN frames on `{}`", Escaped(&c.topic)))
+        .collect();
+    let undecoded = if on_channels.is_empty() {
+        format!("{} raw CAN frames", stats.frames)
+    } else {
+        on_channels.join(", ")
+    };
+    let hint = format!(
+        "hint: without the flag, a DBC attached to the log or `{}` beside it is used",
+        shown(&log.with_extension("dbc"))
+    );
+    if read.table.sample_count() == 0 {
+        anyhow::bail!(
+            "`{}`: {undecoded} need a DBC: --dbc FILE\n{hint}",
+            shown(log)
+        );
+    }
+    diag!(
+        "note: `{}`: {undecoded} are not decoded, they need a DBC: --dbc FILE; the signals come from its JSON channels\n{hint}",
+        shown(log)
+    );
+    Ok(())
 }
 
 /// The DBC named by `--dbc`, else the one attached to an MCAP log (`catalog`), else the
@@ -155,7 +234,7 @@ pub fn mcap_metadata(catalog: &McapStats, record: &str, key: &str) -> Option<Str
 /// Reads the log, showing progress on a terminal.
 pub fn read(log: &Path, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<Ingest> {
     let total = std::fs::metadata(log).map(|m| m.len()).unwrap_or(0);
-    let bar = super::progress::bytes(total, &format!("reading {}", log.display()));
+    let bar = super::progress::bytes(total, &format!("reading {}", shown(log)));
     let progress = |bytes| bar.set_position(bytes);
     let options = ReadOptions {
         dbc,
@@ -181,10 +260,10 @@ pub fn report_losses(stats: &IngestStats) -> Outcome {
             .take(5)
             .map(|(line, reason)| format!("line {line}: {reason}"))
             .collect();
-        eprintln!(
+        diag!(
             "warning: {lost} of {} lines of `{}` could not be read ({} malformed, {} over the length limit); first: {}",
             stats.lines,
-            stats.source,
+            Escaped(&stats.source),
             stats.malformed_lines,
             stats.overlong_lines,
             examples.join("; ")
@@ -198,29 +277,29 @@ pub fn report_losses(stats: &IngestStats) -> Outcome {
             .iter()
             .filter(|c| c.skipped && c.messages > 0 && !c.read_as.contains("decoded copy"))
         {
-            eprintln!(
+            diag!(
                 "note: `{}`: channel `{}` ({} messages, encoding `{}`, schema `{}`) {}",
-                stats.source,
-                channel.topic,
+                Escaped(&stats.source),
+                Escaped(&channel.topic),
                 channel.messages,
-                channel.message_encoding,
-                channel.schema,
-                channel.read_as
+                Escaped(&channel.message_encoding),
+                Escaped(&channel.schema),
+                Escaped(&channel.read_as)
             );
         }
         if mcap.is_damaged() {
             let lost = mcap
                 .lost_messages()
                 .map_or("an unknown number of".to_owned(), |n| n.to_string());
-            eprintln!(
+            diag!(
                 "warning: `{}` is damaged: {} messages read, {lost} lost; {} payloads could not be decoded",
-                stats.source, mcap.messages, mcap.bad_payloads
+                Escaped(&stats.source), mcap.messages, mcap.bad_payloads
             );
             for damage in &mcap.damage {
-                eprintln!("  {}", damage.describe());
+                diag!("  {}", damage.describe());
             }
             for example in mcap.bad_payload_examples.iter().take(5) {
-                eprintln!("  {example}");
+                diag!("  {example}");
             }
             outcome = Outcome::PartialInput;
         }
@@ -246,9 +325,9 @@ fn report_csv(stats: &IngestStats) -> Outcome {
         let mut examples = csv.duplicate_time_examples.clone();
         examples.extend(csv.backwards_time_examples.iter().cloned());
         examples.sort_by_key(|e| e.0);
-        eprintln!(
+        diag!(
             "warning: `{}`: {} rows repeat the previous row's time and {} go back in time (kept; the analysis drops backwards samples); first: {}",
-            stats.source,
+            Escaped(&stats.source),
             csv.duplicate_times,
             csv.backwards_times,
             lines(&examples)
@@ -272,9 +351,9 @@ fn report_csv(stats: &IngestStats) -> Outcome {
             lines(&csv.non_numeric_examples)
         ));
     }
-    eprintln!(
+    diag!(
         "warning: `{}` was read in part: {}",
-        stats.source,
+        Escaped(&stats.source),
         parts.join("; ")
     );
     Outcome::PartialInput

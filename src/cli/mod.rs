@@ -17,7 +17,8 @@ mod session;
 mod simulate;
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use shocklog_output::terminal::Escaped;
+use std::path::{Path, PathBuf};
 
 /// Exit codes: 0 ok, 1 error, 2 usage, 3 finished but some input could not be read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,10 +103,15 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, value_name = "NAME")]
     pub scenario: ScenarioArg,
     /// Session length in seconds; default: the scenario's.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", value_parser = positive_number, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Seed of every random part (road, noise, timing, lap variation).
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 1,
+        allow_hyphen_values = true
+    )]
     pub seed: u64,
     /// Clicks replacing the vehicle's on both axles: `corner=5/6,heave=none` (no heave
     /// dampers; heave springs stay) or `corner=3/4,heave=5/6`.
@@ -116,7 +122,8 @@ pub struct SimulateArgs {
         long,
         value_name = "HZ",
         default_value_t = 500.0,
-        allow_negative_numbers = true
+        value_parser = positive_number,
+        allow_hyphen_values = true
     )]
     pub pot_rate: f64,
     /// IMU sample rate, Hz.
@@ -124,7 +131,8 @@ pub struct SimulateArgs {
         long,
         value_name = "HZ",
         default_value_t = 200.0,
-        allow_negative_numbers = true
+        value_parser = positive_number,
+        allow_hyphen_values = true
     )]
     pub imu_rate: f64,
     /// Output prefix: writes PREFIX.log, PREFIX.dbc and PREFIX.truth.json.
@@ -141,8 +149,34 @@ pub struct DesignArgs {
     #[arg(long)]
     pub json: bool,
     /// Show the setpoint-grid tables at this tabulated velocity only (mm/s).
-    #[arg(long, value_name = "MM_S")]
+    #[arg(long, value_name = "MM_S", value_parser = positive_number, allow_hyphen_values = true)]
     pub velocity: Option<f64>,
+}
+
+/// The value parser of a number that must be finite and above 0 (durations, rates,
+/// velocities): NaN, infinities, zero and negatives are usage errors (exit 2), and clap
+/// names the flag and the value. Numeric flags take `allow_hyphen_values` so that `-5`
+/// reaches the parser instead of being taken for a flag.
+pub(crate) fn positive_number(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(value) if value.is_finite() && value > 0.0 => Ok(value),
+        _ => Err("expected a finite number above 0".to_owned()),
+    }
+}
+
+/// A path for a message or a table: its display form with control characters escaped
+/// (a file name may hold ESC sequences or line breaks).
+pub(crate) fn shown(path: &Path) -> Shown<'_> {
+    Shown(path)
+}
+
+/// See [`shown`].
+pub(crate) struct Shown<'a>(&'a Path);
+
+impl std::fmt::Display for Shown<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        Escaped(&self.0.to_string_lossy()).fmt(f)
+    }
 }
 
 /// Loads the vehicle a command names, or the built-in default, with the whole file
@@ -242,21 +276,32 @@ mod tests {
         assert_eq!(args.pot_rate, 500.0);
         assert_eq!(args.imu_rate, 200.0);
         assert_eq!(args.duration, None);
-        let cli = Cli::try_parse_from([
-            "shocklog",
-            "simulate",
-            "--scenario",
-            "corner",
-            "--duration",
-            "-5",
-            "--out",
-            "x",
-        ])
-        .unwrap();
-        let Command::Simulate(args) = cli.command else {
-            panic!("parsed as simulate");
-        };
-        assert_eq!(args.duration, Some(-5.0));
+        for bad in ["-5", "0", "NaN", "inf"] {
+            let error = Cli::try_parse_from([
+                "shocklog",
+                "simulate",
+                "--scenario",
+                "corner",
+                "--duration",
+                bad,
+                "--out",
+                "x",
+            ])
+            .unwrap_err();
+            assert_eq!(error.exit_code(), 2);
+            let message = error.to_string();
+            assert!(
+                message.contains("--duration") && message.contains(bad),
+                "{message}"
+            );
+        }
+    }
+
+    #[test]
+    fn paths_are_shown_with_control_characters_escaped() {
+        let path = Path::new("dir/lap\x1b[2J\nx.log");
+        assert_eq!(shown(path).to_string(), "dir/lap\\u{1b}[2J\\nx.log");
+        assert_eq!(shown(Path::new("Zürich.log")).to_string(), "Zürich.log");
     }
 
     #[test]

@@ -1,6 +1,8 @@
-//! Progress on a terminal (indicatif), nothing when stderr is not a terminal.
+//! Progress on a terminal (indicatif), nothing when stderr is not a terminal. What a bar
+//! says is escaped: it names the log or the session, which come from a file name.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use shocklog_output::terminal::escape;
 use std::io::IsTerminal as _;
 
 /// A byte-count progress bar for reading `total` bytes of `what`.
@@ -15,7 +17,7 @@ pub fn bytes(total: u64, what: &str) -> ProgressBar {
     .map(|s| s.progress_chars("=> "))
     .unwrap_or_else(|_| ProgressStyle::default_bar());
     bar.set_style(style);
-    bar.set_message(what.to_owned());
+    bar.set_message(escape(what).into_owned());
     bar
 }
 
@@ -30,7 +32,7 @@ pub fn stages(total: u64, what: &str, long: bool) -> ProgressBar {
         .map(|s| s.progress_chars("=> "))
         .unwrap_or_else(|_| ProgressStyle::default_bar());
     bar.set_style(style);
-    bar.set_prefix(what.to_owned());
+    bar.set_prefix(escape(what).into_owned());
     bar
 }
 
@@ -44,7 +46,7 @@ pub fn spinner(what: &str, long: bool) -> ProgressBar {
     let style = ProgressStyle::with_template("{spinner} {msg} {elapsed}")
         .unwrap_or_else(|_| ProgressStyle::default_spinner());
     bar.set_style(style);
-    bar.set_message(what.to_owned());
+    bar.set_message(escape(what).into_owned());
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     bar
 }

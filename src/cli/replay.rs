@@ -6,6 +6,7 @@ use super::log_input;
 use super::Outcome;
 use anyhow::Context as _;
 use shocklog_capture::socket::SocketCanSender;
+use shocklog_output::terminal::Escaped;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -18,7 +19,13 @@ pub struct ReplayArgs {
     #[arg(long, value_name = "IFACE")]
     pub iface: String,
     /// Time scale: 1 the original timing, 2 twice as fast, 0 as fast as possible.
-    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = speed)]
+    #[arg(
+        long,
+        value_name = "X",
+        default_value_t = 1.0,
+        value_parser = speed,
+        allow_hyphen_values = true
+    )]
     pub speed: f64,
 }
 
@@ -63,8 +70,8 @@ pub fn run(args: &ReplayArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     writeln!(
         out,
         "{}\t{sent} frames sent on {}\t{:.2} s",
-        args.log.display(),
-        args.iface,
+        super::shown(&args.log),
+        Escaped(&args.iface),
         started.elapsed().as_secs_f64()
     )?;
     Ok(log_input::report_losses(&stats))

@@ -4,7 +4,7 @@
 //! worker gets a plan and looks nothing up; `--jobs` workers run at a time.
 
 use super::log_input::{self, CsvArgs};
-use super::Outcome;
+use super::{shown, Outcome};
 use anyhow::Context as _;
 use shocklog_analysis::{Analysis, SessionInfo, Setup};
 use shocklog_ingest::dbc::Dbc;
@@ -86,7 +86,8 @@ pub(crate) struct Plan {
     pub(crate) name: String,
     /// The car as fitted in the session (clicks applied) and the analysis settings.
     pub(crate) setup: Setup,
-    /// The DBC of a CAN log; `None` for a CSV.
+    /// The DBC of a CAN log; `None` for a CSV, and for an MCAP log none was found for
+    /// (its JSON channels are signals without one).
     dbc: Option<Arc<Dbc>>,
     csv: CsvArgs,
 }
@@ -102,7 +103,8 @@ pub(crate) fn session_name(log: &Path) -> String {
 /// Resolves one log: the vehicle (`--vehicle`, else one attached to an MCAP log, else
 /// the built-in car), the clicks (`clicks`, else `LOG-STEM.clicks` beside it, else an
 /// MCAP log's `shocklog.clicks` metadata, else the vehicle file's) and the DBC (`--dbc`,
-/// else attached, else beside it).
+/// else attached, else beside it; required for a candump or ASC log, optional for an
+/// MCAP log, whose JSON channels need none).
 pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyhow::Result<Plan> {
     // Attachments and metadata of an MCAP log, read once for the vehicle, clicks and DBC.
     let catalog = log_input::mcap_catalog(log)?;
@@ -128,30 +130,26 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
         },
         None => base,
     };
-    // An MCAP log was told by its catalog read above; only other logs are sniffed.
-    let is_csv = catalog.is_none() && shocklog_ingest::sniff_format(log)? == LogFormat::Csv;
-    let dbc = if is_csv {
-        if let Some((_, path)) = &common.dbc {
-            eprintln!(
-                "note: `--dbc {}` is not used: `{}` is a CSV, its columns are the signals",
-                path.display(),
-                log.display()
-            );
+    // An MCAP log was told by its catalog read above; only other logs are sniffed (a
+    // log that cannot be read is named here, before anything is said of DBCs).
+    let format = match catalog {
+        Some(_) => LogFormat::Mcap,
+        None => shocklog_ingest::sniff_format(log)?,
+    };
+    let dbc = match (format, &common.dbc) {
+        (LogFormat::Csv, flag) => {
+            if let Some((_, path)) = flag {
+                log_input::note_dbc_unused(path, log);
+            }
+            None
         }
-        None
-    } else {
-        Some(match &common.dbc {
-            Some((dbc, _)) => Arc::clone(dbc),
-            None => Arc::new(
-                log_input::find_dbc(log, None, catalog.as_ref())?.with_context(|| {
-                    format!(
-                        "`{}` needs a DBC\nhint: give `--dbc FILE` or put `{}` beside the log",
-                        log.display(),
-                        log.with_extension("dbc").display()
-                    )
-                })?,
-            ),
-        })
+        (_, Some((dbc, _))) => Some(Arc::clone(dbc)),
+        (format, None) => match log_input::find_dbc(log, None, catalog.as_ref())? {
+            Some(dbc) => Some(Arc::new(dbc)),
+            // Whether its raw frames needed one is known once it is read.
+            None if format == LogFormat::Mcap => None,
+            None => return Err(log_input::dbc_needed(log)),
+        },
     };
     Ok(Plan {
         log: log.to_path_buf(),
@@ -202,16 +200,15 @@ fn clicks_for(
     }
     let sidecar = log.with_extension("clicks");
     let (spec, origin) = match std::fs::read_to_string(&sidecar) {
-        Ok(text) => (text.trim().to_owned(), sidecar.display().to_string()),
+        Ok(text) => (text.trim().to_owned(), shown(&sidecar).to_string()),
         // A sidecar that is there but unreadable is an error, not "no sidecar".
         Err(error) if error.kind() != std::io::ErrorKind::NotFound => {
-            return Err(error).with_context(|| format!("reading `{}`", sidecar.display()));
+            return Err(error).with_context(|| format!("reading `{}`", shown(&sidecar)));
         }
         Err(_) => match catalog.and_then(|c| log_input::mcap_metadata(c, "shocklog", "clicks")) {
-            Some(spec) if !spec.trim().is_empty() => (
-                spec,
-                format!("{} (metadata `shocklog.clicks`)", log.display()),
-            ),
+            Some(spec) if !spec.trim().is_empty() => {
+                (spec, format!("{} (metadata `shocklog.clicks`)", shown(log)))
+            }
             _ => return Ok(None),
         },
     };
@@ -234,6 +231,7 @@ pub(crate) fn analyse(plan: Plan) -> anyhow::Result<Session> {
     let log = &plan.log;
     let started = std::time::Instant::now();
     let ingest = log_input::read(log, plan.dbc.as_deref(), &plan.csv)?;
+    log_input::check_decoded(log, &ingest, plan.dbc.is_some())?;
     let read_s = started.elapsed().as_secs_f64();
     let outcome = log_input::report_losses(&ingest.stats);
     let read_what = match &ingest.stats.csv {
@@ -253,11 +251,11 @@ pub(crate) fn analyse(plan: Plan) -> anyhow::Result<Session> {
         &session,
     );
     bar.finish_and_clear();
-    let analysis = analysis.with_context(|| format!("analysing `{}`", log.display()))?;
+    let analysis = analysis.with_context(|| format!("analysing `{}`", shown(log)))?;
     let analysis_s = started.elapsed().as_secs_f64() - read_s;
-    eprintln!(
+    diag!(
         "{}: read and decoded {read_what} in {read_s:.2} s, analysed in {analysis_s:.2} s",
-        log.display()
+        shown(log)
     );
     Ok(Session {
         analysis,

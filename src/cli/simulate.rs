@@ -56,7 +56,7 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> 
         written.push((path, spec.len() as u64 + 1));
     }
     for (path, bytes) in written {
-        writeln!(out, "{}\t{bytes} bytes", path.display())?;
+        writeln!(out, "{}\t{bytes} bytes", super::shown(&path))?;
     }
     Ok(Outcome::Ok)
 }
@@ -230,10 +230,11 @@ mod tests {
 
     #[test]
     fn bad_values_are_refused_with_their_value_and_the_choices() {
-        let message = settings(&args(&["--scenario", "slalom", "--duration", "-5"]))
+        // Not a positive number: clap refuses it (exit 2); past the bound: settings do.
+        let message = settings(&args(&["--scenario", "slalom", "--duration", "99999"]))
             .unwrap_err()
             .to_string();
-        assert!(message.contains("--duration -5"), "{message}");
+        assert!(message.contains("--duration 99999"), "{message}");
         let message = settings(&args(&["--scenario", "slalom", "--clicks", "corner=9"]))
             .unwrap_err()
             .to_string();
@@ -248,10 +249,10 @@ mod tests {
             message.contains("`rear`") && message.contains("`corner` or `heave`"),
             "{message}"
         );
-        let message = settings(&args(&["--scenario", "slalom", "--pot-rate", "0"]))
+        let message = settings(&args(&["--scenario", "slalom", "--pot-rate", "90000"]))
             .unwrap_err()
             .to_string();
-        assert!(message.contains("--pot-rate 0"), "{message}");
+        assert!(message.contains("--pot-rate 90000"), "{message}");
     }
 
     #[test]

@@ -47,7 +47,7 @@ pub trait FrameSource {
 #[derive(Debug, thiserror::Error)]
 pub enum CaptureError {
     /// The source failed (not merely closed).
-    #[error("receiving from `{iface}`: {source}")]
+    #[error("receiving from `{iface}`")]
     Receive {
         /// The interface received from.
         iface: String,
@@ -56,10 +56,10 @@ pub enum CaptureError {
         source: std::io::Error,
     },
     /// Writing the MCAP failed (a full disk, a closed file).
-    #[error("writing the MCAP: {0}")]
+    #[error("writing the MCAP")]
     Mcap(#[from] WriteError),
     /// Writing the candump text failed.
-    #[error("writing the candump file: {0}")]
+    #[error("writing the candump file")]
     Candump(#[source] std::io::Error),
 }
 

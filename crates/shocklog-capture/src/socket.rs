@@ -34,15 +34,17 @@ pub enum OpenError {
         /// The interface asked for.
         iface: String,
     },
-    /// The kernel refuses AF_CAN sockets (modules not loaded).
-    #[error("this kernel has no SocketCAN (opening an AF_CAN socket failed: {source})\nhint: load the modules: `modprobe can can-raw` (and `vcan` for a virtual bus)")]
+    /// The kernel refuses AF_CAN sockets (modules not loaded). The OS error is in the
+    /// message, before the hint, and so not a `source` too: a chain printed whole
+    /// (`{:#}`) would say it twice.
+    #[error("this kernel has no SocketCAN (opening an AF_CAN socket failed: {os_error})\nhint: load the modules: `modprobe can can-raw` (and `vcan` for a virtual bus)")]
     NoSocketCan {
         /// What opening the socket reported.
-        #[source]
-        source: std::io::Error,
+        os_error: std::io::Error,
     },
-    /// Any other failure opening or configuring the socket.
-    #[error("opening `{iface}`: {source}")]
+    /// Any other failure opening or configuring the socket (the OS error is the source,
+    /// which a chain prints after this).
+    #[error("opening `{iface}`")]
     Io {
         /// The interface asked for.
         iface: String,
@@ -94,7 +96,9 @@ fn check_interface(iface: &str) -> Result<(), OpenError> {
 
 fn open_socket(iface: &str) -> Result<CanFdSocket, OpenError> {
     CanFdSocket::open(iface).map_err(|source| match source.raw_os_error() {
-        Some(libc::EAFNOSUPPORT) | Some(libc::EPROTONOSUPPORT) => OpenError::NoSocketCan { source },
+        Some(libc::EAFNOSUPPORT) | Some(libc::EPROTONOSUPPORT) => {
+            OpenError::NoSocketCan { os_error: source }
+        }
         Some(libc::ENODEV) => OpenError::Missing {
             iface: iface.to_owned(),
         },
@@ -326,6 +330,38 @@ mod tests {
             assert_eq!(frame_from_bytes(&bytes, frame.timestamp_ns), Some(frame));
         }
         assert_eq!(frame_from_bytes(&[0; 20], 0), None);
+    }
+
+    /// `error` and each of its sources after `: `, as anyhow's `{:#}` prints it in `main`.
+    fn chain(error: &dyn std::error::Error) -> String {
+        let mut text = error.to_string();
+        let mut source = error.source();
+        while let Some(cause) = source {
+            text += &format!(": {cause}");
+            source = cause.source();
+        }
+        text
+    }
+
+    /// Regression (issue 13): "address family not supported" was printed twice, once
+    /// in the message and once as its source.
+    #[test]
+    fn open_errors_say_the_os_error_once() {
+        let no_can = OpenError::NoSocketCan {
+            os_error: std::io::Error::from_raw_os_error(libc::EAFNOSUPPORT),
+        };
+        let os = std::io::Error::from_raw_os_error(libc::EAFNOSUPPORT).to_string();
+        let text = chain(&no_can);
+        assert_eq!(text.matches(&os).count(), 1, "{text}");
+        assert!(text.contains("modprobe can can-raw"), "{text}");
+        let io = OpenError::Io {
+            iface: "can0".into(),
+            source: std::io::Error::from_raw_os_error(libc::EPERM),
+        };
+        let os = std::io::Error::from_raw_os_error(libc::EPERM).to_string();
+        let text = chain(&io);
+        assert_eq!(text.matches(&os).count(), 1, "{text}");
+        assert!(text.starts_with("opening `can0`: "), "{text}");
     }
 
     #[test]
