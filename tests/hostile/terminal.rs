@@ -531,53 +531,24 @@ fn raw_frames_without_a_dbc_say_how_many_and_on_which_topic() {
 #[test]
 fn a_missing_or_unreadable_log_is_named_before_anything_about_dbcs() {
     let dir = temp_dir(PREFIX, "missing");
+    let (out_mcap, out_csv) = (dir.join("out.mcap"), dir.join("out.csv"));
+    let (mcap, csv) = (out_mcap.to_str().unwrap(), out_csv.to_str().unwrap());
+    let reports = dir.join("reports");
+    let reports = reports.to_str().unwrap();
     let missing = dir.join("nosuch.log");
     let missing = missing.to_str().unwrap();
-    let out_mcap = dir.join("out.mcap");
-    let out_csv = dir.join("out.csv");
-    let reports = dir.join("reports");
+    let folder = dir.to_str().unwrap();
+    let gone = "No such file";
     for (command, reason) in [
-        (vec!["inspect", missing], "No such file"),
-        (
-            vec!["export", missing, "-o", out_csv.to_str().unwrap()],
-            "No such file",
-        ),
-        (
-            vec!["export", missing, "-o", out_mcap.to_str().unwrap()],
-            "No such file",
-        ),
-        (
-            vec!["analyse", missing, "--out", reports.to_str().unwrap()],
-            "No such file",
-        ),
-        (
-            vec![
-                "compare",
-                missing,
-                missing,
-                "--out",
-                reports.to_str().unwrap(),
-            ],
-            "No such file",
-        ),
-        (
-            vec![
-                "export",
-                dir.to_str().unwrap(),
-                "-o",
-                out_csv.to_str().unwrap(),
-            ],
-            "Is a directory",
-        ),
-        (
-            vec![
-                "export",
-                dir.to_str().unwrap(),
-                "-o",
-                out_mcap.to_str().unwrap(),
-            ],
-            "Is a directory",
-        ),
+        (vec!["inspect", missing], gone),
+        (vec!["export", missing, "-o", csv], gone),
+        (vec!["export", missing, "-o", mcap], gone),
+        (vec!["analyse", missing, "--out", reports], gone),
+        (vec!["compare", missing, missing, "--out", reports], gone),
+        (vec!["inspect", folder], "Is a directory"),
+        (vec!["export", folder, "-o", csv], "Is a directory"),
+        (vec!["export", folder, "-o", mcap], "Is a directory"),
+        (vec!["analyse", folder, "--out", reports], "Is a directory"),
     ] {
         let output = shocklog(&command);
         assert_eq!(output.status.code(), Some(1), "{command:?}");
