@@ -39,6 +39,13 @@ fn speed(text: &str) -> Result<f64, String> {
 }
 
 pub fn run(args: &ReplayArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    // The log first: a missing or unreadable one is named before the bus is opened.
+    if shocklog_ingest::sniff_format(&args.log)? == shocklog_ingest::LogFormat::Csv {
+        anyhow::bail!(
+            "`{}` is a CSV: replay sends CAN frames, and a CSV has none",
+            super::shown(&args.log)
+        );
+    }
     let mut sender = SocketCanSender::open(&args.iface)?;
     let started = Instant::now();
     let mut first_ns: Option<i64> = None;

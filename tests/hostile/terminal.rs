@@ -549,6 +549,9 @@ fn a_missing_or_unreadable_log_is_named_before_anything_about_dbcs() {
         (vec!["export", folder, "-o", csv], "Is a directory"),
         (vec!["export", folder, "-o", mcap], "Is a directory"),
         (vec!["analyse", folder, "--out", reports], "Is a directory"),
+        // Before the bus is opened (this machine's kernel has no SocketCAN at all).
+        #[cfg(target_os = "linux")]
+        (vec!["replay", missing, "--iface", "lo"], gone),
     ] {
         let output = shocklog(&command);
         assert_eq!(output.status.code(), Some(1), "{command:?}");
