@@ -2,7 +2,7 @@
 
 use super::{DesignArgs, Outcome};
 use anyhow::Context as _;
-use shocklog_output::terminal::Escaped;
+use shocklog_output::terminal::{escape_json, Escaped};
 use shocklog_report::table::Table;
 use shocklog_vehicle::design::{self, AxleDesign, Design, SpringChoice};
 use shocklog_vehicle::Direction;
@@ -12,8 +12,10 @@ pub fn run(args: &DesignArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let vehicle = super::load_vehicle(args.vehicle.as_deref())?;
     let result = design::design(&vehicle);
     if args.json {
-        serde_json::to_writer(&mut *out, &result).context("writing JSON")?;
-        writeln!(out)?;
+        // serde leaves C1 controls raw in strings (the vehicle's name); escaped, the
+        // value is the same.
+        let text = serde_json::to_string(&result).context("writing JSON")?;
+        writeln!(out, "{}", escape_json(&text))?;
         return Ok(Outcome::Ok);
     }
     let velocities = &result.axles.front.velocities_mm_s;

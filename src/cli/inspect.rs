@@ -11,7 +11,7 @@ use super::Outcome;
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::format_key;
 use shocklog_ingest::Ingest;
-use shocklog_output::terminal::{escape, escape_message, Escaped};
+use shocklog_output::terminal::{escape, escape_json, escape_message, Escaped};
 use shocklog_report::table::Table;
 use std::io::Write;
 
@@ -33,8 +33,9 @@ pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     .into_dbc();
     let ingest = log_input::read(&args.input.log, dbc.as_ref(), &args.input.csv)?;
     if args.json {
-        serde_json::to_writer(&mut *out, &json(&ingest, dbc.as_ref()))?;
-        writeln!(out)?;
+        // serde leaves C1 controls raw in strings; escaped, the value is the same.
+        let text = serde_json::to_string(&json(&ingest, dbc.as_ref()))?;
+        writeln!(out, "{}", escape_json(&text))?;
     } else {
         // Every string from the log was escaped as it was put in; this catches any missed.
         let text = render(&ingest, dbc.as_ref());

@@ -120,7 +120,7 @@ const SCHEMA: &str = "Pots\x1b]52;c;aGFjaw==\x07";
 const ENCODING: &str = "proto\x1b[5m";
 const META_NAME: &str = "rig\x1b[1m";
 const META_KEY: &str = "driver\x1b[31m";
-const META_VALUE: &str = "A. N. Other\x1b]0;owned\x07";
+const META_VALUE: &str = "A. N. Other\x1b]0;owned\x07 \u{9b}31m";
 const ATTACHMENT: &str = "notes\x1b[2J.txt";
 
 /// An MCAP whose every string carries escape sequences: a JSON channel of two signals,
@@ -146,16 +146,17 @@ fn hostile_mcap() -> Vec<u8> {
     mcap.finish()
 }
 
-/// Neither stream holds a raw ESC (or any C0 control but newline) byte.
+/// Neither stream holds a raw ESC (or any C0 control but newline, DEL, a C1 control).
 fn assert_nothing_obeyed(what: &str, output: &Output) {
     for (stream, bytes) in [("stdout", &output.stdout), ("stderr", &output.stderr)] {
         let raw = bytes
             .iter()
             .position(|&b| b == ESC || (b < 0x20 && b != b'\n') || b == 0x7f);
+        let text = String::from_utf8_lossy(bytes);
+        let c1 = text.chars().any(|c| ('\u{80}'..='\u{9f}').contains(&c));
         assert!(
-            raw.is_none(),
-            "{what}: a raw control byte on {stream} at {raw:?}:\n{}",
-            String::from_utf8_lossy(bytes)
+            raw.is_none() && !c1,
+            "{what}: a raw control on {stream} at {raw:?}:\n{text}"
         );
     }
 }
@@ -179,7 +180,7 @@ fn inspect_shows_mcap_strings_escaped_and_lists_json_signals_without_a_dbc() {
         "Pots\\u{1b}]52;c;aGFjaw==\\u{7}",
         "proto\\u{1b}[5m",
         "rig\\u{1b}[1m",
-        "driver\\u{1b}[31m=A. N. Other\\u{1b}]0;owned\\u{7}",
+        "driver\\u{1b}[31m=A. N. Other\\u{1b}]0;owned\\u{7} \\u{9b}31m",
         "notes\\u{1b}[2J.txt",
     ] {
         assert!(text.contains(shown), "`{shown}` in:\n{text}");
@@ -213,6 +214,13 @@ fn inspect_json_keeps_the_original_strings_json_escaped() {
     assert!(
         !stdout(&output).contains("\\u{1b}"),
         "JSON is not terminal-escaped as well"
+    );
+    // serde_json leaves C1 controls raw; they are `\u` escapes here (the same value).
+    assert!(!stdout(&output).contains('\u{9b}'), "{}", stdout(&output));
+    assert!(
+        stdout(&output).contains("\\u009b31m"),
+        "{}",
+        stdout(&output)
     );
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let mcap = &json["stats"]["mcap"];
@@ -309,6 +317,11 @@ fn a_log_named_with_escapes_is_shown_escaped_by_every_command() {
         "{}",
         stdout(&output)
     );
+
+    let output = shocklog(&["design", "--vehicle", car, "--json"]);
+    assert_nothing_obeyed("design --json", &output);
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json["vehicle"], "\x1b[2Jcar\nforged");
 
     let reports = dir.join("reports");
     let output = shocklog(&[

@@ -67,6 +67,30 @@ pub fn escape_message(text: &str) -> Cow<'_, str> {
     Cow::Owned(out)
 }
 
+/// JSON text (as serde_json writes it, compact or pretty) made safe for a terminal
+/// without changing the value: serde_json escapes the C0 controls inside strings but
+/// leaves DEL, the C1 controls and the other [unsafe](is_unsafe) characters raw; each is
+/// written here as a `\uXXXX` escape. C0 characters are left alone: raw, they can only
+/// be the whitespace between tokens. Outside its strings JSON text is ASCII, so every
+/// character escaped is inside a string, and all are in the Basic Multilingual Plane
+/// (one `\u` escape each).
+pub fn escape_json(json: &str) -> Cow<'_, str> {
+    let escaped = |c: char| c >= '\u{7f}' && is_unsafe(c);
+    if !json.chars().any(escaped) {
+        return Cow::Borrowed(json);
+    }
+    let mut out = String::with_capacity(json.len() + 16);
+    for c in json.chars() {
+        if escaped(c) {
+            use fmt::Write as _;
+            let _ = write!(out, "\\u{:04x}", c as u32);
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,6 +110,17 @@ mod tests {
         for text in ["Susp Pos FL", "Zürich °C µs", "", "a b"] {
             assert!(matches!(escape(text), Cow::Borrowed(t) if t == text));
         }
+    }
+
+    #[test]
+    fn json_keeps_its_value_and_loses_the_raw_controls() {
+        let json = "{\"topic\":\"\\u001b[2J \u{9b}31m \u{7f} x\u{202e}y Zürich\"}";
+        assert_eq!(
+            escape_json(json),
+            "{\"topic\":\"\\u001b[2J \\u009b31m \\u007f x\\u202ey Zürich\"}"
+        );
+        let pretty = "{\n  \"a\": \"µs\"\n}\n";
+        assert!(matches!(escape_json(pretty), Cow::Borrowed(t) if t == pretty));
     }
 
     #[test]
