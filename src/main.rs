@@ -47,18 +47,17 @@ fn main() -> ExitCode {
     }
 }
 
-/// A clap message (usage error, help, version). A usage error quotes the value given,
-/// which may be a file name from a glob: with a control character in it, the message is
-/// printed plain (without clap's colours) and escaped.
+/// A clap message (usage error on stderr, help or version on stdout), escaped: a usage
+/// error quotes the value given, which may be a file name from a glob. (clap is built
+/// without colour, so the rendered text is all there is.) A closed pipe is ignored.
 fn print_clap(error: &clap::Error) {
-    let plain = error.render().to_string();
-    match shocklog_output::terminal::escape_message(&plain) {
-        std::borrow::Cow::Borrowed(_) => {
-            let _ = error.print();
-        }
-        std::borrow::Cow::Owned(escaped) if error.use_stderr() => eprint!("{escaped}"),
-        std::borrow::Cow::Owned(escaped) => print!("{escaped}"),
-    }
+    let text = error.render().to_string();
+    let text = shocklog_output::terminal::escape_message(&text);
+    let _ = if error.use_stderr() {
+        std::io::stderr().write_all(text.as_bytes())
+    } else {
+        std::io::stdout().write_all(text.as_bytes())
+    };
 }
 
 /// A reader that closed the pipe (`shocklog design | head`) is not an error.

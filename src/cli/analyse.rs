@@ -25,7 +25,7 @@ pub struct AnalyseArgs {
     #[arg(long, value_name = "FILE")]
     pub vehicle: Option<PathBuf>,
     /// DBC for every CAN log; default: the DBC attached to an MCAP log, else `LOG-STEM.dbc`
-    /// beside it. CSV logs need none.
+    /// beside it. CSV logs need none, nor do an MCAP's JSON channels.
     #[arg(long, value_name = "FILE")]
     pub dbc: Option<PathBuf>,
     #[command(flatten)]

@@ -19,7 +19,7 @@ pub struct LogArgs {
     /// or a CSV (MoTeC i2 / AiM export or plain); the format is told from the content.
     pub log: PathBuf,
     /// DBC to decode with; default: the DBC attached to an MCAP log, else `LOG-STEM.dbc`
-    /// beside the log. Not used for CSV.
+    /// beside the log. Not used for CSV, nor needed for an MCAP's JSON channels.
     #[arg(long, value_name = "FILE")]
     pub dbc: Option<PathBuf>,
     #[command(flatten)]
