@@ -1,6 +1,20 @@
 //! The `shocklog` binary: parse arguments, run, map the outcome to an exit code.
 
 use clap::Parser as _;
+
+/// `eprintln!` for every diagnostic (errors, warnings, notes, what was written): the
+/// whole text with the control characters of any string from input inside escaped, its
+/// own line breaks kept (`shocklog_output::terminal::escape_message`). A string escaped
+/// where the message was put together is not escaped again: escaped text holds none.
+macro_rules! diag {
+    ($($arg:tt)*) => {
+        eprintln!(
+            "{}",
+            shocklog_output::terminal::escape_message(&format!($($arg)*))
+        )
+    };
+}
+
 mod cli;
 
 use cli::{Cli, EXIT_ERROR, EXIT_USAGE};
@@ -13,7 +27,7 @@ fn main() -> ExitCode {
         Err(error) => {
             // --help and --version are not errors; clap knows which is which.
             let code = if error.use_stderr() { EXIT_USAGE } else { 0 };
-            let _ = error.print();
+            print_clap(&error);
             return ExitCode::from(code);
         }
     };
@@ -27,11 +41,11 @@ fn main() -> ExitCode {
         Ok(outcome) => ExitCode::from(outcome.exit_code()),
         Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,
         Err(error) if is_usage(&error) => {
-            eprintln!("error: {error:#}");
+            diag!("error: {error:#}");
             ExitCode::from(EXIT_USAGE)
         }
         Err(error) => {
-            eprintln!("error: {error:#}");
+            diag!("error: {error:#}");
             ExitCode::from(EXIT_ERROR)
         }
     }
@@ -45,6 +59,19 @@ fn is_usage(error: &anyhow::Error) -> bool {
             .downcast_ref::<shocklog_output::files::Error>()
             .is_some_and(shocklog_output::files::Error::is_usage)
     })
+}
+
+/// A clap message (usage error on stderr, help or version on stdout), escaped: a usage
+/// error quotes the value given, which may be a file name from a glob. (clap is built
+/// without colour, so the rendered text is all there is.) A closed pipe is ignored.
+fn print_clap(error: &clap::Error) {
+    let text = error.render().to_string();
+    let text = shocklog_output::terminal::escape_message(&text);
+    let _ = if error.use_stderr() {
+        std::io::stderr().write_all(text.as_bytes())
+    } else {
+        std::io::stdout().write_all(text.as_bytes())
+    };
 }
 
 /// A reader that closed the pipe (`shocklog design | head`) is not an error.
