@@ -95,7 +95,7 @@ pub fn write_session(
         staged.final_file("summary.json")?,
         staged.final_file("index.html")?,
     );
-    staged.commit()?;
+    staged.commit_keeping(shocklog_report::is_report_file)?;
     diag!(
         "{}: report written in {:.2} s",
         Escaped(&summary.session),

@@ -80,7 +80,7 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     shocklog_report::compare::write_compare(staged.path(), a, b)
         .with_context(|| super::analyse::staging_context(&staged))?;
     let page = staged.final_file("index.html")?;
-    staged.commit()?;
+    staged.commit_keeping(shocklog_report::is_report_file)?;
     // The session names in the table come from file names.
     let text = shocklog_report::compare::render_text(a, b);
     out.write_all(escape_message(&text).as_bytes())?;

@@ -180,11 +180,8 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
             log.display()
         );
     }
-    let mut source = log_input::find_dbc_source(
-        log,
-        args.input.dbc.as_deref(),
-        log_input::mcap_catalog(log)?.as_ref(),
-    )?;
+    let catalog = log_input::mcap_catalog(log)?;
+    let mut source = log_input::find_dbc_source(log, args.input.dbc.as_deref(), catalog.as_ref())?;
     if let Some((dbc, ..)) = source.as_mut() {
         if !args.signals.is_empty() {
             let unknown = dbc.select(&args.signals);
@@ -226,6 +223,10 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     if let Some(error) = failure {
         return Err(error).with_context(|| format!("writing `{shown}`"));
     }
+    if let Some(mcap) = &stats.mcap {
+        // Before the output is committed: a refusal leaves an earlier file as it was.
+        refuse_dropping_json(log, mcap, source.is_some())?;
+    }
     let frames = writer.frames;
     use std::io::Write as _;
     writer
@@ -242,6 +243,38 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
         ))
     );
     Ok(log_input::report_losses(&stats))
+}
+
+/// An MCAP's decoded (JSON) channels are not frames: MCAP export, which writes the
+/// frames (and their decoding through a DBC), would drop them unless the frames are
+/// there and a DBC gives the signals back. Refused then, from what the read met.
+fn refuse_dropping_json(
+    log: &Path,
+    catalog: &shocklog_ingest::mcap::McapStats,
+    has_dbc: bool,
+) -> anyhow::Result<()> {
+    let is_json = |c: &&shocklog_ingest::mcap::ChannelStats| c.message_encoding == "json";
+    let json: Vec<_> = catalog.channels.iter().filter(is_json).collect();
+    let json_messages: u64 = json.iter().map(|c| c.messages).sum();
+    let frames: u64 = catalog
+        .channels
+        .iter()
+        .filter(|c| !c.skipped && !is_json(c))
+        .map(|c| c.messages)
+        .sum();
+    if json_messages == 0 || (frames > 0 && has_dbc) {
+        return Ok(());
+    }
+    let why = if frames == 0 {
+        "and no CAN frames".to_owned()
+    } else {
+        format!("besides {frames} CAN frames, and no DBC to decode them again")
+    };
+    anyhow::bail!(
+        "`{}` holds {json_messages} decoded (JSON) messages on {} channel(s) {why}: MCAP export writes CAN frames and would drop them\nhint: export the signals to `.csv` or `.parquet`",
+        super::shown(log),
+        json.len()
+    )
 }
 
 /// Writes the long form (or the wide form at `wide_rate_hz`) in `format`, whole or not

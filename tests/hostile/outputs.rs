@@ -497,3 +497,39 @@ fn capture_refuses_an_existing_output_or_a_symlink_before_opening_the_bus() {
     assert_eq!(std::fs::read_to_string(&target).unwrap(), "target");
     assert_eq!(names(&dir), ["bench.log", "bench.mcap", "target.log"]);
 }
+
+#[test]
+fn a_rerun_keeps_what_the_user_put_in_the_session_folder() {
+    // The folder is replaced as one, but only the report's own files are the tool's to
+    // replace: notes beside the plots survive the next run; a stale plot does not.
+    let dir = temp_dir(PREFIX, "keep");
+    let log = dir.join("s.log");
+    copy(&session().join("slalom.log"), &log);
+    let out = dir.join("out");
+    let o = analyse(&[&log], &[], &out);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::write(out.join("s/notes.txt"), "rebound +1 felt better").unwrap();
+    std::fs::create_dir(out.join("s/photos")).unwrap();
+    std::fs::write(out.join("s/photos/sheet.jpg"), "jpeg").unwrap();
+    std::fs::write(out.join("s/histograms-old_condition.png"), "stale").unwrap();
+    let o = analyse(&[&log], &[], &out);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(out.join("s/notes.txt")).unwrap(),
+        "rebound +1 felt better"
+    );
+    assert_eq!(
+        std::fs::read(out.join("s/photos/sheet.jpg")).unwrap(),
+        b"jpeg"
+    );
+    assert!(
+        !out.join("s/histograms-old_condition.png").exists(),
+        "a stale plot of ours"
+    );
+    assert!(out.join("s/summary.json").is_file());
+    assert!(
+        names(&out).iter().all(|n| !n.starts_with('.')),
+        "{:?}",
+        names(&out)
+    );
+}

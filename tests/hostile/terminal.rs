@@ -664,3 +664,27 @@ fn a_capture_that_cannot_open_its_socket_says_the_os_error_once() {
     }
     assert!(!out.exists(), "nothing captured, nothing written");
 }
+
+#[test]
+fn mcap_export_of_json_channels_alone_is_refused_not_emptied() {
+    // MCAP export writes CAN frames; an MCAP of decoded JSON channels has none, so the
+    // export would write an empty file and drop every sample while saying "wrote".
+    let dir = temp_dir(PREFIX, "json-to-mcap");
+    let log = hostile_file(&dir);
+    let out = dir.join("again.mcap");
+    std::fs::write(&out, b"earlier").unwrap();
+    let output = shocklog(&["export", log.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+    let message = stderr(&output);
+    assert!(
+        message.contains("50 decoded (JSON) messages on 1 channel(s) and no CAN frames")
+            && message.contains(".parquet"),
+        "{message}"
+    );
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        b"earlier",
+        "the earlier file kept"
+    );
+    assert_nothing_obeyed("export to MCAP", &output);
+}

@@ -27,7 +27,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// An I/O operation on an output failed.
-    #[error("{action} `{}`: {source}", path.display())]
+    #[error("{action} `{}`", path.display())]
     Io {
         /// What was being done (`creating`, `writing`, `renaming into`).
         action: &'static str,
@@ -531,13 +531,24 @@ impl StagedFolder {
     /// nothing is there, else exchanged with what is there (a folder of an earlier run,
     /// or a symlink, which is replaced, never followed), and the old one removed. Two
     /// runs committing the same folder leave one run's folder whole.
-    pub fn commit(mut self) -> Result<PathBuf> {
+    pub fn commit(self) -> Result<PathBuf> {
+        self.commit_keeping(|_| true)
+    }
+
+    /// [`commit`](Self::commit), keeping what the user put in the old folder: every
+    /// entry of the old folder that the new one lacks and that `is_ours` does not claim
+    /// (a stale plot of an earlier run is ours; `notes.txt` is not) is moved into the
+    /// new folder before the old one is removed. A symlink in the destination's place
+    /// has no entries to keep.
+    pub fn commit_keeping(mut self, is_ours: impl Fn(&str) -> bool) -> Result<PathBuf> {
         swap_into_place(&self.temporary, &self.destination)
             .map_err(Error::io("renaming into", &self.destination))?;
         // After the swap the temporary path holds the old folder (or nothing).
         let old = std::mem::take(&mut self.temporary);
+        let kept = keep_foreign(&old, &self.destination, &is_ours);
         remove_entry(&old);
         sync_folder(parent_of(&self.destination));
+        kept.map_err(Error::io("keeping the files of", &self.destination))?;
         Ok(self.destination.clone())
     }
 }
@@ -548,6 +559,30 @@ impl Drop for StagedFolder {
             remove_entry(&self.temporary);
         }
     }
+}
+
+/// Moves the entries of the folder `old` (not followed if a link) that `new` lacks and
+/// `is_ours` does not claim into `new`. The first failure is returned after the others
+/// were tried; an entry that could not be moved is left in `old`.
+fn keep_foreign(old: &Path, new: &Path, is_ours: &dyn Fn(&str) -> bool) -> io::Result<()> {
+    match std::fs::symlink_metadata(old) {
+        Ok(m) if m.is_dir() => {}
+        _ => return Ok(()),
+    }
+    let mut first_error = None;
+    for entry in std::fs::read_dir(old)? {
+        let entry = entry?;
+        let name = entry.file_name();
+        let keep = name.to_str().is_none_or(|name| !is_ours(name));
+        let target = new.join(&name);
+        if !keep || std::fs::symlink_metadata(&target).is_ok() {
+            continue;
+        }
+        if let Err(error) = std::fs::rename(entry.path(), &target) {
+            first_error.get_or_insert(error);
+        }
+    }
+    first_error.map_or(Ok(()), Err)
 }
 
 /// Removes a folder tree or a single entry (a symlink itself, not its target).
@@ -637,6 +672,19 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         dir
+    }
+
+    #[test]
+    fn an_io_error_says_the_os_error_once_in_a_chain() {
+        let error = AtomicFile::create(Path::new("/nonexistent-shocklog-dir/x.csv")).unwrap_err();
+        let mut chain = error.to_string();
+        let mut cause = std::error::Error::source(&error);
+        while let Some(c) = cause {
+            chain.push_str(&format!(": {c}"));
+            cause = c.source();
+        }
+        assert_eq!(chain.matches("os error 2").count(), 1, "{chain}");
+        assert!(chain.contains("/nonexistent-shocklog-dir"), "{chain}");
     }
 
     fn names(dir: &Path) -> Vec<String> {

@@ -29,6 +29,14 @@ pub struct SessionReport<'a> {
     pub design_text: &'a str,
 }
 
+/// Whether a file in a session or compare folder is one the report (or `analyse`, its
+/// `summary.json`) writes: the page, the summary and the plots. A later run replaces
+/// these; anything else a user put in the folder is kept (see
+/// `shocklog_output::files::StagedFolder::commit_keeping`).
+pub fn is_report_file(name: &str) -> bool {
+    matches!(name, "index.html" | "summary.json") || name.ends_with(".png")
+}
+
 /// Writes the plots and `index.html` of a session into `dir` (which exists); `step` is
 /// told each stage (a progress bar). Returns the page's path.
 pub fn write_session(
