@@ -115,6 +115,7 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let dbc_source = match &args.dbc {
         Some(path) => {
             let dbc = Dbc::load(path)?;
+            super::log_input::warn_dbc(&dbc);
             let bytes =
                 std::fs::read(path).with_context(|| format!("reading `{}`", path.display()))?;
             let name = path

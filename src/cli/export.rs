@@ -190,7 +190,11 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     let file = std::fs::File::create(&args.out).with_context(|| format!("creating `{shown}`"))?;
     let mut writer = LogWriter::new(
         std::io::BufWriter::with_capacity(1 << 20, file),
-        &WriterSettings::default(),
+        // Each bus of the log gets its own channel, declared with its first frame.
+        &WriterSettings {
+            bus: String::new(),
+            ..WriterSettings::default()
+        },
         source
             .as_ref()
             .map(|(dbc, name, bytes)| (dbc, name.as_str(), bytes.as_slice())),

@@ -101,6 +101,9 @@ fn render_mcap(mcap: &shocklog_ingest::mcap::McapStats) -> String {
     for damage in &mcap.damage {
         text += &format!("  damage at {}\n", damage.describe());
     }
+    for line in mcap.more_damage_lines() {
+        text += &format!("  {line}\n");
+    }
     for example in &mcap.bad_payload_examples {
         text += &format!("  undecodable: {example}\n");
     }

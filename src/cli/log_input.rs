@@ -103,6 +103,7 @@ pub fn find_dbc_source(
 ) -> anyhow::Result<Option<(Dbc, String, Vec<u8>)>> {
     let from_file = |path: &Path| -> anyhow::Result<(Dbc, String, Vec<u8>)> {
         let dbc = Dbc::load(path)?;
+        warn_dbc(&dbc);
         // Dbc::load bounded the size; read again for the bytes.
         let bytes = std::fs::read(path).with_context(|| format!("reading `{}`", path.display()))?;
         let name = path.file_name().map_or_else(
@@ -118,12 +119,23 @@ pub fn find_dbc_source(
         if let Some((name, bytes)) = mcap_in::attached(catalog, ".dbc") {
             let origin = format!("{} (attached {name})", log.display());
             let dbc = Dbc::from_bytes(bytes, &origin)?;
+            warn_dbc(&dbc);
             return Ok(Some((dbc, name.to_owned(), bytes.to_vec())));
         }
     }
     ingest::dbc_beside(log)
         .map(|path| from_file(&path))
         .transpose()
+}
+
+/// The DBC's warnings on stderr (messages sharing a name, renamed `M[0xID]`).
+pub fn warn_dbc(dbc: &Dbc) {
+    for warning in &dbc.warnings {
+        eprintln!(
+            "warning: {}",
+            shocklog_output::terminal::escape_message(warning)
+        );
+    }
 }
 
 /// The attachments and metadata of an MCAP log; `None` for other formats.
@@ -216,8 +228,8 @@ pub fn report_losses(stats: &IngestStats) -> Outcome {
                 "warning: `{}` is damaged: {} messages read, {lost} lost; {} payloads could not be decoded",
                 stats.source, mcap.messages, mcap.bad_payloads
             );
-            for damage in &mcap.damage {
-                eprintln!("  {}", damage.describe());
+            for line in mcap.damage_lines() {
+                eprintln!("  {line}");
             }
             for example in mcap.bad_payload_examples.iter().take(5) {
                 eprintln!("  {example}");

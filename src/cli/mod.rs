@@ -171,12 +171,10 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
     }
 }
 
-/// ` (did you mean `X`?)` for the known name closest to `name`, or nothing.
+/// ` (did you mean `X`?)` for the known name closest to `name` (every qualified name
+/// it could mean, when DBC messages share it), or nothing.
 pub fn closest_hint(name: &str, known: &[&str]) -> String {
-    match shocklog_ingest::names::closest(name, known.iter().copied()).first() {
-        Some(best) => format!(" (did you mean `{best}`?)"),
-        None => String::new(),
-    }
+    shocklog_ingest::names::did_you_mean(name, known.iter().copied())
 }
 
 #[cfg(test)]

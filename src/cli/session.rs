@@ -39,7 +39,9 @@ impl Common {
             .transpose()?;
         let dbc = dbc
             .map(|path| -> anyhow::Result<(Arc<Dbc>, PathBuf)> {
-                Ok((Arc::new(Dbc::load(path)?), path.to_path_buf()))
+                let dbc = Dbc::load(path)?;
+                super::log_input::warn_dbc(&dbc);
+                Ok((Arc::new(dbc), path.to_path_buf()))
             })
             .transpose()?;
         Ok(Common {

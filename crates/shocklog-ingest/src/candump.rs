@@ -5,8 +5,11 @@
 
 use crate::frame::{
     days_from_civil, decode_hex_pairs, hex_value, parse_decimal_u64, parse_hex_u32,
-    parse_seconds_ns, Frame, FrameKind, ERROR_FLAG,
+    parse_seconds_ns, Bus, Frame, FrameKind, ERROR_FLAG,
 };
+
+/// Why a line with an over-long interface name is not read.
+const BUS_TOO_LONG: &str = "interface name over 15 bytes (Linux's IFNAMSIZ limit)";
 use crate::sink::FrameSink;
 use crate::text::LineParser;
 
@@ -73,9 +76,12 @@ pub fn parse_log_line(line: &[u8]) -> Record {
     let Some(timestamp_ns) = parse_seconds_ns(stamp) else {
         return Record::Malformed("timestamp is not `seconds.fraction` (1 to 9 fraction digits)");
     };
-    if next_token(&mut rest).is_none() {
+    let Some(iface) = next_token(&mut rest) else {
         return Record::Malformed("expected an interface name after the timestamp");
-    }
+    };
+    let Some(bus) = Bus::new(iface) else {
+        return Record::Malformed(BUS_TOO_LONG);
+    };
     let Some(frame_text) = next_token(&mut rest) else {
         return Record::Malformed("expected a frame `ID#DATA` after the interface");
     };
@@ -86,7 +92,10 @@ pub fn parse_log_line(line: &[u8]) -> Record {
         }
     }
     match parse_frame(frame_text, timestamp_ns) {
-        Ok(frame) => Record::Frame(frame),
+        Ok(mut frame) => {
+            frame.bus = bus;
+            Record::Frame(frame)
+        }
         Err(reason) => Record::Malformed(reason),
     }
 }
@@ -243,9 +252,12 @@ pub fn parse_stdout_line(line: &[u8]) -> StdoutRecord {
     } else {
         (StampKind::None, 0, trimmed)
     };
-    if next_token(&mut rest).is_none() {
+    let Some(iface) = next_token(&mut rest) else {
         return StdoutRecord::Other(Record::Malformed("expected an interface name"));
-    }
+    };
+    let Some(bus) = Bus::new(iface) else {
+        return StdoutRecord::Other(Record::Malformed(BUS_TOO_LONG));
+    };
     // Tokens up to the `[len]` token: the ID is the one right before it (with -x, flags
     // such as `RX - -` stand between the interface and the ID).
     let mut previous: Option<&[u8]> = None;
@@ -270,6 +282,7 @@ pub fn parse_stdout_line(line: &[u8]) -> StdoutRecord {
     };
     let extended = id_digits.len() > 3;
     let mut frame = Frame::new(timestamp_ns, raw_id & 0x1FFF_FFFF, extended);
+    frame.bus = bus;
     if extended && raw_id & ERROR_FLAG != 0 {
         frame.kind = FrameKind::Error;
         frame.extended = false;

@@ -33,6 +33,49 @@ pub struct Frame {
     pub len: u8,
     /// The data bytes; those past `len` are zero.
     pub data: [u8; 64],
+    /// The bus (interface) the frame was logged on, where the log names one.
+    pub bus: Bus,
+}
+
+/// A bus name as candump writes the interface (`can0`, `vcan1`), kept inline so a
+/// frame stays `Copy`: at most [`Bus::MAX_BYTES`] bytes, Linux's interface name limit
+/// (`IFNAMSIZ` less its NUL). Empty when the log does not say.
+#[derive(Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub struct Bus {
+    len: u8,
+    bytes: [u8; Bus::MAX_BYTES],
+}
+
+impl Bus {
+    /// The longest bus name, bytes.
+    pub const MAX_BYTES: usize = 15;
+
+    /// The bus `name`; `None` when it is longer than [`Bus::MAX_BYTES`].
+    pub fn new(name: &[u8]) -> Option<Bus> {
+        let mut bus = Bus::default();
+        bus.bytes.get_mut(..name.len())?.copy_from_slice(name);
+        bus.len = name.len() as u8;
+        // A name cut inside a character would not read back as text.
+        std::str::from_utf8(name).ok()?;
+        Some(bus)
+    }
+
+    /// The name (empty when the log named none).
+    pub fn as_str(&self) -> &str {
+        // `new` only stores UTF-8.
+        std::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or_default()
+    }
+
+    /// Whether the log named no bus.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+impl std::fmt::Debug for Bus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.as_str())
+    }
 }
 
 impl Frame {
@@ -48,6 +91,7 @@ impl Frame {
             len8_dlc: 0,
             len: 0,
             data: [0; 64],
+            bus: Bus::default(),
         }
     }
 
@@ -263,7 +307,8 @@ mod tests {
         let mut error = Frame::new(4_000_000, 0x80, false);
         error.kind = FrameKind::Error;
         error.len = 8;
-        for frame in [classic, fd, remote, dlc, error] {
+        for mut frame in [classic, fd, remote, dlc, error] {
+            frame.bus = Bus::new(b"can0").unwrap();
             let mut line = String::new();
             write_candump_line(&frame, "can0", &mut line);
             assert!(line.ends_with('\n'));
@@ -275,6 +320,15 @@ mod tests {
         let mut line = String::new();
         write_candump_line(&classic, "vcan0", &mut line);
         assert_eq!(line, "(1436509053.850870) vcan0 123#DEADBEEF\n");
+    }
+
+    #[test]
+    fn bus_names_are_bounded_by_the_interface_limit() {
+        assert_eq!(Bus::new(b"vcan0").unwrap().as_str(), "vcan0");
+        assert_eq!(Bus::new(&[b'x'; 15]).unwrap().as_str().len(), 15);
+        assert!(Bus::new(&[b'x'; 16]).is_none());
+        assert!(Bus::new(b"\xFF").is_none(), "not UTF-8");
+        assert!(Bus::new(b"").unwrap().is_empty());
     }
 
     #[test]

@@ -24,10 +24,16 @@ pub(super) fn find_index(
         return Ok(index);
     }
     let closest = shocklog_ingest::names::closest(&channel.signal, names.iter().copied());
+    // A name several DBC messages share is qualified by ID: never pick one silently.
+    let shared = shocklog_ingest::names::did_you_mean(&channel.signal, names.iter().copied());
+    let ambiguous =
+        !shocklog_ingest::names::ambiguous(&channel.signal, names.iter().copied()).is_empty();
     Err(SignalError::Missing {
         role: role.to_owned(),
         signal: channel.signal.clone(),
-        hint: if closest.is_empty() {
+        hint: if ambiguous {
+            format!(": several messages share the name{shared}")
+        } else if closest.is_empty() {
             String::new()
         } else {
             format!(

@@ -46,16 +46,67 @@ pub(super) fn compile(dbc: &can_dbc::Dbc, origin: &str, text: &str) -> Result<Db
     Compiler {
         origin,
         lines: signal_lines(text),
+        by_signal: BySignal::new(dbc),
     }
     .compile(dbc)
 }
 
-struct Compiler<'a> {
-    origin: &'a str,
-    lines: HashMap<(u32, String), usize>,
+/// A signal of a message: (message ID, signal name).
+type SignalKey<'d> = (MessageId, &'d str);
+
+/// The per-signal statements (`VAL_`, `SIG_VALTYPE_`, `SG_MUL_VAL_`) indexed once, so
+/// compiling is linear in the file: can-dbc's own lookups scan every statement for
+/// every signal, which took minutes for 150,000 `VAL_` tables.
+struct BySignal<'d> {
+    values: HashMap<SignalKey<'d>, &'d [can_dbc::ValDescription]>,
+    value_types: HashMap<SignalKey<'d>, SignalExtendedValueType>,
+    multiplex: HashMap<SignalKey<'d>, Vec<&'d can_dbc::ExtendedMultiplex>>,
 }
 
-impl Compiler<'_> {
+impl<'d> BySignal<'d> {
+    fn new(dbc: &'d can_dbc::Dbc) -> BySignal<'d> {
+        let mut values = HashMap::new();
+        for description in &dbc.value_descriptions {
+            if let can_dbc::ValueDescription::Signal {
+                message_id,
+                name,
+                value_descriptions,
+            } = description
+            {
+                // The first statement wins, as can-dbc's lookup has it.
+                values
+                    .entry((*message_id, name.as_str()))
+                    .or_insert(value_descriptions.as_slice());
+            }
+        }
+        let mut value_types = HashMap::new();
+        for x in &dbc.signal_extended_value_type_list {
+            value_types
+                .entry((x.message_id, x.signal_name.as_str()))
+                .or_insert(x.signal_extended_value_type);
+        }
+        let mut multiplex: HashMap<SignalKey<'d>, Vec<_>> = HashMap::new();
+        for x in &dbc.extended_multiplex {
+            multiplex
+                .entry((x.message_id, x.signal_name.as_str()))
+                .or_default()
+                .push(x);
+        }
+        BySignal {
+            values,
+            value_types,
+            multiplex,
+        }
+    }
+}
+
+struct Compiler<'a, 'd> {
+    origin: &'a str,
+    lines: HashMap<(u32, String), usize>,
+    by_signal: BySignal<'d>,
+}
+
+impl Compiler<'_, '_> {
     fn signal_error(&self, key: u32, message: &str, signal: &str, problem: String) -> DbcError {
         DbcError::Signal {
             origin: self.origin.to_owned(),
@@ -75,6 +126,7 @@ impl Compiler<'_> {
             standard: vec![u32::MAX; 0x800],
             extended: HashMap::new(),
             wanted: Vec::new(),
+            warnings: Vec::new(),
         };
         for message in &dbc.messages {
             if message.name == "VECTOR__INDEPENDENT_SIG_MSG" {
@@ -83,7 +135,7 @@ impl Compiler<'_> {
             let key = message_key(message.id);
             // The DBC writes extended IDs with bit 31; text lookups key on that number.
             let text_key = message.id.raw();
-            let plan = self.message(dbc, message, key, text_key, &mut result.signals)?;
+            let plan = self.message(message, key, text_key, &mut result.signals)?;
             result.message_names.insert(key, message.name.clone());
             let index = result.plans.len() as u32;
             result.plans.push(plan);
@@ -93,12 +145,12 @@ impl Compiler<'_> {
                 result.extended.insert(key, index);
             }
         }
+        qualify_duplicates(&mut result);
         Ok(result)
     }
 
     fn message(
         &self,
-        dbc: &can_dbc::Dbc,
         message: &can_dbc::Message,
         key: u32,
         text_key: u32,
@@ -127,13 +179,22 @@ impl Compiler<'_> {
             .collect();
         let mut plans = Vec::new();
         let mut bit_sets = Vec::new();
+        let mut seen = std::collections::HashSet::new();
         for signal in &message.signals {
-            let extended: Vec<&can_dbc::ExtendedMultiplex> = dbc
-                .extended_multiplex
-                .iter()
-                .filter(|x| x.message_id == message.id && x.signal_name == signal.name)
-                .collect();
-            let condition = match (signal.multiplexer_indicator, extended.as_slice()) {
+            if !seen.insert(signal.name.as_str()) {
+                return Err(error(
+                    &signal.name,
+                    "defined twice in its message: a signal name must be unique in its message"
+                        .into(),
+                ));
+            }
+            let key_of_signal = (message.id, signal.name.as_str());
+            let extended: &[&can_dbc::ExtendedMultiplex] = self
+                .by_signal
+                .multiplex
+                .get(&key_of_signal)
+                .map_or(&[], Vec::as_slice);
+            let condition = match (signal.multiplexer_indicator, extended) {
                 (MultiplexIndicator::Plain | MultiplexIndicator::Multiplexor, []) => None,
                 (_, [x, ..]) => {
                     let slot = *switch_slot.get(x.multiplexor_signal_name.as_str()).ok_or_else(|| {
@@ -166,7 +227,7 @@ impl Compiler<'_> {
                     Some((switch_slot[parent], vec![(value, value)]))
                 }
             };
-            let kind = match dbc.extended_value_type_for_signal(message.id, &signal.name) {
+            let kind = match self.by_signal.value_types.get(&key_of_signal) {
                 Some(SignalExtendedValueType::IEEEfloat32Bit) => ValueKind::Float32,
                 Some(SignalExtendedValueType::IEEEdouble64bit) => ValueKind::Float64,
                 _ if signal.value_type == ValueType::Signed => ValueKind::Signed,
@@ -239,8 +300,10 @@ impl Compiler<'_> {
                 signal: signal.name.clone(),
                 unit: signal.unit.clone(),
                 key,
-                labels: dbc
-                    .value_descriptions_for_signal(message.id, &signal.name)
+                labels: self
+                    .by_signal
+                    .values
+                    .get(&key_of_signal)
                     .map(|values| {
                         values
                             .iter()
@@ -289,6 +352,54 @@ impl Compiler<'_> {
             switch_count: switch_slot.len(),
         })
     }
+}
+
+/// Messages that share a name at different IDs are named `NAME[0xID]`, and so are
+/// their signals (`M[0x101].a`): one series per message, never two merged under one
+/// name. Each shared name gets a warning.
+fn qualify_duplicates(dbc: &mut Dbc) {
+    let mut keys_by_name: HashMap<&str, Vec<u32>> = HashMap::new();
+    for (&key, name) in &dbc.message_names {
+        keys_by_name.entry(name.as_str()).or_default().push(key);
+    }
+    let mut shared: Vec<(String, Vec<u32>)> = keys_by_name
+        .into_iter()
+        .filter(|(_, keys)| keys.len() > 1)
+        .map(|(name, mut keys)| {
+            keys.sort_unstable();
+            (name.to_owned(), keys)
+        })
+        .collect();
+    if shared.is_empty() {
+        return;
+    }
+    shared.sort();
+    let mut renamed: HashMap<u32, String> = HashMap::new();
+    for (name, keys) in &shared {
+        let qualified: Vec<String> = keys.iter().map(|&k| qualified_name(name, k)).collect();
+        dbc.warnings.push(format!(
+            "DBC `{}`: message `{name}` is defined at {} IDs; its signals are named {}",
+            dbc.origin,
+            keys.len(),
+            qualified
+                .iter()
+                .map(|q| format!("`{q}.SIGNAL`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        renamed.extend(keys.iter().copied().zip(qualified));
+    }
+    for signal in &mut dbc.signals {
+        if let Some(message) = renamed.get(&signal.key) {
+            signal.name = format!("{message}.{}", signal.signal);
+        }
+    }
+    dbc.message_names.extend(renamed);
+}
+
+/// `NAME[0x101]` (standard) or `NAME[0x18FF0001]` (extended: eight digits).
+fn qualified_name(name: &str, key: u32) -> String {
+    format!("{name}[0x{}]", crate::frame::format_key(key))
 }
 
 type Condition = Option<(usize, Vec<(u64, u64)>)>;

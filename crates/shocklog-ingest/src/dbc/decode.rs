@@ -6,7 +6,8 @@ use std::collections::HashMap;
 /// What a decoded signal is.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SignalInfo {
-    /// `MESSAGE.SIGNAL`: its name in the signal table.
+    /// `MESSAGE.SIGNAL`: its name in the signal table (`MESSAGE[0xID].SIGNAL` when
+    /// two messages share the name).
     pub name: String,
     /// The message's name in the DBC.
     pub message: String,
@@ -123,6 +124,8 @@ pub struct Dbc {
     pub(super) extended: HashMap<u32, u32>,
     /// Signals to emit; all when empty.
     pub(super) wanted: Vec<bool>,
+    /// What the caller should tell the user (messages sharing a name, renamed).
+    pub warnings: Vec<String>,
 }
 
 /// What one decode call could not do.

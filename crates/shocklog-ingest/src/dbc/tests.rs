@@ -211,3 +211,44 @@ fn cp1252_files_are_read() {
     let d = Dbc::from_bytes(&bytes, "cp.dbc").unwrap();
     assert_eq!(d.signals[0].unit, "\u{b0}C");
 }
+
+/// Issue 13 item 5: two messages named alike at different IDs are two series, named
+/// `M[0xID].SIGNAL`, with a warning; the same signal name in two messages stays apart.
+#[test]
+fn messages_sharing_a_name_are_qualified_by_their_id() {
+    let d = dbc(
+        "BO_ 257 M: 2 ECU\n SG_ a : 0|8@1+ (1,0) [0|255] \"\" ECU\n\n\
+         BO_ 258 M: 2 ECU\n SG_ a : 0|8@1+ (2,0) [0|255] \"\" ECU\n\n\
+         BO_ 2147483905 M: 2 ECU\n SG_ a : 0|8@1+ (3,0) [0|255] \"\" ECU\n\n\
+         BO_ 300 N: 2 ECU\n SG_ a : 0|8@1+ (1,0) [0|255] \"\" ECU\n",
+    );
+    let names: Vec<&str> = d.signals.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["M[0x101].a", "M[0x102].a", "M[0x00000101].a", "N.a"]
+    );
+    assert_eq!(d.message_names[&0x102], "M[0x102]");
+    assert_eq!(d.message_names[&300], "N");
+    assert_eq!(d.warnings.len(), 1);
+    assert!(
+        d.warnings[0].contains("message `M` is defined at 3 IDs"),
+        "{}",
+        d.warnings[0]
+    );
+    assert!(d.warnings[0].contains("`M[0x101].SIGNAL`"));
+}
+
+#[test]
+fn a_signal_defined_twice_in_one_message_is_refused_with_its_line() {
+    let error = Dbc::from_bytes(
+        format!(
+            "{HEADER}BO_ 257 M: 2 ECU\n SG_ a : 0|8@1+ (1,0) [0|255] \"\" ECU\n SG_ a : 8|8@1+ (1,0) [0|255] \"\" ECU\n"
+        )
+        .as_bytes(),
+        "test.dbc",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(error.contains("signal `a`: defined twice"), "{error}");
+    assert!(error.contains("line"), "{error}");
+}

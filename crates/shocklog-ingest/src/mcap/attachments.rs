@@ -2,13 +2,16 @@
 //! CSV, clicks) kept, when their CRC holds.
 
 use super::reader::Reader;
-use super::records::Cursor;
+use super::records::{Cursor, MAX_ATTACHMENTS};
 use super::stats::AttachmentInfo;
+use super::stats::DamageKind;
 use mcap::records::{op, Record};
 use std::io::{Read, Seek, SeekFrom};
 
 /// Largest attachment kept in memory (DBC, vehicle file, dyno CSV), bytes.
 const MAX_KEPT_ATTACHMENT_BYTES: u64 = 16 << 20;
+/// Most bytes of attachments kept in memory, all together.
+const MAX_KEPT_TOTAL_BYTES: u64 = 64 << 20;
 
 impl<R: Read + Seek> Reader<'_, '_, R> {
     /// The attachment record at file offset `at`, its body of `length` bytes next in
@@ -30,13 +33,21 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         let (Some(name), Some(media_type), Some(data_len)) =
             (cursor.string(), cursor.string(), cursor.u64())
         else {
-            self.damage(at, "unreadable attachment header", None, None, None);
+            self.damage(
+                at,
+                DamageKind::Record,
+                "unreadable attachment header",
+                None,
+                None,
+                None,
+            );
             return Ok(());
         };
         let data_at = cursor.at as u64;
         if data_at.checked_add(data_len).and_then(|e| e.checked_add(4)) != Some(length) {
             self.damage(
                 at,
+                DamageKind::Record,
                 format!("attachment `{name}`: its data length disagrees with its record"),
                 None,
                 None,
@@ -44,6 +55,22 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             );
             return Ok(());
         }
+        let listed = |a: &AttachmentInfo| a.name == name && a.log_time_ns == log_time_ns;
+        if self.stats.attachments.iter().any(listed) {
+            return Ok(());
+        }
+        if self.stats.attachments.len() >= MAX_ATTACHMENTS {
+            let what = format!("more than {MAX_ATTACHMENTS} attachments: `{name}` not listed");
+            self.damage(at, DamageKind::Limit, what, Some(0), None, None);
+            return Ok(());
+        }
+        let kept: u64 = self
+            .stats
+            .attachments
+            .iter()
+            .filter_map(|a| a.data.as_ref())
+            .map(|d| d.len() as u64)
+            .sum();
         let mut info = AttachmentInfo {
             name,
             media_type,
@@ -51,7 +78,10 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             log_time_ns,
             data: None,
         };
-        if data_len <= MAX_KEPT_ATTACHMENT_BYTES && is_kept_attachment(&info) {
+        if data_len <= MAX_KEPT_ATTACHMENT_BYTES
+            && kept + data_len <= MAX_KEPT_TOTAL_BYTES
+            && is_kept_attachment(&info)
+        {
             if prefix < length {
                 self.input.seek(SeekFrom::Start(at + 9))?;
                 self.read_body(length)?;
@@ -64,6 +94,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                     if crc != 0 && crc32fast::hash(covered) != crc {
                         self.damage(
                             at,
+                            DamageKind::Record,
                             format!("attachment `{}`: CRC mismatch; not used", info.name),
                             Some(0),
                             None,
@@ -75,6 +106,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 }
                 _ => self.damage(
                     at,
+                    DamageKind::Record,
                     format!("attachment `{}` unreadable", info.name),
                     Some(0),
                     None,
@@ -83,14 +115,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             }
             self.record = body;
         }
-        if !self
-            .stats
-            .attachments
-            .iter()
-            .any(|a| a.name == info.name && a.log_time_ns == info.log_time_ns)
-        {
-            self.stats.attachments.push(info);
-        }
+        self.stats.attachments.push(info);
         Ok(())
     }
 }

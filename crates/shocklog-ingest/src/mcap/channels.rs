@@ -4,7 +4,9 @@
 use super::codec::{self, RosFrame};
 use super::json::{schema_units, visit_numbers, JsonChannel};
 use super::reader::Reader;
-use super::stats::ChannelStats;
+use super::records::{MAX_CHANNELS, MAX_JSON_BYTES, MAX_JSON_SIGNALS, MAX_TOPIC_BYTES};
+use super::stats::{ChannelStats, DamageKind};
+use crate::frame::Bus;
 use crate::stats::EXAMPLES;
 use crate::table::{format_seconds, SignalData};
 use std::collections::HashMap;
@@ -13,14 +15,21 @@ use std::io::{Read, Seek};
 /// How a channel's messages are read.
 #[derive(Debug)]
 pub(super) enum ChannelKind {
-    /// shocklog's raw-frame encoding.
-    Raw,
+    /// shocklog's raw-frame encoding, on the bus its topic names.
+    Raw(Bus),
     /// ROS 2 CAN frames in CDR.
     Ros(RosFrame),
     /// JSON: numeric fields become signals.
     Json(JsonChannel),
     /// Anything else: messages counted only.
     Skipped,
+}
+
+/// The bus of a raw-frame channel: its topic's last part (`/can/vcan0` -> `vcan0`);
+/// none when that is longer than a bus name can be.
+fn topic_bus(topic: &str) -> Bus {
+    let name = topic.rsplit('/').next().unwrap_or_default();
+    Bus::new(name.as_bytes()).unwrap_or_default()
 }
 
 impl<R: Read + Seek> Reader<'_, '_, R> {
@@ -43,8 +52,24 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
 
     /// Declares a channel (once: chunks and the summary repeat them) and decides how
     /// its messages are read.
-    pub(super) fn channel(&mut self, c: mcap::records::Channel) {
-        if self.channel_slot.contains_key(&c.id) {
+    pub(super) fn channel(&mut self, at: u64, c: mcap::records::Channel) {
+        if self.channel_slot.contains_key(&c.id) || self.unread_channels.contains(&c.id) {
+            return;
+        }
+        let over = if c.topic.len() > MAX_TOPIC_BYTES {
+            Some(format!(
+                "its topic of {} bytes is over the {MAX_TOPIC_BYTES}-byte limit",
+                c.topic.len()
+            ))
+        } else if self.stats.channels.len() >= MAX_CHANNELS {
+            Some(format!("the file has more than {MAX_CHANNELS} channels"))
+        } else {
+            None
+        };
+        if let Some(why) = over {
+            self.unread_channels.insert(c.id);
+            let what = format!("channel {}: {why}; its messages are skipped", c.id);
+            self.damage(at, DamageKind::Limit, what, None, None, None);
             return;
         }
         let (schema_name, schema_encoding, schema_data) = match self.schemas.get(&c.schema_id) {
@@ -53,7 +78,10 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         };
         let derived = c.metadata.contains_key(codec::DECODED_FROM);
         let (kind, read_as) = if c.message_encoding == codec::RAW_ENCODING {
-            (ChannelKind::Raw, "raw CAN frames".to_owned())
+            (
+                ChannelKind::Raw(topic_bus(&c.topic)),
+                "raw CAN frames".to_owned(),
+            )
         } else if c.message_encoding == "cdr" {
             match RosFrame::from_schema(&schema_name) {
                 Some(ros) => (ChannelKind::Ros(ros), format!("ROS 2 {schema_name} frames")),
@@ -80,6 +108,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                         prefix,
                         units,
                         signals: HashMap::new(),
+                        over_limit: false,
                     }),
                     "JSON numeric fields".to_owned(),
                 )
@@ -121,7 +150,11 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         let log_time = u64::from_le_bytes(header[6..14].try_into().unwrap_or_default());
         self.last_log_time = Some(log_time);
         let Some(&slot) = self.channel_slot.get(&channel_id) else {
-            self.bad_payload(None, "message on a channel never declared");
+            if self.unread_channels.contains(&channel_id) {
+                self.stats.skipped_messages += 1;
+            } else {
+                self.bad_payload(None, "message on a channel never declared");
+            }
             return;
         };
         self.stats.channels[slot].messages += 1;
@@ -131,8 +164,11 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         };
         let mut kind = self.kinds[slot].take();
         match &mut kind {
-            Some(ChannelKind::Raw) => match codec::decode_raw(data, time_ns) {
-                Ok(frame) => self.sink.frame(&frame),
+            Some(ChannelKind::Raw(bus)) => match codec::decode_raw(data, time_ns) {
+                Ok(mut frame) => {
+                    frame.bus = *bus;
+                    self.sink.frame(&frame)
+                }
                 Err(reason) => self.bad_payload(Some(slot), reason),
             },
             Some(ChannelKind::Ros(ros)) => match ros.decode(data, time_ns) {
@@ -147,6 +183,14 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
 
     /// A JSON payload's numbers, each to its signal (made on first sight).
     fn json(&mut self, slot: usize, channel: &mut JsonChannel, data: &[u8], time_ns: i64) {
+        if data.len() > MAX_JSON_BYTES {
+            let reason = format!(
+                "JSON payload of {} bytes, over the {MAX_JSON_BYTES}-byte limit",
+                data.len()
+            );
+            self.bad_payload(Some(slot), &reason);
+            return;
+        }
         let value: serde_json::Value = match serde_json::from_slice(data) {
             Ok(v) => v,
             Err(_) => {
@@ -157,21 +201,39 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         let mut path = String::new();
         let signals = &mut self.sink.table.signals;
         let names = &mut self.signal_names;
+        let mut dropped = false;
         visit_numbers(&value, &mut path, 0, &mut |field, number| {
             let index = match channel.signals.get(field) {
                 Some(&i) => i,
                 None => {
                     let name = format!("{}.{field}", channel.prefix);
-                    let i = *names.entry(name.clone()).or_insert_with(|| {
-                        let unit = channel.units.get(field).cloned().unwrap_or_default();
-                        signals.push(SignalData::new(name, unit));
-                        signals.len() - 1
-                    });
+                    let i = match names.get(&name) {
+                        Some(&i) => i,
+                        None if names.len() >= MAX_JSON_SIGNALS => {
+                            dropped = true;
+                            return;
+                        }
+                        None => {
+                            let unit = channel.units.get(field).cloned().unwrap_or_default();
+                            signals.push(SignalData::new(name.clone(), unit));
+                            names.insert(name, signals.len() - 1);
+                            signals.len() - 1
+                        }
+                    };
                     channel.signals.insert(field.to_owned(), i);
                     i
                 }
             };
             signals[index].push(time_ns, number);
         });
+        if dropped && !channel.over_limit {
+            channel.over_limit = true;
+            let what = format!(
+                "channel `{}`: JSON fields past the {MAX_JSON_SIGNALS}-signal limit are not read",
+                self.stats.channels[slot].topic
+            );
+            let at = self.last_log_time;
+            self.damage(0, DamageKind::Limit, what, None, at, None);
+        }
     }
 }

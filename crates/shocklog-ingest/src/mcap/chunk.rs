@@ -2,12 +2,10 @@
 //! largest chunk, never the file), checked against their size and CRC, split into records.
 
 use super::reader::Reader;
-use super::records::{count_messages, split_record, Cursor};
+use super::records::{count_messages, split_record, Cursor, MAX_CHUNK_BYTES, MAX_COMPRESSIONS};
+use super::stats::DamageKind;
 use mcap::records::op;
 use std::io::{Read, Seek};
-
-/// Largest decompressed chunk, bytes.
-const MAX_CHUNK_BYTES: u64 = 256 << 20;
 
 impl<R: Read + Seek> Reader<'_, '_, R> {
     /// A chunk record in `self.record`; `cut` when only its start is there.
@@ -38,12 +36,21 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         )
         else {
             if !cut {
-                self.damage(at, "unreadable chunk header", None, None, None);
+                self.damage(
+                    at,
+                    DamageKind::Chunk,
+                    "unreadable chunk header",
+                    None,
+                    None,
+                    None,
+                );
             }
             return;
         };
         self.stats.chunks += 1;
-        if !self.stats.compressions.contains(&compression) {
+        if self.stats.compressions.len() < MAX_COMPRESSIONS
+            && !self.stats.compressions.contains(&compression)
+        {
             self.stats.compressions.push(compression.clone());
         }
         let compressed = &body[cursor.at..];
@@ -54,6 +61,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         } else {
             self.damage(
                 at,
+                DamageKind::Chunk,
                 format!("chunk records length {records_len} exceeds its record"),
                 None,
                 Some(start),
@@ -62,7 +70,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             return;
         };
         if claimed > MAX_CHUNK_BYTES {
-            self.damage(at, format!("chunk claims {claimed} uncompressed bytes, over the {MAX_CHUNK_BYTES}-byte limit: skipped"), None, Some(start), Some(end));
+            self.damage(at, DamageKind::Limit, format!("chunk claims {claimed} uncompressed bytes, over the {MAX_CHUNK_BYTES}-byte limit: skipped"), None, Some(start), Some(end));
             return;
         }
         let mut chunk = std::mem::take(&mut self.chunk);
@@ -77,6 +85,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 if chunk.is_empty() {
                     self.damage(
                         at,
+                        DamageKind::Chunk,
                         format!("chunk ({compression}): {reason}"),
                         None,
                         Some(start),
@@ -86,12 +95,13 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                     return;
                 }
                 complete = false;
-                self.damage(at, format!("chunk ({compression}): {reason}; the complete records before the fault are kept"), None, Some(start), Some(end));
+                self.damage(at, DamageKind::Chunk, format!("chunk ({compression}): {reason}; the complete records before the fault are kept"), None, Some(start), Some(end));
             }
         }
         if complete && chunk.len() as u64 != claimed {
             self.damage(
                 at,
+                DamageKind::Chunk,
                 format!(
                     "chunk decompressed to {} bytes, its header says {claimed}",
                     chunk.len()
@@ -104,6 +114,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             let lost = count_messages(&chunk);
             self.damage(
                 at,
+                DamageKind::ChunkCrc,
                 format!("chunk CRC mismatch (expected {crc:08X}): its messages are dropped"),
                 Some(lost),
                 Some(start),
@@ -118,6 +129,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 if complete {
                     self.damage(
                         at,
+                        DamageKind::Chunk,
                         format!("chunk records broken at byte {inner} of {}", chunk.len()),
                         None,
                         self.last_log_time,

@@ -21,15 +21,21 @@ const SFF_MASK: u32 = 0x7FF;
 const FLAG_FD: u8 = 1;
 const FLAG_BRS: u8 = 2;
 const FLAG_ESI: u8 = 4;
+/// candump's flag digit beyond BRS and ESI (`CANFD_FDF` 4, and 8), kept as they came.
+const FLAG_CANDUMP_4: u8 = 8;
+const FLAG_CANDUMP_8: u8 = 16;
 
 /// Bytes before the data in a raw-frame payload.
 const RAW_HEADER_BYTES: usize = 8;
 
 /// Appends a frame's raw-frame payload: `u32 can_id` (little-endian, SocketCAN flag
-/// bits: 31 extended, 30 remote, 29 error), `u8 flags` (1 FD, 2 BRS, 4 ESI), `u8 len`,
-/// `u8 len8_dlc`, `u8 reserved = 0`, then `len` data bytes.
+/// bits: 31 extended, 30 remote, 29 error), `u8 flags` (1 FD, 2 BRS, 4 ESI, 8 and 16
+/// candump's flag bits 4 and 8), `u8 len`, `u8 len8_dlc`, `u8 reserved = 0`, then `len`
+/// data bytes (an error frame's too; none for a remote request).
 pub(crate) fn encode_raw(frame: &Frame, out: &mut Vec<u8>) {
-    let mut can_id = frame.id & if frame.extended { EFF_MASK } else { SFF_MASK };
+    // An error frame's ID is its error class, up to 29 bits (CAN_ERR_MASK).
+    let wide = frame.extended || frame.kind == FrameKind::Error;
+    let mut can_id = frame.id & if wide { EFF_MASK } else { SFF_MASK };
     if frame.extended {
         can_id |= EFF_FLAG;
     }
@@ -47,11 +53,17 @@ pub(crate) fn encode_raw(frame: &Frame, out: &mut Vec<u8>) {
         if frame.fd_flags & 2 != 0 {
             flags |= FLAG_ESI;
         }
+        if frame.fd_flags & 4 != 0 {
+            flags |= FLAG_CANDUMP_4;
+        }
+        if frame.fd_flags & 8 != 0 {
+            flags |= FLAG_CANDUMP_8;
+        }
     }
     out.extend_from_slice(&can_id.to_le_bytes());
     out.extend_from_slice(&[flags, frame.len, frame.len8_dlc, 0]);
     // Remote frames carry a requested length but no data.
-    if frame.kind == FrameKind::Data {
+    if frame.kind != FrameKind::Remote {
         out.extend_from_slice(frame.payload());
     }
 }
@@ -65,13 +77,17 @@ pub(crate) fn decode_raw(payload: &[u8], timestamp_ns: i64) -> Result<Frame, &'s
     let can_id = u32::from_le_bytes([header[0], header[1], header[2], header[3]]);
     let (flags, len, len8_dlc) = (header[4], header[5], header[6]);
     let extended = can_id & EFF_FLAG != 0;
+    let wide = extended || can_id & ERR_FLAG != 0;
     let mut frame = Frame::new(
         timestamp_ns,
-        can_id & if extended { EFF_MASK } else { SFF_MASK },
+        can_id & if wide { EFF_MASK } else { SFF_MASK },
         extended,
     );
     frame.fd = flags & FLAG_FD != 0;
-    frame.fd_flags = u8::from(flags & FLAG_BRS != 0) | (u8::from(flags & FLAG_ESI != 0) << 1);
+    frame.fd_flags = u8::from(flags & FLAG_BRS != 0)
+        | (u8::from(flags & FLAG_ESI != 0) << 1)
+        | (u8::from(flags & FLAG_CANDUMP_4 != 0) << 2)
+        | (u8::from(flags & FLAG_CANDUMP_8 != 0) << 3);
     frame.len8_dlc = len8_dlc;
     frame.kind = if can_id & ERR_FLAG != 0 {
         FrameKind::Error
@@ -85,7 +101,7 @@ pub(crate) fn decode_raw(payload: &[u8], timestamp_ns: i64) -> Result<Frame, &'s
         return Err("raw frame length over 8 (classic) or 64 (FD) bytes");
     }
     frame.len = len;
-    if frame.kind == FrameKind::Data {
+    if frame.kind != FrameKind::Remote {
         if data.len() != usize::from(len) {
             return Err("raw frame data size differs from its length byte");
         }
@@ -285,7 +301,16 @@ pub(crate) mod tests {
         let mut dlc = Frame::new(8, 0x10, false);
         dlc.len = 8;
         dlc.len8_dlc = 0xF;
-        for frame in [classic, fd, remote, dlc] {
+        // Issue 13 item 3: an error frame keeps its data and its whole error class.
+        let mut error = Frame::new(9, 0x0100_0004, false);
+        error.kind = FrameKind::Error;
+        error.len = 8;
+        error.data[..8].copy_from_slice(&[0, 4, 0, 0, 0, 0, 0, 0]);
+        let mut fdf = Frame::new(10, 0x12, false);
+        fdf.fd = true;
+        fdf.fd_flags = 0xF;
+        fdf.len = 1;
+        for frame in [classic, fd, remote, dlc, error, fdf] {
             let mut payload = Vec::new();
             encode_raw(&frame, &mut payload);
             assert_eq!(decode_raw(&payload, frame.timestamp_ns), Ok(frame));

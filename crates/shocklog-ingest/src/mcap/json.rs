@@ -12,6 +12,8 @@ pub(super) struct JsonChannel {
     pub(super) units: HashMap<String, String>,
     /// Field path -> signal index in the table.
     pub(super) signals: HashMap<String, usize>,
+    /// Some of its fields were past the signal limit (reported once).
+    pub(super) over_limit: bool,
 }
 
 /// `unit` keywords of a JSON schema's properties, by field path.

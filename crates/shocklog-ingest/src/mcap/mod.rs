@@ -25,7 +25,10 @@ mod stats;
 mod summary;
 pub mod writer;
 
-pub use stats::{attached, AttachmentInfo, ChannelStats, Damage, McapStats, MetadataInfo};
+pub use stats::{
+    attached, AttachmentInfo, ChannelStats, Damage, DamageKind, McapStats, MetadataInfo,
+    MoreDamage, DAMAGE_PER_KIND,
+};
 
 use crate::sink::FrameSink;
 use crate::stats::Ingest;

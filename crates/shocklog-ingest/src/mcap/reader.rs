@@ -2,12 +2,14 @@
 //! reading resumed at the next chunk the index knows.
 
 use super::channels::ChannelKind;
-use super::records::{MAGIC, MAX_RECORD_BYTES};
-use super::stats::{Damage, McapStats, MetadataInfo};
+use super::records::{
+    MAGIC, MAX_METADATA, MAX_METADATA_BYTES, MAX_RECORD_BYTES, MAX_SCHEMAS, MAX_SCHEMA_BYTES,
+};
+use super::stats::{Damage, DamageKind, McapStats, MetadataInfo};
 use crate::sink::FrameSink;
 use crate::stats::Ingest;
 use mcap::records::{op, Record};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::io::{Read, Seek, SeekFrom};
 
 /// The MCAP reader: one pass over the records.
@@ -18,8 +20,12 @@ pub(super) struct Reader<'a, 'p, R> {
     /// Where frames and signals go.
     pub(super) sink: FrameSink<'a>,
     pub(super) stats: McapStats,
-    /// Schemas by id: name, encoding, data.
+    /// Schemas by id: name, encoding, data (kept for `jsonschema` only).
     pub(super) schemas: HashMap<u16, (String, String, Vec<u8>)>,
+    /// Bytes held in `schemas`.
+    pub(super) schema_bytes: usize,
+    /// Channels past a limit (count or topic length): their messages are skipped.
+    pub(super) unread_channels: HashSet<u16>,
     /// Channel kinds by slot (taken out while a message of the channel is read).
     pub(super) kinds: Vec<Option<ChannelKind>>,
     /// Channel slot (index into `kinds` and `stats.channels`) by channel id.
@@ -69,6 +75,8 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
                 ..McapStats::default()
             },
             schemas: HashMap::new(),
+            schema_bytes: 0,
+            unread_channels: HashSet::new(),
             kinds: Vec::new(),
             channel_slot: HashMap::new(),
             signal_names: HashMap::new(),
@@ -87,12 +95,14 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
     pub(super) fn damage(
         &mut self,
         offset: u64,
+        kind: DamageKind,
         what: impl Into<String>,
         lost: Option<u64>,
         from: Option<u64>,
         to: Option<u64>,
     ) {
-        self.stats.damage.push(Damage {
+        self.stats.add_damage(Damage {
+            kind,
             offset,
             what: what.into(),
             lost_messages: lost,
@@ -113,7 +123,14 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
     pub(super) fn run(&mut self) -> std::io::Result<()> {
         let mut magic = [0u8; 8];
         if self.size < 8 {
-            self.damage(0, "file shorter than the MCAP magic", None, None, None);
+            self.damage(
+                0,
+                DamageKind::Cut,
+                "file shorter than the MCAP magic",
+                None,
+                None,
+                None,
+            );
             return Ok(());
         }
         self.input.seek(SeekFrom::Start(0))?;
@@ -121,6 +138,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
         if &magic != MAGIC {
             self.damage(
                 0,
+                DamageKind::Cut,
                 "bad MCAP magic (not an MCAP file, or another version)",
                 None,
                 None,
@@ -150,7 +168,9 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
                 Step::End => break,
                 Step::Broken(from) => {
                     // Resynchronise on the next chunk the index knows.
-                    match summary.chunk_offsets.iter().find(|c| c.0 > from) {
+                    // The index is sorted: a search, not a scan per break.
+                    let next = summary.chunk_offsets.partition_point(|c| c.0 <= from);
+                    match summary.chunk_offsets.get(next) {
                         Some(&(offset, ..)) => at = offset,
                         None => break,
                     }
@@ -159,17 +179,20 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             if !self.catalog_only && !self.reserved && self.stats.messages >= 1 << 14 {
                 self.reserved = true;
                 if let Some(expected) = summary.message_count {
-                    self.sink
-                        .reserve_for(expected as f64 / self.stats.messages as f64);
+                    // The count is the file's word: at most as many messages as the
+                    // bytes read so far promise for the whole file.
+                    let promised = self.stats.messages as f64 * self.size as f64 / at.max(1) as f64;
+                    let expected = (expected as f64).min(promised);
+                    self.sink.reserve_for(expected / self.stats.messages as f64);
                 }
             }
         }
         (self.progress)(self.size);
         if !self.saw_end && self.stats.damage.is_empty() {
             let from = self.last_log_time;
-            self.damage(self.size, "the file ends without a footer: it was cut short (or is still being written); everything before was read", None, from, None);
+            self.damage(self.size, DamageKind::Cut, "the file ends without a footer: it was cut short (or is still being written); everything before was read", None, from, None);
         } else if self.saw_end && !has_footer {
-            self.damage(self.size, "the summary and footer are missing (the file was cut after its data section); every message was read", Some(0), None, None);
+            self.damage(self.size, DamageKind::Summary, "the summary and footer are missing (the file was cut after its data section); every message was read", Some(0), None, None);
         }
         if !self.catalog_only {
             self.stats.expected_messages = summary.message_count;
@@ -185,6 +208,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
                     let from = self.last_log_time;
                     self.damage(
                         data_end,
+                        DamageKind::Summary,
                         format!("the summary counts {expected} messages, {read} were found"),
                         Some(expected - read),
                         from,
@@ -201,6 +225,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
         if offset.checked_add(length).is_none_or(|end| end > self.size) {
             self.damage(
                 offset,
+                DamageKind::Framing,
                 "an index points past the end of the file",
                 None,
                 None,
@@ -220,6 +245,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             let from = self.last_log_time;
             self.damage(
                 at,
+                DamageKind::Cut,
                 format!("the file ends inside a record header ({remaining} bytes left)"),
                 None,
                 from,
@@ -243,7 +269,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
         }
         if length > MAX_RECORD_BYTES {
             let (from, to) = self.chunk_times_at(at + 9, opcode, length)?;
-            self.damage(at, format!("record of {length} bytes (opcode {opcode:#04x}) over the {MAX_RECORD_BYTES}-byte limit: skipped"), None, from, to);
+            self.damage(at, DamageKind::Limit, format!("record of {length} bytes (opcode {opcode:#04x}) over the {MAX_RECORD_BYTES}-byte limit: skipped"), None, from, to);
             return Ok(Step::Next(next));
         }
         match opcode {
@@ -280,10 +306,10 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             self.chunk_record(at, true);
             let recovered = self.stats.messages - before;
             let from = self.last_log_time;
-            self.damage(at, format!("chunk of {length} bytes cut off after {available} bytes (file truncated or length corrupt); {recovered} complete messages recovered from it"), None, from, None);
+            self.damage(at, DamageKind::Cut, format!("chunk of {length} bytes cut off after {available} bytes (file truncated or length corrupt); {recovered} complete messages recovered from it"), None, from, None);
         } else {
             let from = self.last_log_time;
-            self.damage(at, format!("record (opcode {opcode:#04x}) of {length} bytes runs past the end of the file ({available} bytes left): file truncated or length corrupt"), None, from, None);
+            self.damage(at, DamageKind::Framing, format!("record (opcode {opcode:#04x}) of {length} bytes runs past the end of the file ({available} bytes left): file truncated or length corrupt"), None, from, None);
         }
         Ok(Step::Broken(at))
     }
@@ -322,33 +348,74 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
                 self.stats.profile = h.profile;
                 self.stats.library = h.library;
             }
-            Ok(Record::Metadata(m)) => {
-                if !self
-                    .stats
-                    .metadata
-                    .iter()
-                    .any(|x| x.name == m.name && x.entries == m.metadata)
-                {
-                    self.stats.metadata.push(MetadataInfo {
-                        name: m.name,
-                        entries: m.metadata,
-                    });
-                }
-            }
-            Ok(Record::Schema { header, data }) => {
-                self.schemas
-                    .insert(header.id, (header.name, header.encoding, data.into_owned()));
-            }
-            Ok(Record::Channel(c)) => self.channel(c),
+            Ok(Record::Metadata(m)) => self.metadata(at, m),
+            Ok(Record::Schema { header, data }) => self.schema(at, header, &data),
+            Ok(Record::Channel(c)) => self.channel(at, c),
             Ok(_) => {}
             Err(error) => self.damage(
                 at,
+                DamageKind::Record,
                 format!("unreadable record (opcode {opcode:#04x}): {error}"),
                 None,
                 None,
                 None,
             ),
         }
+    }
+
+    /// A metadata record, listed once, within [`MAX_METADATA`] records of
+    /// [`MAX_METADATA_BYTES`] each.
+    fn metadata(&mut self, at: u64, m: mcap::records::Metadata) {
+        let bytes: usize = m.metadata.iter().map(|(k, v)| k.len() + v.len()).sum();
+        if bytes > MAX_METADATA_BYTES {
+            let what = format!(
+                "metadata record `{}` of {bytes} bytes, over the {MAX_METADATA_BYTES}-byte limit: not read",
+                m.name
+            );
+            self.damage(at, DamageKind::Limit, what, Some(0), None, None);
+            return;
+        }
+        let known = |x: &MetadataInfo| x.name == m.name && x.entries == m.metadata;
+        if self.stats.metadata.iter().any(known) {
+            return;
+        }
+        if self.stats.metadata.len() >= MAX_METADATA {
+            let what = format!(
+                "more than {MAX_METADATA} metadata records: `{}` not read",
+                m.name
+            );
+            self.damage(at, DamageKind::Limit, what, Some(0), None, None);
+            return;
+        }
+        self.stats.metadata.push(MetadataInfo {
+            name: m.name,
+            entries: m.metadata,
+        });
+    }
+
+    /// A schema, kept once per id within [`MAX_SCHEMAS`] and [`MAX_SCHEMA_BYTES`]; its
+    /// data only for `jsonschema` (the units of JSON channels).
+    pub(super) fn schema(&mut self, at: u64, header: mcap::records::SchemaHeader, data: &[u8]) {
+        if self.schemas.contains_key(&header.id) {
+            return;
+        }
+        let data = if header.encoding == "jsonschema" {
+            data
+        } else {
+            &[]
+        };
+        let bytes = header.name.len() + header.encoding.len() + data.len();
+        if self.schemas.len() >= MAX_SCHEMAS || self.schema_bytes + bytes > MAX_SCHEMA_BYTES {
+            let what = format!(
+                "schema {} `{}` over the limit of {MAX_SCHEMAS} schemas or {MAX_SCHEMA_BYTES} bytes of them: its channels are read without it",
+                header.id, header.name
+            );
+            self.damage(at, DamageKind::Limit, what, Some(0), None, None);
+            return;
+        }
+        self.schema_bytes += bytes;
+        self.schemas
+            .insert(header.id, (header.name, header.encoding, data.to_vec()));
     }
 
     /// The table and the stats, the MCAP part in `stats.mcap`.

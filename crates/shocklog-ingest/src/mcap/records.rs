@@ -5,6 +5,32 @@ use mcap::records::op;
 
 /// Largest record read into memory (a chunk or an attachment), bytes.
 pub(super) const MAX_RECORD_BYTES: u64 = 256 << 20;
+/// Largest decompressed chunk, bytes: with the chunk's record, the most one chunk
+/// holds in memory (the rule: 4x the file plus 100 MB).
+pub(super) const MAX_CHUNK_BYTES: u64 = 64 << 20;
+/// Most schemas, channels, metadata records and attachments listed; past them the
+/// records are counted as damage of kind `Limit` and not read.
+pub(super) const MAX_SCHEMAS: usize = 4096;
+/// See [`MAX_SCHEMAS`].
+pub(super) const MAX_CHANNELS: usize = 4096;
+/// See [`MAX_SCHEMAS`].
+pub(super) const MAX_METADATA: usize = 1024;
+/// See [`MAX_SCHEMAS`].
+pub(super) const MAX_ATTACHMENTS: usize = 1024;
+/// Most bytes held for all schemas (names, encodings, JSON schemas), and for one
+/// metadata record's entries, bytes.
+pub(super) const MAX_SCHEMA_BYTES: usize = 16 << 20;
+/// See [`MAX_SCHEMA_BYTES`].
+pub(super) const MAX_METADATA_BYTES: usize = 1 << 20;
+/// Longest channel topic read, bytes (it prefixes the JSON signal names).
+pub(super) const MAX_TOPIC_BYTES: usize = 4096;
+/// Largest JSON message payload parsed, bytes (a parsed value takes several times its
+/// text; an array element of `0,` takes 2 bytes of text).
+pub(super) const MAX_JSON_BYTES: usize = 1 << 20;
+/// Most signals made from JSON fields, over all channels.
+pub(super) const MAX_JSON_SIGNALS: usize = 4096;
+/// Most distinct chunk compressions listed.
+pub(super) const MAX_COMPRESSIONS: usize = 8;
 /// The MCAP magic at both ends of a file.
 pub(super) const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 /// Footer record: opcode, length, then summary start, summary offset start, CRC.

@@ -28,8 +28,11 @@ pub struct McapStats {
     pub attachments: Vec<AttachmentInfo>,
     /// Every metadata record.
     pub metadata: Vec<MetadataInfo>,
-    /// Damage to the file: each with what it cost.
+    /// Damage to the file: each with what it cost; the first [`DAMAGE_PER_KIND`] of
+    /// each kind.
     pub damage: Vec<Damage>,
+    /// Damage past the first [`DAMAGE_PER_KIND`] of its kind: counted, not listed.
+    pub more_damage: Vec<MoreDamage>,
     /// Messages whose payload could not be decoded (each channel also counts its own).
     pub bad_payloads: u64,
     /// The first of them: which message, near which log time, what was wrong.
@@ -37,6 +40,9 @@ pub struct McapStats {
     /// Messages on skipped channels (unknown schema or encoding).
     pub skipped_messages: u64,
 }
+
+/// Damage listed per kind; the rest of a kind is counted in one line.
+pub const DAMAGE_PER_KIND: usize = 10;
 
 impl McapStats {
     /// Messages lost to damage, where known.
@@ -47,8 +53,55 @@ impl McapStats {
                 .damage
                 .iter()
                 .map(|d| d.lost_messages)
-                .try_fold(0u64, |sum, lost| lost.map(|n| sum + n)),
+                .chain(self.more_damage.iter().map(|m| m.lost_messages))
+                .try_fold(0u64, |sum, lost| lost.map(|n| sum.saturating_add(n))),
         }
+    }
+
+    /// Records damage: listed while its kind has fewer than [`DAMAGE_PER_KIND`],
+    /// counted in [`McapStats::more_damage`] after that.
+    pub(crate) fn add_damage(&mut self, damage: Damage) {
+        let listed = self.damage.iter().filter(|d| d.kind == damage.kind).count();
+        if listed < DAMAGE_PER_KIND {
+            self.damage.push(damage);
+            return;
+        }
+        match self.more_damage.iter_mut().find(|m| m.kind == damage.kind) {
+            Some(more) => {
+                more.count += 1;
+                more.lost_messages = more
+                    .lost_messages
+                    .zip(damage.lost_messages)
+                    .map(|(a, b)| a.saturating_add(b));
+            }
+            None => self.more_damage.push(MoreDamage {
+                kind: damage.kind,
+                count: 1,
+                lost_messages: damage.lost_messages,
+            }),
+        }
+    }
+
+    /// One line per listed damage, then one per kind for the rest (`and 999990 more
+    /// chunks with bad CRCs`).
+    pub fn damage_lines(&self) -> Vec<String> {
+        let mut lines: Vec<String> = self.damage.iter().map(Damage::describe).collect();
+        lines.extend(self.more_damage_lines());
+        lines
+    }
+
+    /// One line per kind of damage past the listed ones.
+    pub fn more_damage_lines(&self) -> Vec<String> {
+        self.more_damage
+            .iter()
+            .map(|more| {
+                let mut line = format!("and {} more {}", more.count, more.kind.plural());
+                if let Some(n) = more.lost_messages {
+                    line += &format!("; {n} messages lost in them");
+                }
+                line
+            })
+            .collect()
     }
 
     /// Whether part of the file could not be read (exit code 3).
@@ -103,9 +156,57 @@ pub struct MetadataInfo {
     pub entries: BTreeMap<String, String>,
 }
 
+/// What kind of damage: repeated damage of one kind is summarised in one line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DamageKind {
+    /// Not an MCAP file, or the file ends early (a cut).
+    Cut,
+    /// A record whose length runs past the file or over the record limit.
+    Framing,
+    /// A chunk whose CRC does not match its records.
+    ChunkCrc,
+    /// A chunk that cannot be decompressed or split into records.
+    Chunk,
+    /// The summary section or the message count.
+    Summary,
+    /// A record that does not parse (schema, channel, metadata, attachment).
+    Record,
+    /// Something over one of the reader's limits (schemas, channels, JSON fields).
+    Limit,
+}
+
+impl DamageKind {
+    /// What many of them are called, for the summary line.
+    pub fn plural(self) -> &'static str {
+        match self {
+            DamageKind::Cut => "cuts",
+            DamageKind::Framing => "records with a bad length",
+            DamageKind::ChunkCrc => "chunks with bad CRCs",
+            DamageKind::Chunk => "damaged chunks",
+            DamageKind::Summary => "summary problems",
+            DamageKind::Record => "unreadable records",
+            DamageKind::Limit => "records over a limit",
+        }
+    }
+}
+
+/// Damage of one kind past the first [`DAMAGE_PER_KIND`]: how much, what it cost.
+#[derive(Clone, Debug, Serialize)]
+pub struct MoreDamage {
+    /// Its kind.
+    pub kind: DamageKind,
+    /// How many more.
+    pub count: u64,
+    /// Messages lost in them, where every one of them knows.
+    pub lost_messages: Option<u64>,
+}
+
 /// One place an MCAP file is damaged, and what it cost.
 #[derive(Clone, Debug, Serialize)]
 pub struct Damage {
+    /// Its kind.
+    pub kind: DamageKind,
     /// File offset of the damaged record, bytes.
     pub offset: u64,
     /// What is wrong there and what was done about it.

@@ -3,6 +3,7 @@
 
 use super::reader::Reader;
 use super::records::{split_record, FOOTER_RECORD_BYTES, MAGIC, MAX_RECORD_BYTES};
+use super::stats::DamageKind;
 use mcap::records::{op, Record};
 use std::io::{Read, Seek, SeekFrom};
 
@@ -53,6 +54,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             self.stats.summary = "damaged";
             self.damage(
                 footer_at,
+                DamageKind::Summary,
                 "the footer points at no summary section",
                 Some(0),
                 None,
@@ -71,6 +73,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 broken = true;
                 break;
             };
+            let record_at = summary_start + at as u64;
             at = next;
             match mcap::parse_record(opcode, body) {
                 Ok(Record::ChunkIndex(c)) => index.chunk_offsets.push((
@@ -85,11 +88,8 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                     index.message_count = Some(s.message_count);
                     index.message_end_ns = Some(s.message_end_time);
                 }
-                Ok(Record::Schema { header, data }) => {
-                    self.schemas
-                        .insert(header.id, (header.name, header.encoding, data.into_owned()));
-                }
-                Ok(Record::Channel(c)) => self.channel(c),
+                Ok(Record::Schema { header, data }) => self.schema(record_at, header, &data),
+                Ok(Record::Channel(c)) => self.channel(record_at, c),
                 Ok(_) => {}
                 Err(_) => broken = true,
             }
@@ -99,6 +99,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         if broken {
             self.damage(
                 summary_start,
+                DamageKind::Summary,
                 "the summary section is damaged (its records are ignored past the damage)",
                 Some(0),
                 None,

@@ -415,3 +415,32 @@ fn the_catalog_finds_attachments_with_or_without_a_summary() {
     let stats = catalog(Cursor::new(cut), cut.len() as u64).unwrap();
     assert_eq!(attached(&stats, ".dbc").map(|a| a.1), Some(DBC_TEXT));
 }
+
+/// Issue 13 item 3: candump -> MCAP -> candump gives the same lines, byte for byte:
+/// every frame kind with its bytes, its flags and its bus.
+#[test]
+fn every_frame_kind_and_bus_round_trips_through_mcap_byte_exact() {
+    // The export test of the hostile suite covers every kind; here the writer alone.
+    let text = "(1.000001) can1 20000004#0004000000000000\n\
+                (1.000002) vcan0 7FF#R\n\
+                (1.000003) can0 456##F00112233445566778899AABBCC\n\
+                (1.000004) can0 456##4\n";
+    let frames = frames_of(text);
+    assert_eq!(frames.len(), 4);
+    let bytes = write(
+        &frames,
+        &WriterSettings {
+            bus: String::new(),
+            ..settings(Some(mcap::Compression::Zstd), 4096)
+        },
+        false,
+    );
+    let (back, stats) = read_frames(&bytes);
+    let topics: Vec<&str> = stats.channels.iter().map(|c| c.topic.as_str()).collect();
+    assert_eq!(topics, ["/can/can1", "/can/vcan0", "/can/can0"]);
+    let mut lines = String::new();
+    for frame in &back {
+        crate::frame::write_candump_line(frame, frame.bus.as_str(), &mut lines);
+    }
+    assert_eq!(lines, text);
+}

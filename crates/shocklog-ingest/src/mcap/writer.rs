@@ -6,7 +6,7 @@
 
 use super::codec::{self, DECODED_FROM, RAW_ENCODING};
 use crate::dbc::Dbc;
-use crate::frame::{Frame, FrameKind};
+use crate::frame::{Bus, Frame, FrameKind};
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 use std::io::{Seek, Write};
@@ -29,7 +29,10 @@ pub struct WriterSettings {
     pub compression: Option<mcap::Compression>,
     /// Bytes of records per chunk before it is closed.
     pub chunk_bytes: u64,
-    /// The bus, in the raw channel's topic `/can/BUS`.
+    /// The bus of frames that name none, in the raw channel's topic `/can/BUS`; its
+    /// channel is declared up front. Empty: no channel up front, each bus's channel
+    /// declared with its first frame (frames that name no bus then go to `/can/can0`).
+    /// Frames that name a bus always go to that bus's channel.
     pub bus: String,
 }
 
@@ -43,19 +46,32 @@ impl Default for WriterSettings {
     }
 }
 
+/// The raw-frame channel of one bus.
+struct RawChannel {
+    id: u16,
+    sequence: u32,
+    topic: String,
+}
+
 /// The JSON channel of one DBC message.
 struct MessageChannel {
     id: u16,
     sequence: u32,
 }
 
+/// The bus frames go to when neither they nor the settings name one.
+const DEFAULT_BUS: &str = "can0";
+
 /// A streaming MCAP writer of CAN frames.
 pub struct LogWriter<'d, W: Write + Seek> {
     out: mcap::Writer<W>,
-    raw_channel: u16,
-    raw_sequence: u32,
+    /// The bus of frames that name none.
+    default_bus: Bus,
+    /// The raw-frame channel of each bus: one per bus, `/can/BUS`.
+    raw_channels: HashMap<Bus, RawChannel>,
+    /// The bus of the last frame written (a new JSON channel names its raw topic).
+    raw_bus: Bus,
     dbc: Option<&'d Dbc>,
-    raw_topic: String,
     channels: HashMap<u32, MessageChannel>,
     payload: Vec<u8>,
     values: Vec<(usize, f64)>,
@@ -80,25 +96,65 @@ impl<'d, W: Write + Seek> LogWriter<'d, W> {
                 env!("CARGO_PKG_VERSION"),
                 mcap::LIBRARY_IDENTIFIER
             ));
-        let mut out = options.create(out)?;
-        let raw_topic = format!("/can/{}", settings.bus);
-        let raw_channel = out.add_channel(0, &raw_topic, RAW_ENCODING, &BTreeMap::new())?;
+        let out = options.create(out)?;
+        let named = Bus::new(settings.bus.as_bytes()).filter(|b| !b.is_empty());
+        let default_bus = named
+            .or_else(|| Bus::new(DEFAULT_BUS.as_bytes()))
+            .unwrap_or_default();
         let mut writer = LogWriter {
             out,
-            raw_channel,
-            raw_sequence: 0,
+            default_bus,
+            raw_channels: HashMap::new(),
+            raw_bus: default_bus,
             dbc: None,
-            raw_topic,
             channels: HashMap::new(),
             payload: Vec::with_capacity(128),
             values: Vec::new(),
             frames: 0,
         };
+        if named.is_some() {
+            writer.declare_raw(default_bus)?;
+        }
         if let Some((dbc, name, text)) = dbc {
             writer.dbc = Some(dbc);
             writer.attach(name, "application/x-dbc", text)?;
         }
         Ok(writer)
+    }
+
+    /// Declares the raw-frame channel `/can/BUS` of `bus`.
+    fn declare_raw(&mut self, bus: Bus) -> Result<(), WriteError> {
+        let topic = format!("/can/{}", bus.as_str());
+        let id = self
+            .out
+            .add_channel(0, &topic, RAW_ENCODING, &BTreeMap::new())?;
+        self.raw_channels.insert(
+            bus,
+            RawChannel {
+                id,
+                sequence: 0,
+                topic,
+            },
+        );
+        Ok(())
+    }
+
+    /// The channel id and next sequence number of `bus`'s raw channel (declared on its
+    /// first frame).
+    fn next_raw(&mut self, bus: Bus) -> Result<(u16, u32), WriteError> {
+        if !self.raw_channels.contains_key(&bus) {
+            self.declare_raw(bus)?;
+        }
+        self.raw_bus = bus;
+        Ok(match self.raw_channels.get_mut(&bus) {
+            Some(channel) => {
+                let taken = (channel.id, channel.sequence);
+                channel.sequence = channel.sequence.wrapping_add(1);
+                taken
+            }
+            // declare_raw inserted it.
+            None => (0, 0),
+        })
     }
 
     /// Attaches a file (vehicle TOML, dyno CSV, ...).
@@ -130,18 +186,23 @@ impl<'d, W: Write + Seek> LogWriter<'d, W> {
     pub fn frame(&mut self, frame: &Frame) -> Result<(), WriteError> {
         let log_time = u64::try_from(frame.timestamp_ns)
             .map_err(|_| WriteError::NegativeTime(frame.timestamp_ns))?;
+        let bus = if frame.bus.is_empty() {
+            self.default_bus
+        } else {
+            frame.bus
+        };
+        let (channel_id, sequence) = self.next_raw(bus)?;
         self.payload.clear();
         codec::encode_raw(frame, &mut self.payload);
         self.out.write_to_known_channel(
             &mcap::records::MessageHeader {
-                channel_id: self.raw_channel,
-                sequence: self.raw_sequence,
+                channel_id,
+                sequence,
                 log_time,
                 publish_time: log_time,
             },
             &self.payload,
         )?;
-        self.raw_sequence = self.raw_sequence.wrapping_add(1);
         self.frames += 1;
         self.values.clear();
         if frame.kind == FrameKind::Data {
@@ -224,7 +285,12 @@ impl<'d, W: Write + Seek> LogWriter<'d, W> {
         });
         let schema_bytes = serde_json::to_vec(&schema).unwrap_or_default();
         let schema_id = self.out.add_schema(&message, "jsonschema", &schema_bytes)?;
-        let metadata = BTreeMap::from([(DECODED_FROM.to_owned(), self.raw_topic.clone())]);
+        let raw_topic = self
+            .raw_channels
+            .get(&self.raw_bus)
+            .map(|c| c.topic.clone())
+            .unwrap_or_default();
+        let metadata = BTreeMap::from([(DECODED_FROM.to_owned(), raw_topic)]);
         let id = self
             .out
             .add_channel(schema_id, &format!("/{message}"), "json", &metadata)?;
