@@ -363,3 +363,24 @@ fn a_10_mb_dbc_of_value_tables_compiles_in_linear_time() {
     assert_eq!(json["signals"].as_array().unwrap().len(), 96_000);
     assert!(took < Duration::from_secs(5), "{took:?}");
 }
+
+/// A DBC past the 16 MiB bound (the 60 MB one took 6 s to parse) is refused
+/// before it is read, naming the bound.
+#[test]
+fn a_dbc_over_16_mib_is_refused_naming_the_bound() {
+    let dir = temp_dir(PREFIX, "big-dbc");
+    let dbc = dir.join("big.dbc");
+    // Sparse: nothing is written, the size is what counts.
+    std::fs::File::create(&dbc)
+        .unwrap()
+        .set_len(60 << 20)
+        .unwrap();
+    let log = write(&dir, "big.log", b"(1.000000) can0 001#01\n");
+    let o = shocklog(&["inspect", &log, "--dbc", dbc.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is 62914560 bytes; the limit is 16777216"),
+        "{}",
+        stderr(&o)
+    );
+}

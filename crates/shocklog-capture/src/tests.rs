@@ -100,7 +100,14 @@ fn capture(
 
 fn read_back(bytes: &[u8]) -> (Vec<Frame>, shocklog_ingest::mcap::McapStats) {
     let mut got = Vec::new();
-    let mut tap = |f: &Frame| got.push(*f);
+    // Read back, a frame names its channel's bus (`/can/can0`); the sent ones name none.
+    let mut tap = |f: &Frame| {
+        assert_eq!(f.bus.as_str(), "can0");
+        got.push(Frame {
+            bus: Default::default(),
+            ..*f
+        })
+    };
     let ingest = shocklog_ingest::read_from(
         bytes,
         shocklog_ingest::LogFormat::Mcap,

@@ -3,7 +3,7 @@
 //! `scripts/measure_hostile.sh`):
 //!
 //! `cargo run -p shocklog-ingest --example make_hostile -- DIR [KIND]`, KIND one of
-//! `schemas`, `channels`, `json`, `crc`, `dbc-big`, `dbc-val` (default: all).
+//! `schemas`, `channels`, `json`, `crc`, `dbc-big` (also a 16 MB one), `dbc-val` (default: all).
 //! `parse-dbc FILE` parses a DBC in-process and prints the time, for profiling.
 
 use std::io::Write;
@@ -135,11 +135,11 @@ fn crc(path: &Path) {
 
 const DBC_HEADER: &str = "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: ECU\n\n";
 
-/// A 60 MB DBC: messages of 8 signals with comments and attributes.
-fn dbc_big(path: &Path) {
+/// A DBC of `messages` messages of 8 signals: 59 MB at 120,000 (the 60 MB),
+/// just under the 16 MiB bound at 32,000.
+fn dbc_big(path: &Path, messages: u32) {
     let mut out = std::io::BufWriter::new(std::fs::File::create(path).expect("create"));
     let _ = out.write_all(DBC_HEADER.as_bytes());
-    let messages: u32 = 120_000;
     for m in 0..messages {
         let _ = writeln!(out, "BO_ {} MESSAGE_{m}: 8 ECU", 0x8000_0000u32 + m);
         for s in 0..8 {
@@ -187,9 +187,9 @@ fn main() {
         let started = std::time::Instant::now();
         let dbc = shocklog_ingest::dbc::Dbc::from_bytes(&bytes, &args[1]);
         println!(
-            "{:?}: {} signals",
+            "{:?}: (signals, messages) {:?}",
             started.elapsed(),
-            dbc.map(|d| d.signals.len()).unwrap_or(0)
+            dbc.map(|d| (d.signals.len(), d.message_names.len()))
         );
         return;
     }
@@ -210,7 +210,8 @@ fn main() {
         crc(&dir.join("crc.mcap"));
     }
     if all || kind == "dbc-big" {
-        dbc_big(&dir.join("big.dbc"));
+        dbc_big(&dir.join("big.dbc"), 120_000);
+        dbc_big(&dir.join("16mb.dbc"), 32_000);
     }
     if all || kind == "dbc-val" {
         dbc_val(&dir.join("val.dbc"));

@@ -3,6 +3,7 @@
 
 use super::decode::{Dbc, MessagePlan, SignalInfo, SignalPlan, ValueKind};
 use super::error::DbcError;
+use super::Parsed;
 use crate::frame::frame_key;
 use can_dbc::{ByteOrder, MessageId, MultiplexIndicator, SignalExtendedValueType, ValueType};
 use std::collections::HashMap;
@@ -13,9 +14,9 @@ pub(super) fn pest_line(message: &str) -> Option<usize> {
     after.split(':').next()?.trim().parse().ok()
 }
 
-/// Line numbers of `SG_` definitions by (message key, signal name), from the text.
-fn signal_lines(text: &str) -> HashMap<(u32, String), usize> {
-    let mut lines = HashMap::new();
+/// The line of the `SG_` defining `signal` in the message whose `BO_` gives
+/// `text_key`, from the text: looked up only for an error.
+fn signal_line(text: &str, text_key: u32, signal: &str) -> Option<usize> {
     let mut current: Option<u32> = None;
     for (i, line) in text.lines().enumerate() {
         let trimmed = line.trim_start();
@@ -23,15 +24,15 @@ fn signal_lines(text: &str) -> HashMap<(u32, String), usize> {
         match words.next() {
             Some("BO_") => current = words.next().and_then(|id| id.parse::<u32>().ok()),
             Some("SG_") => {
-                if let (Some(key), Some(name)) = (current, words.next()) {
-                    lines.insert((key, name.to_owned()), i + 1);
+                if current == Some(text_key) && words.next() == Some(signal) {
+                    return Some(i + 1);
                 }
             }
             Some(_) => {}
             None => current = None,
         }
     }
-    lines
+    None
 }
 
 fn message_key(id: MessageId) -> u32 {
@@ -42,13 +43,19 @@ fn message_key(id: MessageId) -> u32 {
 }
 
 /// Compiles a parsed DBC; `text` is its source, for the lines of signals in errors.
-pub(super) fn compile(dbc: &can_dbc::Dbc, origin: &str, text: &str) -> Result<Dbc, DbcError> {
+pub(super) fn compile(dbc: Parsed, origin: &str, text: &str) -> Result<Dbc, DbcError> {
+    let Parsed {
+        messages,
+        value_descriptions,
+        value_types,
+        extended_multiplex,
+    } = dbc;
     Compiler {
         origin,
-        lines: signal_lines(text),
-        by_signal: BySignal::new(dbc),
+        text,
+        by_signal: BySignal::new(&value_descriptions, &value_types, &extended_multiplex),
     }
-    .compile(dbc)
+    .compile(messages)
 }
 
 /// A signal of a message: (message ID, signal name).
@@ -64,9 +71,13 @@ struct BySignal<'d> {
 }
 
 impl<'d> BySignal<'d> {
-    fn new(dbc: &'d can_dbc::Dbc) -> BySignal<'d> {
+    fn new(
+        value_descriptions: &'d [can_dbc::ValueDescription],
+        value_type_list: &'d [can_dbc::SignalExtendedValueTypeList],
+        extended_multiplex: &'d [can_dbc::ExtendedMultiplex],
+    ) -> BySignal<'d> {
         let mut values = HashMap::new();
-        for description in &dbc.value_descriptions {
+        for description in value_descriptions {
             if let can_dbc::ValueDescription::Signal {
                 message_id,
                 name,
@@ -80,13 +91,13 @@ impl<'d> BySignal<'d> {
             }
         }
         let mut value_types = HashMap::new();
-        for x in &dbc.signal_extended_value_type_list {
+        for x in value_type_list {
             value_types
                 .entry((x.message_id, x.signal_name.as_str()))
                 .or_insert(x.signal_extended_value_type);
         }
         let mut multiplex: HashMap<SignalKey<'d>, Vec<_>> = HashMap::new();
-        for x in &dbc.extended_multiplex {
+        for x in extended_multiplex {
             multiplex
                 .entry((x.message_id, x.signal_name.as_str()))
                 .or_default()
@@ -102,7 +113,8 @@ impl<'d> BySignal<'d> {
 
 struct Compiler<'a, 'd> {
     origin: &'a str,
-    lines: HashMap<(u32, String), usize>,
+    /// The DBC's text, for the line of a signal in an error.
+    text: &'a str,
     by_signal: BySignal<'d>,
 }
 
@@ -110,14 +122,16 @@ impl Compiler<'_, '_> {
     fn signal_error(&self, key: u32, message: &str, signal: &str, problem: String) -> DbcError {
         DbcError::Signal {
             origin: self.origin.to_owned(),
-            line: self.lines.get(&(key, signal.to_owned())).copied(),
+            line: signal_line(self.text, key, signal),
             message: message.to_owned(),
             signal: signal.to_owned(),
             problem,
         }
     }
 
-    fn compile(&self, dbc: &can_dbc::Dbc) -> Result<Dbc, DbcError> {
+    /// Compiles the messages, each dropped once compiled (the parsed file and the
+    /// compiled one are not held whole at once).
+    fn compile(&self, messages: Vec<can_dbc::Message>) -> Result<Dbc, DbcError> {
         let mut result = Dbc {
             origin: self.origin.to_owned(),
             signals: Vec::new(),
@@ -128,14 +142,14 @@ impl Compiler<'_, '_> {
             wanted: Vec::new(),
             warnings: Vec::new(),
         };
-        for message in &dbc.messages {
+        for message in messages {
             if message.name == "VECTOR__INDEPENDENT_SIG_MSG" {
                 continue;
             }
             let key = message_key(message.id);
             // The DBC writes extended IDs with bit 31; text lookups key on that number.
             let text_key = message.id.raw();
-            let plan = self.message(message, key, text_key, &mut result.signals)?;
+            let plan = self.message(&message, key, text_key, &mut result.signals)?;
             result.message_names.insert(key, message.name.clone());
             let index = result.plans.len() as u32;
             result.plans.push(plan);

@@ -1,7 +1,10 @@
 //! What is wrong with a DBC: unreadable, too large, a syntax error, a bad signal.
 
-/// DBC files larger than this are refused, bytes (a real one is well under a megabyte).
-pub(super) const MAX_DBC_BYTES: u64 = 64 * 1024 * 1024;
+/// DBC files larger than this are refused, bytes. A real one is well under a few
+/// megabytes (a whole car's); at 16 MiB can-dbc parses in about 2 s and the compiled
+/// file takes about 10 times its size (a 59 MB file took 6 s, past the 5 s the readers
+/// allow themselves).
+pub(super) const MAX_DBC_BYTES: u64 = 16 * 1024 * 1024;
 
 /// A DBC that cannot be used, naming the file (and the line, where known).
 #[derive(Debug, thiserror::Error)]

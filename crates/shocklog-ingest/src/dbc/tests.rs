@@ -252,3 +252,49 @@ fn a_signal_defined_twice_in_one_message_is_refused_with_its_line() {
     assert!(error.contains("signal `a`: defined twice"), "{error}");
     assert!(error.contains("line"), "{error}");
 }
+
+/// Issue 13 item 16: the file is parsed in pieces of whole statements; a string that
+/// spans lines stays whole, and a syntax error names the file's line, not the piece's.
+#[test]
+fn a_dbc_parsed_in_pieces_keeps_strings_whole_and_names_the_files_line() {
+    let mut body = String::new();
+    let messages = 4000;
+    for m in 0..messages {
+        body += &format!(
+            "BO_ {} M{m}: 8 ECU\n SG_ S : 0|8@1+ (1,0) [0|255] \"\" ECU\n\n",
+            m + 1
+        );
+    }
+    // The comment's first line alone is a piece long: its second line, which reads
+    // like a statement, is where a cut would fall if strings were not tracked.
+    body += &format!(
+        "CM_ BO_ 1 \"{} \\\" \nBO_ 99999 X: 8 ECU\";\n",
+        "x".repeat(super::PIECE_BYTES)
+    );
+    for m in 0..messages {
+        body += &format!("VAL_ {} S 0 \"off\" 1 \"on\" ;\n", m + 1);
+    }
+    assert!(body.len() > 2 * super::PIECE_BYTES);
+    let d = dbc(&body);
+    assert_eq!(d.signals.len(), messages as usize);
+    assert_eq!(d.signals[messages as usize - 1].labels.len(), 2);
+    assert!(!d.message_names.contains_key(&99999), "inside a comment");
+    let text = format!("{HEADER}{body}VAL_ 1 S oops ;\n");
+    let bad_line = text.lines().count();
+    let error = Dbc::from_bytes(text.as_bytes(), "test.dbc").unwrap_err();
+    match error {
+        DbcError::Syntax { line, .. } => assert_eq!(line, Some(bad_line)),
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn dbc_bytes_over_the_limit_are_refused_naming_it() {
+    let error = Dbc::from_bytes(&vec![b' '; 16 * 1024 * 1024 + 1], "big.dbc")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        error,
+        "DBC `big.dbc` is 16777217 bytes; the limit is 16777216"
+    );
+}
