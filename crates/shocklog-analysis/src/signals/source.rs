@@ -145,3 +145,48 @@ pub(super) struct Samples<'a> {
     pub(super) times: Cow<'a, [i64]>,
     pub(super) values: Cow<'a, [f64]>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shocklog_ingest::SignalData;
+    use shocklog_vehicle::channels::{Calibration, Zero};
+
+    fn channel(signal: &str) -> Channel {
+        Channel {
+            signal: signal.to_owned(),
+            calibration: Calibration::Linear {
+                gain: 1.0,
+                offset: 0.0,
+            },
+            zero: Zero::None,
+        }
+    }
+
+    /// Issue 13 item 5: two DBC messages `M` give `M[0x101].a` and `M[0x102].a`; the
+    /// vehicle's `[channels]` takes either by its qualified name, and `M.a` is an error
+    /// asking which, never one picked silently.
+    #[test]
+    fn a_channel_naming_a_shared_message_asks_which_one() {
+        let mut table = SignalTable::default();
+        for name in ["M[0x101].a", "M[0x102].a"] {
+            let mut signal = SignalData::new(name, "mm");
+            signal.push(0, 1.0);
+            table.signals.push(signal);
+        }
+        let names = ["M[0x101].a", "M[0x102].a"];
+        assert_eq!(
+            find_index(&table, &names, "pots.fl", &channel("M[0x102].a")).unwrap(),
+            1
+        );
+        let error = find_index(&table, &names, "pots.fl", &channel("M.a"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains(
+                "several messages share the name (did you mean `M[0x101].a` or `M[0x102].a`?)"
+            ),
+            "{error}"
+        );
+    }
+}
