@@ -384,3 +384,27 @@ fn a_dbc_over_16_mib_is_refused_naming_the_bound() {
         stderr(&o)
     );
 }
+
+#[test]
+fn json_fields_past_the_signal_limit_are_not_read_and_said_once() {
+    let dir = temp_dir(PREFIX, "json-fields");
+    let mut data = Vec::new();
+    record(&mut data, OP_CHANNEL, &channel(1, 0, "/wide", "json"));
+    let fields: Vec<String> = (0..5000).map(|i| format!("\"f{i}\":{i}")).collect();
+    let payload = format!("{{{}}}", fields.join(","));
+    for t in 0..3 {
+        record(&mut data, OP_MESSAGE, &message(1, t, payload.as_bytes()));
+    }
+    let file = write(&dir, "fields.mcap", &mcap_file(&data));
+    let o = shocklog(&["inspect", "--json", &file]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(json["signals"].as_array().unwrap().len(), 4096);
+    let err = stderr(&o);
+    assert_eq!(
+        err.matches("JSON fields past the 4096-signal limit")
+            .count(),
+        1,
+        "{err}"
+    );
+}

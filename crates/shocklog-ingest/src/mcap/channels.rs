@@ -232,8 +232,8 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 "channel `{}`: JSON fields past the {MAX_JSON_SIGNALS}-signal limit are not read",
                 self.stats.channels[slot].topic
             );
-            let at = self.last_log_time;
-            self.damage(0, DamageKind::Limit, what, None, at, None);
+            let (offset, from) = (self.record_at, self.last_log_time);
+            self.damage(offset, DamageKind::Limit, what, None, from, None);
         }
     }
 }

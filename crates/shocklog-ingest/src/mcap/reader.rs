@@ -45,6 +45,8 @@ pub(super) struct Reader<'a, 'p, R> {
     pub(super) catalog_only: bool,
     /// A footer or data-end record was reached.
     pub(super) saw_end: bool,
+    /// File offset of the record being read (a chunk's, for the records inside it).
+    pub(super) record_at: u64,
 }
 
 /// Where reading goes after a record.
@@ -87,6 +89,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             progress,
             catalog_only,
             saw_end: false,
+            record_at: 0,
         }
     }
 
@@ -257,6 +260,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
         self.input.seek(SeekFrom::Start(at))?;
         self.input.read_exact(&mut header)?;
         let opcode = header[0];
+        self.record_at = at;
         let length = u64::from_le_bytes(header[1..9].try_into().unwrap_or_default());
         let available = remaining - 9;
         let next = at + 9 + length.min(available);
