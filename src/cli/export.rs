@@ -200,7 +200,11 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     let output = AtomicFile::create(&args.out)?;
     let mut writer = LogWriter::new(
         std::io::BufWriter::with_capacity(1 << 20, output.handle()?),
-        &WriterSettings::default(),
+        // Each bus of the log gets its own channel, declared with its first frame.
+        &WriterSettings {
+            bus: String::new(),
+            ..WriterSettings::default()
+        },
         source
             .as_ref()
             .map(|(dbc, name, bytes)| (dbc, name.as_str(), bytes.as_slice())),

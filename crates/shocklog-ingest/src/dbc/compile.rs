@@ -3,6 +3,7 @@
 
 use super::decode::{Dbc, MessagePlan, SignalInfo, SignalPlan, ValueKind};
 use super::error::DbcError;
+use super::Parsed;
 use crate::frame::frame_key;
 use can_dbc::{ByteOrder, MessageId, MultiplexIndicator, SignalExtendedValueType, ValueType};
 use std::collections::HashMap;
@@ -13,9 +14,9 @@ pub(super) fn pest_line(message: &str) -> Option<usize> {
     after.split(':').next()?.trim().parse().ok()
 }
 
-/// Line numbers of `SG_` definitions by (message key, signal name), from the text.
-fn signal_lines(text: &str) -> HashMap<(u32, String), usize> {
-    let mut lines = HashMap::new();
+/// The line of the `SG_` defining `signal` in the message whose `BO_` gives
+/// `text_key`, from the text: looked up only for an error.
+fn signal_line(text: &str, text_key: u32, signal: &str) -> Option<usize> {
     let mut current: Option<u32> = None;
     for (i, line) in text.lines().enumerate() {
         let trimmed = line.trim_start();
@@ -23,15 +24,15 @@ fn signal_lines(text: &str) -> HashMap<(u32, String), usize> {
         match words.next() {
             Some("BO_") => current = words.next().and_then(|id| id.parse::<u32>().ok()),
             Some("SG_") => {
-                if let (Some(key), Some(name)) = (current, words.next()) {
-                    lines.insert((key, name.to_owned()), i + 1);
+                if current == Some(text_key) && words.next() == Some(signal) {
+                    return Some(i + 1);
                 }
             }
             Some(_) => {}
             None => current = None,
         }
     }
-    lines
+    None
 }
 
 fn message_key(id: MessageId) -> u32 {
@@ -42,31 +43,95 @@ fn message_key(id: MessageId) -> u32 {
 }
 
 /// Compiles a parsed DBC; `text` is its source, for the lines of signals in errors.
-pub(super) fn compile(dbc: &can_dbc::Dbc, origin: &str, text: &str) -> Result<Dbc, DbcError> {
+pub(super) fn compile(dbc: Parsed, origin: &str, text: &str) -> Result<Dbc, DbcError> {
+    let Parsed {
+        messages,
+        value_descriptions,
+        value_types,
+        extended_multiplex,
+    } = dbc;
     Compiler {
         origin,
-        lines: signal_lines(text),
+        text,
+        by_signal: BySignal::new(&value_descriptions, &value_types, &extended_multiplex),
     }
-    .compile(dbc)
+    .compile(messages)
 }
 
-struct Compiler<'a> {
+/// A signal of a message: (message ID, signal name).
+type SignalKey<'d> = (MessageId, &'d str);
+
+/// The per-signal statements (`VAL_`, `SIG_VALTYPE_`, `SG_MUL_VAL_`) indexed once, so
+/// compiling is linear in the file: can-dbc's own lookups scan every statement for
+/// every signal, which took minutes for 150,000 `VAL_` tables.
+struct BySignal<'d> {
+    values: HashMap<SignalKey<'d>, &'d [can_dbc::ValDescription]>,
+    value_types: HashMap<SignalKey<'d>, SignalExtendedValueType>,
+    multiplex: HashMap<SignalKey<'d>, Vec<&'d can_dbc::ExtendedMultiplex>>,
+}
+
+impl<'d> BySignal<'d> {
+    fn new(
+        value_descriptions: &'d [can_dbc::ValueDescription],
+        value_type_list: &'d [can_dbc::SignalExtendedValueTypeList],
+        extended_multiplex: &'d [can_dbc::ExtendedMultiplex],
+    ) -> BySignal<'d> {
+        let mut values = HashMap::new();
+        for description in value_descriptions {
+            if let can_dbc::ValueDescription::Signal {
+                message_id,
+                name,
+                value_descriptions,
+            } = description
+            {
+                // The first statement wins, as can-dbc's lookup has it.
+                values
+                    .entry((*message_id, name.as_str()))
+                    .or_insert(value_descriptions.as_slice());
+            }
+        }
+        let mut value_types = HashMap::new();
+        for x in value_type_list {
+            value_types
+                .entry((x.message_id, x.signal_name.as_str()))
+                .or_insert(x.signal_extended_value_type);
+        }
+        let mut multiplex: HashMap<SignalKey<'d>, Vec<_>> = HashMap::new();
+        for x in extended_multiplex {
+            multiplex
+                .entry((x.message_id, x.signal_name.as_str()))
+                .or_default()
+                .push(x);
+        }
+        BySignal {
+            values,
+            value_types,
+            multiplex,
+        }
+    }
+}
+
+struct Compiler<'a, 'd> {
     origin: &'a str,
-    lines: HashMap<(u32, String), usize>,
+    /// The DBC's text, for the line of a signal in an error.
+    text: &'a str,
+    by_signal: BySignal<'d>,
 }
 
-impl Compiler<'_> {
+impl Compiler<'_, '_> {
     fn signal_error(&self, key: u32, message: &str, signal: &str, problem: String) -> DbcError {
         DbcError::Signal {
             origin: self.origin.to_owned(),
-            line: self.lines.get(&(key, signal.to_owned())).copied(),
+            line: signal_line(self.text, key, signal),
             message: message.to_owned(),
             signal: signal.to_owned(),
             problem,
         }
     }
 
-    fn compile(&self, dbc: &can_dbc::Dbc) -> Result<Dbc, DbcError> {
+    /// Compiles the messages, each dropped once compiled (the parsed file and the
+    /// compiled one are not held whole at once).
+    fn compile(&self, messages: Vec<can_dbc::Message>) -> Result<Dbc, DbcError> {
         let mut result = Dbc {
             origin: self.origin.to_owned(),
             signals: Vec::new(),
@@ -75,15 +140,16 @@ impl Compiler<'_> {
             standard: vec![u32::MAX; 0x800],
             extended: HashMap::new(),
             wanted: Vec::new(),
+            warnings: Vec::new(),
         };
-        for message in &dbc.messages {
+        for message in messages {
             if message.name == "VECTOR__INDEPENDENT_SIG_MSG" {
                 continue;
             }
             let key = message_key(message.id);
             // The DBC writes extended IDs with bit 31; text lookups key on that number.
             let text_key = message.id.raw();
-            let plan = self.message(dbc, message, key, text_key, &mut result.signals)?;
+            let plan = self.message(&message, key, text_key, &mut result.signals)?;
             result.message_names.insert(key, message.name.clone());
             let index = result.plans.len() as u32;
             result.plans.push(plan);
@@ -93,12 +159,12 @@ impl Compiler<'_> {
                 result.extended.insert(key, index);
             }
         }
+        qualify_duplicates(&mut result);
         Ok(result)
     }
 
     fn message(
         &self,
-        dbc: &can_dbc::Dbc,
         message: &can_dbc::Message,
         key: u32,
         text_key: u32,
@@ -127,13 +193,22 @@ impl Compiler<'_> {
             .collect();
         let mut plans = Vec::new();
         let mut bit_sets = Vec::new();
+        let mut seen = std::collections::HashSet::new();
         for signal in &message.signals {
-            let extended: Vec<&can_dbc::ExtendedMultiplex> = dbc
-                .extended_multiplex
-                .iter()
-                .filter(|x| x.message_id == message.id && x.signal_name == signal.name)
-                .collect();
-            let condition = match (signal.multiplexer_indicator, extended.as_slice()) {
+            if !seen.insert(signal.name.as_str()) {
+                return Err(error(
+                    &signal.name,
+                    "defined twice in its message: a signal name must be unique in its message"
+                        .into(),
+                ));
+            }
+            let key_of_signal = (message.id, signal.name.as_str());
+            let extended: &[&can_dbc::ExtendedMultiplex] = self
+                .by_signal
+                .multiplex
+                .get(&key_of_signal)
+                .map_or(&[], Vec::as_slice);
+            let condition = match (signal.multiplexer_indicator, extended) {
                 (MultiplexIndicator::Plain | MultiplexIndicator::Multiplexor, []) => None,
                 (_, [x, ..]) => {
                     let slot = *switch_slot.get(x.multiplexor_signal_name.as_str()).ok_or_else(|| {
@@ -166,7 +241,7 @@ impl Compiler<'_> {
                     Some((switch_slot[parent], vec![(value, value)]))
                 }
             };
-            let kind = match dbc.extended_value_type_for_signal(message.id, &signal.name) {
+            let kind = match self.by_signal.value_types.get(&key_of_signal) {
                 Some(SignalExtendedValueType::IEEEfloat32Bit) => ValueKind::Float32,
                 Some(SignalExtendedValueType::IEEEdouble64bit) => ValueKind::Float64,
                 _ if signal.value_type == ValueType::Signed => ValueKind::Signed,
@@ -239,8 +314,10 @@ impl Compiler<'_> {
                 signal: signal.name.clone(),
                 unit: signal.unit.clone(),
                 key,
-                labels: dbc
-                    .value_descriptions_for_signal(message.id, &signal.name)
+                labels: self
+                    .by_signal
+                    .values
+                    .get(&key_of_signal)
                     .map(|values| {
                         values
                             .iter()
@@ -289,6 +366,54 @@ impl Compiler<'_> {
             switch_count: switch_slot.len(),
         })
     }
+}
+
+/// Messages that share a name at different IDs are named `NAME[0xID]`, and so are
+/// their signals (`M[0x101].a`): one series per message, never two merged under one
+/// name. Each shared name gets a warning.
+fn qualify_duplicates(dbc: &mut Dbc) {
+    let mut keys_by_name: HashMap<&str, Vec<u32>> = HashMap::new();
+    for (&key, name) in &dbc.message_names {
+        keys_by_name.entry(name.as_str()).or_default().push(key);
+    }
+    let mut shared: Vec<(String, Vec<u32>)> = keys_by_name
+        .into_iter()
+        .filter(|(_, keys)| keys.len() > 1)
+        .map(|(name, mut keys)| {
+            keys.sort_unstable();
+            (name.to_owned(), keys)
+        })
+        .collect();
+    if shared.is_empty() {
+        return;
+    }
+    shared.sort();
+    let mut renamed: HashMap<u32, String> = HashMap::new();
+    for (name, keys) in &shared {
+        let qualified: Vec<String> = keys.iter().map(|&k| qualified_name(name, k)).collect();
+        dbc.warnings.push(format!(
+            "DBC `{}`: message `{name}` is defined at {} IDs; its signals are named {}",
+            dbc.origin,
+            keys.len(),
+            qualified
+                .iter()
+                .map(|q| format!("`{q}.SIGNAL`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        renamed.extend(keys.iter().copied().zip(qualified));
+    }
+    for signal in &mut dbc.signals {
+        if let Some(message) = renamed.get(&signal.key) {
+            signal.name = format!("{message}.{}", signal.signal);
+        }
+    }
+    dbc.message_names.extend(renamed);
+}
+
+/// `NAME[0x101]` (standard) or `NAME[0x18FF0001]` (extended: eight digits).
+fn qualified_name(name: &str, key: u32) -> String {
+    format!("{name}[0x{}]", crate::frame::format_key(key))
 }
 
 type Condition = Option<(usize, Vec<(u64, u64)>)>;

@@ -211,3 +211,90 @@ fn cp1252_files_are_read() {
     let d = Dbc::from_bytes(&bytes, "cp.dbc").unwrap();
     assert_eq!(d.signals[0].unit, "\u{b0}C");
 }
+
+/// Issue 13 item 5: two messages named alike at different IDs are two series, named
+/// `M[0xID].SIGNAL`, with a warning; the same signal name in two messages stays apart.
+#[test]
+fn messages_sharing_a_name_are_qualified_by_their_id() {
+    let d = dbc(
+        "BO_ 257 M: 2 ECU\n SG_ a : 0|8@1+ (1,0) [0|255] \"\" ECU\n\n\
+         BO_ 258 M: 2 ECU\n SG_ a : 0|8@1+ (2,0) [0|255] \"\" ECU\n\n\
+         BO_ 2147483905 M: 2 ECU\n SG_ a : 0|8@1+ (3,0) [0|255] \"\" ECU\n\n\
+         BO_ 300 N: 2 ECU\n SG_ a : 0|8@1+ (1,0) [0|255] \"\" ECU\n",
+    );
+    let names: Vec<&str> = d.signals.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["M[0x101].a", "M[0x102].a", "M[0x00000101].a", "N.a"]
+    );
+    assert_eq!(d.message_names[&0x102], "M[0x102]");
+    assert_eq!(d.message_names[&300], "N");
+    assert_eq!(d.warnings.len(), 1);
+    assert!(
+        d.warnings[0].contains("message `M` is defined at 3 IDs"),
+        "{}",
+        d.warnings[0]
+    );
+    assert!(d.warnings[0].contains("`M[0x101].SIGNAL`"));
+}
+
+#[test]
+fn a_signal_defined_twice_in_one_message_is_refused_with_its_line() {
+    let error = Dbc::from_bytes(
+        format!(
+            "{HEADER}BO_ 257 M: 2 ECU\n SG_ a : 0|8@1+ (1,0) [0|255] \"\" ECU\n SG_ a : 8|8@1+ (1,0) [0|255] \"\" ECU\n"
+        )
+        .as_bytes(),
+        "test.dbc",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(error.contains("signal `a`: defined twice"), "{error}");
+    assert!(error.contains("line"), "{error}");
+}
+
+/// Issue 13 item 16: the file is parsed in pieces of whole statements; a string that
+/// spans lines stays whole, and a syntax error names the file's line, not the piece's.
+#[test]
+fn a_dbc_parsed_in_pieces_keeps_strings_whole_and_names_the_files_line() {
+    let mut body = String::new();
+    let messages = 4000;
+    for m in 0..messages {
+        body += &format!(
+            "BO_ {} M{m}: 8 ECU\n SG_ S : 0|8@1+ (1,0) [0|255] \"\" ECU\n\n",
+            m + 1
+        );
+    }
+    // The comment's first line alone is a piece long: its second line, which reads
+    // like a statement, is where a cut would fall if strings were not tracked.
+    body += &format!(
+        "CM_ BO_ 1 \"{} \\\" \nBO_ 99999 X: 8 ECU\";\n",
+        "x".repeat(super::PIECE_BYTES)
+    );
+    for m in 0..messages {
+        body += &format!("VAL_ {} S 0 \"off\" 1 \"on\" ;\n", m + 1);
+    }
+    assert!(body.len() > 2 * super::PIECE_BYTES);
+    let d = dbc(&body);
+    assert_eq!(d.signals.len(), messages as usize);
+    assert_eq!(d.signals[messages as usize - 1].labels.len(), 2);
+    assert!(!d.message_names.contains_key(&99999), "inside a comment");
+    let text = format!("{HEADER}{body}VAL_ 1 S oops ;\n");
+    let bad_line = text.lines().count();
+    let error = Dbc::from_bytes(text.as_bytes(), "test.dbc").unwrap_err();
+    match error {
+        DbcError::Syntax { line, .. } => assert_eq!(line, Some(bad_line)),
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn dbc_bytes_over_the_limit_are_refused_naming_it() {
+    let error = Dbc::from_bytes(&vec![b' '; 16 * 1024 * 1024 + 1], "big.dbc")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        error,
+        "DBC `big.dbc` is 16777217 bytes; the limit is 16777216"
+    );
+}
