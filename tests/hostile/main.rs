@@ -9,11 +9,13 @@
 //! - `text_logs`: candump, Vector ASC and CSV readers, stdin and FIFOs.
 //! - `mcap_dbc`: MCAP and DBC readers (duplicates, caps on what a file can make us hold).
 //! - `vehicle`: vehicle files and dyno tables (overflow, search and force cost).
+//! - `fuzz_findings`: every input a fuzzer found, as its bytes.
 //! - `terminal`: strings from input on stdout and stderr; messages and exit codes.
 
 #[path = "../common/mod.rs"]
 mod common;
 
+mod fuzz_findings;
 mod mcap_dbc;
 mod outputs;
 mod terminal;

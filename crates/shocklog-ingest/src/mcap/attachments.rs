@@ -87,7 +87,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 self.read_body(length)?;
             }
             let body = std::mem::take(&mut self.record);
-            match mcap::parse_record(op::ATTACHMENT, &body) {
+            match super::records::parse_record(op::ATTACHMENT, &body) {
                 Ok(Record::Attachment { data, crc, .. }) => {
                     // The CRC covers every field before it.
                     let covered = &body[..body.len().saturating_sub(4)];

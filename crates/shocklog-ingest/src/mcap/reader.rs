@@ -347,7 +347,7 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             self.message(body);
             return;
         }
-        match mcap::parse_record(opcode, body) {
+        match super::records::parse_record(opcode, body) {
             Ok(Record::Header(h)) => {
                 self.stats.profile = h.profile;
                 self.stats.library = h.library;

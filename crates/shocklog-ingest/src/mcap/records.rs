@@ -87,3 +87,85 @@ pub(super) fn count_messages(records: &[u8]) -> u64 {
     }
     n
 }
+
+/// `mcap::parse_record`, after checking that every length inside the body (strings,
+/// maps, byte fields) fits in what is left of it. The mcap crate reserves a claimed
+/// length before reading it, so a 68-byte channel record claiming a 2 GB topic would
+/// ask the allocator for 2 GB (an abort where memory is not overcommitted); here it is
+/// an error like any other malformed record.
+pub(super) fn parse_record(opcode: u8, body: &[u8]) -> Result<mcap::records::Record<'_>, String> {
+    if !lengths_fit(opcode, body) {
+        return Err(format!(
+            "a length inside the {}-byte record runs past its end",
+            body.len()
+        ));
+    }
+    mcap::parse_record(opcode, body).map_err(|e| e.to_string())
+}
+
+/// The fields of the records with lengths inside (the MCAP specification's layouts):
+/// fixed-size fields by their size, then each length-prefixed field checked.
+fn lengths_fit(opcode: u8, body: &[u8]) -> bool {
+    let mut c = Cursor { bytes: body, at: 0 };
+    let fits = |c: &mut Cursor, layout: &[Field]| -> Option<()> {
+        for field in layout {
+            match field {
+                Field::Fixed(n) => {
+                    c.take(*n)?;
+                }
+                Field::Str | Field::Bytes32 => {
+                    let n = c.u32()? as usize;
+                    c.take(n)?;
+                }
+                Field::Bytes64 => {
+                    let n = usize::try_from(c.u64()?).ok()?;
+                    c.take(n)?;
+                }
+                Field::StringMap => {
+                    let n = c.u32()? as usize;
+                    let mut map = Cursor {
+                        bytes: c.take(n)?,
+                        at: 0,
+                    };
+                    while map.at < map.bytes.len() {
+                        for _ in 0..2 {
+                            let n = map.u32()? as usize;
+                            map.take(n)?;
+                        }
+                    }
+                }
+            }
+        }
+        Some(())
+    };
+    use Field::*;
+    let layout: &[Field] = match opcode {
+        op::HEADER => &[Str, Str],
+        op::SCHEMA => &[Fixed(2), Str, Str, Bytes32],
+        op::CHANNEL => &[Fixed(4), Str, Str, StringMap],
+        op::CHUNK => &[Fixed(24), Fixed(4), Str, Bytes64],
+        op::MESSAGE_INDEX => &[Fixed(2), Bytes32],
+        op::CHUNK_INDEX => &[Fixed(32), Bytes32, Fixed(8), Str, Fixed(16)],
+        op::ATTACHMENT => &[Fixed(16), Str, Str, Bytes64, Fixed(4)],
+        op::ATTACHMENT_INDEX => &[Fixed(40), Str, Str],
+        op::STATISTICS => &[Fixed(26), Fixed(16), Bytes32],
+        op::METADATA => &[Str, StringMap],
+        op::METADATA_INDEX => &[Fixed(16), Str],
+        _ => &[],
+    };
+    fits(&mut c, layout).is_some()
+}
+
+/// A field of a record body, for [`lengths_fit`].
+enum Field {
+    /// So many bytes.
+    Fixed(usize),
+    /// A u32-length-prefixed string.
+    Str,
+    /// A u32-length-prefixed byte field (or a map or array of fixed-size entries).
+    Bytes32,
+    /// A u64-length-prefixed byte field.
+    Bytes64,
+    /// A u32-byte-length map of u32-length-prefixed strings to strings.
+    StringMap,
+}

@@ -75,7 +75,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             };
             let record_at = summary_start + at as u64;
             at = next;
-            match mcap::parse_record(opcode, body) {
+            match super::records::parse_record(opcode, body) {
                 Ok(Record::ChunkIndex(c)) => index.chunk_offsets.push((
                     c.chunk_start_offset,
                     c.chunk_length,
