@@ -15,7 +15,7 @@ SECS="${1:-60}"
 shift || true
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 FUZZ="$ROOT/fuzz"
-ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines dbc_decode ingest_lines mcap_ingest csv_ingest)
+ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines dbc_decode ingest_lines mcap_ingest csv_ingest vehicle_file)
 if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
 # The main build (for the MCAP seeds) keeps its own target dir and a plain toolchain.
@@ -95,6 +95,16 @@ fi
 seed csv_ingest 0 '"Format","MoTeC CSV File",,,"Workbook",""\n"Venue","Calder Park"\n"Sample Rate","500.000","Hz"\n\n"Time","Distance","Damper Pos FL"\n"s","m","mm"\n\n"0.000","0.0","25.10"\n"0.002","0.03",""\n'
 seed csv_ingest 1 'Format;AiM CSV File\nTime;10:00 AM\nBeacon Markers;1,5;3,0\n\ntime;GPS Speed;Lap\ns;km/h;\n0,000;54,0;Out\n0,010;54,5;Out\n'
 seed csv_ingest 2 'time_s,pot_fl [mm],pot_fr (mm)\n0.0,1,2\n0.1,1\n0.1,x,2\n0.05,1,2,3\n,1,2\n0.2,"open\n'
+
+# Vehicle file: TOML, a NUL, then the dyno CSV. The shipped car; the car without heave
+# dampers and with an inline dyno table; a CSV with comments, `bump` and negative rebound.
+VEHICLE_DIR="$FUZZ/corpus/vehicle_file"
+mkdir -p "$VEHICLE_DIR"
+{ cat "$ROOT/vehicles/fs2019.toml"; printf '\0'; cat "$ROOT/vehicles/fs2019-dyno.csv"; } >"$VEHICLE_DIR/seed-0"
+sed -e '/^\[front.heave_damper\]/,/^$/d' -e '/^\[rear.heave_damper\]/,/^$/d' \
+    -e 's|^csv = "fs2019-dyno.csv"|velocities_mm_s = [25, 50, 100]\ncompression = { 3 = [680, 420, 400], 5 = [760, 680, 733] }\nrebound = { 4 = [520, 340, 320], 6 = [560, 440, 480] }|' \
+    "$ROOT/vehicles/fs2019.toml" >"$VEHICLE_DIR/seed-1"
+{ cat "$ROOT/vehicles/fs2019.toml"; printf '\0# comment\ndirection,setpoint,v10,v3000\nbump,3,1,2\nbump,5,3,4\nrebound,4,-1,-2\nrebound,6,5,6\n'; } >"$VEHICLE_DIR/seed-2"
 
 # --- runs ------------------------------------------------------------------------------
 status=0

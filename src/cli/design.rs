@@ -5,6 +5,7 @@ use anyhow::Context as _;
 use shocklog_report::table::Table;
 use shocklog_vehicle::design::{self, AxleDesign, Design, SpringChoice};
 use shocklog_vehicle::Direction;
+use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
 
 pub fn run(args: &DesignArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
@@ -326,26 +327,23 @@ fn ride_tables(axle_name: &str, axle: &AxleDesign) -> String {
                 .map(|v| format!("{} mm/s", fmt_num(*v, 0))),
         );
         let mut t = Table::new(header, 1);
-        for direction in Direction::BOTH {
-            let mut setpoints: Vec<u32> = rows
-                .iter()
-                .filter(|r| r.direction == direction)
-                .map(|r| r.setpoint)
-                .collect();
-            setpoints.dedup();
-            for setpoint in setpoints {
-                let mut row = vec![direction.to_string(), setpoint.to_string()];
-                row.extend(axle.velocities_mm_s.iter().map(|&v| {
-                    rows.iter()
-                        .find(|r| {
-                            r.direction == direction
-                                && r.setpoint == setpoint
-                                && r.velocity_mm_s == v
-                        })
-                        .map_or("-".into(), |r| fmt_num(r.ratio, 3))
-                }));
-                t.row(row);
-            }
+        // One pass to index the cells (a lookup per cell was quadratic in the table).
+        let mut by_setpoint: BTreeMap<(Direction, u32), HashMap<u64, f64>> = BTreeMap::new();
+        for r in &rows {
+            by_setpoint
+                .entry((r.direction, r.setpoint))
+                .or_default()
+                .entry(r.velocity_mm_s.to_bits())
+                .or_insert(r.ratio);
+        }
+        for ((direction, setpoint), ratios) in &by_setpoint {
+            let mut row = vec![direction.to_string(), setpoint.to_string()];
+            row.extend(axle.velocities_mm_s.iter().map(|v| {
+                ratios
+                    .get(&v.to_bits())
+                    .map_or("-".into(), |r| fmt_num(*r, 3))
+            }));
+            t.row(row);
         }
         s += &t.render(2);
         s += "\n";
@@ -362,36 +360,43 @@ fn grid_tables(axle_name: &str, axle: &AxleDesign, only_velocity: Option<f64>) -
         .copied()
         .filter(|v| only_velocity.is_none_or(|only| (only - v).abs() < 1e-9))
         .collect();
+    // The cells grouped by velocity in one pass (filtering all cells per velocity was
+    // quadratic in the table).
+    type Cells = Vec<(u32, u32, f64)>;
+    let mut total: HashMap<(Direction, u64), Cells> = HashMap::new();
+    for c in &axle.total_ride_ratio {
+        total
+            .entry((c.direction, c.velocity_mm_s.to_bits()))
+            .or_default()
+            .push((c.corner_setpoint, c.heave_setpoint, c.ratio));
+    }
+    let mut roll: HashMap<u64, Cells> = HashMap::new();
+    for c in &axle.roll_ratio {
+        roll.entry(c.velocity_mm_s.to_bits()).or_default().push((
+            c.compression_setpoint,
+            c.rebound_setpoint,
+            c.ratio,
+        ));
+    }
     for &v in &velocities {
         for direction in Direction::BOTH {
-            let cells: Vec<_> = axle
-                .total_ride_ratio
-                .iter()
-                .filter(|c| c.direction == direction && c.velocity_mm_s == v)
-                .map(|c| (c.corner_setpoint, c.heave_setpoint, c.ratio))
-                .collect();
-            if cells.is_empty() {
+            let Some(cells) = total.get(&(direction, v.to_bits())) else {
                 continue;
-            }
+            };
             s += &format!(
                 "Total ride ratio zeta + zeta3/2, {axle_name}, {direction}, {} mm/s (rows: corner click, columns: heave click)\n",
                 fmt_num(v, 0)
             );
-            s += &grid(&cells, "corner\\heave");
+            s += &grid(cells, "corner\\heave");
             s += "\n";
         }
-        let cells: Vec<_> = axle
-            .roll_ratio
-            .iter()
-            .filter(|c| c.velocity_mm_s == v)
-            .map(|c| (c.compression_setpoint, c.rebound_setpoint, c.ratio))
-            .collect();
+        let cells = roll.get(&v.to_bits()).map_or(&[][..], Vec::as_slice);
         s += &format!(
             "Roll damping ratio, {axle_name}, {} mm/s, roll MR {} (rows: compression click, columns: rebound click)\n",
             fmt_num(v, 0),
             fmt_num(axle.roll_motion_ratio, 3)
         );
-        s += &grid(&cells, "comp\\reb");
+        s += &grid(cells, "comp\\reb");
         s += "\n";
     }
     s
@@ -406,14 +411,17 @@ fn grid(cells: &[(u32, u32, f64)], corner_label: &str) -> String {
     columns.dedup();
     let mut header = vec![corner_label.to_owned()];
     header.extend(columns.iter().map(u32::to_string));
+    let mut by_pair: HashMap<(u32, u32), f64> = HashMap::with_capacity(cells.len());
+    for &(row, column, ratio) in cells {
+        by_pair.entry((row, column)).or_insert(ratio);
+    }
     let mut t = Table::new(header, 1);
     for &row in &rows {
         let mut line = vec![row.to_string()];
         line.extend(columns.iter().map(|&column| {
-            cells
-                .iter()
-                .find(|c| c.0 == row && c.1 == column)
-                .map_or("-".into(), |c| fmt_num(c.2, 3))
+            by_pair
+                .get(&(row, column))
+                .map_or("-".into(), |r| fmt_num(*r, 3))
         }));
         t.row(line);
     }

@@ -1,4 +1,347 @@
-//! See `main.rs`.
+//! Vehicle files and dyno tables (issue 13 items 13, 14 and 18, and the reader rule for
+//! the vehicle TOML and the dyno CSV): setpoint numbers that overflow click arithmetic,
+//! click tables the suggestion search must not explode on, dyno tables with more velocity
+//! points or setpoints than any damper has, and files larger than any vehicle file.
+//! Every input is written here; the simulated session is made by `shocklog simulate`.
 
-#[allow(unused_imports)]
 use crate::common::*;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+const PREFIX: &str = "veh";
+
+/// The shipped clicks, in the TOML's words (corner, then heave).
+const CORNER_CLICKS: &str = "clicks = { compression = 3, rebound = 4 }";
+const HEAVE_CLICKS: &str = "clicks = { compression = 5, rebound = 6 }";
+
+/// The shipped car with `edits` applied and `dyno` as its dyno CSV, in a fresh directory.
+fn car(name: &str, edits: &[(&str, &str)], dyno: &str) -> PathBuf {
+    let dir = temp_dir(PREFIX, name);
+    let mut text = std::fs::read_to_string(repo("vehicles/fs2019.toml")).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "the shipped car has `{from}`");
+        text = text.replace(from, to);
+    }
+    std::fs::write(dir.join("fs2019-dyno.csv"), dyno).unwrap();
+    let path = dir.join("car.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Every clicker of the car at `setpoint`/`setpoint`.
+fn all_clicks(setpoint: u32) -> String {
+    format!("clicks = {{ compression = {setpoint}, rebound = {setpoint} }}")
+}
+
+/// A dyno CSV of damping coefficients: `setpoints` in both directions, rising with the
+/// setpoint's position, flat in velocity.
+fn dyno_csv(velocities_mm_s: &[f64], setpoints: &[u32]) -> String {
+    let mut text = String::from("direction,setpoint");
+    for v in velocities_mm_s {
+        text += &format!(",v{v}");
+    }
+    text.push('\n');
+    for direction in ["compression", "rebound"] {
+        for (k, setpoint) in setpoints.iter().enumerate() {
+            text += &format!("{direction},{setpoint}");
+            let coefficient = 300 + 40 * k;
+            for _ in velocities_mm_s {
+                text += &format!(",{coefficient}");
+            }
+            text.push('\n');
+        }
+    }
+    text
+}
+
+/// `n` velocities from 1 mm/s, 1 mm/s apart.
+fn velocities(n: usize) -> Vec<f64> {
+    (1..=n).map(|v| v as f64).collect()
+}
+
+/// A 5 s simulated session of the shipped car (`LOG` with its DBC beside it), made once.
+fn session() -> &'static Path {
+    static LOG: OnceLock<PathBuf> = OnceLock::new();
+    LOG.get_or_init(|| {
+        let dir = temp_dir(PREFIX, "session");
+        let prefix = dir.join("slalom");
+        let output = shocklog(&[
+            "simulate",
+            "--scenario",
+            "slalom",
+            "--duration",
+            "5",
+            "--out",
+            prefix.to_str().unwrap(),
+        ]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        prefix.with_extension("log")
+    })
+}
+
+/// Runs shocklog under a 4 GB address-space limit (a search that explodes fails to
+/// allocate instead of taking the machine), killed after `deadline`. The output and the
+/// wall time it took; a run past the deadline fails the test.
+fn shocklog_within(args: &[&str], deadline: Duration) -> (Output, Duration) {
+    let started = Instant::now();
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 4000000 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_shocklog"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("sh runs");
+    // Drain the pipes while waiting, so a large output cannot stall the child.
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let out_reader = std::thread::spawn(move || {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut out, &mut bytes).map(|_| bytes)
+    });
+    let err_reader = std::thread::spawn(move || {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut err, &mut bytes).map(|_| bytes)
+    });
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!(
+                "`shocklog {}` still running after {deadline:?}",
+                args.join(" ")
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let elapsed = started.elapsed();
+    let output = Output {
+        status,
+        stdout: out_reader.join().unwrap().unwrap(),
+        stderr: err_reader.join().unwrap().unwrap(),
+    };
+    (output, elapsed)
+}
+
+/// `analyse` of the simulated session with the car at `vehicle`, reports beside it; the
+/// output, the time it took and the session's `summary.json` path.
+fn analyse(vehicle: &Path, deadline: Duration) -> (Output, Duration, PathBuf) {
+    let out = vehicle.with_file_name("reports");
+    let (output, elapsed) = shocklog_within(
+        &[
+            "analyse",
+            session().to_str().unwrap(),
+            "--vehicle",
+            vehicle.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        deadline,
+    );
+    (output, elapsed, out.join("slalom/summary.json"))
+}
+
+fn assert_no_panic(output: &Output) {
+    let err = stderr(output);
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// Regression (issue 13 item 13): setpoints 1 and 3000000000 made `analyse` panic in
+/// `suggest::click_distance` (the clicks moved, summed in u32, overflowed).
+#[test]
+fn setpoints_three_billion_apart_do_not_overflow_the_click_search() {
+    let ones = all_clicks(1);
+    let path = car(
+        "three-billion",
+        &[(CORNER_CLICKS, &ones), (HEAVE_CLICKS, &ones)],
+        &dyno_csv(&[25.0, 50.0, 75.0, 100.0], &[1, 3_000_000_000]),
+    );
+    let (output, _, summary) = analyse(&path, Duration::from_secs(30));
+    assert_no_panic(&output);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    // The suggestions may move clickers to 3000000000: the JSON carries the numbers.
+    let summary = std::fs::read_to_string(summary).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    let suggestions = json["suggestions"].as_array().unwrap();
+    assert!(!suggestions.is_empty(), "{summary}");
+    let to: Vec<u64> = suggestions
+        .iter()
+        .flat_map(|s| s["changes"].as_array().unwrap())
+        .map(|c| c["to"].as_u64().unwrap())
+        .collect();
+    assert!(to.contains(&3_000_000_000), "{to:?}");
+}
+
+/// Regression (issue 13 item 14): the click search enumerated every combination of the
+/// axle's four clickers (N^4: 60 setpoints took 1.13 GB and 15 s, 100 over 7.7 GB).
+#[test]
+fn a_hundred_setpoints_per_direction_are_searched_quickly() {
+    let setpoints: Vec<u32> = (1..=100).collect();
+    let path = car(
+        "hundred-setpoints",
+        &[],
+        &dyno_csv(&[25.0, 50.0, 75.0, 100.0], &setpoints),
+    );
+    let (output, elapsed, summary) = analyse(&path, Duration::from_secs(60));
+    assert_no_panic(&output);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    assert!(elapsed < Duration::from_secs(10), "{elapsed:?}");
+    let summary = std::fs::read_to_string(summary).unwrap();
+    assert!(summary.contains("\"suggestions\""));
+}
+
+/// `design --json --vehicle PATH` refused: exit 1 within 10 s, nothing on stdout, no
+/// panic, and each of `wanted` in the message.
+fn assert_design_refused(vehicle: &Path, wanted: &[&str]) {
+    let args = ["design", "--json", "--vehicle", vehicle.to_str().unwrap()];
+    let (output, elapsed) = shocklog_within(&args, Duration::from_secs(30));
+    assert_no_panic(&output);
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    for want in wanted {
+        assert!(err.contains(want), "`{want}` in {err}");
+    }
+    assert!(output.stdout.is_empty());
+    assert!(elapsed < Duration::from_secs(10), "{elapsed:?}");
+}
+
+/// Regression (issue 13 item 18): a dyno table with 100,000 velocity points made
+/// `design` run for minutes. No damper needs more than 10,000: refused, naming the bound.
+#[test]
+fn a_hundred_thousand_velocity_points_are_refused_naming_the_bound() {
+    let ones = all_clicks(1);
+    let path = car(
+        "hundred-thousand",
+        &[(CORNER_CLICKS, &ones), (HEAVE_CLICKS, &ones)],
+        &dyno_csv(&velocities(100_000), &[1]),
+    );
+    assert_design_refused(
+        &path,
+        &["fs2019-dyno.csv", "100000 velocity points", "at most 10000"],
+    );
+}
+
+/// Issue 13 item 18, the accepted side: 10,000 velocity points (the limit) with five
+/// setpoints (the design grid at its limit too): `design`, `design --json` and `analyse`
+/// finish quickly (force lookups no longer scan the table; the tables are rendered in
+/// one pass).
+#[test]
+fn a_dyno_table_at_the_velocity_limit_designs_and_analyses_quickly() {
+    let path = car(
+        "ten-thousand",
+        &[],
+        &dyno_csv(&velocities(10_000), &[1, 2, 3, 4, 5, 6]),
+    );
+    // 6 x 6 x 10,000 is over the grid limit; five setpoints fit it.
+    assert_design_refused(&path, &["at most 262144"]);
+
+    let fives = [
+        (CORNER_CLICKS, "clicks = { compression = 3, rebound = 4 }"),
+        (HEAVE_CLICKS, "clicks = { compression = 5, rebound = 5 }"),
+    ];
+    let path = car(
+        "ten-thousand-five",
+        &fives,
+        &dyno_csv(&velocities(10_000), &[1, 2, 3, 4, 5]),
+    );
+    let vehicle = path.to_str().unwrap();
+    for args in [
+        &["design", "--vehicle", vehicle][..],
+        &["design", "--json", "--vehicle", vehicle][..],
+    ] {
+        let (output, elapsed) = shocklog_within(args, Duration::from_secs(60));
+        assert_no_panic(&output);
+        assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+        assert!(elapsed < Duration::from_secs(10), "{args:?}: {elapsed:?}");
+        assert!(
+            stdout(&output).contains("C3/R4") || stdout(&output).contains("\"roll_ratio\""),
+            "{args:?}"
+        );
+    }
+    let (output, elapsed, _) = analyse(&path, Duration::from_secs(60));
+    assert_no_panic(&output);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    assert!(elapsed < Duration::from_secs(10), "{elapsed:?}");
+}
+
+/// The reader rule: more setpoints per direction than any clicker has is refused,
+/// naming the bound and the line (CSV) or the key (inline).
+#[test]
+fn more_than_256_setpoints_per_direction_are_refused_naming_the_bound() {
+    let setpoints: Vec<u32> = (1..=300).collect();
+    let path = car("setpoint-limit", &[], &dyno_csv(&[25.0, 50.0], &setpoints));
+    // The header is line 1, compression setpoints 1..=256 lines 2..=257.
+    assert_design_refused(&path, &["line 258", "at most 256 compression setpoints"]);
+
+    let rows: String = (1..=257).map(|s| format!("{s} = [1, 2], ")).collect();
+    let inline = format!(
+        "velocities_mm_s = [25, 50]\ncompression = {{ {rows} }}\nrebound = {{ 4 = [1, 2], 6 = [1, 2] }}"
+    );
+    let path = car(
+        "setpoint-limit-inline",
+        &[("csv = \"fs2019-dyno.csv\"", &inline)],
+        "",
+    );
+    assert_design_refused(&path, &["`dampers.fs2019.compression`", "at most 256"]);
+}
+
+/// The reader rule: the design tabulates every compression x rebound pair at every
+/// velocity; a table whose grid would exceed 262,144 cells is refused up front.
+#[test]
+fn a_design_grid_over_the_limit_is_refused_naming_the_bound() {
+    let setpoints: Vec<u32> = (1..=200).collect();
+    let path = car("grid-limit", &[], &dyno_csv(&velocities(10), &setpoints));
+    assert_design_refused(
+        &path,
+        &[
+            "200 compression x 200 rebound setpoints x 10 velocities",
+            "at most 262144",
+        ],
+    );
+}
+
+/// The reader rule: a vehicle TOML far larger than any car's is refused before parsing
+/// (the TOML parser holds ~90 bytes per byte of a number array: 16 MiB took 1.4 GB and
+/// 15 s), naming the bound.
+#[test]
+fn a_vehicle_toml_over_its_size_limit_is_refused_naming_the_bound() {
+    let catalogue = format!("rates_lb_in = [{}150,", "1, ".repeat(200_000));
+    let dyno = std::fs::read_to_string(repo("vehicles/fs2019-dyno.csv")).unwrap();
+    let path = car("toml-limit", &[("rates_lb_in = [150,", &catalogue)], &dyno);
+    assert_design_refused(&path, &["car.toml", "limited to 524288 bytes"]);
+}
+
+/// The reader rule: a vehicle file whose size the file system does not tell (a device,
+/// a FIFO) is read only up to the bound, not until memory runs out.
+#[test]
+fn an_endless_vehicle_file_is_cut_at_the_bound() {
+    assert_design_refused(
+        Path::new("/dev/zero"),
+        &["/dev/zero", "over 524288 bytes", "limited to 524288 bytes"],
+    );
+}
+
+/// The reader rule for the channel map: a calibration polynomial is evaluated per
+/// sample; one with more coefficients than any sensor's is refused, naming the key.
+#[test]
+fn a_calibration_polynomial_over_the_limit_is_refused_naming_the_key() {
+    let coefficients = vec!["0.001"; 40].join(", ");
+    let pot = format!("fl = {{ signal = \"SHOCK_POTS.pot_fl\", polynomial = [{coefficients}] }}");
+    let dyno = std::fs::read_to_string(repo("vehicles/fs2019-dyno.csv")).unwrap();
+    let path = car(
+        "polynomial",
+        &[("fl = { signal = \"SHOCK_POTS.pot_fl\" }", &pot)],
+        &dyno,
+    );
+    assert_design_refused(
+        &path,
+        &["`channels.pots.fl.polynomial`", "at most 16 coefficients"],
+    );
+}

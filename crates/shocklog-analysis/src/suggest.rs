@@ -8,6 +8,16 @@
 //! pass over the samples tabulates, per mode direction, damper and setpoint, that
 //! setpoint's share of `sum(F v)`. Any click combination is then a sum of four table
 //! entries, and the whole click range is searched without another pass.
+//!
+//! The search: [`Separable`] holds, per figure (ride and roll, compression and rebound)
+//! and per clicker (corner compression and rebound, heave compression and rebound), each
+//! setpoint's part of the figure, so evaluating a click choice is O(1) and nothing is
+//! held per choice (every combination was once collected: 60 setpoints took 1.13 GB).
+//! Up to [`EXHAUSTIVE_COMBINATIONS`] choices an axle is searched exhaustively; above
+//! that (a heave damper and more than 32 setpoints per clicker) every pair of clickers
+//! is searched over its setpoints with the others as fitted, O(N^2): the suggestion
+//! then changes at most two clickers. Without a heave damper the two corner clickers
+//! are the whole space, and the pair search is exhaustive.
 
 use super::effective::DamperAt;
 #[cfg(test)]
@@ -46,7 +56,12 @@ impl SetpointSums {
 
     fn get(&self, model: &DamperModel, direction: Direction, setpoint: u32) -> Option<f64> {
         let k = self.setpoints.iter().position(|&p| p == setpoint)?;
-        let row = model.forces(direction, setpoint)?;
+        self.at(model, direction, k)
+    }
+
+    /// The part of the `k`-th setpoint.
+    fn at(&self, model: &DamperModel, direction: Direction, k: usize) -> Option<f64> {
+        let row = model.forces(direction, *self.setpoints.get(k)?)?;
         let inside: f64 = row.iter().zip(&self.weights).map(|(f, w)| f * w).sum();
         Some(inside + self.beyond[k])
     }
@@ -208,13 +223,6 @@ impl AxleRatios {
             .into_iter()
             .find(|(m, d, _)| *m == mode && *d == direction)
             .and_then(|(_, _, v)| v)
-    }
-
-    fn inside(&self, targets: &Targets) -> usize {
-        self.all()
-            .iter()
-            .filter(|(_, _, v)| v.is_some_and(|v| targets.verdict(v) == Verdict::Inside))
-            .count()
     }
 }
 
@@ -382,19 +390,6 @@ pub struct Suggestion {
     pub text: String,
 }
 
-fn every_clicks(model: &DamperModel) -> Vec<Clicks> {
-    let mut out = Vec::new();
-    for compression in model.setpoints(Direction::Compression) {
-        for rebound in model.setpoints(Direction::Rebound) {
-            out.push(Clicks {
-                compression,
-                rebound,
-            });
-        }
-    }
-    out
-}
-
 fn changes(from: AxleClicks, to: AxleClicks) -> Vec<ClickChange> {
     let mut out = Vec::new();
     let mut push = |damper, a: Clicks, b: Clicks| {
@@ -416,9 +411,269 @@ fn changes(from: AxleClicks, to: AxleClicks) -> Vec<ClickChange> {
     out
 }
 
-fn click_distance(from: AxleClicks, to: AxleClicks) -> (usize, u32) {
-    let c = changes(from, to);
-    (c.len(), c.iter().map(|c| c.from.abs_diff(c.to)).sum())
+/// Axles with at most this many click choices (32 setpoints on each of four clickers)
+/// are searched exhaustively, O(N^4) at O(1) a choice and no memory; above it, among the
+/// choices that change at most two clickers, O(N^2): an engineer changes one or two
+/// clickers between runs. Both give the same suggestion whenever the best choice
+/// changes at most two clickers.
+pub const EXHAUSTIVE_COMBINATIONS: u64 = 1 << 20;
+
+/// An axle's clickers: corner compression, corner rebound, heave compression, heave
+/// rebound (the order ties are broken in).
+const CLICKERS: usize = 4;
+
+/// Setpoint indices of the four clickers (heave ones 0 and unused without a heave damper).
+type ClickIndex = [usize; CLICKERS];
+
+/// The axle's four figures (`AxleRatios::all` order) as separable sums over its clickers:
+/// `parts[figure][clicker][k]` is that clicker's part of the figure's `sum(F v)` at its
+/// `k`-th setpoint, independent of the other clickers. A figure at a click choice is
+/// `(sum of its clickers' parts) / sum(v^2) / critical`: O(1).
+struct Separable {
+    /// Per clicker, its setpoints in increasing order (empty: not searched).
+    setpoints: [Vec<u32>; CLICKERS],
+    parts: [[Vec<f64>; CLICKERS]; 4],
+    velocity_squared: [f64; 4],
+    critical: [f64; 4],
+    /// Whether the heave clickers take part.
+    with_heave: bool,
+}
+
+impl Separable {
+    fn new(table: &AxleClickTable) -> Separable {
+        let corner = table.corner_model.as_ref();
+        let heave = table
+            .heave_model
+            .as_deref()
+            .filter(|_| table.with_heave_damper);
+        let buckets = [
+            &table.heave[0],
+            &table.heave[1],
+            &table.roll[0],
+            &table.roll[1],
+        ];
+        let critical = [
+            table.heave_critical,
+            table.heave_critical,
+            table.roll_critical,
+            table.roll_critical,
+        ];
+        // Clicker -> (model, direction, which of the bucket's sums).
+        let clicker = |c: usize| {
+            let direction = Direction::BOTH[c % 2];
+            match (c / 2, heave) {
+                (0, _) => Some((corner, direction, false)),
+                (_, Some(model)) => Some((model, direction, true)),
+                _ => None,
+            }
+        };
+        let setpoints = std::array::from_fn(|c| {
+            clicker(c).map_or_else(Vec::new, |(model, d, _)| model.setpoints(d).collect())
+        });
+        let parts = std::array::from_fn(|f| {
+            let bucket = buckets[f];
+            std::array::from_fn(|c| {
+                let Some((model, direction, is_heave)) = clicker(c) else {
+                    return Vec::new();
+                };
+                let sums = if is_heave {
+                    &bucket.heave
+                } else {
+                    &bucket.corner
+                };
+                let sums = &sums[c % 2];
+                (0..model.setpoints(direction).count())
+                    .map(|k| sums.at(model, direction, k).unwrap_or(f64::NAN))
+                    .collect()
+            })
+        });
+        Separable {
+            setpoints,
+            parts,
+            velocity_squared: buckets.map(|b| b.velocity_squared),
+            critical,
+            with_heave: heave.is_some(),
+        }
+    }
+
+    /// The clickers searched: the corner pair, and the heave pair with a heave damper.
+    fn clickers(&self) -> usize {
+        if self.with_heave {
+            CLICKERS
+        } else {
+            2
+        }
+    }
+
+    /// The setpoint indices of `clicks`; `None` if one is not in the table (the vehicle
+    /// checks clicks against it, so only a caller's mistake).
+    fn index_of(&self, clicks: AxleClicks) -> Option<ClickIndex> {
+        let mut index = [0; CLICKERS];
+        let heave = if self.with_heave {
+            Some(clicks.heave?)
+        } else {
+            None
+        };
+        for (c, slot) in index.iter_mut().enumerate().take(self.clickers()) {
+            let setpoint = match c / 2 {
+                0 => clicks.corner,
+                _ => heave?,
+            }
+            .get(Direction::BOTH[c % 2]);
+            *slot = self.setpoints[c].iter().position(|&s| s == setpoint)?;
+        }
+        Some(index)
+    }
+
+    fn clicks(&self, index: ClickIndex) -> AxleClicks {
+        let clicks = |first: usize| Clicks {
+            compression: self.setpoints[first][index[first]],
+            rebound: self.setpoints[first + 1][index[first + 1]],
+        };
+        AxleClicks {
+            corner: clicks(0),
+            heave: self.with_heave.then(|| clicks(2)),
+        }
+    }
+
+    /// The four figures at a click choice, in `AxleRatios::all` order.
+    fn figures(&self, index: ClickIndex) -> [Option<f64>; 4] {
+        std::array::from_fn(|f| {
+            if self.velocity_squared[f] <= 0.0 {
+                return None;
+            }
+            let part = |c: usize| self.parts[f][c][index[c]];
+            let mut sum = part(0) + part(1);
+            if self.with_heave {
+                sum += part(2) + part(3);
+            }
+            Some(sum / self.velocity_squared[f] / self.critical[f])
+        })
+    }
+
+    fn ratios(&self, index: ClickIndex) -> AxleRatios {
+        let [ride_compression, ride_rebound, roll_compression, roll_rebound] = self.figures(index);
+        AxleRatios {
+            ride_compression,
+            ride_rebound,
+            roll_compression,
+            roll_rebound,
+        }
+    }
+
+    /// How many click choices the axle has (widened: up to 256^4).
+    fn combinations(&self) -> u64 {
+        self.setpoints[..self.clickers()]
+            .iter()
+            .map(|s| s.len() as u64)
+            .product()
+    }
+
+    /// The click choices searched: every one when there are at most `exhaustive_up_to`
+    /// ([`EXHAUSTIVE_COMBINATIONS`]), else those that change at most two clickers from
+    /// `current` (some more than once; the search's key does not depend on the order).
+    fn for_each_candidate(
+        &self,
+        current: ClickIndex,
+        exhaustive_up_to: u64,
+        mut visit: impl FnMut(ClickIndex),
+    ) {
+        let n = self.clickers();
+        if self.setpoints[..n].iter().any(Vec::is_empty) {
+            return;
+        }
+        if self.combinations() <= exhaustive_up_to {
+            // An odometer over the clickers, the last one fastest.
+            let mut index = [0; CLICKERS];
+            loop {
+                visit(index);
+                let Some(c) = (0..n)
+                    .rev()
+                    .find(|&c| index[c] + 1 < self.setpoints[c].len())
+                else {
+                    return;
+                };
+                index[c] += 1;
+                index[c + 1..n].iter_mut().for_each(|i| *i = 0);
+            }
+        }
+        visit(current);
+        for a in 0..n {
+            for b in a + 1..n {
+                for i in 0..self.setpoints[a].len() {
+                    for j in 0..self.setpoints[b].len() {
+                        let mut index = current;
+                        index[a] = i;
+                        index[b] = j;
+                        visit(index);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Clickers changed and clicks moved (widened: setpoints are any u32) from `current`.
+    fn distance(&self, current: ClickIndex, index: ClickIndex) -> (usize, u64) {
+        let mut moved = 0;
+        let mut clicks = 0u64;
+        for c in 0..self.clickers() {
+            if index[c] != current[c] {
+                moved += 1;
+                let (from, to) = (self.setpoints[c][current[c]], self.setpoints[c][index[c]]);
+                clicks += u64::from(from.abs_diff(to));
+            }
+        }
+        (moved, clicks)
+    }
+}
+
+/// How a click choice ranks for one figure, best first: nearest the band, most of the
+/// axle's figures inside, fewest clickers changed, fewest clicks, nearest the band
+/// centre, then the lowest setpoints (corner compression first).
+type Rank = (
+    OrderedF64,
+    std::cmp::Reverse<usize>,
+    usize,
+    u64,
+    OrderedF64,
+    ClickIndex,
+);
+
+/// For each figure that is off the band now, the best click choice and its ratios.
+fn best_choices(
+    figures: &Separable,
+    targets: &Targets,
+    current: ClickIndex,
+    off_band: [bool; 4],
+    exhaustive_up_to: u64,
+) -> [Option<(ClickIndex, AxleRatios)>; 4] {
+    let mut best: [Option<(Rank, ClickIndex)>; 4] = [None; 4];
+    figures.for_each_candidate(current, exhaustive_up_to, |index| {
+        let values = figures.figures(index);
+        let inside = values
+            .iter()
+            .filter(|v| v.is_some_and(|v| targets.verdict(v) == Verdict::Inside))
+            .count();
+        let (moved, clicks_moved) = figures.distance(current, index);
+        for (f, value) in values.iter().enumerate() {
+            if !off_band[f] {
+                continue;
+            }
+            let figure = value.unwrap_or(f64::INFINITY);
+            let rank = (
+                ordered(targets.distance(figure)),
+                std::cmp::Reverse(inside),
+                moved,
+                clicks_moved,
+                ordered((figure - targets.band_centre()).abs()),
+                index,
+            );
+            if best[f].as_ref().is_none_or(|(b, _)| rank < *b) {
+                best[f] = Some((rank, index));
+            }
+        }
+    });
+    best.map(|b| b.map(|(_, index)| (index, figures.ratios(index))))
 }
 
 /// Suggestions for every figure of the axle off the band at the current clicks.
@@ -433,51 +688,39 @@ pub(crate) fn suggest(
     current: AxleClicks,
 ) -> Vec<Suggestion> {
     let targets = &vehicle.targets;
-    let axle = vehicle.axle(table.axle);
-    let heave_clicks = match (&axle.heave_damper, table.with_heave_damper) {
-        (Some(hd), true) => every_clicks(&hd.damper).into_iter().map(Some).collect(),
-        _ => vec![None],
-    };
     let current = AxleClicks {
         corner: current.corner,
         heave: current.heave.filter(|_| table.with_heave_damper),
     };
-    let mut candidates: Vec<(AxleClicks, AxleRatios)> = Vec::new();
-    for corner in every_clicks(&axle.corner.damper) {
-        for heave in &heave_clicks {
-            let clicks = AxleClicks {
-                corner,
-                heave: *heave,
-            };
-            candidates.push((clicks, table.ratios(corner, *heave)));
-        }
-    }
     let now = table.ratios(current.corner, current.heave);
+    let off_band = now.all().map(|(_, _, value)| {
+        value.is_some_and(|v| !matches!(targets.verdict(v), Verdict::Inside | Verdict::Unknown))
+    });
+    if !off_band.contains(&true) {
+        return Vec::new();
+    }
+    let figures = Separable::new(table);
+    let Some(current_index) = figures.index_of(current) else {
+        return Vec::new();
+    };
+    let best = best_choices(
+        &figures,
+        targets,
+        current_index,
+        off_band,
+        EXHAUSTIVE_COMBINATIONS,
+    );
     let band = format!(
         "{:.2}-{:.2}",
         targets.damping_ratio_min, targets.damping_ratio_max
     );
     let mut out = Vec::new();
-    for (mode, direction, value) in now.all() {
-        let Some(value) = value else { continue };
+    for ((mode, direction, value), best) in now.all().into_iter().zip(best) {
+        let (Some(value), Some((index, ratios))) = (value, best) else {
+            continue;
+        };
         let verdict = targets.verdict(value);
-        if verdict == Verdict::Inside || verdict == Verdict::Unknown {
-            continue;
-        }
-        let key = |(clicks, ratios): &(AxleClicks, AxleRatios)| {
-            let figure = ratios.get(mode, direction).unwrap_or(f64::INFINITY);
-            let (moved, clicks_moved) = click_distance(current, *clicks);
-            (
-                ordered(targets.distance(figure)),
-                std::cmp::Reverse(ratios.inside(targets)),
-                moved,
-                clicks_moved,
-                ordered((figure - targets.band_centre()).abs()),
-            )
-        };
-        let Some((clicks, ratios)) = candidates.iter().min_by_key(|c| key(c)).cloned() else {
-            continue;
-        };
+        let clicks = figures.clicks(index);
         let predicted = ratios.get(mode, direction).unwrap_or(f64::NAN);
         let reaches_band = targets.verdict(predicted) == Verdict::Inside;
         let change_list = changes(current, clicks);
@@ -651,5 +894,66 @@ mod tests {
             "front roll damping, compression 0.59, target 0.65-0.70: under-damped; \
              corner compression 3 -> 1, corner rebound 4 -> 5 gives 0.68"
         );
+    }
+
+    /// A [`Separable`] with pseudo-random parts (a fixed LCG), `n` setpoints per clicker
+    /// numbered from `first`.
+    fn random_figures(seed: u64, n: usize, first: u32) -> Separable {
+        let mut state = seed;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let setpoints = std::array::from_fn(|_| (0..n as u32).map(|k| first + k).collect());
+        let parts =
+            std::array::from_fn(|_| std::array::from_fn(|_| (0..n).map(|_| next()).collect()));
+        Separable {
+            setpoints,
+            parts,
+            velocity_squared: [1.0; 4],
+            critical: [2.0; 4],
+            with_heave: true,
+        }
+    }
+
+    #[test]
+    fn the_pair_search_agrees_with_the_exhaustive_one_when_two_clickers_suffice() {
+        let targets = shocklog_vehicle::default_vehicle().unwrap().targets;
+        let (mut agreed, mut wider) = (0, 0);
+        for seed in 0..200 {
+            let figures = random_figures(seed, 6, 1);
+            let current = [seed as usize % 6, 2, 3, (seed as usize / 6) % 6];
+            let off_band = [true; 4];
+            let exhaustive = best_choices(&figures, &targets, current, off_band, u64::MAX);
+            let pairs = best_choices(&figures, &targets, current, off_band, 0);
+            for (e, p) in exhaustive.iter().zip(&pairs) {
+                let (e, p) = (e.unwrap().0, p.unwrap().0);
+                if figures.distance(current, e).0 <= 2 {
+                    assert_eq!(e, p, "seed {seed}");
+                    agreed += 1;
+                } else {
+                    assert!(figures.distance(current, p).0 <= 2);
+                    wider += 1;
+                }
+            }
+        }
+        // Both kinds occur, so the comparison means something.
+        assert!(agreed > 100 && wider > 0, "{agreed} {wider}");
+    }
+
+    /// Regression (issue 13 item 13): setpoints 1 and 3000000000 on every clicker; the
+    /// clicks moved summed in u32 overflowed.
+    #[test]
+    fn clicks_moved_are_summed_wide() {
+        let mut figures = random_figures(7, 2, 1);
+        for setpoints in &mut figures.setpoints {
+            setpoints[1] = 3_000_000_000;
+        }
+        assert_eq!(figures.distance([0; 4], [1; 4]), (4, 4 * 2_999_999_999));
+        let targets = shocklog_vehicle::default_vehicle().unwrap().targets;
+        let best = best_choices(&figures, &targets, [0; 4], [true; 4], u64::MAX);
+        assert!(best.iter().all(Option::is_some));
     }
 }

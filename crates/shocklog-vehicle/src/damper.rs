@@ -5,6 +5,9 @@
 //! beyond the last tabulated velocity the last segment is extended and the caller is
 //! told, so analyses can report the share of samples outside the table.
 
+use crate::limits::{
+    grid_cells, MAX_DESIGN_GRID_CELLS, MAX_SETPOINTS_PER_DIRECTION, MAX_VELOCITY_POINTS,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -131,6 +134,35 @@ pub enum DamperModelError {
         /// The force, N.
         value: f64,
     },
+    /// More tabulated velocities than [`MAX_VELOCITY_POINTS`].
+    #[error("{found} velocity points: a dyno table has at most {MAX_VELOCITY_POINTS}")]
+    TooManyVelocities {
+        /// Number of velocities in the table.
+        found: usize,
+    },
+    /// More setpoints in a direction than [`MAX_SETPOINTS_PER_DIRECTION`].
+    #[error("{found} {direction} setpoints: a damper has at most {MAX_SETPOINTS_PER_DIRECTION} per direction")]
+    TooManySetpoints {
+        /// The direction.
+        direction: Direction,
+        /// Number of its setpoints.
+        found: usize,
+    },
+    /// A design grid over [`MAX_DESIGN_GRID_CELLS`].
+    #[error(
+        "{compression} compression x {rebound} rebound setpoints x {velocities} velocities = \
+         {cells} design grid cells: at most {MAX_DESIGN_GRID_CELLS} (fewer setpoints or velocities)"
+    )]
+    GridTooLarge {
+        /// Compression setpoints.
+        compression: usize,
+        /// Rebound setpoints.
+        rebound: usize,
+        /// Tabulated velocities.
+        velocities: usize,
+        /// Their product.
+        cells: u64,
+    },
 }
 
 /// Setpoints below this get a direct lookup; larger ones use the map.
@@ -150,7 +182,8 @@ impl DamperModel {
     /// # Errors
     /// Unless there is at least one velocity, the velocities are positive, finite and
     /// strictly increasing, every row has one force per velocity and every force is
-    /// finite and >= 0.
+    /// finite and >= 0; and unless the table is within the limits of [`crate::limits`]
+    /// (velocities, setpoints per direction, design grid cells).
     pub fn from_forces(
         name: String,
         velocities_m_s: Vec<f64>,
@@ -198,16 +231,13 @@ impl DamperModel {
     /// `None` beyond the last tabulated velocity. The same interpolation as [`Self::force`].
     #[inline]
     pub fn segment(&self, speed_m_s: f64) -> Option<(usize, f64)> {
-        // A linear scan: dyno tables have a handful of velocities, and most samples lie
-        // on the first segments.
-        let mut v0 = 0.0;
-        for (j, &v1) in self.velocities_m_s.iter().enumerate() {
-            if speed_m_s <= v1 {
-                return Some((j, (speed_m_s - v0) / (v1 - v0)));
-            }
-            v0 = v1;
-        }
-        None
+        let j = segment_index(&self.velocities_m_s, speed_m_s)?;
+        let v0 = if j > 0 {
+            self.velocities_m_s[j - 1]
+        } else {
+            0.0
+        };
+        Some((j, (speed_m_s - v0) / (self.velocities_m_s[j] - v0)))
     }
 
     /// The tabulated piston velocities, m/s.
@@ -266,6 +296,30 @@ fn check_table(
     if velocities_m_s.is_empty() {
         return Err(DamperModelError::NoVelocities);
     }
+    if velocities_m_s.len() > MAX_VELOCITY_POINTS {
+        return Err(DamperModelError::TooManyVelocities {
+            found: velocities_m_s.len(),
+        });
+    }
+    let count = |direction: Direction| forces_n.keys().filter(|(d, _)| *d == direction).count();
+    let (compression, rebound) = (count(Direction::Compression), count(Direction::Rebound));
+    for (direction, found) in [
+        (Direction::Compression, compression),
+        (Direction::Rebound, rebound),
+    ] {
+        if found > MAX_SETPOINTS_PER_DIRECTION {
+            return Err(DamperModelError::TooManySetpoints { direction, found });
+        }
+    }
+    let cells = grid_cells(compression, rebound, velocities_m_s.len());
+    if cells > MAX_DESIGN_GRID_CELLS {
+        return Err(DamperModelError::GridTooLarge {
+            compression,
+            rebound,
+            velocities: velocities_m_s.len(),
+            cells,
+        });
+    }
     let mut previous = 0.0;
     for (index, &value) in velocities_m_s.iter().enumerate() {
         if !(value.is_finite() && value > previous) {
@@ -298,20 +352,34 @@ fn check_table(
     Ok(())
 }
 
+/// The first `j` with `speed <= velocities[j]` (a binary search: tables may have
+/// thousands of points and every sample is looked up); `None` beyond the last velocity
+/// or for a NaN speed.
+#[inline]
+fn segment_index(velocities: &[f64], speed: f64) -> Option<usize> {
+    let last = *velocities.last()?;
+    // NaN is beyond too.
+    if speed.is_nan() || speed > last {
+        return None;
+    }
+    Some(velocities.partition_point(|&v| v < speed))
+}
+
 /// Piecewise-linear interpolation of `forces` over `velocities` with an implied point at
-/// the origin; beyond the last point the last segment is extended.
+/// the origin; beyond the last point the last segment is extended. No allocation, a
+/// binary search.
 fn interpolate_through_origin(velocities: &[f64], forces: &[f64], speed: f64) -> ForceLookup {
-    let mut previous = (0.0, 0.0);
-    for (&velocity, &force) in velocities.iter().zip(forces) {
-        if speed <= velocity {
-            let (v0, f0) = previous;
-            let t = (speed - v0) / (velocity - v0);
-            return ForceLookup {
-                force_n: f0 + t * (force - f0),
-                outside_table: false,
-            };
-        }
-        previous = (velocity, force);
+    if let Some(j) = segment_index(velocities, speed) {
+        let (v0, f0) = if j > 0 {
+            (velocities[j - 1], forces[j - 1])
+        } else {
+            (0.0, 0.0)
+        };
+        let t = (speed - v0) / (velocities[j] - v0);
+        return ForceLookup {
+            force_n: f0 + t * (forces[j] - f0),
+            outside_table: false,
+        };
     }
     // Beyond the table: extend the last segment (the origin segment for a one-point table).
     let n = velocities.len();
@@ -320,7 +388,7 @@ fn interpolate_through_origin(velocities: &[f64], forces: &[f64], speed: f64) ->
     } else {
         (0.0, 0.0)
     };
-    let (v1, f1) = previous;
+    let (v1, f1) = (velocities[n - 1], forces[n - 1]);
     let slope = (f1 - f0) / (v1 - v0);
     ForceLookup {
         force_n: (f1 + slope * (speed - v1)).max(0.0),
@@ -447,5 +515,87 @@ mod tests {
         assert!(model()
             .coefficient(Direction::Compression, 9, 0.05)
             .is_none());
+    }
+
+    /// The interpolation as once written: a linear scan (the reference for the binary
+    /// search).
+    fn scanned(velocities: &[f64], forces: &[f64], speed: f64) -> Option<f64> {
+        let mut previous = (0.0, 0.0);
+        for (&v, &f) in velocities.iter().zip(forces) {
+            if speed <= v {
+                let (v0, f0) = previous;
+                return Some(f0 + (speed - v0) / (v - v0) * (f - f0));
+            }
+            previous = (v, f);
+        }
+        None
+    }
+
+    #[test]
+    fn the_binary_search_gives_the_scanned_forces_bit_for_bit() {
+        let velocities: Vec<f64> = (1..=1000).map(|k| k as f64 * 0.37e-3).collect();
+        let row: Vec<f64> = (1..=1000).map(|k| ((k * 7919) % 1000) as f64).collect();
+        let mut forces = BTreeMap::new();
+        forces.insert((Direction::Compression, 1), row.clone());
+        forces.insert((Direction::Rebound, 1), row.clone());
+        let model = DamperModel::from_forces("long".into(), velocities.clone(), forces).unwrap();
+        for k in 0..5000 {
+            let speed = k as f64 * 0.0000777;
+            let got = model.force(Direction::Compression, 1, speed).unwrap();
+            match scanned(&velocities, &row, speed) {
+                Some(want) => {
+                    assert_eq!(got.force_n.to_bits(), want.to_bits(), "{speed}");
+                    assert!(!got.outside_table);
+                    let (j, t) = model.segment(speed).unwrap();
+                    let f0 = if j > 0 { row[j - 1] } else { 0.0 };
+                    assert!(((1.0 - t) * f0 + t * row[j] - want).abs() < 1e-9);
+                }
+                None => assert!(got.outside_table && model.segment(speed).is_none()),
+            }
+        }
+        assert_eq!(model.segment(f64::NAN), None);
+    }
+
+    #[test]
+    fn tables_past_the_limits_are_refused() {
+        use crate::limits::*;
+        let build = |velocities: usize, compression: u32, rebound: u32| {
+            let mut forces = BTreeMap::new();
+            for (direction, n) in [
+                (Direction::Compression, compression),
+                (Direction::Rebound, rebound),
+            ] {
+                for setpoint in 0..n {
+                    forces.insert((direction, setpoint * 1_000_000), vec![1.0; velocities]);
+                }
+            }
+            let v = (1..=velocities).map(|k| k as f64).collect();
+            DamperModel::from_forces("big".into(), v, forces)
+        };
+        assert_eq!(
+            build(MAX_VELOCITY_POINTS + 1, 1, 1),
+            Err(DamperModelError::TooManyVelocities { found: 10_001 })
+        );
+        assert_eq!(
+            build(1, 1, 257),
+            Err(DamperModelError::TooManySetpoints {
+                direction: Direction::Rebound,
+                found: 257
+            })
+        );
+        assert!(matches!(
+            build(5, 256, 256),
+            Err(DamperModelError::GridTooLarge { cells: 327_680, .. })
+        ));
+        // At the limits, and setpoint numbers up to 4.29e9 (beyond the direct lookup).
+        let model = build(4, 256, 256).unwrap();
+        assert_eq!(
+            model
+                .force(Direction::Rebound, 255_000_000, 2.0)
+                .unwrap()
+                .force_n,
+            1.0
+        );
+        assert!(build(MAX_VELOCITY_POINTS, 5, 5).is_ok());
     }
 }

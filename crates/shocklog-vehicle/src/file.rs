@@ -3,10 +3,9 @@
 //! analysis settings in shocklog-analysis) reports errors the same way: the file, the
 //! line and column or the key, the value, and what was expected.
 
+use crate::limits::MAX_TOML_BYTES;
+use std::io::Read as _;
 use std::path::Path;
-
-/// Vehicle and dyno files larger than this are refused: they are hand-written text.
-const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 
 /// What is wrong with a vehicle file or a dyno CSV it names.
 #[derive(Debug, thiserror::Error)]
@@ -20,15 +19,18 @@ pub enum VehicleError {
         #[source]
         source: std::io::Error,
     },
-    /// A file over the size limit.
-    #[error("`{path}` is {size} bytes; vehicle and dyno files are limited to {limit} bytes")]
+    /// A file over its size limit.
+    #[error("`{path}` is {}; {kind} are limited to {limit} bytes", size_words(*size, *limit))]
     TooLarge {
         /// The file, as shown in messages.
         path: String,
-        /// Its size, bytes.
-        size: u64,
+        /// Its size, bytes; `None` when it does not say (a device, a pipe) and more than
+        /// `limit` bytes came.
+        size: Option<u64>,
         /// The limit, bytes.
         limit: u64,
+        /// What kind of file, plural: `vehicle TOML files`, `dyno CSV files`.
+        kind: &'static str,
     },
     /// TOML that does not parse or does not fit the schema (unknown, missing or mistyped
     /// keys).
@@ -73,6 +75,17 @@ pub enum VehicleError {
     },
 }
 
+/// The kinds of file in [`VehicleError::TooLarge`].
+pub(crate) const TOML_FILES: &str = "vehicle TOML files";
+pub(crate) const DYNO_FILES: &str = "dyno CSV files";
+
+fn size_words(size: Option<u64>, limit: u64) -> String {
+    match size {
+        Some(size) => format!("{size} bytes"),
+        None => format!("over {limit} bytes"),
+    }
+}
+
 fn key_suffix(key: &str) -> String {
     if key.is_empty() || key == "." {
         String::new()
@@ -81,31 +94,72 @@ fn key_suffix(key: &str) -> String {
     }
 }
 
-/// Reads a hand-written text file, refusing one over 16 MiB.
-pub(crate) fn read_bounded(path: &Path) -> Result<String, VehicleError> {
+/// Reads a hand-written text file, refusing one over `limit` bytes (a `kind`, plural, in
+/// the message). The size the file system gives is checked first; the read itself stops
+/// past the limit, so a device or pipe that never ends is refused too.
+pub(crate) fn read_bounded(
+    path: &Path,
+    limit: u64,
+    kind: &'static str,
+) -> Result<String, VehicleError> {
     let shown = path.display().to_string();
-    let metadata = std::fs::metadata(path).map_err(|source| VehicleError::Read {
+    let read_error = |source| VehicleError::Read {
         path: shown.clone(),
         source,
-    })?;
-    if metadata.len() > MAX_FILE_BYTES {
-        return Err(VehicleError::TooLarge {
-            path: shown,
-            size: metadata.len(),
-            limit: MAX_FILE_BYTES,
-        });
+    };
+    let too_large = |size| VehicleError::TooLarge {
+        path: shown.clone(),
+        size,
+        limit,
+        kind,
+    };
+    let file = std::fs::File::open(path).map_err(read_error)?;
+    let size = file.metadata().map_err(read_error)?.len();
+    if size > limit {
+        return Err(too_large(Some(size)));
     }
-    std::fs::read_to_string(path).map_err(|source| VehicleError::Read {
-        path: shown,
-        source,
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(read_error)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large(None));
+    }
+    String::from_utf8(bytes).map_err(|error| {
+        read_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text (byte {})", error.utf8_error().valid_up_to()),
+        ))
     })
 }
 
-/// Deserializes TOML `text` into `T`; errors carry the line, column and key path.
+/// `text` from `origin` if it is within `limit` bytes (for text that did not come from
+/// a file read with [`read_bounded`]: MCAP attachments, memory).
+pub(crate) fn check_size(
+    text: &str,
+    origin: &str,
+    limit: u64,
+    kind: &'static str,
+) -> Result<(), VehicleError> {
+    let size = text.len() as u64;
+    if size > limit {
+        return Err(VehicleError::TooLarge {
+            path: origin.to_owned(),
+            size: Some(size),
+            limit,
+            kind,
+        });
+    }
+    Ok(())
+}
+
+/// Deserializes TOML `text` into `T`; errors carry the line, column and key path. Text
+/// over [`MAX_TOML_BYTES`] is refused before it is parsed.
 pub fn deserialize<T: serde::de::DeserializeOwned>(
     text: &str,
     origin: &str,
 ) -> Result<T, VehicleError> {
+    check_size(text, origin, MAX_TOML_BYTES, TOML_FILES)?;
     let schema_error = |error: &toml::de::Error, key: String| {
         let (line, column) = error
             .span()

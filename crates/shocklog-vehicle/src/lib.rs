@@ -5,8 +5,8 @@
 //! The crate root is the table of contents: the car's parts ([`Vehicle`], [`Axle`],
 //! [`Corner`]), axles and corners by name ([`AxleId`], [`PerAxle`], [`CornerId`],
 //! [`PerCorner`]), [`MotionRatio`], the design [`Targets`], and the built-in default
-//! vehicle; the damper model, the design calculation, the channel map, file reading and
-//! units have their own modules.
+//! vehicle; the damper model, the design calculation, the channel map, file reading, the
+//! limits of what a file may hold and units have their own modules.
 
 #![warn(missing_docs)]
 
@@ -16,6 +16,7 @@ mod config;
 pub mod damper;
 pub mod design;
 pub mod file;
+pub mod limits;
 pub mod units;
 
 mod axles;

@@ -4,6 +4,7 @@
 use super::raw::{RawChannel, RawChannels};
 use crate::channels::{Calibration, Channel, ChannelMap, PotChannels, Zero};
 use crate::file::{Checker, VehicleError};
+use crate::limits::MAX_POLYNOMIAL_COEFFICIENTS;
 
 impl Checker<'_> {
     pub(crate) fn channel(&self, key: &str, raw: RawChannel) -> Result<Channel, VehicleError> {
@@ -24,6 +25,17 @@ impl Checker<'_> {
                         &format!("{key}.polynomial"),
                         "[]",
                         "expected coefficients c0, c1, ...",
+                    ));
+                }
+                if coefficients.len() > MAX_POLYNOMIAL_COEFFICIENTS {
+                    return Err(self.invalid(
+                        &format!("{key}.polynomial"),
+                        format!("{} coefficients", coefficients.len()),
+                        &format!(
+                            "expected at most {MAX_POLYNOMIAL_COEFFICIENTS} coefficients \
+                             (degree {})",
+                            MAX_POLYNOMIAL_COEFFICIENTS - 1
+                        ),
                     ));
                 }
                 for (i, &c) in coefficients.iter().enumerate() {

@@ -4,7 +4,11 @@
 use super::dyno::parse_dyno_csv;
 use super::raw::*;
 use crate::damper::{DamperModel, Direction};
-use crate::file::{Checker, VehicleError};
+use crate::file::{check_size, Checker, VehicleError, DYNO_FILES};
+use crate::limits::{
+    grid_cells, MAX_DESIGN_GRID_CELLS, MAX_DYNO_CSV_BYTES, MAX_SETPOINTS_PER_DIRECTION,
+    MAX_VELOCITY_POINTS,
+};
 use crate::units;
 use crate::{
     Axle, Corner, HeaveDamper, HeaveSpring, MotionRatio, PerAxle, RollStiffnessSpec, Targets,
@@ -253,6 +257,7 @@ impl Checker<'_> {
             Some(heave) => {
                 let damper =
                     self.damper_ref(&key("heave_damper.damper"), &heave.damper, dampers)?;
+                self.total_ride_grid(&key("heave_damper.damper"), &corner.damper, &damper)?;
                 Some(HeaveDamper {
                     motion_ratio: self
                         .motion_ratio(&key("heave_damper.motion_ratio"), heave.motion_ratio)?,
@@ -351,6 +356,89 @@ impl Checker<'_> {
         Ok(rates)
     }
 
+    /// A dyno table against [`crate::limits`]: velocities, setpoints per direction and
+    /// the design grid, checked before the table is built (a CSV was already checked
+    /// line by line; inline tables are checked here).
+    fn table_size(
+        &self,
+        key: &str,
+        velocities: usize,
+        rows: &[(Direction, u32, Vec<f64>)],
+    ) -> Result<(), VehicleError> {
+        if velocities > MAX_VELOCITY_POINTS {
+            return Err(self.invalid(
+                &format!("{key}.velocities_mm_s"),
+                format!("{velocities} velocity points"),
+                &format!("expected at most {MAX_VELOCITY_POINTS} (resample the curves)"),
+            ));
+        }
+        let count = |direction| rows.iter().filter(|(d, _, _)| *d == direction).count();
+        let (compression, rebound) = (count(Direction::Compression), count(Direction::Rebound));
+        for (direction, found) in [
+            (Direction::Compression, compression),
+            (Direction::Rebound, rebound),
+        ] {
+            if found > MAX_SETPOINTS_PER_DIRECTION {
+                return Err(self.invalid(
+                    &format!("{key}.{direction}"),
+                    format!("{found} setpoints"),
+                    &format!(
+                        "expected at most {MAX_SETPOINTS_PER_DIRECTION} {direction} setpoints"
+                    ),
+                ));
+            }
+        }
+        self.design_grid(
+            key,
+            "roll",
+            grid_cells(compression, rebound, velocities),
+            || format!("{compression} compression x {rebound} rebound setpoints x {velocities} velocities"),
+        )
+    }
+
+    /// A design grid (`roll`, `total-ride`) of `cells` against the limit; `described`
+    /// says what it is made of.
+    fn design_grid(
+        &self,
+        key: &str,
+        grid: &str,
+        cells: u64,
+        described: impl FnOnce() -> String,
+    ) -> Result<(), VehicleError> {
+        if cells > MAX_DESIGN_GRID_CELLS {
+            return Err(self.invalid(
+                key,
+                described(),
+                &format!(
+                    "{cells} cells in the design's {grid} grid; expected at most \
+                     {MAX_DESIGN_GRID_CELLS} (fewer setpoints or velocities)"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The design's total-ride grid of a heave damper with the axle's corner damper:
+    /// corner x heave setpoints x the corner's velocities, per direction.
+    fn total_ride_grid(
+        &self,
+        key: &str,
+        corner: &DamperModel,
+        heave: &DamperModel,
+    ) -> Result<(), VehicleError> {
+        for direction in Direction::BOTH {
+            let (c, h) = (
+                corner.setpoints(direction).count(),
+                heave.setpoints(direction).count(),
+            );
+            let velocities = corner.velocities_m_s().len();
+            self.design_grid(key, "total-ride", grid_cells(c, h, velocities), || {
+                format!("{c} corner x {h} heave {direction} setpoints x {velocities} velocities")
+            })?;
+        }
+        Ok(())
+    }
+
     pub(crate) fn damper(
         &self,
         name: &str,
@@ -376,10 +464,12 @@ impl Checker<'_> {
                 ))
             }
             (Some(csv), false) => {
+                let named = format!("{csv} (named by `{key}.csv` in {})", self.origin);
                 let text = read_csv(&csv).map_err(|source| VehicleError::Read {
-                    path: format!("{csv} (named by `{key}.csv` in {})", self.origin),
+                    path: named.clone(),
                     source,
                 })?;
+                check_size(&text, &named, MAX_DYNO_CSV_BYTES, DYNO_FILES)?;
                 parse_dyno_csv(&text).map_err(|(line, message)| VehicleError::DynoCsv {
                     origin: self.origin.to_owned(),
                     damper: name.to_owned(),
@@ -410,6 +500,7 @@ impl Checker<'_> {
             }
         };
         let velocities_key = format!("{key}.velocities_mm_s");
+        self.table_size(&key, velocities_mm_s.len(), &rows)?;
         if velocities_mm_s.len() < 2 {
             return Err(self.invalid(
                 &velocities_key,

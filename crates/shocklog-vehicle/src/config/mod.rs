@@ -10,7 +10,8 @@ mod check;
 mod dyno;
 mod raw;
 
-use crate::file::{deserialize, read_bounded, Checker, VehicleError};
+use crate::file::{deserialize, read_bounded, Checker, VehicleError, DYNO_FILES, TOML_FILES};
+use crate::limits::{MAX_DYNO_CSV_BYTES, MAX_TOML_BYTES};
 use crate::Vehicle;
 use raw::RawVehicle;
 use std::path::Path;
@@ -34,12 +35,12 @@ pub fn load_file(path: &Path) -> Result<Vehicle, VehicleError> {
 
 /// [`load_file`] keeping the text, read once.
 pub fn read_file(path: &Path) -> Result<VehicleFile, VehicleError> {
-    let text = read_bounded(path)?;
+    let text = read_bounded(path, MAX_TOML_BYTES, TOML_FILES)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let origin = path.display().to_string();
     let vehicle = parse_str(&text, &origin, &|name: &str| {
         let csv_path = dir.join(name);
-        read_bounded(&csv_path).map_err(|error| match error {
+        read_bounded(&csv_path, MAX_DYNO_CSV_BYTES, DYNO_FILES).map_err(|error| match error {
             VehicleError::Read { source, .. } => source,
             other => std::io::Error::other(other.to_string()),
         })
@@ -51,8 +52,10 @@ pub fn read_file(path: &Path) -> Result<VehicleFile, VehicleError> {
     })
 }
 
-/// Parses and checks vehicle TOML. `origin` names it in errors; `read_csv` fetches a
-/// dyno CSV that the TOML names.
+/// Parses and checks vehicle TOML: the sans-I/O core of [`read_file`]. `origin` names it
+/// in errors; `read_csv` fetches a dyno CSV that the TOML names (from a directory, MCAP
+/// attachments or memory). The TOML and each CSV are refused over their size limits
+/// ([`crate::limits`]).
 pub fn parse_str(
     text: &str,
     origin: &str,
@@ -225,5 +228,94 @@ mod tests {
             .to_string();
         assert!(message.contains("fs2019-dyno.csv"), "{message}");
         assert!(message.contains("dampers.fs2019.csv"), "{message}");
+    }
+
+    #[test]
+    fn dyno_csv_limits_are_refused_at_the_line_that_crosses_them() {
+        let header = |n: usize| {
+            let columns: Vec<String> = (1..=n).map(|v| format!("v{v}")).collect();
+            format!("direction,setpoint,{}\n", columns.join(","))
+        };
+        let error = parse_dyno_csv(&header(10_001)).unwrap_err();
+        assert_eq!(error.0, 1);
+        assert!(error.1.contains("10001 velocity points"), "{}", error.1);
+        assert!(parse_dyno_csv(&header(10_000)).is_ok());
+
+        let mut text = header(2);
+        for setpoint in 1..=257 {
+            text += &format!("rebound,{setpoint},1,2\n");
+        }
+        let error = parse_dyno_csv(&text).unwrap_err();
+        assert_eq!(error.0, 258);
+        assert!(
+            error.1.contains("at most 256 rebound setpoints"),
+            "{}",
+            error.1
+        );
+
+        // 100 rows of 10,000 velocities: past the design grid at row 27.
+        let mut text = header(10_000);
+        let row = vec!["1"; 10_000].join(",");
+        for setpoint in 1..=100 {
+            text += &format!("compression,{setpoint},{row}\n");
+        }
+        let error = parse_dyno_csv(&text).unwrap_err();
+        assert_eq!(error.0, 28);
+        assert!(error.1.contains("at most 262144 cells"), "{}", error.1);
+
+        // A long bad field is quoted shortened.
+        let error = parse_dyno_csv(&format!(
+            "{}compression,1,{}\n",
+            header(1),
+            "x".repeat(5000)
+        ))
+        .unwrap_err();
+        assert!(error.1.len() < 100, "{}", error.1);
+    }
+
+    #[test]
+    fn text_over_the_toml_limit_is_refused_before_parsing() {
+        let text = format!("{}\n# {}\n", default_text(), "x".repeat(600 * 1024));
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(message.starts_with("`car.toml` is "), "{message}");
+        assert!(message.contains("limited to 524288 bytes"), "{message}");
+    }
+
+    #[test]
+    fn a_heave_damper_past_the_total_ride_grid_is_refused_naming_it() {
+        // Corner: 120 x 120 setpoints x 18 velocities = 259200 cells, within the grid;
+        // heave: 200 x 200 x 2 = 80000, within. Together, per direction: 120 corner x
+        // 200 heave setpoints x the corner's 18 velocities = 432000: refused.
+        let table = |setpoints: u32, velocities: u32| {
+            let v: Vec<String> = (1..=velocities).map(|v| (v * 10).to_string()).collect();
+            let row = format!("[{}]", vec!["100"; velocities as usize].join(", "));
+            let rows: Vec<String> = (1..=setpoints).map(|s| format!("{s} = {row}")).collect();
+            format!(
+                "quantity = \"coefficient_ns_per_m\"\nvelocities_mm_s = [{}]\n\
+                 compression = {{ {rows} }}\nrebound = {{ {rows} }}\n",
+                v.join(", "),
+                rows = rows.join(", ")
+            )
+        };
+        let text = default_text()
+            .replace(
+                "[dampers.fs2019]",
+                &format!("[dampers.big]\n{}\n[dampers.fs2019]", table(200, 2)),
+            )
+            .replace(
+                "csv = \"fs2019-dyno.csv\"\nquantity = \"coefficient_ns_per_m\"",
+                &table(120, 18),
+            )
+            .replace(
+                "damper = \"fs2019\"\nclicks = { compression = 5",
+                "damper = \"big\"\nclicks = { compression = 5",
+            );
+        let message = parse(&text).unwrap_err().to_string();
+        assert!(message.contains("`front.heave_damper.damper`"), "{message}");
+        assert!(
+            message.contains("120 corner x 200 heave compression setpoints x 18 velocities"),
+            "{message}"
+        );
+        assert!(message.contains("at most 262144"), "{message}");
     }
 }

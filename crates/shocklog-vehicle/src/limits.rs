@@ -1,0 +1,33 @@
+//! What a vehicle file may hold: bounds on everything a file controls, each generous
+//! enough for any real car and refused above with a message naming the bound
+//! (`docs/vehicle.md`, "Limits").
+
+/// Bytes of a vehicle TOML. A car is a few kilobytes; the TOML parser holds about 90
+/// bytes per byte of a number array, so this keeps a parse under 50 MB.
+pub const MAX_TOML_BYTES: u64 = 512 * 1024;
+
+/// Bytes of a dyno CSV (parsed line by line into the table, a few bytes per value).
+pub const MAX_DYNO_CSV_BYTES: u64 = 16 * 1024 * 1024;
+
+/// Setpoints per direction of one damper model. Clickers have a few dozen positions.
+pub const MAX_SETPOINTS_PER_DIRECTION: usize = 256;
+
+/// Tabulated piston velocities of one damper model. Dyno tables have a handful to a few
+/// hundred; a raw trace should be resampled.
+pub const MAX_VELOCITY_POINTS: usize = 10_000;
+
+/// Cells of the design's damping grid: compression setpoints x rebound setpoints x
+/// velocities of a damper (the roll table), and corner x heave setpoints x velocities
+/// per direction (the total-ride table). 256 x 256 clicks at 4 velocities, or 5 x 5 at
+/// 10,000; the design holds about 90 bytes per cell for both axles.
+pub const MAX_DESIGN_GRID_CELLS: u64 = 262_144;
+
+/// Coefficients of a calibration polynomial (degree 15), evaluated per sample.
+pub const MAX_POLYNOMIAL_COEFFICIENTS: usize = 16;
+
+/// The design grid of `a` x `b` setpoints at `velocities`, widened (no overflow).
+pub(crate) fn grid_cells(a: usize, b: usize, velocities: usize) -> u64 {
+    (a as u64)
+        .saturating_mul(b as u64)
+        .saturating_mul(velocities as u64)
+}
