@@ -213,7 +213,7 @@ fn assert_design_refused(vehicle: &Path, wanted: &[&str]) {
 }
 
 /// Regression (issue 13 item 18): a dyno table with 100,000 velocity points made
-/// `design` run for minutes. No damper needs more than 10,000: refused, naming the bound.
+/// `design` run for minutes. No damper needs more than 1,000: refused, naming the bound.
 #[test]
 fn a_hundred_thousand_velocity_points_are_refused_naming_the_bound() {
     let ones = all_clicks(1);
@@ -224,32 +224,28 @@ fn a_hundred_thousand_velocity_points_are_refused_naming_the_bound() {
     );
     assert_design_refused(
         &path,
-        &["fs2019-dyno.csv", "100000 velocity points", "at most 10000"],
+        &["fs2019-dyno.csv", "100000 velocity points", "at most 1000 "],
     );
 }
 
-/// Issue 13 item 18, the accepted side: 10,000 velocity points (the limit) with five
-/// setpoints (the design grid at its limit too): `design`, `design --json` and `analyse`
+/// Issue 13 item 18, the accepted side: 1,000 velocity points (the limit) with eight
+/// setpoints (the design grid near its limit too): `design`, `design --json` and `analyse`
 /// finish quickly (force lookups no longer scan the table; the tables are rendered in
 /// one pass).
 #[test]
 fn a_dyno_table_at_the_velocity_limit_designs_and_analyses_quickly() {
     let path = car(
-        "ten-thousand",
+        "thousand-nine",
         &[],
-        &dyno_csv(&velocities(10_000), &[1, 2, 3, 4, 5, 6]),
+        &dyno_csv(&velocities(1_000), &[1, 2, 3, 4, 5, 6, 7, 8, 9]),
     );
-    // 6 x 6 x 10,000 is over the grid limit; five setpoints fit it.
-    assert_design_refused(&path, &["at most 262144"]);
+    // 9 x 9 x 1,000 is over the grid limit; eight setpoints fit it.
+    assert_design_refused(&path, &["at most 65536"]);
 
-    let fives = [
-        (CORNER_CLICKS, "clicks = { compression = 3, rebound = 4 }"),
-        (HEAVE_CLICKS, "clicks = { compression = 5, rebound = 5 }"),
-    ];
     let path = car(
-        "ten-thousand-five",
-        &fives,
-        &dyno_csv(&velocities(10_000), &[1, 2, 3, 4, 5]),
+        "thousand-eight",
+        &[],
+        &dyno_csv(&velocities(1_000), &[1, 2, 3, 4, 5, 6, 7, 8]),
     );
     let vehicle = path.to_str().unwrap();
     for args in [
@@ -293,7 +289,7 @@ fn more_than_256_setpoints_per_direction_are_refused_naming_the_bound() {
 }
 
 /// The reader rule: the design tabulates every compression x rebound pair at every
-/// velocity; a table whose grid would exceed 262,144 cells is refused up front.
+/// velocity; a table whose grid would exceed 65,536 cells is refused up front.
 #[test]
 fn a_design_grid_over_the_limit_is_refused_naming_the_bound() {
     let setpoints: Vec<u32> = (1..=200).collect();
@@ -302,7 +298,7 @@ fn a_design_grid_over_the_limit_is_refused_naming_the_bound() {
         &path,
         &[
             "200 compression x 200 rebound setpoints x 10 velocities",
-            "at most 262144",
+            "at most 65536",
         ],
     );
 }

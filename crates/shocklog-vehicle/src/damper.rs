@@ -574,7 +574,7 @@ mod tests {
         };
         assert_eq!(
             build(MAX_VELOCITY_POINTS + 1, 1, 1),
-            Err(DamperModelError::TooManyVelocities { found: 10_001 })
+            Err(DamperModelError::TooManyVelocities { found: 1_001 })
         );
         assert_eq!(
             build(1, 1, 257),
@@ -588,14 +588,14 @@ mod tests {
             Err(DamperModelError::GridTooLarge { cells: 327_680, .. })
         ));
         // At the limits, and setpoint numbers up to 4.29e9 (beyond the direct lookup).
-        let model = build(4, 256, 256).unwrap();
+        let model = build(2, 128, 256).unwrap();
         assert_eq!(
             model
-                .force(Direction::Rebound, 255_000_000, 2.0)
+                .force(Direction::Rebound, 255_000_000, 1.5)
                 .unwrap()
                 .force_n,
             1.0
         );
-        assert!(build(MAX_VELOCITY_POINTS, 5, 5).is_ok());
+        assert!(build(MAX_VELOCITY_POINTS, 8, 8).is_ok());
     }
 }

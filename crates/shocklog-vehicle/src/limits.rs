@@ -14,13 +14,14 @@ pub const MAX_SETPOINTS_PER_DIRECTION: usize = 256;
 
 /// Tabulated piston velocities of one damper model. Dyno tables have a handful to a few
 /// hundred; a raw trace should be resampled.
-pub const MAX_VELOCITY_POINTS: usize = 10_000;
+pub const MAX_VELOCITY_POINTS: usize = 1_000;
 
 /// Cells of the design's damping grid: compression setpoints x rebound setpoints x
 /// velocities of a damper (the roll table), and corner x heave setpoints x velocities
-/// per direction (the total-ride table). 256 x 256 clicks at 4 velocities, or 5 x 5 at
-/// 10,000; the design holds about 90 bytes per cell for both axles.
-pub const MAX_DESIGN_GRID_CELLS: u64 = 262_144;
+/// per direction (the total-ride table): 128 x 128 clicks at 4 velocities, 40 x 40 at
+/// 40, or 8 x 8 at 1,000. `analyse` holds the design and its text, about 700 bytes per
+/// cell at this limit (at 262,144 cells a 0.5 MB dyno file took 197 MB).
+pub const MAX_DESIGN_GRID_CELLS: u64 = 65_536;
 
 /// Coefficients of a calibration polynomial (degree 15), evaluated per sample.
 pub const MAX_POLYNOMIAL_COEFFICIENTS: usize = 16;

@@ -236,10 +236,10 @@ mod tests {
             let columns: Vec<String> = (1..=n).map(|v| format!("v{v}")).collect();
             format!("direction,setpoint,{}\n", columns.join(","))
         };
-        let error = parse_dyno_csv(&header(10_001)).unwrap_err();
+        let error = parse_dyno_csv(&header(1_001)).unwrap_err();
         assert_eq!(error.0, 1);
-        assert!(error.1.contains("10001 velocity points"), "{}", error.1);
-        assert!(parse_dyno_csv(&header(10_000)).is_ok());
+        assert!(error.1.contains("1001 velocity points"), "{}", error.1);
+        assert!(parse_dyno_csv(&header(1_000)).is_ok());
 
         let mut text = header(2);
         for setpoint in 1..=257 {
@@ -253,15 +253,15 @@ mod tests {
             error.1
         );
 
-        // 100 rows of 10,000 velocities: past the design grid at row 27.
-        let mut text = header(10_000);
-        let row = vec!["1"; 10_000].join(",");
+        // 100 rows of 1,000 velocities: past the design grid at row 66 (line 67).
+        let mut text = header(1_000);
+        let row = vec!["1"; 1_000].join(",");
         for setpoint in 1..=100 {
             text += &format!("compression,{setpoint},{row}\n");
         }
         let error = parse_dyno_csv(&text).unwrap_err();
-        assert_eq!(error.0, 28);
-        assert!(error.1.contains("at most 262144 cells"), "{}", error.1);
+        assert_eq!(error.0, 67);
+        assert!(error.1.contains("at most 65536 cells"), "{}", error.1);
 
         // A long bad field is quoted shortened.
         let error = parse_dyno_csv(&format!(
@@ -283,9 +283,9 @@ mod tests {
 
     #[test]
     fn a_heave_damper_past_the_total_ride_grid_is_refused_naming_it() {
-        // Corner: 120 x 120 setpoints x 18 velocities = 259200 cells, within the grid;
-        // heave: 200 x 200 x 2 = 80000, within. Together, per direction: 120 corner x
-        // 200 heave setpoints x the corner's 18 velocities = 432000: refused.
+        // Corner: 60 x 60 setpoints x 18 velocities = 64800 cells, within the grid;
+        // heave: 100 x 100 x 2 = 20000, within. Together, per direction: 60 corner x
+        // 100 heave setpoints x the corner's 18 velocities = 108000: refused.
         let table = |setpoints: u32, velocities: u32| {
             let v: Vec<String> = (1..=velocities).map(|v| (v * 10).to_string()).collect();
             let row = format!("[{}]", vec!["100"; velocities as usize].join(", "));
@@ -300,11 +300,11 @@ mod tests {
         let text = default_text()
             .replace(
                 "[dampers.fs2019]",
-                &format!("[dampers.big]\n{}\n[dampers.fs2019]", table(200, 2)),
+                &format!("[dampers.big]\n{}\n[dampers.fs2019]", table(100, 2)),
             )
             .replace(
                 "csv = \"fs2019-dyno.csv\"\nquantity = \"coefficient_ns_per_m\"",
-                &table(120, 18),
+                &table(60, 18),
             )
             .replace(
                 "damper = \"fs2019\"\nclicks = { compression = 5",
@@ -313,9 +313,9 @@ mod tests {
         let message = parse(&text).unwrap_err().to_string();
         assert!(message.contains("`front.heave_damper.damper`"), "{message}");
         assert!(
-            message.contains("120 corner x 200 heave compression setpoints x 18 velocities"),
+            message.contains("60 corner x 100 heave compression setpoints x 18 velocities"),
             "{message}"
         );
-        assert!(message.contains("at most 262144"), "{message}");
+        assert!(message.contains("at most 65536"), "{message}");
     }
 }
