@@ -201,7 +201,7 @@ fn clicks_for(
         return Ok(Some(clicks.clone()));
     }
     let sidecar = log.with_extension("clicks");
-    let (spec, origin) = match std::fs::read_to_string(&sidecar) {
+    let (spec, origin) = match read_sidecar(&sidecar) {
         Ok(text) => (text.trim().to_owned(), sidecar.display().to_string()),
         // A sidecar that is there but unreadable is an error, not "no sidecar".
         Err(error) if error.kind() != std::io::ErrorKind::NotFound => {
@@ -217,6 +217,18 @@ fn clicks_for(
     };
     let spec = ClicksOverride::parse(&spec).with_context(|| format!("clicks from {origin}"))?;
     Ok(Some(Clicks { spec, origin }))
+}
+
+/// A `.clicks` sidecar, read only up to one byte past the spec limit (which `parse`
+/// then refuses): a sidecar that never ends is not read to the end.
+fn read_sidecar(path: &Path) -> std::io::Result<String> {
+    use std::io::Read as _;
+    let limit = shocklog_vehicle::limits::MAX_CLICKS_SPEC_BYTES as u64 + 1;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(limit)
+        .read_to_end(&mut bytes)?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
 /// A log read and analysed, with the car as fitted.

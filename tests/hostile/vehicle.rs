@@ -341,3 +341,32 @@ fn a_calibration_polynomial_over_the_limit_is_refused_naming_the_key() {
         &["`channels.pots.fl.polynomial`", "at most 16 coefficients"],
     );
 }
+
+/// The reader rule for `.clicks` sidecars: one that is not a clicks spec is refused
+/// naming the bound, read only up to it, and quoted briefly (the whole file was read and
+/// echoed into the message).
+#[test]
+fn a_clicks_sidecar_of_garbage_is_refused_briefly() {
+    let dir = temp_dir(PREFIX, "sidecar");
+    let log = dir.join("slalom.log");
+    std::fs::copy(session(), &log).unwrap();
+    std::fs::copy(session().with_extension("dbc"), dir.join("slalom.dbc")).unwrap();
+    std::fs::write(dir.join("slalom.clicks"), "corner".repeat(50_000)).unwrap();
+    let out = dir.join("reports");
+    let (output, elapsed) = shocklog_within(
+        &[
+            "analyse",
+            log.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        Duration::from_secs(30),
+    );
+    assert_no_panic(&output);
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    assert!(err.contains("slalom.clicks"), "{err}");
+    assert!(err.contains("at most 1024 bytes"), "{err}");
+    assert!(err.len() < 1000, "{} bytes of stderr", err.len());
+    assert!(elapsed < Duration::from_secs(10));
+}

@@ -1,6 +1,8 @@
 //! `--clicks`: damper setpoints that replace the vehicle file's for a session (the car
 //! as fitted when it was logged, or as a simulation should run it).
 
+use crate::file::shown;
+use crate::limits::MAX_CLICKS_SPEC_BYTES;
 use crate::{AxleId, Clicks, DamperModel, Direction, Vehicle};
 
 /// A `--clicks` spec that does not parse or names setpoints the dampers lack.
@@ -35,17 +37,26 @@ pub struct ClicksOverride {
 }
 
 impl ClicksOverride {
-    /// Parses `corner=C/R` and `heave=C/R` or `heave=none`, comma separated.
+    /// Parses `corner=C/R` and `heave=C/R` or `heave=none`, comma separated; a spec
+    /// over [`MAX_CLICKS_SPEC_BYTES`] is refused (messages quote at most 40 characters
+    /// of it).
     pub fn parse(spec: &str) -> Result<ClicksOverride, ClicksError> {
         let fail = |message: String| ClicksError {
-            spec: spec.to_owned(),
+            spec: shown(spec),
             message,
         };
+        if spec.len() > MAX_CLICKS_SPEC_BYTES {
+            return Err(fail(format!(
+                "{} bytes: a clicks spec has at most {MAX_CLICKS_SPEC_BYTES} bytes",
+                spec.len()
+            )));
+        }
         let mut result = ClicksOverride::default();
         for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
             let Some((key, value)) = part.split_once('=') else {
                 return Err(fail(format!(
-                    "`{part}` is not `key=value`; expected e.g. `corner=5/6,heave=none`"
+                    "`{}` is not `key=value`; expected e.g. `corner=5/6,heave=none`",
+                    shown(part)
                 )));
             };
             let value = value.trim();
@@ -57,7 +68,8 @@ impl ClicksOverride {
                 "heave" => result.heave = HeaveOverride::Set(parse_pair(value).map_err(fail)?),
                 other => {
                     return Err(fail(format!(
-                        "unknown damper `{other}`; expected `corner` or `heave`"
+                        "unknown damper `{}`; expected `corner` or `heave`",
+                        shown(other)
                     )))
                 }
             }
@@ -105,7 +117,8 @@ impl ClicksOverride {
 fn parse_pair(value: &str) -> Result<Clicks, String> {
     let bad = || {
         format!(
-            "`{value}` is not `compression/rebound` setpoints, e.g. `5/6` (or `none` for heave)"
+            "`{}` is not `compression/rebound` setpoints, e.g. `5/6` (or `none` for heave)",
+            shown(value)
         )
     };
     let (c, r) = value.split_once('/').ok_or_else(bad)?;

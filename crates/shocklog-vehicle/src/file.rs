@@ -153,6 +153,14 @@ pub(crate) fn check_size(
     Ok(())
 }
 
+/// Text from a file as quoted in a message: at most 40 characters.
+pub(crate) fn shown(text: &str) -> String {
+    match text.char_indices().nth(40) {
+        Some((end, _)) => format!("{}...", &text[..end]),
+        None => text.to_owned(),
+    }
+}
+
 /// Deserializes TOML `text` into `T`; errors carry the line, column and key path. Text
 /// over [`MAX_TOML_BYTES`] is refused before it is parsed.
 pub fn deserialize<T: serde::de::DeserializeOwned>(

@@ -23,6 +23,10 @@ pub const MAX_VELOCITY_POINTS: usize = 1_000;
 /// cell at this limit (at 262,144 cells a 0.5 MB dyno file took 197 MB).
 pub const MAX_DESIGN_GRID_CELLS: u64 = 65_536;
 
+/// Bytes of a clicks spec (`--clicks`, a `.clicks` sidecar, MCAP metadata):
+/// `corner=12/14,heave=10/11` is 25.
+pub const MAX_CLICKS_SPEC_BYTES: usize = 1024;
+
 /// Coefficients of a calibration polynomial (degree 15), evaluated per sample.
 pub const MAX_POLYNOMIAL_COEFFICIENTS: usize = 16;
 

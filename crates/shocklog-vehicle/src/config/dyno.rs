@@ -1,6 +1,7 @@
 //! The dyno CSV layout `direction,setpoint,v25,v50,...`.
 
 use crate::damper::Direction;
+use crate::file::shown;
 use crate::limits::{
     grid_cells, MAX_DESIGN_GRID_CELLS, MAX_SETPOINTS_PER_DIRECTION, MAX_VELOCITY_POINTS,
 };
@@ -121,12 +122,4 @@ fn check_rows(direction: Direction, seen: usize, velocities: usize) -> Result<()
         ));
     }
     Ok(())
-}
-
-/// A field as quoted in a message: at most 40 characters.
-pub(crate) fn shown(text: &str) -> String {
-    match text.char_indices().nth(40) {
-        Some((end, _)) => format!("{}...", &text[..end]),
-        None => text.to_owned(),
-    }
 }
