@@ -432,8 +432,11 @@ type ClickIndex = [usize; CLICKERS];
 struct Separable {
     /// Per clicker, its setpoints in increasing order (empty: not searched).
     setpoints: [Vec<u32>; CLICKERS],
+    /// Per figure, per clicker, per setpoint: its part of `sum(F v)`.
     parts: [[Vec<f64>; CLICKERS]; 4],
+    /// Per figure, `sum(v^2)` of its mode and direction.
     velocity_squared: [f64; 4],
+    /// Per figure, the critical damping it is a ratio of.
     critical: [f64; 4],
     /// Whether the heave clickers take part.
     with_heave: bool,
