@@ -8,7 +8,7 @@ use super::log_input::{self, LogArgs};
 use super::Outcome;
 use anyhow::Context as _;
 use polars::prelude::*;
-use shocklog_ingest::SignalTable;
+use shocklog_ingest::{OpenLog, SignalTable};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -69,13 +69,14 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
     if format_of(&args.out) == Some(ExportFormat::Mcap) {
         return export_mcap(args);
     }
+    let log = OpenLog::open(&args.input.log)?;
     let found = log_input::dbc_for_log(
-        &args.input.log,
+        &log,
         args.input.dbc.as_deref(),
-        log_input::mcap_catalog(&args.input.log)?.as_ref(),
+        log_input::mcap_catalog(&log)?.as_ref(),
     )?;
     let log_input::LogDbc::Can(dbc) = found else {
-        return export_csv_log(args);
+        return export_csv_log(args, log);
     };
     let mut dbc = *dbc.with_context(|| {
         format!(
@@ -89,13 +90,13 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
         let known: Vec<&str> = dbc.signals.iter().map(|s| s.name.as_str()).collect();
         check_signals(&unknown, &known, &format!("the DBC `{}`", dbc.origin))?;
     }
-    let ingest = log_input::read(&args.input.log, Some(&dbc), &args.input.csv)?;
+    let ingest = log_input::read(log, Some(&dbc), &args.input.csv)?;
     write_export(args, ingest)
 }
 
 /// A CSV log's columns are its signals: `--signals` is checked against them once read.
-fn export_csv_log(args: &ExportArgs) -> anyhow::Result<Outcome> {
-    let ingest = log_input::read(&args.input.log, None, &args.input.csv)?;
+fn export_csv_log(args: &ExportArgs, log: OpenLog) -> anyhow::Result<Outcome> {
+    let ingest = log_input::read(log, None, &args.input.csv)?;
     let known: Vec<&str> = ingest
         .table
         .signals
@@ -160,10 +161,8 @@ fn write_export(args: &ExportArgs, ingest: shocklog_ingest::Ingest) -> anyhow::R
 fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
     let log = &args.input.log;
-    if matches!(
-        shocklog_ingest::sniff_format(log),
-        Ok(shocklog_ingest::LogFormat::Csv)
-    ) {
+    let input = OpenLog::open(log)?;
+    if input.format() == shocklog_ingest::LogFormat::Csv {
         anyhow::bail!(
             "`{}` is a CSV: MCAP export writes CAN frames, and a CSV has none\nhint: export it to `.csv` or `.parquet`",
             log.display()
@@ -172,7 +171,7 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     let mut source = log_input::find_dbc_source(
         log,
         args.input.dbc.as_deref(),
-        log_input::mcap_catalog(log)?.as_ref(),
+        log_input::mcap_catalog(&input)?.as_ref(),
     )?;
     if let Some((dbc, ..)) = source.as_mut() {
         if !args.signals.is_empty() {
@@ -196,14 +195,14 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
             .map(|(dbc, name, bytes)| (dbc, name.as_str(), bytes.as_slice())),
     )?;
     let mut failure = None;
-    let total = std::fs::metadata(log).map(|m| m.len()).unwrap_or(0);
+    let total = input.size_bytes().unwrap_or(0);
     let bar = super::progress::bytes(total, &format!("exporting {}", log.display()));
     let progress = |bytes| bar.set_position(bytes);
     let options = shocklog_ingest::ReadOptions {
         progress: Some(&progress),
         ..shocklog_ingest::ReadOptions::default()
     };
-    let stats = shocklog_ingest::read_frames(log, &options, &mut |frame| {
+    let stats = input.read_frames(&options, &mut |frame| {
         if failure.is_none() {
             failure = writer.frame(frame).err();
         }

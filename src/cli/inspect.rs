@@ -6,7 +6,7 @@ use super::log_input::{self, LogArgs};
 use super::Outcome;
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::format_key;
-use shocklog_ingest::Ingest;
+use shocklog_ingest::{Ingest, OpenLog};
 use shocklog_report::table::Table;
 use std::io::Write;
 
@@ -20,15 +20,16 @@ pub struct InspectArgs {
 }
 
 pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    let log = OpenLog::open(&args.input.log)?;
     let dbc = match log_input::dbc_for_log(
-        &args.input.log,
+        &log,
         args.input.dbc.as_deref(),
-        log_input::mcap_catalog(&args.input.log)?.as_ref(),
+        log_input::mcap_catalog(&log)?.as_ref(),
     )? {
         log_input::LogDbc::Csv => None,
         log_input::LogDbc::Can(dbc) => dbc.map(|d| *d),
     };
-    let ingest = log_input::read(&args.input.log, dbc.as_ref(), &args.input.csv)?;
+    let ingest = log_input::read(log, dbc.as_ref(), &args.input.csv)?;
     if args.json {
         serde_json::to_writer(&mut *out, &json(&ingest, dbc.as_ref()))?;
         writeln!(out)?;
@@ -40,6 +41,11 @@ pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
 
 fn seconds(ns: i64) -> f64 {
     ns as f64 * 1e-9
+}
+
+/// Seconds from `first` to `last`, ns, widened: any two i64 times differ by an i128.
+fn span_seconds(first: i64, last: i64) -> f64 {
+    (i128::from(last) - i128::from(first)) as f64 * 1e-9
 }
 
 fn json(ingest: &Ingest, dbc: Option<&Dbc>) -> serde_json::Value {
@@ -152,7 +158,7 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
             "{} s to {} s ({} s)",
             fmt_num(seconds(first), 6),
             fmt_num(seconds(last), 6),
-            fmt_num(seconds(last - first), 3)
+            fmt_num(span_seconds(first, last), 3)
         ),
         _ => "no data frames".to_owned(),
     };
@@ -239,7 +245,7 @@ fn render_csv(ingest: &Ingest, csv: &shocklog_ingest::csv::CsvStats) -> String {
             "{} s to {} s ({} s)",
             fmt_num(seconds(first), 6),
             fmt_num(seconds(last), 6),
-            fmt_num(seconds(last - first), 3)
+            fmt_num(span_seconds(first, last), 3)
         ),
         None => "no samples".to_owned(),
     };

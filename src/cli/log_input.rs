@@ -5,7 +5,7 @@ use super::Outcome;
 use anyhow::Context as _;
 use shocklog_ingest::mcap::{self as mcap_in, McapStats};
 use shocklog_ingest::{
-    self as ingest, csv::CsvOptions, dbc::Dbc, Ingest, IngestStats, LogFormat, ReadOptions,
+    self as ingest, csv::CsvOptions, dbc::Dbc, Ingest, IngestStats, LogFormat, OpenLog, ReadOptions,
 };
 use std::path::{Path, PathBuf};
 
@@ -64,14 +64,14 @@ pub enum LogDbc {
 }
 
 /// [`find_dbc`] for a CAN log; nothing for a CSV (a `--dbc` given is ignored, with a
-/// note on stderr). Errors reading the log are left to the reader, which names them.
-/// `catalog` is the log's [`mcap_catalog`], read once by the caller.
+/// note on stderr). `catalog` is the log's [`mcap_catalog`], read once by the caller.
 pub fn dbc_for_log(
-    log: &Path,
+    log: &OpenLog,
     dbc: Option<&Path>,
     catalog: Option<&McapStats>,
 ) -> anyhow::Result<LogDbc> {
-    if matches!(ingest::sniff_format(log), Ok(LogFormat::Csv)) {
+    let (format, log) = (log.format(), log.path());
+    if format == LogFormat::Csv {
         if let Some(dbc) = dbc {
             eprintln!(
                 "note: `--dbc {}` is not used: `{}` is a CSV, its columns are the signals",
@@ -127,20 +127,8 @@ pub fn find_dbc_source(
 }
 
 /// The attachments and metadata of an MCAP log; `None` for other formats.
-pub fn mcap_catalog(log: &Path) -> anyhow::Result<Option<McapStats>> {
-    use std::io::Read as _;
-    let Ok(mut file) = std::fs::File::open(log) else {
-        // The read that follows names the problem.
-        return Ok(None);
-    };
-    let mut magic = [0u8; 8];
-    if file.read_exact(&mut magic).is_err() || !magic.starts_with(b"\x89MCAP") {
-        return Ok(None);
-    }
-    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let catalog = mcap_in::catalog(std::io::BufReader::new(file), size)
-        .with_context(|| format!("reading `{}`", log.display()))?;
-    Ok(Some(catalog))
+pub fn mcap_catalog(log: &OpenLog) -> anyhow::Result<Option<McapStats>> {
+    Ok(log.mcap_catalog().transpose()?)
 }
 
 /// A metadata value of an MCAP log (`shocklog` record, key `clicks`, say).
@@ -153,9 +141,9 @@ pub fn mcap_metadata(catalog: &McapStats, record: &str, key: &str) -> Option<Str
 }
 
 /// Reads the log, showing progress on a terminal.
-pub fn read(log: &Path, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<Ingest> {
-    let total = std::fs::metadata(log).map(|m| m.len()).unwrap_or(0);
-    let bar = super::progress::bytes(total, &format!("reading {}", log.display()));
+pub fn read(log: OpenLog, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<Ingest> {
+    let total = log.size_bytes().unwrap_or(0);
+    let bar = super::progress::bytes(total, &format!("reading {}", log.path().display()));
     let progress = |bytes| bar.set_position(bytes);
     let options = ReadOptions {
         dbc,
@@ -163,7 +151,7 @@ pub fn read(log: &Path, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<Inge
         progress: Some(&progress),
         ..ReadOptions::default()
     };
-    let result = ingest::read(log, &options);
+    let result = log.read(&options);
     bar.finish_and_clear();
     Ok(result?)
 }

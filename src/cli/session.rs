@@ -9,7 +9,7 @@ use anyhow::Context as _;
 use shocklog_analysis::{Analysis, SessionInfo, Setup};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::mcap::{self as mcap_in, McapStats};
-use shocklog_ingest::LogFormat;
+use shocklog_ingest::{LogFormat, OpenLog};
 use shocklog_vehicle::ClicksOverride;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -82,6 +82,9 @@ pub(crate) struct Clicks {
 /// One log with everything resolved: a worker needs nothing else.
 pub(crate) struct Plan {
     pub(crate) log: PathBuf,
+    /// The log, opened when planned (a stream keeps what was read of it); taken by the
+    /// worker that reads it.
+    input: Option<OpenLog>,
     /// The session's name: the log's file stem.
     pub(crate) name: String,
     /// The car as fitted in the session (clicks applied) and the analysis settings.
@@ -105,7 +108,8 @@ pub(crate) fn session_name(log: &Path) -> String {
 /// else attached, else beside it).
 pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyhow::Result<Plan> {
     // Attachments and metadata of an MCAP log, read once for the vehicle, clicks and DBC.
-    let catalog = log_input::mcap_catalog(log)?;
+    let input = OpenLog::open(log)?;
+    let catalog = log_input::mcap_catalog(&input)?;
     let base = match &common.setup {
         Some(setup) => setup.clone(),
         None => match catalog
@@ -128,8 +132,7 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
         },
         None => base,
     };
-    // An MCAP log was told by its catalog read above; only other logs are sniffed.
-    let is_csv = catalog.is_none() && shocklog_ingest::sniff_format(log)? == LogFormat::Csv;
+    let is_csv = input.format() == LogFormat::Csv;
     let dbc = if is_csv {
         if let Some((_, path)) = &common.dbc {
             eprintln!(
@@ -155,6 +158,7 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
     };
     Ok(Plan {
         log: log.to_path_buf(),
+        input: Some(input),
         name: session_name(log),
         setup,
         dbc,
@@ -230,17 +234,23 @@ pub(crate) struct Session {
 const LONG_LOG_BYTES: u64 = 8 * 1024 * 1024;
 
 /// Reads, decodes and analyses one planned log.
-pub(crate) fn analyse(plan: Plan) -> anyhow::Result<Session> {
+pub(crate) fn analyse(mut plan: Plan) -> anyhow::Result<Session> {
+    let input = match plan.input.take() {
+        Some(input) => input,
+        None => OpenLog::open(&plan.log)?,
+    };
+    let long = input
+        .size_bytes()
+        .is_some_and(|size| size >= LONG_LOG_BYTES);
     let log = &plan.log;
     let started = std::time::Instant::now();
-    let ingest = log_input::read(log, plan.dbc.as_deref(), &plan.csv)?;
+    let ingest = log_input::read(input, plan.dbc.as_deref(), &plan.csv)?;
     let read_s = started.elapsed().as_secs_f64();
     let outcome = log_input::report_losses(&ingest.stats);
     let read_what = match &ingest.stats.csv {
         Some(csv) => format!("{} CSV rows", csv.data_rows),
         None => format!("{} frames", ingest.stats.frames),
     };
-    let long = std::fs::metadata(log).is_ok_and(|m| m.len() >= LONG_LOG_BYTES);
     let bar = super::progress::spinner(&format!("analysing {}", plan.name), long);
     let session = SessionInfo {
         name: &plan.name,

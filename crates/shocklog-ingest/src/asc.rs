@@ -9,7 +9,11 @@
 use crate::candump::Record;
 use crate::frame::{
     hex_value, parse_decimal_u64, parse_hex_u32, parse_seconds_ns, Frame, FrameKind,
+    MAX_TIMESTAMP_S,
 };
+
+/// The latest time a relative-time log may add up to, ns (as for absolute times).
+const MAX_TIMESTAMP_NS: i64 = MAX_TIMESTAMP_S as i64 * 1_000_000_000 + 999_999_999;
 use crate::sink::FrameSink;
 use crate::text::LineParser;
 
@@ -40,17 +44,26 @@ impl AscParser {
         let Some(first) = words.next() else {
             return Record::Comment;
         };
-        if !first.first().is_some_and(u8::is_ascii_digit) {
+        // A number, or a minus sign before one: a time (a negative one is refused).
+        let timed = match first {
+            [b'-', next, ..] => next.is_ascii_digit() || *next == b'.',
+            [digit, ..] => digit.is_ascii_digit(),
+            [] => false,
+        };
+        if !timed {
             return self.header(first, trimmed);
         }
-        let Some(time_ns) = parse_seconds_ns(first) else {
-            return Record::Malformed("the time is not `seconds.fraction`");
+        let time_ns = match parse_seconds_ns(first) {
+            Ok(t) => t,
+            Err(error) => return Record::Malformed(error.reason()),
         };
         let timestamp_ns = if self.relative {
-            let Some(t) = self.last_ns.checked_add(time_ns) else {
-                return Record::Malformed("relative time overflows");
-            };
-            t
+            match self.last_ns.checked_add(time_ns) {
+                Some(t) if t <= MAX_TIMESTAMP_NS => t,
+                _ => {
+                    return Record::Malformed("relative times add up beyond 4294967295 s (2^32 s)")
+                }
+            }
         } else {
             time_ns
         };
@@ -60,6 +73,10 @@ impl AscParser {
             Some(channel) if channel.iter().all(u8::is_ascii_digit) => {
                 self.classic_frame(&words[1..], timestamp_ns)
             }
+            // A frame but for its channel: unreadable, not an event.
+            Some(_) if self.frame_after_channel(&words[1..]) => Record::Malformed(
+                "the channel is not a number (expected `1`, `2`, ... before the ID)",
+            ),
             // Events such as `Start of measurement`, `Statistic:`, `SV:`, `J1939TP`.
             _ => Record::Comment,
         };
@@ -67,6 +84,16 @@ impl AscParser {
             self.last_ns = timestamp_ns;
         }
         record
+    }
+
+    /// Whether `words` (after the channel) start as a classic frame does: an ID, then
+    /// `Rx` or `Tx`.
+    fn frame_after_channel(&self, words: &[&[u8]]) -> bool {
+        let direction = |w: &[u8]| w.eq_ignore_ascii_case(b"Rx") || w.eq_ignore_ascii_case(b"Tx");
+        match words {
+            [id, dir, ..] => direction(dir) && self.id(id, 0).is_some(),
+            _ => false,
+        }
     }
 
     fn header(&mut self, first: &[u8], line: &[u8]) -> Record {
@@ -315,6 +342,42 @@ mod tests {
             (500_000_000, 291, &[255, 16][..])
         );
         assert_eq!(frame(&records[2]).timestamp_ns, 750_000_000);
+    }
+
+    #[test]
+    fn negative_times_and_channels_that_are_not_numbers_are_malformed() {
+        let records = frames(
+            "   -0.002000 1  123  Rx   d 1 22\n\
+             \x20  0.003000 X  123  Rx   d 1 33\n\
+             \x20  0.003000 1a 7FFx Tx   d 1 33\n\
+             \x20  4294967296.0 1  123  Rx   d 1 22\n\
+             \x20  0.004000 CAN 1 Status:chip status error active\n\
+             \x20  0.005000 SV: 1 0 1 ::Var 1\n\
+             --- not a time\n",
+        );
+        let reasons: Vec<&str> = records
+            .iter()
+            .map(|r| match r {
+                Record::Malformed(reason) => reason,
+                _ => "-",
+            })
+            .collect();
+        assert!(reasons[0].contains("negative"), "{reasons:?}");
+        assert!(reasons[1].contains("channel"), "{reasons:?}");
+        assert!(reasons[2].contains("channel"), "{reasons:?}");
+        assert!(reasons[3].contains("2^32"), "{reasons:?}");
+        assert_eq!(&records[4..], &[Record::Comment; 3]);
+    }
+
+    #[test]
+    fn relative_times_stay_within_the_bound() {
+        let records = frames(
+            "base hex  timestamps relative\n\
+             4294967295.0 1 123 Rx d 1 11\n\
+             1.0 1 123 Rx d 1 11\n",
+        );
+        assert!(matches!(records[1], Record::Frame(_)));
+        assert!(matches!(records[2], Record::Malformed(r) if r.contains("2^32")));
     }
 
     #[test]

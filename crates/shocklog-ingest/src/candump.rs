@@ -5,7 +5,7 @@
 
 use crate::frame::{
     days_from_civil, decode_hex_pairs, hex_value, parse_decimal_u64, parse_hex_u32,
-    parse_seconds_ns, Frame, FrameKind, ERROR_FLAG,
+    parse_seconds_ns, Frame, FrameKind, SecondsError, ERROR_FLAG, MAX_TIMESTAMP_S,
 };
 use crate::sink::FrameSink;
 use crate::text::LineParser;
@@ -70,8 +70,9 @@ pub fn parse_log_line(line: &[u8]) -> Record {
             "expected a `(seconds.fraction)` timestamp at the start of the line",
         );
     };
-    let Some(timestamp_ns) = parse_seconds_ns(stamp) else {
-        return Record::Malformed("timestamp is not `seconds.fraction` (1 to 9 fraction digits)");
+    let timestamp_ns = match parse_seconds_ns(stamp) {
+        Ok(t) => t,
+        Err(error) => return Record::Malformed(error.reason()),
     };
     if next_token(&mut rest).is_none() {
         return Record::Malformed("expected an interface name after the timestamp");
@@ -232,12 +233,17 @@ pub fn parse_stdout_line(line: &[u8]) -> StdoutRecord {
         };
         let inside = &trimmed[1..close];
         let parsed = if inside.contains(&b'-') && inside.contains(&b':') {
-            parse_date_time_ns(inside).map(|t| (StampKind::DateTime, t))
+            parse_date_time_ns(inside)
+                .map(|t| (StampKind::DateTime, t))
+                .ok_or("unreadable date and time in `( )`: expected `YYYY-MM-DD hh:mm:ss.ffffff`")
         } else {
-            parse_seconds_ns(inside).map(|t| (StampKind::Absolute, t))
+            parse_seconds_ns(inside)
+                .map(|t| (StampKind::Absolute, t))
+                .map_err(SecondsError::reason)
         };
-        let Some((kind, t)) = parsed else {
-            return StdoutRecord::Other(Record::Malformed("unreadable timestamp in `( )`"));
+        let (kind, t) = match parsed {
+            Ok(stamp) => stamp,
+            Err(reason) => return StdoutRecord::Other(Record::Malformed(reason)),
         };
         (kind, t, &trimmed[close + 1..])
     } else {
@@ -327,14 +333,18 @@ fn parse_date_time_ns(text: &[u8]) -> Option<i64> {
     let mut clock = time.split(|&b| b == b':');
     let hours = parse_decimal_u64(clock.next()?)?;
     let minutes = parse_decimal_u64(clock.next()?)?;
-    let seconds_ns = parse_seconds_ns(clock.next()?)?;
+    let seconds_ns = parse_seconds_ns(clock.next()?).ok()?;
     if clock.next().is_some() || hours > 23 || minutes > 59 {
         return None;
     }
+    // year <= 9999, so these products are far inside i64.
     let days = days_from_civil(year as i64, month as u32, day as u32);
-    let whole =
-        (days * 86_400 + hours as i64 * 3600 + minutes as i64 * 60).checked_mul(1_000_000_000)?;
-    whole.checked_add(seconds_ns)
+    let whole_s = days * 86_400 + hours as i64 * 3600 + minutes as i64 * 60;
+    // The same bounds as `seconds.fraction` stamps: 1970 to 2106.
+    let whole_s = u64::try_from(whole_s)
+        .ok()
+        .filter(|&s| s <= MAX_TIMESTAMP_S)?;
+    (whole_s as i64 * 1_000_000_000).checked_add(seconds_ns)
 }
 
 /// `candump -l` logs, line by line.
@@ -540,6 +550,15 @@ mod tests {
         assert!(malformed("(1.0) can0 123#ZZ").contains("hexadecimal"));
         assert!(malformed("(1.0) can0 123#00 junk").contains("after the frame"));
         assert!(malformed("(1.x) can0 123#00").contains("timestamp"));
+        assert!(malformed("(-1.000000) can0 123#00").contains("negative"));
+        assert!(malformed("(4294967296.000000) can0 123#00").contains("2^32"));
+        let stdout = |line: &str| match parse_stdout_line(line.as_bytes()) {
+            StdoutRecord::Other(Record::Malformed(reason)) => reason,
+            other => panic!("{line}: {other:?}"),
+        };
+        assert!(stdout(" (-0.000123)  can0  123   [1]  11").contains("negative"));
+        assert!(stdout(" (2200-01-01 00:00:00.000000)  can0  123   [1]  11").contains("date"));
+        assert!(stdout(" (1969-12-31 23:59:59.000000)  can0  123   [1]  11").contains("date"));
         assert!(malformed("(1.0) can0 123#R9").contains("0-8"));
     }
 

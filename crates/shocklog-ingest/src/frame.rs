@@ -184,46 +184,74 @@ pub(crate) fn parse_decimal_u64(digits: &[u8]) -> Option<u64> {
     })
 }
 
-/// Parses `seconds.fraction` (fraction of 1 to 9 digits; an optional leading `-`) into
-/// nanoseconds, with checked arithmetic.
-pub(crate) fn parse_seconds_ns(text: &[u8]) -> Option<i64> {
-    let (negative, text) = match text.split_first() {
-        Some((b'-', rest)) => (true, rest),
-        _ => (false, text),
-    };
+/// The largest whole seconds a log's timestamp may have: 2^32 - 1 (the year 2106); CSV
+/// times may be as negative.
+/// Any two timestamps then differ by less than an i64 of nanoseconds holds, so no later
+/// subtraction of two of them can overflow.
+pub const MAX_TIMESTAMP_S: u64 = u32::MAX as u64;
+
+/// Why a timestamp is not one: each a message for a malformed-line count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum SecondsError {
+    /// Not digits, a point and 1 to 9 fraction digits.
+    NotSeconds,
+    /// A minus sign: loggers count time forward from an epoch or the start.
+    Negative,
+    /// Seconds over [`MAX_TIMESTAMP_S`].
+    TooLarge,
+}
+
+impl SecondsError {
+    /// The reason, for a malformed line.
+    pub(crate) fn reason(self) -> &'static str {
+        match self {
+            SecondsError::NotSeconds => {
+                "timestamp is not `seconds.fraction` (1 to 9 fraction digits)"
+            }
+            SecondsError::Negative => "negative timestamp: expected seconds of 0 or more",
+            SecondsError::TooLarge => {
+                "timestamp at or beyond 2^32 s (4294967296 s, the year 2106), the most a log may hold"
+            }
+        }
+    }
+}
+
+/// `seconds.fraction` (up to 9 fraction digits) as exact nanoseconds, 0 to
+/// [`MAX_TIMESTAMP_S`] seconds.
+pub(crate) fn parse_seconds_ns(text: &[u8]) -> Result<i64, SecondsError> {
+    if let Some(rest) = text.strip_prefix(b"-") {
+        // A negative number is refused as such; `-x` is no number at all.
+        return Err(match parse_seconds_ns(rest) {
+            Ok(_) | Err(SecondsError::TooLarge) => SecondsError::Negative,
+            Err(other) => other,
+        });
+    }
     let (whole, fraction) = match memchr::memchr(b'.', text) {
         Some(dot) => (&text[..dot], &text[dot + 1..]),
         None => (text, &b""[..]),
     };
+    let digits = |part: &[u8]| part.iter().all(u8::is_ascii_digit);
     if fraction.len() > 9 || (whole.is_empty() && fraction.is_empty()) {
-        return None;
+        return Err(SecondsError::NotSeconds);
     }
-    // At most 2^32 s (136 years): any two timestamps then differ by far less than i64
-    // nanoseconds can hold, so no later subtraction can overflow.
-    if whole.len() > 10 {
-        return None;
+    if !digits(whole) || !digits(fraction) {
+        return Err(SecondsError::NotSeconds);
     }
-    let seconds = if whole.is_empty() {
-        0
-    } else {
-        parse_decimal_u64(whole)?
-    };
-    let mut nanos = if fraction.is_empty() {
-        0
-    } else {
-        parse_decimal_u64(fraction)?
-    };
+    // Leading zeros say nothing; what is left must fit the bound.
+    let significant = &whole[whole.iter().take_while(|&&b| b == b'0').count()..];
+    if significant.len() > 10 {
+        return Err(SecondsError::TooLarge);
+    }
+    let seconds = parse_decimal_u64(significant).unwrap_or(0);
+    if seconds > MAX_TIMESTAMP_S {
+        return Err(SecondsError::TooLarge);
+    }
+    let mut nanos = parse_decimal_u64(fraction).unwrap_or(0);
     for _ in fraction.len()..9 {
         nanos *= 10;
     }
-    if seconds > u64::from(u32::MAX) {
-        return None;
-    }
-    let total = i64::try_from(seconds)
-        .ok()?
-        .checked_mul(1_000_000_000)?
-        .checked_add(i64::try_from(nanos).ok()?)?;
-    Some(if negative { -total } else { total })
+    // Both fit: seconds < 2^32, so seconds * 1e9 + nanos < 2^62.
+    Ok(seconds as i64 * 1_000_000_000 + nanos as i64)
 }
 
 /// Days since 1970-01-01 of a proleptic Gregorian date (Howard Hinnant's algorithm).
@@ -281,27 +309,37 @@ mod tests {
     fn seconds_parse_to_exact_nanoseconds() {
         assert_eq!(
             parse_seconds_ns(b"1436509053.850870"),
-            Some(1_436_509_053_850_870_000)
+            Ok(1_436_509_053_850_870_000)
         );
         assert_eq!(
             parse_seconds_ns(b"1436509053.850870123"),
-            Some(1_436_509_053_850_870_123)
+            Ok(1_436_509_053_850_870_123)
         );
-        assert_eq!(parse_seconds_ns(b"0.5"), Some(500_000_000));
-        assert_eq!(parse_seconds_ns(b"12"), Some(12_000_000_000));
-        assert_eq!(parse_seconds_ns(b"-0.001"), Some(-1_000_000));
+        assert_eq!(parse_seconds_ns(b"0.5"), Ok(500_000_000));
+        assert_eq!(parse_seconds_ns(b"12"), Ok(12_000_000_000));
+        assert_eq!(parse_seconds_ns(b"000000000012.5"), Ok(12_500_000_000));
         assert_eq!(
-            parse_seconds_ns(b"1.1234567890"),
-            None,
-            "ten fraction digits"
+            parse_seconds_ns(b"4294967295.999999999"),
+            Ok(4_294_967_295_999_999_999)
         );
+    }
+
+    #[test]
+    fn timestamps_out_of_bounds_say_which_bound() {
+        use SecondsError::*;
+        assert_eq!(parse_seconds_ns(b"-0.001"), Err(Negative));
+        assert_eq!(parse_seconds_ns(b"-99999999999999999999.0"), Err(Negative));
+        assert_eq!(parse_seconds_ns(b"4294967296.0"), Err(TooLarge));
         assert_eq!(
-            parse_seconds_ns(b"99999999999999999.0"),
-            None,
-            "overflows i64 ns"
+            parse_seconds_ns(b"99999999999999999999999.0"),
+            Err(TooLarge)
         );
-        assert_eq!(parse_seconds_ns(b"1.2x"), None);
-        assert_eq!(parse_seconds_ns(b"."), None);
+        assert_eq!(parse_seconds_ns(b"1.1234567890"), Err(NotSeconds));
+        assert_eq!(parse_seconds_ns(b"1.2x"), Err(NotSeconds));
+        assert_eq!(parse_seconds_ns(b"."), Err(NotSeconds));
+        assert_eq!(parse_seconds_ns(b"-"), Err(NotSeconds));
+        assert_eq!(parse_seconds_ns(b"-x"), Err(NotSeconds));
+        assert!(TooLarge.reason().contains("4294967296"));
     }
 
     #[test]

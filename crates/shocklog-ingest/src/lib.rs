@@ -129,23 +129,16 @@ pub fn read_from<R: BufRead>(
     )
 }
 
-/// The format of a log file, from its first 64 KiB.
+/// The format of a log file, from its first 64 KiB. A pipe or FIFO read so has lost
+/// those bytes: open it with [`OpenLog::open`] instead, which keeps them for the reader.
 pub fn sniff_format(path: &Path) -> Result<LogFormat, IngestError> {
     let shown = path.display().to_string();
-    let read_error = |source| IngestError::Read {
+    let mut file = std::fs::File::open(path).map_err(|source| IngestError::Read {
         path: shown.clone(),
         source,
-    };
-    let file = std::fs::File::open(path).map_err(read_error)?;
-    let mut reader = std::io::BufReader::with_capacity(DETECT_BYTES, file);
-    let head = reader.fill_buf().map_err(read_error)?;
-    if head.is_empty() {
-        return Err(IngestError::Empty { path: shown });
-    }
-    LogFormat::detect(head).map_err(|reason| IngestError::UnknownFormat {
-        path: shown.clone(),
-        reason,
-    })
+    })?;
+    let head = read_head(&mut file, &shown)?;
+    detect(&head, &shown)
 }
 
 /// Where a log's DBC is when `--dbc` is not given: `STEM.dbc` beside the log.
@@ -154,45 +147,218 @@ pub fn dbc_beside(log: &Path) -> Option<PathBuf> {
     candidate.is_file().then_some(candidate)
 }
 
+/// A log opened once, its format told from its first bytes. A regular file is opened
+/// again by the reader; a stream (a pipe, a FIFO, `/dev/stdin`, a character device),
+/// which can be read only once, keeps the bytes detection read and hands them to the
+/// reader ahead of the rest, so it reads like a file. [`read`] and [`read_frames`] go
+/// through it; callers that look at a log before reading it (its format, an MCAP
+/// catalog) open it with [`OpenLog::open`] and read it with [`OpenLog::read`].
+pub struct OpenLog {
+    path: PathBuf,
+    shown: String,
+    format: LogFormat,
+    source: Source,
+}
+
+/// Where an [`OpenLog`]'s bytes come from.
+enum Source {
+    /// A regular file of this many bytes: opened again to read (and seekable).
+    File(u64),
+    /// A stream: the bytes read so far (the first 64 KiB; a whole MCAP stream, since
+    /// its reader seeks) and the stream at the byte after them.
+    Stream { head: Vec<u8>, rest: std::fs::File },
+}
+
+impl OpenLog {
+    /// Opens `path` and tells its format from the first 64 KiB.
+    pub fn open(path: &Path) -> Result<OpenLog, IngestError> {
+        let shown = path.display().to_string();
+        let read_error = |source| IngestError::Read {
+            path: shown.clone(),
+            source,
+        };
+        let mut file = std::fs::File::open(path).map_err(read_error)?;
+        let metadata = file.metadata().map_err(read_error)?;
+        let mut head = read_head(&mut file, &shown)?;
+        let format = detect(&head, &shown)?;
+        let source = if metadata.is_file() {
+            Source::File(metadata.len())
+        } else {
+            if format == LogFormat::Mcap {
+                file.read_to_end(&mut head).map_err(read_error)?;
+            }
+            Source::Stream { head, rest: file }
+        };
+        Ok(OpenLog {
+            path: path.to_path_buf(),
+            shown,
+            format,
+            source,
+        })
+    }
+
+    /// The log's format.
+    pub fn format(&self) -> LogFormat {
+        self.format
+    }
+
+    /// The path it was opened by.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Its size in bytes where known: a regular file's, or a whole MCAP stream's.
+    pub fn size_bytes(&self) -> Option<u64> {
+        match &self.source {
+            Source::File(size) => Some(*size),
+            Source::Stream { head, .. } if self.format == LogFormat::Mcap => {
+                Some(head.len() as u64)
+            }
+            Source::Stream { .. } => None,
+        }
+    }
+
+    /// The attachments and metadata of an MCAP log; `None` for other formats.
+    pub fn mcap_catalog(&self) -> Option<Result<mcap::McapStats, IngestError>> {
+        if self.format != LogFormat::Mcap {
+            return None;
+        }
+        let read_error = |source| IngestError::Read {
+            path: self.shown.clone(),
+            source,
+        };
+        Some(match &self.source {
+            Source::File(size) => std::fs::File::open(&self.path)
+                .and_then(|file| mcap::catalog(std::io::BufReader::new(file), *size))
+                .map_err(read_error),
+            Source::Stream { head, .. } => {
+                mcap::catalog(std::io::Cursor::new(head.as_slice()), head.len() as u64)
+                    .map_err(read_error)
+            }
+        })
+    }
+
+    /// Reads the log into signals, as [`read`] does.
+    pub fn read(self, options: &ReadOptions<'_>) -> Result<Ingest, IngestError> {
+        self.read_with(options, None)
+    }
+
+    /// Reads the log handing every CAN frame to `on_frame`, as [`read_frames`] does.
+    pub fn read_frames(
+        self,
+        options: &ReadOptions<'_>,
+        on_frame: &mut dyn FnMut(&Frame),
+    ) -> Result<IngestStats, IngestError> {
+        Ok(self.read_with(options, Some(on_frame))?.stats)
+    }
+
+    fn read_with(
+        self,
+        options: &ReadOptions<'_>,
+        on_frame: Option<&mut dyn FnMut(&Frame)>,
+    ) -> Result<Ingest, IngestError> {
+        let size_bytes = options.size_bytes.or(self.size_bytes());
+        let OpenLog {
+            path,
+            shown,
+            format,
+            source,
+        } = self;
+        let (head, rest) = match source {
+            Source::File(_) => {
+                let file = std::fs::File::open(&path).map_err(|source| IngestError::Read {
+                    path: shown.clone(),
+                    source,
+                })?;
+                (Vec::new(), file)
+            }
+            Source::Stream { head, rest } => (head, rest),
+        };
+        let stream = std::io::Cursor::new(head).chain(rest);
+        let reader = std::io::BufReader::with_capacity(FILE_BUFFER_BYTES, stream);
+        let mut ingest = read_format(
+            reader,
+            format,
+            options,
+            size_bytes,
+            on_frame,
+            &shown,
+            // A file itself, unbuffered: the MCAP reader seeks from record to record and
+            // reads each whole, where a buffer would refill at every seek. A stream is
+            // whole in memory already.
+            |reader| {
+                let (head, rest) = reader.into_inner().into_inner();
+                // A file is read from its start, with no head; a stream has one.
+                Ok(if head.get_ref().is_empty() {
+                    (Seekable::File(rest), size_bytes.unwrap_or(0))
+                } else {
+                    let bytes = head.into_inner();
+                    let size = bytes.len() as u64;
+                    (Seekable::Memory(std::io::Cursor::new(bytes)), size)
+                })
+            },
+        )?;
+        ingest.stats.source = shown;
+        Ok(ingest)
+    }
+}
+
+/// What the MCAP reader seeks in: a file, or a stream held in memory.
+enum Seekable {
+    File(std::fs::File),
+    Memory(std::io::Cursor<Vec<u8>>),
+}
+
+impl Read for Seekable {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        match self {
+            Seekable::File(file) => file.read(buf),
+            Seekable::Memory(bytes) => bytes.read(buf),
+        }
+    }
+}
+
+impl Seek for Seekable {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        match self {
+            Seekable::File(file) => file.seek(to),
+            Seekable::Memory(bytes) => bytes.seek(to),
+        }
+    }
+}
+
+/// The first [`DETECT_BYTES`] of a log (fewer only at its end: a pipe gives what its
+/// writer has written so far, so reads go on until there are enough).
+fn read_head(file: &mut std::fs::File, shown: &str) -> Result<Vec<u8>, IngestError> {
+    let mut head = Vec::with_capacity(DETECT_BYTES);
+    file.take(DETECT_BYTES as u64)
+        .read_to_end(&mut head)
+        .map_err(|source| IngestError::Read {
+            path: shown.to_owned(),
+            source,
+        })?;
+    if head.is_empty() {
+        return Err(IngestError::Empty {
+            path: shown.to_owned(),
+        });
+    }
+    Ok(head)
+}
+
+fn detect(head: &[u8], shown: &str) -> Result<LogFormat, IngestError> {
+    LogFormat::detect(head).map_err(|reason| IngestError::UnknownFormat {
+        path: shown.to_owned(),
+        reason,
+    })
+}
+
 /// Opens a log, tells its format from the content and reads it.
 fn read_path(
     path: &Path,
     options: &ReadOptions<'_>,
     on_frame: Option<&mut dyn FnMut(&Frame)>,
 ) -> Result<Ingest, IngestError> {
-    let shown = path.display().to_string();
-    let read_error = |source| IngestError::Read {
-        path: shown.clone(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(read_error)?;
-    let mut reader = std::io::BufReader::with_capacity(FILE_BUFFER_BYTES, file);
-    let head = reader.fill_buf().map_err(read_error)?;
-    if head.is_empty() {
-        return Err(IngestError::Empty { path: shown });
-    }
-    let format = LogFormat::detect(&head[..head.len().min(DETECT_BYTES)]).map_err(|reason| {
-        IngestError::UnknownFormat {
-            path: shown.clone(),
-            reason,
-        }
-    })?;
-    let size_bytes = options
-        .size_bytes
-        .or_else(|| std::fs::metadata(path).map(|m| m.len()).ok());
-    let mut ingest = read_format(
-        reader,
-        format,
-        options,
-        size_bytes,
-        on_frame,
-        &shown,
-        // The file itself, unbuffered: the MCAP reader seeks from record to record and
-        // reads each whole, where a buffer would refill at every seek.
-        |reader| Ok((reader.into_inner(), size_bytes.unwrap_or(0))),
-    )?;
-    ingest.stats.source = shown;
-    Ok(ingest)
+    OpenLog::open(path)?.read_with(options, on_frame)
 }
 
 /// The dispatch: each format to its reader. `seekable` turns the input into what MCAP

@@ -2,9 +2,12 @@
 
 use super::error::CsvError;
 use super::stats::CsvStats;
-use super::tokens::{clip, parse_cell, parse_time_ns, split_unit, time_scale, Cell, Fields};
+use super::tokens::{
+    clip, parse_cell, parse_time_ns, split_unit, time_scale, Cell, Fields, TimeError, MAX_TIME_S,
+};
 use crate::stats::{IngestStats, EXAMPLES};
 use crate::table::{format_seconds, SignalData, SignalTable};
+use std::collections::{HashMap, HashSet};
 
 /// Per column: how many cells were numbers and which were not.
 #[derive(Default)]
@@ -14,6 +17,57 @@ struct ColumnCounts {
     numbers: u64,
     texts: u64,
     examples: Vec<(u64, String)>,
+}
+
+/// Signal names handed out so far, so that a repeated header name becomes `NAME (2)`,
+/// `NAME (3)`, ...: a set and a next number per name, linear in the columns however many
+/// repeat (a scan per candidate would be cubic).
+#[derive(Default)]
+struct UniqueNames {
+    taken: HashSet<String>,
+    /// Per repeated name, the next number to try.
+    next: HashMap<String, u64>,
+    /// The first renamings: (column, name, read as).
+    examples: Vec<(usize, String, String)>,
+    renamed: usize,
+}
+
+impl UniqueNames {
+    /// `name` if free, else the first free `name (k)`, k from 2; `column` is 1-based.
+    fn claim(&mut self, column: usize, name: String) -> String {
+        if self.taken.insert(name.clone()) {
+            return name;
+        }
+        let k = self.next.entry(name.clone()).or_insert(2);
+        let renamed = loop {
+            let candidate = format!("{name} ({k})");
+            *k += 1;
+            if !self.taken.contains(&candidate) {
+                break candidate;
+            }
+        };
+        self.taken.insert(renamed.clone());
+        self.renamed += 1;
+        if self.examples.len() < EXAMPLES {
+            self.examples.push((column, name, renamed.clone()));
+        }
+        renamed
+    }
+
+    /// One note per renaming, for the first few, and one for the rest.
+    fn note(self, notes: &mut Vec<String>) {
+        for (column, name, renamed) in &self.examples {
+            notes.push(format!(
+                "column {column} repeats the name `{name}`: read as `{renamed}`"
+            ));
+        }
+        if self.renamed > self.examples.len() {
+            notes.push(format!(
+                "{} more columns repeat a name and were numbered the same way",
+                self.renamed - self.examples.len()
+            ));
+        }
+    }
 }
 
 /// The columns being filled, once the layout is known.
@@ -66,32 +120,23 @@ impl Columns {
             })?;
         let mut slots = Vec::with_capacity(header.len());
         let mut signals: Vec<SignalData> = Vec::new();
+        let mut names = UniqueNames::default();
         for (i, raw) in header.iter().enumerate() {
             if i == time_index {
                 slots.push(None);
                 continue;
             }
             let base = split_unit(raw).0;
-            let mut name = if base.is_empty() {
+            let name = if base.is_empty() {
                 format!("column {}", i + 1)
             } else {
                 base.to_owned()
             };
-            if signals.iter().any(|s| s.name == name) {
-                let mut k = 2;
-                while signals.iter().any(|s| s.name == format!("{name} ({k})")) {
-                    k += 1;
-                }
-                let renamed = format!("{name} ({k})");
-                notes.push(format!(
-                    "column {} repeats the name `{name}`: read as `{renamed}`",
-                    i + 1
-                ));
-                name = renamed;
-            }
+            let name = names.claim(i + 1, name);
             slots.push(Some(signals.len()));
             signals.push(SignalData::new(name, unit_of(i).unwrap_or_default()));
         }
+        names.note(notes);
         let counts = slots
             .iter()
             .enumerate()
@@ -140,16 +185,19 @@ impl Columns {
             stats.malformed(number, format!("no time in column `{}`", self.time_name));
             return;
         }
-        let Some(t) = parse_time_ns(time_cell, self.time_scale_ns, self.decimal_comma) else {
-            stats.malformed(
-                number,
-                format!(
-                    "time `{}` is not a number of {} (or is out of range)",
-                    clip(time_cell),
-                    self.time_unit
-                ),
-            );
-            return;
+        let t = match parse_time_ns(time_cell, self.time_scale_ns, self.decimal_comma) {
+            Ok(t) => t,
+            Err(error) => {
+                let why = match error {
+                    TimeError::NotNumber => format!("is not a number of {}", self.time_unit),
+                    TimeError::OutOfRange => format!(
+                        "{} is at or beyond ±{MAX_TIME_S} s (2^32 s), the most a log may span either side of zero",
+                        self.time_unit
+                    ),
+                };
+                stats.malformed(number, format!("time `{}` {why}", clip(time_cell)));
+                return;
+            }
         };
         csv.data_rows += 1;
         if fields.len() != self.header_len {

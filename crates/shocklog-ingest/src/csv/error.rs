@@ -18,6 +18,17 @@ pub enum CsvError {
         /// How many lines were looked at.
         lines: usize,
     },
+    /// A line before the layout was found is over the line reader's limit: most likely
+    /// the header, whose absence the other layout errors would wrongly report.
+    #[error("line {line} is {length} bytes long, over the {limit}-byte limit on a line, and was skipped; no header and data rows were found without it (a header with that many columns is not read)")]
+    LineTooLong {
+        /// The first overlong line.
+        line: u64,
+        /// Its length, bytes.
+        length: u64,
+        /// The limit, bytes.
+        limit: usize,
+    },
     /// `--time-column` names no column of the header.
     #[error("the header on line {header_line} has no column `{asked}`; columns: {}", columns.join(", "))]
     NoSuchTimeColumn {

@@ -60,7 +60,7 @@ pub use error::CsvError;
 pub(crate) use layout::looks_like_csv;
 pub use stats::{CsvDialect, CsvStats};
 
-use crate::lines::{for_each_line, Line};
+use crate::lines::{for_each_line, Line, MAX_LINE_BYTES};
 use crate::stats::{Ingest, IngestStats};
 use columns::Columns;
 use layout::{add_metadata, dialect_of, find_layout, sniff_delimiter, LOOKAHEAD_ROWS, SNIFF_LINES};
@@ -111,6 +111,8 @@ struct CsvReader {
     next_attempt: usize,
     columns: Option<Columns>,
     fields: Fields,
+    /// The first line over the length limit before the layout was known: (line, bytes).
+    overlong_before_layout: Option<(u64, u64)>,
 }
 
 impl CsvReader {
@@ -125,6 +127,7 @@ impl CsvReader {
             next_attempt: SNIFF_LINES + LOOKAHEAD_ROWS,
             columns: None,
             fields: Fields::default(),
+            overlong_before_layout: None,
         }
     }
 
@@ -147,9 +150,27 @@ impl CsvReader {
         self.pending.push((number, text.to_vec()));
         if self.pending_non_blank >= self.next_attempt || self.preamble_full() {
             self.next_attempt += LOOKAHEAD_ROWS;
-            self.try_layout(false)?;
+            self.try_layout(false).map_err(|e| self.layout_error(e))?;
         }
         Ok(())
+    }
+
+    /// A layout error, or the overlong line that most likely caused it.
+    fn layout_error(&self, error: CsvError) -> CsvError {
+        match (self.overlong_before_layout, &error) {
+            (
+                Some((line, length)),
+                CsvError::NoHeader { .. }
+                | CsvError::NoLayout { .. }
+                | CsvError::NoTimeColumn { .. }
+                | CsvError::NoSuchTimeColumn { .. },
+            ) => CsvError::LineTooLong {
+                line,
+                length,
+                limit: MAX_LINE_BYTES,
+            },
+            _ => error,
+        }
     }
 
     fn preamble_full(&self) -> bool {
@@ -160,18 +181,21 @@ impl CsvReader {
     fn push_overlong(&mut self, number: u64, length: u64) {
         self.stats.lines = number;
         self.stats.overlong(number, length);
+        if self.columns.is_none() && self.overlong_before_layout.is_none() {
+            self.overlong_before_layout = Some((number, length));
+        }
     }
 
     /// The table and the counts.
     fn finish(mut self) -> Result<Ingest, CsvError> {
         if self.columns.is_none() {
-            self.try_layout(true)?;
+            self.try_layout(true).map_err(|e| self.layout_error(e))?;
         }
         let Some(columns) = self.columns.take() else {
             // `try_layout(true)` either lays out or fails; an input of blank lines only.
-            return Err(CsvError::NoLayout {
+            return Err(self.layout_error(CsvError::NoLayout {
                 lines: self.pending.len(),
-            });
+            }));
         };
         let table = columns.finish(&mut self.csv, &mut self.stats.notes);
         self.stats.notes.insert(0, self.describe_layout());

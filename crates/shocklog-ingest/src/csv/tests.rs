@@ -1,5 +1,5 @@
 use super::layout::sniff_delimiter;
-use super::tokens::{parse_time_ns, Fields};
+use super::tokens::{parse_time_ns, Fields, TimeError};
 use super::*;
 
 fn read(text: &str) -> Ingest {
@@ -187,16 +187,52 @@ fn a_units_row_after_a_plain_header_and_ms_time() {
 fn epoch_seconds_keep_their_microseconds() {
     assert_eq!(
         parse_time_ns("1765432100.000005", 1_000_000_000, false),
-        Some(1_765_432_100_000_005_000)
+        Ok(1_765_432_100_000_005_000)
+    );
+    assert_eq!(parse_time_ns("-0,5", 1_000_000_000, true), Ok(-500_000_000));
+    assert_eq!(parse_time_ns("1e-3", 1_000_000_000, false), Ok(1_000_000));
+    assert_eq!(parse_time_ns("1.2.3", 1, false), Err(TimeError::NotNumber));
+    assert_eq!(parse_time_ns(".", 1, false), Err(TimeError::NotNumber));
+    assert_eq!(parse_time_ns("inf", 1, false), Err(TimeError::NotNumber));
+    assert_eq!(parse_time_ns("NaN", 1, false), Err(TimeError::NotNumber));
+}
+
+#[test]
+fn times_beyond_2_pow_32_seconds_either_side_are_out_of_range() {
+    let s = 1_000_000_000;
+    let out = Err(TimeError::OutOfRange);
+    assert_eq!(
+        parse_time_ns("4294967295.999999999", s, false),
+        Ok(4_294_967_295_999_999_999)
     );
     assert_eq!(
-        parse_time_ns("-0,5", 1_000_000_000, true),
-        Some(-500_000_000)
+        parse_time_ns("-4294967295.999999999", s, false),
+        Ok(-4_294_967_295_999_999_999)
     );
-    assert_eq!(parse_time_ns("1e-3", 1_000_000_000, false), Some(1_000_000));
-    assert_eq!(parse_time_ns("99999999999999999999", 1, false), None);
-    assert_eq!(parse_time_ns("1.2.3", 1, false), None);
-    assert_eq!(parse_time_ns(".", 1, false), None);
+    assert_eq!(parse_time_ns("4294967296", s, false), out);
+    assert_eq!(parse_time_ns("-5000000000", s, false), out);
+    assert_eq!(parse_time_ns("99999999999999999999", 1, false), out);
+    assert_eq!(parse_time_ns("9223372036854775807", 1, false), out);
+    assert_eq!(parse_time_ns(&"9".repeat(60_000), 1_000_000, false), out);
+    assert_eq!(parse_time_ns("5e9", s, false), out);
+    assert_eq!(parse_time_ns("1e400", s, false), out);
+    assert_eq!(
+        parse_time_ns("4294967295000", 1_000_000, false),
+        Ok(4_294_967_295_000_000_000)
+    );
+}
+
+#[test]
+fn special_floats_are_values_and_empty_cells_missing() {
+    use super::tokens::{parse_cell, Cell};
+    assert_eq!(parse_cell("inf", false), Cell::Number(f64::INFINITY));
+    assert_eq!(parse_cell("-inf", false), Cell::Number(f64::NEG_INFINITY));
+    assert!(matches!(parse_cell("NaN", false), Cell::Number(v) if v.is_nan()));
+    assert_eq!(parse_cell("-0.0", false).clone(), Cell::Number(-0.0));
+    assert!(matches!(parse_cell("-0.0", false), Cell::Number(v) if v.is_sign_negative()));
+    assert_eq!(parse_cell("5e-324", false), Cell::Number(5e-324));
+    assert_eq!(parse_cell(" ", false), Cell::Missing);
+    assert_eq!(parse_cell("n/a", false), Cell::Text);
 }
 
 #[test]

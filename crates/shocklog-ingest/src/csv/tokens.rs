@@ -88,15 +88,16 @@ impl Fields {
 /// A cell read as a number.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Cell {
-    /// Empty or `NaN`: no sample.
+    /// Empty: no sample.
     Missing,
+    /// A number, `inf`, `-inf` and `NaN` among them: export writes samples so.
     Number(f64),
     Text,
 }
 
 pub(super) fn parse_cell(cell: &str, decimal_comma: bool) -> Cell {
     let cell = cell.trim();
-    if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
+    if cell.is_empty() {
         return Cell::Missing;
     }
     let parsed = if decimal_comma && cell.contains(',') {
@@ -108,23 +109,53 @@ pub(super) fn parse_cell(cell: &str, decimal_comma: bool) -> Cell {
     } else {
         cell.parse::<f64>().ok()
     };
-    match parsed {
-        Some(v) if v.is_finite() => Cell::Number(v),
-        _ => Cell::Text,
-    }
+    parsed.map_or(Cell::Text, Cell::Number)
 }
+
+/// Why a time cell is not a time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum TimeError {
+    /// Not a decimal number.
+    NotNumber,
+    /// A number at or beyond [`MAX_TIME_S`] seconds either side of zero.
+    OutOfRange,
+}
+
+/// Times must lie within this many seconds of zero (2^32 s, as for CAN logs): two of
+/// them then differ by less than an i64 of nanoseconds can hold.
+pub(super) const MAX_TIME_S: i128 = 1 << 32;
 
 /// Seconds (times `scale_ns` ns per unit) as exact integer nanoseconds: decimal digits are
 /// read as integers so `1765432100.000005` keeps its microsecond; exponents go through
-/// f64. `None` for a non-number or a time outside the i64 nanosecond range.
-pub(super) fn parse_time_ns(cell: &str, scale_ns: i64, decimal_comma: bool) -> Option<i64> {
+/// f64. Within [`MAX_TIME_S`] of zero, else [`TimeError::OutOfRange`].
+pub(super) fn parse_time_ns(
+    cell: &str,
+    scale_ns: i64,
+    decimal_comma: bool,
+) -> Result<i64, TimeError> {
+    let limit_ns = MAX_TIME_S * 1_000_000_000;
+    let within = |ns: i128| {
+        if ns.abs() < limit_ns {
+            i64::try_from(ns).map_err(|_| TimeError::OutOfRange)
+        } else {
+            Err(TimeError::OutOfRange)
+        }
+    };
     let text = cell.trim();
     if text.contains(['e', 'E']) {
         let Cell::Number(v) = parse_cell(text, decimal_comma) else {
-            return None;
+            return Err(TimeError::NotNumber);
         };
+        if v.is_nan() {
+            return Err(TimeError::NotNumber);
+        }
         let ns = (v * scale_ns as f64).round();
-        return (ns.abs() < 9.2e18).then_some(ns as i64);
+        // Inside the bound an f64 converts exactly enough; outside (inf too) it is refused.
+        return if ns.abs() < limit_ns as f64 {
+            within(ns as i128)
+        } else {
+            Err(TimeError::OutOfRange)
+        };
     }
     let (negative, digits) = match text.as_bytes().first() {
         Some(b'-') => (true, &text[1..]),
@@ -138,16 +169,17 @@ pub(super) fn parse_time_ns(cell: &str, scale_ns: i64, decimal_comma: bool) -> O
     };
     let all_digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
     if (whole.is_empty() && fraction.is_empty()) || !all_digits(whole) || !all_digits(fraction) {
-        return None;
+        return Err(TimeError::NotNumber);
     }
-    let mut ns: i128 = 0;
+    // Whole units stop counting once past the bound: the i128 never overflows.
+    let mut units: i128 = 0;
     for b in whole.bytes() {
-        ns = ns.checked_mul(10)?.checked_add(i128::from(b - b'0'))?;
-        if ns > i128::from(i64::MAX) {
-            return None;
+        units = units * 10 + i128::from(b - b'0');
+        if units > limit_ns {
+            return Err(TimeError::OutOfRange);
         }
     }
-    ns *= i128::from(scale_ns);
+    let mut ns = units * i128::from(scale_ns);
     // Beyond 18 fractional digits nothing below a nanosecond is left to read.
     let fraction = &fraction[..fraction.len().min(18)];
     if !fraction.is_empty() {
@@ -159,8 +191,7 @@ pub(super) fn parse_time_ns(cell: &str, scale_ns: i64, decimal_comma: bool) -> O
         let scaled = value * i128::from(scale_ns);
         ns += (scaled + divisor / 2) / divisor;
     }
-    let ns = if negative { -ns } else { ns };
-    i64::try_from(ns).ok()
+    within(if negative { -ns } else { ns })
 }
 
 /// Splits a header name from a unit in it: `pot_fl [mm]` and `pot_fl (mm)` give
