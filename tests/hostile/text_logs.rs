@@ -437,3 +437,24 @@ fn a_long_line_without_a_newline_is_skipped_by_name() {
         "{reason}"
     );
 }
+
+#[test]
+fn millions_of_distinct_ids_keep_statistics_for_a_bounded_number() {
+    let ids = 70_000u32;
+    let mut log = Vec::with_capacity(ids as usize * 30);
+    for id in 0..ids {
+        log.extend_from_slice(format!("(1.{:06}) can0 {:08X}#\n", id % 1_000_000, id).as_bytes());
+    }
+    let path = scratch_file("ids", "ids.log", &log);
+    let o = shocklog(&["inspect", "--json", arg(&path)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let stats = inspect_json(&o);
+    assert_eq!(stats["frames"], 70_000);
+    assert_eq!(stats["per_id"].as_object().unwrap().len(), 65_536);
+    assert_eq!(stats["untracked_id_frames"], 70_000 - 65_536);
+    let notes = stats["notes"].to_string();
+    assert!(
+        notes.contains("more than 65536 distinct CAN IDs"),
+        "{notes}"
+    );
+}

@@ -10,6 +10,11 @@ use std::collections::HashMap;
 /// The most memory reserved for signal columns from a size estimate, bytes.
 const MAX_RESERVE_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
 
+/// Most CAN IDs given statistics of their own: a bus has a few hundred; a log of millions
+/// of distinct IDs (junk, or a hostile file) would otherwise hold a gigabyte of them.
+/// Frames of further IDs are counted (and decoded) all the same.
+pub const MAX_TRACKED_IDS: usize = 1 << 16;
+
 /// Takes frames from any source (a log reader, a simulation, a capture): counts them
 /// and decodes them into a [`SignalTable`].
 pub struct FrameSink<'a> {
@@ -88,19 +93,43 @@ impl<'a> FrameSink<'a> {
             FrameKind::Data => {}
         }
         let key = frame.key();
+        let index = self.id_slot(key);
+        match index.and_then(|i| self.ids.get_mut(i)) {
+            Some((_, id_stats)) => id_stats.record(frame.timestamp_ns),
+            None => self.stats.untracked_id_frames += 1,
+        }
+        if self.decode(frame, key) {
+            if let Some((_, id_stats)) = index.and_then(|i| self.ids.get_mut(i)) {
+                id_stats.decoded = true;
+            }
+        }
+    }
+
+    /// The index of `key`'s statistics in `ids`, made for a new ID while fewer than
+    /// [`MAX_TRACKED_IDS`] are kept; `None` past that (the map stays bounded too).
+    fn id_slot(&mut self, key: u32) -> Option<usize> {
+        let full = self.ids.len() >= MAX_TRACKED_IDS;
         let slot = if key < 0x800 {
             &mut self.standard_slots[key as usize]
+        } else if full && !self.extended_slots.contains_key(&key) {
+            return None;
         } else {
             self.extended_slots.entry(key).or_insert(u32::MAX)
         };
         if *slot == u32::MAX {
+            if full {
+                return None;
+            }
             *slot = self.ids.len() as u32;
             self.ids.push((key, IdStats::default()));
         }
-        let id_stats = &mut self.ids[*slot as usize].1;
-        id_stats.record(frame.timestamp_ns);
+        Some(*slot as usize)
+    }
+
+    /// Decodes a data frame's signals into the table; whether the DBC knows its ID.
+    fn decode(&mut self, frame: &Frame, key: u32) -> bool {
         let Some(dbc) = self.dbc else {
-            return;
+            return false;
         };
         let signals = &mut self.table.signals;
         let t = frame.timestamp_ns;
@@ -108,10 +137,13 @@ impl<'a> FrameSink<'a> {
             signals[index].push(t, value)
         }) {
             Some(decoded) => {
-                id_stats.decoded = true;
                 self.stats.short_frame_signals += u64::from(decoded.skipped_short);
+                true
             }
-            None => self.stats.unknown_id_frames += 1,
+            None => {
+                self.stats.unknown_id_frames += 1;
+                false
+            }
         }
     }
 
@@ -136,6 +168,12 @@ impl<'a> FrameSink<'a> {
 
     /// The table and the counts.
     pub fn finish(mut self) -> Ingest {
+        if self.stats.untracked_id_frames > 0 {
+            self.stats.notes.push(format!(
+                "more than {MAX_TRACKED_IDS} distinct CAN IDs: statistics kept for the first {MAX_TRACKED_IDS}; {} frames of further IDs counted (and decoded) without them",
+                self.stats.untracked_id_frames
+            ));
+        }
         self.stats.per_id.extend(self.ids);
         Ingest {
             table: self.table,

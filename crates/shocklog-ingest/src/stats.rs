@@ -106,6 +106,9 @@ pub struct IngestStats {
     pub short_frame_signals: u64,
     /// Frames whose timestamp is earlier than the previous frame's.
     pub backwards_timestamps: u64,
+    /// Frames whose ID came after the first 65,536 distinct ones: counted and decoded,
+    /// without statistics of their own.
+    pub untracked_id_frames: u64,
     /// Per CAN ID, keyed by the ID with bit 31 set for extended IDs.
     pub per_id: BTreeMap<u32, IdStats>,
     /// The ASC `date` header, the stdout timestamp reading used, and similar notes.

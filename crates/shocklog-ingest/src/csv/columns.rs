@@ -87,6 +87,8 @@ pub(super) struct Columns {
     signals: Vec<SignalData>,
     counts: Vec<ColumnCounts>,
     last_ns: Option<i64>,
+    /// Samples stored, over all columns.
+    pub(super) samples: u64,
 }
 
 impl Columns {
@@ -158,6 +160,7 @@ impl Columns {
             signals,
             counts,
             last_ns: None,
+            samples: 0,
         })
     }
 
@@ -251,6 +254,7 @@ impl Columns {
                 Cell::Number(v) => {
                     self.signals[slot].push(t, v);
                     self.counts[slot].numbers += 1;
+                    self.samples += 1;
                 }
                 Cell::Text => {
                     let counts = &mut self.counts[slot];
@@ -260,6 +264,17 @@ impl Columns {
                     }
                 }
             }
+        }
+    }
+
+    /// Reserves every column for `factor` times the samples it has (plus a twentieth),
+    /// once the input's size says how many rows are to come.
+    pub(super) fn reserve_for(&mut self, factor: f64) {
+        let factor = factor.max(1.0) * 1.05;
+        for signal in &mut self.signals {
+            let more = ((signal.len() as f64 * factor) as usize).saturating_sub(signal.len());
+            signal.time_ns.reserve(more);
+            signal.values.reserve(more);
         }
     }
 

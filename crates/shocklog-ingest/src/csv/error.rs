@@ -29,6 +29,16 @@ pub enum CsvError {
         /// The limit, bytes.
         limit: usize,
     },
+    /// The samples would take more memory than the bound every reader keeps.
+    #[error("by line {line} the CSV's samples would take about {needed_mb} MiB (16 bytes each: a time and a value), over the bound of 4x its size plus 100 MiB ({limit_mb} MiB); its cells are too short for their number (`1,1,1,...`) to be read")]
+    TooManySamples {
+        /// The line at which the bound was passed (or the estimate made).
+        line: u64,
+        /// The memory needed (or estimated for the whole file), MiB.
+        needed_mb: u64,
+        /// The bound, MiB.
+        limit_mb: u64,
+    },
     /// `--time-column` names no column of the header.
     #[error("the header on line {header_line} has no column `{asked}`; columns: {}", columns.join(", "))]
     NoSuchTimeColumn {

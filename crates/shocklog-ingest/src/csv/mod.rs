@@ -39,11 +39,13 @@
 //! Bad input is counted, never fatal: rows with the wrong number of fields keep the
 //! fields they have (counted as ragged, with line numbers); cells that are not numbers
 //! are skipped and counted (columns with no number at all are text columns, listed and
-//! skipped, not errors); empty cells and `NaN` are missing samples; duplicate and
+//! skipped, not errors); empty cells are missing samples (`NaN` and `inf` are values, as
+//! export writes them); times lie within 2^32 s of zero; duplicate and
 //! backwards times are counted and kept (the analysis drops backwards samples per
 //! channel); rows without a readable time are malformed lines; overlong lines are
 //! skipped by the line reader. Memory: the first lines (at most 1000, or 8 MiB) are held
-//! until the layout is known, then rows stream into the columns.
+//! until the layout is known, then rows stream into the columns; samples taking over 4x
+//! the input's size plus 100 MiB (a table of one-character cells) are refused.
 //!
 //! The jobs, one module each: `layout` finds delimiter, header, units and time column
 //! among the first lines, `tokens` splits rows and reads cells, `columns` fills the
@@ -82,14 +84,18 @@ pub struct CsvOptions {
     pub time_column: Option<String>,
 }
 
-/// Reads a whole CSV from `reader`. `progress(bytes_read)` is called now and then.
+/// Reads a whole CSV from `reader` (of `size_bytes`, where known). `progress(bytes_read)`
+/// is called now and then.
 pub(crate) fn read<R: BufRead>(
     reader: R,
     options: &CsvOptions,
+    size_bytes: Option<u64>,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Ingest, CsvError> {
     let mut csv = CsvReader::new(options.clone());
-    for_each_line(reader, progress, |number, _, line| {
+    csv.size_bytes = size_bytes;
+    for_each_line(reader, progress, |number, bytes_before, line| {
+        csv.bytes_read = bytes_before;
         match line {
             Line::Text(text) => csv.push_line(number, text)?,
             Line::Overlong(length) => csv.push_overlong(number, length),
@@ -113,7 +119,18 @@ struct CsvReader {
     fields: Fields,
     /// The first line over the length limit before the layout was known: (line, bytes).
     overlong_before_layout: Option<(u64, u64)>,
+    /// The input's size, where known, and the bytes before the current line.
+    size_bytes: Option<u64>,
+    bytes_read: u64,
 }
+
+/// Bytes a sample takes in the table: its time and its value.
+const SAMPLE_BYTES: u64 = 16;
+/// The samples of a CSV may take 4 times its size plus this many bytes (the rule every
+/// reader keeps, in MiB): a table of one-character cells would take 8 times.
+const MEMORY_SLACK_BYTES: u64 = 100 << 20;
+/// Data rows after which the columns are sized from the input's size.
+const RESERVE_AFTER_ROWS: u64 = 1024;
 
 impl CsvReader {
     fn new(options: CsvOptions) -> CsvReader {
@@ -128,6 +145,8 @@ impl CsvReader {
             columns: None,
             fields: Fields::default(),
             overlong_before_layout: None,
+            size_bytes: None,
+            bytes_read: 0,
         }
     }
 
@@ -140,8 +159,7 @@ impl CsvReader {
             _ => text,
         };
         if self.columns.is_some() {
-            self.data_line(number, text);
-            return Ok(());
+            return self.data_line(number, text);
         }
         if !text.trim_ascii().is_empty() {
             self.pending_non_blank += 1;
@@ -315,29 +333,59 @@ impl CsvReader {
                 }
                 continue;
             }
-            self.data_line(*number, text);
+            self.data_line(*number, text)?;
         }
         Ok(())
     }
 
-    fn data_line(&mut self, number: u64, text: &[u8]) {
+    fn data_line(&mut self, number: u64, text: &[u8]) -> Result<(), CsvError> {
         let Some(columns) = self.columns.as_mut() else {
-            return;
+            return Ok(());
         };
         let complete = self.fields.split(text, columns.delimiter);
         let fields = &self.fields;
         if (0..fields.len()).all(|i| fields.get(i).is_empty()) {
             self.csv.blank_lines += 1;
-            return;
+            return Ok(());
         }
         if !complete {
             self.stats.malformed(
                 number,
                 "a quoted field is not closed on this line (fields with line breaks are not supported)",
             );
-            return;
+            return Ok(());
         }
         columns.row(number, fields, &mut self.stats, &mut self.csv);
+        self.bound_memory(number)
+    }
+
+    /// Keeps the samples within 4 times the input's size plus 100 MB: checked at every
+    /// row, and once, early, against the whole file's estimate, when the columns are
+    /// sized for it (so they do not grow by doubling past the bound either).
+    fn bound_memory(&mut self, number: u64) -> Result<(), CsvError> {
+        let Some(columns) = self.columns.as_mut() else {
+            return Ok(());
+        };
+        let read = self.bytes_read.max(1);
+        let input = self.size_bytes.unwrap_or(0).max(read);
+        let limit = input.saturating_mul(4).saturating_add(MEMORY_SLACK_BYTES);
+        let mut needed = columns.samples.saturating_mul(SAMPLE_BYTES);
+        let sizing = self.csv.data_rows == RESERVE_AFTER_ROWS && self.size_bytes.is_some();
+        let factor = input as f64 / read as f64;
+        if sizing {
+            needed = needed.max((needed as f64 * factor) as u64);
+        }
+        if needed > limit {
+            return Err(CsvError::TooManySamples {
+                line: number,
+                needed_mb: needed >> 20,
+                limit_mb: limit >> 20,
+            });
+        }
+        if sizing {
+            columns.reserve_for(factor);
+        }
+        Ok(())
     }
 }
 

@@ -7,7 +7,7 @@ fn read(text: &str) -> Ingest {
 }
 
 fn read_with(text: &str, options: &CsvOptions) -> Ingest {
-    super::read(text.as_bytes(), options, &mut |_| {}).unwrap()
+    super::read(text.as_bytes(), options, None, &mut |_| {}).unwrap()
 }
 
 fn csv(ingest: &Ingest) -> &CsvStats {
@@ -300,11 +300,16 @@ fn a_truncated_last_line_is_a_ragged_row() {
 #[test]
 fn empty_and_header_only_inputs() {
     assert!(matches!(
-        super::read(&b""[..], &CsvOptions::default(), &mut |_| {}),
+        super::read(&b""[..], &CsvOptions::default(), None, &mut |_| {}),
         Err(CsvError::NoLayout { .. })
     ));
     assert!(matches!(
-        super::read(&b"1,2\n3,4\n"[..], &CsvOptions::default(), &mut |_| {}),
+        super::read(
+            &b"1,2\n3,4\n"[..],
+            &CsvOptions::default(),
+            None,
+            &mut |_| {}
+        ),
         Err(CsvError::NoHeader { first_data_line: 1 })
     ));
     let ingest = read("Time,pot_fl [mm]\n");
@@ -320,9 +325,14 @@ fn empty_and_header_only_inputs() {
 
 #[test]
 fn a_missing_time_column_is_a_clear_error() {
-    let error = super::read(&b"a,b\n2,1\n1,2\n"[..], &CsvOptions::default(), &mut |_| {})
-        .unwrap_err()
-        .to_string();
+    let error = super::read(
+        &b"a,b\n2,1\n1,2\n"[..],
+        &CsvOptions::default(),
+        None,
+        &mut |_| {},
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         error.contains("no time column") && error.contains("`a`"),
         "{error}"
@@ -333,6 +343,7 @@ fn a_missing_time_column_is_a_clear_error() {
             delimiter: None,
             time_column: Some("stamp".into()),
         },
+        None,
         &mut |_| {},
     )
     .unwrap_err()
@@ -348,6 +359,7 @@ fn a_missing_time_column_is_a_clear_error() {
             delimiter: None,
             time_column: Some("Zeit".into()),
         },
+        None,
         &mut |_| {},
     )
     .unwrap_err()
@@ -359,6 +371,7 @@ fn a_missing_time_column_is_a_clear_error() {
     let error = super::read(
         &b"Time [h],b\n1,2\n"[..],
         &CsvOptions::default(),
+        None,
         &mut |_| {},
     )
     .unwrap_err()
@@ -370,7 +383,7 @@ fn a_missing_time_column_is_a_clear_error() {
 fn a_header_without_data_in_the_first_lines_is_an_error() {
     let text = format!("Time,a\n{}", "note,x\n".repeat(PREAMBLE_LINES));
     assert!(matches!(
-        super::read(text.as_bytes(), &CsvOptions::default(), &mut |_| {}),
+        super::read(text.as_bytes(), &CsvOptions::default(), None, &mut |_| {}),
         Err(CsvError::NoLayout {
             lines: PREAMBLE_LINES
         })
@@ -437,7 +450,7 @@ fn mutated_inputs_never_panic_and_counts_add_up() {
                 time_column: Some("time".into()),
             },
         ] {
-            let Ok(ingest) = super::read(&data[..], &options, &mut |_| {}) else {
+            let Ok(ingest) = super::read(&data[..], &options, None, &mut |_| {}) else {
                 continue;
             };
             let stats = &ingest.stats;
