@@ -6,6 +6,7 @@ use super::log_input::{self, LogArgs};
 use super::Outcome;
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::format_key;
+use shocklog_ingest::table::span_ns;
 use shocklog_ingest::{Ingest, OpenLog};
 use shocklog_report::table::Table;
 use std::io::Write;
@@ -41,11 +42,6 @@ pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
 
 fn seconds(ns: i64) -> f64 {
     ns as f64 * 1e-9
-}
-
-/// Seconds from `first` to `last`, ns, widened: any two i64 times differ by an i128.
-fn span_seconds(first: i64, last: i64) -> f64 {
-    (i128::from(last) - i128::from(first)) as f64 * 1e-9
 }
 
 fn json(ingest: &Ingest, dbc: Option<&Dbc>) -> serde_json::Value {
@@ -158,7 +154,7 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
             "{} s to {} s ({} s)",
             fmt_num(seconds(first), 6),
             fmt_num(seconds(last), 6),
-            fmt_num(span_seconds(first, last), 3)
+            fmt_num(span_ns(first, last) * 1e-9, 3)
         ),
         _ => "no data frames".to_owned(),
     };
@@ -245,7 +241,7 @@ fn render_csv(ingest: &Ingest, csv: &shocklog_ingest::csv::CsvStats) -> String {
             "{} s to {} s ({} s)",
             fmt_num(seconds(first), 6),
             fmt_num(seconds(last), 6),
-            fmt_num(span_seconds(first, last), 3)
+            fmt_num(span_ns(first, last) * 1e-9, 3)
         ),
         None => "no samples".to_owned(),
     };

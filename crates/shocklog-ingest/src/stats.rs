@@ -5,7 +5,7 @@ use crate::csv::CsvStats;
 use crate::format::LogFormat;
 use crate::lines::MAX_LINE_BYTES;
 use crate::mcap::McapStats;
-use crate::table::SignalTable;
+use crate::table::{span_ns, SignalTable};
 use std::collections::BTreeMap;
 
 /// How many examples of each kind of trouble (malformed lines, gaps, bad cells, bad
@@ -41,7 +41,8 @@ impl IdStats {
         if self.count == 0 {
             self.first_ns = t;
         } else {
-            let interval = t - self.last_ns;
+            // Saturating: a reader's times are bounded, but the sink takes any source's.
+            let interval = t.saturating_sub(self.last_ns);
             let gap = self.intervals >= 8
                 && interval as f64 > 5.0 * self.mean_interval_ns
                 && interval > 1_000_000;
@@ -68,7 +69,7 @@ impl IdStats {
     /// Mean frame rate over the span, Hz (0 with fewer than two frames).
     pub fn rate_hz(&self) -> f64 {
         if self.count > 1 && self.last_ns > self.first_ns {
-            (self.count - 1) as f64 / ((self.last_ns - self.first_ns) as f64 * 1e-9)
+            (self.count - 1) as f64 / (span_ns(self.first_ns, self.last_ns) * 1e-9)
         } else {
             0.0
         }

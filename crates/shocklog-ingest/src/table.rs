@@ -49,7 +49,7 @@ impl SignalData {
     pub fn rate_hz(&self) -> f64 {
         match (self.time_ns.first(), self.time_ns.last()) {
             (Some(&first), Some(&last)) if last > first && self.len() > 1 => {
-                (self.len() - 1) as f64 / ((last - first) as f64 * 1e-9)
+                (self.len() - 1) as f64 / (span_ns(first, last) * 1e-9)
             }
             _ => 0.0,
         }
@@ -172,6 +172,11 @@ impl SignalTable {
     }
 }
 
+/// Nanoseconds from `first` to `last`, widened: any two i64 times differ by an i128.
+pub fn span_ns(first: i64, last: i64) -> f64 {
+    (i128::from(last) - i128::from(first)) as f64
+}
+
 /// Exact decimal seconds of a nanosecond timestamp.
 pub fn format_seconds(time_ns: i64) -> String {
     let sign = if time_ns < 0 { "-" } else { "" };
@@ -197,7 +202,7 @@ pub fn median_interval_ns(time_ns: &[i64]) -> i64 {
 pub fn median_interval_sampled(time_ns: &[i64], most: usize) -> i64 {
     const RUN: usize = 64;
     let count = time_ns.len().saturating_sub(1);
-    let interval = |k: usize| time_ns[k + 1] - time_ns[k];
+    let interval = |k: usize| time_ns[k + 1].saturating_sub(time_ns[k]);
     let mut intervals: Vec<i64> = if count <= most.max(RUN) {
         (0..count).map(interval).filter(|&d| d > 0).collect()
     } else {
@@ -269,10 +274,10 @@ fn resample_each(
                 Some(values[i])
             } else if t1 == t {
                 Some(values[i + 1])
-            } else if t < t0 || (t1 - t0 > max_gap && max_gap > 0) {
+            } else if t < t0 || (t1.saturating_sub(t0) > max_gap && max_gap > 0) {
                 None
             } else {
-                let f = (t - t0) as f64 / (t1 - t0) as f64;
+                let f = span_ns(t0, t) / span_ns(t0, t1);
                 Some(values[i] + f * (values[i + 1] - values[i]))
             }
         } else if n > 0 && time_ns[i] == t {
@@ -362,6 +367,22 @@ mod tests {
             .collect();
         assert_eq!(median_interval_ns(&times), 1_000_000);
         assert_eq!(median_interval_sampled(&times[..1000], 64), 1_000_000);
+    }
+
+    #[test]
+    fn times_at_the_ends_of_i64_overflow_nothing() {
+        let mut s = SignalData::new("S", "");
+        s.push(i64::MIN, 1.0);
+        s.push(i64::MAX, 2.0);
+        assert!(s.rate_hz() > 0.0);
+        assert_eq!(median_interval_ns(&s.time_ns), i64::MAX);
+        let resampled = resample_linear(&s.time_ns, &s.values, &[0]);
+        assert!((resampled[0].unwrap() - 1.5).abs() < 1e-9);
+        let mut id = crate::IdStats::default();
+        for t in [i64::MIN, i64::MAX, i64::MIN] {
+            id.record(t);
+        }
+        assert_eq!(id.count, 3);
     }
 
     #[test]
