@@ -3,8 +3,11 @@
 //!
 //! One way in. [`read`] opens a log, tells its [`LogFormat`] from the content and hands
 //! it to that format's reader ([`sniff_format`] only tells); [`read_frames`] does the
-//! same for export and replay, handing every CAN frame on as it is read; [`read_from`]
-//! reads bytes already open (tests, benches, fuzz targets) in a format given. Every
+//! same for export and replay, handing every CAN frame on as it is read; both go through
+//! [`OpenLog`], which callers that look at a log before reading it (its format, an MCAP
+//! catalog) use themselves, so a pipe, a FIFO or `/dev/stdin` is read once, like a file;
+//! [`read_from`] reads bytes already open (tests, benches, fuzz targets) in a format
+//! given. Every
 //! option is in [`ReadOptions`]. The parsers (candump, ASC, CSV, MCAP records) and the
 //! DBC decoder work on bytes and do no I/O; only this module opens files.
 //!
