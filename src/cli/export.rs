@@ -10,7 +10,7 @@ use super::log_input::{self, LogArgs};
 use super::Outcome;
 use anyhow::Context as _;
 use polars::prelude::*;
-use shocklog_ingest::SignalTable;
+use shocklog_ingest::{OpenLog, SignalTable};
 use shocklog_output::files::{AtomicFile, Inputs};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -83,15 +83,16 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
     if format_of(&args.out) == Some(ExportFormat::Mcap) {
         return export_mcap(args);
     }
+    let log = OpenLog::open(&args.input.log)?;
     let found = log_input::dbc_for_log(
-        &args.input.log,
+        &log,
         args.input.dbc.as_deref(),
-        log_input::mcap_catalog(&args.input.log)?.as_ref(),
+        log_input::mcap_catalog(&log)?.as_ref(),
     )?;
     let mut dbc = match found {
-        log_input::LogDbc::Csv => return export_decoded_log(args, "CSV"),
+        log_input::LogDbc::Csv => return export_decoded_log(args, log),
         // An MCAP's JSON channels are signals without a DBC.
-        log_input::LogDbc::Mcap(None) => return export_decoded_log(args, "MCAP"),
+        log_input::LogDbc::Mcap(None) => return export_decoded_log(args, log),
         log_input::LogDbc::Mcap(Some(dbc)) | log_input::LogDbc::Can(Some(dbc)) => *dbc,
         log_input::LogDbc::Can(None) => return Err(log_input::dbc_needed(&args.input.log)),
     };
@@ -100,14 +101,18 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
         let known: Vec<&str> = dbc.signals.iter().map(|s| s.name.as_str()).collect();
         check_signals(&unknown, &known, &format!("the DBC `{}`", dbc.origin))?;
     }
-    let ingest = log_input::read(&args.input.log, Some(&dbc), &args.input.csv)?;
+    let ingest = log_input::read(log, Some(&dbc), &args.input.csv)?;
     write_export(args, ingest)
 }
 
 /// A log read without a DBC: a CSV's columns or an MCAP's JSON channels are its
-/// signals, and `--signals` is checked against them once read (`what`: `CSV`, `MCAP`).
-fn export_decoded_log(args: &ExportArgs, what: &str) -> anyhow::Result<Outcome> {
-    let ingest = log_input::read(&args.input.log, None, &args.input.csv)?;
+/// signals, and `--signals` is checked against them once read.
+fn export_decoded_log(args: &ExportArgs, log: OpenLog) -> anyhow::Result<Outcome> {
+    let what = match log.format() {
+        shocklog_ingest::LogFormat::Csv => "CSV",
+        _ => "MCAP",
+    };
+    let ingest = log_input::read(log, None, &args.input.csv)?;
     log_input::check_decoded(&args.input.log, &ingest, false)?;
     let known: Vec<&str> = ingest
         .table
@@ -173,14 +178,14 @@ fn write_export(args: &ExportArgs, ingest: shocklog_ingest::Ingest) -> anyhow::R
 fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
     let log = &args.input.log;
-    // A log that cannot be read is named before the output is created.
-    if shocklog_ingest::sniff_format(log)? == shocklog_ingest::LogFormat::Csv {
+    let input = OpenLog::open(log)?;
+    if input.format() == shocklog_ingest::LogFormat::Csv {
         anyhow::bail!(
             "`{}` is a CSV: MCAP export writes CAN frames, and a CSV has none\nhint: export it to `.csv` or `.parquet`",
             log.display()
         );
     }
-    let catalog = log_input::mcap_catalog(log)?;
+    let catalog = log_input::mcap_catalog(&input)?;
     let mut source = log_input::find_dbc_source(log, args.input.dbc.as_deref(), catalog.as_ref())?;
     if let Some((dbc, ..)) = source.as_mut() {
         if !args.signals.is_empty() {
@@ -210,14 +215,14 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
             .map(|(dbc, name, bytes)| (dbc, name.as_str(), bytes.as_slice())),
     )?;
     let mut failure = None;
-    let total = std::fs::metadata(log).map(|m| m.len()).unwrap_or(0);
+    let total = input.size_bytes().unwrap_or(0);
     let bar = super::progress::bytes(total, &format!("exporting {}", log.display()));
     let progress = |bytes| bar.set_position(bytes);
     let options = shocklog_ingest::ReadOptions {
         progress: Some(&progress),
         ..shocklog_ingest::ReadOptions::default()
     };
-    let stats = shocklog_ingest::read_frames(log, &options, &mut |frame| {
+    let stats = input.read_frames(&options, &mut |frame| {
         if failure.is_none() {
             failure = writer.frame(frame).err();
         }

@@ -10,7 +10,8 @@ use super::log_input::{self, LogArgs};
 use super::Outcome;
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::format_key;
-use shocklog_ingest::Ingest;
+use shocklog_ingest::table::span_ns;
+use shocklog_ingest::{Ingest, OpenLog};
 use shocklog_output::terminal::{escape, escape_json, escape_message, Escaped};
 use shocklog_report::table::Table;
 use std::io::Write;
@@ -25,13 +26,14 @@ pub struct InspectArgs {
 }
 
 pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
+    let log = OpenLog::open(&args.input.log)?;
     let dbc = log_input::dbc_for_log(
-        &args.input.log,
+        &log,
         args.input.dbc.as_deref(),
-        log_input::mcap_catalog(&args.input.log)?.as_ref(),
+        log_input::mcap_catalog(&log)?.as_ref(),
     )?
     .into_dbc();
-    let ingest = log_input::read(&args.input.log, dbc.as_ref(), &args.input.csv)?;
+    let ingest = log_input::read(log, dbc.as_ref(), &args.input.csv)?;
     if args.json {
         // serde leaves C1 controls raw in strings; escaped, the value is the same.
         let text = serde_json::to_string(&json(&ingest, dbc.as_ref()))?;
@@ -169,7 +171,7 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
             "{} s to {} s ({} s)",
             fmt_num(seconds(first), 6),
             fmt_num(seconds(last), 6),
-            fmt_num(seconds(last - first), 3)
+            fmt_num(span_ns(first, last) * 1e-9, 3)
         ),
         _ => "no data frames".to_owned(),
     };
@@ -257,7 +259,7 @@ fn render_csv(ingest: &Ingest, csv: &shocklog_ingest::csv::CsvStats) -> String {
             "{} s to {} s ({} s)",
             fmt_num(seconds(first), 6),
             fmt_num(seconds(last), 6),
-            fmt_num(seconds(last - first), 3)
+            fmt_num(span_ns(first, last) * 1e-9, 3)
         ),
         None => "no samples".to_owned(),
     };

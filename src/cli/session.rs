@@ -9,7 +9,7 @@ use anyhow::Context as _;
 use shocklog_analysis::{Analysis, SessionInfo, Setup};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::mcap::{self as mcap_in, McapStats};
-use shocklog_ingest::LogFormat;
+use shocklog_ingest::{LogFormat, OpenLog};
 use shocklog_output::files::Inputs;
 use shocklog_vehicle::ClicksOverride;
 use std::path::{Path, PathBuf};
@@ -85,6 +85,9 @@ pub(crate) struct Clicks {
 /// One log with everything resolved: a worker needs nothing else.
 pub(crate) struct Plan {
     pub(crate) log: PathBuf,
+    /// The log, opened when planned (a stream keeps what was read of it); taken by the
+    /// worker that reads it.
+    input: Option<OpenLog>,
     /// The session's name: the log's file stem.
     pub(crate) name: String,
     /// The car as fitted in the session (clicks applied) and the analysis settings.
@@ -125,7 +128,8 @@ pub(crate) fn inputs(logs: &[PathBuf], flags: &[Option<&Path>]) -> Inputs {
 /// MCAP log, whose JSON channels need none).
 pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyhow::Result<Plan> {
     // Attachments and metadata of an MCAP log, read once for the vehicle, clicks and DBC.
-    let catalog = log_input::mcap_catalog(log)?;
+    let input = OpenLog::open(log)?;
+    let catalog = log_input::mcap_catalog(&input)?;
     let base = match &common.setup {
         Some(setup) => setup.clone(),
         None => match catalog
@@ -148,12 +152,9 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
         },
         None => base,
     };
-    // An MCAP log was told by its catalog read above; only other logs are sniffed (a
-    // log that cannot be read is named here, before anything is said of DBCs).
-    let format = match catalog {
-        Some(_) => LogFormat::Mcap,
-        None => shocklog_ingest::sniff_format(log)?,
-    };
+    // The format was told when the log was opened (a log that cannot be read is named
+    // there, before anything is said of DBCs).
+    let format = input.format();
     let dbc = match (format, &common.dbc) {
         (LogFormat::Csv, flag) => {
             if let Some((_, path)) = flag {
@@ -171,6 +172,7 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
     };
     Ok(Plan {
         log: log.to_path_buf(),
+        input: Some(input),
         name: session_name(log),
         setup,
         dbc,
@@ -257,10 +259,17 @@ pub(crate) struct Session {
 const LONG_LOG_BYTES: u64 = 8 * 1024 * 1024;
 
 /// Reads, decodes and analyses one planned log.
-pub(crate) fn analyse(plan: Plan) -> anyhow::Result<Session> {
+pub(crate) fn analyse(mut plan: Plan) -> anyhow::Result<Session> {
+    let input = match plan.input.take() {
+        Some(input) => input,
+        None => OpenLog::open(&plan.log)?,
+    };
+    let long = input
+        .size_bytes()
+        .is_some_and(|size| size >= LONG_LOG_BYTES);
     let log = &plan.log;
     let started = std::time::Instant::now();
-    let ingest = log_input::read(log, plan.dbc.as_deref(), &plan.csv)?;
+    let ingest = log_input::read(input, plan.dbc.as_deref(), &plan.csv)?;
     log_input::check_decoded(log, &ingest, plan.dbc.is_some())?;
     let read_s = started.elapsed().as_secs_f64();
     let outcome = log_input::report_losses(&ingest.stats);
@@ -268,7 +277,6 @@ pub(crate) fn analyse(plan: Plan) -> anyhow::Result<Session> {
         Some(csv) => format!("{} CSV rows", csv.data_rows),
         None => format!("{} frames", ingest.stats.frames),
     };
-    let long = std::fs::metadata(log).is_ok_and(|m| m.len() >= LONG_LOG_BYTES);
     let bar = super::progress::spinner(&format!("analysing {}", plan.name), long);
     let session = SessionInfo {
         name: &plan.name,

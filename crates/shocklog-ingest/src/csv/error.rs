@@ -18,6 +18,27 @@ pub enum CsvError {
         /// How many lines were looked at.
         lines: usize,
     },
+    /// A line before the layout was found is over the line reader's limit: most likely
+    /// the header, whose absence the other layout errors would wrongly report.
+    #[error("line {line} is {length} bytes long, over the {limit}-byte limit on a line, and was skipped; no header and data rows were found without it (a header with that many columns is not read)")]
+    LineTooLong {
+        /// The first overlong line.
+        line: u64,
+        /// Its length, bytes.
+        length: u64,
+        /// The limit, bytes.
+        limit: usize,
+    },
+    /// The samples would take more memory than the bound every reader keeps.
+    #[error("by line {line} the CSV's samples would take about {needed_mb} MiB (16 bytes each: a time and a value), over the bound of 4x its size plus 100 MiB ({limit_mb} MiB); its cells are too short for their number (`1,1,1,...`) to be read")]
+    TooManySamples {
+        /// The line at which the bound was passed (or the estimate made).
+        line: u64,
+        /// The memory needed (or estimated for the whole file), MiB.
+        needed_mb: u64,
+        /// The bound, MiB.
+        limit_mb: u64,
+    },
     /// `--time-column` names no column of the header.
     #[error("the header on line {header_line} has no column `{asked}`; columns: {}", columns.join(", "))]
     NoSuchTimeColumn {
