@@ -2,6 +2,7 @@
 # Builds the cargo-fuzz targets in fuzz/ and runs each for SECONDS (default 60).
 #
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
+#   FUZZ_RUNS=10000000 scripts/fuzz.sh 1800 TARGET   # stop at 10 M executions or 30 min
 #
 # Needs `cargo install cargo-fuzz`. The toolchain here is stable, so the nightly-only
 # flags cargo-fuzz passes (-Zsanitizer=address) are enabled with RUSTC_BOOTSTRAP=1.
@@ -116,7 +117,7 @@ for target in "${TARGETS[@]}"; do
     started=$(date +%s)
     set +e
     "${NICE[@]}" cargo fuzz run --fuzz-dir "$FUZZ" "$target" -- \
-        -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+        -max_total_time="$SECS" ${FUZZ_RUNS:+-runs="$FUZZ_RUNS"} -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
         >"$log" 2>&1
     rc=$?
     set -e
