@@ -3,6 +3,7 @@
 //! its damage named, without a panic and without asking for the memory it claims.
 
 use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::mcap::McapStats;
 use shocklog_ingest::{read_from, LogFormat, ReadOptions};
 
 /// Hex text to bytes.
@@ -76,17 +77,24 @@ const MCAP_CLAIMED_STRING: &[&str] = &[
 
 const DBC: &str = "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: ECU\n\nBO_ 256 POTS: 4 ECU\n SG_ FL : 0|16@1+ (0.01,0) [0|0] \"mm\" ECU\n SG_ FR : 16|16@1- (0.01,0) [0|0] \"mm\" ECU\n";
 
-#[test]
-fn an_mcap_record_claiming_more_than_it_holds_is_damage_not_an_allocation() {
-    let file = unhex(MCAP_CLAIMED_STRING);
+/// The file read as `fuzz/fuzz_targets/mcap_ingest.rs` reads it: with a small DBC,
+/// from memory. It must be read to a result.
+fn read_as_the_fuzz_target_does(file: &[u8]) -> (shocklog_ingest::Ingest, McapStats) {
     let dbc = Dbc::from_bytes(DBC.as_bytes(), "fuzz.dbc").unwrap();
     let options = ReadOptions {
         dbc: Some(&dbc),
         size_bytes: Some(file.len() as u64),
         ..ReadOptions::default()
     };
-    let ingest = read_from(&file[..], LogFormat::Mcap, &options, None).unwrap();
-    let mcap = ingest.stats.mcap.expect("MCAP stats");
+    let mut ingest = read_from(file, LogFormat::Mcap, &options, None).unwrap();
+    let mcap = ingest.stats.mcap.take().expect("MCAP stats");
+    (ingest, mcap)
+}
+
+#[test]
+fn an_mcap_record_claiming_more_than_it_holds_is_damage_not_an_allocation() {
+    let file = unhex(MCAP_CLAIMED_STRING);
+    let (ingest, mcap) = read_as_the_fuzz_target_does(&file);
     let described: Vec<String> = mcap.damage.iter().map(|d| d.describe()).collect();
     assert!(
         described
@@ -96,10 +104,15 @@ fn an_mcap_record_claiming_more_than_it_holds_is_damage_not_an_allocation() {
     );
     assert!(ingest.stats.frames <= mcap.messages);
 
-    // The binary, in 1 GB of address space: asking for the claimed 2.37 GB aborts it.
-    let dir = crate::common::temp_dir("fuzz-findings", "claimed");
-    let path = dir.join("claimed.mcap");
-    std::fs::write(&path, &file).unwrap();
+    inspect_in_one_gigabyte("claimed", &file);
+}
+
+/// `shocklog inspect` of `file` in 1 GB of address space (where asking for a claimed
+/// length of gigabytes aborts the process): exit 3, the damage said.
+fn inspect_in_one_gigabyte(name: &str, file: &[u8]) {
+    let dir = crate::common::temp_dir("fuzz-findings", name);
+    let path = dir.join(format!("{name}.mcap"));
+    std::fs::write(&path, file).unwrap();
     let output = std::process::Command::new("sh")
         .arg("-c")
         .arg("ulimit -v 1048576 && exec \"$0\" inspect \"$1\"")
@@ -110,4 +123,60 @@ fn an_mcap_record_claiming_more_than_it_holds_is_damage_not_an_allocation() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("damaged"), "{stderr}");
+}
+
+/// mcap_ingest, `oom-b72d0d10...` (after 1.24 M executions of the 30-minute run, with
+/// the length checks above in place): a chunk index in the summary whose map of message
+/// index offsets is 5 bytes long, half an entry. The mcap crate reads whole entries
+/// until the length is used up, so it read 5 bytes past the map, out of step with the
+/// checks, and took the next bytes as a 4 GB compression string
+/// ("malloc(4294967295)"). Maps of fixed-size entries must now hold whole entries.
+const MCAP_HALF_MAP_ENTRY: &[&str] = &[
+    "894d434150300d0a012900000000000000000000002100000073686f636b6c6f6720302e312e3020286d6361",
+    "702d727573742f302e32362e3029066900000000000000000000000000000000000000000000003400000000",
+    "000000ce13d995040000007a7374643d0000000000000028b52ffd0058a10100042b00000000000000010000",
+    "00090000002f63616e2f63616e301200000073686f636b6c6f672e63616e5f6672616d650000000009420100",
+    "00000000000000000000000000000000000000000009000000736d616c6c2e646263110000006170706c6963",
+    "6174696f6e2f782d646263040100000000000056455253494f4e2022220a56455253494f4e0a42535f3a0a0a",
+    "42555f3a204c4f474745520a0a424f5f2032353620504f58853f9434204c4f474745520a2053475fe0b9b3e5",
+    "3a20307c313640312b2028302e30312c3029205b307c3635352e33355d20226d6d2220566563746f725f5f58",
+    "58580a2053475f204652203a203136969418f37c313640314ec01f01efc998e1190b9c969418f311b784f836",
+    "c56008b7f00f02966c2418904cee7ea54197f64941d7d60c487e6912b8e6220d327a41f15b38ff2d97080c04",
+    "5c63b786480f1d780821a580cb7521658266b58e3d5cfbc5999857442ecb9f65bc7870430756000000000000",
+    "000100500000000068922b24138018000000000000000040aaa12b24138018730100000000000080ecb02b24",
+    "138018d401002f00000000c02ec02b24138018fc010000000000000071cf2b241380182a0300000000000007",
+    "360000000000000002003000002e000068922b241380183f0100000000000040aaa12b241380189e01000000",
+    "0000000071cf2b241380185303000000000000071600000000000002030010000000c02ec02b24138018ff02",
+    "0000000000000f040000000000000028c6edbc03c300000000000000010004000000504f54530a0000006a73",
+    "6f6e736368656d61a70000007b2270726f70657274696573223a7b22464c223a5b2264650a56455253b04f4e",
+    "0a40535f3a0a0a42555f3a204c4f474745520a0a424f5f2032353620504f54533a2034204c4f474745520a20",
+    "53475f20464c203a20307c313640ffffffffffffffffffffffffffffffffffffffffffffffffffffffffffff",
+    "ffffffffffff312b2028302e30312c3029205b307c3635352e33355d20226d6d22205672222c22756e697422",
+    "3a226d6d227d7d2c2274978b939addc5ddb64f5453222c2274797065223a226f626a656374227d038b000000",
+    "000000000200030000004558540a0000006a736f6e736368656d61700000007b2270726f7065727469657322",
+    "3a7b2254454d50223a7b226465736377697074696f6e223a22756e69743a2064656743222c2274797065223a",
+    "286e756d626572222c22756e6974223a2264656743227d7d2c227469746c65223a22455854222c2274797065",
+    "223a226f626a656374227d042b0000000000000001000000090000002f63616e2f63616e301200000073686f",
+    "636b6c6f672e63616e5f6672616d6500000000043f0000000000000002000100050000002f504f5453040000",
+    "006a736f6e260000001500000073686f636b6c6f672e6464636f6465645f66726f6d090000002f63616e2f63",
+    "616e30043e0000000000000003000200040000002f455854040000006a736f6e260000001500000073686f63",
+    "6b6c6f2b2e646563266465645f66726f6d090000002f63616e2f63616e300b4c000000000000000900000000",
+    "0000000200030000000100000000000000020000000068922b241380180071cf2b241380181e000000010005",
+    "0000000000000002000300000000000000030001000000000000000844000000000000000000000000000000",
+    "0000ce13d995040000007a7374643d000000000000002806010000000000000000010000000000000000ffff",
+    "ffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffff",
+    "ffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffffff010000000000000000000100",
+    "0000000000000001000000000000000001010000000000000000010000000000000000010000000000000000",
+    "00010000082900001086decc845c4d7d56bc8945ad1108b464db1995102dd5f0e95677afb78215abf392b316",
+    "0cf624e8e8658f6b88a400000000000000000000000000000000000000000000000000000000000000000000",
+    "00000000070000000000005300000000000000021400000000000000a7040000000000002a08000000000000",
+    "b5343474894d434150300d0a",
+];
+
+#[test]
+fn an_mcap_map_of_half_an_entry_is_damage_not_a_4_gb_string() {
+    let file = unhex(MCAP_HALF_MAP_ENTRY);
+    let (ingest, mcap) = read_as_the_fuzz_target_does(&file);
+    assert!(ingest.stats.frames <= mcap.messages);
+    inspect_in_one_gigabyte("half-entry", &file);
 }

@@ -117,6 +117,16 @@ fn lengths_fit(opcode: u8, body: &[u8]) -> bool {
                     let n = c.u32()? as usize;
                     c.take(n)?;
                 }
+                Field::Entries(size) => {
+                    // A map or array of fixed-size entries read until its byte length
+                    // is used up: a length that is not whole entries would make the
+                    // parser read past it, out of step with these checks.
+                    let n = c.u32()? as usize;
+                    if n % size != 0 {
+                        return None;
+                    }
+                    c.take(n)?;
+                }
                 Field::Bytes64 => {
                     let n = usize::try_from(c.u64()?).ok()?;
                     c.take(n)?;
@@ -144,11 +154,11 @@ fn lengths_fit(opcode: u8, body: &[u8]) -> bool {
         op::SCHEMA => &[Fixed(2), Str, Str, Bytes32],
         op::CHANNEL => &[Fixed(4), Str, Str, StringMap],
         op::CHUNK => &[Fixed(24), Fixed(4), Str, Bytes64],
-        op::MESSAGE_INDEX => &[Fixed(2), Bytes32],
-        op::CHUNK_INDEX => &[Fixed(32), Bytes32, Fixed(8), Str, Fixed(16)],
+        op::MESSAGE_INDEX => &[Fixed(2), Entries(16)],
+        op::CHUNK_INDEX => &[Fixed(32), Entries(10), Fixed(8), Str, Fixed(16)],
         op::ATTACHMENT => &[Fixed(16), Str, Str, Bytes64, Fixed(4)],
         op::ATTACHMENT_INDEX => &[Fixed(40), Str, Str],
-        op::STATISTICS => &[Fixed(26), Fixed(16), Bytes32],
+        op::STATISTICS => &[Fixed(26), Fixed(16), Entries(10)],
         op::METADATA => &[Str, StringMap],
         op::METADATA_INDEX => &[Fixed(16), Str],
         _ => &[],
@@ -162,8 +172,11 @@ enum Field {
     Fixed(usize),
     /// A u32-length-prefixed string.
     Str,
-    /// A u32-length-prefixed byte field (or a map or array of fixed-size entries).
+    /// A u32-length-prefixed byte field.
     Bytes32,
+    /// A u32-byte-length map or array of entries of this many bytes (`u16 -> u64`:
+    /// 10, `(u64, u64)`: 16).
+    Entries(usize),
     /// A u64-length-prefixed byte field.
     Bytes64,
     /// A u32-byte-length map of u32-length-prefixed strings to strings.
