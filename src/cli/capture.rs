@@ -122,10 +122,8 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     }
     let dbc_source = match &args.dbc {
         Some(path) => {
-            let dbc = Dbc::load(path)?;
+            let (dbc, bytes) = Dbc::load_with_bytes(path)?;
             super::log_input::warn_dbc(&dbc);
-            let bytes =
-                std::fs::read(path).with_context(|| format!("reading `{}`", path.display()))?;
             let name = path
                 .file_name()
                 .map_or_else(|| "bus.dbc".into(), |n| n.to_string_lossy().into_owned());
@@ -142,46 +140,69 @@ pub fn run(args: &CaptureArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let mut source = capture::socket::SocketCanSource::open(&args.iface, &source_settings)?;
     install_stop_handlers()?;
     let shown = super::shown(&args.out).to_string();
-    // Streamed in place (its closed chunks stay readable if the process dies), so not
-    // renamed at the end: a new file, never an existing one or a symlink's target.
-    let file = files::create_new_file(&args.out)?;
-    let writer_settings = WriterSettings {
-        bus: args.iface.clone(),
-        ..WriterSettings::default()
-    };
-    let mut mcap = LogWriter::new(
-        std::io::BufWriter::with_capacity(1 << 20, SyncedFile(file)),
-        &writer_settings,
-        dbc_source
-            .as_ref()
-            .map(|(d, n, b)| (d, n.as_str(), b.as_slice())),
-    )?;
-    if let Some(path) = &args.vehicle {
-        let bytes = std::fs::read(path).with_context(|| format!("reading `{}`", path.display()))?;
-        let name = path.file_name().map_or_else(
-            || "vehicle.toml".into(),
-            |n| n.to_string_lossy().into_owned(),
-        );
-        mcap.attach(&name, "application/toml", &bytes)?;
-    }
-    mcap.metadata(
-        "shocklog",
-        std::collections::BTreeMap::from([
-            ("capture_iface".to_owned(), args.iface.clone()),
-            (
-                "receive_buffer_bytes".to_owned(),
-                source.receive_buffer.to_string(),
+    // Everything that can fail before the capture starts is done before its outputs
+    // are created, and an output created by a step that then fails is removed: a
+    // failed start leaves no file that would make the rerun refuse "exists already".
+    let vehicle_attachment = match &args.vehicle {
+        Some(path) => Some((
+            path.file_name().map_or_else(
+                || "vehicle.toml".into(),
+                |n| n.to_string_lossy().into_owned(),
             ),
-        ]),
-    )?;
-    let candump: Option<Box<dyn Write>> = match &args.candump {
-        Some(path) => {
-            let file = files::create_new_file(path)?;
-            Some(Box::new(std::io::LineWriter::new(file)))
-        }
+            super::read_again(path)?,
+        )),
         None => None,
     };
-    let mut outputs = Outputs { mcap, candump };
+    let mut created: Vec<PathBuf> = Vec::new();
+    let started = (|| -> anyhow::Result<Outputs<_>> {
+        let candump: Option<Box<dyn Write>> = match &args.candump {
+            Some(path) => {
+                let file = files::create_new_file(path)?;
+                created.push(path.clone());
+                Some(Box::new(std::io::LineWriter::new(file)))
+            }
+            None => None,
+        };
+        // Streamed in place (its closed chunks stay readable if the process dies), so
+        // not renamed at the end: a new file, never an existing one or a symlink's
+        // target.
+        let file = files::create_new_file(&args.out)?;
+        created.push(args.out.clone());
+        let writer_settings = WriterSettings {
+            bus: args.iface.clone(),
+            ..WriterSettings::default()
+        };
+        let mut mcap = LogWriter::new(
+            std::io::BufWriter::with_capacity(1 << 20, SyncedFile(file)),
+            &writer_settings,
+            dbc_source
+                .as_ref()
+                .map(|(d, n, b)| (d, n.as_str(), b.as_slice())),
+        )?;
+        if let Some((name, bytes)) = &vehicle_attachment {
+            mcap.attach(name, "application/toml", bytes)?;
+        }
+        mcap.metadata(
+            "shocklog",
+            std::collections::BTreeMap::from([
+                ("capture_iface".to_owned(), args.iface.clone()),
+                (
+                    "receive_buffer_bytes".to_owned(),
+                    source.receive_buffer.to_string(),
+                ),
+            ]),
+        )?;
+        Ok(Outputs { mcap, candump })
+    })();
+    let mut outputs = match started {
+        Ok(outputs) => outputs,
+        Err(error) => {
+            for path in &created {
+                let _ = std::fs::remove_file(path);
+            }
+            return Err(error);
+        }
+    };
     let mut settings = CaptureSettings::new(&args.iface);
     settings.max_frames = args.frames;
     settings.duration = args.duration.map(Duration::from_secs_f64);

@@ -248,7 +248,7 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
         "wrote {shown} ({frames} frames{})",
         source.map_or(", no DBC: raw frames only".to_owned(), |(dbc, ..)| format!(
             ", decoded with {}",
-            dbc.origin
+            shocklog_output::terminal::Escaped(&dbc.origin)
         ))
     );
     Ok(log_input::report_losses(&stats))

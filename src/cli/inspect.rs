@@ -110,7 +110,7 @@ fn render_mcap(mcap: &shocklog_ingest::mcap::McapStats) -> String {
         text += &format!("  damage at {}\n", escape(&damage.describe()));
     }
     for line in mcap.more_damage_lines() {
-        text += &format!("  {line}\n");
+        text += &format!("  {}\n", Escaped(&line));
     }
     for example in &mcap.bad_payload_examples {
         text += &format!("  undecodable: {}\n", Escaped(example));

@@ -164,6 +164,31 @@ pub(crate) fn positive_number(text: &str) -> Result<f64, String> {
     }
 }
 
+/// The bytes of a file that was read and checked once already (a vehicle file, a dyno
+/// CSV) and is now read again to be attached to an MCAP. A pipe or FIFO would give
+/// nothing the second time, so only a regular file is read, at most `MAX_REREAD_BYTES`
+/// (more than any vehicle file's own limit).
+pub(crate) fn read_again(path: &Path) -> anyhow::Result<Vec<u8>> {
+    use anyhow::Context as _;
+    use std::io::Read as _;
+    const MAX_REREAD_BYTES: u64 = 64 << 20;
+    let file = std::fs::File::open(path).with_context(|| format!("reading `{}`", shown(path)))?;
+    let meta = file
+        .metadata()
+        .with_context(|| format!("reading `{}`", shown(path)))?;
+    if !meta.is_file() {
+        anyhow::bail!(
+            "`{}` is not a regular file: it is read twice (checked, then attached to the MCAP), which a pipe cannot be\nhint: save it to a file first",
+            shown(path)
+        );
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_REREAD_BYTES)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("reading `{}`", shown(path)))?;
+    Ok(bytes)
+}
+
 /// A path for a message or a table: its display form with control characters escaped
 /// (a file name may hold ESC sequences or line breaks).
 pub(crate) fn shown(path: &Path) -> Shown<'_> {

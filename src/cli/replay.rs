@@ -40,7 +40,9 @@ fn speed(text: &str) -> Result<f64, String> {
 
 pub fn run(args: &ReplayArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     // The log first: a missing or unreadable one is named before the bus is opened.
-    if shocklog_ingest::sniff_format(&args.log)? == shocklog_ingest::LogFormat::Csv {
+    // Opened once: a log from a pipe or a FIFO cannot be opened twice.
+    let log = shocklog_ingest::OpenLog::open(&args.log)?;
+    if log.format() == shocklog_ingest::LogFormat::Csv {
         anyhow::bail!(
             "`{}` is a CSV: replay sends CAN frames, and a CSV has none",
             super::shown(&args.log)
@@ -52,14 +54,14 @@ pub fn run(args: &ReplayArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     let mut sent = 0u64;
     let mut failure: Option<std::io::Error> = None;
     let options = shocklog_ingest::ReadOptions::default();
-    let stats = shocklog_ingest::read_frames(&args.log, &options, &mut |frame| {
+    let stats = log.read_frames(&options, &mut |frame| {
         if failure.is_some() {
             return;
         }
         let first = *first_ns.get_or_insert(frame.timestamp_ns);
         if args.speed > 0.0 {
             let due = Duration::from_secs_f64(
-                ((frame.timestamp_ns - first).max(0) as f64 * 1e-9) / args.speed,
+                (frame.timestamp_ns.saturating_sub(first).max(0) as f64 * 1e-9) / args.speed,
             );
             if let Some(wait) = due.checked_sub(started.elapsed()) {
                 std::thread::sleep(wait);

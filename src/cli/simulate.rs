@@ -84,8 +84,8 @@ fn vehicle_files(path: Option<&Path>) -> anyhow::Result<Vec<(String, Vec<u8>)>> 
             ),
         ]);
     };
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading `{}`", path.display()))?;
+    let text = String::from_utf8(super::read_again(path)?)
+        .with_context(|| format!("`{}` is not UTF-8 text", super::shown(path)))?;
     let name = |p: &Path| {
         p.file_name()
             .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
@@ -98,8 +98,8 @@ fn vehicle_files(path: Option<&Path>) -> anyhow::Result<Vec<(String, Vec<u8>)>> 
     }
     let dir = path.parent().unwrap_or(Path::new(""));
     for csv in named {
-        let bytes = std::fs::read(dir.join(&csv))
-            .with_context(|| format!("reading `{csv}` named by `{}`", path.display()))?;
+        let bytes = super::read_again(&dir.join(&csv))
+            .with_context(|| format!("`{csv}` named by `{}`", super::shown(path)))?;
         files.push((csv, bytes));
     }
     Ok(files)

@@ -509,6 +509,7 @@ fn a_rerun_keeps_what_the_user_put_in_the_session_folder() {
     let o = analyse(&[&log], &[], &out);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     std::fs::write(out.join("s/notes.txt"), "rebound +1 felt better").unwrap();
+    std::fs::write(out.join("s/setup-sheet.png"), "a photo").unwrap();
     std::fs::create_dir(out.join("s/photos")).unwrap();
     std::fs::write(out.join("s/photos/sheet.jpg"), "jpeg").unwrap();
     std::fs::write(out.join("s/histograms-old_condition.png"), "stale").unwrap();
@@ -531,5 +532,68 @@ fn a_rerun_keeps_what_the_user_put_in_the_session_folder() {
         names(&out).iter().all(|n| !n.starts_with('.')),
         "{:?}",
         names(&out)
+    );
+}
+
+#[test]
+fn a_dbc_from_a_pipe_is_read_once_and_attached_whole() {
+    // `--dbc <(...)`: the DBC was read to check it and again for the bytes to attach, so
+    // the MCAP got an empty DBC and read back with no signals.
+    let dir = temp_dir(PREFIX, "dbc-pipe");
+    let log = dir.join("s.log");
+    copy(&session().join("slalom.log"), &log);
+    let out = dir.join("s.mcap");
+    let dbc = std::fs::read(session().join("slalom.dbc")).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shocklog"))
+        .args(["export", s(&log), "--dbc", "/dev/stdin", "-o", s(&out)])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        use std::io::Write as _;
+        let mut stdin = child.stdin.take().unwrap();
+        stdin.write_all(&dbc).unwrap();
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // Read back without a DBC: the attached one decodes it, as from a file.
+    let back = dir.join("back.csv");
+    let o = shocklog(&["export", s(&out), "-o", s(&back)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let from_pipe = std::fs::read_to_string(&back).unwrap();
+    let direct = dir.join("direct.csv");
+    let o = shocklog(&[
+        "export",
+        s(&log),
+        "--dbc",
+        s(&session().join("slalom.dbc")),
+        "-o",
+        s(&direct),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let from_file = std::fs::read_to_string(&direct).unwrap();
+    assert!(
+        from_pipe.lines().count() > 1000,
+        "{}",
+        from_pipe.lines().count()
+    );
+    assert_eq!(from_pipe.lines().count(), from_file.lines().count());
+}
+
+#[test]
+fn a_dbc_without_an_end_is_read_only_to_its_bound() {
+    // `--dbc /dev/zero`: the size was checked with metadata (0 for a device), then the
+    // whole "file" read.
+    let dir = temp_dir(PREFIX, "dbc-zero");
+    let log = dir.join("s.log");
+    copy(&session().join("slalom.log"), &log);
+    let o = shocklog(&["inspect", s(&log), "--dbc", "/dev/zero"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the limit is 16777216"),
+        "{}",
+        stderr(&o)
     );
 }

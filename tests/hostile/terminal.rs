@@ -146,9 +146,18 @@ fn hostile_mcap() -> Vec<u8> {
     mcap.finish()
 }
 
-/// Neither stream holds a raw ESC (or any C0 control but newline, DEL, a C1 control).
+/// Neither stream holds a raw ESC (or any C0 control but newline, DEL, a C1 control),
+/// and no line was forged by a newline inside a name (`NAME` holds `\nerror: forged`).
 fn assert_nothing_obeyed(what: &str, output: &Output) {
     for (stream, bytes) in [("stdout", &output.stdout), ("stderr", &output.stderr)] {
+        let forged = String::from_utf8_lossy(bytes)
+            .lines()
+            .any(|l| l.starts_with("error: forged"));
+        assert!(
+            !forged,
+            "{what}: a line forged on {stream}:\n{}",
+            String::from_utf8_lossy(bytes)
+        );
         let raw = bytes
             .iter()
             .position(|&b| b == ESC || (b < 0x20 && b != b'\n') || b == 0x7f);

@@ -88,7 +88,7 @@ fn shocklog_within(args: &[&str], deadline: Duration) -> (Output, Duration) {
     let started = Instant::now();
     let mut child = Command::new("sh")
         .arg("-c")
-        .arg("ulimit -v 4000000 && exec \"$0\" \"$@\"")
+        .arg("ulimit -v 1048576 && exec \"$0\" \"$@\"")
         .arg(env!("CARGO_BIN_EXE_shocklog"))
         .args(args)
         .stdin(Stdio::null())
@@ -192,9 +192,21 @@ fn a_hundred_setpoints_per_direction_are_searched_quickly() {
     let (output, elapsed, summary) = analyse(&path, Duration::from_secs(60));
     assert_no_panic(&output);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
-    assert!(elapsed < Duration::from_secs(10), "{elapsed:?}");
-    let summary = std::fs::read_to_string(summary).unwrap();
-    assert!(summary.contains("\"suggestions\""));
+    // The bound is 2 s and 200 MB (measured: under 1 s, 30 MB); this debug test
+    // allows 5 s and, through `shocklog_within`, 1 GB of address space (the N^4 search
+    // needed 7.7 GB).
+    assert!(elapsed < Duration::from_secs(5), "{elapsed:?}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
+    let suggestions = summary["suggestions"].as_array().unwrap();
+    assert!(!suggestions.is_empty(), "{summary}");
+    for s in suggestions {
+        assert!(s["predicted"].as_f64().unwrap().is_finite(), "{s}");
+        for change in s["changes"].as_array().unwrap() {
+            let to = change["to"].as_u64().unwrap();
+            assert!((1..=100).contains(&to), "{change}");
+        }
+    }
 }
 
 /// `design --json --vehicle PATH` refused: exit 1 within 10 s, nothing on stdout, no

@@ -135,7 +135,7 @@ pub fn read_from<R: BufRead>(
 /// The format of a log file, from its first 64 KiB. A pipe or FIFO read so has lost
 /// those bytes: open it with [`OpenLog::open`] instead, which keeps them for the reader.
 pub fn sniff_format(path: &Path) -> Result<LogFormat, IngestError> {
-    let shown = path.display().to_string();
+    let shown = shocklog_output::terminal::shown_path(path);
     let mut file = std::fs::File::open(path).map_err(|source| IngestError::Read {
         path: shown.clone(),
         source,
@@ -175,7 +175,7 @@ enum Source {
 impl OpenLog {
     /// Opens `path` and tells its format from the first 64 KiB.
     pub fn open(path: &Path) -> Result<OpenLog, IngestError> {
-        let shown = path.display().to_string();
+        let shown = shocklog_output::terminal::shown_path(path);
         let read_error = |source| IngestError::Read {
             path: shown.clone(),
             source,

@@ -17,6 +17,7 @@
 //! - [`create_new_file`]: a file that must not exist yet, opened without following a
 //!   link, for outputs streamed in place (a crash-safe capture).
 
+use crate::terminal::{escape, shown_path};
 use std::collections::BTreeSet;
 use std::fs::{File, OpenOptions};
 use std::io::{self, Write};
@@ -27,7 +28,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// An I/O operation on an output failed.
-    #[error("{action} `{}`", path.display())]
+    #[error("{action} `{}`", shown_path(path))]
     Io {
         /// What was being done (`creating`, `writing`, `renaming into`).
         action: &'static str,
@@ -39,8 +40,8 @@ pub enum Error {
     /// The output is one of the command's inputs (the same device and inode).
     #[error(
         "the output `{}` is the input `{}`: writing it would destroy what is being read\nhint: choose another output path",
-        output.display(),
-        input.display()
+        shown_path(output),
+        shown_path(input)
     )]
     SameAsInput {
         /// The output as given.
@@ -51,9 +52,9 @@ pub enum Error {
     /// An input lies inside an output folder that would be replaced.
     #[error(
         "the output folder `{}` holds the input `{}`: replacing the folder would delete it\nhint: move the input out of `{}` or choose another `--out`",
-        folder.display(),
-        input.display(),
-        folder.display()
+        shown_path(folder),
+        shown_path(input),
+        shown_path(folder)
     )]
     InputInsideOutput {
         /// The folder to be replaced.
@@ -62,7 +63,11 @@ pub enum Error {
         input: PathBuf,
     },
     /// A file name handed to an output folder is not one plain name.
-    #[error("`{name}` is not a plain file name inside `{}`", folder.display())]
+    #[error(
+        "`{}` is not a plain file name inside `{}`",
+        escape(name),
+        shown_path(folder)
+    )]
     NotInside {
         /// The name asked for.
         name: String,
@@ -70,13 +75,16 @@ pub enum Error {
         folder: PathBuf,
     },
     /// A session folder's place holds a file.
-    #[error("`{}` is a file, not a session folder: not replaced\nhint: move it or choose another `--out`", path.display())]
+    #[error("`{}` is a file, not a session folder: not replaced\nhint: move it or choose another `--out`", shown_path(path))]
     NotAFolder {
         /// The file.
         path: PathBuf,
     },
     /// A file that must be new exists already.
-    #[error("`{}` exists already\nhint: choose another name or remove it first", path.display())]
+    #[error(
+        "`{}` exists already\nhint: choose another name or remove it first",
+        shown_path(path)
+    )]
     Exists {
         /// The file.
         path: PathBuf,
@@ -546,9 +554,13 @@ impl StagedFolder {
         // After the swap the temporary path holds the old folder (or nothing).
         let old = std::mem::take(&mut self.temporary);
         let kept = keep_foreign(&old, &self.destination, &is_ours);
-        remove_entry(&old);
         sync_folder(parent_of(&self.destination));
-        kept.map_err(Error::io("keeping the files of", &self.destination))?;
+        if let Err(error) = kept {
+            // What could not be moved stays in the old folder, which is kept (hidden,
+            // beside the new one) and named, never deleted with the user's files.
+            return Err(Error::io("moving your files from", &old)(error));
+        }
+        remove_entry(&old);
         Ok(self.destination.clone())
     }
 }

@@ -50,6 +50,13 @@ impl fmt::Display for Escaped<'_> {
     }
 }
 
+/// A path for a message: its display form [escaped](escape), so a file name holding a
+/// line break or an ESC sequence cannot forge a line or drive the terminal wherever the
+/// message is printed (messages keep their own line breaks, see [`escape_message`]).
+pub fn shown_path(path: &std::path::Path) -> String {
+    escape(&path.display().to_string()).into_owned()
+}
+
 /// A whole diagnostic for the terminal: like [`escape`], but the message's own line
 /// breaks (`\n`) stay. For messages put together by the tool, where any string from
 /// input inside was not escaped at its source.

@@ -270,8 +270,9 @@ pub fn render_text(a: &Summary, b: &Summary) -> String {
     }
     format!(
         "compare {} (A) with {} (B): effective damping, all conditions\n{}",
-        a.session,
-        b.session,
+        // Session names come from file names: escaped whole for the terminal.
+        shocklog_output::terminal::Escaped(&a.session),
+        shocklog_output::terminal::Escaped(&b.session),
         t.render(2)
     )
 }

@@ -30,11 +30,21 @@ pub struct SessionReport<'a> {
 }
 
 /// Whether a file in a session or compare folder is one the report (or `analyse`, its
-/// `summary.json`) writes: the page, the summary and the plots. A later run replaces
+/// `summary.json`) writes: the page, the summary and the plots, by their names (a
+/// user's `setup-sheet.png` is not ours). A later run replaces
 /// these; anything else a user put in the folder is kept (see
 /// `shocklog_output::files::StagedFolder::commit_keeping`).
 pub fn is_report_file(name: &str) -> bool {
-    matches!(name, "index.html" | "summary.json") || name.ends_with(".png")
+    matches!(
+        name,
+        "index.html"
+            | "summary.json"
+            | "damping.png"
+            | "dyno.png"
+            | "traces.png"
+            | "roll-gradient.png"
+            | "roll-fit.png"
+    ) || (name.starts_with("histograms") && name.ends_with(".png"))
 }
 
 /// Writes the plots and `index.html` of a session into `dir` (which exists); `step` is

@@ -102,7 +102,7 @@ pub(crate) fn read_bounded(
     limit: u64,
     kind: &'static str,
 ) -> Result<String, VehicleError> {
-    let shown = path.display().to_string();
+    let shown = shocklog_output::terminal::shown_path(path);
     let read_error = |source| VehicleError::Read {
         path: shown.clone(),
         source,

@@ -25,17 +25,35 @@ use std::path::Path;
 impl Dbc {
     /// Reads a DBC file (UTF-8 or cp1252).
     pub fn load(path: &Path) -> Result<Dbc, DbcError> {
-        let shown = path.display().to_string();
+        Dbc::load_with_bytes(path).map(|(dbc, _)| dbc)
+    }
+
+    /// [`load`](Self::load), with the file's bytes (to attach them to an MCAP): the file
+    /// is read once, so a pipe or a FIFO (`--dbc <(...)`) gives the same bytes to both,
+    /// and at most [`MAX_DBC_BYTES`] + 1 bytes are read from anything (`/dev/zero`
+    /// included) before the size is refused.
+    pub fn load_with_bytes(path: &Path) -> Result<(Dbc, Vec<u8>), DbcError> {
+        use std::io::Read as _;
+        let shown = shocklog_output::terminal::shown_path(path);
         let read_error = |source| DbcError::Read {
             path: shown.clone(),
             source,
         };
-        let size = std::fs::metadata(path).map_err(read_error)?.len();
-        if size > MAX_DBC_BYTES {
+        let file = std::fs::File::open(path).map_err(read_error)?;
+        let mut bytes = Vec::new();
+        file.take(MAX_DBC_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(read_error)?;
+        if bytes.len() as u64 > MAX_DBC_BYTES {
+            let size = std::fs::metadata(path)
+                .map(|m| m.len())
+                .ok()
+                .filter(|&size| size > MAX_DBC_BYTES)
+                .unwrap_or(bytes.len() as u64);
             return Err(DbcError::TooLarge { path: shown, size });
         }
-        let bytes = std::fs::read(path).map_err(read_error)?;
-        Dbc::from_bytes(&bytes, &shown)
+        let dbc = Dbc::from_bytes(&bytes, &shown)?;
+        Ok((dbc, bytes))
     }
 
     /// Parses and compiles DBC bytes; `origin` names them in errors.

@@ -37,7 +37,7 @@ pub fn load_file(path: &Path) -> Result<Vehicle, VehicleError> {
 pub fn read_file(path: &Path) -> Result<VehicleFile, VehicleError> {
     let text = read_bounded(path, MAX_TOML_BYTES, TOML_FILES)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let origin = path.display().to_string();
+    let origin = shocklog_output::terminal::shown_path(path);
     let vehicle = parse_str(&text, &origin, &|name: &str| {
         let csv_path = dir.join(name);
         read_bounded(&csv_path, MAX_DYNO_CSV_BYTES, DYNO_FILES).map_err(|error| match error {
