@@ -29,7 +29,8 @@ fuzz_target!(|data: &[u8]| {
         for signal in &ingest.table.signals {
             assert_eq!(signal.time_ns.len(), signal.values.len());
             assert!(signal.len() as u64 <= csv.data_rows);
-            assert!(signal.values.iter().all(|v| v.is_finite()));
+            // Values may be infinite or NaN: `inf` and `NaN` cells are values (export
+            // writes them; tests/hostile/fuzz_findings.rs keeps the input that showed it).
         }
     }
 });

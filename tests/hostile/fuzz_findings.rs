@@ -180,3 +180,49 @@ fn an_mcap_map_of_half_an_entry_is_damage_not_a_4_gb_string() {
     assert!(ingest.stats.frames <= mcap.messages);
     inspect_in_one_gigabyte("half-entry", &file);
 }
+
+/// csv_ingest, `crash-73453881...` (the 30-minute run after the `inf` round trip of item
+/// 7): an AiM-like CSV whose cell `1111e111111111` overflows an f64. Read as the number
+/// infinity, a value nobody wrote entered the signal (the fuzz target then still held
+/// every value finite). Only the words `inf`/`infinity` are infinite values now; an
+/// overflowing literal is text.
+const CSV_OVERFLOWING_LITERAL: &[&str] = &[
+    "74696d655f732c706f745f2f2c320a31466b659172733b312c353b332c300a0a74496d653b47505300000000",
+    "0000036d2f683b0a312c3030303b35224d6f5465342c303b4f75740a302c3031303b35342c353b4f75740a30",
+    "30303b35342c303b4f75740a302c3031303b35342c683b3b35342c353b4f75740a3030303b35353b2c303b4f",
+    "75740a302c3031303b35342c353b4f75740a3030303b2c303b4f740a3031303b35342c353b4f75740ad03030",
+    "3b35353b2c303b4f75020000000000000035342c35683b0a342c303b4f75740a302c3031303b35342c683b3b",
+    "35342c353b4f75740a3030303b35353b2c303b4f75740a302c3031303b31313131653131313131313131310a",
+    "313131313135342c353b4f75740a3030303b2c303b4f740a3031303b35342c353b4f75740a3030303b35353b",
+    "2c303b4f75740a302c3031303b35342c35683b0a302c3030303b35332c303b4f740a3031303b3534653a3131",
+    "31313131313131312c353b4f75740a3131312c32302c30303031",
+];
+
+#[test]
+fn a_csv_number_too_large_for_an_f64_is_not_infinity() {
+    let file = unhex(CSV_OVERFLOWING_LITERAL);
+    assert!(!String::from_utf8_lossy(&file).to_lowercase().contains("inf"));
+    for csv in [
+        shocklog_ingest::csv::CsvOptions::default(),
+        shocklog_ingest::csv::CsvOptions {
+            delimiter: Some(b';'),
+            time_column: Some("time".into()),
+        },
+    ] {
+        let options = ReadOptions {
+            csv,
+            ..ReadOptions::default()
+        };
+        let Ok(ingest) = read_from(&file[..], LogFormat::Csv, &options, None) else {
+            continue;
+        };
+        for signal in &ingest.table.signals {
+            assert!(
+                signal.values.iter().all(|v| v.is_finite()),
+                "{}: {:?}",
+                signal.name,
+                signal.values
+            );
+        }
+    }
+}

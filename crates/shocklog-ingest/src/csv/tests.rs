@@ -227,6 +227,11 @@ fn special_floats_are_values_and_empty_cells_missing() {
     use super::tokens::{parse_cell, Cell};
     assert_eq!(parse_cell("inf", false), Cell::Number(f64::INFINITY));
     assert_eq!(parse_cell("-inf", false), Cell::Number(f64::NEG_INFINITY));
+    assert_eq!(parse_cell("+Infinity", false), Cell::Number(f64::INFINITY));
+    // A number too large for an f64 is not infinity: nobody wrote that value.
+    assert_eq!(parse_cell("1111e111111111", false), Cell::Text);
+    assert_eq!(parse_cell("-1e400", false), Cell::Text);
+    assert_eq!(parse_cell("1e308", false), Cell::Number(1e308));
     assert!(matches!(parse_cell("NaN", false), Cell::Number(v) if v.is_nan()));
     assert_eq!(parse_cell("-0.0", false).clone(), Cell::Number(-0.0));
     assert!(matches!(parse_cell("-0.0", false), Cell::Number(v) if v.is_sign_negative()));

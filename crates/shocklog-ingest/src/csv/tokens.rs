@@ -109,7 +109,19 @@ pub(super) fn parse_cell(cell: &str, decimal_comma: bool) -> Cell {
     } else {
         cell.parse::<f64>().ok()
     };
-    parsed.map_or(Cell::Text, Cell::Number)
+    match parsed {
+        // `1e400` overflows to infinity: not a value anyone wrote, so not a number. Only
+        // the words (`inf`, `-inf`, `infinity`) are infinite values.
+        Some(v) if v.is_infinite() && !is_infinity_word(cell) => Cell::Text,
+        Some(v) => Cell::Number(v),
+        None => Cell::Text,
+    }
+}
+
+/// `inf` or `infinity`, signed or not, in any case: how an infinite value is written.
+fn is_infinity_word(cell: &str) -> bool {
+    let word = cell.trim_start_matches(['+', '-']);
+    word.eq_ignore_ascii_case("inf") || word.eq_ignore_ascii_case("infinity")
 }
 
 /// Why a time cell is not a time.
@@ -143,8 +155,14 @@ pub(super) fn parse_time_ns(
     };
     let text = cell.trim();
     if text.contains(['e', 'E']) {
-        let Cell::Number(v) = parse_cell(text, decimal_comma) else {
-            return Err(TimeError::NotNumber);
+        // An exponent too large for an f64 (`1e400`) is a number out of range here,
+        // though not a value in a signal column.
+        let v = match parse_cell(text, decimal_comma) {
+            Cell::Number(v) => v,
+            _ if text.replace(',', ".").parse::<f64>().is_ok_and(f64::is_infinite) => {
+                return Err(TimeError::OutOfRange)
+            }
+            _ => return Err(TimeError::NotNumber),
         };
         if v.is_nan() {
             return Err(TimeError::NotNumber);
