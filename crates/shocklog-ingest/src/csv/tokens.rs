@@ -159,7 +159,11 @@ pub(super) fn parse_time_ns(
         // though not a value in a signal column.
         let v = match parse_cell(text, decimal_comma) {
             Cell::Number(v) => v,
-            _ if text.replace(',', ".").parse::<f64>().is_ok_and(f64::is_infinite) => {
+            _ if text
+                .replace(',', ".")
+                .parse::<f64>()
+                .is_ok_and(f64::is_infinite) =>
+            {
                 return Err(TimeError::OutOfRange)
             }
             _ => return Err(TimeError::NotNumber),
