@@ -458,3 +458,56 @@ fn millions_of_distinct_ids_keep_statistics_for_a_bounded_number() {
         "{notes}"
     );
 }
+
+#[test]
+fn infinite_pot_readings_are_left_out_like_nan_and_said() {
+    // `inf` is a value since the round trip of item 7; a pot reading `inf` is no
+    // position: it must be left out and said, not flow into velocities unnoticed.
+    let dir = simulated("inf-pots");
+    let wide = dir.join("wide.csv");
+    let o = shocklog(&[
+        "export",
+        arg(&dir.join("s.log")),
+        "--wide",
+        "--rate",
+        "500",
+        "-o",
+        arg(&wide),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&wide).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    assert!(
+        lines[0]
+            .split(',')
+            .nth(1)
+            .unwrap()
+            .starts_with("SHOCK_POTS.pot_fl"),
+        "{}",
+        lines[0]
+    );
+    for line in &mut lines[100..110] {
+        let mut cells: Vec<&str> = line.split(',').collect();
+        cells[1] = "inf";
+        *line = cells.join(",");
+    }
+    let damaged = dir.join("inf.csv");
+    std::fs::write(&damaged, lines.join("\n") + "\n").unwrap();
+    let out = dir.join("reports");
+    let o = shocklog(&["analyse", arg(&damaged), "--out", arg(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("inf/summary.json")).unwrap()).unwrap();
+    let fl = summary["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["role"] == "pots.fl")
+        .unwrap();
+    assert_eq!(fl["nan_samples"], 10, "{fl}");
+    assert!(
+        stdout(&o).contains("10 NaN or infinite samples in 1 runs are left out"),
+        "{}",
+        stdout(&o)
+    );
+}

@@ -109,7 +109,7 @@ pub(super) fn calibrate(
     quality.nan_runs += nan_runs;
     if quality.nan_runs > 0 {
         quality.warnings.push(format!(
-            "{} NaN samples in {} runs are left out",
+            "{} NaN or infinite samples in {} runs are left out",
             quality.nan_samples, quality.nan_runs
         ));
     }
@@ -122,7 +122,9 @@ fn calibrate_with(values: &mut [f64], apply: impl Fn(f64) -> f64) -> ((f64, f64)
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut nan_samples, mut nan_runs, mut in_nan) = (0, 0, false);
     for v in values.iter_mut() {
-        if v.is_nan() {
+        // An infinite reading (a CSV's `inf`) is no position either: left out like NaN.
+        if !v.is_finite() {
+            *v = f64::NAN;
             nan_samples += 1;
             nan_runs += usize::from(!in_nan);
             in_nan = true;
