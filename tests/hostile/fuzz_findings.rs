@@ -201,7 +201,9 @@ const CSV_OVERFLOWING_LITERAL: &[&str] = &[
 #[test]
 fn a_csv_number_too_large_for_an_f64_is_not_infinity() {
     let file = unhex(CSV_OVERFLOWING_LITERAL);
-    assert!(!String::from_utf8_lossy(&file).to_lowercase().contains("inf"));
+    assert!(!String::from_utf8_lossy(&file)
+        .to_lowercase()
+        .contains("inf"));
     for csv in [
         shocklog_ingest::csv::CsvOptions::default(),
         shocklog_ingest::csv::CsvOptions {
