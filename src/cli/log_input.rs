@@ -281,6 +281,20 @@ pub fn report_losses(stats: &IngestStats) -> Outcome {
                 Escaped(&channel.read_as)
             );
         }
+        for renamed in &mcap.renamed_signals {
+            diag!(
+                "warning: `{}`: {}",
+                Escaped(&stats.source),
+                Escaped(renamed)
+            );
+        }
+        if mcap.more_renamed_signals > 0 {
+            diag!(
+                "warning: `{}`: and {} more JSON signals renamed `TOPIC[ch ID].FIELD`",
+                Escaped(&stats.source),
+                mcap.more_renamed_signals
+            );
+        }
         if mcap.is_damaged() {
             let lost = mcap
                 .lost_messages()

@@ -17,6 +17,7 @@ const OP_SCHEMA: u8 = 0x03;
 const OP_CHANNEL: u8 = 0x04;
 const OP_MESSAGE: u8 = 0x05;
 const OP_CHUNK: u8 = 0x06;
+const OP_METADATA: u8 = 0x0C;
 const OP_DATA_END: u8 = 0x0F;
 
 fn record(out: &mut Vec<u8>, opcode: u8, body: &[u8]) {
@@ -207,6 +208,79 @@ fn an_unqualified_name_that_became_ambiguous_asks_which_one() {
     assert_eq!(csv.lines().count(), 21, "{csv}");
 }
 
+/// `export FILE --wide --rate 10 -o DIR/x.csv EXTRA..`, which must succeed: the CSV and
+/// stderr.
+fn export_wide_at_10_hz(file: &str, dir: &Path, extra: &[&str]) -> (String, String) {
+    let mut args = vec!["--wide", "--rate", "10"];
+    args.extend_from_slice(extra);
+    let (o, csv) = export(file, &dir.join("x.csv"), &args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    (csv, stderr(&o))
+}
+
+/// Two JSON channels whose names meet (`/a/b` {"c"} and `/a` {"b.c"}: both `a.b.c`)
+/// were merged into one series and `export --wide` failed on polars' duplicate column.
+/// Now the second is `a[ch 2].b.c`, with a warning.
+#[test]
+fn json_channels_making_one_name_become_two_columns_with_a_warning() {
+    let dir = temp_dir(PREFIX, "json-names");
+    let mut data = Vec::new();
+    record(&mut data, OP_CHANNEL, &channel(1, 0, "/a/b", "json"));
+    record(&mut data, OP_CHANNEL, &channel(2, 0, "/a", "json"));
+    for t in 0..20u64 {
+        let ns = 1_000_000_000 + t * 100_000_000;
+        record(&mut data, OP_MESSAGE, &message(1, ns, b"{\"c\": 1}"));
+        record(&mut data, OP_MESSAGE, &message(2, ns + 1, b"{\"b.c\": 2}"));
+    }
+    let file = write(&dir, "names.mcap", &mcap_file(&data));
+    let (csv, err) = export_wide_at_10_hz(&file, &dir, &[]);
+    assert_eq!(
+        csv.lines().next(),
+        Some("time_s,a.b.c,a[ch 2].b.c"),
+        "{csv}"
+    );
+    let row = csv.lines().nth(5).unwrap_or_default();
+    assert!(row.ends_with(",1,2") || row.ends_with(",1.0,2.0"), "{csv}");
+    assert_eq!(err.matches("warning:").count(), 1, "{err}");
+    assert!(
+        err.contains("channel 2 `/a`: JSON field `b.c` would make signal `a.b.c`, a name channel 1 already has; it is named `a[ch 2].b.c`"),
+        "{err}"
+    );
+}
+
+/// A JSON channel `/M` (not a decoded copy) beside DBC message `M`: the DBC keeps `M.a`.
+#[test]
+fn a_json_signal_named_like_a_dbc_signal_is_qualified() {
+    let dir = temp_dir(PREFIX, "json-dbc");
+    let dbc = format!("{HEADER}BO_ 257 M: 1 ECU\n SG_ a : 0|8@1+ (1,0) [0|255] \"mm\" ECU\n");
+    let dbc = write(&dir, "m.dbc", dbc.as_bytes());
+    let mut data = Vec::new();
+    record(
+        &mut data,
+        OP_CHANNEL,
+        &channel(1, 0, "/can/can0", "shocklog.can_frame"),
+    );
+    record(&mut data, OP_CHANNEL, &channel(7, 0, "/M", "json"));
+    for t in 0..20u64 {
+        let ns = 1_000_000_000 + t * 100_000_000;
+        // Standard ID 0x101, one byte.
+        let frame = [0x01, 0x01, 0, 0, 0, 1, 0, 0, 3];
+        record(&mut data, OP_MESSAGE, &message(7, ns, b"{\"a\": 9}"));
+        record(&mut data, OP_MESSAGE, &message(1, ns + 1, &frame));
+    }
+    let file = write(&dir, "m.mcap", &mcap_file(&data));
+    let (csv, err) = export_wide_at_10_hz(&file, &dir, &["--dbc", &dbc]);
+    assert_eq!(
+        csv.lines().next(),
+        Some("time_s,M.a [mm],M[ch 7].a"),
+        "{csv}"
+    );
+    assert!(
+        err.contains("a name the DBC already has; it is named `M[ch 7].a`"),
+        "{err}"
+    );
+}
+
 // ---- item 15: caps on what an MCAP file can make the reader hold ----
 
 #[test]
@@ -316,6 +390,107 @@ fn a_json_message_over_the_size_limit_is_not_parsed() {
         .map(|s| s["signal"].as_str().unwrap())
         .collect();
     assert_eq!(names, ["big.b"]);
+}
+
+/// `shocklog inspect FILE` in 1 GB of address space: past it an allocation fails and
+/// the process aborts.
+fn inspect_in_one_gigabyte(file: &str) -> std::process::Output {
+    std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 1048576 && exec \"$0\" inspect \"$1\"")
+        .arg(env!("CARGO_BIN_EXE_shocklog"))
+        .arg(file)
+        .output()
+        .unwrap()
+}
+
+/// One `jsonschema` schema with a 15 MiB name and 4,096 JSON channels pointing at it: the
+/// name was copied into every channel (4,096 x 15 MiB = 60 GiB; out of 1 GB after 67
+/// channels) and its data parsed once per channel. Now the schema is held once, its
+/// units parsed once, and each channel shows its name cut to 256 bytes.
+#[test]
+fn thousands_of_channels_sharing_a_schema_with_a_15_mib_name_hold_it_once() {
+    let dir = temp_dir(PREFIX, "schema-name");
+    let name = "s".repeat(15 << 20);
+    let units = br#"{"properties":{"x":{"type":"number","unit":"mm"}}}"#;
+    let mut data = Vec::new();
+    record(&mut data, OP_SCHEMA, &schema(1, &name, "jsonschema", units));
+    for id in 1..=4096u16 {
+        let topic = format!("/t{id}");
+        record(&mut data, OP_CHANNEL, &channel(id, 1, &topic, "json"));
+    }
+    record(&mut data, OP_MESSAGE, &message(4096, 5, b"{\"x\": 1.5}"));
+    let file = write(&dir, "name.mcap", &mcap_file(&data));
+    let started = Instant::now();
+    let o = inspect_in_one_gigabyte(&file);
+    let took = started.elapsed();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("t4096.x"), "{out}");
+    assert!(out.contains("… (15728640 bytes)"), "{}", &out[..2000]);
+    assert!(out.len() < 8 << 20, "{} bytes of stdout", out.len());
+    assert!(took < Duration::from_secs(5), "{took:?}");
+}
+
+/// A 132 MB metadata record of 11 M tiny entries (12 bytes each in the file, over 100
+/// in a BTreeMap): the mcap crate built the whole map (over 1 GB) before the 1 MiB
+/// limit was checked. Now the record's length is checked first and the map never built.
+#[test]
+fn a_metadata_record_of_millions_of_tiny_entries_is_refused_before_its_map_is_built() {
+    let dir = temp_dir(PREFIX, "metadata");
+    let entries = 11_000_000u32;
+    let mut map = Vec::with_capacity(entries as usize * 12);
+    for i in 0..entries {
+        // Distinct 4-byte keys of printable ASCII (the map refuses duplicates), in
+        // ascending order (the tree's nodes half full), no value.
+        let key = [
+            b'!' + (i / 729_000 % 90) as u8,
+            b'!' + (i / 8100 % 90) as u8,
+            b'!' + (i / 90 % 90) as u8,
+            b'!' + (i % 90) as u8,
+        ];
+        map.extend_from_slice(&4u32.to_le_bytes());
+        map.extend_from_slice(&key);
+        map.extend_from_slice(&0u32.to_le_bytes());
+    }
+    let mut body = Vec::with_capacity(map.len() + 16);
+    string(&mut body, "many");
+    body.extend_from_slice(&(map.len() as u32).to_le_bytes());
+    body.extend_from_slice(&map);
+    drop(map);
+    let mut data = Vec::new();
+    record(&mut data, OP_METADATA, &body);
+    record(
+        &mut data,
+        OP_CHANNEL,
+        &channel(1, 0, "/can/can0", "shocklog.can_frame"),
+    );
+    record(&mut data, OP_MESSAGE, &message(1, 5, &raw_frame()));
+    // A channel whose metadata map is 2.4 MB of the same entries: refused too.
+    let mut big_channel = channel(2, 0, "/big", "json");
+    big_channel.truncate(big_channel.len() - 4);
+    big_channel.extend_from_slice(&(200_000u32 * 12).to_le_bytes());
+    big_channel.extend_from_slice(&body[12..12 + 200_000 * 12]);
+    record(&mut data, OP_CHANNEL, &big_channel);
+    record(&mut data, OP_MESSAGE, &message(2, 6, b"{\"x\": 1}"));
+    drop(body);
+    let file = write(&dir, "metadata.mcap", &mcap_file(&data));
+    drop(data);
+    let started = Instant::now();
+    let o = inspect_in_one_gigabyte(&file);
+    let took = started.elapsed();
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("metadata record of 132000012 bytes, over the 1053696-byte limit"),
+        "{err}"
+    );
+    assert!(
+        err.contains("channel 2: its record of 2400024 bytes is over the 1053696-byte limit"),
+        "{err}"
+    );
+    assert!(!err.contains("never declared"), "{err}");
+    assert!(took < Duration::from_secs(2), "{took:?}");
 }
 
 // ---- item 16: DBC compile time ----

@@ -5,16 +5,21 @@ fn distance(a: &str, b: &str) -> usize {
     strsim::levenshtein(&a.to_lowercase(), &b.to_lowercase())
 }
 
-/// A signal name without the ID that tells apart messages sharing a name:
-/// `M[0x101].a` -> `M.a`; other names as they are.
+/// A signal name without the ID that tells apart messages (or MCAP channels) sharing
+/// a name: `M[0x101].a` -> `M.a`, `a[ch 3].b.c` -> `a.b.c`; other names as they are.
 pub fn unqualified(name: &str) -> std::borrow::Cow<'_, str> {
-    let Some(open) = name.find("[0x") else {
+    let Some(open) = qualifier_at(name) else {
         return name.into();
     };
     match name[open..].find(']') {
         Some(close) => format!("{}{}", &name[..open], &name[open + close + 1..]).into(),
         None => name.into(),
     }
+}
+
+/// Where a name's qualifier (`[0x101]`, `[ch 3]`) starts.
+fn qualifier_at(name: &str) -> Option<usize> {
+    name.find("[0x").or_else(|| name.find("[ch "))
 }
 
 /// The candidates `name` could mean when it names a message that several share: those
@@ -26,7 +31,7 @@ pub fn ambiguous<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> V
         if candidate == name {
             return Vec::new();
         }
-        if candidate.contains("[0x") && unqualified(candidate) == name {
+        if qualifier_at(candidate).is_some() && unqualified(candidate) == name {
             found.push(candidate);
         }
     }
@@ -97,6 +102,7 @@ mod tests {
         let known = ["M[0x101].a", "M[0x102].a", "M[0x101].b", "N.a"];
         assert_eq!(unqualified("M[0x101].a"), "M.a");
         assert_eq!(unqualified("N.a"), "N.a");
+        assert_eq!(unqualified("a[ch 3].b.c"), "a.b.c");
         assert_eq!(
             ambiguous("M.a", known.iter().copied()),
             ["M[0x101].a", "M[0x102].a"]

@@ -2,15 +2,16 @@
 //! numeric fields to signals, everything else counted as skipped.
 
 use super::codec::{self, RosFrame};
-use super::json::{schema_units, visit_numbers, JsonChannel};
-use super::reader::Reader;
-use super::records::{MAX_CHANNELS, MAX_JSON_BYTES, MAX_JSON_SIGNALS, MAX_TOPIC_BYTES};
-use super::stats::{ChannelStats, DamageKind};
+use super::json::{schema_units, visit_numbers, JsonChannel, Units};
+use super::reader::{NameOwner, Reader};
+use super::records::{shown_name, MAX_CHANNELS, MAX_JSON_BYTES, MAX_JSON_SIGNALS, MAX_TOPIC_BYTES};
+use super::stats::{ChannelStats, DamageKind, DAMAGE_PER_KIND};
 use crate::frame::Bus;
 use crate::stats::EXAMPLES;
 use crate::table::{format_seconds, SignalData};
 use std::collections::HashMap;
 use std::io::{Read, Seek};
+use std::sync::Arc;
 
 /// How a channel's messages are read.
 #[derive(Debug)]
@@ -72,9 +73,11 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             self.damage(at, DamageKind::Limit, what, None, None, None);
             return;
         }
-        let (schema_name, schema_encoding, schema_data) = match self.schemas.get(&c.schema_id) {
-            Some((n, e, d)) => (n.clone(), e.clone(), d.as_slice()),
-            None => (String::new(), String::new(), &[][..]),
+        // The schema's name is shared, not copied: thousands of channels may point at
+        // one schema with a name of megabytes.
+        let (schema_name, schema_shown, is_jsonschema) = match self.schemas.get(&c.schema_id) {
+            Some(s) => (s.name.clone(), s.shown.clone(), s.encoding == "jsonschema"),
+            None => (Arc::from(""), Arc::from(""), false),
         };
         let derived = c.metadata.contains_key(codec::DECODED_FROM);
         let (kind, read_as) = if c.message_encoding == codec::RAW_ENCODING {
@@ -84,10 +87,13 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             )
         } else if c.message_encoding == "cdr" {
             match RosFrame::from_schema(&schema_name) {
-                Some(ros) => (ChannelKind::Ros(ros), format!("ROS 2 {schema_name} frames")),
+                Some(ros) => (
+                    ChannelKind::Ros(ros),
+                    format!("ROS 2 {schema_shown} frames"),
+                ),
                 None => (
                     ChannelKind::Skipped,
-                    format!("skipped: CDR schema `{schema_name}` is not a CAN frame"),
+                    format!("skipped: CDR schema `{schema_shown}` is not a CAN frame"),
                 ),
             }
         } else if c.message_encoding == "json" {
@@ -97,15 +103,16 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                     "skipped: decoded copy of raw frames that are decoded with the DBC".to_owned(),
                 )
             } else {
-                let units = if schema_encoding == "jsonschema" {
-                    schema_units(schema_data)
+                let units = if is_jsonschema {
+                    self.schema_units(c.schema_id)
                 } else {
-                    HashMap::new()
+                    Arc::new(Units::new())
                 };
                 let prefix = c.topic.trim_start_matches('/').replace('/', ".");
                 (
                     ChannelKind::Json(JsonChannel {
                         prefix,
+                        id: c.id,
                         units,
                         signals: HashMap::new(),
                         over_limit: false,
@@ -118,7 +125,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 ChannelKind::Skipped,
                 format!(
                     "skipped: message encoding `{}` is not read",
-                    c.message_encoding
+                    shown_name(&c.message_encoding)
                 ),
             )
         };
@@ -127,15 +134,51 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
         self.channel_slot.insert(c.id, slot);
         self.stats.channels.push(ChannelStats {
             id: c.id,
-            topic: c.topic,
-            message_encoding: c.message_encoding,
-            schema: schema_name,
+            topic: shown_name(&c.topic),
+            message_encoding: shown_name(&c.message_encoding),
+            schema: schema_shown.to_string(),
             read_as,
             skipped,
             messages: 0,
             bad_payloads: 0,
         });
         self.kinds.push(Some(kind));
+    }
+
+    /// The units of schema `id` (a `jsonschema`), parsed on first use and shared by
+    /// every channel of the schema: its data is parsed once, then dropped.
+    fn schema_units(&mut self, id: u16) -> Arc<Units> {
+        let Some(schema) = self.schemas.get_mut(&id) else {
+            return Arc::new(Units::new());
+        };
+        if let Some(units) = &schema.units {
+            return units.clone();
+        }
+        let units = Arc::new(schema_units(&schema.data));
+        schema.data = Vec::new();
+        schema.units = Some(units.clone());
+        units
+    }
+
+    /// The DBC's signal names, so that a JSON field never makes a second series of the
+    /// same name (added once, before the first JSON signal).
+    fn know_dbc_names(&mut self) {
+        if self.dbc_names_known {
+            return;
+        }
+        self.dbc_names_known = true;
+        if !self.sink.has_dbc() {
+            return;
+        }
+        for (index, signal) in self.sink.table.signals.iter().enumerate() {
+            let owner = NameOwner {
+                index,
+                channel: None,
+            };
+            self.signal_names
+                .entry(signal.name.clone())
+                .or_insert(owner);
+        }
     }
 
     /// One message record: its channel's kind says where the payload goes.
@@ -198,33 +241,28 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 return;
             }
         };
+        self.know_dbc_names();
         let mut path = String::new();
-        let signals = &mut self.sink.table.signals;
-        let names = &mut self.signal_names;
+        let mut names = JsonNames {
+            signals: &mut self.sink.table.signals,
+            owners: &mut self.signal_names,
+            made: &mut self.json_signals,
+            stats: &mut self.stats,
+        };
         let mut dropped = false;
         visit_numbers(&value, &mut path, 0, &mut |field, number| {
             let index = match channel.signals.get(field) {
                 Some(&i) => i,
                 None => {
-                    let name = format!("{}.{field}", channel.prefix);
-                    let i = match names.get(&name) {
-                        Some(&i) => i,
-                        None if names.len() >= MAX_JSON_SIGNALS => {
-                            dropped = true;
-                            return;
-                        }
-                        None => {
-                            let unit = channel.units.get(field).cloned().unwrap_or_default();
-                            signals.push(SignalData::new(name.clone(), unit));
-                            names.insert(name, signals.len() - 1);
-                            signals.len() - 1
-                        }
+                    let Some(i) = names.make(channel, slot, field) else {
+                        dropped = true;
+                        return;
                     };
                     channel.signals.insert(field.to_owned(), i);
                     i
                 }
             };
-            signals[index].push(time_ns, number);
+            names.signals[index].push(time_ns, number);
         });
         if dropped && !channel.over_limit {
             channel.over_limit = true;
@@ -235,5 +273,93 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             let (offset, from) = (self.record_at, self.last_log_time);
             self.damage(offset, DamageKind::Limit, what, None, from, None);
         }
+    }
+}
+
+/// What a JSON field's new signal is checked against and added to.
+struct JsonNames<'r> {
+    signals: &'r mut Vec<SignalData>,
+    owners: &'r mut HashMap<String, NameOwner>,
+    /// JSON signals made so far.
+    made: &'r mut usize,
+    stats: &'r mut super::stats::McapStats,
+}
+
+impl JsonNames<'_> {
+    /// The signal of `field` on `channel` (at `slot`): `prefix.field`, or, when another
+    /// channel or the DBC has that name, `prefix[ch ID].field` with a warning. `None`
+    /// past [`MAX_JSON_SIGNALS`].
+    fn make(&mut self, channel: &JsonChannel, slot: usize, field: &str) -> Option<usize> {
+        let plain = format!("{}.{field}", channel.prefix);
+        let taken_by = match self.owners.get(&plain) {
+            // Two fields of one channel can make one name (`a.b` and `a` {"b"}): one
+            // series, as within a JSON document.
+            Some(owner) if owner.channel == Some(channel.id) => return Some(owner.index),
+            Some(owner) => Some(owner.channel),
+            None => None,
+        };
+        if *self.made >= MAX_JSON_SIGNALS {
+            return None;
+        }
+        let name = match taken_by {
+            None => plain,
+            Some(other) => {
+                let name = self.qualified(channel, field);
+                self.warn(channel, slot, field, &plain, other, &name);
+                name
+            }
+        };
+        let unit = channel.units.get(field).cloned().unwrap_or_default();
+        self.signals.push(SignalData::new(name.clone(), unit));
+        let index = self.signals.len() - 1;
+        let owner = NameOwner {
+            index,
+            channel: Some(channel.id),
+        };
+        self.owners.insert(name, owner);
+        *self.made += 1;
+        Some(index)
+    }
+
+    /// `prefix[ch ID].field`, the form of the DBC's `MESSAGE[0xID].SIGNAL`; numbered
+    /// (`prefix[ch ID 2].field`) in the odd case that a field spelt that too.
+    fn qualified(&self, channel: &JsonChannel, field: &str) -> String {
+        let prefix = &channel.prefix;
+        let id = channel.id;
+        let mut name = format!("{prefix}[ch {id}].{field}");
+        let mut n = 2u64;
+        while self.owners.contains_key(&name) {
+            name = format!("{prefix}[ch {id} {n}].{field}");
+            n += 1;
+        }
+        name
+    }
+
+    /// One warning per name taken, the first [`DAMAGE_PER_KIND`] listed.
+    fn warn(
+        &mut self,
+        channel: &JsonChannel,
+        slot: usize,
+        field: &str,
+        plain: &str,
+        other: Option<u16>,
+        name: &str,
+    ) {
+        if self.stats.renamed_signals.len() >= DAMAGE_PER_KIND {
+            self.stats.more_renamed_signals += 1;
+            return;
+        }
+        let topic = &self.stats.channels[slot].topic;
+        let owner = match other {
+            Some(id) => format!("channel {id}"),
+            None => "the DBC".to_owned(),
+        };
+        self.stats.renamed_signals.push(format!(
+            "channel {} `{topic}`: JSON field `{}` would make signal `{}`, a name {owner} already has; it is named `{}`",
+            channel.id,
+            shown_name(field),
+            shown_name(plain),
+            shown_name(name)
+        ));
     }
 }

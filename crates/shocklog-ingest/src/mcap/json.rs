@@ -2,14 +2,20 @@
 //! `topic.field.path`, with units from a `jsonschema` schema's `unit` keywords.
 
 use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Units by field path, from a schema: parsed once per schema, shared by its channels.
+pub(super) type Units = HashMap<String, String>;
 
 /// How one JSON channel's fields become signals.
 #[derive(Debug, Default)]
 pub(super) struct JsonChannel {
     /// Signal name prefix: the topic without its leading `/`, `/` turned to `.`.
     pub(super) prefix: String,
-    /// Units by field path, from the schema.
-    pub(super) units: HashMap<String, String>,
+    /// The channel id (a name another source took is qualified with it).
+    pub(super) id: u16,
+    /// Units by field path, from the schema (shared with its other channels).
+    pub(super) units: Arc<Units>,
     /// Field path -> signal index in the table.
     pub(super) signals: HashMap<String, usize>,
     /// Some of its fields were past the signal limit (reported once).
@@ -17,7 +23,7 @@ pub(super) struct JsonChannel {
 }
 
 /// `unit` keywords of a JSON schema's properties, by field path.
-pub(super) fn schema_units(schema: &[u8]) -> HashMap<String, String> {
+pub(super) fn schema_units(schema: &[u8]) -> Units {
     let mut units = HashMap::new();
     if let Ok(value) = serde_json::from_slice::<serde_json::Value>(schema) {
         collect_units(&value, "", 0, &mut units);

@@ -2,8 +2,10 @@
 //! reading resumed at the next chunk the index knows.
 
 use super::channels::ChannelKind;
+use super::json::Units;
 use super::records::{
-    MAGIC, MAX_METADATA, MAX_METADATA_BYTES, MAX_RECORD_BYTES, MAX_SCHEMAS, MAX_SCHEMA_BYTES,
+    shown_name, MAGIC, MAX_MAP_RECORD_BYTES, MAX_METADATA, MAX_RECORD_BYTES, MAX_SCHEMAS,
+    MAX_SCHEMA_BYTES,
 };
 use super::stats::{Damage, DamageKind, McapStats, MetadataInfo};
 use crate::sink::FrameSink;
@@ -11,6 +13,30 @@ use crate::stats::Ingest;
 use mcap::records::{op, Record};
 use std::collections::{HashMap, HashSet};
 use std::io::{Read, Seek, SeekFrom};
+use std::sync::Arc;
+
+/// A schema as the reader keeps it, once per id: its channels share it.
+#[derive(Debug)]
+pub(super) struct Schema {
+    /// Its name, whole (a CDR schema's name says whether it is a CAN frame).
+    pub(super) name: Arc<str>,
+    /// Its name as shown, cut to [`super::records::MAX_SHOWN_NAME_BYTES`].
+    pub(super) shown: Arc<str>,
+    pub(super) encoding: String,
+    /// A `jsonschema`'s data until a channel needs its units; then empty.
+    pub(super) data: Vec<u8>,
+    /// The units of a `jsonschema`, parsed once, when a JSON channel first uses it.
+    pub(super) units: Option<Arc<Units>>,
+}
+
+/// Who made a JSON signal name: a channel, or the DBC (`None`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct NameOwner {
+    /// The signal's index in the table.
+    pub(super) index: usize,
+    /// The channel id whose JSON field made it; `None` for a DBC signal.
+    pub(super) channel: Option<u16>,
+}
 
 /// The MCAP reader: one pass over the records.
 pub(super) struct Reader<'a, 'p, R> {
@@ -20,8 +46,8 @@ pub(super) struct Reader<'a, 'p, R> {
     /// Where frames and signals go.
     pub(super) sink: FrameSink<'a>,
     pub(super) stats: McapStats,
-    /// Schemas by id: name, encoding, data (kept for `jsonschema` only).
-    pub(super) schemas: HashMap<u16, (String, String, Vec<u8>)>,
+    /// Schemas by id (data kept for `jsonschema` only).
+    pub(super) schemas: HashMap<u16, Schema>,
     /// Bytes held in `schemas`.
     pub(super) schema_bytes: usize,
     /// Channels past a limit (count or topic length): their messages are skipped.
@@ -30,8 +56,13 @@ pub(super) struct Reader<'a, 'p, R> {
     pub(super) kinds: Vec<Option<ChannelKind>>,
     /// Channel slot (index into `kinds` and `stats.channels`) by channel id.
     pub(super) channel_slot: HashMap<u16, usize>,
-    /// JSON signal indices in the table by name, shared by channels of one topic.
-    pub(super) signal_names: HashMap<String, usize>,
+    /// Every signal name JSON fields are checked against, with who made it: the DBC's
+    /// (added when the first JSON signal is made) and the JSON signals'.
+    pub(super) signal_names: HashMap<String, NameOwner>,
+    /// The DBC's names are in `signal_names`.
+    pub(super) dbc_names_known: bool,
+    /// JSON signals made, within [`super::records::MAX_JSON_SIGNALS`].
+    pub(super) json_signals: usize,
     /// The record being read, reused.
     pub(super) record: Vec<u8>,
     /// The decompressed chunk, reused.
@@ -82,6 +113,8 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             kinds: Vec::new(),
             channel_slot: HashMap::new(),
             signal_names: HashMap::new(),
+            dbc_names_known: false,
+            json_signals: 0,
             record: Vec::new(),
             chunk: Vec::new(),
             last_log_time: None,
@@ -276,6 +309,10 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             self.damage(at, DamageKind::Limit, format!("record of {length} bytes (opcode {opcode:#04x}) over the {MAX_RECORD_BYTES}-byte limit: skipped"), None, from, to);
             return Ok(Step::Next(next));
         }
+        // A channel record is read for its id first (see `top_level`).
+        if opcode == op::METADATA && self.map_record_over_limit(at, opcode, length, None) {
+            return Ok(Step::Next(next));
+        }
         match opcode {
             op::CHUNK if self.catalog_only => {}
             op::CHUNK => {
@@ -347,6 +384,9 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
             self.message(body);
             return;
         }
+        if self.map_record_over_limit(at, opcode, body.len() as u64, Some(body)) {
+            return;
+        }
         match super::records::parse_record(opcode, body) {
             Ok(Record::Header(h)) => {
                 self.stats.profile = h.profile;
@@ -367,18 +407,39 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
         }
     }
 
-    /// A metadata record, listed once, within [`MAX_METADATA`] records of
-    /// [`MAX_METADATA_BYTES`] each.
-    fn metadata(&mut self, at: u64, m: mcap::records::Metadata) {
-        let bytes: usize = m.metadata.iter().map(|(k, v)| k.len() + v.len()).sum();
-        if bytes > MAX_METADATA_BYTES {
-            let what = format!(
-                "metadata record `{}` of {bytes} bytes, over the {MAX_METADATA_BYTES}-byte limit: not read",
-                m.name
-            );
-            self.damage(at, DamageKind::Limit, what, Some(0), None, None);
-            return;
+    /// Whether a metadata or channel record of `length` bytes at `at` is over
+    /// [`MAX_MAP_RECORD_BYTES`]: then it is damage of kind `Limit`, refused before the
+    /// mcap crate builds its map. A channel refused is remembered by its id (from
+    /// `body`, when read) so that its messages are counted as skipped.
+    pub(super) fn map_record_over_limit(
+        &mut self,
+        at: u64,
+        opcode: u8,
+        length: u64,
+        body: Option<&[u8]>,
+    ) -> bool {
+        if length <= MAX_MAP_RECORD_BYTES as u64 {
+            return false;
         }
+        let what = match opcode {
+            op::METADATA => format!("metadata record of {length} bytes, over the {MAX_MAP_RECORD_BYTES}-byte limit: not read"),
+            op::CHANNEL => {
+                let id = body.and_then(|b| b.first_chunk::<2>()).map(|id| u16::from_le_bytes(*id));
+                match id {
+                    Some(id) if !self.unread_channels.insert(id) => return true,
+                    Some(id) => format!("channel {id}: its record of {length} bytes is over the {MAX_MAP_RECORD_BYTES}-byte limit; its messages are skipped"),
+                    None => format!("channel record of {length} bytes, over the {MAX_MAP_RECORD_BYTES}-byte limit: not read"),
+                }
+            }
+            _ => return false,
+        };
+        self.damage(at, DamageKind::Limit, what, Some(0), None, None);
+        true
+    }
+
+    /// A metadata record, listed once, within [`MAX_METADATA`] records of
+    /// [`MAX_MAP_RECORD_BYTES`] each (checked before it was parsed).
+    fn metadata(&mut self, at: u64, m: mcap::records::Metadata) {
         let known = |x: &MetadataInfo| x.name == m.name && x.entries == m.metadata;
         if self.stats.metadata.iter().any(known) {
             return;
@@ -412,14 +473,22 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
         if self.schemas.len() >= MAX_SCHEMAS || self.schema_bytes + bytes > MAX_SCHEMA_BYTES {
             let what = format!(
                 "schema {} `{}` over the limit of {MAX_SCHEMAS} schemas or {MAX_SCHEMA_BYTES} bytes of them: its channels are read without it",
-                header.id, header.name
+                header.id,
+                shown_name(&header.name)
             );
             self.damage(at, DamageKind::Limit, what, Some(0), None, None);
             return;
         }
         self.schema_bytes += bytes;
-        self.schemas
-            .insert(header.id, (header.name, header.encoding, data.to_vec()));
+        let shown = Arc::from(shown_name(&header.name));
+        let schema = Schema {
+            name: Arc::from(header.name),
+            shown,
+            encoding: header.encoding,
+            data: data.to_vec(),
+            units: None,
+        };
+        self.schemas.insert(header.id, schema);
     }
 
     /// The table and the stats, the MCAP part in `stats.mcap`.

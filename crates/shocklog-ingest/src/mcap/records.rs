@@ -24,6 +24,14 @@ pub(super) const MAX_SCHEMA_BYTES: usize = 16 << 20;
 pub(super) const MAX_METADATA_BYTES: usize = 1 << 20;
 /// Longest channel topic read, bytes (it prefixes the JSON signal names).
 pub(super) const MAX_TOPIC_BYTES: usize = 4096;
+/// Longest metadata or channel record parsed, bytes: the mcap crate builds their maps
+/// (a metadata record's entries, a channel's metadata) before anything can be
+/// counted, at several times the bytes for many tiny entries, so the body is checked
+/// first.
+pub(super) const MAX_MAP_RECORD_BYTES: usize = MAX_METADATA_BYTES + MAX_TOPIC_BYTES + 1024;
+/// Longest schema name or topic kept per channel for display, bytes; longer ones are
+/// cut (see [`shown_name`]).
+pub(super) const MAX_SHOWN_NAME_BYTES: usize = 256;
 /// Largest JSON message payload parsed, bytes (a parsed value takes several times its
 /// text; an array element of `0,` takes 2 bytes of text).
 pub(super) const MAX_JSON_BYTES: usize = 1 << 20;
@@ -35,6 +43,20 @@ pub(super) const MAX_COMPRESSIONS: usize = 8;
 pub(super) const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 /// Footer record: opcode, length, then summary start, summary offset start, CRC.
 pub(super) const FOOTER_RECORD_BYTES: u64 = 1 + 8 + 8 + 8 + 4;
+
+/// `name` as kept for display: whole when it is at most [`MAX_SHOWN_NAME_BYTES`],
+/// else cut at a character boundary and marked with its length (`abc… (15728640
+/// bytes)`).
+pub(super) fn shown_name(name: &str) -> String {
+    if name.len() <= MAX_SHOWN_NAME_BYTES {
+        return name.to_owned();
+    }
+    let mut end = MAX_SHOWN_NAME_BYTES;
+    while !name.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}… ({} bytes)", &name[..end], name.len())
+}
 
 /// A little-endian cursor over a record body.
 pub(super) struct Cursor<'a> {

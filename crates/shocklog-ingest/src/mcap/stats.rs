@@ -39,6 +39,11 @@ pub struct McapStats {
     pub bad_payload_examples: Vec<String>,
     /// Messages on skipped channels (unknown schema or encoding).
     pub skipped_messages: u64,
+    /// JSON signals renamed `prefix[ch ID].field` because another channel or the DBC
+    /// had their name: one warning each, the first [`DAMAGE_PER_KIND`] listed.
+    pub renamed_signals: Vec<String>,
+    /// Renamed JSON signals past those listed.
+    pub more_renamed_signals: u64,
 }
 
 /// Damage listed per kind; the rest of a kind is counted in one line.

@@ -75,6 +75,9 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
             };
             let record_at = summary_start + at as u64;
             at = next;
+            if self.map_record_over_limit(record_at, opcode, body.len() as u64, Some(body)) {
+                continue;
+            }
             match super::records::parse_record(opcode, body) {
                 Ok(Record::ChunkIndex(c)) => index.chunk_offsets.push((
                     c.chunk_start_offset,
