@@ -104,7 +104,7 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
                 )
             } else {
                 let units = if is_jsonschema {
-                    self.schema_units(c.schema_id)
+                    self.schema_units(at, c.schema_id)
                 } else {
                     Arc::new(Units::new())
                 };
@@ -146,17 +146,31 @@ impl<R: Read + Seek> Reader<'_, '_, R> {
     }
 
     /// The units of schema `id` (a `jsonschema`), parsed on first use and shared by
-    /// every channel of the schema: its data is parsed once, then dropped.
-    fn schema_units(&mut self, id: u16) -> Arc<Units> {
+    /// every channel of the schema: its data is parsed once, then dropped. Data over
+    /// [`MAX_JSON_BYTES`] is not parsed (the parsed value takes tens of times its text):
+    /// damage of kind `Limit`, the channels read without units.
+    fn schema_units(&mut self, at: u64, id: u16) -> Arc<Units> {
         let Some(schema) = self.schemas.get_mut(&id) else {
             return Arc::new(Units::new());
         };
         if let Some(units) = &schema.units {
             return units.clone();
         }
-        let units = Arc::new(schema_units(&schema.data));
-        schema.data = Vec::new();
+        let data = std::mem::take(&mut schema.data);
+        let over = data.len() > MAX_JSON_BYTES;
+        let units = Arc::new(if over {
+            Units::new()
+        } else {
+            schema_units(&data)
+        });
         schema.units = Some(units.clone());
+        if over {
+            let what = format!(
+                "schema {id}: its JSON schema of {} bytes is over the {MAX_JSON_BYTES}-byte limit; its channels are read without units",
+                data.len()
+            );
+            self.damage(at, DamageKind::Limit, what, Some(0), None, None);
+        }
         units
     }
 
