@@ -479,6 +479,8 @@ fn a_metadata_record_of_millions_of_tiny_entries_is_refused_before_its_map_is_bu
     let started = Instant::now();
     let o = inspect_in_one_gigabyte(&file);
     let took = started.elapsed();
+    // 134 MB: not left behind.
+    let _ = std::fs::remove_file(&file);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(
