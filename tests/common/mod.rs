@@ -39,3 +39,19 @@ pub fn temp_dir(prefix: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("a scratch directory");
     dir
 }
+
+/// `shocklog simulate --scenario slalom --duration 5 --out PREFIX`: a small session
+/// (`PREFIX.log`, `.dbc`, `.mcap`, `.truth.json`); returns `PREFIX`.
+pub fn simulate_slalom(prefix: &Path) -> PathBuf {
+    let output = shocklog(&[
+        "simulate",
+        "--scenario",
+        "slalom",
+        "--duration",
+        "5",
+        "--out",
+        prefix.to_str().expect("a UTF-8 path"),
+    ]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    prefix.to_path_buf()
+}

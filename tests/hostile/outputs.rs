@@ -16,17 +16,7 @@ fn session() -> &'static Path {
     static SESSION: OnceLock<PathBuf> = OnceLock::new();
     SESSION.get_or_init(|| {
         let dir = temp_dir(PREFIX, "session");
-        let prefix = dir.join("slalom");
-        let o = shocklog(&[
-            "simulate",
-            "--scenario",
-            "slalom",
-            "--duration",
-            "5",
-            "--out",
-            prefix.to_str().unwrap(),
-        ]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        simulate_slalom(&dir.join("slalom"));
         dir
     })
 }

@@ -250,18 +250,7 @@ fn inspect_json_keeps_the_original_strings_json_escaped() {
 
 /// A candump session with its DBC: `simulate` writes PREFIX.log and PREFIX.dbc.
 fn simulated(dir: &Path) -> PathBuf {
-    let prefix = dir.join("run");
-    let output = shocklog(&[
-        "simulate",
-        "--scenario",
-        "slalom",
-        "--duration",
-        "5",
-        "--out",
-        prefix.to_str().unwrap(),
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
-    prefix
+    simulate_slalom(&dir.join("run"))
 }
 
 /// The built-in car, named with an escape sequence and a line break.

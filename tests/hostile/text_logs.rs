@@ -69,17 +69,7 @@ fn inspect_json(output: &Output) -> serde_json::Value {
 /// A small session made by the simulator: `DIR/s.log`, `s.dbc`, `s.mcap`.
 fn simulated(test: &str) -> PathBuf {
     let dir = temp_dir(PREFIX, test);
-    let out = dir.join("s");
-    let o = shocklog(&[
-        "simulate",
-        "--scenario",
-        "slalom",
-        "--duration",
-        "5",
-        "--out",
-        arg(&out),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    simulate_slalom(&dir.join("s"));
     dir
 }
 

@@ -66,18 +66,7 @@ fn session() -> &'static Path {
     static LOG: OnceLock<PathBuf> = OnceLock::new();
     LOG.get_or_init(|| {
         let dir = temp_dir(PREFIX, "session");
-        let prefix = dir.join("slalom");
-        let output = shocklog(&[
-            "simulate",
-            "--scenario",
-            "slalom",
-            "--duration",
-            "5",
-            "--out",
-            prefix.to_str().unwrap(),
-        ]);
-        assert!(output.status.success(), "{}", stderr(&output));
-        prefix.with_extension("log")
+        simulate_slalom(&dir.join("slalom")).with_extension("log")
     })
 }
 
