@@ -8,7 +8,7 @@ use crate::csv::looks_like_csv;
 pub(crate) const DETECT_BYTES: usize = 64 * 1024;
 
 /// A log format, told from the file's content. Each has one reader; the crate's
-/// `read` functions dispatch on it, and [`crate::sniff_format`] tells a file's.
+/// `read` functions dispatch on it, and [`crate::OpenLog::open`] tells a file's.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LogFormat {

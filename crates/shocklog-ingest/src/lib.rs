@@ -2,8 +2,7 @@
 //! and what was not.
 //!
 //! One way in. [`read`] opens a log, tells its [`LogFormat`] from the content and hands
-//! it to that format's reader ([`sniff_format`] only tells); [`read_frames`] does the
-//! same for export and replay, handing every CAN frame on as it is read; both go through
+//! it to that format's reader; [`read_frames`] does the same for export and replay, handing every CAN frame on as it is read; both go through
 //! [`OpenLog`], which callers that look at a log before reading it (its format, an MCAP
 //! catalog) use themselves, so a pipe, a FIFO or `/dev/stdin` is read once, like a file;
 //! [`read_from`] reads bytes already open (tests, benches, fuzz targets) in a format
@@ -130,18 +129,6 @@ pub fn read_from<R: BufRead>(
             Ok((std::io::Cursor::new(bytes), size))
         },
     )
-}
-
-/// The format of a log file, from its first 64 KiB. A pipe or FIFO read so has lost
-/// those bytes: open it with [`OpenLog::open`] instead, which keeps them for the reader.
-pub fn sniff_format(path: &Path) -> Result<LogFormat, IngestError> {
-    let shown = shocklog_output::terminal::shown_path(path);
-    let mut file = std::fs::File::open(path).map_err(|source| IngestError::Read {
-        path: shown.clone(),
-        source,
-    })?;
-    let head = read_head(&mut file, &shown)?;
-    detect(&head, &shown)
 }
 
 /// Where a log's DBC is when `--dbc` is not given: `STEM.dbc` beside the log.

@@ -211,7 +211,10 @@ fn files_are_read_with_their_name_progress_and_a_tap() {
     assert_eq!(ingest.stats.format, Some(LogFormat::CandumpLog));
     assert_eq!(ingest.table.get("POTS.FL").unwrap().len(), 2);
     assert_eq!(read_bytes.get(), text.len() as u64);
-    assert_eq!(sniff_format(&file.0).unwrap(), LogFormat::CandumpLog);
+    assert_eq!(
+        OpenLog::open(&file.0).unwrap().format(),
+        LogFormat::CandumpLog
+    );
     let mut seen = Vec::new();
     let stats = read_frames(&file.0, &ReadOptions::default(), &mut |frame| {
         seen.push(frame.timestamp_ns)
