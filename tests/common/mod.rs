@@ -55,3 +55,15 @@ pub fn simulate_slalom(prefix: &Path) -> PathBuf {
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
     prefix.to_path_buf()
 }
+
+/// `shocklog ARGS` in 1 GB of address space (`ulimit -v`): an allocation past it fails
+/// and the process aborts, so a claimed length that is believed shows as a crash.
+pub fn shocklog_in_one_gigabyte(args: &[&str]) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 1048576 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_shocklog"))
+        .args(args)
+        .output()
+        .expect("sh runs")
+}

@@ -113,13 +113,7 @@ fn inspect_in_one_gigabyte(name: &str, file: &[u8]) {
     let dir = crate::common::temp_dir("fuzz-findings", name);
     let path = dir.join(format!("{name}.mcap"));
     std::fs::write(&path, file).unwrap();
-    let output = std::process::Command::new("sh")
-        .arg("-c")
-        .arg("ulimit -v 1048576 && exec \"$0\" inspect \"$1\"")
-        .arg(env!("CARGO_BIN_EXE_shocklog"))
-        .arg(&path)
-        .output()
-        .unwrap();
+    let output = crate::common::shocklog_in_one_gigabyte(&["inspect", path.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("damaged"), "{stderr}");

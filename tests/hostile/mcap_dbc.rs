@@ -395,13 +395,7 @@ fn a_json_message_over_the_size_limit_is_not_parsed() {
 /// `shocklog inspect FILE` in 1 GB of address space: past it an allocation fails and
 /// the process aborts.
 fn inspect_in_one_gigabyte(file: &str) -> std::process::Output {
-    std::process::Command::new("sh")
-        .arg("-c")
-        .arg("ulimit -v 1048576 && exec \"$0\" inspect \"$1\"")
-        .arg(env!("CARGO_BIN_EXE_shocklog"))
-        .arg(file)
-        .output()
-        .unwrap()
+    shocklog_in_one_gigabyte(&["inspect", file])
 }
 
 /// One `jsonschema` schema with a 15 MiB name and 4,096 JSON channels pointing at it: the
