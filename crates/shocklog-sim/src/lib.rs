@@ -29,7 +29,7 @@ pub mod truth;
 
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;
-pub use modal::{AxleModes, Mode};
+pub use modal::{AxleModes, Mode, ROLL_FIT_BAND_HZ};
 pub use road::RoadSettings;
 pub use scenario::ScenarioKind;
 pub use session::{simulate, Session};
@@ -38,3 +38,5 @@ pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_roll;

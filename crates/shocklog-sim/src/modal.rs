@@ -43,7 +43,18 @@ pub struct AxleModes {
     pub heave_suspension_low_frequency: Mode,
     /// The same low-frequency view in roll.
     pub roll_suspension_low_frequency: Mode,
+    /// The second-order model `b / (s^2 + 2 zeta w_n s + w_n^2)` fitted by least squares
+    /// to the exact frequency response from lateral acceleration to suspension roll (what
+    /// the pots show) of the linearised roll half (body roll, both wheels, tyres), over
+    /// [`ROLL_FIT_BAND_HZ`], the band a driver's lateral acceleration excites. This is the
+    /// figure an identification of roll from motion is measured against (issue 14).
+    pub roll_frequency_response_fit: Mode,
 }
+
+/// The band the truth's roll second-order model is fitted over, Hz: driver inputs (corners,
+/// chicanes, slaloms) put lateral acceleration in it; above it a_y has no content to
+/// identify anything with.
+pub const ROLL_FIT_BAND_HZ: (f64, f64) = (0.2, 3.0);
 
 /// `m x'' + c x' + k x = 0`.
 fn second_order(m: f64, c: f64, k: f64) -> Mode {
@@ -116,6 +127,68 @@ pub(crate) fn axle_modes(axle: &AxleModel, dampers: LinearDampers) -> AxleModes 
         roll_rigid_tyres: second_order(axle.roll_inertia_kg_m2, c_roll, k_roll),
         heave_suspension_low_frequency: second_order(m_heave, c_h, k_h),
         roll_suspension_low_frequency: second_order(i_roll, c_roll, k_roll),
+        roll_frequency_response_fit: fit_second_order(
+            |f_hz| roll_frequency_response(axle, c_w, f_hz),
+            ROLL_FIT_BAND_HZ,
+        ),
+    }
+}
+
+/// Suspension roll `(s_r - s_l)/T` per unit roll moment on the body at `f_hz`, rad/(N*m),
+/// of the roll half with the corner dampers linear at `c_w` (at the wheel): the 2x2
+/// system `(K - w^2 M + j w C) [phi; w] = [1; 0]` solved, then `phi - w / (T/2)`.
+pub(crate) fn roll_frequency_response(axle: &AxleModel, c_w: f64, f_hz: f64) -> Complex<f64> {
+    let half_t = 0.5 * axle.track_m;
+    let k_d = axle.corner_wheel_rate_n_per_m
+        + 2.0 * axle.anti_roll_bar_nm_per_rad / (axle.track_m * axle.track_m);
+    let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f_hz);
+    let d = k_d + s * c_w; // one corner's suspension impedance at the wheel
+    let m_u = axle.corner_unsprung_mass_kg;
+    // Rows: body roll moment; one wheel's vertical force.
+    let a11 = s * s * axle.roll_inertia_kg_m2 + d * (2.0 * half_t * half_t);
+    let a12 = -d * (2.0 * half_t);
+    let a21 = -d * half_t;
+    let a22 = s * s * m_u + d + axle.tyre_rate_n_per_m;
+    let det = a11 * a22 - a12 * a21;
+    let phi = a22 / det;
+    let w = -a21 / det;
+    phi - w / half_t
+}
+
+/// Least-squares fit of `b / (s^2 + a1 s + a0)` to a frequency response over `band`
+/// (200 equally spaced frequencies, equation error `H (a0 + a1 s) - b = -s^2 H`, each
+/// frequency weighted by `1/|H|^2` so every frequency counts alike).
+fn fit_second_order(response: impl Fn(f64) -> Complex<f64>, band: (f64, f64)) -> Mode {
+    let mut normal = nalgebra::Matrix3::<f64>::zeros();
+    let mut rhs = nalgebra::Vector3::<f64>::zeros();
+    let n = 200;
+    for i in 0..n {
+        let f = band.0 + (band.1 - band.0) * i as f64 / (n - 1) as f64;
+        let h = response(f);
+        let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
+        let weight = 1.0 / h.norm_sqr();
+        let (c0, c1, c2, target) = (h, s * h, Complex::new(-1.0, 0.0), -s * s * h);
+        for part in [|z: Complex<f64>| z.re, |z: Complex<f64>| z.im] {
+            let row = nalgebra::Vector3::new(part(c0), part(c1), part(c2));
+            normal += weight * row * row.transpose();
+            rhs += weight * part(target) * row;
+        }
+    }
+    let nan = Mode {
+        zeta: f64::NAN,
+        natural_frequency_hz: f64::NAN,
+    };
+    let Some(x) = normal.lu().solve(&rhs) else {
+        return nan;
+    };
+    let (a0, a1) = (x[0], x[1]);
+    if a0 <= 0.0 {
+        return nan;
+    }
+    let w = a0.sqrt();
+    Mode {
+        zeta: a1 / (2.0 * w),
+        natural_frequency_hz: w / (2.0 * std::f64::consts::PI),
     }
 }
 

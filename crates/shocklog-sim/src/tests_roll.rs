@@ -1,0 +1,118 @@
+//! Roll identification truth (issue 14, item 2): the second-order model fitted to the
+//! linearised roll half's a_y -> suspension roll frequency response, checked against the
+//! integrator and against closed forms; and the analysis's identification measured
+//! against it on simulated sessions.
+
+use super::car::axle_model;
+use super::modal::{self, roll_frequency_response, ROLL_FIT_BAND_HZ};
+use super::model::{AxleModel, DamperLaw, Loads, State};
+use super::timing::INTEGRATION_RATE_HZ;
+use shocklog_vehicle::default_vehicle;
+use shocklog_vehicle::{design, AxleId};
+use std::f64::consts::PI;
+
+fn axle(id: AxleId) -> AxleModel {
+    let car = default_vehicle().unwrap();
+    axle_model(&car, id, &design::design(&car)).unwrap()
+}
+
+fn linear(axle: &mut AxleModel, c: f64) {
+    axle.corner_damper = DamperLaw::Linear {
+        compression_ns_per_m: c,
+        rebound_ns_per_m: c,
+    };
+}
+
+fn modes(axle: &AxleModel, c: f64) -> modal::AxleModes {
+    modal::axle_modes(
+        axle,
+        modal::LinearDampers {
+            corner_ns_per_m: c,
+            heave_ns_per_m: 0.0,
+        },
+    )
+}
+
+#[test]
+fn the_frequency_response_is_what_the_integrator_does() {
+    // A 2 Hz and a 6 Hz roll moment on the linear axle: amplitude and phase of the
+    // suspension roll after the transient, against the 2x2 solve.
+    let mut a = axle(AxleId::Front);
+    let c = 1100.0;
+    linear(&mut a, c);
+    let mr = a.corner_damper_motion_ratio;
+    for f in [2.0, 6.0] {
+        let moment = 100.0;
+        let dt = 1.0 / INTEGRATION_RATE_HZ;
+        let mut x: State = [0.0; 8];
+        let (mut sin_sum, mut cos_sum, mut n) = (0.0, 0.0, 0usize);
+        let steps = (4.0 * INTEGRATION_RATE_HZ) as usize;
+        let load = |t: f64| Loads {
+            roll_moment_nm: moment * (2.0 * PI * f * t).sin(),
+            ..Loads::default()
+        };
+        for k in 0..steps {
+            let t = k as f64 * dt;
+            let l = [load(t), load(t + 0.5 * dt), load(t + dt)];
+            a.rk4_step(&mut x, dt, [&l[0], &l[1], &l[2]]);
+            let t1 = t + dt;
+            if t1 >= 2.0 {
+                let s = a.suspension(&x).travel_m;
+                let roll = (s[1] - s[0]) / a.track_m;
+                sin_sum += roll * (2.0 * PI * f * t1).sin();
+                cos_sum += roll * (2.0 * PI * f * t1).cos();
+                n += 1;
+            }
+        }
+        // roll = A sin(wt + p) -> sin_sum ~ n A/2 cos p, cos_sum ~ n A/2 sin p.
+        let measured = nalgebra::Complex::new(sin_sum, cos_sum) * (2.0 / n as f64) / moment;
+        let want = roll_frequency_response(&a, c / (mr * mr), f);
+        assert!(
+            (measured - want).norm() / want.norm() < 0.01,
+            "{f} Hz: {measured} vs {want}"
+        );
+    }
+}
+
+#[test]
+fn with_rigid_tyres_and_light_wheels_the_fit_is_the_textbook_half_car() {
+    let mut a = axle(AxleId::Front);
+    a.tyre_rate_n_per_m = 1e11;
+    a.corner_unsprung_mass_kg = 1e-3;
+    for c in [500.0, 1500.0, 4000.0] {
+        let m = modes(&a, c);
+        let (want, got) = (m.roll_rigid_tyres, m.roll_frequency_response_fit);
+        assert!((got.zeta / want.zeta - 1.0).abs() < 1e-4, "{got:?} {want:?}");
+        assert!(
+            (got.natural_frequency_hz / want.natural_frequency_hz - 1.0).abs() < 1e-4,
+            "{got:?} {want:?}"
+        );
+    }
+}
+
+#[test]
+fn the_truth_is_the_low_frequency_system_not_the_eigenmodes() {
+    // The paper car front at 1400 N*s/m per corner damper reproduces the issue's figures
+    // from another simulator of the same car: eigen-modes 0.12 at 9.6 Hz (body) and
+    // 0.88 at 18 Hz (wheels), the low-frequency equivalent 0.57 at about 9 Hz. The band
+    // fit (0.2-3 Hz) is 0.55 at 9.2 Hz: within 5 % of the s^2 expansion, its limit for a
+    // band shrinking to zero.
+    let a = axle(AxleId::Front);
+    let c = 1400.0;
+    let m = modes(&a, c);
+    let fit = m.roll_frequency_response_fit;
+    eprintln!(
+        "c {c}: fit {fit:?}, low-frequency {:?}, eigen {:?} / {:?}",
+        m.roll_suspension_low_frequency, m.roll, m.roll_wheel_hop
+    );
+    assert!((0.5..0.65).contains(&fit.zeta), "{fit:?}");
+    assert!((8.5..9.8).contains(&fit.natural_frequency_hz), "{fit:?}");
+    assert!((m.roll.zeta - 0.115).abs() < 0.01, "{:?}", m.roll);
+    assert!((m.roll.natural_frequency_hz - 9.6).abs() < 0.1, "{:?}", m.roll);
+    assert!((m.roll_wheel_hop.zeta - 0.89).abs() < 0.02, "{:?}", m.roll_wheel_hop);
+    assert!((m.roll_suspension_low_frequency.zeta - 0.57).abs() < 0.01);
+    assert!(m.roll_wheel_hop.zeta > fit.zeta, "{:?}", m.roll_wheel_hop);
+    let low = m.roll_suspension_low_frequency;
+    assert!((fit.zeta / low.zeta - 1.0).abs() < 0.05, "{fit:?} {low:?}");
+    assert!(ROLL_FIT_BAND_HZ.1 < fit.natural_frequency_hz / 2.5);
+}
