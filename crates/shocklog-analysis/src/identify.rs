@@ -1,15 +1,22 @@
-//! Roll damping from motion alone: the axle's suspension roll angle fitted as a second-
-//! order response to lateral acceleration, `phi'' + 2 zeta w_n phi' + w_n^2 phi = b a_y + c`,
-//! by least squares (nalgebra) over transient segments, and the steady roll gradient.
+//! Roll damping from motion alone: the axle's suspension roll identified as a second-
+//! order response to lateral acceleration, `phi'' + 2 zeta w_n phi' + w_n^2 phi = b a_y`,
+//! in the frequency domain, and the steady roll gradient.
 //!
-//! Road inputs move the roll angle at wheel-hop frequencies that a_y does not explain, so
-//! both signals pass the same zero-phase low-pass first; filtering input and output alike
-//! keeps the linear relation. The fit quality is the share of roll variance the fitted
-//! model reproduces when driven by a_y.
+//! Method (issue 14, item 2; docs/analysis.md, "Roll from motion"): the frequency
+//! response from a_y to roll by Welch cross-spectra (H1 = S_xy / S_xx, Hann-windowed,
+//! detrended segments, half overlapping) over the band a driver's a_y excites; the
+//! second-order model fitted to it by weighted linear least squares (equation error
+//! `H (w_n^2 + 2 zeta w_n s) - b = -s^2 H`, each frequency weighted by the inverse
+//! variance of H1 from its coherence). The road moves roll without a_y: H1 is unbiased
+//! by that (it only lowers the coherence), where a time-domain equation-error fit is
+//! not. The 90 % interval of zeta comes from a moving-block bootstrap over the Welch
+//! segments; the figure is `identified` only when that interval is narrow. The fit
+//! quality (`fit_r_squared`) is reported, never used to decide.
 
 use crate::dsp::{self, least_squares};
 use serde::Serialize;
 use shocklog_vehicle::units::G;
+use std::f64::consts::PI;
 
 /// Whether the roll fit gave a figure to act on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -30,21 +37,36 @@ pub struct RollIdentification {
     pub status: FitStatus,
     /// Why the fit is not identifiable, in words; `None` when identified.
     pub reason: Option<String>,
-    /// Damping ratio zeta of the fitted roll mode; `None` when no stable fit was found.
+    /// Damping ratio zeta of the fitted roll mode; `None` when no stable fit was found
+    /// (set, with its interval, when the interval is too wide to call it identified).
     pub zeta: Option<f64>,
+    /// 90 % interval of `zeta` `[low, high]` (moving-block bootstrap over the Welch
+    /// segments); `None` without a fit.
+    pub interval: Option<[f64; 2]>,
     /// Natural frequency f_n of the fitted roll mode, Hz.
     pub natural_frequency_hz: Option<f64>,
+    /// 90 % interval of `natural_frequency_hz`, likewise, Hz.
+    pub natural_frequency_interval_hz: Option<[f64; 2]>,
     /// Suspension roll per g of lateral acceleration from the fit (`b / w_n^2`), deg/g,
     /// magnitude.
     pub roll_gradient_deg_per_g: Option<f64>,
-    /// Share of the (filtered) roll variance the fitted model reproduces from a_y.
+    /// Share of the (low-passed) roll variance the fitted model reproduces when driven by
+    /// a_y over the data: how much of the roll a_y explains, not whether zeta is right
+    /// (the road's roll lowers it; a stiffness-dominated response keeps it high).
     pub fit_r_squared: Option<f64>,
-    /// Usable data fitted over (all of roll, a_y and their derivatives valid), s.
+    /// The frequencies the model was fitted over (excited, coherent bins), Hz.
+    pub band_hz: Option<[f64; 2]>,
+    /// Welch segments averaged, and their length, s.
+    pub spectral_segments: usize,
+    /// Length of one Welch segment, s.
+    pub segment_s: f64,
+    /// Mean coherence of a_y and roll over the fitted bins (1: roll all from a_y).
+    pub coherence: Option<f64>,
+    /// Usable data fitted over (roll and a_y valid), s.
     pub duration_s: f64,
-    /// Lateral acceleration rms over that data (after the prefilter), g: the
-    /// excitation.
+    /// Lateral acceleration rms over that data, g: the excitation.
     pub lateral_rms_g: f64,
-    /// The conditions fitted over, in words (`slalom`, or the cornering conditions).
+    /// The data fitted over, in words.
     pub segments: &'static str,
     /// The fitted equation and the sample runs it was fitted over, for the report's fit
     /// plot (not in summary.json).
@@ -62,17 +84,44 @@ pub(crate) struct FitModel {
     pub(crate) runs: Vec<(usize, usize)>,
 }
 
-/// The settings of the fit.
+/// Bins either side a bin's a_y power is compared with (`min_local_share`).
+const LOCAL_BINS: usize = 3;
+
+/// The settings of the identification.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FitSettings {
     pub(crate) rate_hz: f64,
-    /// Length of each of the two moving averages of the pre-filter, s.
+    /// Length of each of the two moving averages of the low-pass the fit plot and
+    /// `fit_r_squared` use, s.
     pub(crate) prefilter_s: f64,
-    /// Savitzky-Golay window for the derivatives, s.
-    pub(crate) derivative_window_s: f64,
+    /// Length of one Welch segment, s (frequency resolution is its inverse).
+    pub(crate) segment_s: f64,
+    /// The band fitted, Hz: driver inputs put a_y in it; the simulator's truth is fitted
+    /// over the same band.
+    pub(crate) band_hz: (f64, f64),
+    /// A bin is fitted only at this coherence or above.
+    pub(crate) min_coherence: f64,
+    /// ... and with at least this share of the strongest bin's a_y power,
+    pub(crate) min_input_share: f64,
+    /// ... and of the strongest within [`LOCAL_BINS`] either side: a bin whose a_y is
+    /// leakage from a line further away carries that line's response, not its own, and
+    /// would bend the fitted curve (slaloms are periodic: line spectra).
+    pub(crate) min_local_share: f64,
     pub(crate) min_duration_s: f64,
     pub(crate) min_lateral_rms_g: f64,
-    pub(crate) min_r_squared: f64,
+    /// Fewest Welch segments.
+    pub(crate) min_segments: usize,
+    /// Fewest bins fitted.
+    pub(crate) min_bins: usize,
+    /// Bootstrap resamples for the interval.
+    pub(crate) resamples: usize,
+    /// Identified only when the 90 % interval's half width is at most this share of zeta.
+    pub(crate) max_relative_half_width: f64,
+    /// Identified only when the interval stays below this zeta: near and above critical
+    /// damping the response at driver frequencies is flat in magnitude and its inertia
+    /// term is hidden under the damping term, so zeta and f_n do not separate (measured:
+    /// over-damped roll, truth 1.3-1.6, read 30-70 % low with narrow intervals).
+    pub(crate) max_zeta: f64,
 }
 
 impl FitSettings {
@@ -80,10 +129,18 @@ impl FitSettings {
         FitSettings {
             rate_hz,
             prefilter_s: 0.2,
-            derivative_window_s: 0.1,
+            segment_s: 8.0,
+            band_hz: (0.2, 3.0),
+            min_coherence: 0.5,
+            min_input_share: 1e-4,
+            min_local_share: 0.05,
             min_duration_s: 3.0,
             min_lateral_rms_g: 0.15,
-            min_r_squared: 0.8,
+            min_segments: 4,
+            min_bins: 4,
+            resamples: 400,
+            max_relative_half_width: 0.10,
+            max_zeta: 0.7,
         }
     }
 }
@@ -98,9 +155,15 @@ fn not_identifiable(
         status: FitStatus::NotIdentifiable,
         reason: Some(reason),
         zeta: None,
+        interval: None,
         natural_frequency_hz: None,
+        natural_frequency_interval_hz: None,
         roll_gradient_deg_per_g: None,
         fit_r_squared: None,
+        band_hz: None,
+        spectral_segments: 0,
+        segment_s: 0.0,
+        coherence: None,
         duration_s,
         lateral_rms_g,
         segments,
@@ -108,7 +171,182 @@ fn not_identifiable(
     }
 }
 
-/// Fits the roll response over the sample `runs` (index ranges). `roll_deg` and
+/// The Fourier coefficients of one Welch segment at the fitted bins.
+struct SegmentSpectrum {
+    input: Vec<(f64, f64)>,
+    output: Vec<(f64, f64)>,
+}
+
+/// Summed spectra over a set of segments, per bin: `S_xx`, `S_yy`, `S_xy` (re, im).
+#[derive(Clone, Default)]
+struct Spectra {
+    xx: Vec<f64>,
+    yy: Vec<f64>,
+    xy: Vec<(f64, f64)>,
+    count: usize,
+}
+
+impl Spectra {
+    fn new(bins: usize) -> Spectra {
+        Spectra {
+            xx: vec![0.0; bins],
+            yy: vec![0.0; bins],
+            xy: vec![(0.0, 0.0); bins],
+            count: 0,
+        }
+    }
+
+    fn add(&mut self, s: &SegmentSpectrum) {
+        for (k, (&(xr, xi), &(yr, yi))) in s.input.iter().zip(&s.output).enumerate() {
+            self.xx[k] += xr * xr + xi * xi;
+            self.yy[k] += yr * yr + yi * yi;
+            // conj(X) Y
+            self.xy[k].0 += xr * yr + xi * yi;
+            self.xy[k].1 += xr * yi - xi * yr;
+        }
+        self.count += 1;
+    }
+}
+
+/// One fit of the second-order model to averaged spectra.
+#[derive(Clone, Copy, Debug)]
+struct SpectralFit {
+    w2: f64,
+    two_zeta_w: f64,
+    b: f64,
+    band_hz: [f64; 2],
+    coherence: f64,
+}
+
+impl SpectralFit {
+    fn zeta(&self) -> f64 {
+        self.two_zeta_w / (2.0 * self.w2.sqrt())
+    }
+    fn natural_frequency_hz(&self) -> f64 {
+        self.w2.sqrt() / (2.0 * PI)
+    }
+}
+
+/// Fits `b / (s^2 + a1 s + a0)` to H1 over the bins that are excited and coherent;
+/// `None` under `min_bins` such bins or for an unstable fit.
+fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<SpectralFit> {
+    let strongest = sp.xx.iter().copied().fold(0.0, f64::max);
+    if strongest <= 0.0 {
+        return None;
+    }
+    let mut normal = nalgebra::Matrix3::<f64>::zeros();
+    let mut rhs = nalgebra::Vector3::<f64>::zeros();
+    let (mut used, mut coherence_sum) = (0usize, 0.0);
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for (k, &f) in freqs_hz.iter().enumerate() {
+        let (xx, yy, (cr, ci)) = (sp.xx[k], sp.yy[k], sp.xy[k]);
+        let local = sp.xx[k.saturating_sub(LOCAL_BINS)..(k + LOCAL_BINS + 1).min(sp.xx.len())]
+            .iter()
+            .copied()
+            .fold(0.0, f64::max);
+        if xx < s.min_input_share * strongest || xx < s.min_local_share * local || yy <= 0.0 {
+            continue;
+        }
+        let coherence = ((cr * cr + ci * ci) / (xx * yy)).min(0.999);
+        if coherence < s.min_coherence {
+            continue;
+        }
+        // The frequency the bin's response belongs to: the a_y-power centroid of it and
+        // its neighbours. A line between two bins leaks into both, and each then carries
+        // the line's response; taken at the bin frequency that bends the fitted curve.
+        let near = k.saturating_sub(1)..(k + 2).min(sp.xx.len());
+        let power: f64 = sp.xx[near.clone()].iter().sum();
+        let f = near.map(|j| sp.xx[j] * freqs_hz[j]).sum::<f64>() / power;
+        let (hr, hi_) = (cr / xx, ci / xx);
+        let h2 = hr * hr + hi_ * hi_;
+        // var(H1) ~ (1 - coh) / (2 n coh) |H|^2; the equation error scales with H.
+        let weight = sp.count as f64 * coherence / ((1.0 - coherence) * h2);
+        let w = 2.0 * PI * f;
+        // H a0 + (j w H) a1 - b = w^2 H, real and imaginary parts.
+        let rows = [
+            ([hr, -w * hi_, -1.0], w * w * hr),
+            ([hi_, w * hr, 0.0], w * w * hi_),
+        ];
+        for (row, target) in rows {
+            let row = nalgebra::Vector3::from(row);
+            normal += weight * row * row.transpose();
+            rhs += weight * target * row;
+        }
+        used += 1;
+        coherence_sum += coherence;
+        lo = lo.min(f);
+        hi = hi.max(f);
+    }
+    if used < s.min_bins {
+        return None;
+    }
+    let x = normal.lu().solve(&rhs)?;
+    let (w2, two_zeta_w, b) = (x[0], x[1], x[2]);
+    (w2 > 0.0 && two_zeta_w > 0.0 && b.is_finite()).then_some(SpectralFit {
+        w2,
+        two_zeta_w,
+        b,
+        band_hz: [lo, hi],
+        coherence: coherence_sum / used as f64,
+    })
+}
+
+/// Hann-windowed, linearly detrended DFT of `x` at bins `bins` (cycles per segment).
+fn segment_dft(x: &[f64], bins: &[usize]) -> Vec<(f64, f64)> {
+    let n = x.len();
+    let nf = n as f64;
+    let mean_t = (nf - 1.0) / 2.0;
+    let mean = x.iter().sum::<f64>() / nf;
+    let (mut sxt, mut stt) = (0.0, 0.0);
+    for (i, v) in x.iter().enumerate() {
+        let t = i as f64 - mean_t;
+        sxt += t * (v - mean);
+        stt += t * t;
+    }
+    let slope = if stt > 0.0 { sxt / stt } else { 0.0 };
+    let detrended: Vec<f64> = x
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let window = 0.5 - 0.5 * (2.0 * PI * i as f64 / nf).cos();
+            (v - mean - slope * (i as f64 - mean_t)) * window
+        })
+        .collect();
+    bins.iter()
+        .map(|&m| {
+            let step = -2.0 * PI * m as f64 / nf;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (i, v) in detrended.iter().enumerate() {
+                let (sin, cos) = (step * i as f64).sin_cos();
+                re += v * cos;
+                im += v * sin;
+            }
+            (re, im)
+        })
+        .collect()
+}
+
+/// A small deterministic generator for the bootstrap (xorshift64*).
+struct Draws(u64);
+
+impl Draws {
+    fn below(&mut self, n: usize) -> usize {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) % n as u64) as usize
+    }
+}
+
+/// The `q` quantile of sorted values (linear between neighbours).
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let pos = q * (sorted.len() - 1) as f64;
+    let (i, frac) = (pos.floor() as usize, pos.fract());
+    let next = sorted[(i + 1).min(sorted.len() - 1)];
+    sorted[i] + frac * (next - sorted[i])
+}
+
+/// Identifies the roll response over the sample `runs` (index ranges). `roll_deg` and
 /// `lateral_m_s2` share one clock; NaN samples end the usable stretch around them.
 pub(crate) fn identify_roll(
     roll_deg: &[f64],
@@ -117,53 +355,20 @@ pub(crate) fn identify_roll(
     segments: &'static str,
     s: &FitSettings,
 ) -> RollIdentification {
-    let (phi, ay) = prefiltered(roll_deg, lateral_m_s2, s);
-    let half = ((s.derivative_window_s * s.rate_hz / 2.0).round() as usize).max(3);
-    let (Some(d1), Some(d2)) = (
-        dsp::savitzky_golay_coefficients(half, 3, 1),
-        dsp::savitzky_golay_coefficients(half, 3, 2),
-    ) else {
-        return not_identifiable("derivative window too short".into(), 0.0, 0.0, segments);
-    };
-    let phi_dot = dsp::convolve_centred(&phi, &d1, s.rate_hz);
-    let phi_ddot = dsp::convolve_centred(&phi, &d2, s.rate_hz * s.rate_hz);
-    let mut columns: [Vec<f64>; 4] = Default::default();
-    let mut target = Vec::new();
-    let mut used_runs: Vec<(usize, usize)> = Vec::new();
-    for &(a, b) in runs {
-        let mut run_start: Option<usize> = None;
-        for i in a..b {
-            let valid = [phi[i], ay[i], phi_dot[i], phi_ddot[i]]
-                .iter()
-                .all(|v| v.is_finite());
-            if valid {
-                columns[0].push(-phi_dot[i]);
-                columns[1].push(-phi[i]);
-                columns[2].push(ay[i]);
-                columns[3].push(1.0);
-                target.push(phi_ddot[i]);
-                run_start.get_or_insert(i);
-            } else if let Some(start) = run_start.take() {
-                used_runs.push((start, i));
-            }
-        }
-        if let Some(start) = run_start {
-            used_runs.push((start, b));
-        }
-    }
-    let duration_s = target.len() as f64 / s.rate_hz;
-    let lateral_rms_g = if columns[2].is_empty() {
-        0.0
-    } else {
-        let mean = columns[2].iter().sum::<f64>() / columns[2].len() as f64;
-        (columns[2].iter().map(|v| (v - mean).powi(2)).sum::<f64>() / columns[2].len() as f64)
-            .sqrt()
-            / G
+    // Contiguous stretches where both signals are valid.
+    let stretches = finite_runs(roll_deg, lateral_m_s2, runs);
+    let samples: usize = stretches.iter().map(|(a, b)| b - a).sum();
+    let duration_s = samples as f64 / s.rate_hz;
+    let lateral_rms_g = {
+        let values = stretches.iter().flat_map(|&(a, b)| &lateral_m_s2[a..b]);
+        let n = samples.max(1) as f64;
+        let mean = values.clone().sum::<f64>() / n;
+        (values.map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt() / G
     };
     if duration_s < s.min_duration_s {
         return not_identifiable(
             format!(
-                "only {duration_s:.1} s of usable transient data (need {:.0} s)",
+                "only {duration_s:.1} s of usable data (need {:.0} s)",
                 s.min_duration_s
             ),
             duration_s,
@@ -182,55 +387,146 @@ pub(crate) fn identify_roll(
             segments,
         );
     }
-    let refs: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
-    let Some((theta, _)) = least_squares(&refs, &target) else {
+    let n_seg = (s.segment_s * s.rate_hz).round() as usize;
+    let segment_s = n_seg as f64 / s.rate_hz;
+    let bins: Vec<usize> = (1..n_seg / 2)
+        .filter(|&m| {
+            let f = m as f64 / segment_s;
+            f >= s.band_hz.0 && f <= s.band_hz.1
+        })
+        .collect();
+    let freqs_hz: Vec<f64> = bins.iter().map(|&m| m as f64 / segment_s).collect();
+    let hop = (n_seg / 2).max(1);
+    let mut spectra: Vec<SegmentSpectrum> = Vec::new();
+    for &(a, b) in &stretches {
+        let mut start = a;
+        while n_seg >= 8 && start + n_seg <= b {
+            spectra.push(SegmentSpectrum {
+                input: segment_dft(&lateral_m_s2[start..start + n_seg], &bins),
+                output: segment_dft(&roll_deg[start..start + n_seg], &bins),
+            });
+            start += hop;
+        }
+    }
+    if spectra.len() < s.min_segments || bins.is_empty() {
         return not_identifiable(
-            "the regression is singular (no independent excitation)".into(),
-            duration_s,
-            lateral_rms_g,
-            segments,
-        );
-    };
-    let (two_zeta_w, w2, b, c) = (theta[0], theta[1], theta[2], theta[3]);
-    if !(w2 > 0.0 && two_zeta_w > 0.0) {
-        return not_identifiable(
-            format!("the fit is not a stable second-order system (2 zeta w_n = {two_zeta_w:.3}, w_n^2 = {w2:.3})"),
+            format!(
+                "only {} spectral segments of {segment_s:.0} s in {duration_s:.1} s of usable data (need {})",
+                spectra.len(),
+                s.min_segments
+            ),
             duration_s,
             lateral_rms_g,
             segments,
         );
     }
-    let wn = w2.sqrt();
-    let zeta = two_zeta_w / (2.0 * wn);
-    let fn_hz = wn / (2.0 * std::f64::consts::PI);
-    let r_squared = simulated_r_squared(&phi, &ay, &used_runs, two_zeta_w, w2, b, c, s.rate_hz);
-    let mut result = RollIdentification {
-        status: FitStatus::Identified,
-        reason: None,
+    let mut all = Spectra::new(bins.len());
+    spectra.iter().for_each(|sp| all.add(sp));
+    let Some(fit) = fit_spectra(&all, &freqs_hz, s) else {
+        return not_identifiable(
+            format!(
+                "fewer than {} frequencies in {:.1}-{:.1} Hz where a_y explains the roll (coherence {:.1}), or no stable second-order fit there",
+                s.min_bins, s.band_hz.0, s.band_hz.1, s.min_coherence
+            ),
+            duration_s,
+            lateral_rms_g,
+            segments,
+        );
+    };
+    // Moving-block bootstrap: blocks of two neighbouring (overlapping) segments.
+    let block = 2.min(spectra.len());
+    let starts = spectra.len() + 1 - block;
+    let mut draws = Draws(0x9e37_79b9_7f4a_7c15);
+    let (mut zetas, mut freqs, mut failed) = (Vec::new(), Vec::new(), 0usize);
+    for _ in 0..s.resamples {
+        let mut resampled = Spectra::new(bins.len());
+        while resampled.count < spectra.len() {
+            let first = draws.below(starts);
+            for sp in &spectra[first..first + block] {
+                resampled.add(sp);
+            }
+        }
+        match fit_spectra(&resampled, &freqs_hz, s) {
+            Some(f) => {
+                zetas.push(f.zeta());
+                freqs.push(f.natural_frequency_hz());
+            }
+            None => failed += 1,
+        }
+    }
+    zetas.sort_by(f64::total_cmp);
+    freqs.sort_by(f64::total_cmp);
+    let interval = |v: &[f64]| (v.len() >= 2).then(|| [quantile(v, 0.05), quantile(v, 0.95)]);
+    let zeta = fit.zeta();
+    let zeta_interval = interval(&zetas);
+    let fn_interval = interval(&freqs);
+    let mut stable_offset = (0.0, 0.0, 0usize);
+    for &(a, b) in &stretches {
+        for i in a..b {
+            stable_offset.0 += roll_deg[i];
+            stable_offset.1 += lateral_m_s2[i];
+            stable_offset.2 += 1;
+        }
+    }
+    let n = stable_offset.2.max(1) as f64;
+    let c = fit.w2 * stable_offset.0 / n - fit.b * stable_offset.1 / n;
+    let (phi_low, ay_low) = prefiltered(roll_deg, lateral_m_s2, s);
+    let fit_runs = finite_runs(&phi_low, &ay_low, &stretches);
+    let r_squared = simulated_r_squared(
+        &phi_low,
+        &ay_low,
+        &fit_runs,
+        fit.two_zeta_w,
+        fit.w2,
+        fit.b,
+        c,
+        s.rate_hz,
+    );
+    let failed_share = failed as f64 / s.resamples.max(1) as f64;
+    let reason = match zeta_interval {
+        _ if failed_share > 0.05 => Some(format!(
+            "{:.0} % of the bootstrap resamples give no stable fit: the excitation does not pin the roll mode down",
+            100.0 * failed_share
+        )),
+        Some([_, hi]) if hi >= s.max_zeta || zeta >= s.max_zeta => Some(format!(
+            "zeta {zeta:.2} (90 % up to {hi:.2}) is at or above {:.1}: the roll is so heavily damped that its response to driver inputs does not separate damping from frequency; expect it far higher than this figure",
+            s.max_zeta
+        )),
+        Some([lo, hi]) if (hi - lo) / 2.0 > s.max_relative_half_width * zeta => Some(format!(
+            "the 90 % interval of zeta, {lo:.2}-{hi:.2}, is wider than +-{:.0} % of {zeta:.2}: a_y does not excite the roll mode enough to tell its damping",
+            100.0 * s.max_relative_half_width
+        )),
+        Some(_) => None,
+        None => Some("no bootstrap interval".into()),
+    };
+    RollIdentification {
+        status: if reason.is_none() {
+            FitStatus::Identified
+        } else {
+            FitStatus::NotIdentifiable
+        },
+        reason,
         zeta: Some(zeta),
-        natural_frequency_hz: Some(fn_hz),
-        roll_gradient_deg_per_g: Some((b / w2 * G).abs()),
+        interval: zeta_interval,
+        natural_frequency_hz: Some(fit.natural_frequency_hz()),
+        natural_frequency_interval_hz: fn_interval,
+        roll_gradient_deg_per_g: Some((fit.b / fit.w2 * G).abs()),
         fit_r_squared: Some(r_squared),
+        band_hz: Some(fit.band_hz),
+        spectral_segments: spectra.len(),
+        segment_s,
+        coherence: Some(fit.coherence),
         duration_s,
         lateral_rms_g,
         segments,
         model: Some(FitModel {
-            two_zeta_w,
-            w2,
-            b,
+            two_zeta_w: fit.two_zeta_w,
+            w2: fit.w2,
+            b: fit.b,
             c,
-            runs: used_runs,
+            runs: fit_runs,
         }),
-    };
-    if r_squared < s.min_r_squared || !(0.3..=40.0).contains(&fn_hz) {
-        result.status = FitStatus::NotIdentifiable;
-        result.reason = Some(format!(
-            "the fitted model explains {:.0} % of the roll (need {:.0} %), f_n {fn_hz:.1} Hz",
-            100.0 * r_squared,
-            100.0 * s.min_r_squared
-        ));
     }
-    result
 }
 
 /// Roll and a_y through the fit's zero-phase low-pass (the same for both).
@@ -281,8 +577,9 @@ pub(crate) fn model_response(
     out
 }
 
-/// Drives the fitted model with a_y over each run (RK4, starting from the measured
-/// state) and returns the share of roll variance it reproduces.
+/// Drives the fitted model with the low-passed a_y over each run of the low-passed
+/// signals (RK4, starting from the measured state) and returns the share of the
+/// low-passed roll variance it reproduces.
 #[allow(clippy::too_many_arguments)]
 fn simulated_r_squared(
     phi: &[f64],
@@ -329,6 +626,26 @@ fn simulated_r_squared(
     }
 }
 
+/// The parts of `runs` where both signals are finite (the low-pass leaves NaN at edges).
+pub(crate) fn finite_runs(x: &[f64], y: &[f64], runs: &[(usize, usize)]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for &(a, b) in runs {
+        let b = b.min(x.len()).min(y.len());
+        let mut start: Option<usize> = None;
+        for i in a..b {
+            if x[i].is_finite() && y[i].is_finite() {
+                start.get_or_insert(i);
+            } else if let Some(st) = start.take() {
+                out.push((st, i));
+            }
+        }
+        if let Some(st) = start {
+            out.push((st, b));
+        }
+    }
+    out
+}
+
 /// Steady roll gradient: the slope of roll against a_y over the runs (least squares with
 /// an intercept), deg/g magnitude, with the samples used (of the signals' clock at
 /// `rate_hz`); `None` under 0.1 s of samples or without 0.3 g of lateral acceleration.
@@ -358,98 +675,5 @@ pub(crate) fn steady_gradient(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Simulates phi'' + 2 zeta w phi' + w^2 phi = b a_y at 500 Hz with a sinusoid sweep.
-    fn second_order(
-        zeta: f64,
-        fn_hz: f64,
-        gain_deg_per_g: f64,
-        seconds: f64,
-    ) -> (Vec<f64>, Vec<f64>) {
-        let rate = 500.0;
-        let sub = 20;
-        let dt = 1.0 / (rate * sub as f64);
-        let w = 2.0 * std::f64::consts::PI * fn_hz;
-        let b = gain_deg_per_g / G * w * w;
-        let (mut x, mut v) = (0.0, 0.0);
-        let mut phi = Vec::new();
-        let mut ay = Vec::new();
-        let n = (seconds * rate) as usize;
-        for i in 0..n {
-            let t = i as f64 / rate;
-            // A slalom-like input with harmonics (0.4-3 Hz).
-            let a = |t: f64| {
-                G * (1.1 * (2.0 * std::f64::consts::PI * 0.45 * t).sin()
-                    + 0.3 * (2.0 * std::f64::consts::PI * 1.35 * t).sin()
-                    + 0.1 * (2.0 * std::f64::consts::PI * 2.9 * t).sin())
-            };
-            phi.push(x);
-            ay.push(a(t));
-            for k in 0..sub {
-                let tk = t + k as f64 * dt;
-                let acc = b * a(tk) - 2.0 * zeta * w * v - w * w * x;
-                v += acc * dt;
-                x += v * dt;
-            }
-        }
-        (phi, ay)
-    }
-
-    #[test]
-    fn a_known_second_order_roll_is_recovered() {
-        let (phi, ay) = second_order(0.45, 9.0, -1.2, 30.0);
-        let result = identify_roll(
-            &phi,
-            &ay,
-            &[(0, phi.len())],
-            "test",
-            &FitSettings::new(500.0),
-        );
-        assert_eq!(result.status, FitStatus::Identified, "{result:?}");
-        assert!(
-            (result.zeta.unwrap() - 0.45).abs() / 0.45 < 0.1,
-            "{result:?}"
-        );
-        assert!(
-            (result.natural_frequency_hz.unwrap() - 9.0).abs() / 9.0 < 0.05,
-            "{result:?}"
-        );
-        assert!(
-            (result.roll_gradient_deg_per_g.unwrap() - 1.2).abs() < 0.02,
-            "{result:?}"
-        );
-        assert!(result.fit_r_squared.unwrap() > 0.99);
-    }
-
-    #[test]
-    fn weak_or_short_excitation_is_not_identifiable() {
-        let (phi, ay) = second_order(0.45, 9.0, -1.2, 30.0);
-        let weak: Vec<f64> = ay.iter().map(|a| a * 0.05).collect();
-        let phi_weak: Vec<f64> = phi.iter().map(|p| p * 0.05).collect();
-        let result = identify_roll(
-            &phi_weak,
-            &weak,
-            &[(0, phi.len())],
-            "test",
-            &FitSettings::new(500.0),
-        );
-        assert_eq!(result.status, FitStatus::NotIdentifiable);
-        assert!(result.reason.unwrap().contains("too weak"));
-        let result = identify_roll(&phi, &ay, &[(0, 500)], "test", &FitSettings::new(500.0));
-        assert!(result.reason.unwrap().contains("usable"));
-    }
-
-    #[test]
-    fn the_steady_gradient_is_the_slope() {
-        let ay: Vec<f64> = (0..1000).map(|i| (i as f64 / 1000.0) * 1.4 * G).collect();
-        let roll: Vec<f64> = ay.iter().map(|a| -0.8 * a / G + 0.1).collect();
-        let (gradient, n) = steady_gradient(&roll, &ay, &[(0, 1000)], 500.0).unwrap();
-        assert!((gradient - 0.8).abs() < 1e-9);
-        assert_eq!(n, 1000);
-        // Under 0.1 s of samples: no gradient.
-        assert!(steady_gradient(&roll, &ay, &[(900, 949)], 500.0).is_none());
-        assert!(steady_gradient(&roll, &ay, &[(900, 950)], 500.0).is_some());
-    }
-}
+#[path = "identify_tests.rs"]
+mod tests;

@@ -122,29 +122,10 @@ pub(crate) fn summarise(
             }
         }
     }
-    // Roll from motion (on the slow clock): slalom when there is enough of it, else
-    // every transient.
-    let slalom_runs = condition_runs(&slow_segments, Some(Condition::Slalom), ch.slow.len);
-    let slalom_s: f64 =
-        slalom_runs.iter().map(|(a, b)| (b - a) as f64).sum::<f64>() / ch.slow.rate_hz;
-    let (fit_runs, fit_source) = if slalom_s >= 5.0 {
-        (slalom_runs, "slalom")
-    } else {
-        let runs: Vec<(usize, usize)> = slow_segments
-            .iter()
-            .filter(|s| {
-                matches!(
-                    s.condition,
-                    Condition::CornerEntry
-                        | Condition::CornerExit
-                        | Condition::Slalom
-                        | Condition::Apex
-                )
-            })
-            .map(|s| (s.start, s.end))
-            .collect();
-        (runs, "corner entry, apex, exit and slalom")
-    };
+    // Roll from motion (on the slow clock): the whole session. The frequency-response
+    // estimate averages over every stretch; where a_y is quiet it adds only road roll,
+    // which lowers the coherence and does not bias the response.
+    let (fit_runs, fit_source) = (vec![(0, ch.slow.len)], "whole session");
     let apex = condition_runs(&slow_segments, Some(Condition::Apex), ch.slow.len);
     let identification = PerAxle::from_fn(|axle| {
         identify::identify_roll(

@@ -1,0 +1,151 @@
+//! Accuracy of the roll identification from motion (issue 14, item 2) against the
+//! simulator's truth: per scenario, seed, layout (with and without heave dampers),
+//! damper law (the dyno table, or linear dampers of the table's 50 mm/s coefficient) and
+//! road (flat, or the simulator's default road), the truth's band-fitted roll zeta and
+//! f_n (`modal.*.roll_frequency_response_fit`), the identified figures with their 90 %
+//! interval, the status and the error.
+//!
+//! `cargo run -p shocklog-sim --example accuracy_roll [-- SEEDS]` (default 3 seeds).
+//! Columns are tab-separated on stdout; a summary per group at the end.
+
+use shocklog_analysis::identify::FitStatus;
+use shocklog_analysis::{analyse_table, SessionInfo, Settings, Summary};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::{LogFormat, ReadOptions};
+use shocklog_sim::{simulate, ClicksOverride, ScenarioKind, Session, SimSettings};
+use shocklog_vehicle::damper::{DamperModel, Direction};
+use shocklog_vehicle::{default_vehicle, AxleId, Vehicle};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// The same table with every setpoint's force made linear in velocity, at the
+/// coefficient the table has at 50 mm/s.
+fn linearised(model: &DamperModel) -> DamperModel {
+    let velocities = model.velocities_m_s().to_vec();
+    let mut forces = BTreeMap::new();
+    for direction in [Direction::Compression, Direction::Rebound] {
+        for setpoint in model.setpoints(direction).collect::<Vec<_>>() {
+            let c = model
+                .coefficient(direction, setpoint, 0.05)
+                .expect("a tabulated setpoint");
+            forces.insert(
+                (direction, setpoint),
+                velocities.iter().map(|v| c * v).collect(),
+            );
+        }
+    }
+    DamperModel::from_forces(format!("{} (linear)", model.name), velocities, forces)
+        .expect("a valid table")
+}
+
+fn linear_vehicle(vehicle: &Vehicle) -> Vehicle {
+    let mut v = vehicle.clone();
+    for axle in [&mut v.front, &mut v.rear] {
+        axle.corner.damper = Arc::new(linearised(&axle.corner.damper));
+        if let Some(heave) = axle.heave_damper.as_mut() {
+            heave.damper = Arc::new(linearised(&heave.damper));
+        }
+    }
+    v
+}
+
+/// The session decoded from its own frames and DBC and analysed as `analyse` would.
+fn analyse(session: &Session) -> Summary {
+    let mut log = Vec::new();
+    shocklog_sim::write_candump(&session.frames, &mut log).expect("in memory");
+    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "simulated.dbc").expect("the sim's DBC");
+    let options = ReadOptions {
+        dbc: Some(&dbc),
+        ..ReadOptions::default()
+    };
+    let ingest = shocklog_ingest::read_from(
+        std::io::Cursor::new(log),
+        LogFormat::CandumpLog,
+        &options,
+        None,
+    )
+    .expect("the sim's log reads");
+    let settings = Settings::for_vehicle(&session.vehicle);
+    let info = SessionInfo {
+        name: "simulated",
+        ingest: &ingest.stats,
+    };
+    analyse_table(ingest.table, &session.vehicle, &settings, &info)
+        .expect("the sim's log analyses")
+        .summary
+}
+
+fn main() {
+    let seeds: u64 = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3);
+    let paper = default_vehicle().expect("the built-in car");
+    let linear = linear_vehicle(&paper);
+    println!("scenario\tseed\tlayout\tdampers\troad\taxle\ttruth_zeta\ttruth_fn_hz\tzeta\tzeta_low\tzeta_high\tfn_hz\tstatus\terror_pct\tcoherence\tband_hz");
+    // group -> (identified, within 15 %, not identifiable, worst identified error %)
+    let mut groups: BTreeMap<String, (usize, usize, usize, f64)> = BTreeMap::new();
+    for scenario in [ScenarioKind::Slalom, ScenarioKind::Autocross] {
+        for seed in 1..=seeds {
+            for (layout, clicks) in [
+                ("heave", ClicksOverride::default()),
+                (
+                    "no-heave",
+                    ClicksOverride::parse("corner=5/6,heave=none").expect("a valid spec"),
+                ),
+            ] {
+                for (dampers, vehicle) in [("dyno", &paper), ("linear", &linear)] {
+                    for road in ["flat", "road"] {
+                        let mut settings = SimSettings::new(scenario);
+                        settings.seed = seed;
+                        settings.clicks = clicks.clone();
+                        if road == "flat" {
+                            settings.road.displacement_psd_m3 = 0.0;
+                        }
+                        let session = simulate(vehicle, &settings).expect("simulates");
+                        let summary = analyse(&session);
+                        for id in [AxleId::Front, AxleId::Rear] {
+                            let truth = session.truth.modal[id].modes.roll_frequency_response_fit;
+                            let fit = &summary.identification[id];
+                            let error = fit.zeta.map(|z| 100.0 * (z / truth.zeta - 1.0));
+                            let f = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.3}"));
+                            println!(
+                                "{}\t{seed}\t{layout}\t{dampers}\t{road}\t{}\t{:.3}\t{:.2}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+                                format!("{scenario:?}").to_lowercase(),
+                                id.as_str(),
+                                truth.zeta,
+                                truth.natural_frequency_hz,
+                                f(fit.zeta),
+                                f(fit.interval.map(|i| i[0])),
+                                f(fit.interval.map(|i| i[1])),
+                                f(fit.natural_frequency_hz),
+                                if fit.status == FitStatus::Identified { "identified" } else { "not identifiable" },
+                                error.map_or("-".to_owned(), |e| format!("{e:+.1}")),
+                                f(fit.coherence),
+                                fit.band_hz.map_or("-".to_owned(), |b| format!("{:.2}-{:.2}", b[0], b[1])),
+                            );
+                            let g = groups
+                                .entry(format!("{}\t{layout}\t{dampers}\t{road}", format!("{scenario:?}").to_lowercase()))
+                                .or_default();
+                            if fit.status == FitStatus::Identified {
+                                g.0 += 1;
+                                let e = error.unwrap_or(f64::INFINITY).abs();
+                                if e <= 15.0 {
+                                    g.1 += 1;
+                                }
+                                g.3 = g.3.max(e);
+                            } else {
+                                g.2 += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    println!();
+    println!("scenario\tlayout\tdampers\troad\tidentified\twithin_15pct\tnot_identifiable\tworst_identified_error_pct");
+    for (group, (identified, within, not, worst)) in groups {
+        println!("{group}\t{identified}\t{within}\t{not}\t{worst:.1}");
+    }
+}
