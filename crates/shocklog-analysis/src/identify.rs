@@ -238,7 +238,7 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
     let mut rhs = nalgebra::Vector3::<f64>::zeros();
     let (mut used, mut coherence_sum) = (0usize, 0.0);
     let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-    for (k, &f) in freqs_hz.iter().enumerate() {
+    for k in 0..freqs_hz.len() {
         let (xx, yy, (cr, ci)) = (sp.xx[k], sp.yy[k], sp.xy[k]);
         let local = sp.xx[k.saturating_sub(LOCAL_BINS)..(k + LOCAL_BINS + 1).min(sp.xx.len())]
             .iter()

@@ -57,7 +57,13 @@ pub(crate) fn verdicts(
     }
     for (axle, fit) in identification.iter() {
         let axle = axle.as_str();
-        if let Some(zeta) = fit.zeta.filter(|_| fit.status == FitStatus::Identified) {
+        // No verdict from a figure whose 90 % interval is wider than the target band.
+        let band = vehicle.targets.damping_ratio_max - vehicle.targets.damping_ratio_min;
+        let narrow = fit.interval.is_some_and(|[lo, hi]| hi - lo <= band);
+        if let Some(zeta) = fit
+            .zeta
+            .filter(|_| fit.status == FitStatus::Identified && narrow)
+        {
             lines.push(verdict_line(
                 vehicle,
                 format!("{axle} roll damping identified from motion"),

@@ -98,7 +98,7 @@ fn main() {
                     for road in ["flat", "road"] {
                         let mut settings = SimSettings::new(scenario);
                         settings.seed = seed;
-                        settings.clicks = clicks.clone();
+                        settings.clicks = clicks;
                         if road == "flat" {
                             settings.road.displacement_psd_m3 = 0.0;
                         }
@@ -108,7 +108,8 @@ fn main() {
                             let truth = session.truth.modal[id].modes.roll_frequency_response_fit;
                             let fit = &summary.identification[id];
                             let error = fit.zeta.map(|z| 100.0 * (z / truth.zeta - 1.0));
-                            let f = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.3}"));
+                            let f =
+                                |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.3}"));
                             println!(
                                 "{}\t{seed}\t{layout}\t{dampers}\t{road}\t{}\t{:.3}\t{:.2}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
                                 format!("{scenario:?}").to_lowercase(),
@@ -125,7 +126,10 @@ fn main() {
                                 fit.band_hz.map_or("-".to_owned(), |b| format!("{:.2}-{:.2}", b[0], b[1])),
                             );
                             let g = groups
-                                .entry(format!("{}\t{layout}\t{dampers}\t{road}", format!("{scenario:?}").to_lowercase()))
+                                .entry(format!(
+                                    "{}\t{layout}\t{dampers}\t{road}",
+                                    format!("{scenario:?}").to_lowercase()
+                                ))
                                 .or_default();
                             if fit.status == FitStatus::Identified {
                                 g.0 += 1;

@@ -82,7 +82,10 @@ fn with_rigid_tyres_and_light_wheels_the_fit_is_the_textbook_half_car() {
     for c in [500.0, 1500.0, 4000.0] {
         let m = modes(&a, c);
         let (want, got) = (m.roll_rigid_tyres, m.roll_frequency_response_fit);
-        assert!((got.zeta / want.zeta - 1.0).abs() < 1e-4, "{got:?} {want:?}");
+        assert!(
+            (got.zeta / want.zeta - 1.0).abs() < 1e-4,
+            "{got:?} {want:?}"
+        );
         assert!(
             (got.natural_frequency_hz / want.natural_frequency_hz - 1.0).abs() < 1e-4,
             "{got:?} {want:?}"
@@ -108,11 +111,92 @@ fn the_truth_is_the_low_frequency_system_not_the_eigenmodes() {
     assert!((0.5..0.65).contains(&fit.zeta), "{fit:?}");
     assert!((8.5..9.8).contains(&fit.natural_frequency_hz), "{fit:?}");
     assert!((m.roll.zeta - 0.115).abs() < 0.01, "{:?}", m.roll);
-    assert!((m.roll.natural_frequency_hz - 9.6).abs() < 0.1, "{:?}", m.roll);
-    assert!((m.roll_wheel_hop.zeta - 0.89).abs() < 0.02, "{:?}", m.roll_wheel_hop);
+    assert!(
+        (m.roll.natural_frequency_hz - 9.6).abs() < 0.1,
+        "{:?}",
+        m.roll
+    );
+    assert!(
+        (m.roll_wheel_hop.zeta - 0.89).abs() < 0.02,
+        "{:?}",
+        m.roll_wheel_hop
+    );
     assert!((m.roll_suspension_low_frequency.zeta - 0.57).abs() < 0.01);
     assert!(m.roll_wheel_hop.zeta > fit.zeta, "{:?}", m.roll_wheel_hop);
     let low = m.roll_suspension_low_frequency;
     assert!((fit.zeta / low.zeta - 1.0).abs() < 0.05, "{fit:?} {low:?}");
     assert!(ROLL_FIT_BAND_HZ.1 < fit.natural_frequency_hz / 2.5);
+}
+
+/// A simulated session decoded from its frames and analysed as `shocklog analyse` does.
+fn analysed(session: &crate::Session) -> shocklog_analysis::Summary {
+    use shocklog_ingest::{dbc::Dbc, LogFormat, ReadOptions};
+    let mut log = Vec::new();
+    crate::write_candump(&session.frames, &mut log).unwrap();
+    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").unwrap();
+    let options = ReadOptions {
+        dbc: Some(&dbc),
+        ..ReadOptions::default()
+    };
+    let ingest = shocklog_ingest::read_from(
+        std::io::Cursor::new(log),
+        LogFormat::CandumpLog,
+        &options,
+        None,
+    )
+    .unwrap();
+    let settings = shocklog_analysis::Settings::for_vehicle(&session.vehicle);
+    let info = shocklog_analysis::SessionInfo {
+        name: "sim",
+        ingest: &ingest.stats,
+    };
+    shocklog_analysis::analyse_table(ingest.table, &session.vehicle, &settings, &info)
+        .unwrap()
+        .summary
+}
+
+#[test]
+fn road_excited_non_linear_roll_is_within_15_percent_or_not_identifiable() {
+    use crate::{simulate, ClicksOverride, ScenarioKind, SimSettings};
+    use shocklog_analysis::identify::FitStatus;
+    let car = default_vehicle().unwrap();
+    let (mut identified, mut refused) = (0, 0);
+    for scenario in [ScenarioKind::Slalom, ScenarioKind::Autocross] {
+        for seed in 1..=2 {
+            for clicks in [
+                ClicksOverride::default(),
+                ClicksOverride::parse("corner=5/6,heave=none").unwrap(),
+            ] {
+                let mut settings = SimSettings::new(scenario);
+                settings.seed = seed;
+                settings.clicks = clicks;
+                let session = simulate(&car, &settings).unwrap();
+                let summary = analysed(&session);
+                for id in [AxleId::Front, AxleId::Rear] {
+                    let truth = session.truth.modal[id].modes.roll_frequency_response_fit;
+                    let fit = &summary.identification[id];
+                    match fit.status {
+                        FitStatus::Identified => {
+                            identified += 1;
+                            let zeta = fit.zeta.unwrap();
+                            assert!(
+                                (zeta / truth.zeta - 1.0).abs() <= 0.15,
+                                "{scenario:?} seed {seed} {id:?}: {zeta} vs {truth:?}: {fit:?}"
+                            );
+                            let [lo, hi] = fit.interval.unwrap();
+                            assert!(lo <= zeta && zeta <= hi, "{fit:?}");
+                        }
+                        FitStatus::NotIdentifiable => {
+                            refused += 1;
+                            assert!(fit.reason.is_some(), "{fit:?}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // The heave-damper car is identified on most sessions; the no-heave car's over-damped
+    // roll never is.
+    assert!(identified >= 4, "{identified} identified, {refused} not");
+    assert!(refused >= 8, "{identified} identified, {refused} not");
 }
