@@ -135,6 +135,10 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub imu_rate: f64,
+    /// The track: `track` (worn tarmac with kerbs, as raced), `smooth` (the simulator's
+    /// road before issue 14) or `rough` (a bumpy car park).
+    #[arg(long, value_enum, value_name = "NAME", default_value = "track")]
+    pub road: simulate::RoadArg,
     /// Output prefix: writes PREFIX.log, PREFIX.dbc and PREFIX.truth.json.
     #[arg(long, value_name = "PREFIX")]
     pub out: PathBuf,

@@ -6,9 +6,30 @@
 use super::{Outcome, ScenarioArg, SimulateArgs};
 use anyhow::Context as _;
 use shocklog_output::files::{AtomicFile, Inputs};
-use shocklog_sim::{self as sim, ClicksOverride, ScenarioKind, Session, SimSettings};
+use shocklog_sim::{self as sim, ClicksOverride, RoadSettings, ScenarioKind, Session, SimSettings};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// The tracks, as typed on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RoadArg {
+    /// Smooth class-A tarmac, no kerbs: the road of the sample logs before issue 14.
+    Smooth,
+    /// A Formula Student track as raced: worn, patched tarmac with kerbs and bumps.
+    Track,
+    /// A rough car park: class-B tarmac, more kerbs.
+    Rough,
+}
+
+impl RoadArg {
+    fn settings(self) -> RoadSettings {
+        match self {
+            RoadArg::Smooth => RoadSettings::SMOOTH_TRACK,
+            RoadArg::Track => RoadSettings::TRACK,
+            RoadArg::Rough => RoadSettings::ROUGH_TRACK,
+        }
+    }
+}
 
 /// Raw arguments to checked settings.
 pub fn settings(args: &SimulateArgs) -> anyhow::Result<SimSettings> {
@@ -25,6 +46,7 @@ pub fn settings(args: &SimulateArgs) -> anyhow::Result<SimSettings> {
     settings.seed = args.seed;
     settings.pot_rate_hz = args.pot_rate;
     settings.imu_rate_hz = args.imu_rate;
+    settings.road = args.road.settings();
     if let Some(spec) = &args.clicks {
         settings.clicks = ClicksOverride::parse(spec)?;
     }
@@ -286,6 +308,11 @@ mod tests {
         .unwrap();
         assert_eq!(s.duration_s, 20.0);
         assert_eq!(s.clicks.heave, sim::HeaveOverride::Remove);
+        assert_eq!(s.road, RoadSettings::TRACK);
+        let s = settings(&args(&["--scenario", "slalom", "--road", "smooth"])).unwrap();
+        assert_eq!(s.road, RoadSettings::SMOOTH_TRACK);
+        let s = settings(&args(&["--scenario", "slalom", "--road", "rough"])).unwrap();
+        assert_eq!(s.road, RoadSettings::ROUGH_TRACK);
     }
 
     #[test]

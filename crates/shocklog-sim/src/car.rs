@@ -4,6 +4,7 @@
 use crate::error::SimError;
 use crate::model::{AxleModel, DamperLaw, HeaveDamperModel, TableCurve};
 use shocklog_vehicle::design::{self, Design};
+use shocklog_vehicle::units::G;
 use shocklog_vehicle::{AxleId, Clicks, DamperModel, Vehicle};
 
 /// Smallest unsprung mass per corner simulated, kg.
@@ -47,11 +48,12 @@ pub(crate) fn axle_model(
         design.axles[id].roll_stiffness.tyre_free_used_nm_per_deg,
     );
     let springs = design::roll_stiffness_nm_per_rad(corner_wheel_rate, axle.track_m);
+    let corner_unsprung_mass_kg = (0.5 * axle.unsprung_mass_kg).max(MIN_CORNER_UNSPRUNG_KG);
     Ok(AxleModel {
         sprung_mass_kg: axle.sprung_mass_kg,
         // A vehicle file may give no unsprung mass; a few kg keep the wheel modes
         // within what the fixed step integrates.
-        corner_unsprung_mass_kg: (0.5 * axle.unsprung_mass_kg).max(MIN_CORNER_UNSPRUNG_KG),
+        corner_unsprung_mass_kg,
         roll_inertia_kg_m2: axle.roll_inertia_kg_m2,
         track_m: axle.track_m,
         corner_wheel_rate_n_per_m: corner_wheel_rate,
@@ -61,6 +63,10 @@ pub(crate) fn axle_model(
         heave_damper,
         anti_roll_bar_nm_per_rad: (tyre_free - springs).max(0.0),
         tyre_rate_n_per_m: axle.tyre_rate_n_per_m,
+        static_tyre_load_n: (0.5 * axle.sprung_mass_kg + corner_unsprung_mass_kg) * G,
+        geometric_transfer_n_per_m_s2: (axle.sprung_mass_kg * axle.roll_centre_height_m
+            + 2.0 * corner_unsprung_mass_kg * axle.tyre_loaded_radius_m)
+            / axle.track_m,
         roll_arm_m: roll_arm_m(vehicle, id),
     })
 }

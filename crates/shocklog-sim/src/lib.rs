@@ -30,7 +30,8 @@ pub mod truth;
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;
 pub use modal::{AxleModes, Mode};
-pub use road::RoadSettings;
+pub use road::{KerbSettings, RoadSettings};
+pub use run::{true_damper_velocities, TrueDamperVelocities};
 pub use scenario::ScenarioKind;
 pub use session::{simulate, Session};
 pub use settings::SimSettings;
@@ -38,3 +39,5 @@ pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_realism;

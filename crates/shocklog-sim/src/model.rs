@@ -7,8 +7,11 @@
 //! - body at a corner: `z_bl = z + phi*T/2`, `z_br = z - phi*T/2`;
 //! - wheel travel (suspension, compression positive): `s = z_wheel - z_body_corner`;
 //! - a suspension force `Q` (compression positive) pushes the body up and the wheel down;
-//! - tyres are linear springs on the road height under them, without lift-off (the
-//!   scenarios keep every tyre loaded; the model is linear there by design).
+//! - tyres are linear springs on the road height under them that cannot pull: the tyre's
+//!   load is its static load, plus the geometric lateral load transfer, plus the rate times
+//!   its deflection from static, and never below zero (a wheel leaves the road over a kerb
+//!   or a crest and lands again). While every tyre is loaded the model is linear in its
+//!   springs, and the truth's modes are that small-motion linearisation.
 
 use shocklog_vehicle::damper::{DamperModel, Direction};
 
@@ -136,6 +139,11 @@ pub(crate) struct AxleModel {
     /// Anti-roll bar about the roll axis, N*m/rad.
     pub anti_roll_bar_nm_per_rad: f64,
     pub tyre_rate_n_per_m: f64,
+    /// Static load of one tyre, N: half the axle's sprung and unsprung weight.
+    pub static_tyre_load_n: f64,
+    /// Geometric lateral load transfer per tyre per m/s^2 of lateral acceleration,
+    /// `(m_s h_RC + m_u R_t) / T`, N*s^2/m: taken off the left tyre in a left turn.
+    pub geometric_transfer_n_per_m_s2: f64,
     /// Sprung CG height over this axle's roll centre, m.
     pub roll_arm_m: f64,
 }
@@ -150,6 +158,11 @@ pub(crate) struct Loads {
     pub roll_moment_nm: f64,
     /// Vertical force on the body (longitudinal load transfer), N, up positive.
     pub heave_force_n: f64,
+    /// Load on the left and right tyres besides the static load and the suspension's,
+    /// N: the geometric lateral load transfer through the roll centre and the unsprung
+    /// masses, which the links carry straight to the tyres. It moves no body coordinate
+    /// and only decides when a tyre lifts off.
+    pub tyre_load_transfer_n: [f64; 2],
 }
 
 /// The suspension at one instant: travels, velocities and forces, as the sensors and the
@@ -219,13 +232,26 @@ impl AxleModel {
     pub(crate) fn accelerations(&self, x: &State, loads: &Loads) -> [f64; 4] {
         let q = self.suspension(x).wheel_force_n;
         let m_u = self.corner_unsprung_mass_kg;
-        let k_t = self.tyre_rate_n_per_m;
+        let tyre = self.tyre_forces_n(x, loads);
         [
             (q[0] + q[1] + loads.heave_force_n) / self.sprung_mass_kg,
             ((q[0] - q[1]) * 0.5 * self.track_m + loads.roll_moment_nm) / self.roll_inertia_kg_m2,
-            (-q[0] + k_t * (loads.road_left_m - x[2])) / m_u,
-            (-q[1] + k_t * (loads.road_right_m - x[3])) / m_u,
+            (-q[0] + tyre[0]) / m_u,
+            (-q[1] + tyre[1]) / m_u,
         ]
+    }
+
+    /// Tyre forces on the wheels from static equilibrium (up positive), left and right,
+    /// N: the rate times the deflection, but never less than minus the tyre's load without
+    /// it (a tyre cannot pull the wheel down to the road).
+    #[inline]
+    pub(crate) fn tyre_forces_n(&self, x: &State, loads: &Loads) -> [f64; 2] {
+        let k_t = self.tyre_rate_n_per_m;
+        let road = [loads.road_left_m, loads.road_right_m];
+        std::array::from_fn(|side| {
+            let preload = (self.static_tyre_load_n + loads.tyre_load_transfer_n[side]).max(0.0);
+            (k_t * (road[side] - x[2 + side])).max(-preload)
+        })
     }
 
     #[inline]

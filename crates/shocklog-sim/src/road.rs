@@ -1,12 +1,19 @@
-//! Road roughness under the tyres: an ISO 8608-style random profile of a smooth track.
+//! The track under the tyres: an ISO 8608-style random profile (tarmac roughness) plus
+//! discrete kerbs and bumps along the distance.
 //!
 //! The displacement spectral density is `Gd(n) = Gd(n0) * (n/n0)^-2` (waviness 2,
 //! `n0 = 0.1` cycles/m), made as integrated white noise in distance with a first-order
 //! cut-off at 100 m wavelength so the profile stays stationary. Left and right share a
-//! common part (`correlation` of the variance). A 0.1 m moving average stands for the
-//! tyre's contact patch. The rear wheels run over the same profile, a wheelbase later.
+//! common part (`correlation` of the variance).
+//!
+//! Kerbs are placed as a Poisson process in distance (seeded): each one a flat top of a
+//! height between half-cosine ramps (so the profile has no step the 5 kHz integration
+//! could not resolve), under one track (a kerb cut at a corner) or under both (a bump or
+//! a transverse joint). Overlapping kerbs take the higher of the two. A 0.1 m moving
+//! average over the whole profile stands for the tyre's contact patch enveloping it. The
+//! rear wheels run over the same profile, a wheelbase later.
 
-use crate::rng::Rng;
+use crate::rng::{Rng, Stream};
 
 /// ISO 8608 reference spatial frequency, cycles/m.
 const N0_CYCLES_PER_M: f64 = 0.1;
@@ -16,29 +23,178 @@ const CUT_OFF_CYCLES_PER_M: f64 = 0.01;
 const GRID_M: f64 = 0.02;
 /// Contact-patch smoothing length, samples of the grid.
 const PATCH_SAMPLES: usize = 5;
+/// No kerb starts before this distance (the car starts at 0 in equilibrium, possibly at
+/// rest), m.
+const FIRST_KERB_M: f64 = 15.0;
+/// Each ramp of a kerb is this share of its length, within the bounds below.
+const KERB_RAMP_SHARE: f64 = 0.4;
+/// Shortest and longest ramp, m: a tyre rolls onto a kerb over at least its contact patch.
+const KERB_RAMP_M: [f64; 2] = [0.15, 0.5];
+
+/// The discrete kerbs and bumps of a track.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct KerbSettings {
+    /// Mean number of kerbs per km of the front axle's path (Poisson); 0 gives none.
+    pub per_km: f64,
+    /// Height range, mm: each kerb's height is uniform in it.
+    pub height_mm: [f64; 2],
+    /// Length range along the path, m (ramps included): each kerb's length is uniform in it.
+    pub length_m: [f64; 2],
+    /// Share of kerbs under both tracks (bumps, joints); the rest are under one track,
+    /// left or right with equal probability.
+    pub two_sided_share: f64,
+}
+
+impl KerbSettings {
+    /// No kerbs.
+    pub const NONE: KerbSettings = KerbSettings {
+        per_km: 0.0,
+        height_mm: [0.0, 0.0],
+        length_m: [0.0, 0.0],
+        two_sided_share: 0.0,
+    };
+}
+
+impl Default for KerbSettings {
+    fn default() -> KerbSettings {
+        KerbSettings::NONE
+    }
+}
 
 /// The roughness of the simulated track.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RoadSettings {
     /// `Gd(n0)` at `n0 = 0.1` cycles/m, m^3. ISO 8608 class A spans up to 32e-6 (geometric
-    /// mean 16e-6), class B 32e-6 to 128e-6. Zero gives a perfectly flat road.
+    /// mean 16e-6), class B 32e-6 to 128e-6. Zero gives a road without roughness.
     pub displacement_psd_m3: f64,
     /// Share of the variance common to the left and right tracks (0..1).
     pub left_right_correlation: f64,
+    /// Kerbs and bumps on top of the roughness (absent in older truth files: none).
+    #[serde(default)]
+    pub kerbs: KerbSettings,
 }
 
 impl RoadSettings {
-    /// A smooth, class-A tarmac track (a quarter of the class-A mean).
-    pub(crate) const SMOOTH_TRACK: RoadSettings = RoadSettings {
+    /// A smooth, class-A tarmac track (a quarter of the class-A mean), no kerbs: the
+    /// simulator's road before issue 14 (`--road smooth`).
+    pub const SMOOTH_TRACK: RoadSettings = RoadSettings {
         displacement_psd_m3: 12e-6,
         left_right_correlation: 0.6,
+        kerbs: KerbSettings::NONE,
     };
-    /// No roughness at all (tests).
-    #[cfg(test)]
-    pub(crate) const FLAT: RoadSettings = RoadSettings {
+    /// A Formula Student track as raced: worn, patched tarmac (ISO 8608 class B, low end)
+    /// and a kerb or bump every 125 m on average, 15-40 mm high, 0.3-1.5 m long, a third
+    /// under both tracks (`--road track`, the default).
+    pub const TRACK: RoadSettings = RoadSettings {
+        displacement_psd_m3: 48e-6,
+        left_right_correlation: 0.6,
+        kerbs: KerbSettings {
+            per_km: 8.0,
+            height_mm: [15.0, 40.0],
+            length_m: [0.3, 1.5],
+            two_sided_share: 1.0 / 3.0,
+        },
+    };
+    /// A rough car park or airfield: class B tarmac (high end) and a kerb or bump every
+    /// 67 m on average (`--road rough`).
+    pub const ROUGH_TRACK: RoadSettings = RoadSettings {
+        displacement_psd_m3: 100e-6,
+        left_right_correlation: 0.6,
+        kerbs: KerbSettings {
+            per_km: 15.0,
+            height_mm: [15.0, 40.0],
+            length_m: [0.3, 1.5],
+            two_sided_share: 1.0 / 3.0,
+        },
+    };
+    /// No roughness and no kerbs.
+    pub const FLAT: RoadSettings = RoadSettings {
         displacement_psd_m3: 0.0,
         left_right_correlation: 0.0,
+        kerbs: KerbSettings::NONE,
     };
+}
+
+impl Default for RoadSettings {
+    /// The realistic track, [`RoadSettings::TRACK`].
+    fn default() -> RoadSettings {
+        RoadSettings::TRACK
+    }
+}
+
+/// Which tracks a kerb is under.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum KerbSide {
+    Left,
+    Right,
+    Both,
+}
+
+/// One kerb of a generated road.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Kerb {
+    /// Where its first ramp starts, m (front axle path).
+    pub start_m: f64,
+    pub length_m: f64,
+    pub height_m: f64,
+    pub side: KerbSide,
+}
+
+impl Kerb {
+    /// Height of the kerb at a distance from its start, m: half-cosine ramps up and down
+    /// around a flat top; zero outside.
+    pub(crate) fn height_at(&self, along_m: f64) -> f64 {
+        if !(0.0..=self.length_m).contains(&along_m) {
+            return 0.0;
+        }
+        let ramp = (KERB_RAMP_SHARE * self.length_m).clamp(KERB_RAMP_M[0], KERB_RAMP_M[1]);
+        let ramp = ramp.min(0.5 * self.length_m);
+        let from_edge = along_m.min(self.length_m - along_m);
+        if from_edge >= ramp {
+            self.height_m
+        } else {
+            0.5 * self.height_m * (1.0 - (std::f64::consts::PI * from_edge / ramp).cos())
+        }
+    }
+}
+
+/// Kerbs from `FIRST_KERB_M` to `end_m`, drawn from their own generator.
+fn place_kerbs(settings: &KerbSettings, end_m: f64, rng: &mut Rng) -> Vec<Kerb> {
+    let mut kerbs = Vec::new();
+    if !(settings.per_km.is_finite() && settings.per_km > 0.0) {
+        return kerbs;
+    }
+    let mean_gap_m = 1000.0 / settings.per_km;
+    let between = |range: [f64; 2], u: f64| {
+        let (lo, hi) = (range[0].min(range[1]), range[0].max(range[1]));
+        lo + (hi - lo) * u
+    };
+    let mut at = FIRST_KERB_M;
+    loop {
+        // Exponential gaps: a Poisson process along the path.
+        at += -mean_gap_m * (1.0 - rng.uniform()).ln();
+        if at >= end_m {
+            break;
+        }
+        let height_m = between(settings.height_mm, rng.uniform()).max(0.0) * 1e-3;
+        let length_m = between(settings.length_m, rng.uniform()).max(2.0 * GRID_M);
+        let side_draw = rng.uniform();
+        let side = if side_draw < settings.two_sided_share {
+            KerbSide::Both
+        } else if rng.uniform() < 0.5 {
+            KerbSide::Left
+        } else {
+            KerbSide::Right
+        };
+        kerbs.push(Kerb {
+            start_m: at,
+            length_m,
+            height_m,
+            side,
+        });
+        at += length_m;
+    }
+    kerbs
 }
 
 /// A generated profile, left and right, from `start_m` on.
@@ -47,10 +203,18 @@ pub(crate) struct Road {
     start_m: f64,
     left_m: Vec<f32>,
     right_m: Vec<f32>,
+    /// The kerbs in the profile, in distance order (the tests look at them).
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) kerbs: Vec<Kerb>,
 }
 
 impl Road {
     /// A profile covering distances `start_m ..= start_m + length_m`.
+    ///
+    /// The roughness draws from `rng` in distance order, so a longer road starts with the
+    /// same profile. Kerbs draw from their own generator, seeded by the number `rng` would
+    /// give next without taking it: the roughness is the same with and without kerbs, and
+    /// a road without them is the road of before kerbs existed.
     pub(crate) fn generate(
         start_m: f64,
         length_m: f64,
@@ -58,39 +222,50 @@ impl Road {
         rng: &mut Rng,
     ) -> Road {
         let n = (length_m.max(0.0) / GRID_M).ceil() as usize + PATCH_SAMPLES + 2;
-        if settings.displacement_psd_m3 <= 0.0 {
-            return Road {
-                start_m,
-                left_m: vec![0.0; n],
-                right_m: vec![0.0; n],
+        let kerbs = if settings.kerbs.per_km > 0.0 {
+            let mut kerb_rng = Rng::new(rng.clone().next_u64(), Stream::Road);
+            place_kerbs(
+                &settings.kerbs,
+                start_m + (n - PATCH_SAMPLES) as f64 * GRID_M,
+                &mut kerb_rng,
+            )
+        } else {
+            Vec::new()
+        };
+        // The kerb layer, left and right: the highest kerb at each grid point.
+        let mut kerb_layer: [Vec<f64>; 2] = [vec![0.0; n], vec![0.0; n]];
+        for kerb in &kerbs {
+            let first = ((kerb.start_m - start_m) / GRID_M).floor().max(0.0) as usize;
+            let last = (((kerb.start_m + kerb.length_m - start_m) / GRID_M).ceil() as usize)
+                .min(n.saturating_sub(1));
+            let sides: &[usize] = match kerb.side {
+                KerbSide::Left => &[0],
+                KerbSide::Right => &[1],
+                KerbSide::Both => &[0, 1],
             };
-        }
-        // Random walk of increment variance q^2 dx has the one-sided PSD q^2 / (pi n^2).
-        let q2 = std::f64::consts::PI * settings.displacement_psd_m3 * N0_CYCLES_PER_M.powi(2);
-        let alpha = 2.0 * std::f64::consts::PI * CUT_OFF_CYCLES_PER_M;
-        let decay = (-alpha * GRID_M).exp();
-        let step_sd = (q2 * (1.0 - decay * decay) / (2.0 * alpha)).sqrt();
-        let stationary_sd = (q2 / (2.0 * alpha)).sqrt();
-        let rho = settings.left_right_correlation.clamp(0.0, 1.0);
-        let (common_w, own_w) = (rho.sqrt(), (1.0 - rho).sqrt());
-        let mut state = [
-            stationary_sd * rng.normal(),
-            stationary_sd * rng.normal(),
-            stationary_sd * rng.normal(),
-        ];
-        let mut raw_left = Vec::with_capacity(n);
-        let mut raw_right = Vec::with_capacity(n);
-        for _ in 0..n {
-            for s in &mut state {
-                *s = decay * *s + step_sd * rng.normal();
+            if first > last {
+                continue;
             }
-            raw_left.push(common_w * state[0] + own_w * state[1]);
-            raw_right.push(common_w * state[0] + own_w * state[2]);
+            let heights: Vec<f64> = (first..=last)
+                .map(|i| kerb.height_at(start_m + i as f64 * GRID_M - kerb.start_m))
+                .collect();
+            for &side in sides {
+                for (cell, h) in kerb_layer[side][first..=last].iter_mut().zip(&heights) {
+                    *cell = cell.max(*h);
+                }
+            }
+        }
+        let [mut left, mut right] = roughness(n, &settings, rng);
+        for (raw, layer) in [(&mut left, &kerb_layer[0]), (&mut right, &kerb_layer[1])] {
+            for (r, k) in raw.iter_mut().zip(layer) {
+                *r += k;
+            }
         }
         Road {
             start_m,
-            left_m: moving_average(&raw_left),
-            right_m: moving_average(&raw_right),
+            left_m: moving_average(&left),
+            right_m: moving_average(&right),
+            kerbs,
         }
     }
 
@@ -112,6 +287,36 @@ impl Road {
     }
 }
 
+/// The random roughness on `n` grid points, left and right, m.
+fn roughness(n: usize, settings: &RoadSettings, rng: &mut Rng) -> [Vec<f64>; 2] {
+    if settings.displacement_psd_m3 <= 0.0 || !settings.displacement_psd_m3.is_finite() {
+        return [vec![0.0; n], vec![0.0; n]];
+    }
+    // Random walk of increment variance q^2 dx has the one-sided PSD q^2 / (pi n^2).
+    let q2 = std::f64::consts::PI * settings.displacement_psd_m3 * N0_CYCLES_PER_M.powi(2);
+    let alpha = 2.0 * std::f64::consts::PI * CUT_OFF_CYCLES_PER_M;
+    let decay = (-alpha * GRID_M).exp();
+    let step_sd = (q2 * (1.0 - decay * decay) / (2.0 * alpha)).sqrt();
+    let stationary_sd = (q2 / (2.0 * alpha)).sqrt();
+    let rho = settings.left_right_correlation.clamp(0.0, 1.0);
+    let (common_w, own_w) = (rho.sqrt(), (1.0 - rho).sqrt());
+    let mut state = [
+        stationary_sd * rng.normal(),
+        stationary_sd * rng.normal(),
+        stationary_sd * rng.normal(),
+    ];
+    let mut left = Vec::with_capacity(n);
+    let mut right = Vec::with_capacity(n);
+    for _ in 0..n {
+        for s in &mut state {
+            *s = decay * *s + step_sd * rng.normal();
+        }
+        left.push(common_w * state[0] + own_w * state[1]);
+        right.push(common_w * state[0] + own_w * state[2]);
+    }
+    [left, right]
+}
+
 fn moving_average(raw: &[f64]) -> Vec<f32> {
     let mut out = Vec::with_capacity(raw.len());
     let mut sum = 0.0;
@@ -128,7 +333,6 @@ fn moving_average(raw: &[f64]) -> Vec<f32> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::rng::Stream;
     use super::*;
 
     /// Mean-square of the first difference over a short lag: for a random walk it is
@@ -138,6 +342,7 @@ mod tests {
         let settings = RoadSettings {
             displacement_psd_m3: 16e-6,
             left_right_correlation: 0.6,
+            kerbs: KerbSettings::NONE,
         };
         let mut rng = Rng::new(5, Stream::Road);
         let road = Road::generate(0.0, 20_000.0, settings, &mut rng);

@@ -1,5 +1,6 @@
 //! The run loop: the loads on both axles from the script and the road, and the fixed-step
-//! RK4 integration that hands every step's state to the recorder.
+//! RK4 integration that hands every step's state to the recorder (or to another
+//! [`Sampler`], such as the probe of the true damper velocities).
 
 use crate::car::Car;
 use crate::error::SimError;
@@ -8,7 +9,7 @@ use crate::recorder::Recorder;
 use crate::road::Road;
 use crate::scenario::Script;
 use crate::timing::INTEGRATION_RATE_HZ;
-use shocklog_vehicle::{AxleId, PerAxle};
+use shocklog_vehicle::{AxleId, CornerId, PerAxle, PerCorner};
 
 /// The loads on both axles at a time and distance travelled (front axle).
 fn loads_at(
@@ -27,6 +28,7 @@ fn loads_at(
             AxleId::Rear => distance_m - car.wheelbase_m,
         };
         let (left, right) = road.heights_m(x);
+        let geometric = axles[id].geometric_transfer_n_per_m_s2 * a_y;
         Loads {
             road_left_m: left,
             road_right_m: right,
@@ -36,8 +38,60 @@ fn loads_at(
                 AxleId::Front => pitch,
                 AxleId::Rear => -pitch,
             },
+            // A left turn (a_y > 0) unloads the left tyre.
+            tyre_load_transfer_n: [-geometric, geometric],
         }
     })
+}
+
+/// Largest body or wheel displacement from static equilibrium a car can have, m (roll:
+/// rad).
+const MAX_DISPLACEMENT_M: f64 = 1.0;
+/// Largest vertical velocity of the body or a wheel a car can have, m/s.
+const MAX_VELOCITY_M_S: f64 = 30.0;
+
+/// Whether a state is one a car can be in. A diverging integration used to run away to
+/// infinity; with tyres that cannot pull, an unstable wheel mode instead throws the wheel
+/// off the road again and again, so a bound on the state catches it.
+fn is_physical(x: &State) -> bool {
+    // Positions first (m, and roll in rad: a radian is as impossible as a metre), then
+    // velocities.
+    x.iter().enumerate().all(|(i, &value)| {
+        let limit = if i < 4 {
+            MAX_DISPLACEMENT_M
+        } else {
+            MAX_VELOCITY_M_S
+        };
+        value.abs() < limit
+    })
+}
+
+/// What the loop hands every integration step's state to.
+pub(crate) trait Sampler {
+    /// The states and loads of both axles at integration step `step`.
+    fn sample(
+        &mut self,
+        step: u64,
+        axles: &PerAxle<AxleModel>,
+        states: &PerAxle<State>,
+        loads: &PerAxle<Loads>,
+        car: &Car,
+        script: &Script,
+    );
+}
+
+impl Sampler for Recorder {
+    fn sample(
+        &mut self,
+        step: u64,
+        axles: &PerAxle<AxleModel>,
+        states: &PerAxle<State>,
+        loads: &PerAxle<Loads>,
+        car: &Car,
+        script: &Script,
+    ) {
+        Recorder::sample(self, step, axles, states, loads, car, script);
+    }
 }
 
 /// The fixed-step loop: samples the state at every step the recorder asks for, then
@@ -48,7 +102,7 @@ pub(crate) fn integrate(
     script: &Script,
     road: &Road,
     duration_s: f64,
-    recorder: &mut Recorder,
+    recorder: &mut impl Sampler,
 ) -> Result<(), SimError> {
     let dt = 1.0 / INTEGRATION_RATE_HZ;
     let steps = (duration_s * INTEGRATION_RATE_HZ).round() as u64;
@@ -95,10 +149,115 @@ pub(crate) fn integrate(
                 [&loads[id], &loads_mid[id], &loads_end[id]],
             );
         }
-        if !states.iter().flat_map(|(_, x)| x).all(|x| x.is_finite()) {
+        if !states.iter().all(|(_, x)| is_physical(x)) {
             return Err(SimError::Unstable { time_s: t + dt });
         }
         distance_m = distance_end;
     }
     Ok(())
+}
+
+/// The true damper velocities of a session, sampled at the pot rate from the integrator
+/// state (no noise, no quantisation, no lost frames): what an ideal pot and an ideal
+/// derivative would give. For measurements of the simulator itself (the `realism`
+/// example) and of velocity estimates against the truth.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrueDamperVelocities {
+    /// Sample rate, Hz: sample `j` is at `j / rate_hz` s from the scenario's start.
+    pub rate_hz: f64,
+    /// Corner damper velocities, m/s, compression positive.
+    pub corners_m_s: PerCorner<Vec<f64>>,
+    /// Share of the integration steps each tyre spent off the road (lift-off), 0..1.
+    pub airborne_share: PerCorner<f64>,
+}
+
+/// Runs the session of `settings` (the same model, road and script as
+/// [`crate::simulate`]) and returns its true corner damper velocities at the pot rate.
+pub fn true_damper_velocities(
+    vehicle: &shocklog_vehicle::Vehicle,
+    settings: &crate::SimSettings,
+) -> Result<TrueDamperVelocities, SimError> {
+    settings.validate()?;
+    let vehicle = settings.clicks.apply(vehicle)?;
+    let design = shocklog_vehicle::design::design(&vehicle);
+    let axles = PerAxle {
+        front: crate::car::axle_model(&vehicle, AxleId::Front, &design)?,
+        rear: crate::car::axle_model(&vehicle, AxleId::Rear, &design)?,
+    };
+    let car = Car::new(&vehicle);
+    let script = Script::new(
+        settings.scenario,
+        settings.duration_s,
+        settings.seed,
+        car.wheelbase_m,
+    );
+    let road = Road::generate(
+        -car.wheelbase_m - 1.0,
+        script.max_speed_m_s() * settings.duration_s + car.wheelbase_m + 2.0,
+        settings.road,
+        &mut crate::rng::Rng::new(settings.seed, crate::rng::Stream::Road),
+    );
+    let mut probe = VelocityProbe {
+        rate_hz: settings.pot_rate_hz,
+        next: 0,
+        corners_m_s: PerCorner::default(),
+        airborne_steps: [0; 4],
+        steps: 0,
+    };
+    integrate(
+        &axles,
+        &car,
+        &script,
+        &road,
+        settings.duration_s,
+        &mut probe,
+    )?;
+    let steps = probe.steps.max(1) as f64;
+    Ok(TrueDamperVelocities {
+        rate_hz: settings.pot_rate_hz,
+        corners_m_s: probe.corners_m_s,
+        airborne_share: PerCorner::from_array(probe.airborne_steps.map(|n| n as f64 / steps)),
+    })
+}
+
+/// The [`Sampler`] behind [`true_damper_velocities`]: the pots' schedule (sample `j` at
+/// the step nearest `j / rate`), the true velocities.
+struct VelocityProbe {
+    rate_hz: f64,
+    next: u64,
+    corners_m_s: PerCorner<Vec<f64>>,
+    airborne_steps: [u64; 4],
+    steps: u64,
+}
+
+impl Sampler for VelocityProbe {
+    fn sample(
+        &mut self,
+        step: u64,
+        axles: &PerAxle<AxleModel>,
+        states: &PerAxle<State>,
+        loads: &PerAxle<Loads>,
+        _car: &Car,
+        _script: &Script,
+    ) {
+        self.steps += 1;
+        let due = (self.next as f64 / self.rate_hz * INTEGRATION_RATE_HZ).round() as u64 == step;
+        for (index, corner) in CornerId::ALL.into_iter().enumerate() {
+            let (id, side) = (corner.axle(), corner.side());
+            let (axle, state, load) = (&axles[id], &states[id], &loads[id]);
+            let road = [load.road_left_m, load.road_right_m][side];
+            // Off the road: the tyre force is clamped above what its deflection asks for.
+            let deflection_force = axle.tyre_rate_n_per_m * (road - state[2 + side]);
+            if axle.tyre_forces_n(state, load)[side] > deflection_force {
+                self.airborne_steps[index] += 1;
+            }
+            if due {
+                let v = axle.suspension(state).damper_velocity_m_s[side];
+                self.corners_m_s[corner].push(v);
+            }
+        }
+        if due {
+            self.next += 1;
+        }
+    }
 }

@@ -27,7 +27,8 @@ pub struct SimSettings {
 }
 
 impl SimSettings {
-    /// The defaults: the scenario's duration, seed 1, pots 500 Hz, IMU 200 Hz, smooth track.
+    /// The defaults: the scenario's duration, seed 1, pots 500 Hz, IMU 200 Hz, the realistic
+    /// track ([`RoadSettings::TRACK`]).
     pub fn new(scenario: ScenarioKind) -> SimSettings {
         SimSettings {
             scenario,
@@ -36,7 +37,7 @@ impl SimSettings {
             clicks: ClicksOverride::default(),
             pot_rate_hz: 500.0,
             imu_rate_hz: 200.0,
-            road: RoadSettings::SMOOTH_TRACK,
+            road: RoadSettings::TRACK,
         }
     }
 
