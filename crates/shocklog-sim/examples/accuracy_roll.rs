@@ -1,7 +1,7 @@
 //! Accuracy of the roll identification from motion (issue 14, item 2) against the
 //! simulator's truth: per scenario, seed, layout (with and without heave dampers),
 //! damper law (the dyno table, or linear dampers of the table's 50 mm/s coefficient) and
-//! road (flat, or the simulator's default road), the truth's band-fitted roll zeta and
+//! road (flat, the smooth class-A track, the default track with kerbs), the truth's band-fitted roll zeta and
 //! f_n (`modal.*.roll_frequency_response_fit`), the identified figures with their 90 %
 //! interval, the status and the error.
 //!
@@ -12,7 +12,7 @@ use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::{analyse_table, SessionInfo, Settings, Summary};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::{LogFormat, ReadOptions};
-use shocklog_sim::{simulate, ClicksOverride, ScenarioKind, Session, SimSettings};
+use shocklog_sim::{simulate, ClicksOverride, RoadSettings, ScenarioKind, Session, SimSettings};
 use shocklog_vehicle::damper::{DamperModel, Direction};
 use shocklog_vehicle::{default_vehicle, AxleId, Vehicle};
 use std::collections::BTreeMap;
@@ -95,13 +95,15 @@ fn main() {
                 ),
             ] {
                 for (dampers, vehicle) in [("dyno", &paper), ("linear", &linear)] {
-                    for road in ["flat", "road"] {
+                    for (road, road_settings) in [
+                        ("flat", RoadSettings::FLAT),
+                        ("smooth", RoadSettings::SMOOTH_TRACK),
+                        ("track", RoadSettings::TRACK),
+                    ] {
                         let mut settings = SimSettings::new(scenario);
                         settings.seed = seed;
                         settings.clicks = clicks;
-                        if road == "flat" {
-                            settings.road.displacement_psd_m3 = 0.0;
-                        }
+                        settings.road = road_settings;
                         let session = simulate(vehicle, &settings).expect("simulates");
                         let summary = analyse(&session);
                         for id in [AxleId::Front, AxleId::Rear] {

@@ -30,7 +30,8 @@ pub mod truth;
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;
 pub use modal::{AxleModes, Mode, ROLL_FIT_BAND_HZ};
-pub use road::RoadSettings;
+pub use road::{KerbSettings, RoadSettings};
+pub use run::{true_damper_velocities, TrueDamperVelocities};
 pub use scenario::ScenarioKind;
 pub use session::{simulate, Session};
 pub use settings::SimSettings;
@@ -38,5 +39,7 @@ pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_realism;
 #[cfg(test)]
 mod tests_roll;

@@ -157,46 +157,53 @@ fn analysed(session: &crate::Session) -> shocklog_analysis::Summary {
 
 #[test]
 fn road_excited_non_linear_roll_is_within_15_percent_or_not_identifiable() {
-    use crate::{simulate, ClicksOverride, ScenarioKind, SimSettings};
+    use crate::{simulate, ClicksOverride, RoadSettings, ScenarioKind, SimSettings};
     use shocklog_analysis::identify::FitStatus;
     let car = default_vehicle().unwrap();
     let (mut identified, mut refused) = (0, 0);
-    for scenario in [ScenarioKind::Slalom, ScenarioKind::Autocross] {
-        for seed in 1..=2 {
-            for clicks in [
-                ClicksOverride::default(),
-                ClicksOverride::parse("corner=5/6,heave=none").unwrap(),
-            ] {
-                let mut settings = SimSettings::new(scenario);
-                settings.seed = seed;
-                settings.clicks = clicks;
-                let session = simulate(&car, &settings).unwrap();
-                let summary = analysed(&session);
-                for id in [AxleId::Front, AxleId::Rear] {
-                    let truth = session.truth.modal[id].modes.roll_frequency_response_fit;
-                    let fit = &summary.identification[id];
-                    match fit.status {
-                        FitStatus::Identified => {
-                            identified += 1;
-                            let zeta = fit.zeta.unwrap();
-                            assert!(
-                                (zeta / truth.zeta - 1.0).abs() <= 0.15,
-                                "{scenario:?} seed {seed} {id:?}: {zeta} vs {truth:?}: {fit:?}"
-                            );
-                            let [lo, hi] = fit.interval.unwrap();
-                            assert!(lo <= zeta && zeta <= hi, "{fit:?}");
-                        }
-                        FitStatus::NotIdentifiable => {
-                            refused += 1;
-                            assert!(fit.reason.is_some(), "{fit:?}");
+    for (road, smooth) in [
+        (RoadSettings::SMOOTH_TRACK, true),
+        (RoadSettings::TRACK, false),
+    ] {
+        for scenario in [ScenarioKind::Slalom, ScenarioKind::Autocross] {
+            for seed in 1..=2 {
+                for clicks in [
+                    ClicksOverride::default(),
+                    ClicksOverride::parse("corner=5/6,heave=none").unwrap(),
+                ] {
+                    let mut settings = SimSettings::new(scenario);
+                    settings.seed = seed;
+                    settings.clicks = clicks;
+                    settings.road = road;
+                    let session = simulate(&car, &settings).unwrap();
+                    let summary = analysed(&session);
+                    for id in [AxleId::Front, AxleId::Rear] {
+                        let truth = session.truth.modal[id].modes.roll_frequency_response_fit;
+                        let fit = &summary.identification[id];
+                        match fit.status {
+                            FitStatus::Identified => {
+                                identified += usize::from(smooth);
+                                let zeta = fit.zeta.unwrap();
+                                assert!(
+                                    (zeta / truth.zeta - 1.0).abs() <= 0.15,
+                                    "{scenario:?} seed {seed} {id:?}: {zeta} vs {truth:?}: {fit:?}"
+                                );
+                                let [lo, hi] = fit.interval.unwrap();
+                                assert!(lo <= zeta && zeta <= hi, "{fit:?}");
+                            }
+                            FitStatus::NotIdentifiable => {
+                                refused += usize::from(smooth);
+                                assert!(fit.reason.is_some(), "{fit:?}");
+                            }
                         }
                     }
                 }
             }
         }
     }
-    // The heave-damper car is identified on most sessions; the no-heave car's over-damped
-    // roll never is.
+    // On the smooth track the heave-damper car is identified on most sessions and the
+    // no-heave car's over-damped roll never is; on the kerbed track (issue 14, item 6)
+    // whatever is identified is right.
     assert!(identified >= 4, "{identified} identified, {refused} not");
     assert!(refused >= 8, "{identified} identified, {refused} not");
 }
