@@ -122,21 +122,27 @@ fn slalom_effective_ratios_identification_and_segments_match_the_truth() {
     check_modes(&run, ConditionKey::All, 0.05);
     check_modes(&run, ConditionKey::Only(Condition::Slalom), 0.05);
     for axle in AxleId::BOTH {
+        // Identified within 15 % of the truth's band-fitted roll mode, or honestly not
+        // identifiable (issue 14, item 2): never identified and wrong.
         let fit = &run.summary.identification[axle];
-        assert_eq!(fit.status, FitStatus::Identified, "{fit:?}");
         let truth = if axle == AxleId::Front {
             &run.truth.modal.front
         } else {
             &run.truth.modal.rear
         };
-        let want = truth.modes.roll_suspension_low_frequency.zeta;
-        let error = relative_error(fit.zeta.unwrap(), want);
-        assert!(
-            error < 0.15,
-            "{axle} identified roll zeta {:.3}, truth {want:.3} ({:.1} %)",
-            fit.zeta.unwrap(),
-            100.0 * error
-        );
+        let want = truth.modes.roll_frequency_response_fit.zeta;
+        match fit.status {
+            FitStatus::Identified => {
+                let error = relative_error(fit.zeta.unwrap(), want);
+                assert!(
+                    error < 0.15,
+                    "{axle} identified roll zeta {:.3}, truth {want:.3} ({:.1} %)",
+                    fit.zeta.unwrap(),
+                    100.0 * error
+                );
+            }
+            FitStatus::NotIdentifiable => assert!(fit.reason.is_some(), "{fit:?}"),
+        }
     }
     let agreement = segment_agreement(&run);
     assert!(

@@ -14,6 +14,7 @@
 //! quality (`fit_r_squared`) is reported, never used to decide.
 
 use crate::dsp::{self, least_squares};
+use nalgebra::Complex;
 use serde::Serialize;
 use shocklog_vehicle::units::G;
 use std::f64::consts::PI;
@@ -40,8 +41,9 @@ pub struct RollIdentification {
     /// Damping ratio zeta of the fitted roll mode; `None` when no stable fit was found
     /// (set, with its interval, when the interval is too wide to call it identified).
     pub zeta: Option<f64>,
-    /// 90 % interval of `zeta` `[low, high]` (moving-block bootstrap over the Welch
-    /// segments); `None` without a fit.
+    /// 90 % interval of `zeta` `[low, high]`: moving-block bootstrap over the Welch
+    /// segments, its spread about the median widened by the Student-t factor for the
+    /// number of independent blocks and set about `zeta`; `None` without a fit.
     pub interval: Option<[f64; 2]>,
     /// Natural frequency f_n of the fitted roll mode, Hz.
     pub natural_frequency_hz: Option<f64>,
@@ -139,7 +141,7 @@ impl FitSettings {
             min_segments: 4,
             min_bins: 4,
             resamples: 400,
-            max_relative_half_width: 0.10,
+            max_relative_half_width: 0.15,
             max_zeta: 0.7,
         }
     }
@@ -237,6 +239,7 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
     let mut normal = nalgebra::Matrix3::<f64>::zeros();
     let mut rhs = nalgebra::Vector3::<f64>::zeros();
     let (mut used, mut coherence_sum) = (0usize, 0.0);
+    let mut points: Vec<(f64, Complex<f64>, f64)> = Vec::new();
     let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
     for k in 0..freqs_hz.len() {
         let (xx, yy, (cr, ci)) = (sp.xx[k], sp.yy[k], sp.xy[k]);
@@ -272,6 +275,7 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
             normal += weight * row * row.transpose();
             rhs += weight * target * row;
         }
+        points.push((w, Complex::new(hr, hi_), weight));
         used += 1;
         coherence_sum += coherence;
         lo = lo.min(f);
@@ -281,7 +285,7 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
         return None;
     }
     let x = normal.lu().solve(&rhs)?;
-    let (w2, two_zeta_w, b) = (x[0], x[1], x[2]);
+    let (w2, two_zeta_w, b) = output_error_fit(&points, (x[0], x[1], x[2]))?;
     (w2 > 0.0 && two_zeta_w > 0.0 && b.is_finite()).then_some(SpectralFit {
         w2,
         two_zeta_w,
@@ -289,6 +293,67 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
         band_hz: [lo, hi],
         coherence: coherence_sum / used as f64,
     })
+}
+
+/// Refines a fit of `b / (a0 - w^2 + j a1 w)` to `points` (`(w, H, weight)`) by
+/// minimising the output error `sum weight |H - model|^2` (Gauss-Newton with step
+/// halving, from the equation-error solution). The equation error has the noisy H among
+/// its regressors, which biases it towards less damping when a_y explains only part of the
+/// roll; the output error does not.
+fn output_error_fit(
+    points: &[(f64, Complex<f64>, f64)],
+    start: (f64, f64, f64),
+) -> Option<(f64, f64, f64)> {
+    let cost = |p: &nalgebra::Vector3<f64>| -> f64 {
+        points
+            .iter()
+            .map(|&(w, h, weight)| {
+                let model = p[2] / Complex::new(p[0] - w * w, p[1] * w);
+                weight * (h - model).norm_sqr()
+            })
+            .sum()
+    };
+    let mut p = nalgebra::Vector3::new(start.0, start.1, start.2);
+    let mut current = cost(&p);
+    for _ in 0..50 {
+        let mut normal = nalgebra::Matrix3::<f64>::zeros();
+        let mut rhs = nalgebra::Vector3::<f64>::zeros();
+        for &(w, h, weight) in points {
+            let a = Complex::new(p[0] - w * w, p[1] * w);
+            let model = p[2] / a;
+            let residual = h - model;
+            // d model / d (a0, a1, b)
+            let d = [-model / a, -model * Complex::new(0.0, w) / a, 1.0 / a];
+            for part in [|z: Complex<f64>| z.re, |z: Complex<f64>| z.im] {
+                let row = nalgebra::Vector3::new(part(d[0]), part(d[1]), part(d[2]));
+                normal += weight * row * row.transpose();
+                rhs += weight * part(residual) * row;
+            }
+        }
+        let Some(step) = normal.lu().solve(&rhs) else {
+            break;
+        };
+        let mut scale = 1.0;
+        let mut improved = false;
+        for _ in 0..20 {
+            let candidate = p + scale * step;
+            let c = cost(&candidate);
+            if c.is_finite() && c <= current {
+                let done = (current - c) <= 1e-12 * current.max(f64::MIN_POSITIVE);
+                p = candidate;
+                current = c;
+                improved = !done;
+                break;
+            }
+            scale *= 0.5;
+        }
+        if !improved {
+            break;
+        }
+    }
+    p.iter()
+        .all(|v| v.is_finite())
+        .then_some((p[0], p[1], p[2]))
 }
 
 /// Hann-windowed, linearly detrended DFT of `x` at bins `bins` (cycles per segment).
@@ -335,6 +400,21 @@ impl Draws {
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) % n as u64) as usize
+    }
+}
+
+/// The one-sided 95 % quantile of Student's t with `df` degrees of freedom (a table to 2,
+/// the Cornish-Fisher expansion beyond: within 0.3 % from 3 on).
+fn student_t_95(df: usize) -> f64 {
+    let z: f64 = 1.644_854;
+    match df {
+        0 | 1 => 6.314,
+        2 => 2.920,
+        _ => {
+            let n = df as f64;
+            z + (z.powi(3) + z) / (4.0 * n)
+                + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * n * n)
+        }
     }
 }
 
@@ -456,10 +536,23 @@ pub(crate) fn identify_roll(
     }
     zetas.sort_by(f64::total_cmp);
     freqs.sort_by(f64::total_cmp);
-    let interval = |v: &[f64]| (v.len() >= 2).then(|| [quantile(v, 0.05), quantile(v, 0.95)]);
+    // Half-overlapping segments: about half as many independent blocks. A percentile
+    // bootstrap over few blocks is too narrow; widen its spread by the Student-t
+    // correction for that many blocks, about the full-data estimate.
+    let blocks = (spectra.len() / 2).max(2);
+    let widen = student_t_95(blocks - 1) / 1.644_854 * (blocks as f64 / (blocks - 1) as f64).sqrt();
+    let interval = |v: &[f64], centre: f64| {
+        (v.len() >= 2).then(|| {
+            let median = quantile(v, 0.5);
+            [
+                (centre - widen * (median - quantile(v, 0.05))).max(0.0),
+                centre + widen * (quantile(v, 0.95) - median),
+            ]
+        })
+    };
     let zeta = fit.zeta();
-    let zeta_interval = interval(&zetas);
-    let fn_interval = interval(&freqs);
+    let zeta_interval = interval(&zetas, zeta);
+    let fn_interval = interval(&freqs, fit.natural_frequency_hz());
     let mut stable_offset = (0.0, 0.0, 0usize);
     for &(a, b) in &stretches {
         for i in a..b {
@@ -492,10 +585,12 @@ pub(crate) fn identify_roll(
             "zeta {zeta:.2} (90 % up to {hi:.2}) is at or above {:.1}: the roll is so heavily damped that its response to driver inputs does not separate damping from frequency; expect it far higher than this figure",
             s.max_zeta
         )),
-        Some([lo, hi]) if (hi - lo) / 2.0 > s.max_relative_half_width * zeta => Some(format!(
-            "the 90 % interval of zeta, {lo:.2}-{hi:.2}, is wider than +-{:.0} % of {zeta:.2}: a_y does not excite the roll mode enough to tell its damping",
+        Some([lo, hi]) if (hi - lo) / 2.0 > s.max_relative_half_width * zeta => {
+            Some(format!(
+            "the 90 % interval of zeta, {lo:.2}-{hi:.2}, is wider than +-{:.0} % of {zeta:.2}: a_y does not excite the roll mode enough, against what the road adds, to tell its damping",
             100.0 * s.max_relative_half_width
-        )),
+        ))
+        }
         Some(_) => None,
         None => Some("no bootstrap interval".into()),
     };

@@ -1,7 +1,9 @@
 //! Accuracy of the roll identification from motion (issue 14, item 2) against the
 //! simulator's truth: per scenario, seed, layout (with and without heave dampers),
-//! damper law (the dyno table, or linear dampers of the table's 50 mm/s coefficient) and
-//! road (flat, the smooth class-A track, the default track with kerbs), the truth's band-fitted roll zeta and
+//! damper law (the dyno table, or symmetric linear dampers of the table's mean 50 mm/s
+//! coefficient at the clicks) and
+//! road (flat, the smooth class-A track, the default class-B track without and with its
+//! kerbs), the truth's band-fitted roll zeta and
 //! f_n (`modal.*.roll_frequency_response_fit`), the identified figures with their 90 %
 //! interval, the status and the error.
 //!
@@ -12,22 +14,30 @@ use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::{analyse_table, SessionInfo, Settings, Summary};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::{LogFormat, ReadOptions};
-use shocklog_sim::{simulate, ClicksOverride, RoadSettings, ScenarioKind, Session, SimSettings};
+use shocklog_sim::{
+    simulate, ClicksOverride, KerbSettings, RoadSettings, ScenarioKind, Session, SimSettings,
+};
 use shocklog_vehicle::damper::{DamperModel, Direction};
-use shocklog_vehicle::{default_vehicle, AxleId, Vehicle};
+use shocklog_vehicle::{default_vehicle, AxleId, Clicks, Vehicle};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-/// The same table with every setpoint's force made linear in velocity, at the
-/// coefficient the table has at 50 mm/s.
-fn linearised(model: &DamperModel) -> DamperModel {
+/// The same table with every row made one symmetric linear damper: the mean of the
+/// coefficients the table has at 50 mm/s at `clicks` (compression and rebound). A damper
+/// with different compression and rebound coefficients is not linear in roll when the
+/// body also heaves (both sides then use the same direction), so only a symmetric one is.
+fn linearised(model: &DamperModel, clicks: Clicks) -> DamperModel {
     let velocities = model.velocities_m_s().to_vec();
+    let at = |direction, setpoint| {
+        model
+            .coefficient(direction, setpoint, 0.05)
+            .expect("a tabulated setpoint")
+    };
+    let c = 0.5
+        * (at(Direction::Compression, clicks.compression) + at(Direction::Rebound, clicks.rebound));
     let mut forces = BTreeMap::new();
     for direction in [Direction::Compression, Direction::Rebound] {
         for setpoint in model.setpoints(direction).collect::<Vec<_>>() {
-            let c = model
-                .coefficient(direction, setpoint, 0.05)
-                .expect("a tabulated setpoint");
             forces.insert(
                 (direction, setpoint),
                 velocities.iter().map(|v| c * v).collect(),
@@ -38,12 +48,13 @@ fn linearised(model: &DamperModel) -> DamperModel {
         .expect("a valid table")
 }
 
+/// The vehicle at its clicks with every damper replaced by its symmetric linear one.
 fn linear_vehicle(vehicle: &Vehicle) -> Vehicle {
     let mut v = vehicle.clone();
     for axle in [&mut v.front, &mut v.rear] {
-        axle.corner.damper = Arc::new(linearised(&axle.corner.damper));
+        axle.corner.damper = Arc::new(linearised(&axle.corner.damper, axle.corner.clicks));
         if let Some(heave) = axle.heave_damper.as_mut() {
-            heave.damper = Arc::new(linearised(&heave.damper));
+            heave.damper = Arc::new(linearised(&heave.damper, heave.clicks));
         }
     }
     v
@@ -81,7 +92,6 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(3);
     let paper = default_vehicle().expect("the built-in car");
-    let linear = linear_vehicle(&paper);
     println!("scenario\tseed\tlayout\tdampers\troad\taxle\ttruth_zeta\ttruth_fn_hz\tzeta\tzeta_low\tzeta_high\tfn_hz\tstatus\terror_pct\tcoherence\tband_hz");
     // group -> (identified, within 15 %, not identifiable, worst identified error %)
     let mut groups: BTreeMap<String, (usize, usize, usize, f64)> = BTreeMap::new();
@@ -94,15 +104,23 @@ fn main() {
                     ClicksOverride::parse("corner=5/6,heave=none").expect("a valid spec"),
                 ),
             ] {
-                for (dampers, vehicle) in [("dyno", &paper), ("linear", &linear)] {
+                let fitted = clicks.apply(&paper).expect("valid clicks");
+                let linear = linear_vehicle(&fitted);
+                for (dampers, vehicle) in [("dyno", &fitted), ("linear", &linear)] {
                     for (road, road_settings) in [
                         ("flat", RoadSettings::FLAT),
                         ("smooth", RoadSettings::SMOOTH_TRACK),
+                        (
+                            "track-no-kerbs",
+                            RoadSettings {
+                                kerbs: KerbSettings::NONE,
+                                ..RoadSettings::TRACK
+                            },
+                        ),
                         ("track", RoadSettings::TRACK),
                     ] {
                         let mut settings = SimSettings::new(scenario);
                         settings.seed = seed;
-                        settings.clicks = clicks;
                         settings.road = road_settings;
                         let session = simulate(vehicle, &settings).expect("simulates");
                         let summary = analyse(&session);

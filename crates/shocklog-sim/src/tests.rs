@@ -583,12 +583,12 @@ fn fit_front_roll(session: &Session, w: usize) -> (f64, f64, f64) {
 fn the_pots_roll_is_identified_as_the_low_frequency_second_order_system() {
     // What the analysis will do: pots and IMU decoded from the frames, the same low-pass
     // on both (two 0.2 s moving averages: the road's roll input is above it), a_y
-    // interpolated linearly, least squares over the slalom.
-    let session = simulate(
-        &default_vehicle().unwrap(),
-        &SimSettings::new(ScenarioKind::Slalom),
-    )
-    .unwrap();
+    // interpolated linearly, least squares over the slalom. On the smooth track only: on
+    // the kerbed track this time-domain fit reads zeta far low (issue 14, item 2), which
+    // is why the analysis identifies roll from the frequency response (tests_roll.rs).
+    let mut settings = SimSettings::new(ScenarioKind::Slalom);
+    settings.road = RoadSettings::SMOOTH_TRACK;
+    let session = simulate(&default_vehicle().unwrap(), &settings).unwrap();
     let (zeta, f_n, gradient) = fit_front_roll(&session, 101);
     let truth = &session.truth;
     let want = truth.modal.front.modes.roll_suspension_low_frequency;
