@@ -120,9 +120,9 @@ pub(crate) struct FitSettings {
     /// Identified only when the 90 % interval's half width is at most this share of zeta.
     pub(crate) max_relative_half_width: f64,
     /// Identified only when the interval stays below this zeta: near and above critical
-    /// damping the response at driver frequencies is flat in magnitude and its inertia
-    /// term is hidden under the damping term, so zeta and f_n do not separate (measured:
-    /// over-damped roll, truth 1.3-1.6, read 30-70 % low with narrow intervals).
+    /// damping the inertia term of the response at driver frequencies is small beside the
+    /// damping term, so zeta and f_n hardly separate (measured: over-damped roll, truth
+    /// 1.3-1.6, read up to 22 % off with intervals narrow enough to pass).
     pub(crate) max_zeta: f64,
 }
 
@@ -582,7 +582,7 @@ pub(crate) fn identify_roll(
             100.0 * failed_share
         )),
         Some([_, hi]) if hi >= s.max_zeta || zeta >= s.max_zeta => Some(format!(
-            "zeta {zeta:.2} (90 % up to {hi:.2}) is at or above {:.1}: the roll is so heavily damped that its response to driver inputs does not separate damping from frequency; expect it far higher than this figure",
+            "zeta {zeta:.2} (90 % up to {hi:.2}) is at or above {:.1}: the roll is so heavily damped that its response to driver inputs hardly separates damping from frequency (the figure says: heavily over-damped)",
             s.max_zeta
         )),
         Some([lo, hi]) if (hi - lo) / 2.0 > s.max_relative_half_width * zeta => {
