@@ -3,6 +3,17 @@
 
 use super::*;
 
+/// Identifies over the whole record, as the summary does.
+fn identify_whole(roll_deg: &[f64], lateral_m_s2: &[f64], rate_hz: f64) -> RollIdentification {
+    identify_roll(
+        roll_deg,
+        lateral_m_s2,
+        &[(0, roll_deg.len())],
+        "test",
+        &FitSettings::new(rate_hz),
+    )
+}
+
 /// Simulates phi'' + 2 zeta w phi' + w^2 phi = b a_y at 500 Hz with a sinusoid sweep.
 fn second_order(zeta: f64, fn_hz: f64, gain_deg_per_g: f64, seconds: f64) -> (Vec<f64>, Vec<f64>) {
     let rate = 500.0;
@@ -37,13 +48,7 @@ fn second_order(zeta: f64, fn_hz: f64, gain_deg_per_g: f64, seconds: f64) -> (Ve
 #[test]
 fn a_known_second_order_roll_is_recovered() {
     let (phi, ay) = second_order(0.45, 9.0, -1.2, 30.0);
-    let result = identify_roll(
-        &phi,
-        &ay,
-        &[(0, phi.len())],
-        "test",
-        &FitSettings::new(500.0),
-    );
+    let result = identify_whole(&phi, &ay, 500.0);
     assert_eq!(result.status, FitStatus::Identified, "{result:?}");
     assert!(
         (result.zeta.unwrap() - 0.45).abs() / 0.45 < 0.1,
@@ -65,13 +70,7 @@ fn weak_or_short_excitation_is_not_identifiable() {
     let (phi, ay) = second_order(0.45, 9.0, -1.2, 30.0);
     let weak: Vec<f64> = ay.iter().map(|a| a * 0.05).collect();
     let phi_weak: Vec<f64> = phi.iter().map(|p| p * 0.05).collect();
-    let result = identify_roll(
-        &phi_weak,
-        &weak,
-        &[(0, phi.len())],
-        "test",
-        &FitSettings::new(500.0),
-    );
+    let result = identify_whole(&phi_weak, &weak, 500.0);
     assert_eq!(result.status, FitStatus::NotIdentifiable);
     assert!(result.reason.unwrap().contains("too weak"));
     let result = identify_roll(&phi, &ay, &[(0, 500)], "test", &FitSettings::new(500.0));
@@ -145,13 +144,7 @@ fn broadband(zeta: f64, fn_hz: f64, seconds: f64, disturbance_deg: f64) -> (Vec<
 fn a_linear_second_order_is_recovered_exactly_from_broadband_a_y() {
     for (zeta, fn_hz) in [(0.3, 8.0), (0.45, 9.0), (0.55, 7.0)] {
         let (phi, ay) = broadband(zeta, fn_hz, 60.0, 0.0);
-        let r = identify_roll(
-            &phi,
-            &ay,
-            &[(0, phi.len())],
-            "test",
-            &FitSettings::new(200.0),
-        );
+        let r = identify_whole(&phi, &ay, 200.0);
         assert_eq!(r.status, FitStatus::Identified, "{r:?}");
         assert!((r.zeta.unwrap() / zeta - 1.0).abs() < 0.02, "{zeta}: {r:?}");
         assert!(
@@ -168,31 +161,17 @@ fn roll_a_y_does_not_explain_leaves_zeta_right_and_the_r_squared_low() {
     // Disturbance as large as the a_y-driven roll: the time-domain share explained drops,
     // the frequency response (H1) stays unbiased, and the status follows the interval.
     let (phi, ay) = broadband(0.45, 9.0, 120.0, 1.5);
-    let r = identify_roll(
-        &phi,
-        &ay,
-        &[(0, phi.len())],
-        "test",
-        &FitSettings::new(200.0),
-    );
+    let r = identify_whole(&phi, &ay, 200.0);
     assert!(r.fit_r_squared.unwrap() < 0.9, "{r:?}");
     assert!((r.zeta.unwrap() / 0.45 - 1.0).abs() < 0.1, "{r:?}");
-    if r.status == FitStatus::Identified {
-        let [lo, hi] = r.interval.unwrap();
-        assert!(hi - lo < 0.2 * 0.45, "{r:?}");
-    }
+    let [lo, hi] = r.interval.unwrap();
+    assert!(lo <= 0.45 && 0.45 <= hi, "{r:?}");
 }
 
 #[test]
 fn an_over_damped_roll_is_not_identifiable() {
     let (phi, ay) = broadband(1.4, 9.0, 60.0, 0.0);
-    let r = identify_roll(
-        &phi,
-        &ay,
-        &[(0, phi.len())],
-        "test",
-        &FitSettings::new(200.0),
-    );
+    let r = identify_whole(&phi, &ay, 200.0);
     assert_eq!(r.status, FitStatus::NotIdentifiable, "{r:?}");
     assert!(r.reason.unwrap().contains("heavily damped"));
 }

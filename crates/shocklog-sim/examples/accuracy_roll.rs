@@ -10,10 +10,11 @@
 //! `cargo run -p shocklog-sim --example accuracy_roll [-- SEEDS]` (default 3 seeds).
 //! Columns are tab-separated on stdout; a summary per group at the end.
 
+#[path = "common/analysed.rs"]
+mod common;
+
 use shocklog_analysis::identify::FitStatus;
-use shocklog_analysis::{analyse_table, SessionInfo, Settings, Summary};
-use shocklog_ingest::dbc::Dbc;
-use shocklog_ingest::{LogFormat, ReadOptions};
+use shocklog_analysis::Summary;
 use shocklog_sim::{
     simulate, ClicksOverride, KerbSettings, RoadSettings, ScenarioKind, Session, SimSettings,
 };
@@ -64,26 +65,7 @@ fn linear_vehicle(vehicle: &Vehicle) -> Vehicle {
 fn analyse(session: &Session) -> Summary {
     let mut log = Vec::new();
     shocklog_sim::write_candump(&session.frames, &mut log).expect("in memory");
-    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "simulated.dbc").expect("the sim's DBC");
-    let options = ReadOptions {
-        dbc: Some(&dbc),
-        ..ReadOptions::default()
-    };
-    let ingest = shocklog_ingest::read_from(
-        std::io::Cursor::new(log),
-        LogFormat::CandumpLog,
-        &options,
-        None,
-    )
-    .expect("the sim's log reads");
-    let settings = Settings::for_vehicle(&session.vehicle);
-    let info = SessionInfo {
-        name: "simulated",
-        ingest: &ingest.stats,
-    };
-    analyse_table(ingest.table, &session.vehicle, &settings, &info)
-        .expect("the sim's log analyses")
-        .summary
+    common::analysed(log, &session.dbc, &session.vehicle)
 }
 
 fn main() {

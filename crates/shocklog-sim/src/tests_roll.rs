@@ -128,31 +128,14 @@ fn the_truth_is_the_low_frequency_system_not_the_eigenmodes() {
     assert!(ROLL_FIT_BAND_HZ.1 < fit.natural_frequency_hz / 2.5);
 }
 
+#[path = "../examples/common/analysed.rs"]
+mod common;
+
 /// A simulated session decoded from its frames and analysed as `shocklog analyse` does.
 fn analysed(session: &crate::Session) -> shocklog_analysis::Summary {
-    use shocklog_ingest::{dbc::Dbc, LogFormat, ReadOptions};
     let mut log = Vec::new();
     crate::write_candump(&session.frames, &mut log).unwrap();
-    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").unwrap();
-    let options = ReadOptions {
-        dbc: Some(&dbc),
-        ..ReadOptions::default()
-    };
-    let ingest = shocklog_ingest::read_from(
-        std::io::Cursor::new(log),
-        LogFormat::CandumpLog,
-        &options,
-        None,
-    )
-    .unwrap();
-    let settings = shocklog_analysis::Settings::for_vehicle(&session.vehicle);
-    let info = shocklog_analysis::SessionInfo {
-        name: "sim",
-        ingest: &ingest.stats,
-    };
-    shocklog_analysis::analyse_table(ingest.table, &session.vehicle, &settings, &info)
-        .unwrap()
-        .summary
+    common::analysed(log, &session.dbc, &session.vehicle)
 }
 
 #[test]
