@@ -247,14 +247,21 @@ pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
     s += "  effective damping ratio (energy-equivalent, dyno curves at the session's clicks)\n";
     s += &t.render(4);
     for (axle, fit) in summary.identification.iter() {
+        let interval = fit.interval.map_or(String::new(), |[lo, hi]| {
+            format!(" (90 % {}-{})", fmt_num(lo, 2), fmt_num(hi, 2))
+        });
         s += &match (fit.status, fit.zeta, fit.natural_frequency_hz) {
             (FitStatus::Identified, Some(z), Some(f)) => format!(
-                "  {axle} roll from motion ({}): zeta {}, f_n {} Hz, {} deg/g, fit R^2 {}\n",
+                "  {axle} roll from motion ({}): zeta {}{interval}, f_n {} Hz, {} deg/g\n",
                 fit.segments,
                 fmt_num(z, 2),
                 fmt_num(f, 1),
                 fmt_num(fit.roll_gradient_deg_per_g.unwrap_or(f64::NAN), 2),
-                fmt_num(fit.fit_r_squared.unwrap_or(f64::NAN), 2)
+            ),
+            (_, Some(z), _) => format!(
+                "  {axle} roll from motion: not identifiable: {}; zeta {}{interval}\n",
+                Escaped(fit.reason.as_deref().unwrap_or_default()),
+                fmt_num(z, 2),
             ),
             _ => format!(
                 "  {axle} roll from motion: not identifiable: {}\n",

@@ -582,7 +582,7 @@ pub(crate) fn identify_roll(
             100.0 * failed_share
         )),
         Some([_, hi]) if hi >= s.max_zeta || zeta >= s.max_zeta => Some(format!(
-            "zeta {zeta:.2} (90 % up to {hi:.2}) is at or above {:.1}: the roll is so heavily damped that its response to driver inputs hardly separates damping from frequency (the figure says: heavily over-damped)",
+            "the 90 % interval reaches zeta {hi:.2}, at or above {:.1}: the roll is heavily damped, and its response to driver inputs hardly separates damping from frequency",
             s.max_zeta
         )),
         Some([lo, hi]) if (hi - lo) / 2.0 > s.max_relative_half_width * zeta => {

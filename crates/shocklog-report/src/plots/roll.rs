@@ -102,9 +102,11 @@ pub(crate) fn identification(path: &Path, summary: &Summary, series: &Traces) ->
             * 1.2;
         let id = &summary.identification[fit.axle];
         let caption = format!(
-            "{} roll fit: zeta {}, f_n {} Hz, R^2 {} ({})",
+            "{} roll fit: zeta {}{}, f_n {} Hz, R^2 {} ({})",
             fit.axle,
             id.zeta.map_or("-".into(), |z| format!("{z:.2}")),
+            id.interval
+                .map_or(String::new(), |[lo, hi]| format!(" (90 % {lo:.2}-{hi:.2})")),
             id.natural_frequency_hz
                 .map_or("-".into(), |f| format!("{f:.1}")),
             id.fit_r_squared.map_or("-".into(), |r| format!("{r:.2}")),
