@@ -22,6 +22,15 @@ pub enum RoadArg {
 }
 
 impl RoadArg {
+    /// The name on the command line.
+    fn name(self) -> &'static str {
+        match self {
+            RoadArg::Smooth => "smooth",
+            RoadArg::Track => "track",
+            RoadArg::Rough => "rough",
+        }
+    }
+
     fn settings(self) -> RoadSettings {
         match self {
             RoadArg::Smooth => RoadSettings::SMOOTH_TRACK,
@@ -66,6 +75,7 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> 
         ),
         ("seed".to_owned(), settings.seed.to_string()),
         ("duration_s".to_owned(), settings.duration_s.to_string()),
+        ("road".to_owned(), args.road.name().to_owned()),
     ]);
     if let Some(spec) = &args.clicks {
         // The setup sheet of the run: `analyse` reads it from here for the MCAP.

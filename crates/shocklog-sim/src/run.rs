@@ -2,14 +2,18 @@
 //! RK4 integration that hands every step's state to the recorder (or to another
 //! [`Sampler`], such as the probe of the true damper velocities).
 
+use crate::car::axle_model;
 use crate::car::Car;
 use crate::error::SimError;
 use crate::model::{AxleModel, Loads, State};
 use crate::recorder::Recorder;
+use crate::rng::{Rng, Stream};
 use crate::road::Road;
 use crate::scenario::Script;
+use crate::settings::SimSettings;
 use crate::timing::INTEGRATION_RATE_HZ;
-use shocklog_vehicle::{AxleId, CornerId, PerAxle, PerCorner};
+use shocklog_vehicle::design::{self, Design};
+use shocklog_vehicle::{AxleId, ClicksOverride, CornerId, PerAxle, PerCorner, Vehicle};
 
 /// The loads on both axles at a time and distance travelled (front axle).
 fn loads_at(
@@ -69,34 +73,37 @@ fn is_physical(x: &State) -> bool {
 /// What the loop hands every integration step's state to.
 pub(crate) trait Sampler {
     /// The states and loads of both axles at integration step `step`.
-    fn sample(
-        &mut self,
-        step: u64,
-        axles: &PerAxle<AxleModel>,
-        states: &PerAxle<State>,
-        loads: &PerAxle<Loads>,
-        car: &Car,
-        script: &Script,
-    );
+    fn sample(&mut self, at: &Step<'_>);
+}
+
+/// One integration step as a [`Sampler`] sees it.
+pub(crate) struct Step<'a> {
+    /// Index of the step (time `index / INTEGRATION_RATE_HZ`).
+    pub index: u64,
+    pub axles: &'a PerAxle<AxleModel>,
+    pub states: &'a PerAxle<State>,
+    pub loads: &'a PerAxle<Loads>,
+    pub car: &'a Car,
+    pub script: &'a Script,
 }
 
 impl Sampler for Recorder {
-    fn sample(
-        &mut self,
-        step: u64,
-        axles: &PerAxle<AxleModel>,
-        states: &PerAxle<State>,
-        loads: &PerAxle<Loads>,
-        car: &Car,
-        script: &Script,
-    ) {
-        Recorder::sample(self, step, axles, states, loads, car, script);
+    fn sample(&mut self, at: &Step<'_>) {
+        let Step {
+            index,
+            axles,
+            states,
+            loads,
+            car,
+            script,
+        } = *at;
+        Recorder::sample(self, index, axles, states, loads, car, script);
     }
 }
 
 /// The fixed-step loop: samples the state at every step the recorder asks for, then
 /// advances both axles by one RK4 step.
-pub(crate) fn integrate(
+fn integrate(
     axles: &PerAxle<AxleModel>,
     car: &Car,
     script: &Script,
@@ -128,7 +135,14 @@ pub(crate) fn integrate(
     for step in 0..=steps {
         let t = step as f64 * dt;
         let loads = loads_at(axles, car, script, road, t, distance_m);
-        recorder.sample(step, axles, &states, &loads, car, script);
+        recorder.sample(&Step {
+            index: step,
+            axles,
+            states: &states,
+            loads: &loads,
+            car,
+            script,
+        });
         if step == steps {
             break;
         }
@@ -157,6 +171,68 @@ pub(crate) fn integrate(
     Ok(())
 }
 
+/// One session's model, script and road, built from the vehicle and the settings: what
+/// [`crate::simulate`] and [`true_damper_velocities`] both run.
+pub(crate) struct Setup {
+    /// The vehicle as simulated (after the settings' clicks).
+    pub vehicle: Vehicle,
+    pub design: Design,
+    pub axles: PerAxle<AxleModel>,
+    pub car: Car,
+    pub script: Script,
+    pub road: Road,
+}
+
+impl Setup {
+    /// Checks the settings and builds the session's parts.
+    pub(crate) fn new(vehicle: &Vehicle, settings: &SimSettings) -> Result<Setup, SimError> {
+        settings.validate()?;
+        let vehicle = if settings.clicks == ClicksOverride::default() {
+            vehicle.clone()
+        } else {
+            settings.clicks.apply(vehicle)?
+        };
+        let design = design::design(&vehicle);
+        let axles = PerAxle {
+            front: axle_model(&vehicle, AxleId::Front, &design)?,
+            rear: axle_model(&vehicle, AxleId::Rear, &design)?,
+        };
+        let car = Car::new(&vehicle);
+        let script = Script::new(
+            settings.scenario,
+            settings.duration_s,
+            settings.seed,
+            car.wheelbase_m,
+        );
+        let road = Road::generate(
+            -car.wheelbase_m - 1.0,
+            script.max_speed_m_s() * settings.duration_s + car.wheelbase_m + 2.0,
+            settings.road,
+            &mut Rng::new(settings.seed, Stream::Road),
+        );
+        Ok(Setup {
+            vehicle,
+            design,
+            axles,
+            car,
+            script,
+            road,
+        })
+    }
+
+    /// Integrates `duration_s` from static equilibrium, handing every step to `sampler`.
+    pub(crate) fn run(&self, duration_s: f64, sampler: &mut impl Sampler) -> Result<(), SimError> {
+        integrate(
+            &self.axles,
+            &self.car,
+            &self.script,
+            &self.road,
+            duration_s,
+            sampler,
+        )
+    }
+}
+
 /// The true damper velocities of a session, sampled at the pot rate from the integrator
 /// state (no noise, no quantisation, no lost frames): what an ideal pot and an ideal
 /// derivative would give. For measurements of the simulator itself (the `realism`
@@ -174,29 +250,10 @@ pub struct TrueDamperVelocities {
 /// Runs the session of `settings` (the same model, road and script as
 /// [`crate::simulate`]) and returns its true corner damper velocities at the pot rate.
 pub fn true_damper_velocities(
-    vehicle: &shocklog_vehicle::Vehicle,
-    settings: &crate::SimSettings,
+    vehicle: &Vehicle,
+    settings: &SimSettings,
 ) -> Result<TrueDamperVelocities, SimError> {
-    settings.validate()?;
-    let vehicle = settings.clicks.apply(vehicle)?;
-    let design = shocklog_vehicle::design::design(&vehicle);
-    let axles = PerAxle {
-        front: crate::car::axle_model(&vehicle, AxleId::Front, &design)?,
-        rear: crate::car::axle_model(&vehicle, AxleId::Rear, &design)?,
-    };
-    let car = Car::new(&vehicle);
-    let script = Script::new(
-        settings.scenario,
-        settings.duration_s,
-        settings.seed,
-        car.wheelbase_m,
-    );
-    let road = Road::generate(
-        -car.wheelbase_m - 1.0,
-        script.max_speed_m_s() * settings.duration_s + car.wheelbase_m + 2.0,
-        settings.road,
-        &mut crate::rng::Rng::new(settings.seed, crate::rng::Stream::Road),
-    );
+    let setup = Setup::new(vehicle, settings)?;
     let mut probe = VelocityProbe {
         rate_hz: settings.pot_rate_hz,
         next: 0,
@@ -204,14 +261,7 @@ pub fn true_damper_velocities(
         airborne_steps: [0; 4],
         steps: 0,
     };
-    integrate(
-        &axles,
-        &car,
-        &script,
-        &road,
-        settings.duration_s,
-        &mut probe,
-    )?;
+    setup.run(settings.duration_s, &mut probe)?;
     let steps = probe.steps.max(1) as f64;
     Ok(TrueDamperVelocities {
         rate_hz: settings.pot_rate_hz,
@@ -231,17 +281,11 @@ struct VelocityProbe {
 }
 
 impl Sampler for VelocityProbe {
-    fn sample(
-        &mut self,
-        step: u64,
-        axles: &PerAxle<AxleModel>,
-        states: &PerAxle<State>,
-        loads: &PerAxle<Loads>,
-        _car: &Car,
-        _script: &Script,
-    ) {
+    fn sample(&mut self, at: &Step<'_>) {
+        let (axles, states, loads) = (at.axles, at.states, at.loads);
         self.steps += 1;
-        let due = (self.next as f64 / self.rate_hz * INTEGRATION_RATE_HZ).round() as u64 == step;
+        let due =
+            (self.next as f64 / self.rate_hz * INTEGRATION_RATE_HZ).round() as u64 == at.index;
         for (index, corner) in CornerId::ALL.into_iter().enumerate() {
             let (id, side) = (corner.axle(), corner.side());
             let (axle, state, load) = (&axles[id], &states[id], &loads[id]);

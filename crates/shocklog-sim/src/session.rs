@@ -2,22 +2,17 @@
 //! DBC and the truth gathered from it.
 
 use crate::can::{self, CanFrame, CORNER_SIGNALS, HEAVE_SIGNALS};
-use crate::car::{axle_model, Car};
 use crate::error::SimError;
 use crate::model::AxleModel;
 use crate::recorder::{
     Recorder, ACCEL_BIAS_M_S2, ACCEL_NOISE_M_S2_RMS, CORNER_POT_OFFSET_MM, DROP_PROBABILITY,
     GYRO_BIAS_DEG_S, GYRO_NOISE_DEG_S_RMS, HEAVE_POT_OFFSET_MM, JITTER_US_MAX, POT_NOISE_MM_RMS,
 };
-use crate::rng::{Rng, Stream};
-use crate::road::Road;
-use crate::run::integrate;
-use crate::scenario::Script;
+use crate::run::Setup;
 use crate::settings::SimSettings;
 use crate::timing::{INTEGRATION_RATE_HZ, START_EPOCH_S, VEHICLE_RATE_HZ};
 use crate::truth::{self, Truth};
-use shocklog_vehicle::design::{self, AxleDesign};
-use shocklog_vehicle::ClicksOverride;
+use shocklog_vehicle::design::AxleDesign;
 use shocklog_vehicle::{AxleId, PerAxle, PerCorner, Vehicle};
 
 /// A simulated session in memory.
@@ -35,39 +30,16 @@ pub struct Session {
 
 /// Simulates a session of the vehicle (with `settings.clicks` applied).
 pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, SimError> {
-    settings.validate()?;
-    let vehicle = if settings.clicks == ClicksOverride::default() {
-        vehicle.clone()
-    } else {
-        settings.clicks.apply(vehicle)?
-    };
-    let design = design::design(&vehicle);
-    let axles = PerAxle {
-        front: axle_model(&vehicle, AxleId::Front, &design)?,
-        rear: axle_model(&vehicle, AxleId::Rear, &design)?,
-    };
-    let car = Car::new(&vehicle);
-    let script = Script::new(
-        settings.scenario,
-        settings.duration_s,
-        settings.seed,
-        car.wheelbase_m,
-    );
-    let road = Road::generate(
-        -car.wheelbase_m - 1.0,
-        script.max_speed_m_s() * settings.duration_s + car.wheelbase_m + 2.0,
-        settings.road,
-        &mut Rng::new(settings.seed, Stream::Road),
-    );
-    let mut recorder = Recorder::new(settings, &axles, script.segments());
-    integrate(
-        &axles,
-        &car,
-        &script,
-        &road,
-        settings.duration_s,
-        &mut recorder,
-    )?;
+    let setup = Setup::new(vehicle, settings)?;
+    let mut recorder = Recorder::new(settings, &setup.axles, setup.script.segments());
+    setup.run(settings.duration_s, &mut recorder)?;
+    let Setup {
+        vehicle,
+        design,
+        axles,
+        script,
+        ..
+    } = setup;
 
     let Recorder {
         layout,

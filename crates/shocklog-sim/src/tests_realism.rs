@@ -285,3 +285,33 @@ fn the_tails_are_the_kerbs_and_the_smooth_track_is_the_old_one() {
         assert_eq!(smooth.airborne_share[corner], 0.0);
     }
 }
+
+#[test]
+fn the_rear_wheels_meet_the_road_a_wheelbase_after_the_front() {
+    // The slalom runs at 13 m/s: the rear left damper repeats the front left's road
+    // input L / v later (the responses differ, the road is the same).
+    let truth = true_velocities(ScenarioKind::Slalom, RoadSettings::TRACK);
+    let (front, rear) = (&truth.corners_m_s.fl, &truth.corners_m_s.rl);
+    let correlation = |lag: usize| -> f64 {
+        let n = front.len() - lag;
+        let dot: f64 = (0..n).map(|i| front[i] * rear[i + lag]).sum();
+        let ff: f64 = front[..n].iter().map(|v| v * v).sum();
+        let rr: f64 = rear[lag..].iter().map(|v| v * v).sum();
+        dot / (ff * rr).sqrt()
+    };
+    let (best_lag, best) = (0..200)
+        .map(|lag| (lag, correlation(lag)))
+        .fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    let wheelbase_m = default_vehicle().unwrap().wheelbase_m;
+    let want_s = wheelbase_m / 13.0;
+    let got_s = best_lag as f64 / truth.rate_hz;
+    assert!(
+        (got_s - want_s).abs() < 0.006,
+        "lag {got_s} s vs {want_s} s"
+    );
+    assert!(
+        best > 0.4 && correlation(0) < 0.5 * best,
+        "{best} {}",
+        correlation(0)
+    );
+}
