@@ -152,13 +152,24 @@ fn kerbs_do_not_change_the_roughness_of_a_seed() {
     assert!(compared > 95_000);
 }
 
-/// The front axle driven over one left kerb at `speed_m_s`: every step's state and loads.
+/// The front axle driven over one left kerb (0.5 m long) at `speed_m_s`: every step's
+/// state and loads, at the simulator's integration rate.
 fn over_a_kerb(height_m: f64, speed_m_s: f64) -> (model::AxleModel, Vec<(State, Loads)>) {
+    over_a_kerb_at(height_m, 0.5, speed_m_s, INTEGRATION_RATE_HZ)
+}
+
+/// The same over a kerb of `length_m`, integrated at `rate_hz`.
+fn over_a_kerb_at(
+    height_m: f64,
+    length_m: f64,
+    speed_m_s: f64,
+    rate_hz: f64,
+) -> (model::AxleModel, Vec<(State, Loads)>) {
     let car = default_vehicle().unwrap();
     let axle = axle_model(&car, AxleId::Front, &design::design(&car)).unwrap();
     let kerb = Kerb {
         start_m: 2.0,
-        length_m: 0.5,
+        length_m,
         height_m,
         side: KerbSide::Left,
     };
@@ -166,10 +177,10 @@ fn over_a_kerb(height_m: f64, speed_m_s: f64) -> (model::AxleModel, Vec<(State, 
         road_left_m: kerb.height_at(speed_m_s * t - kerb.start_m),
         ..Loads::default()
     };
-    let dt = 1.0 / INTEGRATION_RATE_HZ;
+    let dt = 1.0 / rate_hz;
     let mut x: State = [0.0; 8];
     let mut out = Vec::new();
-    for k in 0..(1.5 * INTEGRATION_RATE_HZ) as usize {
+    for k in 0..(1.5 * rate_hz) as usize {
         let t = k as f64 * dt;
         out.push((x, loads(t)));
         let l = [loads(t), loads(t + 0.5 * dt), loads(t + dt)];
@@ -314,4 +325,24 @@ fn the_rear_wheels_meet_the_road_a_wheelbase_after_the_front() {
         "{best} {}",
         correlation(0)
     );
+}
+
+#[test]
+fn the_steepest_kerb_at_top_speed_is_resolved_by_the_5_khz_step() {
+    // The shortest kerb (0.3 m: 0.15 m ramps), the highest (40 mm), at 25 m/s, with the
+    // raw profile (no contact-patch smoothing): 5 kHz against 40 kHz, sample for sample.
+    let (axle, coarse) = over_a_kerb_at(0.04, 0.3, 25.0, INTEGRATION_RATE_HZ);
+    let (_, fine) = over_a_kerb_at(0.04, 0.3, 25.0, 8.0 * INTEGRATION_RATE_HZ);
+    let velocity = |x: &State| axle.suspension(x).damper_velocity_m_s[0];
+    let (mut peak, mut worst, mut sum_sq, mut sum_sq_error) = (0.0_f64, 0.0_f64, 0.0, 0.0);
+    for (k, (x, _)) in coarse.iter().enumerate() {
+        let (v, v_fine) = (velocity(x), velocity(&fine[8 * k].0));
+        peak = peak.max(v_fine.abs());
+        worst = worst.max((v - v_fine).abs());
+        sum_sq += v_fine * v_fine;
+        sum_sq_error += (v - v_fine).powi(2);
+    }
+    assert!(peak > 0.3, "{peak} m/s");
+    assert!(worst < 5e-4 * peak, "{worst} against a peak of {peak}");
+    assert!(sum_sq_error < 1e-8 * sum_sq, "{sum_sq_error} vs {sum_sq}");
 }
