@@ -18,48 +18,8 @@ use shocklog_analysis::Summary;
 use shocklog_sim::{
     simulate, ClicksOverride, KerbSettings, RoadSettings, ScenarioKind, Session, SimSettings,
 };
-use shocklog_vehicle::damper::{DamperModel, Direction};
-use shocklog_vehicle::{default_vehicle, AxleId, Clicks, Vehicle};
+use shocklog_vehicle::{default_vehicle, AxleId};
 use std::collections::BTreeMap;
-use std::sync::Arc;
-
-/// The same table with every row made one symmetric linear damper: the mean of the
-/// coefficients the table has at 50 mm/s at `clicks` (compression and rebound). A damper
-/// with different compression and rebound coefficients is not linear in roll when the
-/// body also heaves (both sides then use the same direction), so only a symmetric one is.
-fn linearised(model: &DamperModel, clicks: Clicks) -> DamperModel {
-    let velocities = model.velocities_m_s().to_vec();
-    let at = |direction, setpoint| {
-        model
-            .coefficient(direction, setpoint, 0.05)
-            .expect("a tabulated setpoint")
-    };
-    let c = 0.5
-        * (at(Direction::Compression, clicks.compression) + at(Direction::Rebound, clicks.rebound));
-    let mut forces = BTreeMap::new();
-    for direction in [Direction::Compression, Direction::Rebound] {
-        for setpoint in model.setpoints(direction).collect::<Vec<_>>() {
-            forces.insert(
-                (direction, setpoint),
-                velocities.iter().map(|v| c * v).collect(),
-            );
-        }
-    }
-    DamperModel::from_forces(format!("{} (linear)", model.name), velocities, forces)
-        .expect("a valid table")
-}
-
-/// The vehicle at its clicks with every damper replaced by its symmetric linear one.
-fn linear_vehicle(vehicle: &Vehicle) -> Vehicle {
-    let mut v = vehicle.clone();
-    for axle in [&mut v.front, &mut v.rear] {
-        axle.corner.damper = Arc::new(linearised(&axle.corner.damper, axle.corner.clicks));
-        if let Some(heave) = axle.heave_damper.as_mut() {
-            heave.damper = Arc::new(linearised(&heave.damper, heave.clicks));
-        }
-    }
-    v
-}
 
 /// The session decoded from its own frames and DBC and analysed as `analyse` would.
 fn analyse(session: &Session) -> Summary {
@@ -87,7 +47,7 @@ fn main() {
                 ),
             ] {
                 let fitted = clicks.apply(&paper).expect("valid clicks");
-                let linear = linear_vehicle(&fitted);
+                let linear = common::linear_vehicle(&fitted);
                 for (dampers, vehicle) in [("dyno", &fitted), ("linear", &linear)] {
                     for (road, road_settings) in [
                         ("flat", RoadSettings::FLAT),

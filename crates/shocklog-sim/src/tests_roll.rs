@@ -190,3 +190,38 @@ fn road_excited_non_linear_roll_is_within_15_percent_or_not_identifiable() {
     assert!(identified >= 4, "{identified} identified, {refused} not");
     assert!(refused >= 8, "{identified} identified, {refused} not");
 }
+
+#[test]
+fn a_linear_car_on_a_flat_road_is_identified_close_to_its_truth() {
+    // Symmetric linear dampers, no road: the car is linear but for tyre lift-off, and the
+    // identification meets the band-fitted truth within 7 % (measured 0.3-5 %).
+    use crate::{simulate, RoadSettings, ScenarioKind, SimSettings};
+    use shocklog_analysis::identify::FitStatus;
+    let car = common::linear_vehicle(&default_vehicle().unwrap());
+    for seed in 1..=2 {
+        let mut settings = SimSettings::new(ScenarioKind::Slalom);
+        settings.seed = seed;
+        settings.road = RoadSettings::FLAT;
+        let session = simulate(&car, &settings).unwrap();
+        let summary = analysed(&session);
+        for id in [AxleId::Front, AxleId::Rear] {
+            let truth = session.truth.modal[id].modes.roll_frequency_response_fit;
+            let fit = &summary.identification[id];
+            assert_eq!(
+                fit.status,
+                FitStatus::Identified,
+                "seed {seed} {id:?}: {fit:?}"
+            );
+            let zeta = fit.zeta.unwrap();
+            assert!(
+                (zeta / truth.zeta - 1.0).abs() < 0.07,
+                "seed {seed} {id:?}: {zeta} vs {truth:?}"
+            );
+            let f_n = fit.natural_frequency_hz.unwrap();
+            assert!(
+                (f_n / truth.natural_frequency_hz - 1.0).abs() < 0.07,
+                "seed {seed} {id:?}: {f_n} Hz vs {truth:?}"
+            );
+        }
+    }
+}
