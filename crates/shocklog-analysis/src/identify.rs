@@ -426,6 +426,105 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[i] + frac * (next - sorted[i])
 }
 
+/// Half-overlapping Welch segments of `n_seg` samples within each stretch, transformed at
+/// `bins`.
+fn welch_segments(
+    roll_deg: &[f64],
+    lateral_m_s2: &[f64],
+    stretches: &[(usize, usize)],
+    n_seg: usize,
+    bins: &[usize],
+) -> Vec<SegmentSpectrum> {
+    let hop = (n_seg / 2).max(1);
+    let mut spectra = Vec::new();
+    for &(a, b) in stretches {
+        let mut start = a;
+        while n_seg >= 8 && start + n_seg <= b {
+            spectra.push(SegmentSpectrum {
+                input: segment_dft(&lateral_m_s2[start..start + n_seg], bins),
+                output: segment_dft(&roll_deg[start..start + n_seg], bins),
+            });
+            start += hop;
+        }
+    }
+    spectra
+}
+
+/// The 90 % intervals of zeta and f_n, and the share of resamples without a stable fit.
+struct Bootstrap {
+    zeta: Option<[f64; 2]>,
+    natural_frequency_hz: Option<[f64; 2]>,
+    failed_share: f64,
+}
+
+/// Moving-block bootstrap over the segments (blocks of two neighbouring, overlapping
+/// segments). Half-overlapping segments make about half as many independent blocks, and a
+/// percentile bootstrap over few blocks is too narrow: its spread about the median is
+/// widened by the Student-t factor for that many blocks and set about the full-data fit.
+fn bootstrap(
+    spectra: &[SegmentSpectrum],
+    freqs_hz: &[f64],
+    fit: &SpectralFit,
+    s: &FitSettings,
+) -> Bootstrap {
+    let block = 2.min(spectra.len());
+    let starts = spectra.len() + 1 - block;
+    let mut draws = Draws(0x9e37_79b9_7f4a_7c15);
+    let (mut zetas, mut freqs, mut failed) = (Vec::new(), Vec::new(), 0usize);
+    for _ in 0..s.resamples {
+        let mut resampled = Spectra::new(freqs_hz.len());
+        while resampled.count < spectra.len() {
+            let first = draws.below(starts);
+            for sp in &spectra[first..first + block] {
+                resampled.add(sp);
+            }
+        }
+        match fit_spectra(&resampled, freqs_hz, s) {
+            Some(f) => {
+                zetas.push(f.zeta());
+                freqs.push(f.natural_frequency_hz());
+            }
+            None => failed += 1,
+        }
+    }
+    zetas.sort_by(f64::total_cmp);
+    freqs.sort_by(f64::total_cmp);
+    let blocks = (spectra.len() / 2).max(2);
+    let widen = student_t_95(blocks - 1) / 1.644_854 * (blocks as f64 / (blocks - 1) as f64).sqrt();
+    let interval = |v: &[f64], centre: f64| {
+        (v.len() >= 2).then(|| {
+            let median = quantile(v, 0.5);
+            [
+                (centre - widen * (median - quantile(v, 0.05))).max(0.0),
+                centre + widen * (quantile(v, 0.95) - median),
+            ]
+        })
+    };
+    Bootstrap {
+        zeta: interval(&zetas, fit.zeta()),
+        natural_frequency_hz: interval(&freqs, fit.natural_frequency_hz()),
+        failed_share: failed as f64 / s.resamples.max(1) as f64,
+    }
+}
+
+/// The constant `c` of `phi'' + a1 phi' + a0 phi = b a_y + c` that matches the means of
+/// roll and a_y over the stretches (the spectra are detrended and do not give it).
+fn offset(
+    roll_deg: &[f64],
+    lateral_m_s2: &[f64],
+    stretches: &[(usize, usize)],
+    fit: &SpectralFit,
+) -> f64 {
+    let (mut roll, mut lateral, mut n) = (0.0, 0.0, 0usize);
+    for &(a, b) in stretches {
+        roll += roll_deg[a..b].iter().sum::<f64>();
+        lateral += lateral_m_s2[a..b].iter().sum::<f64>();
+        n += b - a;
+    }
+    let n = n.max(1) as f64;
+    fit.w2 * roll / n - fit.b * lateral / n
+}
+
 /// Identifies the roll response over the sample `runs` (index ranges). `roll_deg` and
 /// `lateral_m_s2` share one clock; NaN samples end the usable stretch around them.
 pub(crate) fn identify_roll(
@@ -476,18 +575,7 @@ pub(crate) fn identify_roll(
         })
         .collect();
     let freqs_hz: Vec<f64> = bins.iter().map(|&m| m as f64 / segment_s).collect();
-    let hop = (n_seg / 2).max(1);
-    let mut spectra: Vec<SegmentSpectrum> = Vec::new();
-    for &(a, b) in &stretches {
-        let mut start = a;
-        while n_seg >= 8 && start + n_seg <= b {
-            spectra.push(SegmentSpectrum {
-                input: segment_dft(&lateral_m_s2[start..start + n_seg], &bins),
-                output: segment_dft(&roll_deg[start..start + n_seg], &bins),
-            });
-            start += hop;
-        }
-    }
+    let spectra = welch_segments(roll_deg, lateral_m_s2, &stretches, n_seg, &bins);
     if spectra.len() < s.min_segments || bins.is_empty() {
         return not_identifiable(
             format!(
@@ -513,56 +601,11 @@ pub(crate) fn identify_roll(
             segments,
         );
     };
-    // Moving-block bootstrap: blocks of two neighbouring (overlapping) segments.
-    let block = 2.min(spectra.len());
-    let starts = spectra.len() + 1 - block;
-    let mut draws = Draws(0x9e37_79b9_7f4a_7c15);
-    let (mut zetas, mut freqs, mut failed) = (Vec::new(), Vec::new(), 0usize);
-    for _ in 0..s.resamples {
-        let mut resampled = Spectra::new(bins.len());
-        while resampled.count < spectra.len() {
-            let first = draws.below(starts);
-            for sp in &spectra[first..first + block] {
-                resampled.add(sp);
-            }
-        }
-        match fit_spectra(&resampled, &freqs_hz, s) {
-            Some(f) => {
-                zetas.push(f.zeta());
-                freqs.push(f.natural_frequency_hz());
-            }
-            None => failed += 1,
-        }
-    }
-    zetas.sort_by(f64::total_cmp);
-    freqs.sort_by(f64::total_cmp);
-    // Half-overlapping segments: about half as many independent blocks. A percentile
-    // bootstrap over few blocks is too narrow; widen its spread by the Student-t
-    // correction for that many blocks, about the full-data estimate.
-    let blocks = (spectra.len() / 2).max(2);
-    let widen = student_t_95(blocks - 1) / 1.644_854 * (blocks as f64 / (blocks - 1) as f64).sqrt();
-    let interval = |v: &[f64], centre: f64| {
-        (v.len() >= 2).then(|| {
-            let median = quantile(v, 0.5);
-            [
-                (centre - widen * (median - quantile(v, 0.05))).max(0.0),
-                centre + widen * (quantile(v, 0.95) - median),
-            ]
-        })
-    };
     let zeta = fit.zeta();
-    let zeta_interval = interval(&zetas, zeta);
-    let fn_interval = interval(&freqs, fit.natural_frequency_hz());
-    let mut stable_offset = (0.0, 0.0, 0usize);
-    for &(a, b) in &stretches {
-        for i in a..b {
-            stable_offset.0 += roll_deg[i];
-            stable_offset.1 += lateral_m_s2[i];
-            stable_offset.2 += 1;
-        }
-    }
-    let n = stable_offset.2.max(1) as f64;
-    let c = fit.w2 * stable_offset.0 / n - fit.b * stable_offset.1 / n;
+    let bootstrap = bootstrap(&spectra, &freqs_hz, &fit, s);
+    let zeta_interval = bootstrap.zeta;
+    let fn_interval = bootstrap.natural_frequency_hz;
+    let c = offset(roll_deg, lateral_m_s2, &stretches, &fit);
     let (phi_low, ay_low) = prefiltered(roll_deg, lateral_m_s2, s);
     let fit_runs = finite_runs(&phi_low, &ay_low, &stretches);
     let r_squared = simulated_r_squared(
@@ -575,7 +618,7 @@ pub(crate) fn identify_roll(
         c,
         s.rate_hz,
     );
-    let failed_share = failed as f64 / s.resamples.max(1) as f64;
+    let failed_share = bootstrap.failed_share;
     let reason = match zeta_interval {
         _ if failed_share > 0.05 => Some(format!(
             "{:.0} % of the bootstrap resamples give no stable fit: the excitation does not pin the roll mode down",
