@@ -128,6 +128,7 @@ fn ramp_convolve(values: &[f64], half: usize, c: f64, out: &mut [f64]) {
 
 /// The Savitzky-Golay first derivative of `values` sampled at `rate_hz`, window
 /// `window_samples` (odd), polynomial `order`.
+#[cfg(test)]
 pub(crate) fn savitzky_golay_derivative(
     values: &[f64],
     rate_hz: f64,

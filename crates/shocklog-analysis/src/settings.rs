@@ -118,15 +118,23 @@ struct RawVelocityFilter {
 struct RawConditions {
     smoothing_s: Option<f64>,
     cornering_g: Option<f64>,
+    corner_quiet_g: Option<f64>,
+    steering_quiet_deg: Option<f64>,
     apex_g: Option<f64>,
-    transient_g_per_s: Option<f64>,
+    apex_share: Option<f64>,
     braking_g: Option<f64>,
     brake_pressure_bar: Option<f64>,
     standstill_kmh: Option<f64>,
-    turn_in_deg_per_s: Option<f64>,
+    standing_damper_mm_s: Option<f64>,
+    standing_accel_g: Option<f64>,
+    standing_window_s: Option<f64>,
+    standing_min_s: Option<f64>,
+    imu_zero_window_s: Option<[f64; 2]>,
     slalom_min_peaks: Option<usize>,
     slalom_peak_g: Option<f64>,
     slalom_max_half_period_s: Option<f64>,
+    slalom_period_tolerance: Option<f64>,
+    flicker_s: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -245,52 +253,74 @@ fn check(
     }
     if let Some(c) = raw.conditions {
         let t = &mut settings.conditions;
-        positive(
-            "analysis.conditions.smoothing_s",
-            c.smoothing_s,
-            &mut t.smoothing_s,
-        )?;
-        positive(
-            "analysis.conditions.cornering_g",
-            c.cornering_g,
-            &mut t.cornering_g,
-        )?;
-        positive("analysis.conditions.apex_g", c.apex_g, &mut t.apex_g)?;
-        positive(
-            "analysis.conditions.transient_g_per_s",
-            c.transient_g_per_s,
-            &mut t.transient_g_per_s,
-        )?;
-        positive(
-            "analysis.conditions.braking_g",
-            c.braking_g,
-            &mut t.braking_g,
-        )?;
-        positive(
-            "analysis.conditions.brake_pressure_bar",
-            c.brake_pressure_bar,
-            &mut t.brake_pressure_bar,
-        )?;
-        positive(
-            "analysis.conditions.standstill_kmh",
-            c.standstill_kmh,
-            &mut t.standstill_kmh,
-        )?;
-        positive(
-            "analysis.conditions.turn_in_deg_per_s",
-            c.turn_in_deg_per_s,
-            &mut t.turn_in_deg_per_s,
-        )?;
-        positive(
-            "analysis.conditions.slalom_peak_g",
-            c.slalom_peak_g,
-            &mut t.slalom_peak_g,
-        )?;
-        positive(
-            "analysis.conditions.slalom_max_half_period_s",
-            c.slalom_max_half_period_s,
-            &mut t.slalom_max_half_period_s,
-        )?;
+        for (key, value, target) in [
+            ("smoothing_s", c.smoothing_s, &mut t.smoothing_s),
+            ("cornering_g", c.cornering_g, &mut t.cornering_g),
+            ("corner_quiet_g", c.corner_quiet_g, &mut t.corner_quiet_g),
+            (
+                "steering_quiet_deg",
+                c.steering_quiet_deg,
+                &mut t.steering_quiet_deg,
+            ),
+            ("apex_g", c.apex_g, &mut t.apex_g),
+            ("braking_g", c.braking_g, &mut t.braking_g),
+            (
+                "brake_pressure_bar",
+                c.brake_pressure_bar,
+                &mut t.brake_pressure_bar,
+            ),
+            ("standstill_kmh", c.standstill_kmh, &mut t.standstill_kmh),
+            (
+                "standing_damper_mm_s",
+                c.standing_damper_mm_s,
+                &mut t.standing_damper_mm_s,
+            ),
+            (
+                "standing_accel_g",
+                c.standing_accel_g,
+                &mut t.standing_accel_g,
+            ),
+            (
+                "standing_window_s",
+                c.standing_window_s,
+                &mut t.standing_window_s,
+            ),
+            ("standing_min_s", c.standing_min_s, &mut t.standing_min_s),
+            ("slalom_peak_g", c.slalom_peak_g, &mut t.slalom_peak_g),
+            (
+                "slalom_max_half_period_s",
+                c.slalom_max_half_period_s,
+                &mut t.slalom_max_half_period_s,
+            ),
+            (
+                "slalom_period_tolerance",
+                c.slalom_period_tolerance,
+                &mut t.slalom_period_tolerance,
+            ),
+            ("flicker_s", c.flicker_s, &mut t.flicker_s),
+        ] {
+            positive(&format!("analysis.conditions.{key}"), value, target)?;
+        }
+        if let Some(share) = c.apex_share {
+            if !(share > 0.0 && share <= 1.0) {
+                return Err(checker.invalid(
+                    "analysis.conditions.apex_share",
+                    share,
+                    "expected a share above 0 and at most 1, e.g. 0.9",
+                ));
+            }
+            t.apex_share = share;
+        }
+        if let Some([from, to]) = c.imu_zero_window_s {
+            if !(from.is_finite() && to.is_finite() && from >= 0.0 && to > from) {
+                return Err(checker.invalid(
+                    "analysis.conditions.imu_zero_window_s",
+                    format!("[{from}, {to}]"),
+                    "expected [from, to] in s from the log's start, 0 <= from < to",
+                ));
+            }
+            t.imu_zero_window_s = Some([from, to]);
+        }
         if let Some(n) = c.slalom_min_peaks {
             if !(2..=100).contains(&n) {
                 return Err(checker.invalid(

@@ -132,20 +132,17 @@ pub(crate) fn summarise(
     } else {
         let runs: Vec<(usize, usize)> = slow_segments
             .iter()
-            .filter(|s| {
-                matches!(
-                    s.condition,
-                    Condition::CornerEntry
-                        | Condition::CornerExit
-                        | Condition::Slalom
-                        | Condition::Apex
-                )
-            })
+            .filter(|s| s.condition.is_cornering())
             .map(|s| (s.start, s.end))
             .collect();
         (runs, "corner entry, apex, exit and slalom")
     };
-    let apex = condition_runs(&slow_segments, Some(Condition::Apex), ch.slow.len);
+    // Steady cornering of either side.
+    let apex: Vec<(usize, usize)> = slow_segments
+        .iter()
+        .filter(|s| s.condition.is_apex())
+        .map(|s| (s.start, s.end))
+        .collect();
     let identification = PerAxle::from_fn(|axle| {
         identify::identify_roll(
             ch.slow.roll_deg(axle),

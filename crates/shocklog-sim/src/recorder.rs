@@ -6,7 +6,7 @@ use crate::can::{self, CanFrame};
 use crate::car::Car;
 use crate::model::{AxleModel, Loads, State};
 use crate::rng::{Rng, Stream};
-use crate::scenario::{Condition, Script, Segment};
+use crate::scenario::{Script, Segment};
 use crate::settings::SimSettings;
 use crate::sums::TruthSums;
 use crate::timing::{INTEGRATION_RATE_HZ, START_EPOCH_S, VEHICLE_RATE_HZ};
@@ -19,8 +19,20 @@ pub(crate) const CORNER_POT_OFFSET_MM: f64 = 25.0;
 pub(crate) const HEAVE_POT_OFFSET_MM: f64 = 30.0;
 /// White noise on every pot reading, mm rms.
 pub(crate) const POT_NOISE_MM_RMS: f64 = 0.02;
-/// Accelerometer white noise, m/s^2 rms.
+/// Accelerometer white noise (the sensor's own), m/s^2 rms.
 pub(crate) const ACCEL_NOISE_M_S2_RMS: f64 = 0.05;
+/// Chassis vibration on the accelerometer while driving, m/s^2 rms per axis, broadband
+/// (white at the IMU rate, as a hard-mounted IMU's aliased engine and road vibration):
+/// the rate of a 0.1 s-smoothed |a_y| then has about 2.5 g/s rms, as on a real FS log.
+pub(crate) const DRIVING_VIBRATION_M_S2_RMS: f64 = 0.9 * G;
+/// Engine vibration at a standstill, m/s^2 rms per axis.
+pub(crate) const IDLE_VIBRATION_M_S2_RMS: f64 = 0.15 * G;
+/// Speed at which the driving vibration is reached (it grows with speed below), m/s.
+const VIBRATION_FULL_SPEED_M_S: f64 = 10.0;
+/// Static tilt of the IMU: pitched nose-up so a_x reads about -0.10 g at rest, rad.
+pub(crate) const IMU_PITCH_RAD: f64 = -0.1;
+/// Static roll tilt of the IMU: a_y reads about +0.02 g at rest, rad.
+pub(crate) const IMU_ROLL_RAD: f64 = 0.02;
 /// Gyro white noise, deg/s rms.
 pub(crate) const GYRO_NOISE_DEG_S_RMS: f64 = 0.1;
 /// Constant accelerometer bias (ax, ay, az), m/s^2.
@@ -31,6 +43,13 @@ pub(crate) const GYRO_BIAS_DEG_S: [f64; 2] = [0.2, -0.15];
 pub(crate) const JITTER_US_MAX: u32 = 100;
 /// Probability that a frame is lost.
 pub(crate) const DROP_PROBABILITY: f64 = 0.0005;
+
+/// Vibration on each accelerometer axis at a speed, m/s^2 rms: the engine's at rest,
+/// growing with speed to the driving level.
+pub(crate) fn vibration_m_s2_rms(speed_m_s: f64) -> f64 {
+    let share = (speed_m_s / VIBRATION_FULL_SPEED_M_S).clamp(0.0, 1.0);
+    IDLE_VIBRATION_M_S2_RMS.hypot(share * DRIVING_VIBRATION_M_S2_RMS)
+}
 
 /// A sampling schedule: sample `j` at nominal time `j / rate`, taken at the nearest step.
 struct Schedule {
@@ -206,7 +225,7 @@ impl Recorder {
                 heave_words.push(pot_counts(mm));
             }
             self.truth.add(id, axle, &s, segment.map(|s| s.condition));
-            if let Some(seg) = segment.filter(|seg| seg.condition == Condition::Apex) {
+            if let Some(seg) = segment.filter(|seg| seg.condition.is_apex()) {
                 // Steady part only: each apex less its first second.
                 if t_s >= seg.start_s + 1.0 {
                     let a_g = script.accelerations_m_s2(t_s).1 / G;
@@ -247,9 +266,21 @@ impl Recorder {
         let roll_rate = w * states.front[5] + (1.0 - w) * states.rear[5];
         let rng = &mut self.imu_rng;
         let mut noisy = |value: f64, bias: f64, sd: f64| value + bias + sd * rng.normal();
-        let ax = noisy(drive.a_x_m_s2, ACCEL_BIAS_M_S2[0], ACCEL_NOISE_M_S2_RMS);
-        let ay = noisy(drive.a_y_m_s2, ACCEL_BIAS_M_S2[1], ACCEL_NOISE_M_S2_RMS);
-        let az = noisy(G + vertical, ACCEL_BIAS_M_S2[2], ACCEL_NOISE_M_S2_RMS);
+        let accel_sd = vibration_m_s2_rms(drive.speed_m_s).hypot(ACCEL_NOISE_M_S2_RMS);
+        // The tilted sensor sees a share of gravity (and of the vertical acceleration)
+        // on its horizontal axes.
+        let up = G + vertical;
+        let ax = noisy(
+            drive.a_x_m_s2 + IMU_PITCH_RAD.sin() * up,
+            ACCEL_BIAS_M_S2[0],
+            accel_sd,
+        );
+        let ay = noisy(
+            drive.a_y_m_s2 + IMU_ROLL_RAD.sin() * up,
+            ACCEL_BIAS_M_S2[1],
+            accel_sd,
+        );
+        let az = noisy(up, ACCEL_BIAS_M_S2[2], accel_sd);
         let yaw = noisy(
             drive.yaw_rate_rad_s.to_degrees(),
             GYRO_BIAS_DEG_S[0],

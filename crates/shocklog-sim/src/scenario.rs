@@ -20,9 +20,11 @@ use shocklog_vehicle::units::G;
 pub enum ScenarioKind {
     /// Pylon slalom at about 13 m/s, pylons 12.5-17 m apart, about 1.15 g.
     Slalom,
-    /// One corner after a straight: braking, entry, apex at 1.4 g, exit, straight.
+    /// Corners after straights, alternately left and right: braking, entry, apex at
+    /// 1.4 g, exit, straight.
     Corner,
-    /// An autocross lap of about 60 s: straights, braking, corners and a slalom.
+    /// Autocross laps of about 65 s: straights, braking, corners, a chicane, esses
+    /// (alternating corners of unequal length) and a pylon slalom.
     Autocross,
     /// Many autocross-like laps, each a little different (from the seed).
     Endurance,
@@ -51,9 +53,9 @@ impl ScenarioKind {
     /// The duration used when none is given, s.
     pub(crate) fn default_duration_s(self) -> f64 {
         match self {
-            ScenarioKind::Slalom => 30.0,
-            ScenarioKind::Corner => 20.0,
-            ScenarioKind::Autocross => 60.0,
+            ScenarioKind::Slalom => 45.0,
+            ScenarioKind::Corner => 35.0,
+            ScenarioKind::Autocross => 75.0,
             ScenarioKind::Endurance => 22.0 * 60.0,
         }
     }
@@ -67,7 +69,7 @@ impl std::fmt::Display for ScenarioKind {
 
 /// The driving conditions of the script are the analysis's: the truth's segments and the
 /// detected ones are compared label by label.
-pub(crate) use shocklog_analysis::conditions::Condition;
+pub(crate) use shocklog_analysis::conditions::{Condition, Side};
 
 /// A stretch of the script in one condition, in script time (s from the start).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -175,12 +177,18 @@ pub(crate) struct Script {
 
 impl Script {
     /// Builds the script of a scenario for a duration; endurance laps vary with the seed.
+    /// Every session starts standing (engine running) for [`standstill_s`] and drives
+    /// off to the scenario's first speed.
     pub(crate) fn new(kind: ScenarioKind, duration_s: f64, seed: u64, wheelbase_m: f64) -> Script {
-        let mut b = Builder::new(match kind {
+        let start_speed = match kind {
             ScenarioKind::Slalom => SLALOM_SPEED_M_S,
             ScenarioKind::Corner => 22.0,
             ScenarioKind::Autocross | ScenarioKind::Endurance => LAP_START_SPEED_M_S,
-        });
+        };
+        let mut b = Builder::new(0.0);
+        let standing = standstill_s(duration_s);
+        b.stand(standing);
+        b.drive_off(LAUNCH_S.min(0.5 * standing), start_speed);
         match kind {
             ScenarioKind::Slalom => slalom_session(&mut b, duration_s),
             ScenarioKind::Corner => {
@@ -259,13 +267,22 @@ impl Script {
     }
 }
 
-const SLALOM_SPEED_M_S: f64 = 13.0;
+pub(crate) const SLALOM_SPEED_M_S: f64 = 13.0;
 const SLALOM_A_Y_G: f64 = 1.15;
 /// Pylon spacings (m), cycled: varied so the slalom excites more than one frequency.
 const SLALOM_SPACINGS_M: [f64; 10] = [15.0, 13.5, 16.5, 14.0, 17.0, 12.5, 15.5, 14.5, 16.0, 13.0];
 /// Share of each half-period spent changing direction (the rest holds the peak).
 const SLALOM_TRANSITION_SHARE: f64 = 0.6;
 const LAP_START_SPEED_M_S: f64 = 15.0;
+/// Standstill at the start of a session, s (a quarter of a short session).
+const STANDSTILL_S: f64 = 12.0;
+/// Time to drive off from the standstill, s.
+const LAUNCH_S: f64 = 4.0;
+
+/// The standstill at the start of a session of `duration_s`, s.
+pub(crate) fn standstill_s(duration_s: f64) -> f64 {
+    STANDSTILL_S.min(0.25 * duration_s)
+}
 
 /// Appends keyframes and segments as the script advances.
 struct Builder {
@@ -289,6 +306,9 @@ impl Builder {
     }
 
     fn segment(&mut self, duration_s: f64, condition: Condition) {
+        if duration_s <= 0.0 {
+            return;
+        }
         let start_s = self.t;
         self.t += duration_s;
         match self.segments.last_mut() {
@@ -301,6 +321,31 @@ impl Builder {
                 condition,
             }),
         }
+    }
+
+    /// The car stands still (speed zero, engine running).
+    fn stand(&mut self, duration_s: f64) {
+        self.speed.push(self.t, 0.0);
+        self.lateral.push(self.t, 0.0);
+        self.segment(duration_s, Condition::Standing);
+        self.speed.push(self.t, 0.0);
+        self.lateral.push(self.t, 0.0);
+    }
+
+    /// Drives off from a standstill to a speed, straight: `straight` with the speed
+    /// below `standstill_kmh` (5 km/h) counted as still standing, as a speed channel
+    /// would tell it.
+    fn drive_off(&mut self, duration_s: f64, speed_end_m_s: f64) {
+        // The smoothstep reaches 5 km/h at u = 0.27 for 15 m/s.
+        let u = (0..2000)
+            .map(|k| f64::from(k) / 2000.0)
+            .find(|&u| smoothstep(u).0 * speed_end_m_s >= 5.0 / 3.6)
+            .unwrap_or(0.0);
+        self.lateral.push(self.t, 0.0);
+        self.segment(u * duration_s, Condition::Standing);
+        self.segment((1.0 - u) * duration_s, Condition::Straight);
+        self.speed.push(self.t, speed_end_m_s);
+        self.lateral.push(self.t, 0.0);
     }
 
     /// Straight: lateral acceleration stays at zero; speed reaches `speed_end` at the end,
@@ -340,13 +385,14 @@ impl Builder {
         self.lateral.push(self.t, 0.0);
         self.segment(braking_s, Condition::Braking);
         self.lateral.push(self.t, 0.0);
-        self.segment(entry_s, Condition::CornerEntry);
+        let side = Side::of_lateral(sign);
+        self.segment(entry_s, Condition::entry(side));
         self.speed.push(self.t, apex_speed_m_s);
         self.lateral.push(self.t, sign * apex_g * G);
-        self.segment(apex_s, Condition::Apex);
+        self.segment(apex_s, Condition::apex(side));
         self.speed.push(self.t, apex_speed_m_s);
         self.lateral.push(self.t, sign * apex_g * G);
-        self.segment(exit_s, Condition::CornerExit);
+        self.segment(exit_s, Condition::exit(side));
         self.lateral.push(self.t, 0.0);
     }
 
@@ -433,7 +479,7 @@ impl LapStyle {
     };
 }
 
-/// An autocross lap of about 60 s, starting and ending at 15 m/s.
+/// An autocross lap of about 65 s, starting and ending at 15 m/s.
 fn lap(b: &mut Builder, style: LapStyle) {
     let v = |speed: f64| speed * style.speed_scale;
     let g = |a: f64| a * style.grip_scale;
@@ -447,11 +493,16 @@ fn lap(b: &mut Builder, style: LapStyle) {
     b.straight(3.0, v(23.0));
     b.corner(-1.0, v(11.0), g(1.4), 0.9, 0.8, 2.6, 1.3);
     b.straight(3.0, v(21.0));
-    b.corner(1.0, v(14.5), g(1.3), 0.6, 0.7, 1.8, 1.1);
+    // A chicane: left then right with no straight between; two lobes, no slalom.
+    b.corner(1.0, v(14.0), g(1.2), 0.7, 0.6, 0.6, 0.6);
+    b.corner(-1.0, v(14.0), g(1.2), 0.0, 0.6, 0.7, 0.7);
     b.straight(2.8, v(22.0));
     b.corner(-1.0, v(16.5), g(1.2), 0.5, 0.8, 2.5, 1.2);
     b.straight(3.0, v(22.0));
-    b.corner(1.0, v(13.0), g(1.35), 0.7, 0.7, 2.0, 1.2);
+    // Esses: alternating corners of unequal length, one into the next.
+    b.corner(1.0, v(15.0), g(1.3), 0.6, 0.7, 1.4, 0.8);
+    b.corner(-1.0, v(14.0), g(1.25), 0.0, 0.7, 0.6, 0.7);
+    b.corner(1.0, v(13.0), g(1.35), 0.0, 0.8, 1.8, 1.0);
     b.straight(2.5, LAP_START_SPEED_M_S);
 }
 
@@ -482,7 +533,8 @@ mod tests {
         for kind in ScenarioKind::ALL {
             let duration = kind.default_duration_s().min(300.0);
             let script = Script::new(kind, duration, 3, 1.575);
-            let mut t = 0.0;
+            // Driving from the end of the drive-off on.
+            let mut t = standstill_s(duration) + LAUNCH_S;
             while t < duration {
                 let d = script.drive(t);
                 assert!(d.speed_m_s > 8.0 && d.speed_m_s < 30.0, "{kind} {t}: {d:?}");
@@ -495,11 +547,14 @@ mod tests {
     }
 
     #[test]
-    fn the_autocross_lap_lasts_about_a_minute_and_mixes_conditions() {
+    fn the_autocross_lap_lasts_about_65_s_and_mixes_conditions() {
         let mut b = Builder::new(LAP_START_SPEED_M_S);
         lap(&mut b, LapStyle::NOMINAL);
-        assert!((b.t - 60.0).abs() < 3.0, "lap {} s", b.t);
+        assert!((b.t - 63.0).abs() < 3.0, "lap {} s", b.t);
         for condition in Condition::ALL {
+            if condition == Condition::Standing {
+                continue;
+            }
             assert!(
                 b.segments.iter().any(|s| s.condition == condition),
                 "{condition:?}"
@@ -509,7 +564,7 @@ mod tests {
 
     #[test]
     fn the_slalom_peaks_near_its_target_and_alternates() {
-        let script = Script::new(ScenarioKind::Slalom, 30.0, 1, 1.575);
+        let script = Script::new(ScenarioKind::Slalom, 45.0, 1, 1.575);
         let slalom: Vec<&Segment> = script
             .segments()
             .iter()
@@ -530,8 +585,8 @@ mod tests {
         let script = Script::new(ScenarioKind::Corner, 20.0, 1, 1.575);
         let find = |c: Condition| *script.segments().iter().find(|s| s.condition == c).unwrap();
         let braking = find(Condition::Braking);
-        let entry = find(Condition::CornerEntry);
-        let apex = find(Condition::Apex);
+        let entry = find(Condition::CornerEntryLeft);
+        let apex = find(Condition::ApexLeft);
         let mid = script.drive(0.5 * (apex.start_s + apex.end_s));
         assert!((mid.a_y_m_s2 / G - 1.4).abs() < 1e-9);
         assert!(mid.a_x_m_s2.abs() < 1e-9);

@@ -6,8 +6,10 @@ use crate::car::{axle_model, Car};
 use crate::error::SimError;
 use crate::model::AxleModel;
 use crate::recorder::{
-    Recorder, ACCEL_BIAS_M_S2, ACCEL_NOISE_M_S2_RMS, CORNER_POT_OFFSET_MM, DROP_PROBABILITY,
-    GYRO_BIAS_DEG_S, GYRO_NOISE_DEG_S_RMS, HEAVE_POT_OFFSET_MM, JITTER_US_MAX, POT_NOISE_MM_RMS,
+    Recorder, ACCEL_BIAS_M_S2, ACCEL_NOISE_M_S2_RMS, CORNER_POT_OFFSET_MM,
+    DRIVING_VIBRATION_M_S2_RMS, DROP_PROBABILITY, GYRO_BIAS_DEG_S, GYRO_NOISE_DEG_S_RMS,
+    HEAVE_POT_OFFSET_MM, IDLE_VIBRATION_M_S2_RMS, IMU_PITCH_RAD, IMU_ROLL_RAD, JITTER_US_MAX,
+    POT_NOISE_MM_RMS,
 };
 use crate::rng::{Rng, Stream};
 use crate::road::Road;
@@ -118,6 +120,9 @@ pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, Si
             pot_adc_bits: 12,
             accel_noise_m_s2_rms: ACCEL_NOISE_M_S2_RMS,
             accel_bias_m_s2: ACCEL_BIAS_M_S2,
+            accel_vibration_m_s2_rms: DRIVING_VIBRATION_M_S2_RMS,
+            accel_idle_vibration_m_s2_rms: IDLE_VIBRATION_M_S2_RMS,
+            imu_tilt_deg: [IMU_PITCH_RAD.to_degrees(), IMU_ROLL_RAD.to_degrees()],
             gyro_noise_deg_s_rms: GYRO_NOISE_DEG_S_RMS,
             gyro_bias_deg_s: GYRO_BIAS_DEG_S,
             timestamp_jitter_us_max: JITTER_US_MAX,

@@ -330,7 +330,7 @@ fn decoded_pots_and_imu_show_the_corner() {
     let apex = truth
         .segments
         .iter()
-        .find(|s| s.condition == Condition::Apex)
+        .find(|s| s.condition.is_apex())
         .unwrap();
     let mid = 0.5 * (apex.start_s + apex.end_s);
     // Left turn: the body rolls right, the right corners compress.
@@ -352,7 +352,7 @@ fn decoded_pots_and_imu_show_the_corner() {
         (g.apex_body.unwrap() / g.static_body - 1.0).abs() < 0.02,
         "{g:?}"
     );
-    // IMU: lateral acceleration near 1.4 g and a big-endian yaw rate near a_y / v.
+    // IMU: a big-endian yaw rate near a_y / v, lateral acceleration near 1.4 g.
     let frame = session
         .frames
         .iter()
@@ -361,13 +361,23 @@ fn decoded_pots_and_imu_show_the_corner() {
     let yaw = f64::from(i16::from_be_bytes([frame.data[0], frame.data[1]])) * can::GYRO_FACTOR;
     let want = (1.4 * G / 12.5_f64).to_degrees();
     assert!((yaw - want).abs() < 1.0, "{yaw} deg/s vs {want}");
-    let frame = session
+    // The accelerometer is noisy (chassis vibration) and tilted: its mean over the
+    // steady apex, less the tilt's share of gravity, within 3 sigma of the noise.
+    let steady: Vec<f64> = session
         .frames
         .iter()
-        .find(|f| f.id == can::IMU_ACCEL_ID && f.time_s() >= mid)
-        .unwrap();
-    let ay = f64::from(i16::from_le_bytes([frame.data[2], frame.data[3]])) * can::ACCEL_FACTOR;
-    assert!((ay / G - 1.4).abs() < 0.03, "{ay}");
+        .filter(|f| f.id == can::IMU_ACCEL_ID)
+        .filter(|f| f.time_s() >= apex.start_s + 0.5 && f.time_s() <= apex.end_s - 0.5)
+        .map(|f| f64::from(i16::from_le_bytes([f.data[2], f.data[3]])) * can::ACCEL_FACTOR)
+        .collect();
+    let mean = steady.iter().sum::<f64>() / steady.len() as f64;
+    let tilt = truth.sensors.imu_tilt_deg[1].to_radians().sin() * G;
+    let sigma = truth.sensors.accel_vibration_m_s2_rms / (steady.len() as f64).sqrt();
+    assert!(
+        (mean - tilt - 1.4 * G).abs() < 3.0 * sigma + 0.01 * G,
+        "{mean} m/s^2 ({} samples)",
+        steady.len()
+    );
 }
 
 #[test]
@@ -517,15 +527,19 @@ fn smooth(x: &[f64], w: usize) -> Vec<f64> {
 
 /// Least-squares fit of `phi'' + 2 zeta w phi' + w^2 phi = b a_y + c` to the front
 /// suspension roll from the decoded pots over the slalom: (zeta, f_n Hz, gradient deg/g).
+/// The lateral acceleration is the decoded yaw rate times the slalom's constant speed:
+/// the accelerometer carries about 1 g rms of chassis vibration, which would bias a
+/// least-squares fit of this kind (errors in the regressor).
 fn fit_front_roll(session: &Session, w: usize) -> (f64, f64, f64) {
     let travel = wheel_travel(session);
     let accel: Vec<(f64, f64)> = session
         .frames
         .iter()
-        .filter(|f| f.id == can::IMU_ACCEL_ID)
+        .filter(|f| f.id == can::IMU_GYRO_ID)
         .map(|f| {
-            let raw = i16::from_le_bytes([f.data[2], f.data[3]]);
-            (f.time_s(), f64::from(raw) * can::ACCEL_FACTOR)
+            let raw = i16::from_be_bytes([f.data[0], f.data[1]]);
+            let yaw_rad_s = (f64::from(raw) * can::GYRO_FACTOR).to_radians();
+            (f.time_s(), yaw_rad_s * scenario::SLALOM_SPEED_M_S)
         })
         .collect();
     let slalom = session

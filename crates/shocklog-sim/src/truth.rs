@@ -204,6 +204,14 @@ pub struct SensorNoise {
     pub accel_noise_m_s2_rms: f64,
     /// Constant accelerometer bias (ax, ay, az), m/s^2.
     pub accel_bias_m_s2: [f64; 3],
+    /// Chassis vibration on each accelerometer axis while driving (reached at 10 m/s,
+    /// growing with speed below), broadband, m/s^2 rms.
+    pub accel_vibration_m_s2_rms: f64,
+    /// Engine vibration on each accelerometer axis at a standstill, m/s^2 rms.
+    pub accel_idle_vibration_m_s2_rms: f64,
+    /// Static tilt of the IMU (pitch, roll), deg: at rest a_x reads `g sin(pitch)`
+    /// (about -0.10 g) and a_y `g sin(roll)`.
+    pub imu_tilt_deg: [f64; 2],
     /// Gyro white noise, deg/s rms.
     pub gyro_noise_deg_s_rms: f64,
     /// Constant gyro bias (yaw, roll), deg/s.

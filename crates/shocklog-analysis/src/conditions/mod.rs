@@ -1,121 +1,237 @@
-//! Splitting a session into conditions from the IMU (and brake pressure where logged):
-//! straight, braking, corner entry, apex, corner exit and slalom, the paper's working
-//! conditions plus what a lap has between them. The result is a label per sample and a
-//! segments table.
+//! Splitting a session into conditions from the IMU and the pots (and speed, steering and
+//! brake pressure where logged): standing, straight, braking, corner entry, apex and
+//! corner exit of each side, and slalom. The result is a label per slow-clock sample and
+//! a segments table.
 //!
-//! Rules, on a_x and a_y smoothed by a zero-phase moving average:
-//! 1. slalom: a run of at least `slalom_min_peaks` lateral lobes of alternating sign,
-//!    each peaking above `slalom_peak_g`, peaks at most `slalom_max_half_period_s` apart;
-//!    the span runs from the zero crossing before the first lobe to the one after the last;
-//! 2. otherwise, with |a_y| above `cornering_g`: entry while |a_y| rises faster than
-//!    `transient_g_per_s`, exit while it falls faster, apex when steady above `apex_g`
-//!    (a slow low-g part goes to entry or exit by the sign of the change);
-//! 3. otherwise braking when a_x is below `-braking_g` or the brake pressure is above
-//!    `brake_pressure_bar`, else straight;
-//! 4. runs shorter than `flicker_s` (0.15 s) take the label of the run before them.
+//! The rules (thresholds in [`Thresholds`], `[analysis.conditions]`, docs/analysis.md):
+//! 1. **standing**: the pots quiet (the slow-clock damper velocity rms over
+//!    `standing_window_s` under `standing_damper_mm_s`) and the IMU quiet (its 1 s means
+//!    within `standing_accel_g` of their value over the quiet samples) for at least
+//!    `standing_min_s`; where speed is logged, speed decides (`standstill_kmh`);
+//! 2. the IMU's static tilt (a_x and a_y at rest) is the mean over the standing samples,
+//!    or over `imu_zero_window_s` when set; it is taken off a_x and a_y;
+//! 3. **corners** are lobes of the turn signal, the smoothed steering angle where logged
+//!    (it is noise-free and leads a_y), else smoothed a_y: a lobe runs while the signal
+//!    keeps one sign above its quiet level (`steering_quiet_deg`, `corner_quiet_g`) and
+//!    counts when its a_y peaks above `cornering_g`;
+//! 4. **slalom**: at least `slalom_min_peaks` consecutive lobes of alternating sign, each
+//!    peaking above `slalom_peak_g`, each lasting at most `slalom_max_half_period_s` and
+//!    within `slalom_period_tolerance` of the run's median lobe: a rhythm, not any run
+//!    of alternating corners;
+//! 5. any other lobe is a corner of its side: **apex** where the turn signal is within
+//!    `apex_share` of the lobe's plateau (its 90th percentile), **entry** before, **exit**
+//!    after; a lobe whose a_y stays under `apex_g` has no apex (entry up to its peak);
+//! 6. otherwise **braking** when a_x is below `-braking_g` or the brake pressure above
+//!    `brake_pressure_bar`, else **straight**;
+//! 7. runs shorter than `flicker_s` take the label of the run before them.
 //!
-//! Where logged: below `standstill_kmh` there is no condition (the car stands), and a
-//! steering-wheel angle growing faster than `turn_in_deg_per_s` is corner entry even
-//! before a_y builds up (turn-in leads the lateral acceleration).
+//! Entry and exit come from levels inside each lobe, not from a threshold on the rate of
+//! a_y: on a real car's IMU (vibration of about 1 g rms) the rate of a 0.1 s-smoothed
+//! |a_y| has 2-3 g/s rms noise, ten times any usable rate threshold, while the plateau
+//! level of a lobe is known within a few hundredths of a g.
 
 use crate::dsp;
 use crate::signals::{Channels, DriverChannels};
 use serde::{Deserialize, Serialize};
 use shocklog_vehicle::units::G;
 
-/// Condition thresholds (g and g/s), see `docs/analysis.md`.
+/// Condition thresholds, see the module docs and `docs/analysis.md`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Thresholds {
-    /// Low-pass of a_x and a_y before classification: moving-average length, s.
+    /// Low-pass of a_x, a_y and steering before classification: moving-average length, s.
     pub smoothing_s: f64,
-    /// |a_y| above this is cornering.
+    /// A lobe whose smoothed |a_y| peaks above this is a corner, g.
     pub cornering_g: f64,
-    /// |a_y| above this with a small rate is a steady apex.
+    /// A lobe of smoothed a_y runs while |a_y| stays above this, g.
+    pub corner_quiet_g: f64,
+    /// A lobe of the steering angle (when logged) runs while |angle| stays above this, deg.
+    pub steering_quiet_deg: f64,
+    /// A corner whose |a_y| peaks under this has no apex, g.
     pub apex_g: f64,
-    /// d|a_y|/dt beyond this is entry (rising) or exit (falling).
-    pub transient_g_per_s: f64,
-    /// a_x below minus this is braking.
+    /// Apex: the turn signal within this share of the lobe's plateau (0-1).
+    pub apex_share: f64,
+    /// a_x below minus this is braking, g.
     pub braking_g: f64,
     /// Brake pressure above this is braking (when logged), bar.
     pub brake_pressure_bar: f64,
-    /// Below this speed (when logged) the car is standing: no condition, km/h.
+    /// Below this speed (when logged) the car is standing, km/h.
     pub standstill_kmh: f64,
-    /// Steering-wheel angle growing faster than this (when logged) is turn-in, a corner
-    /// entry even before a_y builds up, deg/s.
-    pub turn_in_deg_per_s: f64,
-    /// Slalom: at least this many alternating-sign lateral peaks...
+    /// Pots quiet: the slow-clock damper velocity rms (all corners) under this, mm/s.
+    pub standing_damper_mm_s: f64,
+    /// IMU quiet: 1 s means of a_x and a_y within this of their value at rest, g.
+    pub standing_accel_g: f64,
+    /// Window of the pots' rms, s.
+    pub standing_window_s: f64,
+    /// A standstill lasts at least this long, s.
+    pub standing_min_s: f64,
+    /// Where the IMU reads zero acceleration, s from the log's start (`[from, to]`);
+    /// `None`: the standstill samples, if any.
+    pub imu_zero_window_s: Option<[f64; 2]>,
+    /// Slalom: at least this many alternating-sign lobes...
     pub slalom_min_peaks: usize,
-    /// ...each above this |a_y|...
+    /// ...each peaking above this |a_y|, g...
     pub slalom_peak_g: f64,
-    /// ...at most this far apart, s.
+    /// ...each at most this long, s...
     pub slalom_max_half_period_s: f64,
+    /// ...and within this share of the run's median lobe length (a rhythm).
+    pub slalom_period_tolerance: f64,
     /// Runs shorter than this take the label of the run before them (a condition must
     /// last to count), s.
     pub flicker_s: f64,
-    /// Window of the Savitzky-Golay derivative that gives d|a_y|/dt (and the steering
-    /// rate), s.
-    pub rate_window_s: f64,
 }
 
 impl Default for Thresholds {
     fn default() -> Self {
         Thresholds {
-            smoothing_s: 0.1,
-            cornering_g: 0.1,
+            smoothing_s: 0.25,
+            cornering_g: 0.3,
+            corner_quiet_g: 0.1,
+            steering_quiet_deg: 2.0,
             apex_g: 0.5,
-            transient_g_per_s: 0.25,
-            braking_g: 0.1,
+            apex_share: 0.9,
+            braking_g: 0.15,
             brake_pressure_bar: 5.0,
             standstill_kmh: 5.0,
-            turn_in_deg_per_s: 60.0,
+            standing_damper_mm_s: 5.0,
+            standing_accel_g: 0.1,
+            standing_window_s: 0.5,
+            standing_min_s: 2.0,
+            imu_zero_window_s: None,
             slalom_min_peaks: 3,
             slalom_peak_g: 0.5,
-            slalom_max_half_period_s: 2.0,
+            slalom_max_half_period_s: 1.8,
+            slalom_period_tolerance: 0.3,
             flicker_s: 0.15,
-            rate_window_s: 0.2,
         }
     }
 }
 
-/// A driving condition.
+/// Which way a corner turns: left is positive a_y (ISO 8855).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// A left-hand corner (a_y positive): the right wheels are outside.
+    Left,
+    /// A right-hand corner (a_y negative): the left wheels are outside.
+    Right,
+}
+
+impl Side {
+    /// The side of a lateral acceleration's sign (positive: left).
+    pub fn of_lateral(a_y: f64) -> Side {
+        if a_y >= 0.0 {
+            Side::Left
+        } else {
+            Side::Right
+        }
+    }
+}
+
+/// A condition of the session: standing, or a driving condition. Corner phases carry the
+/// turn's side, so each damper's histograms of a left and a right corner stay apart
+/// (the outside wheel's damper compresses, the inside one extends).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Condition {
+    /// The car stands (pots and IMU quiet, or speed below `standstill_kmh` where
+    /// logged): no driving condition.
+    Standing,
     /// Straight-line driving, constant speed or accelerating.
     Straight,
     /// Straight-line braking before turn-in.
     Braking,
-    /// Turn-in: lateral acceleration rising (while the braking fades).
-    CornerEntry,
-    /// Steady cornering.
-    Apex,
-    /// Lateral acceleration falling while the car accelerates.
-    CornerExit,
-    /// A run of alternating-sign corners.
+    /// Turn-in of a left-hand corner: lateral acceleration rising.
+    CornerEntryLeft,
+    /// Turn-in of a right-hand corner.
+    CornerEntryRight,
+    /// Steady cornering, left-hand.
+    ApexLeft,
+    /// Steady cornering, right-hand.
+    ApexRight,
+    /// Lateral acceleration falling out of a left-hand corner.
+    CornerExitLeft,
+    /// Lateral acceleration falling out of a right-hand corner.
+    CornerExitRight,
+    /// A rhythmic run of alternating-sign corners (a pylon slalom).
     Slalom,
 }
 
 impl Condition {
-    /// Every condition, in the order the summary lists them.
-    pub const ALL: [Condition; 6] = [
+    /// Every condition, in the order the summary lists them (the declaration order).
+    pub const ALL: [Condition; 10] = [
+        Condition::Standing,
         Condition::Straight,
         Condition::Braking,
-        Condition::CornerEntry,
-        Condition::Apex,
-        Condition::CornerExit,
+        Condition::CornerEntryLeft,
+        Condition::CornerEntryRight,
+        Condition::ApexLeft,
+        Condition::ApexRight,
+        Condition::CornerExitLeft,
+        Condition::CornerExitRight,
         Condition::Slalom,
     ];
 
-    /// The condition's name as summary.json writes it (`corner_entry`, ...).
+    /// The condition's name as summary.json writes it (`corner_entry_left`, ...).
     pub fn as_str(self) -> &'static str {
         match self {
+            Condition::Standing => "standing",
             Condition::Straight => "straight",
             Condition::Braking => "braking",
-            Condition::CornerEntry => "corner_entry",
-            Condition::Apex => "apex",
-            Condition::CornerExit => "corner_exit",
+            Condition::CornerEntryLeft => "corner_entry_left",
+            Condition::CornerEntryRight => "corner_entry_right",
+            Condition::ApexLeft => "apex_left",
+            Condition::ApexRight => "apex_right",
+            Condition::CornerExitLeft => "corner_exit_left",
+            Condition::CornerExitRight => "corner_exit_right",
             Condition::Slalom => "slalom",
         }
+    }
+
+    /// Corner entry on a side.
+    pub fn entry(side: Side) -> Condition {
+        match side {
+            Side::Left => Condition::CornerEntryLeft,
+            Side::Right => Condition::CornerEntryRight,
+        }
+    }
+
+    /// Apex on a side.
+    pub fn apex(side: Side) -> Condition {
+        match side {
+            Side::Left => Condition::ApexLeft,
+            Side::Right => Condition::ApexRight,
+        }
+    }
+
+    /// Corner exit on a side.
+    pub fn exit(side: Side) -> Condition {
+        match side {
+            Side::Left => Condition::CornerExitLeft,
+            Side::Right => Condition::CornerExitRight,
+        }
+    }
+
+    /// The turn's side of a corner phase; `None` for the others (slalom included).
+    pub fn side(self) -> Option<Side> {
+        match self {
+            Condition::CornerEntryLeft | Condition::ApexLeft | Condition::CornerExitLeft => {
+                Some(Side::Left)
+            }
+            Condition::CornerEntryRight | Condition::ApexRight | Condition::CornerExitRight => {
+                Some(Side::Right)
+            }
+            _ => None,
+        }
+    }
+
+    /// Steady cornering, either side.
+    pub fn is_apex(self) -> bool {
+        matches!(self, Condition::ApexLeft | Condition::ApexRight)
+    }
+
+    /// Corner entry, apex, exit (either side) or slalom: the car is turning.
+    pub fn is_cornering(self) -> bool {
+        self.side().is_some() || self == Condition::Slalom
     }
 }
 
@@ -162,30 +278,42 @@ impl Serialize for ConditionKey {
 /// Every slow-clock sample's condition, and the channels they were found from.
 #[derive(Clone, Debug, Default)]
 pub struct Labels {
-    /// One per slow-clock sample (`None` where a_y is invalid or the car stands); empty
-    /// without lateral acceleration.
+    /// One per slow-clock sample (`None` where a_y is invalid); empty without lateral
+    /// acceleration.
     pub slow: Vec<Option<Condition>>,
-    /// The channels the conditions were found from, e.g. `lateral acceleration, speed`.
+    /// The channels the conditions were found from, e.g. `lateral acceleration, speed`,
+    /// and how the IMU was zeroed.
     pub source: String,
+    /// The IMU's static reading taken off (a_x, a_y), m/s^2; `None` when not zeroed.
+    pub imu_zero_m_s2: Option<(f64, f64)>,
 }
 
-/// Labels the session's conditions on the slow clock from a_y and the driver channels.
+/// Labels the session's conditions on the slow clock from a_y, the pots and the driver
+/// channels.
 pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Thresholds) -> Labels {
     let Some(lateral) = channels.slow.lateral_m_s2.as_deref() else {
         return Labels::default();
     };
-    let slow = classify(
+    let pots = pot_rms_mm_s(channels, thresholds.standing_window_s);
+    let zero_window = thresholds.imu_zero_window_s.map(|[from, to]| {
+        let rate = channels.slow.rate_hz;
+        let index = |t: f64| ((t * rate).max(0.0) as usize).min(channels.slow.len);
+        (index(from), index(to))
+    });
+    let classified = classify(
         lateral,
         Driver {
             longitudinal_m_s2: driver.longitudinal_m_s2.as_deref(),
             brake_bar: driver.brake_bar.as_deref(),
             speed_kmh: driver.speed_kmh.as_deref(),
             steering_deg: driver.steering_deg.as_deref(),
+            pot_rms_mm_s: Some(&pots),
+            zero_window,
         },
         channels.slow.rate_hz,
         thresholds,
     );
-    let mut used = vec!["lateral acceleration"];
+    let mut used = vec!["lateral acceleration", "pots"];
     for (present, name) in [
         (
             driver.longitudinal_m_s2.is_some(),
@@ -199,10 +327,62 @@ pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Threshol
             used.push(name);
         }
     }
-    Labels {
-        slow,
-        source: used.join(", "),
+    let mut source = used.join(", ");
+    match classified.zero_m_s2 {
+        Some((ax, ay)) => {
+            source += &format!(
+                "; IMU zeroed over {} (a_x {:.3} g, a_y {:.3} g taken off)",
+                if zero_window.is_some() {
+                    "imu_zero_window_s"
+                } else {
+                    "the standstill"
+                },
+                ax / G,
+                ay / G
+            )
+        }
+        None => source += "; IMU not zeroed (no standstill)",
     }
+    Labels {
+        slow: classified.labels,
+        source,
+        imu_zero_m_s2: classified.zero_m_s2,
+    }
+}
+
+/// RMS damper velocity of the corner pots on the slow clock (block means of travel,
+/// differenced), over a centred window of `window_s`; NaN where a pot is invalid.
+fn pot_rms_mm_s(ch: &Channels, window_s: f64) -> Vec<f64> {
+    let n = ch.slow.len;
+    let mut squares = vec![0.0; n];
+    let rate = ch.slow.rate_hz;
+    for corner in ch.corners.values() {
+        let travel: Vec<f64> = (0..n)
+            .map(|j| {
+                let (a, b) = ch.slow_block(j);
+                let block = &corner.damper_mm[a..b.min(corner.damper_mm.len())];
+                if block.is_empty() {
+                    f64::NAN
+                } else {
+                    block.iter().sum::<f64>() / block.len() as f64
+                }
+            })
+            .collect();
+        for j in 0..n {
+            let (a, b) = (j.saturating_sub(1), (j + 1).min(n.saturating_sub(1)));
+            let v = if b > a {
+                (travel[b] - travel[a]) * rate / (b - a) as f64
+            } else {
+                0.0
+            };
+            squares[j] += v * v / 4.0;
+        }
+    }
+    let window = ((window_s * rate).round() as usize).max(1) | 1;
+    smooth(&squares, window)
+        .into_iter()
+        .map(|s| if s.is_finite() { s.sqrt() } else { f64::NAN })
+        .collect()
 }
 
 /// A run of samples `[start, end)` in one condition.
@@ -213,84 +393,86 @@ pub(crate) struct Segment {
     pub(crate) condition: Condition,
 }
 
-/// The optional driver and speed channels, on the same clock as a_y.
+/// The optional channels, on the same clock as a_y.
 #[derive(Clone, Copy, Default)]
 pub(crate) struct Driver<'a> {
     pub(crate) longitudinal_m_s2: Option<&'a [f64]>,
     pub(crate) brake_bar: Option<&'a [f64]>,
     pub(crate) speed_kmh: Option<&'a [f64]>,
     pub(crate) steering_deg: Option<&'a [f64]>,
+    /// RMS damper velocity of the pots ([`pot_rms_mm_s`]).
+    pub(crate) pot_rms_mm_s: Option<&'a [f64]>,
+    /// Samples `[from, to)` where the IMU reads zero acceleration.
+    pub(crate) zero_window: Option<(usize, usize)>,
 }
 
-/// Labels every sample; `None` where a_y is invalid or the car stands. `rate_hz` is the
-/// clock of the inputs (a_y required, the driver channels optional).
+/// The labels and the IMU zero taken off.
+pub(crate) struct Classified {
+    pub(crate) labels: Vec<Option<Condition>>,
+    pub(crate) zero_m_s2: Option<(f64, f64)>,
+}
+
+/// A lobe of the turn signal: samples `[start, end)` of one sign.
+#[derive(Clone, Copy, Debug)]
+struct Lobe {
+    start: usize,
+    end: usize,
+    side: Side,
+    /// Peak smoothed |a_y| in the lobe, g.
+    peak_g: f64,
+}
+
+/// Labels every sample; `None` where a_y is invalid. `rate_hz` is the clock of the
+/// inputs (a_y required, the others optional).
 pub(crate) fn classify(
     lateral_m_s2: &[f64],
     driver: Driver<'_>,
     rate_hz: f64,
     t: &Thresholds,
-) -> Vec<Option<Condition>> {
-    let Driver {
-        longitudinal_m_s2,
-        brake_bar,
-        speed_kmh,
-        steering_deg,
-    } = driver;
+) -> Classified {
+    let n = lateral_m_s2.len();
     let window = ((t.smoothing_s * rate_hz).round() as usize).max(1) | 1;
-    let ay_g: Vec<f64> = filled(lateral_m_s2).iter().map(|v| v / G).collect();
-    let ay = smooth(&ay_g, window);
-    let ax = longitudinal_m_s2
-        .map(|a| smooth(&filled(a).iter().map(|v| v / G).collect::<Vec<_>>(), window));
-    let magnitude: Vec<f64> = ay.iter().map(|v| v.abs()).collect();
-    let rate_window = ((t.rate_window_s * rate_hz).round() as usize).max(3) | 1;
-    let rate = dsp::savitzky_golay_derivative(&magnitude, rate_hz, rate_window, 2)
-        .unwrap_or_else(|| vec![0.0; ay.len()]);
-    let slalom = slalom_mask(&ay, rate_hz, t);
-    // Turn-in: the steering-wheel angle's magnitude growing fast.
-    let steering_rate = steering_deg.and_then(|steering| {
-        let magnitude: Vec<f64> = smooth(&filled(steering), window)
-            .iter()
-            .map(|v| v.abs())
-            .collect();
-        dsp::savitzky_golay_derivative(&magnitude, rate_hz, rate_window, 2)
+    let ay_raw = filled(lateral_m_s2);
+    let ax_raw = driver.longitudinal_m_s2.map(filled);
+    let standing = standing_mask(&ay_raw, ax_raw.as_deref(), driver, rate_hz, t);
+    // The IMU's reading at rest: the zero window, else the standstill.
+    let zero_samples: Vec<usize> = match driver.zero_window {
+        Some((from, to)) => (from.min(n)..to.min(n)).collect(),
+        None => (0..n).filter(|&i| standing[i]).collect(),
+    };
+    let zero_m_s2 = (!zero_samples.is_empty()).then(|| {
+        let mean = |v: &[f64]| {
+            zero_samples.iter().map(|&i| v[i]).sum::<f64>() / zero_samples.len() as f64
+        };
+        (ax_raw.as_deref().map_or(0.0, mean), mean(&ay_raw))
     });
-    let labels: Vec<Option<Condition>> = (0..ay.len())
+    let (ax_zero, ay_zero) = zero_m_s2.unwrap_or((0.0, 0.0));
+    let ay: Vec<f64> = smooth(
+        &ay_raw.iter().map(|v| (v - ay_zero) / G).collect::<Vec<_>>(),
+        window,
+    );
+    let ax = ax_raw.map(|a| smooth(&a.iter().map(|v| (v - ax_zero) / G).collect::<Vec<_>>(), window));
+    // The turn signal and its quiet level.
+    let (turn, quiet) = match driver.steering_deg {
+        Some(steering) => (smooth(&filled(steering), window), t.steering_quiet_deg),
+        None => (ay.clone(), t.corner_quiet_g),
+    };
+    let lobes = lobes(&turn, &ay, &standing, quiet, ((0.2 * rate_hz) as usize).max(1));
+    let corners: Vec<Lobe> = lobes
+        .into_iter()
+        .filter(|l| l.peak_g >= t.cornering_g)
+        .collect();
+    let slalom = slalom_runs(&corners, rate_hz, t);
+
+    let mut labels: Vec<Option<Condition>> = (0..n)
         .map(|i| {
-            if !lateral_m_s2[i].is_finite() {
-                return None;
-            }
-            if speed_kmh.is_some_and(|v| v[i].is_finite() && v[i] < t.standstill_kmh) {
-                return None;
-            }
-            if slalom[i] {
-                return Some(Condition::Slalom);
-            }
-            let (g, r) = (
-                magnitude[i],
-                if rate[i].is_finite() { rate[i] } else { 0.0 },
-            );
-            if steering_rate
-                .as_ref()
-                .is_some_and(|s| s[i] > t.turn_in_deg_per_s)
-                && r >= 0.0
-            {
-                return Some(Condition::CornerEntry);
-            }
-            if g >= t.cornering_g {
-                return Some(if r > t.transient_g_per_s {
-                    Condition::CornerEntry
-                } else if r < -t.transient_g_per_s {
-                    Condition::CornerExit
-                } else if g >= t.apex_g {
-                    Condition::Apex
-                } else if r >= 0.0 {
-                    Condition::CornerEntry
-                } else {
-                    Condition::CornerExit
-                });
+            if standing[i] {
+                return Some(Condition::Standing);
             }
             let braking_ax = ax.as_ref().is_some_and(|ax| ax[i] < -t.braking_g);
-            let braking_pressure = brake_bar.is_some_and(|b| b[i] > t.brake_pressure_bar);
+            let braking_pressure = driver
+                .brake_bar
+                .is_some_and(|b| b[i].is_finite() && b[i] > t.brake_pressure_bar);
             Some(if braking_ax || braking_pressure {
                 Condition::Braking
             } else {
@@ -298,7 +480,212 @@ pub(crate) fn classify(
             })
         })
         .collect();
-    merge_flicker(labels, ((t.flicker_s * rate_hz).round() as usize).max(1))
+    let mut in_slalom = vec![false; corners.len()];
+    for &(first, last) in &slalom {
+        in_slalom[first..=last].iter_mut().for_each(|s| *s = true);
+        let (from, to) = (corners[first].start, corners[last].end);
+        labels[from..to]
+            .iter_mut()
+            .for_each(|l| *l = Some(Condition::Slalom));
+    }
+    for (lobe, _) in corners.iter().zip(&in_slalom).filter(|(_, s)| !**s) {
+        label_corner(&mut labels, lobe, &turn, &ay, t);
+    }
+    for (i, l) in labels.iter_mut().enumerate() {
+        if !lateral_m_s2[i].is_finite() {
+            *l = None;
+        }
+    }
+    Classified {
+        labels: merge_flicker(labels, ((t.flicker_s * rate_hz).round() as usize).max(1)),
+        zero_m_s2,
+    }
+}
+
+/// Entry, apex and exit of one corner lobe.
+fn label_corner(labels: &mut [Option<Condition>], lobe: &Lobe, turn: &[f64], ay: &[f64], t: &Thresholds) {
+    let span = lobe.start..lobe.end;
+    let magnitude: Vec<f64> = turn[span.clone()].iter().map(|v| v.abs()).collect();
+    let (apex_from, apex_to) = if lobe.peak_g >= t.apex_g {
+        let plateau = quantile(&magnitude, 0.9);
+        let level = t.apex_share * plateau;
+        let first = magnitude.iter().position(|&m| m >= level).unwrap_or(0);
+        let last = magnitude.iter().rposition(|&m| m >= level).unwrap_or(0);
+        (first, last + 1)
+    } else {
+        let peak = (0..magnitude.len())
+            .max_by(|&a, &b| ay[lobe.start + a].abs().total_cmp(&ay[lobe.start + b].abs()))
+            .unwrap_or(0);
+        (peak, peak)
+    };
+    for (k, l) in labels[span].iter_mut().enumerate() {
+        *l = Some(if k < apex_from {
+            Condition::entry(lobe.side)
+        } else if k < apex_to {
+            Condition::apex(lobe.side)
+        } else {
+            Condition::exit(lobe.side)
+        });
+    }
+}
+
+/// The `q` quantile (0-1) of `values` (not empty), by sorting a copy.
+fn quantile(values: &[f64], q: f64) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted.get(k).copied().unwrap_or(0.0)
+}
+
+/// Lobes of `turn`: runs of one sign above `quiet` (outside standstills), runs of the
+/// same sign less than `bridge` samples apart joined; each with its a_y peak.
+fn lobes(turn: &[f64], ay_g: &[f64], standing: &[bool], quiet: f64, bridge: usize) -> Vec<Lobe> {
+    let mut out: Vec<Lobe> = Vec::new();
+    let mut i = 0;
+    let n = turn.len();
+    while i < n {
+        if standing[i] || turn[i].abs() < quiet {
+            i += 1;
+            continue;
+        }
+        let positive = turn[i] > 0.0;
+        let start = i;
+        while i < n && !standing[i] && turn[i].abs() >= quiet && (turn[i] > 0.0) == positive {
+            i += 1;
+        }
+        let side = if positive { Side::Left } else { Side::Right };
+        let peak = ay_g[start..i].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        match out.last_mut() {
+            Some(last) if last.side == side && start - last.end < bridge => {
+                last.end = i;
+                last.peak_g = last.peak_g.max(peak);
+            }
+            _ => out.push(Lobe {
+                start,
+                end: i,
+                side,
+                peak_g: peak,
+            }),
+        }
+    }
+    out
+}
+
+/// Runs of slalom lobes `(first, last)` (indices into `corners`, inclusive): alternating
+/// sign, adjacent (less than half a lobe apart), each above `slalom_peak_g`, at most
+/// `slalom_max_half_period_s` long and within `slalom_period_tolerance` of the run's
+/// median length.
+fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, usize)> {
+    let max_len = t.slalom_max_half_period_s * rate_hz;
+    let fits = |l: &Lobe| l.peak_g >= t.slalom_peak_g && ((l.end - l.start) as f64) <= max_len;
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < corners.len() {
+        if !fits(&corners[k]) {
+            k += 1;
+            continue;
+        }
+        // The longest alternating, adjacent run from k.
+        let mut last = k;
+        while last + 1 < corners.len() {
+            let (a, b) = (&corners[last], &corners[last + 1]);
+            let gap = b.start - a.end;
+            if !fits(b) || a.side == b.side || gap as f64 > 0.5 * (a.end - a.start) as f64 {
+                break;
+            }
+            last += 1;
+        }
+        // A rhythm: trim the run until every lobe is near the median.
+        let (mut first, mut end) = (k, last);
+        while end + 1 - first >= t.slalom_min_peaks {
+            let mut lengths: Vec<f64> = (first..=end)
+                .map(|j| (corners[j].end - corners[j].start) as f64)
+                .collect();
+            let median = quantile(&lengths, 0.5);
+            lengths.clear();
+            let off = |j: usize| {
+                let len = (corners[j].end - corners[j].start) as f64;
+                (len / median - 1.0).abs() > t.slalom_period_tolerance
+            };
+            if off(first) {
+                first += 1;
+            } else if off(end) {
+                end -= 1;
+            } else if let Some(j) = (first..=end).find(|&j| off(j)) {
+                // An irregular lobe inside: keep the longer regular side.
+                if j - first >= end - j {
+                    end = j - 1;
+                } else {
+                    first = j + 1;
+                }
+            } else {
+                break;
+            }
+        }
+        if end + 1 >= first + t.slalom_min_peaks {
+            out.push((first, end));
+        }
+        k = last + 1;
+    }
+    out
+}
+
+/// Standing samples: pots and IMU quiet for at least `standing_min_s`, or where speed is
+/// logged, below `standstill_kmh`.
+fn standing_mask(
+    ay: &[f64],
+    ax: Option<&[f64]>,
+    driver: Driver<'_>,
+    rate_hz: f64,
+    t: &Thresholds,
+) -> Vec<bool> {
+    let n = ay.len();
+    if let Some(speed) = driver.speed_kmh {
+        return (0..n)
+            .map(|i| speed.get(i).is_some_and(|v| v.is_finite() && *v < t.standstill_kmh))
+            .collect();
+    }
+    let Some(pots) = driver.pot_rms_mm_s else {
+        return vec![false; n];
+    };
+    let pots_quiet: Vec<bool> = (0..n)
+        .map(|i| pots.get(i).is_some_and(|v| v.is_finite() && *v < t.standing_damper_mm_s))
+        .collect();
+    // The IMU quiet too: 1 s means near their value over the quiet samples.
+    let second = (rate_hz.round() as usize).max(1) | 1;
+    let quiet_means = |v: &[f64]| -> Vec<bool> {
+        let mean = smooth(v, second);
+        let rest: Vec<f64> = (0..n).filter(|&i| pots_quiet[i]).map(|i| mean[i]).collect();
+        if rest.is_empty() {
+            return vec![false; n];
+        }
+        let at_rest = quantile(&rest, 0.5);
+        mean.iter()
+            .map(|m| (m - at_rest).abs() < t.standing_accel_g * G)
+            .collect()
+    };
+    let ay_quiet = quiet_means(ay);
+    let ax_quiet = ax.map(quiet_means);
+    let mut mask: Vec<bool> = (0..n)
+        .map(|i| pots_quiet[i] && ay_quiet[i] && ax_quiet.as_ref().is_none_or(|q| q[i]))
+        .collect();
+    // Only runs long enough.
+    let min_len = ((t.standing_min_s * rate_hz).round() as usize).max(1);
+    let mut i = 0;
+    while i < n {
+        if !mask[i] {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < n && mask[i] {
+            i += 1;
+        }
+        if i - start < min_len {
+            mask[start..i].iter_mut().for_each(|m| *m = false);
+        }
+    }
+    mask
 }
 
 /// Runs shorter than `min_len` samples take the label of the run before them: a
@@ -354,56 +741,6 @@ fn smooth(values: &[f64], window: usize) -> Vec<f64> {
     out
 }
 
-/// Samples inside slalom runs.
-fn slalom_mask(ay_g: &[f64], rate_hz: f64, t: &Thresholds) -> Vec<bool> {
-    // Lobes between zero crossings: (start, end, peak index, sign).
-    let mut lobes: Vec<(usize, usize, usize, f64)> = Vec::new();
-    let mut start = 0;
-    for i in 1..=ay_g.len() {
-        let crossed = i == ay_g.len() || (ay_g[i] >= 0.0) != (ay_g[start] >= 0.0);
-        if crossed {
-            let peak = (start..i)
-                .max_by(|&a, &b| ay_g[a].abs().total_cmp(&ay_g[b].abs()))
-                .unwrap_or(start);
-            lobes.push((start, i, peak, ay_g[start].signum()));
-            start = i;
-        }
-    }
-    let max_gap = (t.slalom_max_half_period_s * rate_hz) as usize;
-    let mut mask = vec![false; ay_g.len()];
-    let significant: Vec<&(usize, usize, usize, f64)> = lobes
-        .iter()
-        .filter(|l| ay_g[l.2].abs() >= t.slalom_peak_g)
-        .collect();
-    let mut run_start = 0;
-    for k in 1..=significant.len() {
-        let continues = k < significant.len()
-            && significant[k].3 != significant[k - 1].3
-            && significant[k].2 - significant[k - 1].2 <= max_gap
-            // No quiet lobe of its own between two peaks.
-            && significant[k].0 == significant[k - 1].1;
-        if !continues {
-            if k - run_start >= t.slalom_min_peaks {
-                // From where the first lobe rises through half the cornering threshold to
-                // where the last one falls through it: a lobe that never returns to zero
-                // (an accelerometer bias) does not run on to the end of the log.
-                let quiet = 0.5 * t.cornering_g;
-                let (first, last) = (significant[run_start], significant[k - 1]);
-                let from = (first.0..=first.2)
-                    .rev()
-                    .find(|&i| ay_g[i].abs() < quiet)
-                    .map_or(first.0, |i| i + 1);
-                let to = (last.2..last.1)
-                    .find(|&i| ay_g[i].abs() < quiet)
-                    .unwrap_or(last.1);
-                mask[from..to].iter_mut().for_each(|m| *m = true);
-            }
-            run_start = k;
-        }
-    }
-    mask
-}
-
 /// Contiguous runs of one label (unlabelled samples end a run and are left out).
 pub(crate) fn segments(labels: &[Option<Condition>]) -> Vec<Segment> {
     let mut out: Vec<Segment> = Vec::new();
@@ -422,6 +759,9 @@ pub(crate) fn segments(labels: &[Option<Condition>]) -> Vec<Segment> {
 }
 
 #[cfg(test)]
+mod tests_driving;
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
@@ -436,6 +776,10 @@ mod tests {
     fn smoothstep(x: f64) -> f64 {
         let x = x.clamp(0.0, 1.0);
         x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
+    }
+
+    fn labels(ay: &[f64], driver: Driver<'_>) -> Vec<Option<Condition>> {
+        classify(ay, driver, RATE, &Thresholds::default()).labels
     }
 
     #[test]
@@ -456,21 +800,19 @@ mod tests {
             },
             10.0,
         );
-        let labels = classify(
+        let labels = labels(
             &ay,
             Driver {
                 longitudinal_m_s2: Some(&ax),
                 ..Driver::default()
             },
-            RATE,
-            &Thresholds::default(),
         );
         let at = |t: f64| labels[(t * RATE) as usize].unwrap();
         assert_eq!(at(1.0), Condition::Straight);
         assert_eq!(at(2.5), Condition::Braking);
-        assert_eq!(at(3.5), Condition::CornerEntry);
-        assert_eq!(at(5.5), Condition::Apex);
-        assert_eq!(at(7.5), Condition::CornerExit);
+        assert_eq!(at(3.5), Condition::CornerEntryLeft);
+        assert_eq!(at(5.5), Condition::ApexLeft);
+        assert_eq!(at(7.5), Condition::CornerExitLeft);
         assert_eq!(at(9.0), Condition::Straight);
         let segs = segments(&labels);
         assert_eq!(
@@ -478,13 +820,19 @@ mod tests {
             [
                 Condition::Straight,
                 Condition::Braking,
-                Condition::CornerEntry
+                Condition::CornerEntryLeft
             ]
         );
+        // The mirror image is a right-hand corner.
+        let mirrored: Vec<f64> = ay.iter().map(|v| -v).collect();
+        let right = self::labels(&mirrored, Driver::default());
+        assert_eq!(right[550], Some(Condition::ApexRight));
+        assert_eq!(right[350], Some(Condition::CornerEntryRight));
+        assert_eq!(right[750], Some(Condition::CornerExitRight));
     }
 
     #[test]
-    fn alternating_lobes_are_a_slalom_but_one_corner_is_not() {
+    fn regular_alternating_lobes_are_a_slalom_but_one_corner_is_not() {
         let ay = series(
             |t| {
                 if (2.0..8.0).contains(&t) {
@@ -495,7 +843,7 @@ mod tests {
             },
             10.0,
         );
-        let labels = classify(&ay, Driver::default(), RATE, &Thresholds::default());
+        let labels = labels(&ay, Driver::default());
         assert_eq!(labels[(5.0 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(2.6 * RATE) as usize], Some(Condition::Slalom));
         assert_eq!(labels[(9.0 * RATE) as usize], Some(Condition::Straight));
@@ -509,7 +857,7 @@ mod tests {
             },
             6.0,
         );
-        let labels = classify(&one, Driver::default(), RATE, &Thresholds::default());
+        let labels = self::labels(&one, Driver::default());
         assert!(!labels.contains(&Some(Condition::Slalom)));
     }
 
@@ -517,39 +865,34 @@ mod tests {
     fn invalid_lateral_samples_have_no_label() {
         let mut ay = vec![0.0; 100];
         ay[50] = f64::NAN;
-        let labels = classify(&ay, Driver::default(), RATE, &Thresholds::default());
+        let labels = labels(&ay, Driver::default());
         assert_eq!(labels[50], None);
         assert_eq!(segments(&labels).len(), 2);
     }
 
     #[test]
-    fn standstill_has_no_condition_and_fast_steering_is_turn_in() {
+    fn below_the_standstill_speed_the_car_is_standing() {
         let ay = vec![0.0; 300];
         let speed = series(|t| if t < 1.0 { 0.0 } else { 60.0 }, 3.0);
-        let steering = series(|t| if t > 2.0 { 200.0 * (t - 2.0) } else { 0.0 }, 3.0);
         let driver = Driver {
             speed_kmh: Some(&speed),
-            steering_deg: Some(&steering),
             ..Driver::default()
         };
-        let labels = classify(&ay, driver, RATE, &Thresholds::default());
-        assert_eq!(labels[50], None);
+        let labels = labels(&ay, driver);
+        assert_eq!(labels[50], Some(Condition::Standing));
         assert_eq!(labels[150], Some(Condition::Straight));
-        assert_eq!(labels[260], Some(Condition::CornerEntry));
     }
 
     #[test]
     fn brake_pressure_marks_braking_without_an_accelerometer_reading() {
         let ay = vec![0.0; 100];
         let brake = series(|t| if t > 0.5 { 30.0 } else { 0.0 }, 1.0);
-        let labels = classify(
+        let labels = labels(
             &ay,
             Driver {
                 brake_bar: Some(&brake),
                 ..Driver::default()
             },
-            RATE,
-            &Thresholds::default(),
         );
         assert_eq!(labels[80], Some(Condition::Braking));
         assert_eq!(labels[20], Some(Condition::Straight));

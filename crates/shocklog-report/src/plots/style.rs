@@ -52,11 +52,16 @@ pub(crate) const BAND: RGBColor = RGBColor(60, 170, 90);
 /// Background colour of a condition in the trace plots (and the page's legend).
 pub(crate) fn condition_colour(condition: Condition) -> RGBColor {
     match condition {
+        Condition::Standing => RGBColor(255, 255, 255),
         Condition::Straight => RGBColor(225, 225, 225),
         Condition::Braking => RGBColor(250, 200, 200),
-        Condition::CornerEntry => RGBColor(253, 222, 170),
-        Condition::Apex => RGBColor(190, 215, 245),
-        Condition::CornerExit => RGBColor(200, 235, 200),
+        // Left-hand corners a shade lighter than right-hand ones.
+        Condition::CornerEntryLeft => RGBColor(254, 232, 195),
+        Condition::CornerEntryRight => RGBColor(250, 210, 145),
+        Condition::ApexLeft => RGBColor(205, 225, 250),
+        Condition::ApexRight => RGBColor(170, 200, 240),
+        Condition::CornerExitLeft => RGBColor(215, 242, 215),
+        Condition::CornerExitRight => RGBColor(180, 225, 180),
         Condition::Slalom => RGBColor(225, 205, 240),
     }
 }
