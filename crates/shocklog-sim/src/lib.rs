@@ -26,6 +26,7 @@ mod settings;
 mod sums;
 mod timing;
 pub mod truth;
+pub mod accuracy;
 
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;

@@ -23,8 +23,8 @@ pub(crate) const POT_NOISE_MM_RMS: f64 = 0.02;
 pub(crate) const ACCEL_NOISE_M_S2_RMS: f64 = 0.05;
 /// Chassis vibration on the accelerometer while driving, m/s^2 rms per axis, broadband
 /// (white at the IMU rate, as a hard-mounted IMU's aliased engine and road vibration):
-/// the rate of a 0.1 s-smoothed |a_y| then has about 2.5 g/s rms, as on a real FS log.
-pub(crate) const DRIVING_VIBRATION_M_S2_RMS: f64 = 0.9 * G;
+/// the rate of a 0.1 s-smoothed a_y then has about 2.5 g/s rms, as on a real FS log.
+pub(crate) const DRIVING_VIBRATION_M_S2_RMS: f64 = 1.3 * G;
 /// Engine vibration at a standstill, m/s^2 rms per axis.
 pub(crate) const IDLE_VIBRATION_M_S2_RMS: f64 = 0.15 * G;
 /// Speed at which the driving vibration is reached (it grows with speed below), m/s.

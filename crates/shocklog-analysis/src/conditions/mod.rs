@@ -88,7 +88,7 @@ impl Default for Thresholds {
             corner_quiet_g: 0.1,
             steering_quiet_deg: 2.0,
             apex_g: 0.5,
-            apex_share: 0.9,
+            apex_share: 0.97,
             braking_g: 0.15,
             brake_pressure_bar: 5.0,
             standstill_kmh: 5.0,
@@ -447,8 +447,12 @@ pub(crate) fn classify(
         (ax_raw.as_deref().map_or(0.0, mean), mean(&ay_raw))
     });
     let (ax_zero, ay_zero) = zero_m_s2.unwrap_or((0.0, 0.0));
+    // Twice: a triangular window, whose sidelobes pass far less vibration.
     let ay: Vec<f64> = smooth(
-        &ay_raw.iter().map(|v| (v - ay_zero) / G).collect::<Vec<_>>(),
+        &smooth(
+            &ay_raw.iter().map(|v| (v - ay_zero) / G).collect::<Vec<_>>(),
+            window,
+        ),
         window,
     );
     let ax = ax_raw.map(|a| smooth(&a.iter().map(|v| (v - ax_zero) / G).collect::<Vec<_>>(), window));

@@ -1,0 +1,83 @@
+//! Condition accuracy against the simulator's truth: several seeds of each scenario
+//! (endurance shortened to 5 minutes), analysed with every channel the simulator logs
+//! and with the IMU and pots only. Prints per scenario the overall time agreement and,
+//! per true condition, the share of its time labelled right and where the rest went.
+//!
+//! `cargo run -p shocklog-sim --example accuracy_conditions`
+
+use shocklog_analysis::conditions::Condition;
+use shocklog_sim::accuracy::{self, Agreement, DriverChannels};
+use shocklog_sim::{simulate, ScenarioKind, SimSettings};
+
+const SEEDS: [u64; 3] = [1, 2, 3];
+
+fn main() {
+    let vehicle = shocklog_vehicle::default_vehicle().expect("the default vehicle");
+    for driver in [DriverChannels::All, DriverChannels::ImuOnly] {
+        println!("## channels: {driver:?}");
+        let mut total = Agreement::default();
+        for scenario in [
+            ScenarioKind::Slalom,
+            ScenarioKind::Corner,
+            ScenarioKind::Autocross,
+            ScenarioKind::Endurance,
+        ] {
+            let mut sum = Agreement::default();
+            let mut noise = Vec::new();
+            for seed in SEEDS {
+                let mut settings = SimSettings::new(scenario);
+                settings.seed = seed;
+                if scenario == ScenarioKind::Endurance {
+                    settings.duration_s = 300.0;
+                }
+                let session = simulate(&vehicle, &settings).expect("simulated");
+                let summary = accuracy::analyse(&session, driver).expect("analysed");
+                let a = accuracy::agreement(&session, &summary);
+                println!(
+                    "{scenario} seed {seed}: {:.1} % (a_y rate noise {:.2} g/s rms)",
+                    100.0 * a.overall(),
+                    accuracy::lateral_rate_noise_g_per_s(&session)
+                );
+                noise.push(accuracy::lateral_rate_noise_g_per_s(&session));
+                sum.add(&a);
+            }
+            println!("{scenario}, seeds {SEEDS:?}: {:.1} %", 100.0 * sum.overall());
+            table(&sum);
+            total.add(&sum);
+        }
+        println!("all scenarios: {:.1} %", 100.0 * total.overall());
+        table(&total);
+        println!();
+    }
+}
+
+fn table(a: &Agreement) {
+    println!(
+        "| {:<18} | {:>8} | {:>7} | confused with (share of the truth's time) |",
+        "truth", "time s", "right %"
+    );
+    println!("|{:-<20}|{:->10}|{:->9}|{:-<44}|", "", "", "", "");
+    for condition in Condition::ALL {
+        let Some((time, found)) = a.by_truth.get(&condition) else {
+            continue;
+        };
+        let mut others: Vec<(f64, String)> = found
+            .iter()
+            .filter(|(label, _)| **label != Some(condition))
+            .map(|(label, s)| (*s, label.map_or("unlabelled", |l| l.as_str()).to_owned()))
+            .filter(|(s, _)| *s / time >= 0.005)
+            .collect();
+        others.sort_by(|x, y| y.0.total_cmp(&x.0));
+        let text: Vec<String> = others
+            .iter()
+            .map(|(s, name)| format!("{name} {:.1} %", 100.0 * s / time))
+            .collect();
+        println!(
+            "| {:<18} | {:>8.1} | {:>7.1} | {} |",
+            condition.as_str(),
+            time,
+            100.0 * a.of(condition).unwrap_or(0.0),
+            text.join(", ")
+        );
+    }
+}

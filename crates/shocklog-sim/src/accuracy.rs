@@ -1,0 +1,182 @@
+//! How well the analysis finds the simulator's true conditions: a session decoded in
+//! memory through its own DBC, analysed, and its condition segments compared with the
+//! truth's on a 10 ms grid (`examples/accuracy_conditions.rs`, the conditions tests).
+
+use crate::can;
+use crate::car::Car;
+use crate::scenario::Script;
+use crate::session::Session;
+use shocklog_vehicle::units::G;
+use shocklog_analysis::conditions::Condition;
+use shocklog_analysis::{self as analysis, Summary};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::frame::Frame;
+use shocklog_ingest::FrameSink;
+use std::collections::BTreeMap;
+
+/// The channels the analysis is given besides the pots and the accelerometer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriverChannels {
+    /// Everything the simulator logs: speed, steering, brake pressure too.
+    All,
+    /// The IMU and the pots only (no speed, steering or brake pressure), as on a car
+    /// that logs no vehicle bus.
+    ImuOnly,
+}
+
+/// Time agreement of the found conditions with the truth's.
+#[derive(Clone, Debug, Default)]
+pub struct Agreement {
+    /// Per true condition: its time and the time of each found label (`None`:
+    /// unlabelled) over it, s.
+    pub by_truth: BTreeMap<Condition, (f64, BTreeMap<Option<Condition>, f64>)>,
+}
+
+impl Agreement {
+    /// Share of the whole time labelled as the truth (0-1).
+    pub fn overall(&self) -> f64 {
+        let (total, same) = self
+            .by_truth
+            .iter()
+            .fold((0.0, 0.0), |(total, same), (truth, (t, found))| {
+                (
+                    total + t,
+                    same + found.get(&Some(*truth)).copied().unwrap_or(0.0),
+                )
+            });
+        if total > 0.0 {
+            same / total
+        } else {
+            0.0
+        }
+    }
+
+    /// Share of a true condition's time labelled as it; `None` when absent.
+    pub fn of(&self, condition: Condition) -> Option<f64> {
+        let (total, found) = self.by_truth.get(&condition)?;
+        Some(found.get(&Some(condition)).copied().unwrap_or(0.0) / total)
+    }
+
+    /// Adds another session's times.
+    pub fn add(&mut self, other: &Agreement) {
+        for (truth, (t, found)) in &other.by_truth {
+            let entry = self.by_truth.entry(*truth).or_default();
+            entry.0 += t;
+            for (label, s) in found {
+                *entry.1.entry(*label).or_default() += s;
+            }
+        }
+    }
+}
+
+/// Analyses `session` with the default settings and the given driver channels.
+pub fn analyse(session: &Session, driver: DriverChannels) -> Result<Summary, String> {
+    let mut car = session.vehicle.clone();
+    if driver == DriverChannels::ImuOnly {
+        if let Some(map) = car.channels.as_mut() {
+            map.speed = None;
+            map.steering_angle = None;
+            map.brake_pressure = None;
+        }
+    }
+    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").map_err(|e| e.to_string())?;
+    let mut sink = FrameSink::new(Some(&dbc));
+    for f in &session.frames {
+        let mut frame = Frame::new(f.timestamp_ns as i64, u32::from(f.id), false);
+        frame.len = f.len;
+        frame.data[..8].copy_from_slice(&f.data);
+        sink.frame(&frame);
+    }
+    let ingest = sink.finish();
+    let info = analysis::SessionInfo {
+        name: "sim",
+        ingest: &ingest.stats,
+    };
+    let settings = analysis::Settings::for_vehicle(&car);
+    analysis::analyse_table(ingest.table, &car, &settings, &info)
+        .map(|a| a.summary)
+        .map_err(|e| e.to_string())
+}
+
+/// Compares the summary's conditions with the session's truth on a 10 ms grid over the
+/// truth's segments.
+pub fn agreement(session: &Session, summary: &Summary) -> Agreement {
+    const STEP_S: f64 = 0.01;
+    let found = &summary.conditions.segments;
+    let mut out = Agreement::default();
+    let mut cursor = 0;
+    for truth in &session.truth.segments {
+        let mut t = truth.start_s + 0.5 * STEP_S;
+        while t < truth.end_s {
+            while cursor < found.len() && found[cursor].end_s <= t {
+                cursor += 1;
+            }
+            let label = found
+                .get(cursor)
+                .filter(|s| s.start_s <= t)
+                .map(|s| s.condition);
+            let entry = out.by_truth.entry(truth.condition).or_default();
+            entry.0 += STEP_S;
+            *entry.1.entry(label).or_default() += STEP_S;
+            t += STEP_S;
+        }
+        // Segments are in time order; the next truth segment starts where this ends.
+        cursor = cursor.saturating_sub(1);
+    }
+    out
+}
+
+/// The rms of the rate of a 0.1 s-smoothed a_y's noise over the moving part of the
+/// session, g/s: what a threshold on the rate of |a_y| is up against. a_y decoded from
+/// the IMU frames less the script's true a_y, a 0.1 s moving average, then the slope of
+/// a 0.2 s least-squares line (the old rule's Savitzky-Golay derivative).
+pub fn lateral_rate_noise_g_per_s(session: &Session) -> f64 {
+    let truth = &session.truth;
+    let car = Car::new(&session.vehicle);
+    let script = Script::new(truth.scenario, truth.duration_s, truth.seed, car.wheelbase_m);
+    let noise: Vec<(f64, f64)> = session
+        .frames
+        .iter()
+        .filter(|f| f.id == can::IMU_ACCEL_ID)
+        .map(|f| {
+            let t = f.timestamp_ns as f64 * 1e-9 - truth.start_time_s;
+            let raw = i16::from_le_bytes([f.data[2], f.data[3]]);
+            let drive = script.drive(t);
+            (
+                drive.speed_m_s,
+                (f64::from(raw) * can::ACCEL_FACTOR - drive.a_y_m_s2) / G,
+            )
+        })
+        .collect();
+    let rate = truth.imu_rate_hz;
+    let smooth_n = ((0.1 * rate).round() as usize) | 1;
+    let slope_n = ((0.2 * rate).round() as usize) | 1;
+    let values: Vec<f64> = noise.iter().map(|n| n.1).collect();
+    let smoothed: Vec<f64> = values
+        .windows(smooth_n)
+        .map(|w| w.iter().sum::<f64>() / smooth_n as f64)
+        .collect();
+    // Least-squares slope over a centred window: sum(k x_k) / sum(k^2) / dt.
+    let h = (slope_n / 2) as f64;
+    let denominator: f64 = (0..slope_n).map(|k| (k as f64 - h).powi(2)).sum::<f64>() / rate;
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (j, w) in smoothed.windows(slope_n).enumerate() {
+        // Moving: the sample at the window's centre is driven.
+        if noise[j + slope_n / 2 + smooth_n / 2].0 < 1.0 {
+            continue;
+        }
+        let slope: f64 = w
+            .iter()
+            .enumerate()
+            .map(|(k, x)| (k as f64 - h) * x)
+            .sum::<f64>()
+            / denominator;
+        sum += slope * slope;
+        count += 1;
+    }
+    if count == 0 {
+        0.0
+    } else {
+        (sum / count as f64).sqrt()
+    }
+}
