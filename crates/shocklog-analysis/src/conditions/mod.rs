@@ -86,7 +86,7 @@ impl Default for Thresholds {
             smoothing_s: 0.25,
             cornering_g: 0.3,
             corner_quiet_g: 0.1,
-            steering_quiet_deg: 2.0,
+            steering_quiet_deg: 0.5,
             apex_g: 0.5,
             apex_share: 0.97,
             braking_g: 0.15,
