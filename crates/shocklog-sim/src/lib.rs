@@ -25,6 +25,8 @@ mod session;
 mod settings;
 mod sums;
 mod timing;
+#[cfg(test)]
+mod tests_conditions;
 pub mod truth;
 pub mod accuracy;
 

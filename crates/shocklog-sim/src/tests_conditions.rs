@@ -1,0 +1,84 @@
+//! The conditions against the truth at the simulator's difficulty: IMU vibration like a
+//! real FS car's, a tilted IMU, a standstill at the start, chicanes and esses.
+
+use crate::accuracy::{self, DriverChannels};
+use crate::scenario::Condition;
+use crate::{simulate, ScenarioKind, SimSettings};
+use shocklog_vehicle::default_vehicle;
+use shocklog_vehicle::units::G;
+
+fn session(scenario: ScenarioKind, seed: u64) -> crate::Session {
+    let mut settings = SimSettings::new(scenario);
+    settings.seed = seed;
+    if scenario == ScenarioKind::Endurance {
+        settings.duration_s = 300.0;
+    }
+    simulate(&default_vehicle().unwrap(), &settings).unwrap()
+}
+
+#[test]
+fn the_imu_is_as_noisy_as_a_real_cars_and_tilted() {
+    let s = session(ScenarioKind::Autocross, 4);
+    let noise = accuracy::lateral_rate_noise_g_per_s(&s);
+    assert!((2.0..=3.0).contains(&noise), "{noise} g/s");
+    let pitch = s.truth.sensors.imu_tilt_deg[0].to_radians();
+    assert!((pitch.sin() + 0.10).abs() < 0.01, "{pitch}");
+    // The truth starts standing, and names the side of every corner phase.
+    assert_eq!(s.truth.segments[0].condition, Condition::Standing);
+    assert!(s.truth.segments[0].end_s - s.truth.segments[0].start_s >= 10.0);
+    for c in [Condition::ApexLeft, Condition::ApexRight, Condition::Slalom] {
+        assert!(s.truth.segments.iter().any(|seg| seg.condition == c), "{c:?}");
+    }
+}
+
+#[test]
+fn conditions_agree_with_the_truth_at_least_92_percent_in_every_scenario() {
+    for scenario in ScenarioKind::ALL {
+        let s = session(scenario, 5);
+        let summary = accuracy::analyse(&s, DriverChannels::All).unwrap();
+        let a = accuracy::agreement(&s, &summary);
+        assert!(
+            a.overall() >= 0.92,
+            "{scenario}: {:.1} % ({:?})",
+            100.0 * a.overall(),
+            a.by_truth
+        );
+        // Left and right apexes are told apart, and steady cornering is found.
+        for apex in [Condition::ApexLeft, Condition::ApexRight] {
+            if let Some(share) = a.of(apex) {
+                assert!(share > 0.9, "{scenario} {apex:?}: {share}");
+            }
+        }
+    }
+}
+
+#[test]
+fn without_speed_the_standstill_is_found_from_quiet_pots_and_imu_and_zeroes_the_tilt() {
+    let s = session(ScenarioKind::Corner, 6);
+    let summary = accuracy::analyse(&s, DriverChannels::ImuOnly).unwrap();
+    let a = accuracy::agreement(&s, &summary);
+    let standing = a.of(Condition::Standing).unwrap();
+    assert!(standing > 0.9, "standing {standing}");
+    // The pitched IMU's -0.10 g at rest is taken off, so standing is not braking.
+    let braking_while_standing = a.by_truth[&Condition::Standing]
+        .1
+        .get(&Some(Condition::Braking))
+        .copied()
+        .unwrap_or(0.0);
+    assert!(braking_while_standing < 0.1, "{braking_while_standing} s");
+    let source = &summary.conditions.source;
+    assert!(source.contains("IMU zeroed over the standstill"), "{source}");
+    let tilt_g = s.truth.sensors.imu_tilt_deg[0].to_radians().sin();
+    let bias_g = s.truth.sensors.accel_bias_m_s2[0] / G;
+    let zero_g: f64 = source
+        .split("a_x ")
+        .nth(1)
+        .and_then(|rest| rest.split(" g").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap();
+    // Within the mean vibration over about 7 s of standing (0.15 g rms at 200 Hz).
+    assert!(
+        (zero_g - (tilt_g + bias_g)).abs() < 0.005,
+        "{source} vs {tilt_g} + {bias_g}"
+    );
+}
