@@ -162,7 +162,8 @@ fn autocross_conditions_and_ratios_match_the_truth() {
     for condition in [
         ConditionKey::All,
         ConditionKey::Only(Condition::Straight),
-        ConditionKey::Only(Condition::Apex),
+        ConditionKey::Only(Condition::ApexLeft),
+        ConditionKey::Only(Condition::ApexRight),
         ConditionKey::Only(Condition::Slalom),
         ConditionKey::Only(Condition::Braking),
     ] {

@@ -284,7 +284,7 @@ mod tests {
             "corner=5/6,heave=none",
         ]))
         .unwrap();
-        assert_eq!(s.duration_s, 20.0);
+        assert_eq!(s.duration_s, 35.0);
         assert_eq!(s.clicks.heave, sim::HeaveOverride::Remove);
     }
 

@@ -120,6 +120,7 @@ struct RawConditions {
     cornering_g: Option<f64>,
     corner_quiet_g: Option<f64>,
     steering_quiet_deg: Option<f64>,
+    yaw_quiet_deg_s: Option<f64>,
     apex_g: Option<f64>,
     apex_share: Option<f64>,
     braking_g: Option<f64>,
@@ -262,6 +263,7 @@ fn check(
                 c.steering_quiet_deg,
                 &mut t.steering_quiet_deg,
             ),
+            ("yaw_quiet_deg_s", c.yaw_quiet_deg_s, &mut t.yaw_quiet_deg_s),
             ("apex_g", c.apex_g, &mut t.apex_g),
             ("braking_g", c.braking_g, &mut t.braking_g),
             (

@@ -1,6 +1,7 @@
 //! Condition accuracy against the simulator's truth: several seeds of each scenario
-//! (endurance shortened to 5 minutes), analysed with every channel the simulator logs
-//! and with the IMU and pots only. Prints per scenario the overall time agreement and,
+//! (endurance shortened to 5 minutes), analysed with every channel the simulator logs,
+//! with the IMU (accelerometer and yaw-rate gyro) and pots only, and with the
+//! accelerometer and pots only. Prints per scenario the overall time agreement and,
 //! per true condition, the share of its time labelled right and where the rest went.
 //!
 //! `cargo run -p shocklog-sim --example accuracy_conditions`
@@ -13,7 +14,11 @@ const SEEDS: [u64; 3] = [1, 2, 3];
 
 fn main() {
     let vehicle = shocklog_vehicle::default_vehicle().expect("the default vehicle");
-    for driver in [DriverChannels::All, DriverChannels::ImuOnly] {
+    for driver in [
+        DriverChannels::All,
+        DriverChannels::ImuOnly,
+        DriverChannels::AccelerometerOnly,
+    ] {
         println!("## channels: {driver:?}");
         let mut total = Agreement::default();
         for scenario in [

@@ -19,9 +19,11 @@ use std::collections::BTreeMap;
 pub enum DriverChannels {
     /// Everything the simulator logs: speed, steering, brake pressure too.
     All,
-    /// The IMU and the pots only (no speed, steering or brake pressure), as on a car
-    /// that logs no vehicle bus.
+    /// The IMU (accelerometer and yaw-rate gyro) and the pots only (no speed, steering
+    /// or brake pressure), as on a car that logs no vehicle bus.
     ImuOnly,
+    /// The accelerometer and the pots only (no gyro either): the worst case.
+    AccelerometerOnly,
 }
 
 /// Time agreement of the found conditions with the truth's.
@@ -72,11 +74,14 @@ impl Agreement {
 /// Analyses `session` with the default settings and the given driver channels.
 pub fn analyse(session: &Session, driver: DriverChannels) -> Result<Summary, String> {
     let mut car = session.vehicle.clone();
-    if driver == DriverChannels::ImuOnly {
-        if let Some(map) = car.channels.as_mut() {
+    if let Some(map) = car.channels.as_mut() {
+        if driver != DriverChannels::All {
             map.speed = None;
             map.steering_angle = None;
             map.brake_pressure = None;
+        }
+        if driver == DriverChannels::AccelerometerOnly {
+            map.yaw_rate = None;
         }
     }
     let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").map_err(|e| e.to_string())?;

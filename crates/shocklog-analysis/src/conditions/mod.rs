@@ -11,8 +11,10 @@
 //! 2. the IMU's static tilt (a_x and a_y at rest) is the mean over the standing samples,
 //!    or over `imu_zero_window_s` when set; it is taken off a_x and a_y;
 //! 3. **corners** are lobes of the turn signal, the smoothed steering angle where logged
-//!    (it is noise-free and leads a_y), else smoothed a_y: a lobe runs while the signal
-//!    keeps one sign above its quiet level (`steering_quiet_deg`, `corner_quiet_g`) and
+//!    (it is noise-free and leads a_y), else the yaw rate (a gyro hardly feels the
+//!    chassis vibration that swamps the accelerometer), else smoothed a_y: a lobe runs while the signal
+//!    keeps one sign above its quiet level (`steering_quiet_deg`, `yaw_quiet_deg_s`,
+//!    `corner_quiet_g`) and
 //!    counts when its a_y peaks above `cornering_g`;
 //! 4. **slalom**: at least `slalom_min_peaks` consecutive lobes of alternating sign, each
 //!    peaking above `slalom_peak_g`, each lasting at most `slalom_max_half_period_s` and
@@ -46,6 +48,9 @@ pub struct Thresholds {
     pub corner_quiet_g: f64,
     /// A lobe of the steering angle (when logged) runs while |angle| stays above this, deg.
     pub steering_quiet_deg: f64,
+    /// A lobe of the yaw rate (when logged, without steering) runs while |rate| stays
+    /// above this, deg/s.
+    pub yaw_quiet_deg_s: f64,
     /// A corner whose |a_y| peaks under this has no apex, g.
     pub apex_g: f64,
     /// Apex: the turn signal within this share of the lobe's plateau (0-1).
@@ -87,6 +92,7 @@ impl Default for Thresholds {
             cornering_g: 0.3,
             corner_quiet_g: 0.1,
             steering_quiet_deg: 0.5,
+            yaw_quiet_deg_s: 1.0,
             apex_g: 0.5,
             apex_share: 0.97,
             braking_g: 0.15,
@@ -307,6 +313,7 @@ pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Threshol
             brake_bar: driver.brake_bar.as_deref(),
             speed_kmh: driver.speed_kmh.as_deref(),
             steering_deg: driver.steering_deg.as_deref(),
+            yaw_rate_deg_s: driver.yaw_rate_deg_s.as_deref(),
             pot_rms_mm_s: Some(&pots),
             zero_window,
         },
@@ -322,6 +329,7 @@ pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Threshol
         (driver.brake_bar.is_some(), "brake pressure"),
         (driver.speed_kmh.is_some(), "speed"),
         (driver.steering_deg.is_some(), "steering"),
+        (driver.yaw_rate_deg_s.is_some(), "yaw rate"),
     ] {
         if present {
             used.push(name);
@@ -400,6 +408,7 @@ pub(crate) struct Driver<'a> {
     pub(crate) brake_bar: Option<&'a [f64]>,
     pub(crate) speed_kmh: Option<&'a [f64]>,
     pub(crate) steering_deg: Option<&'a [f64]>,
+    pub(crate) yaw_rate_deg_s: Option<&'a [f64]>,
     /// RMS damper velocity of the pots ([`pot_rms_mm_s`]).
     pub(crate) pot_rms_mm_s: Option<&'a [f64]>,
     /// Samples `[from, to)` where the IMU reads zero acceleration.
@@ -456,10 +465,21 @@ pub(crate) fn classify(
         window,
     );
     let ax = ax_raw.map(|a| smooth(&a.iter().map(|v| (v - ax_zero) / G).collect::<Vec<_>>(), window));
-    // The turn signal and its quiet level.
-    let (turn, quiet) = match driver.steering_deg {
-        Some(steering) => (smooth(&filled(steering), window), t.steering_quiet_deg),
-        None => (ay.clone(), t.corner_quiet_g),
+    // The turn signal and its quiet level: steering, else the yaw rate (less its
+    // reading at rest: a gyro's bias), else a_y.
+    let (turn, quiet) = match (driver.steering_deg, driver.yaw_rate_deg_s) {
+        (Some(steering), _) => (smooth(&filled(steering), window), t.steering_quiet_deg),
+        (None, Some(yaw)) => {
+            let yaw = filled(yaw);
+            let zero = if zero_samples.is_empty() {
+                0.0
+            } else {
+                zero_samples.iter().map(|&i| yaw[i]).sum::<f64>() / zero_samples.len() as f64
+            };
+            let yaw: Vec<f64> = yaw.iter().map(|v| v - zero).collect();
+            (smooth(&yaw, window), t.yaw_quiet_deg_s)
+        }
+        (None, None) => (ay.clone(), t.corner_quiet_g),
     };
     let lobes = lobes(&turn, &ay, &standing, quiet, ((0.2 * rate_hz) as usize).max(1));
     let corners: Vec<Lobe> = lobes

@@ -277,6 +277,7 @@ fn build_inner(
     let speed_kmh = optional("speed", &map.speed)?;
     let brake_bar = optional("brake_pressure", &map.brake_pressure)?;
     let steering_deg = optional("steering_angle", &map.steering_angle)?;
+    let yaw_rate_deg_s = optional("yaw_rate", &map.yaw_rate)?;
     let roll_deg = PerAxle::from_fn(|axle| {
         let to_deg = 180.0 / std::f64::consts::PI / (vehicle.axle(axle).track_m * 1000.0);
         let [l, r] = CornerId::of_axle(axle).map(|c| &corners[c]);
@@ -317,6 +318,7 @@ fn build_inner(
             speed_kmh,
             brake_bar,
             steering_deg,
+            yaw_rate_deg_s,
         },
     })
 }

@@ -268,6 +268,8 @@ pub struct DriverChannels {
     pub brake_bar: Option<Vec<f64>>,
     /// Steering-wheel angle, deg.
     pub steering_deg: Option<Vec<f64>>,
+    /// Yaw rate, deg/s (turning left positive).
+    pub yaw_rate_deg_s: Option<Vec<f64>>,
 }
 
 /// What [`build`] gives: the analysis channels and the driver channels.

@@ -66,6 +66,7 @@ pub(super) fn mapped(map: &ChannelMap) -> impl Iterator<Item = &Channel> {
                 &map.speed,
                 &map.brake_pressure,
                 &map.steering_angle,
+                &map.yaw_rate,
             ]
             .into_iter()
             .flatten(),
