@@ -82,3 +82,16 @@ fn without_speed_the_standstill_is_found_from_quiet_pots_and_imu_and_zeroes_the_
         "{source} vs {tilt_g} + {bias_g}"
     );
 }
+
+#[test]
+#[ignore]
+fn debug_print_segments() {
+    let s = session(ScenarioKind::Corner, 1);
+    let summary = accuracy::analyse(&s, DriverChannels::All).unwrap();
+    for seg in s.truth.segments.iter().take(8) {
+        eprintln!("truth {:.2} {:.2} {:?}", seg.start_s - s.truth.start_time_s, seg.end_s - s.truth.start_time_s, seg.condition);
+    }
+    for seg in summary.conditions.segments.iter().take(12) {
+        eprintln!("found {:.2} {:.2} {:?}", seg.start_s - s.truth.start_time_s, seg.end_s - s.truth.start_time_s, seg.condition);
+    }
+}

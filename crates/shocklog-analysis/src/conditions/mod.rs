@@ -23,8 +23,9 @@
 //! 5. any other lobe is a corner of its side: **apex** where the turn signal is within
 //!    `apex_share` of the lobe's plateau (its 90th percentile), **entry** before, **exit**
 //!    after; a lobe whose a_y stays under `apex_g` has no apex (entry up to its peak);
-//! 6. otherwise **braking** when a_x is below `-braking_g` or the brake pressure above
-//!    `brake_pressure_bar`, else **straight**;
+//! 6. otherwise **braking** when the brake pressure is above `brake_pressure_bar` (where
+//!    logged) or else a_x (smoothed twice over twice `smoothing_s`) below `-braking_g`,
+//!    else **straight**;
 //! 7. runs shorter than `flicker_s` take the label of the run before them.
 //!
 //! Entry and exit come from levels inside each lobe, not from a threshold on the rate of
@@ -464,7 +465,13 @@ pub(crate) fn classify(
         ),
         window,
     );
-    let ax = ax_raw.map(|a| smooth(&a.iter().map(|v| (v - ax_zero) / G).collect::<Vec<_>>(), window));
+    // a_x is the noisier clue (braking lasts longer than a turn-in): a window twice
+    // as long, twice.
+    let long_window = 2 * window + 1;
+    let ax = ax_raw.map(|a| {
+        let g: Vec<f64> = a.iter().map(|v| (v - ax_zero) / G).collect();
+        smooth(&smooth(&g, long_window), long_window)
+    });
     // The turn signal and its quiet level: steering, else the yaw rate (less its
     // reading at rest: a gyro's bias), else a_y.
     let (turn, quiet) = match (driver.steering_deg, driver.yaw_rate_deg_s) {
@@ -493,11 +500,12 @@ pub(crate) fn classify(
             if standing[i] {
                 return Some(Condition::Standing);
             }
-            let braking_ax = ax.as_ref().is_some_and(|ax| ax[i] < -t.braking_g);
-            let braking_pressure = driver
-                .brake_bar
-                .is_some_and(|b| b[i].is_finite() && b[i] > t.brake_pressure_bar);
-            Some(if braking_ax || braking_pressure {
+            // The brake pressure where logged (a direct reading), else a_x.
+            let braking = match driver.brake_bar {
+                Some(b) => b[i].is_finite() && b[i] > t.brake_pressure_bar,
+                None => ax.as_ref().is_some_and(|ax| ax[i] < -t.braking_g),
+            };
+            Some(if braking {
                 Condition::Braking
             } else {
                 Condition::Straight
