@@ -85,11 +85,11 @@ pub enum Command {
 /// The scenarios, as typed on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ScenarioArg {
-    /// Pylon slalom at about 13 m/s (default 30 s).
+    /// Pylon slalom at about 13 m/s (default 45 s).
     Slalom,
-    /// Straight, braking, corner entry, apex, exit (default 20 s).
+    /// Straight, braking, corner entry, apex, exit (default 35 s).
     Corner,
-    /// A lap mixing straights, braking, corners and a slalom (default 60 s).
+    /// Laps mixing straights, braking, corners, a chicane, esses and a slalom (default 75 s).
     Autocross,
     /// Many autocross-like laps (default 22 min).
     Endurance,

@@ -21,10 +21,13 @@ pub(crate) const HEAVE_POT_OFFSET_MM: f64 = 30.0;
 pub(crate) const POT_NOISE_MM_RMS: f64 = 0.02;
 /// Accelerometer white noise (the sensor's own), m/s^2 rms.
 pub(crate) const ACCEL_NOISE_M_S2_RMS: f64 = 0.05;
-/// Chassis vibration on the accelerometer while driving, m/s^2 rms per axis, broadband
-/// (white at the IMU rate, as a hard-mounted IMU's aliased engine and road vibration):
-/// the rate of a 0.1 s-smoothed a_y then has about 2.5 g/s rms, as on a real FS log.
-pub(crate) const DRIVING_VIBRATION_M_S2_RMS: f64 = 1.3 * G;
+/// Chassis vibration on the accelerometer while driving, m/s^2 rms per axis: broadband
+/// above [`VIBRATION_HIGH_PASS_HZ`] (engine, wheel hop and structure; the car's own
+/// motion below is the model's). The rate of a 0.1 s-smoothed a_y then has about
+/// 2.5 g/s rms, as on a real FS log.
+pub(crate) const DRIVING_VIBRATION_M_S2_RMS: f64 = 2.0 * G;
+/// The vibration is white noise through two first-order high-passes at this, Hz.
+pub(crate) const VIBRATION_HIGH_PASS_HZ: f64 = 2.0;
 /// Engine vibration at a standstill, m/s^2 rms per axis.
 pub(crate) const IDLE_VIBRATION_M_S2_RMS: f64 = 0.15 * G;
 /// Speed at which the driving vibration is reached (it grows with speed below), m/s.
@@ -49,6 +52,48 @@ pub(crate) const DROP_PROBABILITY: f64 = 0.0005;
 pub(crate) fn vibration_m_s2_rms(speed_m_s: f64) -> f64 {
     let share = (speed_m_s / VIBRATION_FULL_SPEED_M_S).clamp(0.0, 1.0);
     IDLE_VIBRATION_M_S2_RMS.hypot(share * DRIVING_VIBRATION_M_S2_RMS)
+}
+
+/// Unit-variance band-limited noise: white noise through two first-order high-passes,
+/// rescaled so its variance is one.
+#[derive(Clone, Copy, Debug)]
+struct Vibration {
+    alpha: f64,
+    gain: f64,
+    input: [f64; 2],
+    output: [f64; 2],
+}
+
+impl Vibration {
+    fn new(rate_hz: f64) -> Vibration {
+        let alpha = 1.0 / (1.0 + 2.0 * std::f64::consts::PI * VIBRATION_HIGH_PASS_HZ / rate_hz);
+        // Variance of white noise through one stage: 2 / (1 + alpha) * alpha^2 (the
+        // difference of two samples, fed back); two stages, found numerically below.
+        let mut v = Vibration {
+            alpha,
+            gain: 1.0,
+            input: [0.0; 2],
+            output: [0.0; 2],
+        };
+        let mut rng = Rng::new(0, Stream::ImuNoise);
+        let n = 200_000;
+        let sum: f64 = (0..n).map(|_| v.next(rng.normal()).powi(2)).sum();
+        v.gain = (n as f64 / sum).sqrt();
+        v.input = [0.0; 2];
+        v.output = [0.0; 2];
+        v
+    }
+
+    fn next(&mut self, white: f64) -> f64 {
+        let mut x = white;
+        for stage in 0..2 {
+            let y = self.alpha * (self.output[stage] + x - self.input[stage]);
+            self.input[stage] = x;
+            self.output[stage] = y;
+            x = y;
+        }
+        self.gain * x
+    }
 }
 
 /// A sampling schedule: sample `j` at nominal time `j / rate`, taken at the nearest step.
@@ -116,6 +161,8 @@ pub(crate) struct Recorder {
     pub(crate) bus: Bus,
     pot_rng: Rng,
     imu_rng: Rng,
+    /// The accelerometer vibration's high-pass states, per axis.
+    vibration: [Vibration; 3],
     pots: Schedule,
     imu: Schedule,
     vehicle: Schedule,
@@ -146,6 +193,7 @@ impl Recorder {
             },
             pot_rng: Rng::new(settings.seed, Stream::PotNoise),
             imu_rng: Rng::new(settings.seed, Stream::ImuNoise),
+            vibration: [Vibration::new(settings.imu_rate_hz); 3],
             pots: Schedule::new(settings.pot_rate_hz),
             imu: Schedule::new(settings.imu_rate_hz),
             vehicle: Schedule::new(VEHICLE_RATE_HZ),
@@ -264,23 +312,28 @@ impl Recorder {
         let w = car.front_weight;
         let vertical = w * heave_accel.front + (1.0 - w) * heave_accel.rear;
         let roll_rate = w * states.front[5] + (1.0 - w) * states.rear[5];
+        let shake = vibration_m_s2_rms(drive.speed_m_s);
+        let vibration: [f64; 3] = std::array::from_fn(|axis| {
+            let white = self.imu_rng.normal();
+            shake * self.vibration[axis].next(white)
+        });
         let rng = &mut self.imu_rng;
         let mut noisy = |value: f64, bias: f64, sd: f64| value + bias + sd * rng.normal();
-        let accel_sd = vibration_m_s2_rms(drive.speed_m_s).hypot(ACCEL_NOISE_M_S2_RMS);
+        let accel_sd = ACCEL_NOISE_M_S2_RMS;
         // The tilted sensor sees a share of gravity (and of the vertical acceleration)
         // on its horizontal axes.
         let up = G + vertical;
         let ax = noisy(
-            drive.a_x_m_s2 + IMU_PITCH_RAD.sin() * up,
+            drive.a_x_m_s2 + IMU_PITCH_RAD.sin() * up + vibration[0],
             ACCEL_BIAS_M_S2[0],
             accel_sd,
         );
         let ay = noisy(
-            drive.a_y_m_s2 + IMU_ROLL_RAD.sin() * up,
+            drive.a_y_m_s2 + IMU_ROLL_RAD.sin() * up + vibration[1],
             ACCEL_BIAS_M_S2[1],
             accel_sd,
         );
-        let az = noisy(up, ACCEL_BIAS_M_S2[2], accel_sd);
+        let az = noisy(up + vibration[2], ACCEL_BIAS_M_S2[2], accel_sd);
         let yaw = noisy(
             drive.yaw_rate_rad_s.to_degrees(),
             GYRO_BIAS_DEG_S[0],
