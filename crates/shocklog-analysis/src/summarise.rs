@@ -138,6 +138,9 @@ pub(crate) fn summarise(
         (runs, "corner entry, apex, exit and slalom")
     };
     // Steady cornering of either side.
+    // The roll fit and gradient take a_y as exact: yaw rate times speed where logged (no
+    // vibration), else the accelerometer.
+    let lateral = ch.slow.lateral_kinematic_m_s2.as_deref().unwrap_or(lateral);
     let apex: Vec<(usize, usize)> = slow_segments
         .iter()
         .filter(|s| s.condition.is_apex())

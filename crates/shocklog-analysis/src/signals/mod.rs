@@ -243,6 +243,10 @@ pub struct SlowChannels {
     pub len: usize,
     /// Lateral acceleration, m/s^2 (left positive); `None` when the vehicle maps none.
     pub lateral_m_s2: Option<Vec<f64>>,
+    /// Lateral acceleration from yaw rate times speed, m/s^2 (left positive), where both
+    /// are mapped: free of the chassis vibration that swamps an accelerometer (about
+    /// 2 g rms on a hard-mounted IMU), short of the sideslip rate's share (`v beta'`).
+    pub lateral_kinematic_m_s2: Option<Vec<f64>>,
     /// Suspension roll `(x_left - x_right) / T` per axle, deg, left compressed positive:
     /// the block mean of the wheel travels, NaN where a block holds an invalid sample.
     pub roll_deg: PerAxle<Vec<f64>>,

@@ -35,6 +35,7 @@ impl Channels {
                 rate_hz,
                 len,
                 lateral_m_s2: None,
+                lateral_kinematic_m_s2: None,
                 roll_deg: PerAxle::default(),
             },
             quality: Vec::new(),
