@@ -46,7 +46,10 @@ fn main() {
                 noise.push(accuracy::lateral_rate_noise_g_per_s(&session));
                 sum.add(&a);
             }
-            println!("{scenario}, seeds {SEEDS:?}: {:.1} %", 100.0 * sum.overall());
+            println!(
+                "{scenario}, seeds {SEEDS:?}: {:.1} %",
+                100.0 * sum.overall()
+            );
             table(&sum);
             total.add(&sum);
         }

@@ -6,12 +6,12 @@ use crate::can;
 use crate::car::Car;
 use crate::scenario::Script;
 use crate::session::Session;
-use shocklog_vehicle::units::G;
 use shocklog_analysis::conditions::Condition;
 use shocklog_analysis::{self as analysis, Summary};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::Frame;
 use shocklog_ingest::FrameSink;
+use shocklog_vehicle::units::G;
 use std::collections::BTreeMap;
 
 /// The channels the analysis is given besides the pots and the accelerometer.
@@ -37,15 +37,15 @@ pub struct Agreement {
 impl Agreement {
     /// Share of the whole time labelled as the truth (0-1).
     pub fn overall(&self) -> f64 {
-        let (total, same) = self
-            .by_truth
-            .iter()
-            .fold((0.0, 0.0), |(total, same), (truth, (t, found))| {
-                (
-                    total + t,
-                    same + found.get(&Some(*truth)).copied().unwrap_or(0.0),
-                )
-            });
+        let (total, same) =
+            self.by_truth
+                .iter()
+                .fold((0.0, 0.0), |(total, same), (truth, (t, found))| {
+                    (
+                        total + t,
+                        same + found.get(&Some(*truth)).copied().unwrap_or(0.0),
+                    )
+                });
         if total > 0.0 {
             same / total
         } else {
@@ -138,7 +138,12 @@ pub fn agreement(session: &Session, summary: &Summary) -> Agreement {
 pub fn lateral_rate_noise_g_per_s(session: &Session) -> f64 {
     let truth = &session.truth;
     let car = Car::new(&session.vehicle);
-    let script = Script::new(truth.scenario, truth.duration_s, truth.seed, car.wheelbase_m);
+    let script = Script::new(
+        truth.scenario,
+        truth.duration_s,
+        truth.seed,
+        car.wheelbase_m,
+    );
     let noise: Vec<(f64, f64)> = session
         .frames
         .iter()

@@ -11,6 +11,7 @@
 
 #![warn(missing_docs)]
 
+pub mod accuracy;
 mod can;
 mod car;
 mod error;
@@ -24,11 +25,10 @@ mod scenario;
 mod session;
 mod settings;
 mod sums;
-mod timing;
 #[cfg(test)]
 mod tests_conditions;
+mod timing;
 pub mod truth;
-pub mod accuracy;
 
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;

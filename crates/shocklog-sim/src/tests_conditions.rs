@@ -27,7 +27,10 @@ fn the_imu_is_as_noisy_as_a_real_cars_and_tilted() {
     assert_eq!(s.truth.segments[0].condition, Condition::Standing);
     assert!(s.truth.segments[0].end_s - s.truth.segments[0].start_s >= 10.0);
     for c in [Condition::ApexLeft, Condition::ApexRight, Condition::Slalom] {
-        assert!(s.truth.segments.iter().any(|seg| seg.condition == c), "{c:?}");
+        assert!(
+            s.truth.segments.iter().any(|seg| seg.condition == c),
+            "{c:?}"
+        );
     }
 }
 
@@ -67,7 +70,10 @@ fn without_speed_the_standstill_is_found_from_quiet_pots_and_imu_and_zeroes_the_
         .unwrap_or(0.0);
     assert!(braking_while_standing < 0.1, "{braking_while_standing} s");
     let source = &summary.conditions.source;
-    assert!(source.contains("IMU zeroed over the standstill"), "{source}");
+    assert!(
+        source.contains("IMU zeroed over the standstill"),
+        "{source}"
+    );
     let tilt_g = s.truth.sensors.imu_tilt_deg[0].to_radians().sin();
     let bias_g = s.truth.sensors.accel_bias_m_s2[0] / G;
     let zero_g: f64 = source
@@ -81,17 +87,4 @@ fn without_speed_the_standstill_is_found_from_quiet_pots_and_imu_and_zeroes_the_
         (zero_g - (tilt_g + bias_g)).abs() < 0.005,
         "{source} vs {tilt_g} + {bias_g}"
     );
-}
-
-#[test]
-#[ignore]
-fn debug_print_segments() {
-    let s = session(ScenarioKind::Corner, 1);
-    let summary = accuracy::analyse(&s, DriverChannels::All).unwrap();
-    for seg in s.truth.segments.iter().take(8) {
-        eprintln!("truth {:.2} {:.2} {:?}", seg.start_s - s.truth.start_time_s, seg.end_s - s.truth.start_time_s, seg.condition);
-    }
-    for seg in summary.conditions.segments.iter().take(12) {
-        eprintln!("found {:.2} {:.2} {:?}", seg.start_s - s.truth.start_time_s, seg.end_s - s.truth.start_time_s, seg.condition);
-    }
 }

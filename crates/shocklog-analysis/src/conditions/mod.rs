@@ -451,9 +451,8 @@ pub(crate) fn classify(
         None => (0..n).filter(|&i| standing[i]).collect(),
     };
     let zero_m_s2 = (!zero_samples.is_empty()).then(|| {
-        let mean = |v: &[f64]| {
-            zero_samples.iter().map(|&i| v[i]).sum::<f64>() / zero_samples.len() as f64
-        };
+        let mean =
+            |v: &[f64]| zero_samples.iter().map(|&i| v[i]).sum::<f64>() / zero_samples.len() as f64;
         (ax_raw.as_deref().map_or(0.0, mean), mean(&ay_raw))
     });
     let (ax_zero, ay_zero) = zero_m_s2.unwrap_or((0.0, 0.0));
@@ -488,7 +487,13 @@ pub(crate) fn classify(
         }
         (None, None) => (ay.clone(), t.corner_quiet_g),
     };
-    let lobes = lobes(&turn, &ay, &standing, quiet, ((0.2 * rate_hz) as usize).max(1));
+    let lobes = lobes(
+        &turn,
+        &ay,
+        &standing,
+        quiet,
+        ((0.2 * rate_hz) as usize).max(1),
+    );
     let corners: Vec<Lobe> = lobes
         .into_iter()
         .filter(|l| l.peak_g >= t.cornering_g)
@@ -535,7 +540,13 @@ pub(crate) fn classify(
 }
 
 /// Entry, apex and exit of one corner lobe.
-fn label_corner(labels: &mut [Option<Condition>], lobe: &Lobe, turn: &[f64], ay: &[f64], t: &Thresholds) {
+fn label_corner(
+    labels: &mut [Option<Condition>],
+    lobe: &Lobe,
+    turn: &[f64],
+    ay: &[f64],
+    t: &Thresholds,
+) {
     let span = lobe.start..lobe.end;
     let magnitude: Vec<f64> = turn[span.clone()].iter().map(|v| v.abs()).collect();
     let (apex_from, apex_to) = if lobe.peak_g >= t.apex_g {
@@ -546,7 +557,11 @@ fn label_corner(labels: &mut [Option<Condition>], lobe: &Lobe, turn: &[f64], ay:
         (first, last + 1)
     } else {
         let peak = (0..magnitude.len())
-            .max_by(|&a, &b| ay[lobe.start + a].abs().total_cmp(&ay[lobe.start + b].abs()))
+            .max_by(|&a, &b| {
+                ay[lobe.start + a]
+                    .abs()
+                    .total_cmp(&ay[lobe.start + b].abs())
+            })
             .unwrap_or(0);
         (peak, peak)
     };
@@ -674,14 +689,21 @@ fn standing_mask(
     let n = ay.len();
     if let Some(speed) = driver.speed_kmh {
         return (0..n)
-            .map(|i| speed.get(i).is_some_and(|v| v.is_finite() && *v < t.standstill_kmh))
+            .map(|i| {
+                speed
+                    .get(i)
+                    .is_some_and(|v| v.is_finite() && *v < t.standstill_kmh)
+            })
             .collect();
     }
     let Some(pots) = driver.pot_rms_mm_s else {
         return vec![false; n];
     };
     let pots_quiet: Vec<bool> = (0..n)
-        .map(|i| pots.get(i).is_some_and(|v| v.is_finite() && *v < t.standing_damper_mm_s))
+        .map(|i| {
+            pots.get(i)
+                .is_some_and(|v| v.is_finite() && *v < t.standing_damper_mm_s)
+        })
         .collect();
     // The IMU quiet too: 1 s means near their value over the quiet samples.
     let second = (rate_hz.round() as usize).max(1) | 1;

@@ -1,0 +1,208 @@
+//! The conditions on driving a simple rule gets wrong: alternating corners that are not a
+//! slalom, a standstill without a speed channel, a tilted and vibrating IMU, left and
+//! right, and the turn signal from the steering or the yaw rate.
+
+use super::*;
+
+const RATE: f64 = 200.0;
+
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
+}
+
+/// A corner lobe of `peak_g` from `start` (s): rise over `rise`, hold `hold`, fall `fall`.
+fn lobe(t: f64, start: f64, rise: f64, hold: f64, fall: f64, peak_g: f64) -> f64 {
+    peak_g * (smoothstep((t - start) / rise) - smoothstep((t - start - rise - hold) / fall))
+}
+
+fn series(f: impl Fn(f64) -> f64, seconds: f64) -> Vec<f64> {
+    (0..(seconds * RATE) as usize)
+        .map(|i| f(i as f64 / RATE))
+        .collect()
+}
+
+/// Deterministic noise: a fixed pseudo-random sequence (xorshift), uniform in
+/// [-amplitude, amplitude].
+fn noise(n: usize, amplitude: f64, seed: u64) -> Vec<f64> {
+    let mut x = seed.max(1);
+    (0..n)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            amplitude * (2.0 * (x >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
+        })
+        .collect()
+}
+
+fn share(labels: &[Option<Condition>], from_s: f64, to_s: f64, want: Condition) -> f64 {
+    let (a, b) = ((from_s * RATE) as usize, (to_s * RATE) as usize);
+    labels[a..b].iter().filter(|l| **l == Some(want)).count() as f64 / (b - a) as f64
+}
+
+fn run(ay_g: &[f64], driver: Driver<'_>) -> Classified {
+    let ay: Vec<f64> = ay_g.iter().map(|g| g * G).collect();
+    classify(&ay, driver, RATE, &Thresholds::default())
+}
+
+#[test]
+fn a_chicane_and_esses_are_corners_with_their_sides_not_a_slalom() {
+    // Chicane: left 0.6+0.6+0.6 s then right at once; esses: left, right, left of
+    // unequal lengths (2.8, 1.9, 3.6 s), one into the next.
+    let ay = series(
+        |t| {
+            lobe(t, 2.0, 0.6, 0.6, 0.6, 1.2) - lobe(t, 3.8, 0.6, 0.7, 0.7, 1.2)
+                + lobe(t, 9.0, 0.7, 1.4, 0.7, 1.3)
+                - lobe(t, 11.8, 0.7, 0.5, 0.7, 1.25)
+                + lobe(t, 13.7, 0.8, 1.8, 1.0, 1.35)
+        },
+        20.0,
+    );
+    let labels = run(&ay, Driver::default()).labels;
+    assert!(!labels.contains(&Some(Condition::Slalom)));
+    assert!(share(&labels, 2.7, 3.1, Condition::ApexLeft) > 0.9);
+    assert!(share(&labels, 4.5, 4.9, Condition::ApexRight) > 0.9);
+    assert!(share(&labels, 9.8, 10.9, Condition::ApexLeft) > 0.9);
+    assert!(share(&labels, 12.6, 12.9, Condition::ApexRight) > 0.9);
+    assert!(share(&labels, 14.6, 16.2, Condition::ApexLeft) > 0.9);
+    assert!(share(&labels, 2.1, 2.4, Condition::CornerEntryLeft) > 0.9);
+    assert!(share(&labels, 5.25, 5.6, Condition::CornerExitRight) > 0.9);
+}
+
+#[test]
+fn a_rhythmic_slalom_is_a_slalom_and_an_irregular_one_is_not() {
+    // Six lobes of 1.1 s, then the same with every other lobe 2.2 s long.
+    let regular = series(
+        |t| {
+            if (1.0..7.6).contains(&t) {
+                1.1 * (std::f64::consts::PI * (t - 1.0) / 1.1).sin()
+            } else {
+                0.0
+            }
+        },
+        10.0,
+    );
+    let labels = run(&regular, Driver::default()).labels;
+    assert!(share(&labels, 1.5, 7.2, Condition::Slalom) > 0.95);
+    let irregular = series(
+        |t| {
+            let mut start = 1.0;
+            for k in 0..6 {
+                let len = if k % 2 == 0 { 1.1 } else { 2.2 };
+                if (start..start + len).contains(&t) {
+                    let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                    return sign * 1.1 * (std::f64::consts::PI * (t - start) / len).sin();
+                }
+                start += len;
+            }
+            0.0
+        },
+        12.0,
+    );
+    let labels = run(&irregular, Driver::default()).labels;
+    assert!(!labels.contains(&Some(Condition::Slalom)));
+}
+
+#[test]
+fn quiet_pots_and_imu_are_standing_and_zero_a_tilted_imu() {
+    // 10 s standing with the IMU pitched (a_x -0.10 g) and rolled (a_y +0.02 g), then
+    // 5 s of straight with the pots busy, then a 1 g stop-free braking of 1.5 s.
+    let n = (20.0 * RATE) as usize;
+    let driving = |i: usize| i as f64 / RATE >= 10.0;
+    let pots: Vec<f64> = (0..n)
+        .map(|i| if driving(i) { 30.0 } else { 1.5 })
+        .collect();
+    let vibration = noise(n, 0.15, 7);
+    let ay: Vec<f64> = (0..n).map(|i| 0.02 + vibration[i]).collect();
+    let ax_noise = noise(n, 0.15, 11);
+    let ax: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / RATE;
+            let braking = if (16.0..17.5).contains(&t) { -1.0 } else { 0.0 };
+            (-0.10 + braking + ax_noise[i]) * G
+        })
+        .collect();
+    let c = run(
+        &ay,
+        Driver {
+            longitudinal_m_s2: Some(&ax),
+            pot_rms_mm_s: Some(&pots),
+            ..Driver::default()
+        },
+    );
+    assert!(share(&c.labels, 0.0, 9.9, Condition::Standing) > 0.99);
+    assert!(share(&c.labels, 10.5, 15.5, Condition::Straight) > 0.95);
+    assert!(share(&c.labels, 16.3, 17.2, Condition::Braking) > 0.95);
+    let (zero_ax, zero_ay) = c.zero_m_s2.unwrap();
+    assert!((zero_ax / G + 0.10).abs() < 0.01, "{zero_ax}");
+    assert!((zero_ay / G - 0.02).abs() < 0.01, "{zero_ay}");
+    // Without the zero, the pitched IMU's -0.10 g would read as braking at 0.09 g.
+    let strict = Thresholds {
+        braking_g: 0.09,
+        ..Thresholds::default()
+    };
+    let ay_m_s2: Vec<f64> = ay.iter().map(|g| g * G).collect();
+    let zeroed = classify(
+        &ay_m_s2,
+        Driver {
+            longitudinal_m_s2: Some(&ax),
+            pot_rms_mm_s: Some(&pots),
+            ..Driver::default()
+        },
+        RATE,
+        &strict,
+    );
+    assert!(share(&zeroed.labels, 10.5, 15.5, Condition::Straight) > 0.95);
+}
+
+#[test]
+fn a_zero_window_replaces_the_standstill() {
+    let n = (6.0 * RATE) as usize;
+    let ay = vec![0.05; n];
+    let pots = vec![30.0; n];
+    let c = run(
+        &ay,
+        Driver {
+            pot_rms_mm_s: Some(&pots),
+            zero_window: Some((0, (2.0 * RATE) as usize)),
+            ..Driver::default()
+        },
+    );
+    assert!(!c.labels.contains(&Some(Condition::Standing)));
+    assert!((c.zero_m_s2.unwrap().1 / G - 0.05).abs() < 1e-9);
+}
+
+#[test]
+fn the_yaw_rate_gives_the_corner_when_the_accelerometer_is_swamped() {
+    // A right-hand corner under +-0.6 g of vibration on a_y; the yaw rate is clean.
+    let ay_true = series(|t| -lobe(t, 3.0, 0.8, 2.5, 1.0, 1.3), 10.0);
+    let vibration = noise(ay_true.len(), 0.6, 3);
+    let ay: Vec<f64> = ay_true.iter().zip(&vibration).map(|(a, v)| a + v).collect();
+    let yaw: Vec<f64> = ay_true
+        .iter()
+        .map(|a| (a * G / 13.0).to_degrees() + 0.2)
+        .collect();
+    let labels = run(
+        &ay,
+        Driver {
+            yaw_rate_deg_s: Some(&yaw),
+            ..Driver::default()
+        },
+    )
+    .labels;
+    assert!(share(&labels, 3.95, 6.2, Condition::ApexRight) > 0.95);
+    assert!(share(&labels, 3.15, 3.6, Condition::CornerEntryRight) > 0.95);
+    assert!(share(&labels, 6.5, 7.0, Condition::CornerExitRight) > 0.95);
+    assert!(share(&labels, 0.5, 2.5, Condition::Straight) > 0.95);
+    assert!(share(&labels, 8.0, 9.5, Condition::Straight) > 0.95);
+}
+
+#[test]
+fn a_bias_that_never_returns_to_zero_is_not_a_corner_forever() {
+    // a_y stuck at 0.2 g (under `cornering_g`) with a corner in it.
+    let ay = series(|t| 0.2 + lobe(t, 3.0, 0.8, 2.0, 0.8, 1.2), 10.0);
+    let labels = run(&ay, Driver::default()).labels;
+    assert!(share(&labels, 4.0, 5.5, Condition::ApexLeft) > 0.95);
+    assert!(labels.iter().all(Option::is_some));
+}

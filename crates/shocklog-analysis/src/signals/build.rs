@@ -280,15 +280,16 @@ fn build_inner(
     let yaw_rate_deg_s = optional("yaw_rate", &map.yaw_rate)?;
     // a_y = r v, for the roll fit and gradient (the accelerometer's vibration biases a
     // least-squares fit that takes it as exact).
-    let lateral_kinematic_m_s2 = yaw_rate_deg_s
-        .as_ref()
-        .zip(speed_kmh.as_ref())
-        .map(|(yaw, speed)| {
-            yaw.iter()
-                .zip(speed)
-                .map(|(r, v)| r.to_radians() * v / 3.6)
-                .collect::<Vec<f64>>()
-        });
+    let lateral_kinematic_m_s2 =
+        yaw_rate_deg_s
+            .as_ref()
+            .zip(speed_kmh.as_ref())
+            .map(|(yaw, speed)| {
+                yaw.iter()
+                    .zip(speed)
+                    .map(|(r, v)| r.to_radians() * v / 3.6)
+                    .collect::<Vec<f64>>()
+            });
     let roll_deg = PerAxle::from_fn(|axle| {
         let to_deg = 180.0 / std::f64::consts::PI / (vehicle.axle(axle).track_m * 1000.0);
         let [l, r] = CornerId::of_axle(axle).map(|c| &corners[c]);
