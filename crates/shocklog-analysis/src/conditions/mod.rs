@@ -377,14 +377,15 @@ fn pot_rms_mm_s(ch: &Channels, window_s: f64) -> Vec<f64> {
                 }
             })
             .collect();
-        for j in 0..n {
+        // The mean square over the four corners of a central difference.
+        for (j, square) in squares.iter_mut().enumerate() {
             let (a, b) = (j.saturating_sub(1), (j + 1).min(n.saturating_sub(1)));
             let v = if b > a {
                 (travel[b] - travel[a]) * rate / (b - a) as f64
             } else {
                 0.0
             };
-            squares[j] += v * v / 4.0;
+            *square += v * v / 4.0;
         }
     }
     let window = ((window_s * rate).round() as usize).max(1) | 1;
