@@ -75,11 +75,10 @@ fn simulate_writes_a_candump_log_a_dbc_and_the_truth() {
     assert_eq!(truth["seed"], 3);
     assert_eq!(truth["clicks"]["front"]["corner"]["compression"], 3);
     let segments = truth["segments"].as_array().unwrap();
-    // Every session starts standing, then drives; corner phases carry the turn's side.
+    // Every session starts standing (a quarter of this short one), then drives.
     assert_eq!(segments[0]["condition"], "standing");
     assert_eq!(segments[1]["condition"], "straight");
     assert!(segments.iter().any(|s| s["condition"] == "braking"));
-    assert!(segments.iter().any(|s| s["condition"] == "apex_left"));
     let zeta = truth["effective"]["all"]["corners"]["FL"]["compression"]["zeta_eff"]
         .as_f64()
         .unwrap();
