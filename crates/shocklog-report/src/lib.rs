@@ -250,7 +250,8 @@ mod tests {
             .skip(1)
             .filter_map(|s| s.split('"').next())
             .collect();
-        assert_eq!(images.len(), 12, "{images:?}");
+        // One histogram page per condition present: corner phases count once per side.
+        assert_eq!(images.len(), 15, "{images:?}");
         for image in images {
             assert!(
                 !image.contains('/') && image.ends_with(".png"),
