@@ -475,7 +475,10 @@ pub(crate) fn classify(
     // The turn signal and its quiet level: steering, else the yaw rate (less its
     // reading at rest: a gyro's bias), else a_y.
     let (turn, quiet) = match (driver.steering_deg, driver.yaw_rate_deg_s) {
-        (Some(steering), _) => (smooth(&filled(steering), window), t.steering_quiet_deg),
+        (Some(steering), _) => (
+            smooth(&filled(steering), window),
+            (t.steering_quiet_deg, false),
+        ),
         (None, Some(yaw)) => {
             let yaw = filled(yaw);
             let zero = if zero_samples.is_empty() {
@@ -484,9 +487,9 @@ pub(crate) fn classify(
                 zero_samples.iter().map(|&i| yaw[i]).sum::<f64>() / zero_samples.len() as f64
             };
             let yaw: Vec<f64> = yaw.iter().map(|v| v - zero).collect();
-            (smooth(&yaw, window), t.yaw_quiet_deg_s)
+            (smooth(&yaw, window), (t.yaw_quiet_deg_s, false))
         }
-        (None, None) => (ay.clone(), t.corner_quiet_g),
+        (None, None) => (ay.clone(), (t.corner_quiet_g, true)),
     };
     let lobes = lobes(
         &turn,
@@ -551,7 +554,11 @@ fn label_corner(
     let span = lobe.start..lobe.end;
     let magnitude: Vec<f64> = turn[span.clone()].iter().map(|v| v.abs()).collect();
     let (apex_from, apex_to) = if lobe.peak_g >= t.apex_g {
-        let plateau = quantile(&magnitude, 0.9);
+        // The plateau: the median of the lobe's top (within 80 % of its 90th
+        // percentile), which noise does not bias as it does a high percentile.
+        let high = quantile(&magnitude, 0.9);
+        let top: Vec<f64> = magnitude.iter().copied().filter(|&m| m >= 0.8 * high).collect();
+        let plateau = quantile(&top, 0.5);
         let level = t.apex_share * plateau;
         let first = magnitude.iter().position(|&m| m >= level).unwrap_or(0);
         let last = magnitude.iter().rposition(|&m| m >= level).unwrap_or(0);
@@ -586,8 +593,17 @@ fn quantile(values: &[f64], q: f64) -> f64 {
 }
 
 /// Lobes of `turn`: runs of one sign above `quiet` (outside standstills), runs of the
-/// same sign less than `bridge` samples apart joined; each with its a_y peak.
-fn lobes(turn: &[f64], ay_g: &[f64], standing: &[bool], quiet: f64, bridge: usize) -> Vec<Lobe> {
+/// same sign less than `bridge` samples apart joined; with `extend` (a noisy turn signal,
+/// whose quiet level is well above zero) each end is then carried on outward while the
+/// signal keeps its sign and falls (towards the turn's true start and end), by at most
+/// `bridge`; each with its a_y peak.
+fn lobes(
+    turn: &[f64],
+    ay_g: &[f64],
+    standing: &[bool],
+    (quiet, extend): (f64, bool),
+    bridge: usize,
+) -> Vec<Lobe> {
     let mut out: Vec<Lobe> = Vec::new();
     let mut i = 0;
     let n = turn.len();
@@ -615,6 +631,32 @@ fn lobes(turn: &[f64], ay_g: &[f64], standing: &[bool], quiet: f64, bridge: usiz
                 peak_g: peak,
             }),
         }
+    }
+    let sign = |l: &Lobe| if l.side == Side::Left { 1.0 } else { -1.0 };
+    for k in (0..out.len()).filter(|_| extend) {
+        let s = sign(&out[k]);
+        let floor = if k == 0 { 0 } else { out[k - 1].end };
+        let mut j = out[k].start;
+        while j > floor
+            && out[k].start - j < bridge
+            && !standing[j - 1]
+            && s * turn[j - 1] > 0.0
+            && s * turn[j - 1] < s * turn[j]
+        {
+            j -= 1;
+        }
+        out[k].start = j;
+        let ceiling = out.get(k + 1).map_or(n, |next| next.start);
+        let mut j = out[k].end;
+        while j < ceiling
+            && j - out[k].end < bridge
+            && !standing[j]
+            && s * turn[j] > 0.0
+            && s * turn[j] < s * turn[j - 1]
+        {
+            j += 1;
+        }
+        out[k].end = j;
     }
     out
 }
