@@ -528,7 +528,7 @@ fn smooth(x: &[f64], w: usize) -> Vec<f64> {
 /// Least-squares fit of `phi'' + 2 zeta w phi' + w^2 phi = b a_y + c` to the front
 /// suspension roll from the decoded pots over the slalom: (zeta, f_n Hz, gradient deg/g).
 /// The lateral acceleration is the decoded yaw rate times the slalom's constant speed:
-/// the accelerometer carries about 1 g rms of chassis vibration, which would bias a
+/// the accelerometer carries about 2 g rms of chassis vibration, which would bias a
 /// least-squares fit of this kind (errors in the regressor).
 fn fit_front_roll(session: &Session, w: usize) -> (f64, f64, f64) {
     let travel = wheel_travel(session);

@@ -29,7 +29,7 @@
 //! 7. runs shorter than `flicker_s` take the label of the run before them.
 //!
 //! Entry and exit come from levels inside each lobe, not from a threshold on the rate of
-//! a_y: on a real car's IMU (vibration of about 1 g rms) the rate of a 0.1 s-smoothed
+//! a_y: on a real car's IMU (vibration of about 2 g rms) the rate of a 0.1 s-smoothed
 //! |a_y| has 2-3 g/s rms noise, ten times any usable rate threshold, while the plateau
 //! level of a lobe is known within a few hundredths of a g.
 
@@ -557,7 +557,11 @@ fn label_corner(
         // The plateau: the median of the lobe's top (within 80 % of its 90th
         // percentile), which noise does not bias as it does a high percentile.
         let high = quantile(&magnitude, 0.9);
-        let top: Vec<f64> = magnitude.iter().copied().filter(|&m| m >= 0.8 * high).collect();
+        let top: Vec<f64> = magnitude
+            .iter()
+            .copied()
+            .filter(|&m| m >= 0.8 * high)
+            .collect();
         let plateau = quantile(&top, 0.5);
         let level = t.apex_share * plateau;
         let first = magnitude.iter().position(|&m| m >= level).unwrap_or(0);
