@@ -91,15 +91,25 @@ fn without_speed_the_standstill_is_found_from_quiet_pots_and_imu_and_zeroes_the_
     );
     let tilt_g = s.truth.sensors.imu_tilt_deg[0].to_radians().sin();
     let bias_g = s.truth.sensors.accel_bias_m_s2[0] / G;
-    let zero_g: f64 = source
-        .split("a_x ")
-        .nth(1)
-        .and_then(|rest| rest.split(" g").next())
-        .and_then(|v| v.parse().ok())
-        .unwrap();
-    // Within the mean vibration over about 7 s of standing (0.15 g rms at 200 Hz).
+    let zero_g = |source: &str| -> f64 {
+        source
+            .split("a_x ")
+            .nth(1)
+            .and_then(|rest| rest.split(" g").next())
+            .and_then(|v| v.parse().ok())
+            .unwrap()
+    };
+    // Within the mean vibration over the standing samples (0.15 g rms at 200 Hz).
     assert!(
-        (zero_g - (tilt_g + bias_g)).abs() < 0.005,
+        (zero_g(source) - (tilt_g + bias_g)).abs() < 0.005,
+        "{source} vs {tilt_g} + {bias_g}"
+    );
+    // With speed logged, the first metres of the drive-off (under 5 km/h, accelerating)
+    // are standing but not in the zero.
+    let all = accuracy::analyse(&s, DriverChannels::All).unwrap();
+    let source = &all.conditions.source;
+    assert!(
+        (zero_g(source) - (tilt_g + bias_g)).abs() < 0.005,
         "{source} vs {tilt_g} + {bias_g}"
     );
 }

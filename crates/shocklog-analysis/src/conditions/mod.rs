@@ -445,11 +445,20 @@ pub(crate) fn classify(
     let window = ((t.smoothing_s * rate_hz).round() as usize).max(1) | 1;
     let ay_raw = filled(lateral_m_s2);
     let ax_raw = driver.longitudinal_m_s2.map(filled);
-    let standing = standing_mask(&ay_raw, ax_raw.as_deref(), driver, rate_hz, t);
-    // The IMU's reading at rest: the zero window, else the standstill.
+    let quiet = quiet_mask(&ay_raw, ax_raw.as_deref(), driver, rate_hz, t);
+    let standing = standing_mask(&quiet, driver, t);
+    // The IMU's reading at rest: the zero window, else the standstill where the pots and
+    // the IMU are quiet too (below `standstill_kmh` the car may be driving off).
     let zero_samples: Vec<usize> = match driver.zero_window {
         Some((from, to)) => (from.min(n)..to.min(n)).collect(),
-        None => (0..n).filter(|&i| standing[i]).collect(),
+        None => {
+            let still: Vec<usize> = (0..n).filter(|&i| standing[i] && quiet[i]).collect();
+            if still.is_empty() {
+                (0..n).filter(|&i| standing[i]).collect()
+            } else {
+                still
+            }
+        }
     };
     let zero_m_s2 = (!zero_samples.is_empty()).then(|| {
         let mean =
@@ -726,7 +735,22 @@ fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, us
 
 /// Standing samples: pots and IMU quiet for at least `standing_min_s`, or where speed is
 /// logged, below `standstill_kmh`.
-fn standing_mask(
+fn standing_mask(quiet: &[bool], driver: Driver<'_>, t: &Thresholds) -> Vec<bool> {
+    match driver.speed_kmh {
+        Some(speed) => (0..quiet.len())
+            .map(|i| {
+                speed
+                    .get(i)
+                    .is_some_and(|v| v.is_finite() && *v < t.standstill_kmh)
+            })
+            .collect(),
+        None => quiet.to_vec(),
+    }
+}
+
+/// Pots and IMU quiet for at least `standing_min_s` (the standstill without a speed
+/// channel, and with one the part of it where the IMU reads its tilt: not the drive-off).
+fn quiet_mask(
     ay: &[f64],
     ax: Option<&[f64]>,
     driver: Driver<'_>,
@@ -734,15 +758,6 @@ fn standing_mask(
     t: &Thresholds,
 ) -> Vec<bool> {
     let n = ay.len();
-    if let Some(speed) = driver.speed_kmh {
-        return (0..n)
-            .map(|i| {
-                speed
-                    .get(i)
-                    .is_some_and(|v| v.is_finite() && *v < t.standstill_kmh)
-            })
-            .collect();
-    }
     let Some(pots) = driver.pot_rms_mm_s else {
         return vec![false; n];
     };
