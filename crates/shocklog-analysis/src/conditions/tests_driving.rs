@@ -206,3 +206,72 @@ fn a_bias_that_never_returns_to_zero_is_not_a_corner_forever() {
     assert!(share(&labels, 4.0, 5.5, Condition::ApexLeft) > 0.95);
     assert!(labels.iter().all(Option::is_some));
 }
+
+#[test]
+fn every_threshold_is_set_from_analysis_conditions_and_checked() {
+    use crate::settings::Settings;
+    let vehicle = shocklog_vehicle::default_vehicle().unwrap();
+    let text = r#"
+[analysis.conditions]
+smoothing_s = 0.3
+cornering_g = 0.4
+corner_quiet_g = 0.12
+steering_quiet_deg = 1.5
+yaw_quiet_deg_s = 2.0
+apex_g = 0.6
+apex_share = 0.95
+braking_g = 0.2
+brake_pressure_bar = 4.0
+standstill_kmh = 3.0
+standing_damper_mm_s = 6.0
+standing_accel_g = 0.05
+standing_window_s = 0.4
+standing_min_s = 3.0
+imu_zero_window_s = [1.0, 9.0]
+slalom_min_peaks = 4
+slalom_peak_g = 0.7
+slalom_max_half_period_s = 1.5
+slalom_period_tolerance = 0.2
+flicker_s = 0.2
+"#;
+    let t = Settings::parse_str(text, "test.toml", &vehicle)
+        .unwrap()
+        .conditions;
+    assert_eq!(
+        t,
+        Thresholds {
+            smoothing_s: 0.3,
+            cornering_g: 0.4,
+            corner_quiet_g: 0.12,
+            steering_quiet_deg: 1.5,
+            yaw_quiet_deg_s: 2.0,
+            apex_g: 0.6,
+            apex_share: 0.95,
+            braking_g: 0.2,
+            brake_pressure_bar: 4.0,
+            standstill_kmh: 3.0,
+            standing_damper_mm_s: 6.0,
+            standing_accel_g: 0.05,
+            standing_window_s: 0.4,
+            standing_min_s: 3.0,
+            imu_zero_window_s: Some([1.0, 9.0]),
+            slalom_min_peaks: 4,
+            slalom_peak_g: 0.7,
+            slalom_max_half_period_s: 1.5,
+            slalom_period_tolerance: 0.2,
+            flicker_s: 0.2,
+        }
+    );
+    for (bad, key) in [
+        ("apex_share = 1.5", "apex_share"),
+        ("imu_zero_window_s = [5.0, 2.0]", "imu_zero_window_s"),
+        ("standing_min_s = -1.0", "standing_min_s"),
+        ("transient_g_per_s = 0.25", "transient_g_per_s"),
+    ] {
+        let text = format!("[analysis.conditions]\n{bad}\n");
+        let error = Settings::parse_str(&text, "test.toml", &vehicle)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains(key), "{bad}: {error}");
+    }
+}
