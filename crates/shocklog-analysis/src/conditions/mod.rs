@@ -369,7 +369,7 @@ fn pot_rms_mm_s(ch: &Channels, window_s: f64) -> Vec<f64> {
         let travel: Vec<f64> = (0..n)
             .map(|j| {
                 let (a, b) = ch.slow_block(j);
-                let block = &corner.damper_mm[a..b.min(corner.damper_mm.len())];
+                let block = corner.damper_mm.get(a..b).unwrap_or(&[]);
                 if block.is_empty() {
                     f64::NAN
                 } else {
@@ -597,11 +597,11 @@ fn label_corner(
     }
 }
 
-/// The `q` quantile (0-1) of `values` (not empty), by sorting a copy.
+/// The `q` quantile (0-1) of `values` by sorting a copy; 0 when empty.
 fn quantile(values: &[f64], q: f64) -> f64 {
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
-    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
+    let k = (sorted.len().saturating_sub(1) as f64 * q).round() as usize;
     sorted.get(k).copied().unwrap_or(0.0)
 }
 

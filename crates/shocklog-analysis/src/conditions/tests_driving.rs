@@ -275,3 +275,38 @@ flicker_s = 0.2
         assert!(error.contains(key), "{bad}: {error}");
     }
 }
+
+#[test]
+fn hostile_inputs_give_labels_not_panics() {
+    let t = Thresholds::default();
+    for (ay, rate) in [
+        (vec![], RATE),
+        (vec![f64::NAN; 50], RATE),
+        (vec![f64::INFINITY, -1e300, 3.0, f64::NAN, 0.0], RATE),
+        (vec![20.0; 7], 0.5),
+        (
+            (0..4000)
+                .map(|i| if i % 2 == 0 { 30.0 } else { -30.0 })
+                .collect(),
+            1e6,
+        ),
+    ] {
+        let pots = vec![f64::NAN; ay.len()];
+        let steering = vec![f64::INFINITY; ay.len()];
+        let c = classify(
+            &ay,
+            Driver {
+                pot_rms_mm_s: Some(&pots),
+                steering_deg: Some(&steering),
+                zero_window: Some((3, 1_000_000)),
+                ..Driver::default()
+            },
+            rate,
+            &t,
+        );
+        assert_eq!(c.labels.len(), ay.len());
+        for (label, a) in c.labels.iter().zip(&ay) {
+            assert_eq!(label.is_some(), a.is_finite(), "{a}");
+        }
+    }
+}
