@@ -34,6 +34,7 @@ pub fn savitzky_golay_coefficients(
 
 /// Applies centred coefficients; output is NaN where the window reaches past the ends or
 /// covers a NaN.
+#[cfg(test)]
 pub(crate) fn convolve_centred(values: &[f64], coefficients: &[f64], scale: f64) -> Vec<f64> {
     let mut out = Vec::new();
     convolve_centred_into(values, coefficients, scale, &mut out);
@@ -128,6 +129,7 @@ fn ramp_convolve(values: &[f64], half: usize, c: f64, out: &mut [f64]) {
 
 /// The Savitzky-Golay first derivative of `values` sampled at `rate_hz`, window
 /// `window_samples` (odd), polynomial `order`.
+#[cfg(test)]
 pub(crate) fn savitzky_golay_derivative(
     values: &[f64],
     rate_hz: f64,

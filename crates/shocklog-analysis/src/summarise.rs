@@ -5,7 +5,7 @@ use crate::by_condition::effective_by_condition;
 use crate::conditions::{self, Condition, ConditionKey, Labels, Segment};
 use crate::histogram::{self, Histogram, HistogramSettings};
 use crate::identify::{self, FitSettings};
-use crate::segments::{condition_runs, sample_labels};
+use crate::segments::sample_labels;
 use crate::settings::Settings;
 use crate::signals::Channels;
 use crate::suggest;
@@ -126,7 +126,15 @@ pub(crate) fn summarise(
     // estimate averages over every stretch; where a_y is quiet it adds only road roll,
     // which lowers the coherence and does not bias the response.
     let (fit_runs, fit_source) = (vec![(0, ch.slow.len)], "whole session");
-    let apex = condition_runs(&slow_segments, Some(Condition::Apex), ch.slow.len);
+    // The roll fit and gradient take a_y as exact: yaw rate times speed where logged (no
+    // vibration), else the accelerometer.
+    let lateral = ch.slow.lateral_kinematic_m_s2.as_deref().unwrap_or(lateral);
+    // Steady cornering of either side.
+    let apex: Vec<(usize, usize)> = slow_segments
+        .iter()
+        .filter(|s| s.condition.is_apex())
+        .map(|s| (s.start, s.end))
+        .collect();
     let identification = PerAxle::from_fn(|axle| {
         identify::identify_roll(
             ch.slow.roll_deg(axle),

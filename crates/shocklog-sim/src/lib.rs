@@ -11,6 +11,7 @@
 
 #![warn(missing_docs)]
 
+pub mod accuracy;
 mod can;
 mod car;
 mod error;
@@ -24,6 +25,8 @@ mod scenario;
 mod session;
 mod settings;
 mod sums;
+#[cfg(test)]
+mod tests_conditions;
 mod timing;
 pub mod truth;
 

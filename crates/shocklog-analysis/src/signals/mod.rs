@@ -243,6 +243,10 @@ pub struct SlowChannels {
     pub len: usize,
     /// Lateral acceleration, m/s^2 (left positive); `None` when the vehicle maps none.
     pub lateral_m_s2: Option<Vec<f64>>,
+    /// Lateral acceleration from yaw rate times speed, m/s^2 (left positive), where both
+    /// are mapped: free of the chassis vibration that swamps an accelerometer (about
+    /// 2 g rms on a hard-mounted IMU), short of the sideslip rate's share (`v beta'`).
+    pub lateral_kinematic_m_s2: Option<Vec<f64>>,
     /// Suspension roll `(x_left - x_right) / T` per axle, deg, left compressed positive:
     /// the block mean of the wheel travels, NaN where a block holds an invalid sample.
     pub roll_deg: PerAxle<Vec<f64>>,
@@ -268,6 +272,8 @@ pub struct DriverChannels {
     pub brake_bar: Option<Vec<f64>>,
     /// Steering-wheel angle, deg.
     pub steering_deg: Option<Vec<f64>>,
+    /// Yaw rate, deg/s (turning left positive).
+    pub yaw_rate_deg_s: Option<Vec<f64>>,
 }
 
 /// What [`build`] gives: the analysis channels and the driver channels.
