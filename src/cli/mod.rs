@@ -135,6 +135,24 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub imu_rate: f64,
+    /// White noise on every pot reading, mm rms (0 to 5).
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = shocklog_sim::POT_NOISE_MM_RMS,
+        value_parser = non_negative_number,
+        allow_hyphen_values = true
+    )]
+    pub pot_noise: f64,
+    /// Share of frames lost at random on the bus, a fraction (0 to 0.5).
+    #[arg(
+        long,
+        value_name = "FRACTION",
+        default_value_t = shocklog_sim::DROP_RATE,
+        value_parser = non_negative_number,
+        allow_hyphen_values = true
+    )]
+    pub drop_rate: f64,
     /// Output prefix: writes PREFIX.log, PREFIX.dbc and PREFIX.truth.json.
     #[arg(long, value_name = "PREFIX")]
     pub out: PathBuf,
@@ -161,6 +179,14 @@ pub(crate) fn positive_number(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(value) if value.is_finite() && value > 0.0 => Ok(value),
         _ => Err("expected a finite number above 0".to_owned()),
+    }
+}
+
+/// A finite number, zero or above (a noise level, a share).
+pub(crate) fn non_negative_number(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(value) if value.is_finite() && value >= 0.0 => Ok(value),
+        _ => Err("expected a finite number, 0 or above".to_owned()),
     }
 }
 

@@ -25,6 +25,8 @@ pub fn settings(args: &SimulateArgs) -> anyhow::Result<SimSettings> {
     settings.seed = args.seed;
     settings.pot_rate_hz = args.pot_rate;
     settings.imu_rate_hz = args.imu_rate;
+    settings.pot_noise_mm_rms = args.pot_noise;
+    settings.drop_rate = args.drop_rate;
     if let Some(spec) = &args.clicks {
         settings.clicks = ClicksOverride::parse(spec)?;
     }

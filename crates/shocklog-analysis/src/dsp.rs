@@ -138,23 +138,26 @@ pub(crate) fn savitzky_golay_derivative(
     Some(convolve_centred(values, &coefficients, rate_hz))
 }
 
+/// The gain of a centred, antisymmetric derivative filter at `f_hz` relative to an
+/// ideal differentiator's (1 passes the velocity whole).
+pub(crate) fn derivative_gain(coefficients: &[f64], rate_hz: f64, f_hz: f64) -> f64 {
+    let half = (coefficients.len() / 2) as f64;
+    // H(w) = sum c_k e^{-j w k}; for antisymmetric c this is -j sum c_k sin(w k).
+    let w = 2.0 * std::f64::consts::PI * f_hz / rate_hz;
+    let sum: f64 = coefficients
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c * (w * (i as f64 - half)).sin())
+        .sum();
+    sum.abs() * rate_hz / (2.0 * std::f64::consts::PI * f_hz)
+}
+
 /// Frequency where the derivative filter's gain has fallen 3 dB below an ideal
 /// differentiator's, Hz (found numerically on the coefficients).
 pub(crate) fn derivative_cutoff_hz(coefficients: &[f64], rate_hz: f64) -> f64 {
-    let half = (coefficients.len() / 2) as f64;
-    let response = |f: f64| -> f64 {
-        // H(w) = sum c_k e^{-j w k}; for antisymmetric c this is -j sum c_k sin(w k).
-        let w = 2.0 * std::f64::consts::PI * f / rate_hz;
-        let sum: f64 = coefficients
-            .iter()
-            .enumerate()
-            .map(|(i, c)| c * (w * (i as f64 - half)).sin())
-            .sum();
-        sum.abs() * rate_hz / (2.0 * std::f64::consts::PI * f)
-    };
     let mut f = rate_hz / 2000.0;
     while f < rate_hz / 2.0 {
-        if response(f) < std::f64::consts::FRAC_1_SQRT_2 {
+        if derivative_gain(coefficients, rate_hz, f) < std::f64::consts::FRAC_1_SQRT_2 {
             return f;
         }
         f += rate_hz / 2000.0;

@@ -99,6 +99,11 @@ impl Setup {
     }
 }
 
+/// The window of a configured filter that names only its order, ms.
+const CONFIGURED_WINDOW_MS: f64 = 25.0;
+/// The order of a configured filter that names only its window.
+const CONFIGURED_ORDER: usize = 2;
+
 /// The vehicle file as this module sees it: only `[analysis]` (other keys are the car's).
 #[derive(Deserialize)]
 struct RawFile {
@@ -167,18 +172,24 @@ fn check(
                 "expected \"savitzky_golay\"",
             ));
         }
-        if let Some(window) = filter.window_ms {
-            settings.velocity_filter.window_ms =
-                checker.positive("analysis.velocity_filter.window_ms", window)?;
-            if settings.velocity_filter.window_ms > 1000.0 {
-                return Err(checker.invalid(
-                    "analysis.velocity_filter.window_ms",
-                    window,
-                    "expected at most 1000 ms",
-                ));
-            }
-        }
-        if let Some(order) = filter.order {
+        // Either key configures the filter (the other as before: 25 ms, order 2);
+        // neither leaves it chosen from the pot rate.
+        if filter.window_ms.is_some() || filter.order.is_some() {
+            let window_ms = match filter.window_ms {
+                Some(window) => {
+                    let window = checker.positive("analysis.velocity_filter.window_ms", window)?;
+                    if window > 1000.0 {
+                        return Err(checker.invalid(
+                            "analysis.velocity_filter.window_ms",
+                            window,
+                            "expected at most 1000 ms",
+                        ));
+                    }
+                    window
+                }
+                None => CONFIGURED_WINDOW_MS,
+            };
+            let order = filter.order.unwrap_or(CONFIGURED_ORDER);
             if !(1..=5).contains(&order) {
                 return Err(checker.invalid(
                     "analysis.velocity_filter.order",
@@ -186,7 +197,7 @@ fn check(
                     "expected 1 to 5",
                 ));
             }
-            settings.velocity_filter.order = order;
+            settings.velocity_filter = VelocityFilter::Configured { window_ms, order };
         }
     }
     let positive = |key: &str, value: Option<f64>, target: &mut f64| -> Result<(), VehicleError> {

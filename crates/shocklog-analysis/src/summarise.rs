@@ -50,6 +50,7 @@ pub(crate) fn summarise(
                 .iter()
                 .map(move |w| format!("{} (`{}`): {w}", q.role, q.signal))
         })
+        .chain(ch.filter.warnings.iter().cloned())
         .collect();
     let conditions_present: Vec<Condition> = Condition::ALL
         .iter()

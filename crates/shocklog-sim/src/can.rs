@@ -50,6 +50,18 @@ pub(crate) const IMU_GYRO_ID: u16 = 0x111;
 /// `VEHICLE`: speed, steering, brake pressure, throttle.
 pub(crate) const VEHICLE_ID: u16 = 0x120;
 
+/// The DBC name of a message the simulator sends (`?` for any other ID).
+pub(crate) fn message_name(id: u16) -> &'static str {
+    match id {
+        SHOCK_POTS_ID => "SHOCK_POTS",
+        HEAVE_POTS_ID => "HEAVE_POTS",
+        IMU_ACCEL_ID => "IMU_ACCEL",
+        IMU_GYRO_ID => "IMU_GYRO",
+        VEHICLE_ID => "VEHICLE",
+        _ => "?",
+    }
+}
+
 /// Pot stroke, mm: the 12-bit ADC spans it.
 pub(crate) const POT_STROKE_MM: f64 = 75.0;
 /// Counts of the pot ADC (12 bits).

@@ -22,6 +22,16 @@ pub enum SimError {
         /// The rate asked for, Hz.
         value: f64,
     },
+    /// A sensor setting (pot noise, drop rate) outside its range.
+    #[error("--{flag} {value}: expected a number from 0 to {max}")]
+    Setting {
+        /// The command-line flag the value came from (`pot-noise`, `drop-rate`).
+        flag: &'static str,
+        /// The value asked for.
+        value: f64,
+        /// The largest value accepted.
+        max: f64,
+    },
     /// A vehicle the model cannot be built from (clicks missing from a dyno table).
     #[error("{0}")]
     Vehicle(String),

@@ -26,6 +26,7 @@ mod settings;
 mod sums;
 mod timing;
 pub mod truth;
+mod velocity;
 
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;
@@ -33,8 +34,10 @@ pub use modal::{AxleModes, Mode};
 pub use road::RoadSettings;
 pub use scenario::ScenarioKind;
 pub use session::{simulate, Session};
-pub use settings::SimSettings;
+pub use settings::{SimSettings, DROP_RATE, POT_NOISE_MM_RMS};
 pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_velocity;

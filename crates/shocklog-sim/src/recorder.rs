@@ -12,13 +12,12 @@ use crate::sums::TruthSums;
 use crate::timing::{INTEGRATION_RATE_HZ, START_EPOCH_S, VEHICLE_RATE_HZ};
 use shocklog_vehicle::units::G;
 use shocklog_vehicle::PerAxle;
+use std::collections::BTreeMap;
 
 /// Pot reading at static ride height, corner dampers, mm.
 pub(crate) const CORNER_POT_OFFSET_MM: f64 = 25.0;
 /// Pot reading at static ride height, heave dampers, mm.
 pub(crate) const HEAVE_POT_OFFSET_MM: f64 = 30.0;
-/// White noise on every pot reading, mm rms.
-pub(crate) const POT_NOISE_MM_RMS: f64 = 0.02;
 /// Accelerometer white noise, m/s^2 rms.
 pub(crate) const ACCEL_NOISE_M_S2_RMS: f64 = 0.05;
 /// Gyro white noise, deg/s rms.
@@ -29,8 +28,6 @@ pub(crate) const ACCEL_BIAS_M_S2: [f64; 3] = [0.03, -0.04, 0.05];
 pub(crate) const GYRO_BIAS_DEG_S: [f64; 2] = [0.2, -0.15];
 /// Frames are late by a uniform 0 .. this many microseconds.
 pub(crate) const JITTER_US_MAX: u32 = 100;
-/// Probability that a frame is lost.
-pub(crate) const DROP_PROBABILITY: f64 = 0.0005;
 
 /// A sampling schedule: sample `j` at nominal time `j / rate`, taken at the nearest step.
 struct Schedule {
@@ -63,14 +60,21 @@ pub(crate) struct Bus {
     pub(crate) frames: Vec<CanFrame>,
     /// Frames lost.
     pub(crate) dropped: u64,
+    /// Probability that a frame is lost.
+    drop_rate: f64,
+    /// Per CAN ID: (frames sent, frames lost).
+    pub(crate) per_id: BTreeMap<u16, (u64, u64)>,
 }
 
 impl Bus {
     /// Sends a frame sampled at `nominal_us` from t = 0: late by the jitter, or lost.
     fn send(&mut self, nominal_us: u64, id: u16, (data, len): ([u8; 8], u8)) {
         let jitter_us = (self.rng.uniform() * f64::from(JITTER_US_MAX)) as u64;
-        if self.rng.uniform() < DROP_PROBABILITY {
+        let counts = self.per_id.entry(id).or_default();
+        counts.0 += 1;
+        if self.rng.uniform() < self.drop_rate {
             self.dropped += 1;
+            counts.1 += 1;
             return;
         }
         self.frames.push(CanFrame {
@@ -96,6 +100,8 @@ pub(crate) struct Recorder {
     /// The frames sent so far.
     pub(crate) bus: Bus,
     pot_rng: Rng,
+    /// White noise on every pot reading, mm rms.
+    pot_noise_mm_rms: f64,
     imu_rng: Rng,
     pots: Schedule,
     imu: Schedule,
@@ -124,8 +130,11 @@ impl Recorder {
                 rng: Rng::new(settings.seed, Stream::Timing),
                 frames: Vec::with_capacity(frames_expected as usize + 16),
                 dropped: 0,
+                drop_rate: settings.drop_rate,
+                per_id: BTreeMap::new(),
             },
             pot_rng: Rng::new(settings.seed, Stream::PotNoise),
+            pot_noise_mm_rms: settings.pot_noise_mm_rms,
             imu_rng: Rng::new(settings.seed, Stream::ImuNoise),
             pots: Schedule::new(settings.pot_rate_hz),
             imu: Schedule::new(settings.imu_rate_hz),
@@ -195,14 +204,14 @@ impl Recorder {
             for side in 0..2 {
                 let mm = s.travel_m[side] / mr * 1000.0
                     + CORNER_POT_OFFSET_MM
-                    + POT_NOISE_MM_RMS * self.pot_rng.normal();
+                    + self.pot_noise_mm_rms * self.pot_rng.normal();
                 corner_words[id][side] = pot_counts(mm);
             }
             if let Some(heave) = &axle.heave_damper {
                 let s_h = 0.5 * (s.travel_m[0] + s.travel_m[1]);
                 let mm = s_h / heave.motion_ratio * 1000.0
                     + HEAVE_POT_OFFSET_MM
-                    + POT_NOISE_MM_RMS * self.pot_rng.normal();
+                    + self.pot_noise_mm_rms * self.pot_rng.normal();
                 heave_words.push(pot_counts(mm));
             }
             self.truth.add(id, axle, &s, segment.map(|s| s.condition));

@@ -6,8 +6,8 @@ use crate::car::{axle_model, Car};
 use crate::error::SimError;
 use crate::model::AxleModel;
 use crate::recorder::{
-    Recorder, ACCEL_BIAS_M_S2, ACCEL_NOISE_M_S2_RMS, CORNER_POT_OFFSET_MM, DROP_PROBABILITY,
-    GYRO_BIAS_DEG_S, GYRO_NOISE_DEG_S_RMS, HEAVE_POT_OFFSET_MM, JITTER_US_MAX, POT_NOISE_MM_RMS,
+    Recorder, ACCEL_BIAS_M_S2, ACCEL_NOISE_M_S2_RMS, CORNER_POT_OFFSET_MM, GYRO_BIAS_DEG_S,
+    GYRO_NOISE_DEG_S_RMS, HEAVE_POT_OFFSET_MM, JITTER_US_MAX,
 };
 use crate::rng::{Rng, Stream};
 use crate::road::Road;
@@ -110,20 +110,31 @@ pub fn simulate(vehicle: &Vehicle, settings: &SimSettings) -> Result<Session, Si
             })
             .collect(),
         effective: sums.effective(&axles, &design, settings.pot_rate_hz),
+        damper_velocity: sums.damper_velocity(),
         modal: sums.modal(&axles),
         roll_gradient_deg_per_g: sums.roll_gradients(&axles),
         channels,
         sensors: truth::SensorNoise {
-            pot_noise_mm_rms: POT_NOISE_MM_RMS,
+            pot_noise_mm_rms: settings.pot_noise_mm_rms,
             pot_adc_bits: 12,
             accel_noise_m_s2_rms: ACCEL_NOISE_M_S2_RMS,
             accel_bias_m_s2: ACCEL_BIAS_M_S2,
             gyro_noise_deg_s_rms: GYRO_NOISE_DEG_S_RMS,
             gyro_bias_deg_s: GYRO_BIAS_DEG_S,
             timestamp_jitter_us_max: JITTER_US_MAX,
-            drop_probability: DROP_PROBABILITY,
+            drop_probability: settings.drop_rate,
             frames_written: frames.len() as u64,
             frames_dropped: bus.dropped,
+            messages: bus
+                .per_id
+                .iter()
+                .map(|(&id, &(sent, dropped))| truth::MessageFrames {
+                    id,
+                    name: can::message_name(id).to_owned(),
+                    written: sent - dropped,
+                    dropped,
+                })
+                .collect(),
         },
         model: PerAxle::from_fn(|id| parameters(&axles[id], &design.axles[id])),
     };

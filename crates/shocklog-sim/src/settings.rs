@@ -6,6 +6,15 @@ use crate::scenario::ScenarioKind;
 use crate::timing::{INTEGRATION_RATE_HZ, MAX_DURATION_S};
 use shocklog_vehicle::ClicksOverride;
 
+/// Default white noise on every pot reading, mm rms.
+pub const POT_NOISE_MM_RMS: f64 = 0.02;
+/// Default probability that a frame is lost.
+pub const DROP_RATE: f64 = 0.0005;
+/// Most pot noise accepted, mm rms: beyond it the pots read noise, not motion.
+const MAX_POT_NOISE_MM_RMS: f64 = 5.0;
+/// Most frames lost accepted: beyond half, a log is no longer a log.
+const MAX_DROP_RATE: f64 = 0.5;
+
 /// Everything a simulation needs besides the vehicle.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimSettings {
@@ -24,10 +33,15 @@ pub struct SimSettings {
     pub imu_rate_hz: f64,
     /// Roughness of the track.
     pub road: RoadSettings,
+    /// White noise on every pot reading, mm rms (`--pot-noise`).
+    pub pot_noise_mm_rms: f64,
+    /// Probability that any one frame is lost on the bus (`--drop-rate`).
+    pub drop_rate: f64,
 }
 
 impl SimSettings {
-    /// The defaults: the scenario's duration, seed 1, pots 500 Hz, IMU 200 Hz, smooth track.
+    /// The defaults: the scenario's duration, seed 1, pots 500 Hz, IMU 200 Hz, smooth track,
+    /// pot noise 0.02 mm rms, one frame in 2000 lost.
     pub fn new(scenario: ScenarioKind) -> SimSettings {
         SimSettings {
             scenario,
@@ -37,6 +51,8 @@ impl SimSettings {
             pot_rate_hz: 500.0,
             imu_rate_hz: 200.0,
             road: RoadSettings::SMOOTH_TRACK,
+            pot_noise_mm_rms: POT_NOISE_MM_RMS,
+            drop_rate: DROP_RATE,
         }
     }
 
@@ -56,6 +72,14 @@ impl SimSettings {
         ] {
             if !(value.is_finite() && (1.0..=INTEGRATION_RATE_HZ).contains(&value)) {
                 return Err(SimError::Rate { flag, value });
+            }
+        }
+        for (flag, value, max) in [
+            ("pot-noise", self.pot_noise_mm_rms, MAX_POT_NOISE_MM_RMS),
+            ("drop-rate", self.drop_rate, MAX_DROP_RATE),
+        ] {
+            if !(value.is_finite() && (0.0..=max).contains(&value)) {
+                return Err(SimError::Setting { flag, value, max });
             }
         }
         Ok(())

@@ -6,9 +6,10 @@ use crate::modal::{self, static_roll_per_g_deg};
 use crate::model::{AxleModel, Suspension};
 use crate::scenario::Condition;
 use crate::truth::{
-    AxleEffective, ConditionEffective, DamperEffective, DirectionEffective, ModalTruth,
-    ModeEffective, RollGradient,
+    AxleEffective, ConditionEffective, DamperEffective, DamperVelocity, DirectionEffective,
+    ModalTruth, ModeEffective, RollGradient,
 };
+use crate::velocity::DamperCounts;
 use shocklog_vehicle::design::Design;
 use shocklog_vehicle::{AxleId, PerAxle, PerCorner};
 use std::collections::BTreeMap;
@@ -149,6 +150,8 @@ pub(crate) struct TruthSums {
     /// Roll over steady apexes: `(sum(angle a), sum(a^2))`, `[axle][body, suspension]`,
     /// angle in deg, a in g.
     gradient: PerAxle<[(f64, f64); 2]>,
+    /// True damper velocity counts, indexed as `sums`.
+    velocity: Vec<DamperCounts>,
 }
 
 impl TruthSums {
@@ -157,6 +160,7 @@ impl TruthSums {
         TruthSums {
             sums: [ConditionSums::default(); ALL + 1],
             gradient: PerAxle::default(),
+            velocity: vec![DamperCounts::default(); ALL + 1],
         }
     }
 
@@ -201,6 +205,11 @@ impl TruthSums {
             }
             c.heave_mode[id].add(f_w[0] + f_w[1] + f3_w, v_h);
             c.roll_mode[id].add(moment, roll_rate);
+            self.velocity[index].add(
+                id,
+                s.damper_velocity_m_s,
+                heave_mr.map(|_| s.heave_damper_velocity_m_s),
+            );
         }
     }
 
@@ -241,6 +250,20 @@ impl TruthSums {
             }
         }
         out.insert("all".to_owned(), sums[ALL].effective(&norms, pot_rate_hz));
+        out
+    }
+
+    /// True damper velocity statistics per condition present, and over `all` samples.
+    pub(crate) fn damper_velocity(&self) -> BTreeMap<String, DamperVelocity> {
+        let mut out = BTreeMap::new();
+        for condition in Condition::ALL {
+            if let Some(v) = self.velocity[condition as usize].truth() {
+                out.insert(condition.as_str().to_owned(), v);
+            }
+        }
+        if let Some(v) = self.velocity[ALL].truth() {
+            out.insert("all".to_owned(), v);
+        }
         out
     }
 

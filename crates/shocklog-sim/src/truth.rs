@@ -41,6 +41,9 @@ pub struct Truth {
     pub segments: Vec<TruthSegment>,
     /// Per condition present (and `all`): effective damping from the true motion.
     pub effective: BTreeMap<String, ConditionEffective>,
+    /// Per condition present (and `all`): the true damper velocity statistics at the pot
+    /// sample instants, what a velocity estimate from the pots is measured against.
+    pub damper_velocity: BTreeMap<String, DamperVelocity>,
     /// Linearised modes of each axle.
     pub modal: PerAxle<ModalTruth>,
     /// Roll angle per g of lateral acceleration, each axle.
@@ -86,6 +89,30 @@ pub struct ConditionEffective {
     pub heave_dampers: PerAxle<Option<DamperEffective>>,
     /// Heave and roll modes of each axle (damping.md, "Effective damping measured from a log").
     pub axles: PerAxle<AxleEffective>,
+}
+
+/// True damper velocity statistics of one condition.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DamperVelocity {
+    /// Pot samples in the condition.
+    pub samples: u64,
+    /// The corner dampers, at the damper.
+    pub corners: PerCorner<VelocityStats>,
+    /// The heave dampers (null where none).
+    pub heave_dampers: PerAxle<Option<VelocityStats>>,
+}
+
+/// Statistics of one damper's true velocity, both directions, mm/s.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VelocityStats {
+    /// RMS damper velocity, mm/s.
+    pub rms_mm_s: f64,
+    /// 95th percentile of |v|, mm/s (to 0.05 mm/s).
+    pub p95_abs_mm_s: f64,
+    /// Share of samples with |v| above 50 mm/s (the usual knee), percent.
+    pub percent_above_50_mm_s: f64,
+    /// Share of samples with |v| above 100 mm/s, percent.
+    pub percent_above_100_mm_s: f64,
 }
 
 /// One damper, by direction (`both` pools the two).
@@ -216,6 +243,21 @@ pub struct SensorNoise {
     pub frames_written: u64,
     /// Frames lost on the way.
     pub frames_dropped: u64,
+    /// Per message: frames written and lost.
+    pub messages: Vec<MessageFrames>,
+}
+
+/// The frames of one CAN message.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MessageFrames {
+    /// CAN ID (standard, 11 bits).
+    pub id: u16,
+    /// The DBC message name.
+    pub name: String,
+    /// Frames in the log.
+    pub written: u64,
+    /// Frames lost on the way.
+    pub dropped: u64,
 }
 
 /// The model's parameters for one axle, SI.

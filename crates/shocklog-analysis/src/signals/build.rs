@@ -4,8 +4,8 @@
 use super::prepare::prepare_samples;
 use super::source::{find_index, mapped, Samples, Source};
 use super::{
-    ChannelQuality, Channels, Clock, CornerSeries, DriverChannels, FilterReport, HeaveSeries,
-    SignalError, Signals, SlowChannels,
+    ChannelQuality, Channels, Clock, CornerSeries, DriverChannels, HeaveSeries, SignalError,
+    Signals, SlowChannels,
 };
 use crate::dsp;
 use crate::settings::Settings;
@@ -127,17 +127,8 @@ fn build_inner(
         len: len.div_ceil(factor),
     };
 
-    let filter_settings = &settings.velocity_filter;
-    let window_samples =
-        (((filter_settings.window_ms * 1e-3 * rate_hz).round() as usize) | 1).max(3);
-    let coefficients =
-        dsp::savitzky_golay_coefficients(window_samples / 2, filter_settings.order, 1).ok_or(
-            SignalError::Filter {
-                window: window_samples,
-                order: filter_settings.order,
-            },
-        )?;
-    let cutoff_hz = dsp::derivative_cutoff_hz(&coefficients, rate_hz);
+    let filter = settings.velocity_filter.resolve(rate_hz)?;
+    let coefficients = &filter.coefficients;
 
     // The pots: handed over in order (the first missing one is the error), then
     // prepared and differentiated on every core.
@@ -173,7 +164,7 @@ fn build_inner(
             // Into the source samples' buffer, already paged in.
             dsp::convolve_centred_into(
                 &damper_mm,
-                &coefficients,
+                coefficients,
                 rate_hz,
                 &mut damper_velocity_mm_s,
             );
@@ -298,17 +289,7 @@ fn build_inner(
             roll_deg,
         },
         quality,
-        filter: FilterReport {
-            kind: "savitzky_golay",
-            order: filter_settings.order,
-            window_samples,
-            window_ms: window_samples as f64 / rate_hz * 1000.0,
-            cutoff_hz,
-            effect: format!(
-                "velocity content above about {cutoff_hz:.0} Hz is attenuated (pot noise and wheel hop beyond it); \
-                 a longer window narrows the velocity histogram, a shorter one widens it with noise"
-            ),
-        },
+        filter: filter.report,
     };
     Ok(Signals {
         channels,

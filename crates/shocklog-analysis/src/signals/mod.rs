@@ -16,6 +16,8 @@
 use serde::Serialize;
 use shocklog_vehicle::{AxleId, MotionRatio, PerAxle, PerCorner};
 
+pub use velocity::{FilterSource, VelocityFilter};
+
 /// Why the analysis channels cannot be built from a log.
 #[derive(Debug, thiserror::Error)]
 pub enum SignalError {
@@ -187,24 +189,18 @@ pub struct FilterReport {
     pub cutoff_hz: f64,
     /// What the filter does to the damper velocities, in words.
     pub effect: String,
-}
-
-/// Velocity from position: a Savitzky-Golay derivative.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VelocityFilter {
-    /// Window length in ms (rounded to an odd number of samples at the analysis rate).
-    pub window_ms: f64,
-    /// Polynomial order (2 or 3 recommended; the derivative of orders 1 and 2 is the same).
-    pub order: usize,
-}
-
-impl Default for VelocityFilter {
-    fn default() -> Self {
-        VelocityFilter {
-            window_ms: 25.0,
-            order: 2,
-        }
-    }
+    /// Chosen from the pot rate, or configured.
+    pub source: FilterSource,
+    /// The window configured, ms; `None` when chosen from the pot rate.
+    pub configured_window_ms: Option<f64>,
+    /// The derivative's gain at 20 Hz (top of the wheel-hop band) relative to an ideal
+    /// differentiator (0 when 20 Hz is past the Nyquist frequency).
+    pub gain_at_20_hz: f64,
+    /// White pot noise of 1 mm rms reads as this much velocity noise, mm/s rms: the noise
+    /// floor is this times the pot noise.
+    pub noise_gain_mm_s_per_mm: f64,
+    /// What the window and the rate cost, in words (also in the summary's warnings).
+    pub warnings: Vec<String>,
 }
 
 /// A uniform clock: sample `i` at `start_ns + i * step_ns` (rounded to the ns).
@@ -387,8 +383,11 @@ impl Channels {
 mod build;
 mod prepare;
 mod source;
+pub mod velocity;
 
 pub use build::{build, SLOW_RATE_HZ};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_velocity;

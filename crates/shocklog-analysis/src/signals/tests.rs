@@ -45,6 +45,11 @@ impl Channels {
                 window_ms: 3.0 / rate_hz * 1000.0,
                 cutoff_hz: 0.0,
                 effect: String::new(),
+                source: FilterSource::Configured,
+                configured_window_ms: None,
+                gain_at_20_hz: 0.0,
+                noise_gain_mm_s_per_mm: 0.0,
+                warnings: Vec::new(),
             },
         }
     }

@@ -1,0 +1,1 @@
+//! The true damper velocity statistics and the sensor settings (issue 14, items 1 and 4).
