@@ -217,9 +217,13 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
             "last s",
             "gaps",
             "longest gap ms",
+            "period ms",
+            "missing",
+            "missing %",
         ],
         2,
     );
+    let mut lossy = Vec::new();
     for (key, id) in &s.per_id {
         let name = match dbc {
             Some(d) => d
@@ -241,9 +245,24 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
             } else {
                 "-".to_owned()
             },
+            id.expected_period_ns
+                .map_or("-".to_owned(), |p| fmt_num(p * 1e-6, 3)),
+            id.missing_frames.to_string(),
+            fmt_num(100.0 * id.missing_share(), 2),
         ]);
+        if id.missing_share() > shocklog_ingest::MISSING_WARN_SHARE {
+            lossy.push(format!(
+                "warning: message {} lost {} frames ({} %) from its period\n",
+                format_key(*key),
+                id.missing_frames,
+                fmt_num(100.0 * id.missing_share(), 2)
+            ));
+        }
     }
     text += &t.render(2);
+    for line in lossy {
+        text += &line;
+    }
     // Decoded through the DBC, or an MCAP's JSON channels (signals without a DBC).
     if dbc.is_some() || !ingest.table.signals.is_empty() {
         text += &signals_table(ingest);

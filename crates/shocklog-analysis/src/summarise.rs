@@ -13,9 +13,41 @@ use crate::summary::*;
 use crate::verdicts::verdicts;
 use crate::{AnalysisError, SessionInfo};
 use rayon::prelude::*;
+use shocklog_ingest::frame::format_key;
+use shocklog_ingest::{IngestStats, MISSING_WARN_SHARE};
 use shocklog_vehicle::design::Design;
 use shocklog_vehicle::{PerAxle, Vehicle};
 use std::collections::BTreeMap;
+
+/// Frames missing per decoded message, with a warning for each over
+/// [`MISSING_WARN_SHARE`].
+fn messages_lost(stats: &IngestStats, warnings: &mut Vec<String>) -> Vec<MessageLoss> {
+    let mut out = Vec::new();
+    for (&key, id) in stats.per_id.iter().filter(|(_, id)| id.decoded) {
+        let loss = MessageLoss {
+            id: format_key(key),
+            name: id.name.clone(),
+            expected_period_ms: id.expected_period_ns.map(|p| p * 1e-6),
+            frames_seen: id.count,
+            frames_missing: id.missing_frames,
+            missing_percent: 100.0 * id.missing_share(),
+        };
+        if id.missing_share() > MISSING_WARN_SHARE {
+            warnings.push(format!(
+                "message `{}` ({}): {} frames missing of {} expected ({:.2} %) from its {:.3} ms period; \
+                 a signal of it is interpolated across gaps of up to five periods and left out across longer ones",
+                loss.name.as_deref().unwrap_or("?"),
+                loss.id,
+                loss.frames_missing,
+                loss.frames_seen + loss.frames_missing,
+                loss.missing_percent,
+                loss.expected_period_ms.unwrap_or(f64::NAN),
+            ));
+        }
+        out.push(loss);
+    }
+    out
+}
 
 /// The summary of one session from its channels and labels.
 pub(crate) fn summarise(
@@ -201,6 +233,7 @@ pub(crate) fn summarise(
             b - a
         })
         .sum();
+    let messages = messages_lost(stats, &mut warnings);
     let targets = Targets {
         damping_ratio_min: vehicle.targets.damping_ratio_min,
         damping_ratio_max: vehicle.targets.damping_ratio_max,
@@ -240,6 +273,7 @@ pub(crate) fn summarise(
             short_frame_signals: stats.short_frame_signals,
             invalid_corner_samples,
             unlabelled_samples,
+            messages,
         },
         conditions: Conditions {
             source: labels.source.clone(),

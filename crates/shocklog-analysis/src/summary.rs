@@ -94,6 +94,26 @@ pub struct DataLost {
     pub invalid_corner_samples: usize,
     /// Samples without a condition (a_y invalid).
     pub unlabelled_samples: usize,
+    /// Per message the DBC decoded: frames missing from its expected period.
+    pub messages: Vec<MessageLoss>,
+}
+
+/// Frames of one CAN message missing from its expected period (the median interval;
+/// each interval `I` counts `round(I / period) - 1` missing frames).
+#[derive(Clone, Debug, Serialize)]
+pub struct MessageLoss {
+    /// The CAN ID in hex as candump writes it (`100`, extended `18FF0001`).
+    pub id: String,
+    /// The DBC's message name, where known.
+    pub name: Option<String>,
+    /// The expected period, ms; `None` with too few frames to tell.
+    pub expected_period_ms: Option<f64>,
+    /// Frames in the log.
+    pub frames_seen: u64,
+    /// Frames missing from the period.
+    pub frames_missing: u64,
+    /// `frames_missing / (frames_seen + frames_missing)`, percent.
+    pub missing_percent: f64,
 }
 
 /// A run of one condition, in log time.

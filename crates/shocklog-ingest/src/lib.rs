@@ -35,7 +35,7 @@ mod text;
 pub use error::IngestError;
 pub use format::LogFormat;
 pub use sink::FrameSink;
-pub use stats::{IdStats, Ingest, IngestStats};
+pub use stats::{IdStats, Ingest, IngestStats, MISSING_WARN_SHARE};
 pub use table::{SignalData, SignalTable};
 
 use csv::CsvOptions;

@@ -174,6 +174,10 @@ impl<'a> FrameSink<'a> {
                 self.stats.untracked_id_frames
             ));
         }
+        for (key, id) in &mut self.ids {
+            id.finish();
+            id.name = self.dbc.and_then(|d| d.message_names.get(key).cloned());
+        }
         self.stats.per_id.extend(self.ids);
         Ingest {
             table: self.table,

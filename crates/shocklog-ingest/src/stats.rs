@@ -11,6 +11,8 @@ use std::collections::BTreeMap;
 /// How many examples of each kind of trouble (malformed lines, gaps, bad cells, bad
 /// payloads) are kept: enough to find them in the file, few enough to print.
 pub(crate) const EXAMPLES: usize = 10;
+/// Above this share of frames missing from an ID's period, the analysis warns.
+pub const MISSING_WARN_SHARE: f64 = 0.001;
 
 /// Frame statistics of one CAN ID: count, time span, gaps.
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -29,11 +31,36 @@ pub struct IdStats {
     pub gap_examples: Vec<(i64, i64)>,
     /// Whether the DBC decoded this ID.
     pub decoded: bool,
+    /// The DBC's name of the message, where known.
+    pub name: Option<String>,
+    /// The expected period: the median interval between frames (each interval counted
+    /// whole, gaps included), refined to the mean of the intervals within a quarter of
+    /// it, ns; `None` with fewer than [`MIN_PERIOD_INTERVALS`] intervals.
+    pub expected_period_ns: Option<f64>,
+    /// Frames missing from the expected period: every interval `I` counts
+    /// `round(I / period) - 1` (timestamp jitter under half a period counts nothing).
+    pub missing_frames: u64,
     #[serde(skip)]
     mean_interval_ns: f64,
     #[serde(skip)]
     intervals: u64,
+    /// Intervals by log2 bin ([`BINS_PER_OCTAVE`] to the octave): (count, sum ns).
+    #[serde(skip)]
+    interval_bins: BTreeMap<i32, (u64, f64)>,
+    /// Intervals far over the running mean (long gaps), exactly, up to [`MAX_LONG_GAPS`].
+    #[serde(skip)]
+    long_intervals_ns: Vec<i64>,
 }
+
+/// Fewest intervals an expected period is given from.
+pub const MIN_PERIOD_INTERVALS: u64 = 8;
+/// Interval bins per octave: 0.5 % wide, so one bin never spans two frame counts of a
+/// gap under about 90 periods (longer gaps are kept exactly).
+const BINS_PER_OCTAVE: f64 = 128.0;
+/// Intervals over this many running-mean intervals are kept exactly.
+const LONG_GAP_FACTOR: f64 = 32.0;
+/// Most long gaps kept exactly per ID (further ones go to the bins).
+const MAX_LONG_GAPS: usize = 4096;
 
 impl IdStats {
     /// Counts a frame at `t` ns, noting a gap when the interval is far over the mean.
@@ -52,7 +79,9 @@ impl IdStats {
                 if self.gap_examples.len() < EXAMPLES {
                     self.gap_examples.push((self.last_ns, interval));
                 }
-            } else if interval >= 0 {
+            }
+            self.bin_interval(interval);
+            if !gap && interval >= 0 {
                 self.intervals += 1;
                 let weight = if self.intervals >= 64 {
                     1.0 / 64.0
@@ -64,6 +93,98 @@ impl IdStats {
         }
         self.count += 1;
         self.last_ns = t;
+    }
+
+    /// Files an interval for the period and the missing frames.
+    fn bin_interval(&mut self, interval_ns: i64) {
+        if interval_ns < 0 {
+            return;
+        }
+        let long = self.intervals >= MIN_PERIOD_INTERVALS
+            && interval_ns as f64 > LONG_GAP_FACTOR * self.mean_interval_ns
+            && self.long_intervals_ns.len() < MAX_LONG_GAPS;
+        if long {
+            self.long_intervals_ns.push(interval_ns);
+            return;
+        }
+        let bin = if interval_ns == 0 {
+            i32::MIN
+        } else {
+            ((interval_ns as f64).log2() * BINS_PER_OCTAVE).round() as i32
+        };
+        let slot = self.interval_bins.entry(bin).or_default();
+        slot.0 += 1;
+        slot.1 += interval_ns as f64;
+    }
+
+    /// Works out the expected period and the missing frames from the intervals seen.
+    pub(crate) fn finish(&mut self) {
+        let binned: u64 = self.interval_bins.values().map(|b| b.0).sum();
+        let total = binned + self.long_intervals_ns.len() as u64;
+        if total < MIN_PERIOD_INTERVALS || binned == 0 {
+            self.expected_period_ns = None;
+            self.missing_frames = 0;
+            return;
+        }
+        // The median of all intervals (long gaps are above it by construction).
+        let half = total.div_ceil(2);
+        let mut seen = 0;
+        let mut median = 0.0;
+        for &(count, sum) in self.interval_bins.values() {
+            seen += count;
+            if seen >= half {
+                median = sum / count as f64;
+                break;
+            }
+        }
+        if median <= 0.0 {
+            // Most frames share a timestamp: no period to count against.
+            self.expected_period_ns = None;
+            self.missing_frames = 0;
+            return;
+        }
+        let (count, sum) = self
+            .interval_bins
+            .values()
+            .filter(|(c, s)| {
+                let mean = s / *c as f64;
+                (0.75 * median..=1.25 * median).contains(&mean)
+            })
+            .fold((0u64, 0.0), |(n, t), (c, s)| (n + c, t + s));
+        let period = if count > 0 {
+            sum / count as f64
+        } else {
+            median
+        };
+        let frames_in = |interval_ns: f64, count: u64| -> u64 {
+            let k = (interval_ns / period).round();
+            if k > 1.0 {
+                // Saturating: a hostile interval of 2^62 ns over a period of 1 ns.
+                ((k - 1.0).min(u64::MAX as f64 / 2.0) as u64).saturating_mul(count)
+            } else {
+                0
+            }
+        };
+        let mut missing = 0u64;
+        for &(count, sum) in self.interval_bins.values() {
+            // Within a bin the intervals differ by under 0.6 %: their mean stands for them.
+            missing = missing.saturating_add(frames_in(sum / count as f64, count));
+        }
+        for &interval in &self.long_intervals_ns {
+            missing = missing.saturating_add(frames_in(interval as f64, 1));
+        }
+        self.expected_period_ns = Some(period);
+        self.missing_frames = missing;
+    }
+
+    /// Frames missing over frames expected (seen + missing), 0 to 1.
+    pub fn missing_share(&self) -> f64 {
+        let expected = self.count.saturating_add(self.missing_frames);
+        if expected == 0 {
+            0.0
+        } else {
+            self.missing_frames as f64 / expected as f64
+        }
     }
 
     /// Mean frame rate over the span, Hz (0 with fewer than two frames).
@@ -164,3 +285,7 @@ pub struct Ingest {
     /// What was read and what was not.
     pub stats: IngestStats,
 }
+
+#[cfg(test)]
+#[path = "stats_tests.rs"]
+mod tests;

@@ -1,1 +1,220 @@
-//! The true damper velocity statistics and the sensor settings (issue 14, items 1 and 4).
+//! Damper velocity from the pots against the truth's true damper velocity (issue 14,
+//! item 1), and the truth's frame counts against what a reader finds (item 4): sessions
+//! decoded from their candump bytes with the DBC, as `shocklog analyse` reads them.
+
+use super::*;
+use shocklog_analysis::signals::{self, Channels, VelocityFilter};
+use shocklog_ingest::dbc::Dbc;
+use shocklog_ingest::{read_from, LogFormat, ReadOptions};
+use shocklog_vehicle::{default_vehicle, CornerId};
+
+/// A rough track (about class B): damper velocity rms 35-40 mm/s and a fifth of the
+/// samples above 50 mm/s, as on a real FS car.
+const ROUGH_PSD_M3: f64 = 150e-6;
+
+/// An autocross session at `pot_rate_hz` with `pot_noise_mm` on the pots, rough track.
+fn session(pot_rate_hz: f64, pot_noise_mm: f64, drop_rate: f64, duration_s: f64) -> Session {
+    let mut settings = SimSettings::new(ScenarioKind::Autocross);
+    settings.duration_s = duration_s;
+    settings.pot_rate_hz = pot_rate_hz;
+    settings.pot_noise_mm_rms = pot_noise_mm;
+    settings.drop_rate = drop_rate;
+    settings.road.displacement_psd_m3 = ROUGH_PSD_M3;
+    simulate(&default_vehicle().unwrap(), &settings).unwrap()
+}
+
+/// The session's log read back with its DBC.
+fn read_back(session: &Session) -> shocklog_ingest::Ingest {
+    let mut log = Vec::new();
+    write_candump(&session.frames, &mut log).unwrap();
+    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").unwrap();
+    let options = ReadOptions {
+        dbc: Some(&dbc),
+        ..Default::default()
+    };
+    read_from(log.as_slice(), LogFormat::CandumpLog, &options, None).unwrap()
+}
+
+/// The analysis channels of a session with `filter`.
+fn channels(session: &Session, filter: VelocityFilter) -> Channels {
+    let mut settings = shocklog_analysis::Settings::for_vehicle(&session.vehicle);
+    settings.velocity_filter = filter;
+    signals::build(read_back(session).table, &session.vehicle, &settings)
+        .unwrap()
+        .channels
+}
+
+/// RMS and percent above 50 mm/s of the finite velocities.
+fn rms_and_share(v: &[f64]) -> (f64, f64) {
+    let finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = finite.len() as f64;
+    let rms = (finite.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
+    let above = 100.0 * finite.iter().filter(|x| x.abs() > 50.0).count() as f64 / n;
+    (rms, above)
+}
+
+/// Per corner: (rms bias, share-above-50 bias), relative.
+fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64)> {
+    let ch = channels(session, filter);
+    let truth = &session.truth.damper_velocity["all"];
+    CornerId::ALL
+        .into_iter()
+        .map(|c| {
+            let (rms, share) = rms_and_share(&ch.corners[c].damper_velocity_mm_s);
+            let t = &truth.corners[c];
+            (
+                c,
+                rms / t.rms_mm_s - 1.0,
+                share / t.percent_above_50_mm_s - 1.0,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_default_velocity_is_within_2_percent_rms_and_5_percent_share_at_every_rate() {
+    for (rate, noise) in [(200.0, 0.02), (500.0, 0.02), (2000.0, 0.02), (1000.0, 0.0)] {
+        let s = session(rate, noise, 0.0, 40.0);
+        let truth = &s.truth.damper_velocity["all"].corners[CornerId::Fl];
+        assert!(
+            truth.rms_mm_s > 25.0 && truth.percent_above_50_mm_s > 5.0,
+            "a track rough enough to test on: {truth:?}"
+        );
+        for (corner, rms, share) in biases(&s, VelocityFilter::default()) {
+            assert!(
+                rms.abs() < 0.02 && share.abs() < 0.05,
+                "{rate} Hz, {noise} mm: {corner:?} rms {:+.2} %, share {:+.2} %",
+                100.0 * rms,
+                100.0 * share
+            );
+        }
+    }
+}
+
+#[test]
+fn the_old_default_reads_wheel_hop_low() {
+    // Savitzky-Golay order 2 over 25 ms (-3 dB near 22 Hz): what issue 14 measured.
+    let s = session(500.0, 0.02, 0.0, 40.0);
+    let old = VelocityFilter::Configured {
+        window_ms: 25.0,
+        order: 2,
+    };
+    for (corner, rms, share) in biases(&s, old) {
+        assert!(rms < -0.04 && share < -0.10, "{corner:?}: {rms} {share}");
+    }
+}
+
+#[test]
+fn a_configured_window_that_rounds_says_so() {
+    let s = session(200.0, 0.02, 0.0, 5.0);
+    // 12 ms at 200 Hz is 2.4 samples: 3 samples, 15 ms.
+    let ch = channels(
+        &s,
+        VelocityFilter::Configured {
+            window_ms: 12.0,
+            order: 2,
+        },
+    );
+    assert_eq!(ch.filter.window_samples, 3);
+    assert!((ch.filter.window_ms - 15.0).abs() < 1e-9);
+    assert_eq!(ch.filter.source, signals::FilterSource::Configured);
+    assert!(
+        ch.filter
+            .warnings
+            .iter()
+            .any(|w| w.contains("`12` ms") && w.contains("3 samples") && w.contains("15.0 ms")),
+        "{:?}",
+        ch.filter.warnings
+    );
+    // Chosen from the rate: no warning at 200 Hz, and the -3 dB point well above hop.
+    let auto = channels(&s, VelocityFilter::default());
+    assert!(
+        auto.filter.warnings.is_empty(),
+        "{:?}",
+        auto.filter.warnings
+    );
+    assert_eq!(auto.filter.source, signals::FilterSource::ChosenFromPotRate);
+    assert!(auto.filter.cutoff_hz > 50.0, "{}", auto.filter.cutoff_hz);
+}
+
+#[test]
+fn a_pot_rate_under_200_hz_is_warned_about() {
+    let s = session(100.0, 0.02, 0.0, 5.0);
+    let ch = channels(&s, VelocityFilter::default());
+    let warning = ch
+        .filter
+        .warnings
+        .iter()
+        .find(|w| w.contains("under 200 Hz"))
+        .expect("a low-rate warning");
+    assert!(
+        warning.contains("100 Hz") && warning.contains("wheel hop"),
+        "{warning}"
+    );
+}
+
+#[test]
+fn random_frame_drops_are_reported_within_a_tenth_of_the_truth() {
+    for drop_rate in [0.01, 0.10] {
+        let s = session(500.0, 0.02, drop_rate, 30.0);
+        let stats = read_back(&s).stats;
+        let truth = &s.truth.sensors.messages;
+        assert_eq!(truth.len(), 5, "{truth:?}");
+        for message in truth {
+            let id = &stats.per_id[&u32::from(message.id)];
+            assert_eq!(id.count, message.written, "{}", message.name);
+            assert_eq!(id.name.as_deref(), Some(message.name.as_str()));
+            let error = id.missing_frames as f64 - message.dropped as f64;
+            assert!(
+                message.dropped > 10 && error.abs() <= 0.1 * message.dropped as f64,
+                "{drop_rate}: {} reports {} missing, {} dropped",
+                message.name,
+                id.missing_frames,
+                message.dropped
+            );
+        }
+    }
+}
+
+#[test]
+fn the_summary_reports_lost_frames_per_message_and_warns_over_a_tenth_of_a_percent() {
+    for (drop_rate, warned) in [(0.01, true), (0.0, false)] {
+        let s = session(500.0, 0.02, drop_rate, 30.0);
+        let ingest = read_back(&s);
+        let settings = shocklog_analysis::Settings::for_vehicle(&s.vehicle);
+        let info = shocklog_analysis::SessionInfo {
+            name: "drops",
+            ingest: &ingest.stats,
+        };
+        let summary = shocklog_analysis::analyse_table(ingest.table, &s.vehicle, &settings, &info)
+            .unwrap()
+            .summary;
+        let pots = summary
+            .data_lost
+            .messages
+            .iter()
+            .find(|m| m.name.as_deref() == Some("SHOCK_POTS"))
+            .expect("SHOCK_POTS in data_lost");
+        let truth = s
+            .truth
+            .sensors
+            .messages
+            .iter()
+            .find(|m| m.name == "SHOCK_POTS")
+            .unwrap();
+        assert!(
+            (pots.expected_period_ms.unwrap() - 2.0).abs() < 0.01,
+            "{pots:?}"
+        );
+        assert_eq!(pots.frames_seen, truth.written);
+        assert!(
+            (pots.frames_missing as f64 - truth.dropped as f64).abs()
+                <= 0.1 * truth.dropped as f64 + 1.0
+        );
+        let warning = summary
+            .warnings
+            .iter()
+            .any(|w| w.contains("`SHOCK_POTS`") && w.contains("missing"));
+        assert_eq!(warning, warned, "{:?}", summary.warnings);
+    }
+}
