@@ -23,7 +23,7 @@ mod by_condition;
 mod kinematics;
 mod segments;
 mod summarise;
-mod verdicts;
+pub mod verdicts;
 
 pub use conditions::{Condition, ConditionKey, Labels};
 pub use settings::{Settings, Setup};

@@ -239,7 +239,14 @@ pub(crate) fn summarise(
         damping_ratio_max: vehicle.targets.damping_ratio_max,
         roll_gradient_deg_per_g: vehicle.targets.roll_gradient_deg_per_g,
     };
-    let verdicts = verdicts(vehicle, &effective, &identification, &roll_gradient);
+    let verdicts = verdicts(
+        vehicle,
+        &effective,
+        &identification,
+        &roll_gradient,
+        ch.rate_hz,
+        ch.slow.rate_hz,
+    );
     let clicks = PerAxle::from_fn(|id| {
         let axle = vehicle.axle(id);
         AxleClicks {

@@ -234,4 +234,6 @@ pub struct VerdictLine {
     pub by: f64,
     /// The verdict as a sentence.
     pub text: String,
+    /// What the figure rests on; too little gives `insufficient_data`.
+    pub evidence: crate::verdicts::Evidence,
 }

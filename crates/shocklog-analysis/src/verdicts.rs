@@ -1,30 +1,138 @@
-//! The verdicts: each headline figure against the vehicle's targets, in words.
+//! The verdicts: each headline figure against the vehicle's targets, in words, and only
+//! from enough evidence. Every figure states what it rests on ([`Evidence`]: seconds,
+//! samples, interval); a figure short of its kind's [`EvidenceRule`], or whose interval is
+//! wider than the target band, gets `insufficient_data` instead of a verdict.
+//! Thresholds: docs/analysis.md, "Verdicts and evidence".
 
 use crate::conditions::ConditionKey;
 use crate::identify::{FitStatus, RollIdentification};
 use crate::summary::{ConditionEffective, RollGradient, VerdictLine};
+use serde::Serialize;
 use shocklog_vehicle::{PerAxle, Vehicle, Verdict};
 
-fn verdict_line(vehicle: &Vehicle, figure: String, value: f64) -> VerdictLine {
+/// What a figure rests on.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Evidence {
+    /// Time the figure was computed over, s.
+    pub seconds: f64,
+    /// Samples it was computed from (on its own clock).
+    pub samples: usize,
+    /// Its interval (`[low, high]`, the figure's units) where one is computed.
+    pub interval: Option<[f64; 2]>,
+}
+
+/// The least evidence a kind of figure needs for a verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvidenceRule {
+    /// Fewest seconds.
+    pub min_seconds: f64,
+    /// Fewest samples.
+    pub min_samples: usize,
+    /// Whether the figure must carry an interval (a figure of this kind without one,
+    /// e.g. a bootstrap with too few blocks, gets no verdict).
+    pub needs_interval: bool,
+}
+
+/// Effective damping of a mode and direction: 5 s of its motion (ten bootstrap blocks
+/// of half a second), 1000 samples, and an interval.
+pub const EFFECTIVE_DAMPING: EvidenceRule = EvidenceRule {
+    min_seconds: 5.0,
+    min_samples: 1000,
+    needs_interval: true,
+};
+/// Roll identified from motion: 10 s of fitted data (a few slalom periods), 1000
+/// slow-clock samples. Its interval is used where the identification gives one.
+pub const IDENTIFIED_ROLL: EvidenceRule = EvidenceRule {
+    min_seconds: 10.0,
+    min_samples: 1000,
+    needs_interval: false,
+};
+/// Steady-cornering roll gradient: 2 s of steady apex, 200 slow-clock samples (issue 14
+/// measured a "within target" from 33 samples, 0.4 s).
+pub const ROLL_GRADIENT: EvidenceRule = EvidenceRule {
+    min_seconds: 2.0,
+    min_samples: 200,
+    needs_interval: false,
+};
+
+impl EvidenceRule {
+    /// Why `evidence` is not enough for a verdict on a target band `band_width` wide
+    /// (its units), or `None` when it is.
+    pub fn shortfall(&self, evidence: &Evidence, band_width: Option<f64>) -> Option<String> {
+        let mut short = Vec::new();
+        if !(evidence.seconds >= self.min_seconds) {
+            short.push(format!(
+                "{:.1} s of data, {:.0} s needed",
+                evidence.seconds, self.min_seconds
+            ));
+        }
+        if evidence.samples < self.min_samples {
+            short.push(format!(
+                "{} samples, {} needed",
+                evidence.samples, self.min_samples
+            ));
+        }
+        match (evidence.interval, band_width) {
+            (Some([low, high]), Some(band)) if !(high - low <= band) => short.push(format!(
+                "interval {low:.2}-{high:.2} is wider than the target band ({band:.2})"
+            )),
+            (None, _) if self.needs_interval => short.push("no interval".to_owned()),
+            _ => {}
+        }
+        (!short.is_empty()).then(|| short.join(", "))
+    }
+}
+
+fn verdict_line(
+    vehicle: &Vehicle,
+    figure: String,
+    value: f64,
+    rule: &EvidenceRule,
+    evidence: Evidence,
+) -> VerdictLine {
     let t = &vehicle.targets;
+    let band = t.damping_ratio_max - t.damping_ratio_min;
+    let target = format!("{:.2}-{:.2}", t.damping_ratio_min, t.damping_ratio_max);
+    if let Some(short) = rule.shortfall(&evidence, Some(band)) {
+        return insufficient(figure, value, target, short, evidence);
+    }
     let verdict = t.verdict(value);
     let by = t.distance(value);
     let words = match verdict {
         Verdict::Inside => "on target".to_owned(),
         Verdict::Above => format!("over-damped by {by:.2}"),
         Verdict::Below => format!("under-damped by {by:.2}"),
-        Verdict::Unknown => "could not be computed".to_owned(),
+        Verdict::Unknown | Verdict::InsufficientData => "could not be computed".to_owned(),
     };
     VerdictLine {
+        text: format!("{figure} {value:.2}, target {target}: {words}"),
+        figure,
+        value,
+        target,
+        verdict,
+        by,
+        evidence,
+    }
+}
+
+/// The line of a figure with too little behind it.
+fn insufficient(
+    figure: String,
+    value: f64,
+    target: String,
+    short: String,
+    evidence: Evidence,
+) -> VerdictLine {
+    VerdictLine {
         text: format!(
-            "{figure} {value:.2}, target {:.2}-{:.2}: {words}",
-            t.damping_ratio_min, t.damping_ratio_max
+            "{figure} {value:.2}, target {target}: insufficient data ({short}); no verdict"
         ),
         figure,
         value,
-        target: format!("{:.2}-{:.2}", t.damping_ratio_min, t.damping_ratio_max),
-        verdict,
-        by,
+        target,
+        verdict: Verdict::InsufficientData,
+        by: 0.0,
+        evidence,
     }
 }
 
@@ -33,6 +141,8 @@ pub(crate) fn verdicts(
     effective: &[ConditionEffective],
     identification: &PerAxle<RollIdentification>,
     roll_gradient: &PerAxle<Option<RollGradient>>,
+    rate_hz: f64,
+    slow_rate_hz: f64,
 ) -> Vec<VerdictLine> {
     let mut lines = Vec::new();
     let Some(all) = effective.iter().find(|e| e.condition == ConditionKey::All) else {
@@ -40,16 +150,30 @@ pub(crate) fn verdicts(
     };
     for (axle, modes) in all.axles.iter() {
         let axle = axle.as_str();
-        for (mode, by_direction) in [("ride (heave)", &modes.heave), ("roll", &modes.roll)] {
-            for (direction, value) in [
-                ("compression", by_direction.compression),
-                ("rebound", by_direction.rebound),
+        for (mode, by_direction, intervals) in [
+            ("ride (heave)", &modes.heave, &modes.intervals.heave),
+            ("roll", &modes.roll, &modes.intervals.roll),
+        ] {
+            for (direction, value, interval) in [
+                (
+                    "compression",
+                    by_direction.compression,
+                    intervals.compression,
+                ),
+                ("rebound", by_direction.rebound, intervals.rebound),
             ] {
                 if let Some(value) = value {
+                    let evidence = Evidence {
+                        seconds: value.samples as f64 / rate_hz,
+                        samples: value.samples,
+                        interval,
+                    };
                     lines.push(verdict_line(
                         vehicle,
                         format!("{axle} {mode} damping, {direction}"),
                         value.zeta,
+                        &EFFECTIVE_DAMPING,
+                        evidence,
                     ));
                 }
             }
@@ -58,39 +182,112 @@ pub(crate) fn verdicts(
     for (axle, fit) in identification.iter() {
         let axle = axle.as_str();
         if let Some(zeta) = fit.zeta.filter(|_| fit.status == FitStatus::Identified) {
+            let evidence = Evidence {
+                seconds: fit.duration_s,
+                samples: (fit.duration_s * slow_rate_hz).round() as usize,
+                interval: None,
+            };
             lines.push(verdict_line(
                 vehicle,
                 format!("{axle} roll damping identified from motion"),
                 zeta,
+                &IDENTIFIED_ROLL,
+                evidence,
             ));
         }
     }
     for (axle, gradient) in roll_gradient.iter() {
         let axle = axle.as_str();
         if let Some(g) = gradient {
-            let target = vehicle.targets.roll_gradient_deg_per_g;
-            let (verdict, by) = if g.deg_per_g > target {
-                (Verdict::Above, g.deg_per_g - target)
-            } else {
-                (Verdict::Inside, 0.0)
-            };
-            lines.push(VerdictLine {
-                figure: format!("{axle} suspension roll gradient"),
-                value: g.deg_per_g,
-                target: format!("<= {target:.2} deg/g"),
-                verdict,
-                by,
-                text: format!(
-                    "{axle} suspension roll gradient {:.2} deg/g, target {target:.2} deg/g: {}",
-                    g.deg_per_g,
-                    if by > 0.0 {
-                        format!("too soft in roll by {by:.2} deg/g")
-                    } else {
-                        "within target".to_owned()
-                    }
-                ),
-            });
+            lines.push(gradient_line(vehicle, axle, g, slow_rate_hz));
         }
     }
     lines
+}
+
+/// The roll gradient against its one-sided target.
+fn gradient_line(
+    vehicle: &Vehicle,
+    axle: &str,
+    g: &RollGradient,
+    slow_rate_hz: f64,
+) -> VerdictLine {
+    let target = vehicle.targets.roll_gradient_deg_per_g;
+    let figure = format!("{axle} suspension roll gradient");
+    let target_words = format!("<= {target:.2} deg/g");
+    let evidence = Evidence {
+        seconds: g.samples as f64 / slow_rate_hz,
+        samples: g.samples,
+        interval: None,
+    };
+    if let Some(short) = ROLL_GRADIENT.shortfall(&evidence, None) {
+        return insufficient(figure, g.deg_per_g, target_words, short, evidence);
+    }
+    let (verdict, by) = if g.deg_per_g > target {
+        (Verdict::Above, g.deg_per_g - target)
+    } else {
+        (Verdict::Inside, 0.0)
+    };
+    VerdictLine {
+        text: format!(
+            "{figure} {:.2} deg/g, target {target:.2} deg/g: {}",
+            g.deg_per_g,
+            if by > 0.0 {
+                format!("too soft in roll by {by:.2} deg/g")
+            } else {
+                "within target".to_owned()
+            }
+        ),
+        figure,
+        value: g.deg_per_g,
+        target: target_words,
+        verdict,
+        by,
+        evidence,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn evidence(seconds: f64, samples: usize, interval: Option<[f64; 2]>) -> Evidence {
+        Evidence {
+            seconds,
+            samples,
+            interval,
+        }
+    }
+
+    #[test]
+    fn thin_evidence_is_named_and_enough_passes() {
+        let band = Some(0.2);
+        let ok = evidence(30.0, 15_000, Some([0.60, 0.70]));
+        assert_eq!(EFFECTIVE_DAMPING.shortfall(&ok, band), None);
+        let short = EFFECTIVE_DAMPING
+            .shortfall(&evidence(0.4, 33, Some([0.2, 0.9])), band)
+            .unwrap();
+        assert!(
+            short.contains("0.4 s of data")
+                && short.contains("33 samples")
+                && short.contains("wider than the target band"),
+            "{short}"
+        );
+        assert!(EFFECTIVE_DAMPING
+            .shortfall(&evidence(30.0, 15_000, None), band)
+            .unwrap()
+            .contains("no interval"));
+        // The roll gradient of issue 14: 33 apex samples, 0.4 s.
+        assert!(ROLL_GRADIENT
+            .shortfall(&evidence(0.4, 33, None), None)
+            .is_some());
+        assert_eq!(
+            ROLL_GRADIENT.shortfall(&evidence(3.0, 600, None), None),
+            None
+        );
+        // A NaN duration is never enough.
+        assert!(IDENTIFIED_ROLL
+            .shortfall(&evidence(f64::NAN, 5000, None), None)
+            .is_some());
+    }
 }

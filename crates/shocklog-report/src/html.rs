@@ -97,7 +97,7 @@ fn verdict_class(verdict: Verdict) -> &'static str {
         Verdict::Above => "over",
         Verdict::Below => "under",
         Verdict::Inside => "ok",
-        Verdict::Unknown => "",
+        Verdict::Unknown | Verdict::InsufficientData => "",
     }
 }
 

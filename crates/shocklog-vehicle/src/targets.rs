@@ -64,4 +64,8 @@ pub enum Verdict {
     Above,
     /// Not a number: the figure could not be computed (say why where it is shown).
     Unknown,
+    /// Computed from too little evidence (too short, too few samples, or an interval
+    /// wider than the target band) for a verdict; say what was short where it is shown.
+    #[serde(rename = "insufficient_data")]
+    InsufficientData,
 }

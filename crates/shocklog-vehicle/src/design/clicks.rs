@@ -136,7 +136,10 @@ impl AxleCalc<'_> {
         };
         let roll_words = match t.verdict(roll) {
             Verdict::Inside => "on target".to_owned(),
-            Verdict::Unknown => "not computable (check the roll stiffness inputs)".to_owned(),
+            // The design's figures are computed, never measured: never short of data.
+            Verdict::Unknown | Verdict::InsufficientData => {
+                "not computable (check the roll stiffness inputs)".to_owned()
+            }
             Verdict::Above => format!(
                 "over-damped, {:.1}x the upper target {:.2}",
                 roll / t.damping_ratio_max,
