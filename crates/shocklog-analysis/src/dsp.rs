@@ -16,18 +16,22 @@ pub fn savitzky_golay_coefficients(
     if order >= n || derivative > order {
         return None;
     }
-    // Least squares of a polynomial over offsets -m..=m; the coefficients of the
-    // derivative at 0 are row `derivative` of (A^T A)^-1 A^T times derivative!.
+    // Least squares of a polynomial over offsets -m..=m, scaled to u = k/m in -1..=1 so
+    // the normal equations stay well conditioned at high orders and long windows; the
+    // coefficients of the derivative at 0 are row `derivative` of (A^T A)^-1 A^T times
+    // derivative! / m^derivative.
+    let m = half_width.max(1) as f64;
     let a = DMatrix::from_fn(n, order + 1, |row, power| {
-        (row as f64 - half_width as f64).powi(power as i32)
+        ((row as f64 - half_width as f64) / m).powi(power as i32)
     });
     let normal = a.transpose() * &a;
     let inverse = normal.try_inverse()?;
     let projection = inverse * a.transpose();
     let factorial: f64 = (1..=derivative).map(|k| k as f64).product();
+    let scale = factorial / m.powi(derivative as i32);
     Some(
         (0..n)
-            .map(|column| projection[(derivative, column)] * factorial)
+            .map(|column| projection[(derivative, column)] * scale)
             .collect(),
     )
 }

@@ -4,12 +4,11 @@
 //! default filter (chosen from the pot rate) and for the old default (Savitzky-Golay
 //! order 2 over 25 ms). The table in docs/analysis.md ("Damper velocity") is its output.
 //!
-//! `cargo run -p shocklog-sim --example accuracy_velocity [-- --duration S --seed N --road-psd M3]`
-//! (`--road-psd` replaces the track's roughness `Gd(n0)`, m^3).
+//! `cargo run -p shocklog-sim --example accuracy_velocity [-- --duration S --seed N --road track|smooth|rough]`
 
 use shocklog_analysis::signals::{self, VelocityFilter};
 use shocklog_analysis::Settings;
-use shocklog_sim::{simulate, ScenarioKind, SimSettings};
+use shocklog_sim::{simulate, RoadSettings, ScenarioKind, SimSettings};
 use shocklog_vehicle::{default_vehicle, CornerId};
 
 /// The filters compared: the default and the old default.
@@ -50,14 +49,25 @@ fn stats(v: &[f64]) -> (f64, f64, f64) {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut duration_s = 120.0;
     let mut seed = 1;
-    let mut road_psd_m3: Option<f64> = None;
+    let mut road = RoadSettings::TRACK;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let value = args.next().ok_or("a value after each flag")?;
         match arg.as_str() {
             "--duration" => duration_s = value.parse()?,
             "--seed" => seed = value.parse()?,
-            "--road-psd" => road_psd_m3 = Some(value.parse()?),
+            "--road" => {
+                road = match value.as_str() {
+                    "track" => RoadSettings::TRACK,
+                    "smooth" => RoadSettings::SMOOTH_TRACK,
+                    "rough" => RoadSettings::ROUGH_TRACK,
+                    _ => {
+                        return Err(
+                            format!("--road {value}: expected track, smooth or rough").into()
+                        )
+                    }
+                }
+            }
             _ => return Err(format!("unknown flag `{arg}`").into()),
         }
     }
@@ -77,9 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             settings.seed = seed;
             settings.pot_rate_hz = rate;
             settings.pot_noise_mm_rms = noise;
-            if let Some(psd) = road_psd_m3 {
-                settings.road.displacement_psd_m3 = psd;
-            }
+            settings.road = road;
             let session = simulate(&vehicle, &settings)?;
             let truth = &session.truth.damper_velocity["all"];
             let mut log = Vec::new();
@@ -133,9 +141,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut settings = SimSettings::new(ScenarioKind::Autocross);
     settings.duration_s = duration_s;
     settings.seed = seed;
-    if let Some(psd) = road_psd_m3 {
-        settings.road.displacement_psd_m3 = psd;
-    }
+    settings.road = road;
     let session = simulate(&vehicle, &settings)?;
     let t = &session.truth.damper_velocity["all"];
     println!(

@@ -31,7 +31,8 @@ mod velocity;
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;
 pub use modal::{AxleModes, Mode};
-pub use road::RoadSettings;
+pub use road::{KerbSettings, RoadSettings};
+pub use run::{true_damper_velocities, TrueDamperVelocities};
 pub use scenario::ScenarioKind;
 pub use session::{simulate, Session};
 pub use settings::{SimSettings, DROP_RATE, POT_NOISE_MM_RMS};
@@ -39,5 +40,7 @@ pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_realism;
 #[cfg(test)]
 mod tests_velocity;

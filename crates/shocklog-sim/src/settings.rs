@@ -40,8 +40,8 @@ pub struct SimSettings {
 }
 
 impl SimSettings {
-    /// The defaults: the scenario's duration, seed 1, pots 500 Hz, IMU 200 Hz, smooth track,
-    /// pot noise 0.02 mm rms, one frame in 2000 lost.
+    /// The defaults: the scenario's duration, seed 1, pots 500 Hz, IMU 200 Hz, the realistic
+    /// track ([`RoadSettings::TRACK`]), pot noise 0.02 mm rms, one frame in 2000 lost.
     pub fn new(scenario: ScenarioKind) -> SimSettings {
         SimSettings {
             scenario,
@@ -50,7 +50,7 @@ impl SimSettings {
             clicks: ClicksOverride::default(),
             pot_rate_hz: 500.0,
             imu_rate_hz: 200.0,
-            road: RoadSettings::SMOOTH_TRACK,
+            road: RoadSettings::TRACK,
             pot_noise_mm_rms: POT_NOISE_MM_RMS,
             drop_rate: DROP_RATE,
         }

@@ -7,15 +7,16 @@ use super::{FilterReport, SignalError};
 use crate::dsp;
 use serde::Serialize;
 
-/// Polynomial order of the filter chosen from the pot rate: order 4 keeps the
-/// derivative flat (within 1 %) to 20 Hz with a window long enough to hold the noise
-/// down, where order 2 must be so short that the noise floor grows with the rate.
-pub const AUTO_ORDER: usize = 4;
-/// Window of the filter chosen from the pot rate, s: about 22 ms puts the -3 dB point
-/// near 55-60 Hz at every rate from 200 Hz up, well above wheel hop (12-20 Hz).
-pub const AUTO_WINDOW_S: f64 = 0.022;
-/// Fewest samples of the chosen window: five is the least an order-4 fit takes.
-pub const AUTO_MIN_SAMPLES: usize = 5;
+/// Polynomial order of the filter chosen from the pot rate: order 6 keeps the
+/// derivative flat (within 0.5 %) to 20 Hz with a window long enough to hold the noise
+/// down, where order 2 must be so short (or so attenuating) that either the noise floor
+/// or the loss of wheel hop biases the velocities (docs/analysis.md, "Damper velocity").
+pub const AUTO_ORDER: usize = 6;
+/// Window of the filter chosen from the pot rate, s: about 38 ms puts the -3 dB point
+/// near 50 Hz at every rate from 200 Hz up, well above wheel hop (12-20 Hz).
+pub const AUTO_WINDOW_S: f64 = 0.038;
+/// Fewest samples of the chosen window: seven is the least an order-6 fit takes.
+pub const AUTO_MIN_SAMPLES: usize = 7;
 /// Below this pot rate a warning says what the velocities lose, Hz.
 pub const LOW_RATE_HZ: f64 = 200.0;
 /// The wheel-hop band of an FS car, Hz (damping.md): where a filter must pass.
