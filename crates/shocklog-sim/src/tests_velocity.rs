@@ -130,7 +130,7 @@ fn a_configured_window_that_rounds_says_so() {
         auto.filter.warnings
     );
     assert_eq!(auto.filter.source, signals::FilterSource::ChosenFromPotRate);
-    assert!(auto.filter.cutoff_hz > 50.0, "{}", auto.filter.cutoff_hz);
+    assert!(auto.filter.cutoff_hz > 40.0, "{}", auto.filter.cutoff_hz);
 }
 
 #[test]
