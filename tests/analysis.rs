@@ -353,17 +353,21 @@ fn a_sine_pot_gives_the_known_velocity_histogram_through_the_whole_chain() {
         .iter()
         .find(|h| h.damper == "FL" && h.condition == ConditionKey::All)
         .unwrap();
-    // The Savitzky-Golay derivative (order 2, 13 samples at 500 Hz) passes 5 Hz with the
-    // gain of its coefficients, sum c_k sin(w k) / w: 0.983, computed here by hand.
-    let c = shocklog_analysis::dsp::savitzky_golay_coefficients(6, 2, 1).unwrap();
+    // The Savitzky-Golay derivative chosen from the rate (order 6, 19 samples at 500 Hz)
+    // passes 5 Hz with the gain of its coefficients, sum c_k sin(w k) / w: 1.000 to
+    // 1e-4, computed here by hand from the filter the summary reports.
+    let f = &summary.filter;
+    assert_eq!((f.order, f.window_samples), (6, 19), "{f:?}");
+    let half = f.window_samples / 2;
+    let c = shocklog_analysis::dsp::savitzky_golay_coefficients(half, f.order, 1).unwrap();
     let w = 2.0 * std::f64::consts::PI * 5.0 / 500.0;
     let gain: f64 = c
         .iter()
         .enumerate()
-        .map(|(i, ck)| ck * (w * (i as f64 - 6.0)).sin())
+        .map(|(i, ck)| ck * (w * (i as f64 - half as f64)).sin())
         .sum::<f64>()
         / w;
-    assert!((gain - 0.983).abs() < 0.002, "{gain}");
+    assert!((gain - 1.0).abs() < 1e-4, "{gain}");
     let amplitude = 2.0 * std::f64::consts::PI * 5.0 * 3.0 * gain;
     let rms = fl.histogram.moments.rms_mm_s;
     assert!(

@@ -214,3 +214,40 @@ fn the_summary_reports_lost_frames_per_message_and_warns_over_a_tenth_of_a_perce
         assert_eq!(warning, warned, "{:?}", summary.warnings);
     }
 }
+
+#[test]
+fn thin_evidence_gets_insufficient_data_not_a_verdict() {
+    use shocklog_vehicle::Verdict;
+    let analyse = |duration_s: f64| {
+        let mut settings = SimSettings::new(ScenarioKind::Corner);
+        settings.duration_s = duration_s;
+        let s = simulate(&default_vehicle().unwrap(), &settings).unwrap();
+        let ingest = read_back(&s);
+        let analysis = shocklog_analysis::Settings::for_vehicle(&s.vehicle);
+        let info = shocklog_analysis::SessionInfo {
+            name: "thin",
+            ingest: &ingest.stats,
+        };
+        shocklog_analysis::analyse_table(ingest.table, &s.vehicle, &analysis, &info)
+            .unwrap()
+            .summary
+    };
+    // 4 s: under the 5 s every damping figure needs; whatever apex there is is short.
+    let thin = analyse(4.0);
+    assert!(!thin.verdicts.is_empty());
+    for line in &thin.verdicts {
+        assert_eq!(line.verdict, Verdict::InsufficientData, "{}", line.text);
+        assert!(line.text.contains("insufficient data"), "{}", line.text);
+        assert!(line.evidence.seconds < 5.0, "{:?}", line.evidence);
+    }
+    // The whole corner scenario: the damping figures are judged.
+    let full = analyse(20.0);
+    assert!(
+        full.verdicts
+            .iter()
+            .any(|l| l.figure.contains("ride (heave) damping")
+                && l.verdict != Verdict::InsufficientData),
+        "{:?}",
+        full.verdicts.iter().map(|l| &l.text).collect::<Vec<_>>()
+    );
+}
