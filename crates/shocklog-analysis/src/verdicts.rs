@@ -60,7 +60,8 @@ impl EvidenceRule {
     /// (its units), or `None` when it is.
     pub fn shortfall(&self, evidence: &Evidence, band_width: Option<f64>) -> Option<String> {
         let mut short = Vec::new();
-        if !(evidence.seconds >= self.min_seconds) {
+        // A NaN duration is never enough.
+        if evidence.seconds.is_nan() || evidence.seconds < self.min_seconds {
             short.push(format!(
                 "{:.1} s of data, {:.0} s needed",
                 evidence.seconds, self.min_seconds
@@ -73,9 +74,10 @@ impl EvidenceRule {
             ));
         }
         match (evidence.interval, band_width) {
-            (Some([low, high]), Some(band)) if !(high - low <= band) => short.push(format!(
-                "interval {low:.2}-{high:.2} is wider than the target band ({band:.2})"
-            )),
+            (Some([low, high]), Some(band)) if (high - low).is_nan() || high - low > band => short
+                .push(format!(
+                    "interval {low:.2}-{high:.2} is wider than the target band ({band:.2})"
+                )),
             (None, _) if self.needs_interval => short.push("no interval".to_owned()),
             _ => {}
         }
