@@ -41,11 +41,11 @@ pub const EFFECTIVE_DAMPING: EvidenceRule = EvidenceRule {
     needs_interval: true,
 };
 /// Roll identified from motion: 10 s of fitted data (a few slalom periods), 1000
-/// slow-clock samples. Its interval is used where the identification gives one.
+/// slow-clock samples, and its 90 % interval no wider than the target band.
 pub const IDENTIFIED_ROLL: EvidenceRule = EvidenceRule {
     min_seconds: 10.0,
     min_samples: 1000,
-    needs_interval: false,
+    needs_interval: true,
 };
 /// Steady-cornering roll gradient: 2 s of steady apex, 200 slow-clock samples (issue 14
 /// measured a "within target" from 33 samples, 0.4 s).
@@ -183,11 +183,13 @@ pub(crate) fn verdicts(
     }
     for (axle, fit) in identification.iter() {
         let axle = axle.as_str();
+        // The interval is the identification's 90 % one: wider than the target band,
+        // or none, and the line says insufficient data instead of a verdict.
         if let Some(zeta) = fit.zeta.filter(|_| fit.status == FitStatus::Identified) {
             let evidence = Evidence {
                 seconds: fit.duration_s,
                 samples: (fit.duration_s * slow_rate_hz).round() as usize,
-                interval: None,
+                interval: fit.interval,
             };
             lines.push(verdict_line(
                 vehicle,

@@ -30,7 +30,7 @@ mod velocity;
 
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;
-pub use modal::{AxleModes, Mode};
+pub use modal::{AxleModes, Mode, ROLL_FIT_BAND_HZ};
 pub use road::{KerbSettings, RoadSettings};
 pub use run::{true_damper_velocities, TrueDamperVelocities};
 pub use scenario::ScenarioKind;
@@ -42,5 +42,7 @@ pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 mod tests;
 #[cfg(test)]
 mod tests_realism;
+#[cfg(test)]
+mod tests_roll;
 #[cfg(test)]
 mod tests_velocity;
