@@ -251,3 +251,48 @@ fn thin_evidence_gets_insufficient_data_not_a_verdict() {
         full.verdicts.iter().map(|l| &l.text).collect::<Vec<_>>()
     );
 }
+
+#[test]
+fn the_truth_statistics_are_those_of_the_true_velocities_at_the_pot_instants() {
+    // Two independent paths through the same run: the truth's counts (fed by the
+    // recorder) and the probe's full vectors of true damper velocities.
+    let mut settings = SimSettings::new(ScenarioKind::Autocross);
+    settings.duration_s = 20.0;
+    settings.pot_rate_hz = 1000.0;
+    let vehicle = default_vehicle().unwrap();
+    let truth = simulate(&vehicle, &settings).unwrap().truth;
+    let probe = true_damper_velocities(&vehicle, &settings).unwrap();
+    let all = &truth.damper_velocity["all"];
+    for corner in CornerId::ALL {
+        let v: Vec<f64> = probe.corners_m_s[corner]
+            .iter()
+            .map(|v| v * 1000.0)
+            .collect();
+        assert_eq!(all.samples, v.len() as u64);
+        let (rms, share) = rms_and_share(&v);
+        let t = &all.corners[corner];
+        assert!(
+            (t.rms_mm_s - rms).abs() < 1e-6 * rms,
+            "{corner:?}: {t:?} vs {rms}"
+        );
+        assert!((t.percent_above_50_mm_s - share).abs() < 1e-9, "{corner:?}");
+        let mut speeds: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+        speeds.sort_by(f64::total_cmp);
+        let p95 = speeds[(0.95 * speeds.len() as f64).ceil() as usize - 1];
+        assert!(
+            (t.p95_abs_mm_s - p95).abs() <= 0.05 + 1e-9,
+            "{corner:?}: {t:?} vs {p95}"
+        );
+        let above_100 =
+            100.0 * v.iter().filter(|x| x.abs() > 100.0).count() as f64 / v.len() as f64;
+        assert!((t.percent_above_100_mm_s - above_100).abs() < 1e-9);
+    }
+    // Every condition's samples add up to all.
+    let by_condition: u64 = truth
+        .damper_velocity
+        .iter()
+        .filter(|(k, _)| k.as_str() != "all")
+        .map(|(_, v)| v.samples)
+        .sum();
+    assert!(by_condition <= all.samples && by_condition > all.samples / 2);
+}
