@@ -16,18 +16,22 @@ pub fn savitzky_golay_coefficients(
     if order >= n || derivative > order {
         return None;
     }
-    // Least squares of a polynomial over offsets -m..=m; the coefficients of the
-    // derivative at 0 are row `derivative` of (A^T A)^-1 A^T times derivative!.
+    // Least squares of a polynomial over offsets -m..=m, scaled to u = k/m in -1..=1 so
+    // the normal equations stay well conditioned at high orders and long windows; the
+    // coefficients of the derivative at 0 are row `derivative` of (A^T A)^-1 A^T times
+    // derivative! / m^derivative.
+    let m = half_width.max(1) as f64;
     let a = DMatrix::from_fn(n, order + 1, |row, power| {
-        (row as f64 - half_width as f64).powi(power as i32)
+        ((row as f64 - half_width as f64) / m).powi(power as i32)
     });
     let normal = a.transpose() * &a;
     let inverse = normal.try_inverse()?;
     let projection = inverse * a.transpose();
     let factorial: f64 = (1..=derivative).map(|k| k as f64).product();
+    let scale = factorial / m.powi(derivative as i32);
     Some(
         (0..n)
-            .map(|column| projection[(derivative, column)] * factorial)
+            .map(|column| projection[(derivative, column)] * scale)
             .collect(),
     )
 }
@@ -140,23 +144,26 @@ pub(crate) fn savitzky_golay_derivative(
     Some(convolve_centred(values, &coefficients, rate_hz))
 }
 
+/// The gain of a centred, antisymmetric derivative filter at `f_hz` relative to an
+/// ideal differentiator's (1 passes the velocity whole).
+pub(crate) fn derivative_gain(coefficients: &[f64], rate_hz: f64, f_hz: f64) -> f64 {
+    let half = (coefficients.len() / 2) as f64;
+    // H(w) = sum c_k e^{-j w k}; for antisymmetric c this is -j sum c_k sin(w k).
+    let w = 2.0 * std::f64::consts::PI * f_hz / rate_hz;
+    let sum: f64 = coefficients
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c * (w * (i as f64 - half)).sin())
+        .sum();
+    sum.abs() * rate_hz / (2.0 * std::f64::consts::PI * f_hz)
+}
+
 /// Frequency where the derivative filter's gain has fallen 3 dB below an ideal
 /// differentiator's, Hz (found numerically on the coefficients).
 pub(crate) fn derivative_cutoff_hz(coefficients: &[f64], rate_hz: f64) -> f64 {
-    let half = (coefficients.len() / 2) as f64;
-    let response = |f: f64| -> f64 {
-        // H(w) = sum c_k e^{-j w k}; for antisymmetric c this is -j sum c_k sin(w k).
-        let w = 2.0 * std::f64::consts::PI * f / rate_hz;
-        let sum: f64 = coefficients
-            .iter()
-            .enumerate()
-            .map(|(i, c)| c * (w * (i as f64 - half)).sin())
-            .sum();
-        sum.abs() * rate_hz / (2.0 * std::f64::consts::PI * f)
-    };
     let mut f = rate_hz / 2000.0;
     while f < rate_hz / 2.0 {
-        if response(f) < std::f64::consts::FRAC_1_SQRT_2 {
+        if derivative_gain(coefficients, rate_hz, f) < std::f64::consts::FRAC_1_SQRT_2 {
             return f;
         }
         f += rate_hz / 2000.0;

@@ -29,6 +29,7 @@ mod sums;
 mod tests_conditions;
 mod timing;
 pub mod truth;
+mod velocity;
 
 pub use can::{write_candump, CanFrame};
 pub use error::SimError;
@@ -37,7 +38,7 @@ pub use road::{KerbSettings, RoadSettings};
 pub use run::{true_damper_velocities, TrueDamperVelocities};
 pub use scenario::ScenarioKind;
 pub use session::{simulate, Session};
-pub use settings::SimSettings;
+pub use settings::{SimSettings, DROP_RATE, POT_NOISE_MM_RMS};
 pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 
 #[cfg(test)]
@@ -46,3 +47,5 @@ mod tests;
 mod tests_realism;
 #[cfg(test)]
 mod tests_roll;
+#[cfg(test)]
+mod tests_velocity;
