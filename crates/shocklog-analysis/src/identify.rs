@@ -117,7 +117,9 @@ pub(crate) struct FitSettings {
     pub(crate) min_bins: usize,
     /// Bootstrap resamples for the interval.
     pub(crate) resamples: usize,
-    /// Identified only when the 90 % interval's half width is at most this share of zeta.
+    /// Identified only when the whole 90 % interval lies within this share of zeta on
+    /// either side (the interval is skewed: its half width alone let a +16 % estimate
+    /// through with the truth just outside its longer side).
     pub(crate) max_relative_half_width: f64,
     /// Identified only when the interval stays below this zeta: near and above critical
     /// damping the inertia term of the response at driver frequencies is small beside the
@@ -628,9 +630,9 @@ pub(crate) fn identify_roll(
             "the 90 % interval reaches zeta {hi:.2}, at or above {:.1}: the roll is heavily damped, and its response to driver inputs hardly separates damping from frequency",
             s.max_zeta
         )),
-        Some([lo, hi]) if (hi - lo) / 2.0 > s.max_relative_half_width * zeta => {
+        Some([lo, hi]) if (zeta - lo).max(hi - zeta) > s.max_relative_half_width * zeta => {
             Some(format!(
-            "the 90 % interval of zeta, {lo:.2}-{hi:.2}, is wider than +-{:.0} % of {zeta:.2}: a_y does not excite the roll mode enough, against what the road adds, to tell its damping",
+            "the 90 % interval of zeta, {lo:.2}-{hi:.2}, reaches beyond +-{:.0} % of {zeta:.2}: a_y does not excite the roll mode enough, against what the road adds, to tell its damping",
             100.0 * s.max_relative_half_width
         ))
         }
