@@ -17,7 +17,7 @@ pub enum RoadArg {
     Smooth,
     /// A Formula Student track as raced: worn, patched tarmac with kerbs and bumps.
     Track,
-    /// A rough car park: class-B tarmac, more kerbs.
+    /// A rough car park: rougher tarmac, more kerbs.
     Rough,
 }
 

@@ -2,7 +2,7 @@
 //! simulator's truth: per scenario, seed, layout (with and without heave dampers),
 //! damper law (the dyno table, or symmetric linear dampers of the table's mean 50 mm/s
 //! coefficient at the clicks) and
-//! road (flat, the smooth class-A track, the default class-B track without and with its
+//! road (flat, the smooth class-A track, the default track (class A) without and with its
 //! kerbs), the truth's band-fitted roll zeta and
 //! f_n (`modal.*.roll_frequency_response_fit`), the identified figures with their 90 %
 //! interval, the status and the error.

@@ -75,18 +75,19 @@ pub struct RoadSettings {
 }
 
 impl RoadSettings {
-    /// A smooth, class-A tarmac track (a quarter of the class-A mean), no kerbs: the
-    /// simulator's road before issue 14 (`--road smooth`).
+    /// A smooth, class-A tarmac track (an eighth of the class-A mean), no kerbs: the
+    /// simulator's road before issue 14 (`--road smooth`; that road was labelled 12e-6,
+    /// but the generator made 1/(2 pi) of the labelled variance: this is the same road).
     pub const SMOOTH_TRACK: RoadSettings = RoadSettings {
-        displacement_psd_m3: 12e-6,
+        displacement_psd_m3: 1.9e-6,
         left_right_correlation: 0.6,
         kerbs: KerbSettings::NONE,
     };
-    /// A Formula Student track as raced: worn, patched tarmac (ISO 8608 class B, low end)
-    /// and a kerb or bump every 125 m on average, 15-40 mm high, 0.3-1.5 m long, a third
-    /// under both tracks (`--road track`, the default).
+    /// A Formula Student track as raced: tarmac (ISO 8608 class A, half its mean) and a
+    /// kerb or bump every 125 m on average, 15-40 mm high, 0.3-1.5 m long, a third under
+    /// both tracks (`--road track`, the default): the kerbs make the tails.
     pub const TRACK: RoadSettings = RoadSettings {
-        displacement_psd_m3: 48e-6,
+        displacement_psd_m3: 7.6e-6,
         left_right_correlation: 0.6,
         kerbs: KerbSettings {
             per_km: 8.0,
@@ -95,10 +96,10 @@ impl RoadSettings {
             two_sided_share: 1.0 / 3.0,
         },
     };
-    /// A rough car park or airfield: class B tarmac (high end) and a kerb or bump every
+    /// A rough car park or airfield: class A tarmac at its mean and a kerb or bump every
     /// 67 m on average (`--road rough`).
     pub const ROUGH_TRACK: RoadSettings = RoadSettings {
-        displacement_psd_m3: 100e-6,
+        displacement_psd_m3: 16e-6,
         left_right_correlation: 0.6,
         kerbs: KerbSettings {
             per_km: 15.0,
@@ -292,8 +293,12 @@ fn roughness(n: usize, settings: &RoadSettings, rng: &mut Rng) -> [Vec<f64>; 2] 
     if settings.displacement_psd_m3 <= 0.0 || !settings.displacement_psd_m3.is_finite() {
         return [vec![0.0; n], vec![0.0; n]];
     }
-    // Random walk of increment variance q^2 dx has the one-sided PSD q^2 / (pi n^2).
-    let q2 = std::f64::consts::PI * settings.displacement_psd_m3 * N0_CYCLES_PER_M.powi(2);
+    // A random walk of increment variance q^2 dx has the one-sided PSD q^2 / (2 pi^2 n^2)
+    // in cycles/m (its structure function q^2 L equals 2 int G(n) (1 - cos 2 pi n L) dn).
+    let q2 = 2.0
+        * std::f64::consts::PI.powi(2)
+        * settings.displacement_psd_m3
+        * N0_CYCLES_PER_M.powi(2);
     let alpha = 2.0 * std::f64::consts::PI * CUT_OFF_CYCLES_PER_M;
     let decay = (-alpha * GRID_M).exp();
     let step_sd = (q2 * (1.0 - decay * decay) / (2.0 * alpha)).sqrt();
@@ -352,7 +357,8 @@ mod tests {
             .map(|i| f64::from(road.left_m[i + lag] - road.left_m[i]).powi(2))
             .sum::<f64>()
             / n as f64;
-        let q2 = std::f64::consts::PI * 16e-6 * 0.01;
+        // D(L) = 2 int Gd(n0) n0^2 / n^2 (1 - cos 2 pi n L) dn = 2 pi^2 Gd(n0) n0^2 L.
+        let q2 = 2.0 * std::f64::consts::PI.powi(2) * 16e-6 * 0.01;
         let want = q2 * lag as f64 * GRID_M;
         assert!((d2 / want - 1.0).abs() < 0.1, "{d2} vs {want}");
         // Correlation of the increments left/right is the common share.
