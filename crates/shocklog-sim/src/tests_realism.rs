@@ -146,7 +146,10 @@ fn kerbs_do_not_change_the_roughness_of_a_seed() {
         if near_a_kerb(x) {
             continue;
         }
-        assert_eq!(with.heights_m(x), without.heights_m(x), "{x}");
+        // Equal to a nanometre: the contact patch's running sum carries the rounding of
+        // a kerb's large values past it.
+        let (w, o) = (with.heights_m(x), without.heights_m(x));
+        assert!((w.0 - o.0).abs() < 1e-9 && (w.1 - o.1).abs() < 1e-9, "{x}: {w:?} {o:?}");
         compared += 1;
     }
     assert!(compared > 95_000);
