@@ -1,8 +1,10 @@
 //! The parsed DBC file compiled into decode plans, each signal checked (length, place
-//! in the frame, overlaps, multiplexing) with its line named when it is wrong.
+//! in the frame, overlaps, multiplexing). A signal that is wrong never rejects the file:
+//! it is decoded where it can be (overlapping signals each from their own bits, a signal
+//! beyond the DBC's frame length from frames long enough to hold it) or left out, with
+//! one warning naming its line, message, signal and problem.
 
 use super::decode::{Dbc, MessagePlan, SignalInfo, SignalPlan, ValueKind};
-use super::error::DbcError;
 use super::Parsed;
 use crate::frame::frame_key;
 use can_dbc::{ByteOrder, MessageId, MultiplexIndicator, SignalExtendedValueType, ValueType};
@@ -14,9 +16,10 @@ pub(super) fn pest_line(message: &str) -> Option<usize> {
     after.split(':').next()?.trim().parse().ok()
 }
 
-/// The line of the `SG_` defining `signal` in the message whose `BO_` gives
-/// `text_key`, from the text: looked up only for an error.
-fn signal_line(text: &str, text_key: u32, signal: &str) -> Option<usize> {
+/// The lines of every `SG_`, by (the `BO_` number of its message, signal name), in
+/// file order; built from the text once, when the first signal problem needs a line.
+fn signal_lines(text: &str) -> HashMap<(u32, &str), Vec<usize>> {
+    let mut lines: HashMap<(u32, &str), Vec<usize>> = HashMap::new();
     let mut current: Option<u32> = None;
     for (i, line) in text.lines().enumerate() {
         let trimmed = line.trim_start();
@@ -24,15 +27,15 @@ fn signal_line(text: &str, text_key: u32, signal: &str) -> Option<usize> {
         match words.next() {
             Some("BO_") => current = words.next().and_then(|id| id.parse::<u32>().ok()),
             Some("SG_") => {
-                if current == Some(text_key) && words.next() == Some(signal) {
-                    return Some(i + 1);
+                if let (Some(key), Some(signal)) = (current, words.next()) {
+                    lines.entry((key, signal)).or_default().push(i + 1);
                 }
             }
             Some(_) => {}
             None => current = None,
         }
     }
-    None
+    lines
 }
 
 fn message_key(id: MessageId) -> u32 {
@@ -42,8 +45,17 @@ fn message_key(id: MessageId) -> u32 {
     }
 }
 
-/// Compiles a parsed DBC; `text` is its source, for the lines of signals in errors.
-pub(super) fn compile(dbc: Parsed, origin: &str, text: &str) -> Result<Dbc, DbcError> {
+/// Signal problems kept as warnings, at most; one more warning counts the rest (a
+/// crafted 16 MiB DBC can define hundreds of thousands of bad signals).
+const MAX_SIGNAL_WARNINGS: usize = 1000;
+
+/// Names of the other signals listed in one overlap warning, at most.
+const MAX_OVERLAPS_NAMED: usize = 4;
+
+/// Compiles a parsed DBC; `text` is its source, for the lines of signals in warnings.
+/// Never fails: a signal that is wrong is decoded where it can be or left out, with a
+/// warning in [`Dbc::warnings`].
+pub(super) fn compile(dbc: Parsed, origin: &str, text: &str) -> Dbc {
     let Parsed {
         messages,
         value_descriptions,
@@ -113,25 +125,81 @@ impl<'d> BySignal<'d> {
 
 struct Compiler<'a, 'd> {
     origin: &'a str,
-    /// The DBC's text, for the line of a signal in an error.
+    /// The DBC's text, for the line of a signal in a warning.
     text: &'a str,
     by_signal: BySignal<'d>,
 }
 
-impl Compiler<'_, '_> {
-    fn signal_error(&self, key: u32, message: &str, signal: &str, problem: String) -> DbcError {
-        DbcError::Signal {
-            origin: self.origin.to_owned(),
-            line: signal_line(self.text, key, signal),
-            message: message.to_owned(),
-            signal: signal.to_owned(),
-            problem,
+/// A signal that cannot be decoded as the DBC defines it, found while compiling.
+struct Problem {
+    /// The `BO_` number of its message (bit 31 set for extended IDs), for its line.
+    text_key: u32,
+    message: String,
+    signal: String,
+    /// Which definition of the name in its message (0: the first), for its line.
+    occurrence: usize,
+    problem: String,
+}
+
+/// The problems found, the first [`MAX_SIGNAL_WARNINGS`] kept.
+#[derive(Default)]
+struct Problems {
+    kept: Vec<Problem>,
+    more: usize,
+}
+
+impl Problems {
+    fn push(&mut self, problem: Problem) {
+        if self.kept.len() < MAX_SIGNAL_WARNINGS {
+            self.kept.push(problem);
+        } else {
+            self.more += 1;
         }
     }
 
+    /// One warning per problem, each naming the line of its `SG_`.
+    fn into_warnings(self, origin: &str, text: &str) -> Vec<String> {
+        if self.kept.is_empty() {
+            return Vec::new();
+        }
+        let lines = signal_lines(text);
+        let mut warnings: Vec<String> = self
+            .kept
+            .iter()
+            .map(|p| {
+                let line = lines
+                    .get(&(p.text_key, p.signal.as_str()))
+                    .and_then(|lines| lines.get(p.occurrence).or(lines.last()))
+                    .map(|l| format!(" line {l}"))
+                    .unwrap_or_default();
+                format!(
+                    "DBC `{origin}`{line}: message `{}` signal `{}`: {}",
+                    p.message, p.signal, p.problem
+                )
+            })
+            .collect();
+        if self.more > 0 {
+            warnings.push(format!(
+                "DBC `{origin}`: and {} more signals with problems like these",
+                self.more
+            ));
+        }
+        warnings
+    }
+}
+
+/// A signal's bits in the byte-address space (bit `8 * byte + bit`), for the overlap
+/// check, with its multiplexing condition.
+struct BitSet<'m> {
+    name: &'m str,
+    bits: [u64; 8],
+    condition: Condition,
+}
+
+impl Compiler<'_, '_> {
     /// Compiles the messages, each dropped once compiled (the parsed file and the
     /// compiled one are not held whole at once).
-    fn compile(&self, messages: Vec<can_dbc::Message>) -> Result<Dbc, DbcError> {
+    fn compile(&self, messages: Vec<can_dbc::Message>) -> Dbc {
         let mut result = Dbc {
             origin: self.origin.to_owned(),
             signals: Vec::new(),
@@ -142,6 +210,7 @@ impl Compiler<'_, '_> {
             wanted: Vec::new(),
             warnings: Vec::new(),
         };
+        let mut problems = Problems::default();
         for message in messages {
             if message.name == "VECTOR__INDEPENDENT_SIG_MSG" {
                 continue;
@@ -149,7 +218,7 @@ impl Compiler<'_, '_> {
             let key = message_key(message.id);
             // The DBC writes extended IDs with bit 31; text lookups key on that number.
             let text_key = message.id.raw();
-            let plan = self.message(&message, key, text_key, &mut result.signals)?;
+            let plan = self.message(&message, key, text_key, &mut result.signals, &mut problems);
             result.message_names.insert(key, message.name.clone());
             let index = result.plans.len() as u32;
             result.plans.push(plan);
@@ -159,8 +228,61 @@ impl Compiler<'_, '_> {
                 result.extended.insert(key, index);
             }
         }
+        result.warnings = problems.into_warnings(self.origin, self.text);
         qualify_duplicates(&mut result);
-        Ok(result)
+        result
+    }
+
+    /// The multiplexing condition of a signal, or why it has none that can be met.
+    fn condition(
+        &self,
+        message: &can_dbc::Message,
+        signal: &can_dbc::Signal,
+        switch_slot: &HashMap<&str, usize>,
+    ) -> Result<Condition, String> {
+        let extended: &[&can_dbc::ExtendedMultiplex] = self
+            .by_signal
+            .multiplex
+            .get(&(message.id, signal.name.as_str()))
+            .map_or(&[], Vec::as_slice);
+        match (signal.multiplexer_indicator, extended) {
+            (MultiplexIndicator::Plain | MultiplexIndicator::Multiplexor, []) => Ok(None),
+            (_, [x, ..]) => {
+                let slot = *switch_slot
+                    .get(x.multiplexor_signal_name.as_str())
+                    .ok_or_else(|| {
+                        format!(
+                            "SG_MUL_VAL_ names `{}`, which is not a multiplexor of this message; not decoded",
+                            x.multiplexor_signal_name
+                        )
+                    })?;
+                let ranges = extended
+                    .iter()
+                    .flat_map(|x| x.mappings.iter().map(|m| (m.min_value, m.max_value)))
+                    .collect();
+                Ok(Some((slot, ranges)))
+            }
+            (
+                MultiplexIndicator::MultiplexedSignal(value)
+                | MultiplexIndicator::MultiplexorAndMultiplexedSignal(value),
+                [],
+            ) => {
+                // Simple multiplexing: the message's one plain multiplexor.
+                let parents: Vec<&str> = message
+                    .signals
+                    .iter()
+                    .filter(|s| s.multiplexer_indicator == MultiplexIndicator::Multiplexor)
+                    .map(|s| s.name.as_str())
+                    .collect();
+                match parents.as_slice() {
+                    [parent] => Ok(Some((switch_slot[parent], vec![(value, value)]))),
+                    _ => Err(format!(
+                        "multiplexed signal needs exactly one multiplexor `M` in its message; found {}; not decoded",
+                        parents.len()
+                    )),
+                }
+            }
+        }
     }
 
     fn message(
@@ -169,10 +291,17 @@ impl Compiler<'_, '_> {
         key: u32,
         text_key: u32,
         infos: &mut Vec<SignalInfo>,
-    ) -> Result<MessagePlan, DbcError> {
+        problems: &mut Problems,
+    ) -> MessagePlan {
         let size = usize::try_from(message.size).unwrap_or(usize::MAX).min(64);
-        let error = |signal: &str, problem: String| {
-            self.signal_error(text_key, &message.name, signal, problem)
+        let mut problem = |signal: &str, occurrence: usize, problem: String| {
+            problems.push(Problem {
+                text_key,
+                message: message.name.clone(),
+                signal: signal.to_owned(),
+                occurrence,
+                problem,
+            });
         };
         let plain_switches: Vec<&str> = message
             .signals
@@ -193,52 +322,25 @@ impl Compiler<'_, '_> {
             .collect();
         let mut plans = Vec::new();
         let mut bit_sets = Vec::new();
-        let mut seen = std::collections::HashSet::new();
+        let mut seen: HashMap<&str, usize> = HashMap::new();
         for signal in &message.signals {
-            if !seen.insert(signal.name.as_str()) {
-                return Err(error(
+            let occurrence = seen.entry(signal.name.as_str()).or_insert(0);
+            *occurrence += 1;
+            if *occurrence > 1 {
+                problem(
                     &signal.name,
-                    "defined twice in its message: a signal name must be unique in its message"
+                    *occurrence - 1,
+                    "defined again in its message (a signal name must be unique in its message); only the first definition is decoded"
                         .into(),
-                ));
+                );
+                continue;
             }
             let key_of_signal = (message.id, signal.name.as_str());
-            let extended: &[&can_dbc::ExtendedMultiplex] = self
-                .by_signal
-                .multiplex
-                .get(&key_of_signal)
-                .map_or(&[], Vec::as_slice);
-            let condition = match (signal.multiplexer_indicator, extended) {
-                (MultiplexIndicator::Plain | MultiplexIndicator::Multiplexor, []) => None,
-                (_, [x, ..]) => {
-                    let slot = *switch_slot.get(x.multiplexor_signal_name.as_str()).ok_or_else(|| {
-                        error(&signal.name, format!("SG_MUL_VAL_ names `{}`, which is not a multiplexor of this message", x.multiplexor_signal_name))
-                    })?;
-                    let ranges = extended
-                        .iter()
-                        .flat_map(|x| x.mappings.iter().map(|m| (m.min_value, m.max_value)))
-                        .collect();
-                    Some((slot, ranges))
-                }
-                (
-                    MultiplexIndicator::MultiplexedSignal(value)
-                    | MultiplexIndicator::MultiplexorAndMultiplexedSignal(value),
-                    [],
-                ) => {
-                    // Simple multiplexing: the message's one plain multiplexor.
-                    let parents: Vec<&str> = message
-                        .signals
-                        .iter()
-                        .filter(|s| s.multiplexer_indicator == MultiplexIndicator::Multiplexor)
-                        .map(|s| s.name.as_str())
-                        .collect();
-                    let [parent] = parents.as_slice() else {
-                        return Err(error(
-                            &signal.name,
-                            format!("multiplexed signal needs exactly one multiplexor `M` in its message; found {}", parents.len()),
-                        ));
-                    };
-                    Some((switch_slot[parent], vec![(value, value)]))
+            let condition = match self.condition(message, signal, &switch_slot) {
+                Ok(condition) => condition,
+                Err(text) => {
+                    problem(&signal.name, 0, text);
+                    continue;
                 }
             };
             let kind = match self.by_signal.value_types.get(&key_of_signal) {
@@ -254,15 +356,17 @@ impl Compiler<'_, '_> {
                 _ => None,
             };
             if bits == 0 || bits > 64 || expected_bits.is_some_and(|b| b != bits) {
-                return Err(error(
+                problem(
                     &signal.name,
+                    0,
                     format!(
-                        "length {bits} bits: expected 1-64{}",
+                        "length {bits} bits: expected 1-64{}; not decoded",
                         expected_bits
                             .map(|b| format!(" ({b} for this float type)"))
                             .unwrap_or_default()
                     ),
-                ));
+                );
+                continue;
             }
             let start = u32::try_from(signal.start_bit).unwrap_or(u32::MAX);
             let big_endian = signal.byte_order == ByteOrder::BigEndian;
@@ -274,12 +378,25 @@ impl Compiler<'_, '_> {
             } else {
                 (start, start.saturating_add(bits - 1))
             };
-            let frame_bits = (size * 8) as u32;
-            if last_bit >= frame_bits || start >= 512 {
-                return Err(error(
+            if start >= 512 || last_bit >= 512 {
+                problem(
                     &signal.name,
-                    format!("start bit {start}, length {bits}: lies outside the {size}-byte frame"),
-                ));
+                    0,
+                    format!("start bit {start}, length {bits}: lies beyond the 64 bytes of the longest CAN FD frame; never decoded"),
+                );
+                continue;
+            }
+            let frame_bits = (size * 8) as u32;
+            let outside_dbc_frame = last_bit >= frame_bits;
+            if outside_dbc_frame {
+                problem(
+                    &signal.name,
+                    0,
+                    format!(
+                        "start bit {start}, length {bits}: lies outside the {size}-byte frame; decoded only from frames of at least {} bytes",
+                        last_bit / 8 + 1
+                    ),
+                );
             }
             let first_byte = (first_bit / 8) as usize;
             let last_byte = (last_bit / 8) as usize;
@@ -294,7 +411,6 @@ impl Compiler<'_, '_> {
             } else {
                 (1u64 << bits) - 1
             };
-            // Bits used, in the byte-address space, for the overlap check.
             let mut set = [0u64; 8];
             for linear in first_bit..=last_bit {
                 let byte = linear / 8;
@@ -306,7 +422,11 @@ impl Compiler<'_, '_> {
                 let address = byte * 8 + bit;
                 set[(address / 64) as usize] |= 1 << (address % 64);
             }
-            bit_sets.push((signal.name.as_str(), set, condition.clone()));
+            bit_sets.push(BitSet {
+                name: signal.name.as_str(),
+                bits: set,
+                condition: condition.clone(),
+            });
             let index = infos.len();
             infos.push(SignalInfo {
                 name: format!("{}.{}", message.name, signal.name),
@@ -339,9 +459,27 @@ impl Compiler<'_, '_> {
                 offset: signal.offset,
                 switch_slot: switch_slot.get(signal.name.as_str()).copied(),
                 condition,
+                outside_dbc_frame,
             });
         }
-        check_overlaps(&bit_sets).map_err(|(a, b)| error(a, format!("overlaps signal `{b}`")))?;
+        for (name, others) in overlaps(&bit_sets) {
+            let mut named: Vec<String> = others
+                .iter()
+                .take(MAX_OVERLAPS_NAMED)
+                .map(|o| format!("`{o}`"))
+                .collect();
+            if others.len() > MAX_OVERLAPS_NAMED {
+                named.push(format!("{} more", others.len() - MAX_OVERLAPS_NAMED));
+            }
+            problem(
+                name,
+                0,
+                format!(
+                    "overlaps signal {}; each is decoded from its own bits",
+                    named.join(", ")
+                ),
+            );
+        }
         // Multiplexors before the signals they select; deeper switches after their parents.
         let depth = |plan: &SignalPlan| -> usize {
             let mut depth = 0;
@@ -361,10 +499,10 @@ impl Compiler<'_, '_> {
         let mut ordered: Vec<(usize, SignalPlan)> =
             plans.iter().map(|p| (depth(p), p.clone())).collect();
         ordered.sort_by_key(|(d, p)| (*d, p.index));
-        Ok(MessagePlan {
+        MessagePlan {
             signals: ordered.into_iter().map(|(_, p)| p).collect(),
             switch_count: switch_slot.len(),
-        })
+        }
     }
 }
 
@@ -419,27 +557,34 @@ fn qualified_name(name: &str, key: u32) -> String {
 type Condition = Option<(usize, Vec<(u64, u64)>)>;
 
 /// Two signals may share bits only when they can never be active in the same frame:
-/// selected by the same multiplexor with disjoint values.
-fn check_overlaps<'a>(sets: &[(&'a str, [u64; 8], Condition)]) -> Result<(), (&'a str, &'a str)> {
-    for (i, (name_a, bits_a, cond_a)) in sets.iter().enumerate() {
-        for (name_b, bits_b, cond_b) in &sets[..i] {
-            if !bits_a.iter().zip(bits_b).any(|(a, b)| a & b != 0) {
-                continue;
-            }
-            let exclusive = match (cond_a, cond_b) {
-                (Some((slot_a, ranges_a)), Some((slot_b, ranges_b))) if slot_a == slot_b => {
-                    !ranges_a.iter().any(|&(lo_a, hi_a)| {
-                        ranges_b
-                            .iter()
-                            .any(|&(lo_b, hi_b)| lo_a <= hi_b && lo_b <= hi_a)
-                    })
-                }
-                _ => false,
-            };
-            if !exclusive {
-                return Err((name_a, name_b));
-            }
+/// selected by the same multiplexor with disjoint values. Each signal that shares bits
+/// with earlier ones otherwise, with their names (in DBC order).
+fn overlaps<'m>(sets: &[BitSet<'m>]) -> Vec<(&'m str, Vec<&'m str>)> {
+    let mut found = Vec::new();
+    for (i, a) in sets.iter().enumerate() {
+        let others: Vec<&str> = sets[..i]
+            .iter()
+            .filter(|b| a.bits.iter().zip(&b.bits).any(|(x, y)| x & y != 0))
+            .filter(|b| !exclusive(&a.condition, &b.condition))
+            .map(|b| b.name)
+            .collect();
+        if !others.is_empty() {
+            found.push((a.name, others));
         }
     }
-    Ok(())
+    found
+}
+
+/// Whether two conditions can never hold in the same frame.
+fn exclusive(a: &Condition, b: &Condition) -> bool {
+    match (a, b) {
+        (Some((slot_a, ranges_a)), Some((slot_b, ranges_b))) if slot_a == slot_b => {
+            !ranges_a.iter().any(|&(lo_a, hi_a)| {
+                ranges_b
+                    .iter()
+                    .any(|&(lo_b, hi_b)| lo_a <= hi_b && lo_b <= hi_a)
+            })
+        }
+        _ => false,
+    }
 }

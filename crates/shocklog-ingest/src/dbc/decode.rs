@@ -61,6 +61,9 @@ pub(super) struct SignalPlan {
     pub(super) switch_slot: Option<usize>,
     /// Active only when the switch in `slot` has a raw value in one of `ranges`.
     pub(super) condition: Option<(usize, Vec<(u64, u64)>)>,
+    /// The signal lies beyond its message's DBC length (warned about once): a frame of
+    /// that length is not counted as too short for it.
+    pub(super) outside_dbc_frame: bool,
 }
 
 impl SignalPlan {
@@ -124,7 +127,9 @@ pub struct Dbc {
     pub(super) extended: HashMap<u32, u32>,
     /// Signals to emit; all when empty.
     pub(super) wanted: Vec<bool>,
-    /// What the caller should tell the user (messages sharing a name, renamed).
+    /// What the caller should tell the user, once: each signal decoded otherwise than
+    /// the DBC writes it, or left out (overlapping, beyond its frame, badly defined),
+    /// and messages sharing a name (renamed).
     pub warnings: Vec<String>,
 }
 
@@ -198,7 +203,7 @@ impl Dbc {
                 continue;
             }
             let Some(raw) = signal.raw(data) else {
-                result.skipped_short += 1;
+                result.skipped_short += u32::from(!signal.outside_dbc_frame);
                 continue;
             };
             if let Some(slot) = signal.switch_slot {

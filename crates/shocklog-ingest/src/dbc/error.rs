@@ -1,4 +1,5 @@
-//! What is wrong with a DBC: unreadable, too large, a syntax error, a bad signal.
+//! What is wrong with a DBC file: unreadable, too large, a syntax error. (A bad signal
+//! is a warning, not an error: see `compile`.)
 
 /// DBC files larger than this are refused, bytes. A real one is well under a few
 /// megabytes (a whole car's); at 16 MiB can-dbc parses in about 2 s and the compiled
@@ -35,21 +36,6 @@ pub enum DbcError {
         line: Option<usize>,
         /// The parser's message, on one line.
         message: String,
-    },
-    /// A signal that cannot be decoded as defined (outside its frame, overlapping,
-    /// badly multiplexed).
-    #[error("DBC `{origin}`{}: message `{message}` signal `{signal}`: {problem}", line_suffix(*line))]
-    Signal {
-        /// Where the DBC came from.
-        origin: String,
-        /// 1-based line of the signal's `SG_`, where found.
-        line: Option<usize>,
-        /// The message's name.
-        message: String,
-        /// The signal's name.
-        signal: String,
-        /// What is wrong with it.
-        problem: String,
     },
 }
 

@@ -8,6 +8,12 @@
 //! extended-ID flag (bit 31) of `BO_` IDs, CAN FD lengths, cp1252 files. A frame shorter
 //! than a signal skips that signal (counted by the caller).
 //!
+//! A signal that is wrong never rejects the file (docs/dbc.md): overlapping signals are
+//! each decoded from their own bits, a signal beyond its message's length is decoded
+//! from frames long enough to hold it, one that cannot be decoded at all is left out;
+//! each gets one warning in [`Dbc::warnings`]. Only the file's own problems (unreadable,
+//! too large, not DBC syntax) are errors.
+//!
 //! `compile` turns the parsed file into plans (and names the line of a bad signal),
 //! `decode` holds the compiled [`Dbc`] and runs the plans, `error` says what was wrong.
 
@@ -73,7 +79,7 @@ impl Dbc {
             })?,
         };
         let parsed = parse_in_pieces(&text, origin)?;
-        compile(parsed, origin, &text)
+        Ok(compile(parsed, origin, &text))
     }
 }
 
@@ -183,3 +189,5 @@ fn pieces(text: &str) -> Vec<(usize, &str)> {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_lenient;

@@ -181,18 +181,6 @@ fn error(body: &str) -> String {
 }
 
 #[test]
-fn overlapping_and_out_of_frame_signals_are_errors_with_lines() {
-    let message = error("BO_ 256 P: 8 ECU\n SG_ A : 0|16@1+ (1,0) [0|0] \"\" ECU\n SG_ B : 8|8@1+ (1,0) [0|0] \"\" ECU\n");
-    assert!(message.contains("line 11"), "{message}");
-    assert!(message.contains("`B`: overlaps signal `A`"), "{message}");
-    let message = error("BO_ 256 P: 2 ECU\n SG_ A : 8|16@1+ (1,0) [0|0] \"\" ECU\n");
-    assert!(message.contains("outside the 2-byte frame"), "{message}");
-    assert!(message.contains("line 10"), "{message}");
-    let message = error("BO_ 256 P: 8 ECU\n SG_ A : 0|0@1+ (1,0) [0|0] \"\" ECU\n");
-    assert!(message.contains("length 0"), "{message}");
-}
-
-#[test]
 fn syntax_errors_give_the_line() {
     let message =
         error("BO_ 256 P: 8 ECU\n SG_ A : 0|16@1+ (1,0) [0|0] \"\" ECU\nthis is not dbc\n");
@@ -236,21 +224,6 @@ fn messages_sharing_a_name_are_qualified_by_their_id() {
         d.warnings[0]
     );
     assert!(d.warnings[0].contains("`M[0x101].SIGNAL`"));
-}
-
-#[test]
-fn a_signal_defined_twice_in_one_message_is_refused_with_its_line() {
-    let error = Dbc::from_bytes(
-        format!(
-            "{HEADER}BO_ 257 M: 2 ECU\n SG_ a : 0|8@1+ (1,0) [0|255] \"\" ECU\n SG_ a : 8|8@1+ (1,0) [0|255] \"\" ECU\n"
-        )
-        .as_bytes(),
-        "test.dbc",
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(error.contains("signal `a`: defined twice"), "{error}");
-    assert!(error.contains("line"), "{error}");
 }
 
 /// Issue 13 item 16: the file is parsed in pieces of whole statements; a string that
