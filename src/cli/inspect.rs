@@ -71,6 +71,7 @@ fn json(ingest: &Ingest, dbc: Option<&Dbc>) -> serde_json::Value {
         .collect();
     serde_json::json!({
         "dbc": dbc.map(|d| d.origin.clone()),
+        "dbc_warnings": dbc.map(|d| d.warnings.clone()).unwrap_or_default(),
         "stats": ingest.stats,
         "signals": signals,
     })
@@ -193,6 +194,9 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
             None => "none (give --dbc or put LOG-STEM.dbc beside the log)".to_owned(),
         }
     );
+    for warning in dbc.iter().flat_map(|d| &d.warnings) {
+        text += &format!("  warning: {}\n", Escaped(warning));
+    }
     text += &format!(
         "unreadable lines: {} malformed, {} over the length limit; error frames {}, remote frames {}, dropped by the kernel {}, frames with an ID the DBC lacks {}, signals a frame was too short for {}, timestamps going backwards {}\n",
         s.malformed_lines, s.overlong_lines, s.error_frames, s.remote_frames, s.dropped_frames, s.unknown_id_frames, s.short_frame_signals, s.backwards_timestamps

@@ -204,10 +204,35 @@ pub fn find_dbc_source(
         .transpose()
 }
 
-/// The DBC's warnings on stderr (messages sharing a name, renamed `M[0xID]`).
+/// Warnings of one DBC shown on stderr, at most; `inspect` lists them all.
+const MAX_DBC_WARNINGS_SHOWN: usize = 20;
+
+/// The DBC's warnings on stderr (signals decoded otherwise than written or left out,
+/// messages sharing a name), each once per run however often the DBC is loaded (a DBC
+/// beside each of several logs, attached to each of several MCAPs).
 pub fn warn_dbc(dbc: &Dbc) {
-    for warning in &dbc.warnings {
+    use std::collections::HashSet;
+    use std::sync::{Mutex, OnceLock};
+    static SHOWN: OnceLock<Mutex<HashSet<String>>> = OnceLock::new();
+    let mut shown = SHOWN
+        .get_or_init(Mutex::default)
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let new: Vec<&String> = dbc
+        .warnings
+        .iter()
+        .filter(|w| shown.insert((*w).clone()))
+        .collect();
+    for warning in new.iter().take(MAX_DBC_WARNINGS_SHOWN) {
         diag!("warning: {warning}");
+    }
+    if new.len() > MAX_DBC_WARNINGS_SHOWN {
+        diag!(
+            "warning: DBC `{}`: {} more warnings\nhint: `shocklog inspect LOG --dbc {}` lists them all",
+            dbc.origin,
+            new.len() - MAX_DBC_WARNINGS_SHOWN,
+            dbc.origin
+        );
     }
 }
 

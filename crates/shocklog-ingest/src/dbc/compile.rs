@@ -8,7 +8,7 @@ use super::decode::{Dbc, MessagePlan, SignalInfo, SignalPlan, ValueKind};
 use super::Parsed;
 use crate::frame::frame_key;
 use can_dbc::{ByteOrder, MessageId, MultiplexIndicator, SignalExtendedValueType, ValueType};
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 
 /// The line number in a pest error's ` --> L:C` marker.
 pub(super) fn pest_line(message: &str) -> Option<usize> {
@@ -36,6 +36,53 @@ fn signal_lines(text: &str) -> HashMap<(u32, &str), Vec<usize>> {
         }
     }
     lines
+}
+
+/// The number and line of every `BO_`, by message name, in file order: can-dbc keeps a
+/// number without the extended flag (bit 31) as 16 bits, so an ID over 11 bits written
+/// that way (as opendbc writes 29-bit IDs) is taken from the text.
+fn message_numbers(text: &str) -> HashMap<&str, VecDeque<(u32, usize)>> {
+    let mut numbers: HashMap<&str, VecDeque<(u32, usize)>> = HashMap::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.trim_start().split_whitespace();
+        if words.next() != Some("BO_") {
+            continue;
+        }
+        let (Some(number), Some(name)) = (words.next(), words.next()) else {
+            continue;
+        };
+        if let Ok(number) = number.parse::<u32>() {
+            let name = name.trim_end_matches(':');
+            numbers.entry(name).or_default().push_back((number, i + 1));
+        }
+    }
+    numbers
+}
+
+/// The key and `BO_` number of a message, or why it cannot be decoded; `numbers` is
+/// [`message_numbers`] of the text, its entry for the message taken.
+fn message_identity(
+    message: &can_dbc::Message,
+    numbers: &mut HashMap<&str, VecDeque<(u32, usize)>>,
+) -> Result<(u32, u32), (usize, String)> {
+    let written = numbers
+        .get_mut(message.name.as_str())
+        .and_then(VecDeque::pop_front);
+    match (message.id, written) {
+        // The low 16 bits agree: this is the message's own `BO_` line.
+        (MessageId::Standard(id), Some((number, line)))
+            if number > 0x7FF && number as u16 == id =>
+        {
+            if number > 0x1FFF_FFFF {
+                return Err((
+                    line,
+                    format!("ID {number} has more than 29 bits and no extended flag (bit 31); not decoded"),
+                ));
+            }
+            Ok((frame_key(number, true), number))
+        }
+        (id, _) => Ok((message_key(id), id.raw())),
+    }
 }
 
 fn message_key(id: MessageId) -> u32 {
@@ -211,13 +258,29 @@ impl Compiler<'_, '_> {
             warnings: Vec::new(),
         };
         let mut problems = Problems::default();
+        let mut message_warnings = Vec::new();
+        let mut numbers = message_numbers(self.text);
         for message in messages {
             if message.name == "VECTOR__INDEPENDENT_SIG_MSG" {
                 continue;
             }
-            let key = message_key(message.id);
             // The DBC writes extended IDs with bit 31; text lookups key on that number.
-            let text_key = message.id.raw();
+            let (key, text_key) = match message_identity(&message, &mut numbers) {
+                Ok(identity) => identity,
+                Err((line, problem)) => {
+                    message_warnings.push(format!(
+                        "DBC `{}` line {line}: message `{}`: {problem}",
+                        self.origin, message.name
+                    ));
+                    continue;
+                }
+            };
+            if matches!(message.id, MessageId::Standard(_)) && key >= 0x800 {
+                message_warnings.push(format!(
+                    "DBC `{}`: message `{}`: ID {text_key} (0x{text_key:X}) has more than 11 bits and no extended flag (bit 31); read as the extended ID 0x{text_key:08X}",
+                    self.origin, message.name
+                ));
+            }
             let plan = self.message(&message, key, text_key, &mut result.signals, &mut problems);
             result.message_names.insert(key, message.name.clone());
             let index = result.plans.len() as u32;
@@ -228,7 +291,10 @@ impl Compiler<'_, '_> {
                 result.extended.insert(key, index);
             }
         }
-        result.warnings = problems.into_warnings(self.origin, self.text);
+        result.warnings = message_warnings;
+        result
+            .warnings
+            .extend(problems.into_warnings(self.origin, self.text));
         qualify_duplicates(&mut result);
         result
     }

@@ -264,3 +264,30 @@ fn syntax_errors_still_reject_the_file() {
         "{error}"
     );
 }
+
+/// opendbc writes 29-bit IDs without the extended flag (`BO_ 65792`, 0x10100); can-dbc
+/// keeps such a number as 16 bits (0x0100), which clobbered the message at 0x100. Read
+/// as the extended ID, with a warning; an ID over 29 bits is left out.
+#[test]
+fn an_id_over_11_bits_without_the_extended_flag_is_read_as_extended() {
+    let d = dbc(
+        "BO_ 65792 WIDE: 8 ECU\n SG_ A : 0|8@1+ (1,0) [0|0] \"\" ECU\n\n\
+         BO_ 256 LOW: 8 ECU\n SG_ B : 0|8@1+ (2,0) [0|0] \"\" ECU\n\n\
+         BO_ 1073741824 HUGE: 8 ECU\n SG_ C : 0|8@1+ (1,0) [0|0] \"\" ECU\n\n\
+         VAL_ 65792 A 1 \"one\" ;\n",
+    );
+    let wide = crate::frame::frame_key(0x10100, true);
+    assert_eq!(value(&d, wide, &[7; 8], "A"), Some(7.0));
+    assert_eq!(value(&d, 256, &[7; 8], "B"), Some(14.0));
+    assert_eq!(d.message_names.len(), 2, "HUGE left out");
+    assert_eq!(d.signals[0].labels, [(1, "one".to_string())]);
+    assert_eq!(
+        d.warnings,
+        [
+            "DBC `lenient.dbc`: message `WIDE`: ID 65792 (0x10100) has more than 11 bits and \
+             no extended flag (bit 31); read as the extended ID 0x00010100",
+            "DBC `lenient.dbc` line 15: message `HUGE`: ID 1073741824 has more than 29 bits \
+             and no extended flag (bit 31); not decoded",
+        ]
+    );
+}
