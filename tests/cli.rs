@@ -379,3 +379,91 @@ fn the_sample_sessions_analyse_and_show_the_papers_contradiction() {
         "read from autocross-no-heave.clicks"
     );
 }
+
+/// Issue 16 item 1: a DBC with bad signals (one overlapping another, one past its
+/// message's length) loads; each warning is shown once on stderr for a run over two
+/// logs, `inspect` lists them, and the signal past the length is exported from a frame
+/// long enough to hold it.
+#[test]
+fn a_dbc_with_bad_signals_loads_and_warns_once_per_run() {
+    let dir = common::temp_dir("cli", "lenient-dbc");
+    let original = std::fs::read_to_string(repo("logs/autocross.dbc")).unwrap();
+    // HEAVE_POTS is 4 bytes: a 16-bit signal over its first two, one at bytes 4-5.
+    let dbc_text = original.replacen(
+        "BO_ 257 HEAVE_POTS: 4 SIM\n",
+        "BO_ 257 HEAVE_POTS: 4 SIM\n SG_ OVER : 0|16@1+ (1,0) [0|0] \"\" SIM\n SG_ PAST : 32|16@1+ (1,0) [0|0] \"\" SIM\n",
+        1,
+    );
+    assert_ne!(dbc_text, original);
+    let dbc = dir.join("lenient.dbc");
+    std::fs::write(&dbc, dbc_text).unwrap();
+    let dbc = dbc.to_str().unwrap();
+    let output = shocklog(&[
+        "analyse",
+        repo("logs/autocross.log").to_str().unwrap(),
+        repo("logs/autocross-no-heave.log").to_str().unwrap(),
+        "--dbc",
+        dbc,
+        "--out",
+        dir.join("reports").to_str().unwrap(),
+    ]);
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(0), "{err}");
+    assert_eq!(
+        err.matches("signal `pot_heave_front`: overlaps signal `OVER`")
+            .count(),
+        1,
+        "{err}"
+    );
+    assert_eq!(
+        err.matches("signal `PAST`: start bit 32, length 16: lies outside the 4-byte frame; decoded only from frames of at least 6 bytes").count(),
+        1,
+        "{err}"
+    );
+
+    let log = dir.join("fd.log");
+    std::fs::write(
+        &log,
+        "(1765432100.000000) can0 101#34120000\n(1765432100.001000) can0 101##03412000078560000\n",
+    )
+    .unwrap();
+    let output = shocklog(&["inspect", log.to_str().unwrap(), "--dbc", dbc]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(text.contains("  warning: DBC `"), "{text}");
+    assert!(
+        text.contains("message `HEAVE_POTS` signal `PAST`"),
+        "{text}"
+    );
+    let csv = dir.join("fd.csv");
+    let output = shocklog(&[
+        "export",
+        log.to_str().unwrap(),
+        "--dbc",
+        dbc,
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    let past: Vec<&str> = rows
+        .lines()
+        .filter(|l| l.contains("HEAVE_POTS.PAST"))
+        .collect();
+    assert_eq!(past.len(), 1, "only the 8-byte frame holds it: {rows}");
+    assert!(
+        past[0].ends_with(",HEAVE_POTS.PAST,22136.0"),
+        "bytes 4-5: 0x5678: {rows}"
+    );
+    let over: Vec<&str> = rows
+        .lines()
+        .filter(|l| l.contains("HEAVE_POTS.OVER"))
+        .collect();
+    assert_eq!(over.len(), 2, "{rows}");
+    assert!(over[0].ends_with(",4660.0"), "0x1234: {rows}");
+    // The signal it overlaps, from the same bits: 0x1234 * 0.018310546875 mm.
+    assert!(
+        rows.contains("1765432100.001000,HEAVE_POTS.pot_heave_front,85.3271484375\n"),
+        "{rows}"
+    );
+}

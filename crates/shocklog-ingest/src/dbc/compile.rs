@@ -44,7 +44,7 @@ fn signal_lines(text: &str) -> HashMap<(u32, &str), Vec<usize>> {
 fn message_numbers(text: &str) -> HashMap<&str, VecDeque<(u32, usize)>> {
     let mut numbers: HashMap<&str, VecDeque<(u32, usize)>> = HashMap::new();
     for (i, line) in text.lines().enumerate() {
-        let mut words = line.trim_start().split_whitespace();
+        let mut words = line.split_whitespace();
         if words.next() != Some("BO_") {
             continue;
         }

@@ -1,9 +1,9 @@
 use super::*;
 use crate::frame::frame_key;
 
-const HEADER: &str = "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: ECU\n\n";
+pub(super) const HEADER: &str = "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: ECU\n\n";
 
-fn dbc(body: &str) -> Dbc {
+pub(super) fn dbc(body: &str) -> Dbc {
     Dbc::from_bytes(format!("{HEADER}{body}").as_bytes(), "test.dbc").unwrap()
 }
 
@@ -16,7 +16,7 @@ fn decode_all(dbc: &Dbc, key: u32, data: &[u8]) -> Vec<(String, f64)> {
     values
 }
 
-fn value(dbc: &Dbc, key: u32, data: &[u8], name: &str) -> Option<f64> {
+pub(super) fn value(dbc: &Dbc, key: u32, data: &[u8], name: &str) -> Option<f64> {
     decode_all(dbc, key, data)
         .into_iter()
         .find(|(n, _)| n == name)
@@ -86,6 +86,11 @@ fn simple_multiplexing_decodes_only_the_selected_signals() {
          SG_ A m0 : 8|16@1+ (1,0) [0|0] \"\" ECU\n \
          SG_ B m1 : 8|16@1+ (1,0) [0|0] \"\" ECU\n \
          SG_ C : 24|8@1+ (1,0) [0|0] \"\" ECU\n");
+    assert!(
+        d.warnings.is_empty(),
+        "pages sharing bits: {:?}",
+        d.warnings
+    );
     let names = |data: &[u8]| {
         decode_all(&d, 100, data)
             .into_iter()

@@ -2,17 +2,11 @@
 //! signal found in real files (opendbc), each decoded as far as its bits allow, each with
 //! one warning; and the signals that cannot be decoded at all, left out with theirs.
 
+use super::tests::{dbc, value, HEADER};
 use super::*;
-
-const HEADER: &str = "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: ECU\n\n";
 
 /// The line of `HEADER` + body where the body's first line is.
 const FIRST_BODY_LINE: usize = 9;
-
-fn dbc(body: &str) -> Dbc {
-    Dbc::from_bytes(format!("{HEADER}{body}").as_bytes(), "lenient.dbc")
-        .expect("a signal-level problem must not reject the file")
-}
 
 /// Every (signal, value) the frame decodes to, and the signals counted as too short.
 fn decode(dbc: &Dbc, key: u32, data: &[u8]) -> (Vec<(String, f64)>, u32) {
@@ -23,14 +17,6 @@ fn decode(dbc: &Dbc, key: u32, data: &[u8]) -> (Vec<(String, f64)>, u32) {
         })
         .expect("the message is in the DBC");
     (values, decoded.skipped_short)
-}
-
-fn value(dbc: &Dbc, key: u32, data: &[u8], name: &str) -> Option<f64> {
-    decode(dbc, key, data)
-        .0
-        .into_iter()
-        .find(|(n, _)| n == name)
-        .map(|(_, v)| v)
 }
 
 /// FORD_CADS_64.dbc: a 1-bit Motorola flag at start bit 200 in a message of 24 bytes
@@ -44,7 +30,7 @@ fn a_signal_beyond_the_dbc_length_is_decoded_from_frames_long_enough() {
     assert_eq!(
         d.warnings,
         [format!(
-            "DBC `lenient.dbc` line {}: message `RADAR` signal `SUPER_RES`: start bit 200, \
+            "DBC `test.dbc` line {}: message `RADAR` signal `SUPER_RES`: start bit 200, \
              length 1: lies outside the 24-byte frame; decoded only from frames of at least \
              26 bytes",
             FIRST_BODY_LINE + 2
@@ -77,12 +63,12 @@ fn overlapping_signals_are_each_decoded_from_their_own_bits() {
         d.warnings,
         [
             format!(
-                "DBC `lenient.dbc` line {}: message `CRYPT` signal `DATA`: overlaps signal \
+                "DBC `test.dbc` line {}: message `CRYPT` signal `DATA`: overlaps signal \
                  `GROUP`; each is decoded from its own bits",
                 FIRST_BODY_LINE + 2
             ),
             format!(
-                "DBC `lenient.dbc` line {}: message `CRYPT` signal `FLAG`: overlaps signal \
+                "DBC `test.dbc` line {}: message `CRYPT` signal `FLAG`: overlaps signal \
                  `GROUP`; each is decoded from its own bits",
                 FIRST_BODY_LINE + 3
             ),
@@ -211,15 +197,10 @@ fn signals_that_cannot_be_decoded_are_left_out_with_their_lines() {
     assert_eq!(skipped, 0);
 }
 
-/// Signals of one multiplexor on disjoint values share bits by design: no warning.
+/// A signal over the pages of a multiplexor overlaps each page's signals (pages sharing
+/// bits with each other are no overlap: `simple_multiplexing_decodes_only_the_selected_signals`).
 #[test]
-fn multiplexed_signals_sharing_bits_are_not_overlaps() {
-    let d = dbc("BO_ 100 MUX: 8 ECU\n \
-         SG_ SEL M : 0|8@1+ (1,0) [0|255] \"\" ECU\n \
-         SG_ A m0 : 8|16@1+ (1,0) [0|0] \"\" ECU\n \
-         SG_ B m1 : 8|16@1+ (1,0) [0|0] \"\" ECU\n \
-         SG_ C : 24|8@1+ (1,0) [0|0] \"\" ECU\n");
-    assert_eq!(d.warnings, Vec::<String>::new());
+fn a_signal_over_multiplexed_pages_overlaps_them() {
     let with_c = dbc("BO_ 100 MUX: 8 ECU\n \
          SG_ SEL M : 0|8@1+ (1,0) [0|255] \"\" ECU\n \
          SG_ A m0 : 8|16@1+ (1,0) [0|0] \"\" ECU\n \
@@ -245,7 +226,7 @@ fn warnings_are_bounded() {
     assert_eq!(d.warnings.len(), 1001);
     assert_eq!(
         d.warnings[1000],
-        "DBC `lenient.dbc`: and 500 more signals with problems like these"
+        "DBC `test.dbc`: and 500 more signals with problems like these"
     );
     assert!(d.warnings[999].contains(&format!("line {}", FIRST_BODY_LINE + 1000)));
 }
@@ -284,9 +265,9 @@ fn an_id_over_11_bits_without_the_extended_flag_is_read_as_extended() {
     assert_eq!(
         d.warnings,
         [
-            "DBC `lenient.dbc`: message `WIDE`: ID 65792 (0x10100) has more than 11 bits and \
+            "DBC `test.dbc`: message `WIDE`: ID 65792 (0x10100) has more than 11 bits and \
              no extended flag (bit 31); read as the extended ID 0x00010100",
-            "DBC `lenient.dbc` line 15: message `HUGE`: ID 1073741824 has more than 29 bits \
+            "DBC `test.dbc` line 15: message `HUGE`: ID 1073741824 has more than 29 bits \
              and no extended flag (bit 31); not decoded",
         ]
     );
