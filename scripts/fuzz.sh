@@ -16,7 +16,7 @@ SECS="${1:-60}"
 shift || true
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 FUZZ="$ROOT/fuzz"
-ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines dbc_decode ingest_lines mcap_ingest csv_ingest vehicle_file)
+ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines trc_lines dbc_decode ingest_lines mcap_ingest csv_ingest vehicle_file)
 if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
 # The main build (for the MCAP seeds) keeps its own target dir and a plain toolchain.
@@ -74,6 +74,10 @@ for i in "${!STDOUT_LINES[@]}"; do
 done
 seed asc_lines 0 "$ASC_TEXT"
 seed asc_lines 1 "$ASC_DEC"
+TRC_V21=';$FILEVERSION=2.1\n;$STARTTIME=46006.5\n;$COLUMNS=N,O,T,B,I,d,R,L,D\n      1      1059.900 DT 1      0300 Rx -  2    12 34\n      2      1060.000 FE 2  18FEF1FE Tx -  9    00 01 02 03 04 05 06 07 08 09 0A 0B\n      3      1060.100 RR 1      0123 Rx -  4\n      4      1060.200 ER 1         - Rx -  5    04 00 08 00 00\n'
+TRC_V1='     1)      1059  0300  8  00 11 22 33 44 55 66 77\n;$FILEVERSION=1.3\n     2)      1059.901 1  Rx        0300 -  2  12 34\n'
+seed trc_lines 0 "$TRC_V21"
+seed trc_lines 1 "$TRC_V1"
 
 DBC_TEXT='VERSION ""\n\nNS_ :\n\nBS_:\n\nBU_: ECU\n\nBO_ 291 Intel: 8 ECU\n SG_ Speed : 0|16@1+ (0.01,0) [0|655.35] "m/s" ECU\n SG_ Temp : 16|8@1- (0.5,-40) [0|0] "degC" ECU\n\nBO_ 1110 Moto: 8 ECU\n SG_ Pos : 7|12@0+ (0.1,0) [0|0] "mm" ECU\n SG_ F : 39|32@0- (1,0) [0|0] "" ECU\n\nBO_ 2147488256 Mux: 64 ECU\n SG_ M M : 0|8@1+ (1,0) [0|0] "" ECU\n SG_ S2 m1M : 8|4@1+ (1,0) [0|0] "" ECU\n SG_ A m0 : 16|16@1+ (1,0) [0|0] "" ECU\n SG_ W : 448|64@1- (1,0) [0|0] "" ECU\n\nVAL_ 291 Temp 0 "Cold" 1 "Warm" ;\nSIG_VALTYPE_ 1110 F : 1;\nSG_MUL_VAL_ 2147488256 S2 M 1-2;\nSG_MUL_VAL_ 2147488256 A S2 0-3, 8-9;\n'
 seed dbc_decode 0 "${DBC_TEXT}\\x00\\x08\\x01\\x02\\x03\\x04\\x05\\x06\\x07\\x08\\x03\\xff\\xff\\xff\\x40$(printf '\\x%02x' $(seq 0 63))"

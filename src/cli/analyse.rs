@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct AnalyseArgs {
-    /// Logs to analyse (candump, Vector ASC, MCAP or CSV); each gives one session.
+    /// Logs to analyse (candump, Vector ASC, PEAK TRC, MCAP or CSV); each gives one session.
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
     /// Vehicle description (TOML, docs/vehicle.md) with its `[channels]` map; default:

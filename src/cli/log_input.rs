@@ -15,8 +15,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct LogArgs {
-    /// The log: a candump file (`-l` or stdout format), a Vector ASC file, an MCAP file
-    /// or a CSV (MoTeC i2 / AiM export or plain); the format is told from the content.
+    /// The log: a candump file (`-l` or stdout format), a Vector ASC file, a PEAK TRC
+    /// file, an MCAP file or a CSV (MoTeC i2 / AiM export or plain); the format is told from the content.
     pub log: PathBuf,
     /// DBC to decode with; default: the DBC attached to an MCAP log, else `LOG-STEM.dbc`
     /// beside the log. Not used for CSV, nor needed for an MCAP's JSON channels.

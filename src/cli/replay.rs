@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 #[derive(Debug, clap::Args)]
 pub struct ReplayArgs {
-    /// The log: candump, Vector ASC or MCAP.
+    /// The log: candump, Vector ASC, PEAK TRC or MCAP.
     pub log: PathBuf,
     /// The SocketCAN interface to send on.
     #[arg(long, value_name = "IFACE")]

@@ -9,11 +9,8 @@
 use crate::candump::Record;
 use crate::frame::{
     hex_value, parse_decimal_u64, parse_hex_u32, parse_seconds_ns, Frame, FrameKind,
-    MAX_TIMESTAMP_S,
+    MAX_TIMESTAMP_NS,
 };
-
-/// The latest time a relative-time log may add up to, ns (as for absolute times).
-const MAX_TIMESTAMP_NS: i64 = MAX_TIMESTAMP_S as i64 * 1_000_000_000 + 999_999_999;
 use crate::sink::FrameSink;
 use crate::text::LineParser;
 

@@ -3,6 +3,7 @@
 use crate::asc::AscParser;
 use crate::candump::{parse_log_line, parse_stdout_line, Record, StdoutRecord};
 use crate::csv::looks_like_csv;
+use crate::trc::TrcParser;
 
 /// Bytes of a file's start that detection looks at.
 pub(crate) const DETECT_BYTES: usize = 64 * 1024;
@@ -18,6 +19,8 @@ pub enum LogFormat {
     CandumpStdout,
     /// Vector ASC.
     Asc,
+    /// PEAK PCAN-View / PCAN-Explorer trace, file versions 1.0 to 2.1 ([`crate::trc`]).
+    Trc,
     /// MCAP: shocklog's raw-frame channel, ROS 2 CAN frames, JSON channels.
     Mcap,
     /// CSV: MoTeC i2 / AiM exports or plain, one column per signal ([`crate::csv`]).
@@ -31,6 +34,7 @@ impl LogFormat {
             LogFormat::CandumpLog => "candump log",
             LogFormat::CandumpStdout => "candump stdout",
             LogFormat::Asc => "Vector ASC",
+            LogFormat::Trc => "PEAK TRC",
             LogFormat::Mcap => "MCAP",
             LogFormat::Csv => "CSV",
         }
@@ -59,6 +63,21 @@ impl LogFormat {
                 continue;
             }
             let lower = text.to_ascii_lowercase();
+            if [";$fileversion", ";$starttime", ";$columns"]
+                .iter()
+                .any(|p| lower.starts_with(p.as_bytes()))
+            {
+                return Ok(LogFormat::Trc);
+            }
+            // Version 1.0 has no header: its lines start `N)`.
+            if text
+                .split(u8::is_ascii_whitespace)
+                .next()
+                .is_some_and(|n| n.ends_with(b")"))
+                && matches!(TrcParser::default().parse_line(text), Record::Frame(_))
+            {
+                return Ok(LogFormat::Trc);
+            }
             if [
                 "date ",
                 "base ",

@@ -234,6 +234,9 @@ pub(crate) fn parse_decimal_u64(digits: &[u8]) -> Option<u64> {
 /// subtraction of two of them can overflow.
 pub const MAX_TIMESTAMP_S: u64 = u32::MAX as u64;
 
+/// The latest time a log may hold, ns: [`MAX_TIMESTAMP_S`] and its last nanosecond.
+pub(crate) const MAX_TIMESTAMP_NS: i64 = MAX_TIMESTAMP_S as i64 * 1_000_000_000 + 999_999_999;
+
 /// Why a timestamp is not one: each a message for a malformed-line count.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum SecondsError {

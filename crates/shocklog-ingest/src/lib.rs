@@ -31,6 +31,7 @@ mod stats;
 pub mod synthetic;
 pub mod table;
 mod text;
+pub mod trc;
 
 pub use error::IngestError;
 pub use format::LogFormat;
@@ -391,6 +392,14 @@ fn read_format<R: BufRead, S: Read + Seek>(
             LogFormat::Asc => text::read(
                 reader,
                 asc::AscParser::default(),
+                sink(),
+                &mut progress,
+                size_bytes,
+            )
+            .map_err(read_error)?,
+            LogFormat::Trc => text::read(
+                reader,
+                trc::TrcParser::default(),
                 sink(),
                 &mut progress,
                 size_bytes,
