@@ -528,14 +528,10 @@ impl Compiler<'_, '_> {
                 outside_dbc_frame,
             });
         }
-        for (name, others) in overlaps(&bit_sets) {
-            let mut named: Vec<String> = others
-                .iter()
-                .take(MAX_OVERLAPS_NAMED)
-                .map(|o| format!("`{o}`"))
-                .collect();
-            if others.len() > MAX_OVERLAPS_NAMED {
-                named.push(format!("{} more", others.len() - MAX_OVERLAPS_NAMED));
+        for (name, others, more) in overlaps(&bit_sets) {
+            let mut named: Vec<String> = others.iter().map(|o| format!("`{o}`")).collect();
+            if more {
+                named.push("more".into());
             }
             problem(
                 name,
@@ -624,18 +620,23 @@ type Condition = Option<(usize, Vec<(u64, u64)>)>;
 
 /// Two signals may share bits only when they can never be active in the same frame:
 /// selected by the same multiplexor with disjoint values. Each signal that shares bits
-/// with earlier ones otherwise, with their names (in DBC order).
-fn overlaps<'m>(sets: &[BitSet<'m>]) -> Vec<(&'m str, Vec<&'m str>)> {
+/// with earlier ones otherwise, with the first [`MAX_OVERLAPS_NAMED`] of their names (in
+/// DBC order) and whether there are more: the search for a signal stops there, so a
+/// crafted message of 100,000 signals on the same bit takes linear time, not quadratic.
+fn overlaps<'m>(sets: &[BitSet<'m>]) -> Vec<(&'m str, Vec<&'m str>, bool)> {
     let mut found = Vec::new();
     for (i, a) in sets.iter().enumerate() {
-        let others: Vec<&str> = sets[..i]
+        let mut others: Vec<&str> = sets[..i]
             .iter()
             .filter(|b| a.bits.iter().zip(&b.bits).any(|(x, y)| x & y != 0))
             .filter(|b| !exclusive(&a.condition, &b.condition))
             .map(|b| b.name)
+            .take(MAX_OVERLAPS_NAMED + 1)
             .collect();
+        let more = others.len() > MAX_OVERLAPS_NAMED;
+        others.truncate(MAX_OVERLAPS_NAMED);
         if !others.is_empty() {
-            found.push((a.name, others));
+            found.push((a.name, others, more));
         }
     }
     found

@@ -272,3 +272,39 @@ fn an_id_over_11_bits_without_the_extended_flag_is_read_as_extended() {
         ]
     );
 }
+
+/// A crafted message of thousands of signals on one bit: each names four it overlaps
+/// and `more`, and compiling stays linear (once quadratic in time and memory).
+#[test]
+fn a_message_of_many_overlapping_signals_compiles_in_linear_time() {
+    let mut body = String::from("BO_ 256 P: 8 ECU\n");
+    let count = 20_000;
+    for i in 0..count {
+        body += &format!(" SG_ S{i} : 0|1@1+ (1,0) [0|0] \"\" ECU\n");
+    }
+    let started = std::time::Instant::now();
+    let d = dbc(&body);
+    assert!(
+        started.elapsed().as_secs_f64() < 5.0,
+        "{:?}",
+        started.elapsed()
+    );
+    assert_eq!(d.signals.len(), count);
+    assert!(
+        d.warnings[0]
+            .ends_with("signal `S1`: overlaps signal `S0`; each is decoded from its own bits"),
+        "{}",
+        d.warnings[0]
+    );
+    assert!(
+        d.warnings[5].ends_with(
+            "signal `S6`: overlaps signal `S0`, `S1`, `S2`, `S3`, more; each is decoded from its own bits"
+        ),
+        "{}",
+        d.warnings[5]
+    );
+    assert_eq!(
+        value(&d, 256, &[1; 8], &format!("S{}", count - 1)),
+        Some(1.0)
+    );
+}
