@@ -40,8 +40,12 @@ pub fn run(args: &InspectArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
         writeln!(out, "{}", escape_json(&text))?;
     } else {
         // Every string from the log was escaped as it was put in; this catches any missed.
-        let text = render(&ingest, dbc.as_ref());
+        let (text, warnings) = render(&ingest, dbc.as_ref());
         out.write_all(escape_message(&text).as_bytes())?;
+        // Diagnostics on stderr, the table alone on stdout.
+        for warning in warnings {
+            diag!("{warning}");
+        }
     }
     Ok(log_input::report_losses(&ingest.stats))
 }
@@ -160,7 +164,7 @@ fn render_mcap(mcap: &shocklog_ingest::mcap::McapStats) -> String {
     text
 }
 
-fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
+fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> (String, Vec<String>) {
     let s = &ingest.stats;
     let mut text = String::new();
     let span = match (
@@ -176,7 +180,7 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
         _ => "no data frames".to_owned(),
     };
     if let Some(csv) = &s.csv {
-        return text + &render_csv(ingest, csv);
+        return (text + &render_csv(ingest, csv), Vec::new());
     }
     text += &format!(
         "log: {} ({}), {} lines, {} frames, {span}\n",
@@ -250,9 +254,12 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
             id.missing_frames.to_string(),
             fmt_num(100.0 * id.missing_share(), 2),
         ]);
-        if id.missing_share() > shocklog_ingest::MISSING_WARN_SHARE {
+        // The messages the analysis warns of: those the DBC decodes (every one without
+        // a DBC, when the table is all there is).
+        let analysed = id.decoded || dbc.is_none();
+        if analysed && id.missing_share() > shocklog_ingest::MISSING_WARN_SHARE {
             lossy.push(format!(
-                "warning: message {} lost {} frames ({} %) from its period\n",
+                "warning: message {} lost {} frames ({} %) from its period",
                 format_key(*key),
                 id.missing_frames,
                 fmt_num(100.0 * id.missing_share(), 2)
@@ -260,14 +267,11 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> String {
         }
     }
     text += &t.render(2);
-    for line in lossy {
-        text += &line;
-    }
     // Decoded through the DBC, or an MCAP's JSON channels (signals without a DBC).
     if dbc.is_some() || !ingest.table.signals.is_empty() {
         text += &signals_table(ingest);
     }
-    text
+    (text, lossy)
 }
 
 /// A CSV log: its layout, what went wrong, notes (metadata among them) and the signals.

@@ -35,7 +35,9 @@ pub struct IdStats {
     pub name: Option<String>,
     /// The expected period: the median interval between frames (each interval counted
     /// whole, gaps included), refined to the mean of the intervals within a quarter of
-    /// it, ns; `None` with fewer than [`MIN_PERIOD_INTERVALS`] intervals.
+    /// it, ns; `None` with fewer than [`MIN_PERIOD_INTERVALS`] intervals, or unless more
+    /// than half the intervals lie within a quarter of it and cover at least a tenth of
+    /// the span (bursts of frames and event messages have no period: no missing frames).
     pub expected_period_ns: Option<f64>,
     /// Frames missing from the expected period: every interval `I` counts
     /// `round(I / period) - 1` (timestamp jitter under half a period counts nothing).
@@ -54,6 +56,12 @@ pub struct IdStats {
 
 /// Fewest intervals an expected period is given from.
 pub const MIN_PERIOD_INTERVALS: u64 = 8;
+/// The intervals within a quarter of the period cover at least this share of an ID's
+/// span, or it has no period: a burst of `k` frames `d` apart every `P` covers
+/// `(k - 1) d / P`, a few % (`d` is a frame's time on the bus, 0.1-0.25 ms; `P` 10 ms
+/// or more), while a periodic message covers `1 - ` the share of the time lost (a
+/// message silent for nine tenths of the log still has its period and its warning).
+const MIN_PERIOD_COVERAGE: f64 = 0.1;
 /// Interval bins per octave: 0.5 % wide, so one bin never spans two frame counts of a
 /// gap under about 90 periods (longer gaps are kept exactly).
 const BINS_PER_OCTAVE: f64 = 128.0;
@@ -151,11 +159,18 @@ impl IdStats {
                 (0.75 * median..=1.25 * median).contains(&mean)
             })
             .fold((0u64, 0.0), |(n, t), (c, s)| (n + c, t + s));
-        let period = if count > 0 {
-            sum / count as f64
-        } else {
-            median
-        };
+        // A period only where the frames keep one: most intervals within a quarter of
+        // it, and those covering a share of the span. A message sent as a burst (two
+        // frames 0.1 ms apart every 10 ms: a multiplexed or multi-frame message) has a
+        // median interval of 0.1 ms, and counted against it each 9.9 ms interval would
+        // be 98 frames missing; an event message has no period at all.
+        let covered = sum / span_ns(self.first_ns, self.last_ns).max(1.0);
+        if 2 * count <= total || covered < MIN_PERIOD_COVERAGE {
+            self.expected_period_ns = None;
+            self.missing_frames = 0;
+            return;
+        }
+        let period = sum / count as f64;
         let frames_in = |interval_ns: f64, count: u64| -> u64 {
             let k = (interval_ns / period).round();
             if k > 1.0 {

@@ -91,13 +91,71 @@ fn too_few_or_simultaneous_frames_give_no_period() {
     same.record(i64::MAX);
     same.finish();
     assert_eq!(same.expected_period_ns, None);
-    // Hostile extremes overflow nothing.
+    // Hostile extremes overflow nothing: 19 intervals of 1 ns then one of 2^63 ns cover
+    // nothing of the span (no period), and 1 ns frames for a ninth of it count the
+    // rest whole.
     let mut wild = IdStats::default();
     for k in 0..20 {
         wild.record(k);
     }
     wild.record(i64::MAX);
     wild.finish();
+    assert_eq!(wild.expected_period_ns, None);
+    assert_eq!(wild.missing_frames, 0);
+    let mut wild = IdStats::default();
+    for k in 0..=1000 {
+        wild.record(k);
+    }
+    wild.record(9_000);
+    wild.finish();
     assert_eq!(wild.expected_period_ns, Some(1.0));
-    assert!(wild.missing_frames > 0);
+    assert_eq!(wild.missing_frames, 7_999);
+}
+
+/// `frames` frames `spacing_ns` apart every `period_ns`, `bursts` times.
+fn bursts(frames: i64, spacing_ns: i64, period_ns: i64, bursts: i64) -> IdStats {
+    let mut stats = IdStats::default();
+    for b in 0..bursts {
+        for f in 0..frames {
+            stats.record(b * period_ns + f * spacing_ns);
+        }
+    }
+    stats.finish();
+    stats
+}
+
+#[test]
+fn bursts_and_event_messages_have_no_period_and_miss_nothing() {
+    // A message sent as two (a multiplexed pair) or three frames 0.1 ms apart every
+    // 10 ms: its median interval is 0.1 ms, against which each 9.9 ms interval would
+    // count 98 frames missing.
+    for frames in [2, 3, 8] {
+        let stats = bursts(frames, 100_000, 10_000_000, 500);
+        assert_eq!(stats.expected_period_ns, None, "{frames} frames a burst");
+        assert_eq!(stats.missing_frames, 0);
+        assert_eq!(stats.missing_share(), 0.0);
+    }
+    // Sent on change: exponential intervals, mean 20 ms.
+    let mut rng = Lcg(11);
+    let mut events = IdStats::default();
+    let mut t = 0.0;
+    for _ in 0..2_000 {
+        t += -20e6 * (1.0 - rng.uniform()).ln();
+        events.record(t as i64);
+    }
+    events.finish();
+    assert_eq!(events.expected_period_ns, None);
+    assert_eq!(events.missing_frames, 0);
+    // A periodic message silent for four fifths of the log keeps its period and its
+    // missing frames: 100 frames every 10 ms, 8 s of silence, 100 more.
+    let mut silent = IdStats::default();
+    for k in 0..100 {
+        silent.record(k * 10_000_000);
+    }
+    for k in 0..100 {
+        silent.record(8_990_000_000 + k * 10_000_000);
+    }
+    silent.finish();
+    assert_eq!(silent.expected_period_ns, Some(10_000_000.0));
+    assert_eq!(silent.missing_frames, 799);
 }
