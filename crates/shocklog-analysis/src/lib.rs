@@ -87,8 +87,9 @@ pub fn analyse_table(
     settings: &Settings,
     session: &SessionInfo<'_>,
 ) -> Result<Analysis, AnalysisError> {
+    let log_start_ns = table.span_ns().map(|s| s.0);
     let Signals { channels, driver } = signals::build(table, vehicle, settings)?;
-    let labels = conditions::label(&channels, &driver, &settings.conditions);
+    let labels = conditions::label(&channels, &driver, &settings.conditions, log_start_ns);
     drop(driver);
     analyse(&channels, &labels, vehicle, settings, session)
 }

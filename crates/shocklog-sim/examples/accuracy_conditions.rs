@@ -4,7 +4,12 @@
 //! accelerometer and pots only. Prints per scenario the overall time agreement and,
 //! per true condition, the share of its time labelled right and where the rest went.
 //!
-//! `cargo run -p shocklog-sim --example accuracy_conditions`
+//! Also prints, per scenario with braking, where the detected braking begins and ends
+//! against the truth's (each true braking segment against the detected one overlapping
+//! it most): median and 10th-90th percentiles, s.
+//!
+//! `cargo run -p shocklog-sim --example accuracy_conditions [scenario...]` (every
+//! scenario without one).
 
 use shocklog_analysis::conditions::Condition;
 use shocklog_sim::accuracy::{self, Agreement, DriverChannels};
@@ -14,6 +19,7 @@ const SEEDS: [u64; 3] = [1, 2, 3];
 
 fn main() {
     let vehicle = shocklog_vehicle::default_vehicle().expect("the default vehicle");
+    let only: Vec<String> = std::env::args().skip(1).collect();
     for driver in [
         DriverChannels::All,
         DriverChannels::ImuOnly,
@@ -27,8 +33,12 @@ fn main() {
             ScenarioKind::Autocross,
             ScenarioKind::Endurance,
         ] {
+            if !only.is_empty() && !only.iter().any(|o| *o == scenario.to_string()) {
+                continue;
+            }
             let mut sum = Agreement::default();
             let mut noise = Vec::new();
+            let mut braking = Vec::new();
             for seed in SEEDS {
                 let mut settings = SimSettings::new(scenario);
                 settings.seed = seed;
@@ -45,11 +55,21 @@ fn main() {
                 );
                 noise.push(accuracy::lateral_rate_noise_g_per_s(&session));
                 sum.add(&a);
+                braking.extend(braking_errors(&session, &summary));
             }
             println!(
                 "{scenario}, seeds {SEEDS:?}: {:.1} %",
                 100.0 * sum.overall()
             );
+            if !braking.is_empty() {
+                let (starts, ends): (Vec<f64>, Vec<f64>) = braking.into_iter().unzip();
+                println!(
+                    "braking, {} segments: start {}, end {} (detected - truth, s: median [p10, p90])",
+                    ends.len(),
+                    spread(starts),
+                    spread(ends)
+                );
+            }
             table(&sum);
             total.add(&sum);
         }
@@ -88,4 +108,41 @@ fn table(a: &Agreement) {
             text.join(", ")
         );
     }
+}
+
+/// Each true braking segment's detected start and end less the truth's, s, from the
+/// detected braking segment overlapping it most (none found: left out).
+fn braking_errors(
+    session: &shocklog_sim::Session,
+    summary: &shocklog_analysis::Summary,
+) -> Vec<(f64, f64)> {
+    let found: Vec<_> = summary
+        .conditions
+        .segments
+        .iter()
+        .filter(|s| s.condition == Condition::Braking)
+        .collect();
+    session
+        .truth
+        .segments
+        .iter()
+        .filter(|s| s.condition == Condition::Braking)
+        .filter_map(|truth| {
+            let overlap = |f: &&&shocklog_analysis::summary::SegmentOut| {
+                f.end_s.min(truth.end_s) - f.start_s.max(truth.start_s)
+            };
+            let best = found
+                .iter()
+                .filter(|f| overlap(f) > 0.0)
+                .max_by(|a, b| overlap(a).total_cmp(&overlap(b)))?;
+            Some((best.start_s - truth.start_s, best.end_s - truth.end_s))
+        })
+        .collect()
+}
+
+/// `median [p10, p90]` of `values`.
+fn spread(mut values: Vec<f64>) -> String {
+    values.sort_by(f64::total_cmp);
+    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
+    format!("{:+.3} [{:+.3}, {:+.3}]", at(0.5), at(0.1), at(0.9))
 }

@@ -81,6 +81,10 @@ pub struct Thresholds {
     pub slalom_max_half_period_s: f64,
     /// ...and within this share of the run's median lobe length (a rhythm).
     pub slalom_period_tolerance: f64,
+    /// A lobe of the steering or the yaw rate is carried outward from its quiet level
+    /// while the signal keeps falling and stays above this share of that level: towards
+    /// the turn's true start and end (0-1; the smoothed a_y, noisy, is carried to zero).
+    pub turn_floor_share: f64,
     /// Runs shorter than this take the label of the run before them (a condition must
     /// last to count), s.
     pub flicker_s: f64,
@@ -109,6 +113,7 @@ impl Default for Thresholds {
             slalom_max_half_period_s: 1.8,
             slalom_period_tolerance: 0.3,
             flicker_s: 0.15,
+            turn_floor_share: 0.1,
         }
     }
 }
@@ -296,16 +301,25 @@ pub struct Labels {
 }
 
 /// Labels the session's conditions on the slow clock from a_y, the pots and the driver
-/// channels.
-pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Thresholds) -> Labels {
+/// channels. `log_start_ns` is the log's first timestamp (`SignalTable::span_ns`), which
+/// `imu_zero_window_s` counts from as a pot's `zero_window_s` does; `None`: the
+/// channels' start.
+pub fn label(
+    channels: &Channels,
+    driver: &DriverChannels,
+    thresholds: &Thresholds,
+    log_start_ns: Option<i64>,
+) -> Labels {
     let Some(lateral) = channels.slow.lateral_m_s2.as_deref() else {
         return Labels::default();
     };
     let pots = pot_rms_mm_s(channels, thresholds.standing_window_s);
     let zero_window = thresholds.imu_zero_window_s.map(|[from, to]| {
-        let rate = channels.slow.rate_hz;
-        let index = |t: f64| ((t * rate).max(0.0) as usize).min(channels.slow.len);
-        (index(from), index(to))
+        zero_window_samples(
+            channels,
+            log_start_ns.unwrap_or(channels.start_ns),
+            [from, to],
+        )
     });
     let classified = classify(
         lateral,
@@ -357,6 +371,20 @@ pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Threshol
         source,
         imu_zero_m_s2: classified.zero_m_s2,
     }
+}
+
+/// The slow-clock samples `[from, to)` whose blocks start in `[from_s, to_s)` s from the
+/// log's start: the channels start where every mapped signal has begun, later than the
+/// log when a signal starts late, so the window is offset by the difference.
+fn zero_window_samples(
+    ch: &Channels,
+    log_start_ns: i64,
+    [from_s, to_s]: [f64; 2],
+) -> (usize, usize) {
+    let offset_s = (ch.start_ns as f64 - log_start_ns as f64) * 1e-9;
+    let rate = ch.slow.rate_hz;
+    let index = |t: f64| (((t - offset_s) * rate).ceil().max(0.0) as usize).min(ch.slow.len);
+    (index(from_s), index(to_s))
 }
 
 /// RMS damper velocity of the corner pots on the slow clock (block means of travel,
@@ -486,7 +514,10 @@ pub(crate) fn classify(
     let (turn, quiet) = match (driver.steering_deg, driver.yaw_rate_deg_s) {
         (Some(steering), _) => (
             smooth(&filled(steering), window),
-            (t.steering_quiet_deg, false),
+            (
+                t.steering_quiet_deg,
+                t.turn_floor_share * t.steering_quiet_deg,
+            ),
         ),
         (None, Some(yaw)) => {
             let yaw = filled(yaw);
@@ -496,9 +527,12 @@ pub(crate) fn classify(
                 zero_samples.iter().map(|&i| yaw[i]).sum::<f64>() / zero_samples.len() as f64
             };
             let yaw: Vec<f64> = yaw.iter().map(|v| v - zero).collect();
-            (smooth(&yaw, window), (t.yaw_quiet_deg_s, false))
+            (
+                smooth(&yaw, window),
+                (t.yaw_quiet_deg_s, t.turn_floor_share * t.yaw_quiet_deg_s),
+            )
         }
-        (None, None) => (ay.clone(), (t.corner_quiet_g, true)),
+        (None, None) => (ay.clone(), (t.corner_quiet_g, 0.0)),
     };
     let lobes = lobes(
         &turn,
@@ -614,7 +648,7 @@ fn lobes(
     turn: &[f64],
     ay_g: &[f64],
     standing: &[bool],
-    (quiet, extend): (f64, bool),
+    (quiet, carry_to): (f64, f64),
     bridge: usize,
 ) -> Vec<Lobe> {
     let mut out: Vec<Lobe> = Vec::new();
@@ -646,14 +680,14 @@ fn lobes(
         }
     }
     let sign = |l: &Lobe| if l.side == Side::Left { 1.0 } else { -1.0 };
-    for k in (0..out.len()).filter(|_| extend) {
+    for k in 0..out.len() {
         let s = sign(&out[k]);
         let floor = if k == 0 { 0 } else { out[k - 1].end };
         let mut j = out[k].start;
         while j > floor
             && out[k].start - j < bridge
             && !standing[j - 1]
-            && s * turn[j - 1] > 0.0
+            && s * turn[j - 1] > carry_to
             && s * turn[j - 1] < s * turn[j]
         {
             j -= 1;
@@ -664,7 +698,7 @@ fn lobes(
         while j < ceiling
             && j - out[k].end < bridge
             && !standing[j]
-            && s * turn[j] > 0.0
+            && s * turn[j] > carry_to
             && s * turn[j] < s * turn[j - 1]
         {
             j += 1;

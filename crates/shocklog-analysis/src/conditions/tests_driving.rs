@@ -310,3 +310,34 @@ fn hostile_inputs_give_labels_not_panics() {
         }
     }
 }
+
+#[test]
+fn the_imu_zero_window_counts_from_the_log_start_not_the_channels_start() {
+    // The channels start 2 s into the log (a signal that is not mapped began first);
+    // a_y reads 0.3 + 0.1 t m/s^2 on the channels' clock t. The window [2, 3] s of the
+    // log is the channels' first second: the zero is a_y's mean there, 0.35 m/s^2
+    // (counted from the channels' start it would be [2, 3] s of theirs, 0.55).
+    use crate::signals::{Channels, CornerSeries, DriverChannels};
+    use shocklog_vehicle::MotionRatio;
+    let n = (6.0 * RATE) as usize;
+    let still =
+        |name| CornerSeries::new(name, vec![0.0; n], vec![0.0; n], MotionRatio::constant(1.0));
+    let mut ch = Channels::for_tests(
+        RATE,
+        [still("FL"), still("FR"), still("RL"), still("RR")],
+        [1200.0, 1200.0],
+    );
+    ch.start_ns = 2_000_000_000;
+    ch.slow.lateral_m_s2 = Some(series(|t| 0.3 + 0.1 * t, 6.0));
+    let thresholds = Thresholds {
+        imu_zero_window_s: Some([2.0, 3.0]),
+        ..Thresholds::default()
+    };
+    let labels = label(&ch, &DriverChannels::default(), &thresholds, Some(0));
+    let (_, ay) = labels.imu_zero_m_s2.unwrap();
+    assert!((ay - 0.35).abs() < 0.001, "{ay}");
+    // Without the log's start the window counts from the channels'.
+    let labels = label(&ch, &DriverChannels::default(), &thresholds, None);
+    let (_, ay) = labels.imu_zero_m_s2.unwrap();
+    assert!((ay - 0.55).abs() < 0.001, "{ay}");
+}
