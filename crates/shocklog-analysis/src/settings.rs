@@ -128,11 +128,17 @@ struct RawConditions {
     yaw_quiet_deg_s: Option<f64>,
     apex_g: Option<f64>,
     apex_share: Option<f64>,
+    apex_top_quantile: Option<f64>,
+    apex_top_share: Option<f64>,
+    lobe_bridge_s: Option<f64>,
+    turn_floor_share: Option<f64>,
     braking_g: Option<f64>,
+    braking_smoothing_s: Option<f64>,
     brake_pressure_bar: Option<f64>,
     standstill_kmh: Option<f64>,
     standing_damper_mm_s: Option<f64>,
     standing_accel_g: Option<f64>,
+    standing_accel_window_s: Option<f64>,
     standing_window_s: Option<f64>,
     standing_min_s: Option<f64>,
     imu_zero_window_s: Option<[f64; 2]>,
@@ -140,6 +146,7 @@ struct RawConditions {
     slalom_peak_g: Option<f64>,
     slalom_max_half_period_s: Option<f64>,
     slalom_period_tolerance: Option<f64>,
+    slalom_max_gap_share: Option<f64>,
     flicker_s: Option<f64>,
 }
 
@@ -278,6 +285,12 @@ fn check(
             ("apex_g", c.apex_g, &mut t.apex_g),
             ("braking_g", c.braking_g, &mut t.braking_g),
             (
+                "braking_smoothing_s",
+                c.braking_smoothing_s,
+                &mut t.braking_smoothing_s,
+            ),
+            ("lobe_bridge_s", c.lobe_bridge_s, &mut t.lobe_bridge_s),
+            (
                 "brake_pressure_bar",
                 c.brake_pressure_bar,
                 &mut t.brake_pressure_bar,
@@ -292,6 +305,11 @@ fn check(
                 "standing_accel_g",
                 c.standing_accel_g,
                 &mut t.standing_accel_g,
+            ),
+            (
+                "standing_accel_window_s",
+                c.standing_accel_window_s,
+                &mut t.standing_accel_window_s,
             ),
             (
                 "standing_window_s",
@@ -311,18 +329,38 @@ fn check(
                 &mut t.slalom_period_tolerance,
             ),
             ("flicker_s", c.flicker_s, &mut t.flicker_s),
+            (
+                "slalom_max_gap_share",
+                c.slalom_max_gap_share,
+                &mut t.slalom_max_gap_share,
+            ),
         ] {
             positive(&format!("analysis.conditions.{key}"), value, target)?;
         }
-        if let Some(share) = c.apex_share {
-            if !(share > 0.0 && share <= 1.0) {
-                return Err(checker.invalid(
-                    "analysis.conditions.apex_share",
-                    share,
-                    "expected a share above 0 and at most 1, e.g. 0.9",
-                ));
+        for (key, value, target) in [
+            ("apex_share", c.apex_share, &mut t.apex_share),
+            (
+                "apex_top_quantile",
+                c.apex_top_quantile,
+                &mut t.apex_top_quantile,
+            ),
+            ("apex_top_share", c.apex_top_share, &mut t.apex_top_share),
+            (
+                "turn_floor_share",
+                c.turn_floor_share,
+                &mut t.turn_floor_share,
+            ),
+        ] {
+            if let Some(share) = value {
+                if !(share > 0.0 && share <= 1.0) {
+                    return Err(checker.invalid(
+                        &format!("analysis.conditions.{key}"),
+                        share,
+                        "expected a share above 0 and at most 1, e.g. 0.9",
+                    ));
+                }
+                *target = share;
             }
-            t.apex_share = share;
         }
         if let Some([from, to]) = c.imu_zero_window_s {
             if !(from.is_finite() && to.is_finite() && from >= 0.0 && to > from) {

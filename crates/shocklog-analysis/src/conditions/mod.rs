@@ -5,26 +5,31 @@
 //!
 //! The rules (thresholds in [`Thresholds`], `[analysis.conditions]`, docs/analysis.md):
 //! 1. **standing**: the pots quiet (the slow-clock damper velocity rms over
-//!    `standing_window_s` under `standing_damper_mm_s`) and the IMU quiet (its 1 s means
-//!    within `standing_accel_g` of their value over the quiet samples) for at least
-//!    `standing_min_s`; where speed is logged, speed decides (`standstill_kmh`);
+//!    `standing_window_s` under `standing_damper_mm_s`) and the IMU quiet (its means over
+//!    `standing_accel_window_s` within `standing_accel_g` of their value over the quiet
+//!    samples) for at least `standing_min_s`; where speed is logged, speed decides
+//!    (`standstill_kmh`);
 //! 2. the IMU's static tilt (a_x and a_y at rest) is the mean over the standing samples,
 //!    or over `imu_zero_window_s` when set; it is taken off a_x and a_y;
 //! 3. **corners** are lobes of the turn signal, the smoothed steering angle where logged
 //!    (it is noise-free and leads a_y), else the yaw rate (a gyro hardly feels the
-//!    chassis vibration that swamps the accelerometer), else smoothed a_y: a lobe runs while the signal
-//!    keeps one sign above its quiet level (`steering_quiet_deg`, `yaw_quiet_deg_s`,
-//!    `corner_quiet_g`) and
-//!    counts when its a_y peaks above `cornering_g`;
+//!    chassis vibration that swamps the accelerometer), else smoothed a_y: a lobe runs
+//!    while the signal keeps one sign above its quiet level (`steering_quiet_deg`,
+//!    `yaw_quiet_deg_s`, `corner_quiet_g`), runs of one sign less than `lobe_bridge_s`
+//!    apart joined; each end is then carried outward (at most `lobe_bridge_s`) while the
+//!    signal keeps its sign and falls, down to `turn_floor_share` of the quiet level
+//!    (steering, yaw rate) or to zero (a_y), towards the turn's true start and end; a
+//!    lobe counts when its a_y peaks above `cornering_g`;
 //! 4. **slalom**: at least `slalom_min_peaks` consecutive lobes of alternating sign, each
 //!    peaking above `slalom_peak_g`, each lasting at most `slalom_max_half_period_s` and
-//!    within `slalom_period_tolerance` of the run's median lobe: a rhythm, not any run
-//!    of alternating corners;
+//!    within `slalom_period_tolerance` of the run's median lobe, each starting at most
+//!    `slalom_max_gap_share` of the previous lobe's length after it: a rhythm, not any
+//!    run of alternating corners;
 //! 5. any other lobe is a corner of its side: **apex** where the turn signal is within
-//!    `apex_share` of the lobe's plateau (its 90th percentile), **entry** before, **exit**
-//!    after; a lobe whose a_y stays under `apex_g` has no apex (entry up to its peak);
+//!    `apex_share` of the lobe's plateau (the median of the lobe's samples within
+//!    `apex_top_share` of its `apex_top_quantile`), **entry** before, **exit** after; a lobe whose a_y stays under `apex_g` has no apex (entry up to its peak);
 //! 6. otherwise **braking** when the brake pressure is above `brake_pressure_bar` (where
-//!    logged) or else a_x (smoothed twice over twice `smoothing_s`) below `-braking_g`,
+//!    logged) or else a_x (smoothed twice over `braking_smoothing_s`) below `-braking_g`,
 //!    else **straight**;
 //! 7. runs shorter than `flicker_s` take the label of the run before them.
 //!
@@ -56,16 +61,29 @@ pub struct Thresholds {
     pub apex_g: f64,
     /// Apex: the turn signal within this share of the lobe's plateau (0-1).
     pub apex_share: f64,
+    /// The plateau is the median of the lobe's top: the samples within `apex_top_share`
+    /// (0-1) of its `apex_top_quantile` (0-1).
+    pub apex_top_quantile: f64,
+    /// See `apex_top_quantile`.
+    pub apex_top_share: f64,
+    /// Lobes of one sign less than this apart are one lobe, and a lobe is carried
+    /// outward at most this far, s.
+    pub lobe_bridge_s: f64,
     /// a_x below minus this is braking, g.
     pub braking_g: f64,
+    /// Low-pass of a_x for braking: moving-average length (applied twice), s.
+    pub braking_smoothing_s: f64,
     /// Brake pressure above this is braking (when logged), bar.
     pub brake_pressure_bar: f64,
     /// Below this speed (when logged) the car is standing, km/h.
     pub standstill_kmh: f64,
     /// Pots quiet: the slow-clock damper velocity rms (all corners) under this, mm/s.
     pub standing_damper_mm_s: f64,
-    /// IMU quiet: 1 s means of a_x and a_y within this of their value at rest, g.
+    /// IMU quiet: means over `standing_accel_window_s` of a_x and a_y within this of
+    /// their value at rest, g.
     pub standing_accel_g: f64,
+    /// Window of the IMU's means for standing, s.
+    pub standing_accel_window_s: f64,
     /// Window of the pots' rms, s.
     pub standing_window_s: f64,
     /// A standstill lasts at least this long, s.
@@ -79,8 +97,11 @@ pub struct Thresholds {
     pub slalom_peak_g: f64,
     /// ...each at most this long, s...
     pub slalom_max_half_period_s: f64,
-    /// ...and within this share of the run's median lobe length (a rhythm).
+    /// ...and within this share of the run's median lobe length (a rhythm)...
     pub slalom_period_tolerance: f64,
+    /// ...each starting at most this share of the previous lobe's length after that
+    /// lobe ends (adjacent).
+    pub slalom_max_gap_share: f64,
     /// A lobe of the steering or the yaw rate is carried outward from its quiet level
     /// while the signal keeps falling and stays above this share of that level: towards
     /// the turn's true start and end (0-1; the smoothed a_y, noisy, is carried to zero).
@@ -100,11 +121,16 @@ impl Default for Thresholds {
             yaw_quiet_deg_s: 1.0,
             apex_g: 0.5,
             apex_share: 0.97,
+            apex_top_quantile: 0.9,
+            apex_top_share: 0.8,
+            lobe_bridge_s: 0.2,
             braking_g: 0.15,
+            braking_smoothing_s: 0.5,
             brake_pressure_bar: 5.0,
             standstill_kmh: 5.0,
             standing_damper_mm_s: 5.0,
             standing_accel_g: 0.1,
+            standing_accel_window_s: 1.0,
             standing_window_s: 0.5,
             standing_min_s: 2.0,
             imu_zero_window_s: None,
@@ -112,6 +138,7 @@ impl Default for Thresholds {
             slalom_peak_g: 0.5,
             slalom_max_half_period_s: 1.8,
             slalom_period_tolerance: 0.3,
+            slalom_max_gap_share: 0.5,
             flicker_s: 0.15,
             turn_floor_share: 0.1,
         }
@@ -502,9 +529,9 @@ pub(crate) fn classify(
         ),
         window,
     );
-    // a_x is the noisier clue (braking lasts longer than a turn-in): a window twice
-    // as long, twice.
-    let long_window = 2 * window + 1;
+    // a_x is the noisier clue (braking lasts longer than a turn-in): its own, longer
+    // window, twice.
+    let long_window = ((t.braking_smoothing_s * rate_hz).round() as usize).max(1) | 1;
     let ax = ax_raw.map(|a| {
         let g: Vec<f64> = a.iter().map(|v| (v - ax_zero) / G).collect();
         smooth(&smooth(&g, long_window), long_window)
@@ -539,7 +566,7 @@ pub(crate) fn classify(
         &ay,
         &standing,
         quiet,
-        ((0.2 * rate_hz) as usize).max(1),
+        ((t.lobe_bridge_s * rate_hz) as usize).max(1),
     );
     let corners: Vec<Lobe> = lobes
         .into_iter()
@@ -597,13 +624,14 @@ fn label_corner(
     let span = lobe.start..lobe.end;
     let magnitude: Vec<f64> = turn[span.clone()].iter().map(|v| v.abs()).collect();
     let (apex_from, apex_to) = if lobe.peak_g >= t.apex_g {
-        // The plateau: the median of the lobe's top (within 80 % of its 90th
-        // percentile), which noise does not bias as it does a high percentile.
-        let high = quantile(&magnitude, 0.9);
+        // The plateau: the median of the lobe's top (within `apex_top_share`, 80 %, of
+        // its `apex_top_quantile`, 90th percentile), which noise does not bias as it
+        // does a high percentile.
+        let high = quantile(&magnitude, t.apex_top_quantile);
         let top: Vec<f64> = magnitude
             .iter()
             .copied()
-            .filter(|&m| m >= 0.8 * high)
+            .filter(|&m| m >= t.apex_top_share * high)
             .collect();
         let plateau = quantile(&top, 0.5);
         let level = t.apex_share * plateau;
@@ -640,10 +668,10 @@ fn quantile(values: &[f64], q: f64) -> f64 {
 }
 
 /// Lobes of `turn`: runs of one sign above `quiet` (outside standstills), runs of the
-/// same sign less than `bridge` samples apart joined; with `extend` (a noisy turn signal,
-/// whose quiet level is well above zero) each end is then carried on outward while the
-/// signal keeps its sign and falls (towards the turn's true start and end), by at most
-/// `bridge`; each with its a_y peak.
+/// same sign less than `bridge` samples apart joined; each end is then carried on
+/// outward while the signal keeps its sign and falls and stays above `carry_to`
+/// (towards the turn's true start and end: the quiet level is crossed after a turn-in
+/// has begun), by at most `bridge`; each with its a_y peak.
 fn lobes(
     turn: &[f64],
     ay_g: &[f64],
@@ -709,7 +737,7 @@ fn lobes(
 }
 
 /// Runs of slalom lobes `(first, last)` (indices into `corners`, inclusive): alternating
-/// sign, adjacent (less than half a lobe apart), each above `slalom_peak_g`, at most
+/// sign, adjacent (at most `slalom_max_gap_share`, half, of a lobe apart), each above `slalom_peak_g`, at most
 /// `slalom_max_half_period_s` long and within `slalom_period_tolerance` of the run's
 /// median length.
 fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, usize)> {
@@ -727,7 +755,8 @@ fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, us
         while last + 1 < corners.len() {
             let (a, b) = (&corners[last], &corners[last + 1]);
             let gap = b.start - a.end;
-            if !fits(b) || a.side == b.side || gap as f64 > 0.5 * (a.end - a.start) as f64 {
+            let apart = gap as f64 > t.slalom_max_gap_share * (a.end - a.start) as f64;
+            if !fits(b) || a.side == b.side || apart {
                 break;
             }
             last += 1;
@@ -801,8 +830,9 @@ fn quiet_mask(
                 .is_some_and(|v| v.is_finite() && *v < t.standing_damper_mm_s)
         })
         .collect();
-    // The IMU quiet too: 1 s means near their value over the quiet samples.
-    let second = (rate_hz.round() as usize).max(1) | 1;
+    // The IMU quiet too: means over `standing_accel_window_s` (1 s) near their value
+    // over the quiet samples.
+    let second = ((t.standing_accel_window_s * rate_hz).round() as usize).max(1) | 1;
     let quiet_means = |v: &[f64]| -> Vec<bool> {
         let mean = smooth(v, second);
         let rest: Vec<f64> = (0..n).filter(|&i| pots_quiet[i]).map(|i| mean[i]).collect();

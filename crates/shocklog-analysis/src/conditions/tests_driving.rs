@@ -220,11 +220,17 @@ steering_quiet_deg = 1.5
 yaw_quiet_deg_s = 2.0
 apex_g = 0.6
 apex_share = 0.95
+apex_top_quantile = 0.85
+apex_top_share = 0.7
+lobe_bridge_s = 0.3
+turn_floor_share = 0.2
 braking_g = 0.2
+braking_smoothing_s = 0.6
 brake_pressure_bar = 4.0
 standstill_kmh = 3.0
 standing_damper_mm_s = 6.0
 standing_accel_g = 0.05
+standing_accel_window_s = 1.5
 standing_window_s = 0.4
 standing_min_s = 3.0
 imu_zero_window_s = [1.0, 9.0]
@@ -232,6 +238,7 @@ slalom_min_peaks = 4
 slalom_peak_g = 0.7
 slalom_max_half_period_s = 1.5
 slalom_period_tolerance = 0.2
+slalom_max_gap_share = 0.4
 flicker_s = 0.2
 "#;
     let t = Settings::parse_str(text, "test.toml", &vehicle)
@@ -247,11 +254,17 @@ flicker_s = 0.2
             yaw_quiet_deg_s: 2.0,
             apex_g: 0.6,
             apex_share: 0.95,
+            apex_top_quantile: 0.85,
+            apex_top_share: 0.7,
+            lobe_bridge_s: 0.3,
+            turn_floor_share: 0.2,
             braking_g: 0.2,
+            braking_smoothing_s: 0.6,
             brake_pressure_bar: 4.0,
             standstill_kmh: 3.0,
             standing_damper_mm_s: 6.0,
             standing_accel_g: 0.05,
+            standing_accel_window_s: 1.5,
             standing_window_s: 0.4,
             standing_min_s: 3.0,
             imu_zero_window_s: Some([1.0, 9.0]),
@@ -259,11 +272,14 @@ flicker_s = 0.2
             slalom_peak_g: 0.7,
             slalom_max_half_period_s: 1.5,
             slalom_period_tolerance: 0.2,
+            slalom_max_gap_share: 0.4,
             flicker_s: 0.2,
         }
     );
     for (bad, key) in [
         ("apex_share = 1.5", "apex_share"),
+        ("turn_floor_share = 0.0", "turn_floor_share"),
+        ("lobe_bridge_s = -0.2", "lobe_bridge_s"),
         ("imu_zero_window_s = [5.0, 2.0]", "imu_zero_window_s"),
         ("standing_min_s = -1.0", "standing_min_s"),
         ("transient_g_per_s = 0.25", "transient_g_per_s"),
