@@ -254,6 +254,35 @@ fn inspect_counts_what_it_read_and_exits_3_for_the_bad_line() {
 }
 
 #[test]
+fn inspect_warns_of_lost_frames_on_stderr_for_decoded_messages_only() {
+    // POTS (decoded) every 10 ms with 20 frames lost in the middle; ID 555 (not in the
+    // DBC) the same; ID 200 (not in the DBC either) a burst of two every 10 ms.
+    let dir = std::env::temp_dir().join(format!("shocklog-lossy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(repo("fixtures/small.dbc"), dir.join("lossy.dbc")).unwrap();
+    let mut log = String::new();
+    for k in 0..200u32 {
+        let t = 1_765_432_100.0 + f64::from(k) * 0.01;
+        if !(90..110).contains(&k) {
+            log += &format!("({t:.6}) can0 100#10270000\n({t:.6}) can0 555#00\n");
+        }
+        log += &format!("({t:.6}) can0 200#01\n({:.6}) can0 200#02\n", t + 0.0001);
+    }
+    let path = dir.join("lossy.log");
+    std::fs::write(&path, log).unwrap();
+    let output = shocklog(&["inspect", path.to_str().unwrap()]);
+    let (out, err) = (stdout(&output), stderr(&output));
+    assert!(!out.contains("warning"), "the table alone on stdout: {out}");
+    assert!(err.contains("warning: message 100 lost 20 frames"), "{err}");
+    assert!(
+        !err.contains("message 555"),
+        "not decoded, not warned of: {err}"
+    );
+    assert!(!err.contains("message 200"), "a burst has no period: {err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn export_writes_the_long_form_with_exact_times() {
     let dir = std::env::temp_dir().join(format!("shocklog-export-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
