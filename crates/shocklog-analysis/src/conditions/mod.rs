@@ -23,7 +23,8 @@
 //! 4. **slalom**: at least `slalom_min_peaks` consecutive lobes of alternating sign, each
 //!    peaking above `slalom_peak_g`, each lasting at most `slalom_max_half_period_s` and
 //!    within `slalom_period_tolerance` of the run's median lobe, each starting at most
-//!    `slalom_max_gap_share` of the previous lobe's length after it: a rhythm, not any
+//!    `slalom_max_gap_share` of the previous lobe's length after it (lengths and gaps
+//!    between the quiet-level crossings, before the ends are carried): a rhythm, not any
 //!    run of alternating corners;
 //! 5. any other lobe is a corner of its side: **apex** where the turn signal is within
 //!    `apex_share` of the lobe's plateau (the median of the lobe's samples within
@@ -483,6 +484,11 @@ pub(crate) struct Classified {
 struct Lobe {
     start: usize,
     end: usize,
+    /// `[start, end)` before the ends were carried outward: where the signal crosses
+    /// its quiet level. The slalom's rhythm is judged on these: carried to its true
+    /// start, a slalom's first lobe (a turn-in from straight, about 1.3 half periods
+    /// from zero to the next zero crossing) would stand out of the run's rhythm.
+    core: (usize, usize),
     side: Side,
     /// Peak smoothed |a_y| in the lobe, g.
     peak_g: f64,
@@ -697,11 +703,13 @@ fn lobes(
         match out.last_mut() {
             Some(last) if last.side == side && start - last.end < bridge => {
                 last.end = i;
+                last.core.1 = i;
                 last.peak_g = last.peak_g.max(peak);
             }
             _ => out.push(Lobe {
                 start,
                 end: i,
+                core: (start, i),
                 side,
                 peak_g: peak,
             }),
@@ -737,12 +745,14 @@ fn lobes(
 }
 
 /// Runs of slalom lobes `(first, last)` (indices into `corners`, inclusive): alternating
-/// sign, adjacent (at most `slalom_max_gap_share`, half, of a lobe apart), each above `slalom_peak_g`, at most
-/// `slalom_max_half_period_s` long and within `slalom_period_tolerance` of the run's
-/// median length.
+/// sign, adjacent (at most `slalom_max_gap_share`, half, of a lobe apart), each above
+/// `slalom_peak_g`, at most `slalom_max_half_period_s` long and within
+/// `slalom_period_tolerance` of the run's median length; lengths and gaps of the lobes'
+/// cores (their quiet-level crossings).
 fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, usize)> {
     let max_len = t.slalom_max_half_period_s * rate_hz;
-    let fits = |l: &Lobe| l.peak_g >= t.slalom_peak_g && ((l.end - l.start) as f64) <= max_len;
+    let length = |l: &Lobe| (l.core.1 - l.core.0) as f64;
+    let fits = |l: &Lobe| l.peak_g >= t.slalom_peak_g && length(l) <= max_len;
     let mut out = Vec::new();
     let mut k = 0;
     while k < corners.len() {
@@ -754,8 +764,8 @@ fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, us
         let mut last = k;
         while last + 1 < corners.len() {
             let (a, b) = (&corners[last], &corners[last + 1]);
-            let gap = b.start - a.end;
-            let apart = gap as f64 > t.slalom_max_gap_share * (a.end - a.start) as f64;
+            let gap = b.core.0 - a.core.1;
+            let apart = gap as f64 > t.slalom_max_gap_share * length(a);
             if !fits(b) || a.side == b.side || apart {
                 break;
             }
@@ -764,13 +774,11 @@ fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, us
         // A rhythm: trim the run until every lobe is near the median.
         let (mut first, mut end) = (k, last);
         while end + 1 - first >= t.slalom_min_peaks {
-            let mut lengths: Vec<f64> = (first..=end)
-                .map(|j| (corners[j].end - corners[j].start) as f64)
-                .collect();
+            let mut lengths: Vec<f64> = (first..=end).map(|j| length(&corners[j])).collect();
             let median = quantile(&lengths, 0.5);
             lengths.clear();
             let off = |j: usize| {
-                let len = (corners[j].end - corners[j].start) as f64;
+                let len = length(&corners[j]);
                 (len / median - 1.0).abs() > t.slalom_period_tolerance
             };
             if off(first) {

@@ -357,3 +357,48 @@ fn the_imu_zero_window_counts_from_the_log_start_not_the_channels_start() {
     let (_, ay) = labels.imu_zero_m_s2.unwrap();
     assert!((ay - 0.55).abs() < 0.001, "{ay}");
 }
+
+#[test]
+fn a_steering_lobe_starts_and_ends_where_the_turn_does_not_at_its_quiet_level() {
+    // Braking 1-2.5 s (the pressure held into the turn-in, as a driver trails the
+    // brakes); a smoothstep turn-in over 1 s from 2 s to 25 deg of steering and 1.2 g,
+    // held, out over 1 s from 5 s. The smoothed steering crosses its 0.5 deg quiet
+    // level 0.105 s into the turn-in (where the corner began before the carry); carried
+    // down to a tenth of it, the corner starts within 0.03 s of 2 s and ends within
+    // 0.03 s of 6 s.
+    let shape = |t: f64| lobe(t, 2.0, 1.0, 2.0, 1.0, 1.0);
+    let ay = series(|t| 1.2 * shape(t), 8.0);
+    let steering = series(|t| 25.0 * shape(t), 8.0);
+    let brake = series(|t| if (1.0..2.5).contains(&t) { 30.0 } else { 0.0 }, 8.0);
+    let labels = run(
+        &ay,
+        Driver {
+            steering_deg: Some(&steering),
+            brake_bar: Some(&brake),
+            ..Driver::default()
+        },
+    )
+    .labels;
+    let time = |i: usize| i as f64 / RATE;
+    let start = labels
+        .iter()
+        .position(|l| *l == Some(Condition::CornerEntryLeft))
+        .unwrap();
+    assert_eq!(labels[start - 1], Some(Condition::Braking));
+    assert!(
+        (time(start) - 2.0).abs() < 0.03,
+        "turn-in found at {} s",
+        time(start)
+    );
+    let end = labels
+        .iter()
+        .rposition(|l| *l == Some(Condition::CornerExitLeft))
+        .unwrap()
+        + 1;
+    assert_eq!(labels[end], Some(Condition::Straight));
+    assert!(
+        (time(end) - 6.0).abs() < 0.03,
+        "corner left at {} s",
+        time(end)
+    );
+}
