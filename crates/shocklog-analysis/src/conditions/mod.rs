@@ -5,26 +5,32 @@
 //!
 //! The rules (thresholds in [`Thresholds`], `[analysis.conditions]`, docs/analysis.md):
 //! 1. **standing**: the pots quiet (the slow-clock damper velocity rms over
-//!    `standing_window_s` under `standing_damper_mm_s`) and the IMU quiet (its 1 s means
-//!    within `standing_accel_g` of their value over the quiet samples) for at least
-//!    `standing_min_s`; where speed is logged, speed decides (`standstill_kmh`);
+//!    `standing_window_s` under `standing_damper_mm_s`) and the IMU quiet (its means over
+//!    `standing_accel_window_s` within `standing_accel_g` of their value over the quiet
+//!    samples) for at least `standing_min_s`; where speed is logged, speed decides
+//!    (`standstill_kmh`);
 //! 2. the IMU's static tilt (a_x and a_y at rest) is the mean over the standing samples,
 //!    or over `imu_zero_window_s` when set; it is taken off a_x and a_y;
 //! 3. **corners** are lobes of the turn signal, the smoothed steering angle where logged
 //!    (it is noise-free and leads a_y), else the yaw rate (a gyro hardly feels the
-//!    chassis vibration that swamps the accelerometer), else smoothed a_y: a lobe runs while the signal
-//!    keeps one sign above its quiet level (`steering_quiet_deg`, `yaw_quiet_deg_s`,
-//!    `corner_quiet_g`) and
-//!    counts when its a_y peaks above `cornering_g`;
+//!    chassis vibration that swamps the accelerometer), else smoothed a_y: a lobe runs
+//!    while the signal keeps one sign above its quiet level (`steering_quiet_deg`,
+//!    `yaw_quiet_deg_s`, `corner_quiet_g`), runs of one sign less than `lobe_bridge_s`
+//!    apart joined; each end is then carried outward (at most `lobe_bridge_s`) while the
+//!    signal keeps its sign and falls, down to `turn_floor_share` of the quiet level
+//!    (steering, yaw rate) or to zero (a_y), towards the turn's true start and end; a
+//!    lobe counts when its a_y peaks above `cornering_g`;
 //! 4. **slalom**: at least `slalom_min_peaks` consecutive lobes of alternating sign, each
 //!    peaking above `slalom_peak_g`, each lasting at most `slalom_max_half_period_s` and
-//!    within `slalom_period_tolerance` of the run's median lobe: a rhythm, not any run
-//!    of alternating corners;
+//!    within `slalom_period_tolerance` of the run's median lobe, each starting at most
+//!    `slalom_max_gap_share` of the previous lobe's length after it (lengths and gaps
+//!    between the quiet-level crossings, before the ends are carried): a rhythm, not any
+//!    run of alternating corners;
 //! 5. any other lobe is a corner of its side: **apex** where the turn signal is within
-//!    `apex_share` of the lobe's plateau (its 90th percentile), **entry** before, **exit**
-//!    after; a lobe whose a_y stays under `apex_g` has no apex (entry up to its peak);
+//!    `apex_share` of the lobe's plateau (the median of the lobe's samples within
+//!    `apex_top_share` of its `apex_top_quantile`), **entry** before, **exit** after; a lobe whose a_y stays under `apex_g` has no apex (entry up to its peak);
 //! 6. otherwise **braking** when the brake pressure is above `brake_pressure_bar` (where
-//!    logged) or else a_x (smoothed twice over twice `smoothing_s`) below `-braking_g`,
+//!    logged) or else a_x (smoothed twice over `braking_smoothing_s`) below `-braking_g`,
 //!    else **straight**;
 //! 7. runs shorter than `flicker_s` take the label of the run before them.
 //!
@@ -56,16 +62,29 @@ pub struct Thresholds {
     pub apex_g: f64,
     /// Apex: the turn signal within this share of the lobe's plateau (0-1).
     pub apex_share: f64,
+    /// The plateau is the median of the lobe's top: the samples within `apex_top_share`
+    /// (0-1) of its `apex_top_quantile` (0-1).
+    pub apex_top_quantile: f64,
+    /// See `apex_top_quantile`.
+    pub apex_top_share: f64,
+    /// Lobes of one sign less than this apart are one lobe, and a lobe is carried
+    /// outward at most this far, s.
+    pub lobe_bridge_s: f64,
     /// a_x below minus this is braking, g.
     pub braking_g: f64,
+    /// Low-pass of a_x for braking: moving-average length (applied twice), s.
+    pub braking_smoothing_s: f64,
     /// Brake pressure above this is braking (when logged), bar.
     pub brake_pressure_bar: f64,
     /// Below this speed (when logged) the car is standing, km/h.
     pub standstill_kmh: f64,
     /// Pots quiet: the slow-clock damper velocity rms (all corners) under this, mm/s.
     pub standing_damper_mm_s: f64,
-    /// IMU quiet: 1 s means of a_x and a_y within this of their value at rest, g.
+    /// IMU quiet: means over `standing_accel_window_s` of a_x and a_y within this of
+    /// their value at rest, g.
     pub standing_accel_g: f64,
+    /// Window of the IMU's means for standing, s.
+    pub standing_accel_window_s: f64,
     /// Window of the pots' rms, s.
     pub standing_window_s: f64,
     /// A standstill lasts at least this long, s.
@@ -79,8 +98,15 @@ pub struct Thresholds {
     pub slalom_peak_g: f64,
     /// ...each at most this long, s...
     pub slalom_max_half_period_s: f64,
-    /// ...and within this share of the run's median lobe length (a rhythm).
+    /// ...and within this share of the run's median lobe length (a rhythm)...
     pub slalom_period_tolerance: f64,
+    /// ...each starting at most this share of the previous lobe's length after that
+    /// lobe ends (adjacent).
+    pub slalom_max_gap_share: f64,
+    /// A lobe of the steering or the yaw rate is carried outward from its quiet level
+    /// while the signal keeps falling and stays above this share of that level: towards
+    /// the turn's true start and end (0-1; the smoothed a_y, noisy, is carried to zero).
+    pub turn_floor_share: f64,
     /// Runs shorter than this take the label of the run before them (a condition must
     /// last to count), s.
     pub flicker_s: f64,
@@ -96,11 +122,16 @@ impl Default for Thresholds {
             yaw_quiet_deg_s: 1.0,
             apex_g: 0.5,
             apex_share: 0.97,
+            apex_top_quantile: 0.9,
+            apex_top_share: 0.8,
+            lobe_bridge_s: 0.2,
             braking_g: 0.15,
+            braking_smoothing_s: 0.5,
             brake_pressure_bar: 5.0,
             standstill_kmh: 5.0,
             standing_damper_mm_s: 5.0,
             standing_accel_g: 0.1,
+            standing_accel_window_s: 1.0,
             standing_window_s: 0.5,
             standing_min_s: 2.0,
             imu_zero_window_s: None,
@@ -108,7 +139,9 @@ impl Default for Thresholds {
             slalom_peak_g: 0.5,
             slalom_max_half_period_s: 1.8,
             slalom_period_tolerance: 0.3,
+            slalom_max_gap_share: 0.5,
             flicker_s: 0.15,
+            turn_floor_share: 0.1,
         }
     }
 }
@@ -296,16 +329,25 @@ pub struct Labels {
 }
 
 /// Labels the session's conditions on the slow clock from a_y, the pots and the driver
-/// channels.
-pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Thresholds) -> Labels {
+/// channels. `log_start_ns` is the log's first timestamp (`SignalTable::span_ns`), which
+/// `imu_zero_window_s` counts from as a pot's `zero_window_s` does; `None`: the
+/// channels' start.
+pub fn label(
+    channels: &Channels,
+    driver: &DriverChannels,
+    thresholds: &Thresholds,
+    log_start_ns: Option<i64>,
+) -> Labels {
     let Some(lateral) = channels.slow.lateral_m_s2.as_deref() else {
         return Labels::default();
     };
     let pots = pot_rms_mm_s(channels, thresholds.standing_window_s);
     let zero_window = thresholds.imu_zero_window_s.map(|[from, to]| {
-        let rate = channels.slow.rate_hz;
-        let index = |t: f64| ((t * rate).max(0.0) as usize).min(channels.slow.len);
-        (index(from), index(to))
+        zero_window_samples(
+            channels,
+            log_start_ns.unwrap_or(channels.start_ns),
+            [from, to],
+        )
     });
     let classified = classify(
         lateral,
@@ -357,6 +399,20 @@ pub fn label(channels: &Channels, driver: &DriverChannels, thresholds: &Threshol
         source,
         imu_zero_m_s2: classified.zero_m_s2,
     }
+}
+
+/// The slow-clock samples `[from, to)` whose blocks start in `[from_s, to_s)` s from the
+/// log's start: the channels start where every mapped signal has begun, later than the
+/// log when a signal starts late, so the window is offset by the difference.
+fn zero_window_samples(
+    ch: &Channels,
+    log_start_ns: i64,
+    [from_s, to_s]: [f64; 2],
+) -> (usize, usize) {
+    let offset_s = (ch.start_ns as f64 - log_start_ns as f64) * 1e-9;
+    let rate = ch.slow.rate_hz;
+    let index = |t: f64| (((t - offset_s) * rate).ceil().max(0.0) as usize).min(ch.slow.len);
+    (index(from_s), index(to_s))
 }
 
 /// RMS damper velocity of the corner pots on the slow clock (block means of travel,
@@ -428,6 +484,11 @@ pub(crate) struct Classified {
 struct Lobe {
     start: usize,
     end: usize,
+    /// `[start, end)` before the ends were carried outward: where the signal crosses
+    /// its quiet level. The slalom's rhythm is judged on these: carried to its true
+    /// start, a slalom's first lobe (a turn-in from straight, about 1.3 half periods
+    /// from zero to the next zero crossing) would stand out of the run's rhythm.
+    core: (usize, usize),
     side: Side,
     /// Peak smoothed |a_y| in the lobe, g.
     peak_g: f64,
@@ -474,9 +535,9 @@ pub(crate) fn classify(
         ),
         window,
     );
-    // a_x is the noisier clue (braking lasts longer than a turn-in): a window twice
-    // as long, twice.
-    let long_window = 2 * window + 1;
+    // a_x is the noisier clue (braking lasts longer than a turn-in): its own, longer
+    // window, twice.
+    let long_window = ((t.braking_smoothing_s * rate_hz).round() as usize).max(1) | 1;
     let ax = ax_raw.map(|a| {
         let g: Vec<f64> = a.iter().map(|v| (v - ax_zero) / G).collect();
         smooth(&smooth(&g, long_window), long_window)
@@ -486,7 +547,10 @@ pub(crate) fn classify(
     let (turn, quiet) = match (driver.steering_deg, driver.yaw_rate_deg_s) {
         (Some(steering), _) => (
             smooth(&filled(steering), window),
-            (t.steering_quiet_deg, false),
+            (
+                t.steering_quiet_deg,
+                t.turn_floor_share * t.steering_quiet_deg,
+            ),
         ),
         (None, Some(yaw)) => {
             let yaw = filled(yaw);
@@ -496,16 +560,19 @@ pub(crate) fn classify(
                 zero_samples.iter().map(|&i| yaw[i]).sum::<f64>() / zero_samples.len() as f64
             };
             let yaw: Vec<f64> = yaw.iter().map(|v| v - zero).collect();
-            (smooth(&yaw, window), (t.yaw_quiet_deg_s, false))
+            (
+                smooth(&yaw, window),
+                (t.yaw_quiet_deg_s, t.turn_floor_share * t.yaw_quiet_deg_s),
+            )
         }
-        (None, None) => (ay.clone(), (t.corner_quiet_g, true)),
+        (None, None) => (ay.clone(), (t.corner_quiet_g, 0.0)),
     };
     let lobes = lobes(
         &turn,
         &ay,
         &standing,
         quiet,
-        ((0.2 * rate_hz) as usize).max(1),
+        ((t.lobe_bridge_s * rate_hz) as usize).max(1),
     );
     let corners: Vec<Lobe> = lobes
         .into_iter()
@@ -563,13 +630,14 @@ fn label_corner(
     let span = lobe.start..lobe.end;
     let magnitude: Vec<f64> = turn[span.clone()].iter().map(|v| v.abs()).collect();
     let (apex_from, apex_to) = if lobe.peak_g >= t.apex_g {
-        // The plateau: the median of the lobe's top (within 80 % of its 90th
-        // percentile), which noise does not bias as it does a high percentile.
-        let high = quantile(&magnitude, 0.9);
+        // The plateau: the median of the lobe's top (within `apex_top_share`, 80 %, of
+        // its `apex_top_quantile`, 90th percentile), which noise does not bias as it
+        // does a high percentile.
+        let high = quantile(&magnitude, t.apex_top_quantile);
         let top: Vec<f64> = magnitude
             .iter()
             .copied()
-            .filter(|&m| m >= 0.8 * high)
+            .filter(|&m| m >= t.apex_top_share * high)
             .collect();
         let plateau = quantile(&top, 0.5);
         let level = t.apex_share * plateau;
@@ -606,15 +674,15 @@ fn quantile(values: &[f64], q: f64) -> f64 {
 }
 
 /// Lobes of `turn`: runs of one sign above `quiet` (outside standstills), runs of the
-/// same sign less than `bridge` samples apart joined; with `extend` (a noisy turn signal,
-/// whose quiet level is well above zero) each end is then carried on outward while the
-/// signal keeps its sign and falls (towards the turn's true start and end), by at most
-/// `bridge`; each with its a_y peak.
+/// same sign less than `bridge` samples apart joined; each end is then carried on
+/// outward while the signal keeps its sign and falls and stays above `carry_to`
+/// (towards the turn's true start and end: the quiet level is crossed after a turn-in
+/// has begun), by at most `bridge`; each with its a_y peak.
 fn lobes(
     turn: &[f64],
     ay_g: &[f64],
     standing: &[bool],
-    (quiet, extend): (f64, bool),
+    (quiet, carry_to): (f64, f64),
     bridge: usize,
 ) -> Vec<Lobe> {
     let mut out: Vec<Lobe> = Vec::new();
@@ -635,25 +703,27 @@ fn lobes(
         match out.last_mut() {
             Some(last) if last.side == side && start - last.end < bridge => {
                 last.end = i;
+                last.core.1 = i;
                 last.peak_g = last.peak_g.max(peak);
             }
             _ => out.push(Lobe {
                 start,
                 end: i,
+                core: (start, i),
                 side,
                 peak_g: peak,
             }),
         }
     }
     let sign = |l: &Lobe| if l.side == Side::Left { 1.0 } else { -1.0 };
-    for k in (0..out.len()).filter(|_| extend) {
+    for k in 0..out.len() {
         let s = sign(&out[k]);
         let floor = if k == 0 { 0 } else { out[k - 1].end };
         let mut j = out[k].start;
         while j > floor
             && out[k].start - j < bridge
             && !standing[j - 1]
-            && s * turn[j - 1] > 0.0
+            && s * turn[j - 1] > carry_to
             && s * turn[j - 1] < s * turn[j]
         {
             j -= 1;
@@ -664,7 +734,7 @@ fn lobes(
         while j < ceiling
             && j - out[k].end < bridge
             && !standing[j]
-            && s * turn[j] > 0.0
+            && s * turn[j] > carry_to
             && s * turn[j] < s * turn[j - 1]
         {
             j += 1;
@@ -675,12 +745,14 @@ fn lobes(
 }
 
 /// Runs of slalom lobes `(first, last)` (indices into `corners`, inclusive): alternating
-/// sign, adjacent (less than half a lobe apart), each above `slalom_peak_g`, at most
-/// `slalom_max_half_period_s` long and within `slalom_period_tolerance` of the run's
-/// median length.
+/// sign, adjacent (at most `slalom_max_gap_share`, half, of a lobe apart), each above
+/// `slalom_peak_g`, at most `slalom_max_half_period_s` long and within
+/// `slalom_period_tolerance` of the run's median length; lengths and gaps of the lobes'
+/// cores (their quiet-level crossings).
 fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, usize)> {
     let max_len = t.slalom_max_half_period_s * rate_hz;
-    let fits = |l: &Lobe| l.peak_g >= t.slalom_peak_g && ((l.end - l.start) as f64) <= max_len;
+    let length = |l: &Lobe| (l.core.1 - l.core.0) as f64;
+    let fits = |l: &Lobe| l.peak_g >= t.slalom_peak_g && length(l) <= max_len;
     let mut out = Vec::new();
     let mut k = 0;
     while k < corners.len() {
@@ -692,8 +764,9 @@ fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, us
         let mut last = k;
         while last + 1 < corners.len() {
             let (a, b) = (&corners[last], &corners[last + 1]);
-            let gap = b.start - a.end;
-            if !fits(b) || a.side == b.side || gap as f64 > 0.5 * (a.end - a.start) as f64 {
+            let gap = b.core.0 - a.core.1;
+            let apart = gap as f64 > t.slalom_max_gap_share * length(a);
+            if !fits(b) || a.side == b.side || apart {
                 break;
             }
             last += 1;
@@ -701,13 +774,11 @@ fn slalom_runs(corners: &[Lobe], rate_hz: f64, t: &Thresholds) -> Vec<(usize, us
         // A rhythm: trim the run until every lobe is near the median.
         let (mut first, mut end) = (k, last);
         while end + 1 - first >= t.slalom_min_peaks {
-            let mut lengths: Vec<f64> = (first..=end)
-                .map(|j| (corners[j].end - corners[j].start) as f64)
-                .collect();
+            let mut lengths: Vec<f64> = (first..=end).map(|j| length(&corners[j])).collect();
             let median = quantile(&lengths, 0.5);
             lengths.clear();
             let off = |j: usize| {
-                let len = (corners[j].end - corners[j].start) as f64;
+                let len = length(&corners[j]);
                 (len / median - 1.0).abs() > t.slalom_period_tolerance
             };
             if off(first) {
@@ -767,8 +838,9 @@ fn quiet_mask(
                 .is_some_and(|v| v.is_finite() && *v < t.standing_damper_mm_s)
         })
         .collect();
-    // The IMU quiet too: 1 s means near their value over the quiet samples.
-    let second = (rate_hz.round() as usize).max(1) | 1;
+    // The IMU quiet too: means over `standing_accel_window_s` (1 s) near their value
+    // over the quiet samples.
+    let second = ((t.standing_accel_window_s * rate_hz).round() as usize).max(1) | 1;
     let quiet_means = |v: &[f64]| -> Vec<bool> {
         let mean = smooth(v, second);
         let rest: Vec<f64> = (0..n).filter(|&i| pots_quiet[i]).map(|i| mean[i]).collect();

@@ -220,11 +220,17 @@ steering_quiet_deg = 1.5
 yaw_quiet_deg_s = 2.0
 apex_g = 0.6
 apex_share = 0.95
+apex_top_quantile = 0.85
+apex_top_share = 0.7
+lobe_bridge_s = 0.3
+turn_floor_share = 0.2
 braking_g = 0.2
+braking_smoothing_s = 0.6
 brake_pressure_bar = 4.0
 standstill_kmh = 3.0
 standing_damper_mm_s = 6.0
 standing_accel_g = 0.05
+standing_accel_window_s = 1.5
 standing_window_s = 0.4
 standing_min_s = 3.0
 imu_zero_window_s = [1.0, 9.0]
@@ -232,6 +238,7 @@ slalom_min_peaks = 4
 slalom_peak_g = 0.7
 slalom_max_half_period_s = 1.5
 slalom_period_tolerance = 0.2
+slalom_max_gap_share = 0.4
 flicker_s = 0.2
 "#;
     let t = Settings::parse_str(text, "test.toml", &vehicle)
@@ -247,11 +254,17 @@ flicker_s = 0.2
             yaw_quiet_deg_s: 2.0,
             apex_g: 0.6,
             apex_share: 0.95,
+            apex_top_quantile: 0.85,
+            apex_top_share: 0.7,
+            lobe_bridge_s: 0.3,
+            turn_floor_share: 0.2,
             braking_g: 0.2,
+            braking_smoothing_s: 0.6,
             brake_pressure_bar: 4.0,
             standstill_kmh: 3.0,
             standing_damper_mm_s: 6.0,
             standing_accel_g: 0.05,
+            standing_accel_window_s: 1.5,
             standing_window_s: 0.4,
             standing_min_s: 3.0,
             imu_zero_window_s: Some([1.0, 9.0]),
@@ -259,11 +272,14 @@ flicker_s = 0.2
             slalom_peak_g: 0.7,
             slalom_max_half_period_s: 1.5,
             slalom_period_tolerance: 0.2,
+            slalom_max_gap_share: 0.4,
             flicker_s: 0.2,
         }
     );
     for (bad, key) in [
         ("apex_share = 1.5", "apex_share"),
+        ("turn_floor_share = 0.0", "turn_floor_share"),
+        ("lobe_bridge_s = -0.2", "lobe_bridge_s"),
         ("imu_zero_window_s = [5.0, 2.0]", "imu_zero_window_s"),
         ("standing_min_s = -1.0", "standing_min_s"),
         ("transient_g_per_s = 0.25", "transient_g_per_s"),
@@ -309,4 +325,80 @@ fn hostile_inputs_give_labels_not_panics() {
             assert_eq!(label.is_some(), a.is_finite(), "{a}");
         }
     }
+}
+
+#[test]
+fn the_imu_zero_window_counts_from_the_log_start_not_the_channels_start() {
+    // The channels start 2 s into the log (a signal that is not mapped began first);
+    // a_y reads 0.3 + 0.1 t m/s^2 on the channels' clock t. The window [2, 3] s of the
+    // log is the channels' first second: the zero is a_y's mean there, 0.35 m/s^2
+    // (counted from the channels' start it would be [2, 3] s of theirs, 0.55).
+    use crate::signals::{Channels, CornerSeries, DriverChannels};
+    use shocklog_vehicle::MotionRatio;
+    let n = (6.0 * RATE) as usize;
+    let still =
+        |name| CornerSeries::new(name, vec![0.0; n], vec![0.0; n], MotionRatio::constant(1.0));
+    let mut ch = Channels::for_tests(
+        RATE,
+        [still("FL"), still("FR"), still("RL"), still("RR")],
+        [1200.0, 1200.0],
+    );
+    ch.start_ns = 2_000_000_000;
+    ch.slow.lateral_m_s2 = Some(series(|t| 0.3 + 0.1 * t, 6.0));
+    let thresholds = Thresholds {
+        imu_zero_window_s: Some([2.0, 3.0]),
+        ..Thresholds::default()
+    };
+    let labels = label(&ch, &DriverChannels::default(), &thresholds, Some(0));
+    let (_, ay) = labels.imu_zero_m_s2.unwrap();
+    assert!((ay - 0.35).abs() < 0.001, "{ay}");
+    // Without the log's start the window counts from the channels'.
+    let labels = label(&ch, &DriverChannels::default(), &thresholds, None);
+    let (_, ay) = labels.imu_zero_m_s2.unwrap();
+    assert!((ay - 0.55).abs() < 0.001, "{ay}");
+}
+
+#[test]
+fn a_steering_lobe_starts_and_ends_where_the_turn_does_not_at_its_quiet_level() {
+    // Braking 1-2.5 s (the pressure held into the turn-in, as a driver trails the
+    // brakes); a smoothstep turn-in over 1 s from 2 s to 25 deg of steering and 1.2 g,
+    // held, out over 1 s from 5 s. The smoothed steering crosses its 0.5 deg quiet
+    // level 0.105 s into the turn-in (where the corner began before the carry); carried
+    // down to a tenth of it, the corner starts within 0.03 s of 2 s and ends within
+    // 0.03 s of 6 s.
+    let shape = |t: f64| lobe(t, 2.0, 1.0, 2.0, 1.0, 1.0);
+    let ay = series(|t| 1.2 * shape(t), 8.0);
+    let steering = series(|t| 25.0 * shape(t), 8.0);
+    let brake = series(|t| if (1.0..2.5).contains(&t) { 30.0 } else { 0.0 }, 8.0);
+    let labels = run(
+        &ay,
+        Driver {
+            steering_deg: Some(&steering),
+            brake_bar: Some(&brake),
+            ..Driver::default()
+        },
+    )
+    .labels;
+    let time = |i: usize| i as f64 / RATE;
+    let start = labels
+        .iter()
+        .position(|l| *l == Some(Condition::CornerEntryLeft))
+        .unwrap();
+    assert_eq!(labels[start - 1], Some(Condition::Braking));
+    assert!(
+        (time(start) - 2.0).abs() < 0.03,
+        "turn-in found at {} s",
+        time(start)
+    );
+    let end = labels
+        .iter()
+        .rposition(|l| *l == Some(Condition::CornerExitLeft))
+        .unwrap()
+        + 1;
+    assert_eq!(labels[end], Some(Condition::Straight));
+    assert!(
+        (time(end) - 6.0).abs() < 0.03,
+        "corner left at {} s",
+        time(end)
+    );
 }
