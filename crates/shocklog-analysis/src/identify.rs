@@ -238,8 +238,6 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
     if strongest <= 0.0 {
         return None;
     }
-    let mut normal = nalgebra::Matrix3::<f64>::zeros();
-    let mut rhs = nalgebra::Vector3::<f64>::zeros();
     let (mut used, mut coherence_sum) = (0usize, 0.0);
     let mut points: Vec<(f64, Complex<f64>, f64)> = Vec::new();
     let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
@@ -266,18 +264,7 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
         let h2 = hr * hr + hi_ * hi_;
         // var(H1) ~ (1 - coh) / (2 n coh) |H|^2; the equation error scales with H.
         let weight = sp.count as f64 * coherence / ((1.0 - coherence) * h2);
-        let w = 2.0 * PI * f;
-        // H a0 + (j w H) a1 - b = w^2 H, real and imaginary parts.
-        let rows = [
-            ([hr, -w * hi_, -1.0], w * w * hr),
-            ([hi_, w * hr, 0.0], w * w * hi_),
-        ];
-        for (row, target) in rows {
-            let row = nalgebra::Vector3::from(row);
-            normal += weight * row * row.transpose();
-            rhs += weight * target * row;
-        }
-        points.push((w, Complex::new(hr, hi_), weight));
+        points.push((2.0 * PI * f, Complex::new(hr, hi_), weight));
         used += 1;
         coherence_sum += coherence;
         lo = lo.min(f);
@@ -286,8 +273,7 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
     if used < s.min_bins {
         return None;
     }
-    let x = normal.lu().solve(&rhs)?;
-    let (w2, two_zeta_w, b) = output_error_fit(&points, (x[0], x[1], x[2]))?;
+    let (w2, two_zeta_w, b) = fit_second_order_response(&points)?;
     (w2 > 0.0 && two_zeta_w > 0.0 && b.is_finite()).then_some(SpectralFit {
         w2,
         two_zeta_w,
@@ -295,6 +281,33 @@ fn fit_spectra(sp: &Spectra, freqs_hz: &[f64], s: &FitSettings) -> Option<Spectr
         band_hz: [lo, hi],
         coherence: coherence_sum / used as f64,
     })
+}
+
+/// Fits `b / (a0 - w^2 + j a1 w)` to a frequency response given as `(w rad/s, H,
+/// weight)` points: `(a0, a1, b)` = `(w_n^2, 2 zeta w_n, b)`, minimising the weighted
+/// output error `sum weight |H - model|^2` from the weighted equation-error solution
+/// (`H a0 + j w H a1 - b = w^2 H`). With `weight = 1 / |H|^2` every frequency counts by
+/// its relative error: the identification's weight (the inverse variance of H1, which
+/// is `|H|^2` times a function of the coherence). The simulator's truth is fitted with
+/// this same function, so truth and identification differ by the data only. `None` for
+/// a singular or non-finite fit.
+pub fn fit_second_order_response(points: &[(f64, Complex<f64>, f64)]) -> Option<(f64, f64, f64)> {
+    let mut normal = nalgebra::Matrix3::<f64>::zeros();
+    let mut rhs = nalgebra::Vector3::<f64>::zeros();
+    for &(w, h, weight) in points {
+        // H a0 + (j w H) a1 - b = w^2 H, real and imaginary parts.
+        let rows = [
+            ([h.re, -w * h.im, -1.0], w * w * h.re),
+            ([h.im, w * h.re, 0.0], w * w * h.im),
+        ];
+        for (row, target) in rows {
+            let row = nalgebra::Vector3::from(row);
+            normal += weight * row * row.transpose();
+            rhs += weight * target * row;
+        }
+    }
+    let x = normal.lu().solve(&rhs)?;
+    output_error_fit(points, (x[0], x[1], x[2]))
 }
 
 /// Refines a fit of `b / (a0 - w^2 + j a1 w)` to `points` (`(w, H, weight)`) by

@@ -155,10 +155,12 @@ pub(crate) fn summarise(
             }
         }
     }
-    // Roll from motion (on the slow clock): the whole session. The frequency-response
-    // estimate averages over every stretch; where a_y is quiet it adds only road roll,
-    // which lowers the coherence and does not bias the response.
-    let (fit_runs, fit_source) = (vec![(0, ch.slow.len)], "whole session");
+    // Roll from motion (on the slow clock): the whole session but the standstill. The
+    // frequency-response estimate averages over every stretch; where a_y is quiet it adds
+    // only road roll, which lowers the coherence and does not bias the response. The
+    // simulator's truth linearises its dampers over the same samples.
+    let fit_runs = moving_runs(&labels.slow);
+    let fit_source = "whole session but standing";
     // The roll fit and gradient take a_y as exact: yaw rate times speed where logged (no
     // vibration), else the accelerometer.
     let lateral = ch.slow.lateral_kinematic_m_s2.as_deref().unwrap_or(lateral);
@@ -285,4 +287,23 @@ pub(crate) fn summarise(
         suggestions,
         warnings,
     })
+}
+
+/// The maximal runs of slow-clock samples not labelled standing.
+fn moving_runs(labels: &[Option<Condition>]) -> Vec<(usize, usize)> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for (i, label) in labels.iter().enumerate() {
+        if *label == Some(Condition::Standing) {
+            if let Some(a) = start.take() {
+                runs.push((a, i));
+            }
+        } else {
+            start.get_or_insert(i);
+        }
+    }
+    if let Some(a) = start {
+        runs.push((a, labels.len()));
+    }
+    runs
 }

@@ -36,7 +36,7 @@ pub use error::SimError;
 pub use modal::{AxleModes, Mode, ROLL_FIT_BAND_HZ};
 pub use road::{KerbSettings, RoadSettings};
 pub use run::{true_damper_velocities, TrueDamperVelocities};
-pub use scenario::ScenarioKind;
+pub use scenario::{ScenarioKind, SIDESLIP_LAG_S};
 pub use session::{simulate, Session};
 pub use settings::{SimSettings, DROP_RATE, POT_NOISE_MM_RMS};
 pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};

@@ -6,6 +6,7 @@
 use crate::model::AxleModel;
 use nalgebra::{Complex, Matrix2, Matrix4};
 use serde::{Deserialize, Serialize};
+use shocklog_analysis::identify::fit_second_order_response;
 use shocklog_vehicle::units::G;
 
 /// One mode: damping ratio and undamped natural frequency.
@@ -43,8 +44,8 @@ pub struct AxleModes {
     pub heave_suspension_low_frequency: Mode,
     /// The same low-frequency view in roll.
     pub roll_suspension_low_frequency: Mode,
-    /// The second-order model `b / (s^2 + 2 zeta w_n s + w_n^2)` fitted by least squares
-    /// to the exact frequency response from lateral acceleration to suspension roll (what
+    /// The second-order model `b / (s^2 + 2 zeta w_n s + w_n^2)` fitted (relative output
+    /// error, the identification's own fit) to the exact frequency response from lateral acceleration to suspension roll (what
     /// the pots show) of the linearised roll half (body roll, both wheels, tyres), over
     /// [`ROLL_FIT_BAND_HZ`], the band a driver's lateral acceleration excites. This is the
     /// figure an identification of roll from motion is measured against (issue 14).
@@ -155,40 +156,32 @@ pub(crate) fn roll_frequency_response(axle: &AxleModel, c_w: f64, f_hz: f64) -> 
     phi - w / half_t
 }
 
-/// Least-squares fit of `b / (s^2 + a1 s + a0)` to a frequency response over `band`
-/// (200 equally spaced frequencies, equation error `H (a0 + a1 s) - b = -s^2 H`, each
-/// frequency weighted by `1/|H|^2` so every frequency counts alike).
+/// Fit of `b / (s^2 + a1 s + a0)` to a frequency response over `band` (200 equally
+/// spaced frequencies) by the identification's own fit
+/// ([`shocklog_analysis::identify::fit_second_order_response`]): the output error
+/// relative to `|H|` at each frequency, what the identification's coherence weighting
+/// comes to for an exact response of even coherence.
 fn fit_second_order(response: impl Fn(f64) -> Complex<f64>, band: (f64, f64)) -> Mode {
-    let mut normal = nalgebra::Matrix3::<f64>::zeros();
-    let mut rhs = nalgebra::Vector3::<f64>::zeros();
     let n = 200;
-    for i in 0..n {
-        let f = band.0 + (band.1 - band.0) * i as f64 / (n - 1) as f64;
-        let h = response(f);
-        let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
-        let weight = 1.0 / h.norm_sqr();
-        let (c0, c1, c2, target) = (h, s * h, Complex::new(-1.0, 0.0), -s * s * h);
-        for part in [|z: Complex<f64>| z.re, |z: Complex<f64>| z.im] {
-            let row = nalgebra::Vector3::new(part(c0), part(c1), part(c2));
-            normal += weight * row * row.transpose();
-            rhs += weight * part(target) * row;
+    let points: Vec<(f64, Complex<f64>, f64)> = (0..n)
+        .map(|i| {
+            let f = band.0 + (band.1 - band.0) * i as f64 / (n - 1) as f64;
+            let h = response(f);
+            (2.0 * std::f64::consts::PI * f, h, 1.0 / h.norm_sqr())
+        })
+        .collect();
+    match fit_second_order_response(&points) {
+        Some((a0, a1, _)) if a0 > 0.0 => {
+            let w = a0.sqrt();
+            Mode {
+                zeta: a1 / (2.0 * w),
+                natural_frequency_hz: w / (2.0 * std::f64::consts::PI),
+            }
         }
-    }
-    let nan = Mode {
-        zeta: f64::NAN,
-        natural_frequency_hz: f64::NAN,
-    };
-    let Some(x) = normal.lu().solve(&rhs) else {
-        return nan;
-    };
-    let (a0, a1) = (x[0], x[1]);
-    if a0 <= 0.0 {
-        return nan;
-    }
-    let w = a0.sqrt();
-    Mode {
-        zeta: a1 / (2.0 * w),
-        natural_frequency_hz: w / (2.0 * std::f64::consts::PI),
+        _ => Mode {
+            zeta: f64::NAN,
+            natural_frequency_hz: f64::NAN,
+        },
     }
 }
 

@@ -203,7 +203,8 @@ impl Setup {
             settings.duration_s,
             settings.seed,
             car.wheelbase_m,
-        );
+        )
+        .with_sideslip_lag_s(settings.sideslip_lag_s);
         let road = Road::generate(
             -car.wheelbase_m - 1.0,
             script.max_speed_m_s() * settings.duration_s + car.wheelbase_m + 2.0,

@@ -173,9 +173,18 @@ pub(crate) struct Script {
     lateral_m_s2: Keyframes,
     segments: Vec<Segment>,
     wheelbase_m: f64,
+    /// How far the yaw rate trails `a_y / v`, s ([`SIDESLIP_LAG_S`]).
+    sideslip_lag_s: f64,
 }
 
 impl Script {
+    /// The same script with the yaw rate trailing `a_y / v` by `lag_s` (0: exactly
+    /// `a_y / v`, no sideslip rate).
+    pub(crate) fn with_sideslip_lag_s(mut self, lag_s: f64) -> Script {
+        self.sideslip_lag_s = lag_s;
+        self
+    }
+
     /// Builds the script of a scenario for a duration; endurance laps vary with the seed.
     /// Every session starts standing (engine running) for [`standstill_s`] and drives
     /// off to the scenario's first speed.
@@ -191,9 +200,7 @@ impl Script {
         // A short session launches in half its standstill, but never harder than 1 g
         // (the smoothstep's peak slope is 1.875 times the mean): a harder launch lifts
         // the front tyres off and is no Formula Student car.
-        let launch_s = LAUNCH_S
-            .min(0.5 * standing)
-            .max(1.875 * start_speed / G);
+        let launch_s = LAUNCH_S.min(0.5 * standing).max(1.875 * start_speed / G);
         b.drive_off(launch_s, start_speed);
         match kind {
             ScenarioKind::Slalom => slalom_session(&mut b, duration_s),
@@ -249,6 +256,9 @@ impl Script {
         let (speed, a_x) = self.speed_m_s.at(t_s);
         let (a_y, _) = self.lateral_m_s2.at(t_s);
         let speed_safe = speed.max(1.0);
+        // The yaw rate trails a_y / v by the sideslip lag (see [`SIDESLIP_LAG_S`]).
+        let t_lag = (t_s - self.sideslip_lag_s).max(0.0);
+        let yaw_rate = self.lateral_m_s2.at(t_lag).0 / self.speed_m_s.at(t_lag).0.max(1.0);
         let road_wheel_rad = self.wheelbase_m * a_y / (speed_safe * speed_safe)
             + UNDERSTEER_DEG_PER_G.to_radians() * a_y / G;
         let brake = if a_x < 0.0 {
@@ -265,13 +275,26 @@ impl Script {
             speed_m_s: speed,
             a_x_m_s2: a_x,
             a_y_m_s2: a_y,
-            yaw_rate_rad_s: a_y / speed_safe,
+            yaw_rate_rad_s: yaw_rate,
             steering_deg: (STEERING_RATIO * road_wheel_rad).to_degrees(),
             brake_pressure_bar: brake,
             throttle_pct: throttle,
         }
     }
 }
+
+/// How far the yaw rate trails `a_y / v`, s: `a_y = v (r + beta')`, and the sideslip
+/// rate `beta'` is not zero while a_y changes. In a linear bicycle model the sideslip
+/// follows the yaw rate, `beta ~ k r` with `k = b/v - m a v / (C_r L)` (`a`, `b` the
+/// front and rear axle distances from the centre of mass, `C_r` the rear cornering
+/// stiffness); then `a_y / v = r + k r'`, a first-order lag of the yaw rate behind
+/// `a_y / v` with time constant `k`. For an FS car at slalom and autocross speeds (8-15
+/// m/s) `k` comes to 0.02-0.08 s; the simulator takes 0.06 s, as a delay (stateless;
+/// its phase is that of the lag within 5 % up to 1 Hz, where driver inputs put most of
+/// a_y, and 25 % more at 3 Hz, the top of the roll fit's band). The kinematic
+/// `a_y = r v` an analysis forms from the gyro is thus wrong by `v beta'`, as on a car.
+/// The default of [`crate::SimSettings::sideslip_lag_s`].
+pub const SIDESLIP_LAG_S: f64 = 0.06;
 
 pub(crate) const SLALOM_SPEED_M_S: f64 = 13.0;
 const SLALOM_A_Y_G: f64 = 1.15;
@@ -437,6 +460,7 @@ impl Builder {
             lateral_m_s2: self.lateral,
             segments: self.segments,
             wheelbase_m,
+            sideslip_lag_s: SIDESLIP_LAG_S,
         }
     }
 }
@@ -596,7 +620,8 @@ mod tests {
         let mid = script.drive(0.5 * (apex.start_s + apex.end_s));
         assert!((mid.a_y_m_s2 / G - 1.4).abs() < 1e-9);
         assert!(mid.a_x_m_s2.abs() < 1e-9);
-        // Peak braking at turn-in, well over 1 g; yaw rate = a_y / v.
+        // Peak braking at turn-in, well over 1 g; yaw rate = a_y / v at a steady apex
+        // (the sideslip lag long past).
         let turn_in = script.drive(braking.end_s);
         assert!(turn_in.a_x_m_s2 < -G, "{turn_in:?}");
         assert!(turn_in.brake_pressure_bar > 30.0);

@@ -14,6 +14,8 @@ pub const DROP_RATE: f64 = 0.0005;
 const MAX_POT_NOISE_MM_RMS: f64 = 5.0;
 /// Most frames lost accepted: beyond half, a log is no longer a log.
 const MAX_DROP_RATE: f64 = 0.5;
+/// Longest sideslip lag accepted, s: beyond it the yaw rate no longer follows a_y.
+const MAX_SIDESLIP_LAG_S: f64 = 0.5;
 
 /// Everything a simulation needs besides the vehicle.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,6 +39,9 @@ pub struct SimSettings {
     pub pot_noise_mm_rms: f64,
     /// Probability that any one frame is lost on the bus (`--drop-rate`).
     pub drop_rate: f64,
+    /// How far the gyro's yaw rate trails `a_y / v`, s: the sideslip rate's share of
+    /// a_y (default [`crate::SIDESLIP_LAG_S`]; 0 makes `a_y = r v` exact).
+    pub sideslip_lag_s: f64,
 }
 
 impl SimSettings {
@@ -53,6 +58,7 @@ impl SimSettings {
             road: RoadSettings::TRACK,
             pot_noise_mm_rms: POT_NOISE_MM_RMS,
             drop_rate: DROP_RATE,
+            sideslip_lag_s: crate::scenario::SIDESLIP_LAG_S,
         }
     }
 
@@ -77,6 +83,7 @@ impl SimSettings {
         for (flag, value, max) in [
             ("pot-noise", self.pot_noise_mm_rms, MAX_POT_NOISE_MM_RMS),
             ("drop-rate", self.drop_rate, MAX_DROP_RATE),
+            ("sideslip-lag", self.sideslip_lag_s, MAX_SIDESLIP_LAG_S),
         ] {
             if !(value.is_finite() && (0.0..=max).contains(&value)) {
                 return Err(SimError::Setting { flag, value, max });

@@ -16,6 +16,9 @@ use std::collections::BTreeMap;
 
 /// Conditions, and the index of the sums over all samples after them.
 const ALL: usize = Condition::ALL.len();
+/// The index of the sums over every sample but the standstill, after `ALL`: what the
+/// roll identification is fitted over, and so what the modes are linearised over.
+const MOVING: usize = ALL + 1;
 
 /// Energy sums of one force against one velocity: `sum(F v)`, `sum(v^2)` and the count,
 /// SI.
@@ -145,8 +148,8 @@ impl ConditionSums {
 /// Everything the truth accumulates over a session.
 #[derive(Clone, Debug)]
 pub(crate) struct TruthSums {
-    /// Per condition (`Condition as usize`) and, last, all samples.
-    sums: [ConditionSums; ALL + 1],
+    /// Per condition (`Condition as usize`), then all samples, then all but standing.
+    sums: [ConditionSums; MOVING + 1],
     /// Roll over steady apexes: `(sum(angle a), sum(a^2))`, `[axle][body, suspension]`,
     /// angle in deg, a in g.
     gradient: PerAxle<[(f64, f64); 2]>,
@@ -158,9 +161,9 @@ impl TruthSums {
     /// No samples yet.
     pub(crate) fn new() -> TruthSums {
         TruthSums {
-            sums: [ConditionSums::default(); ALL + 1],
+            sums: [ConditionSums::default(); MOVING + 1],
             gradient: PerAxle::default(),
-            velocity: vec![DamperCounts::default(); ALL + 1],
+            velocity: vec![DamperCounts::default(); MOVING + 1],
         }
     }
 
@@ -181,7 +184,8 @@ impl TruthSums {
         let v_h = 0.5 * (v_w[0] + v_w[1]);
         let roll_rate = (v_w[0] - v_w[1]) / axle.track_m;
         let moment = (f_w[0] - f_w[1]) * 0.5 * axle.track_m;
-        for index in [condition.map(|c| c as usize), Some(ALL)]
+        let moving = (condition != Some(Condition::Standing)).then_some(MOVING);
+        for index in [condition.map(|c| c as usize), Some(ALL), moving]
             .into_iter()
             .flatten()
         {
@@ -268,12 +272,13 @@ impl TruthSums {
     }
 
     /// Modes with the dampers linearised at their energy-equivalent coefficients (both
-    /// directions pooled) over the slalom, or over everything without a slalom.
+    /// directions pooled) over the samples the roll identification fits: the whole
+    /// session but the standstill (whose pot noise would count as damper motion), or
+    /// everything when the car never moves.
     pub(crate) fn modal(&self, axles: &PerAxle<AxleModel>) -> PerAxle<ModalTruth> {
         let sums = &self.sums;
-        let slalom = Condition::Slalom as usize;
-        let (index, over) = if sums[slalom].samples > 0 {
-            (slalom, "slalom")
+        let (index, over) = if sums[MOVING].samples > 0 {
+            (MOVING, "moving")
         } else {
             (ALL, "all")
         };

@@ -158,6 +158,9 @@ fn road_excited_non_linear_roll_is_within_15_percent_or_not_identifiable() {
                     settings.seed = seed;
                     settings.clicks = clicks;
                     settings.road = road;
+                    // An exact `a_y = r v`: the identification's machinery, apart from
+                    // the sideslip rate (which makes it refuse: the next tests).
+                    settings.sideslip_lag_s = 0.0;
                     let session = simulate(&car, &settings).unwrap();
                     let summary = analysed(&session);
                     for id in [AxleId::Front, AxleId::Rear] {
@@ -193,8 +196,9 @@ fn road_excited_non_linear_roll_is_within_15_percent_or_not_identifiable() {
 
 #[test]
 fn a_linear_car_on_a_flat_road_is_identified_close_to_its_truth() {
-    // Symmetric linear dampers, no road: the car is linear but for tyre lift-off, and the
-    // identification meets the band-fitted truth within 7 % (measured 0.3-5 %).
+    // Symmetric linear dampers, no road, a yaw rate of exactly a_y / v: the car is linear
+    // but for tyre lift-off, and the identification meets the band-fitted truth within
+    // 7 % (measured 0.3-5 %).
     use crate::{simulate, RoadSettings, ScenarioKind, SimSettings};
     use shocklog_analysis::identify::FitStatus;
     let car = common::linear_vehicle(&default_vehicle().unwrap());
@@ -202,6 +206,7 @@ fn a_linear_car_on_a_flat_road_is_identified_close_to_its_truth() {
         let mut settings = SimSettings::new(ScenarioKind::Slalom);
         settings.seed = seed;
         settings.road = RoadSettings::FLAT;
+        settings.sideslip_lag_s = 0.0;
         let session = simulate(&car, &settings).unwrap();
         let summary = analysed(&session);
         for id in [AxleId::Front, AxleId::Rear] {
@@ -222,6 +227,35 @@ fn a_linear_car_on_a_flat_road_is_identified_close_to_its_truth() {
                 (f_n / truth.natural_frequency_hz - 1.0).abs() < 0.07,
                 "seed {seed} {id:?}: {f_n} Hz vs {truth:?}"
             );
+        }
+    }
+}
+
+#[test]
+fn the_sideslip_rate_or_the_accelerometer_vibration_makes_it_refuse_never_misread() {
+    // The linear car on a flat road with the yaw rate trailing a_y / v by the default
+    // sideslip lag (0.06 s). Roll damping shows as a phase of about 2 zeta f / f_n, 0.04
+    // rad at the slalom's 0.45 Hz; the lag puts 0.17 rad between the kinematic a_y and
+    // the true one, so the fit of the kinematic input has no stable (positive-damping)
+    // solution; the accelerometer's 2 g of vibration above 2 Hz biases H1 at the top of
+    // the band (errors in the input), and its fit is refused too. Measured with
+    // `accuracy_roll` (docs/analysis.md): no figure either way, never a wrong one.
+    use crate::{simulate, RoadSettings, ScenarioKind, SimSettings};
+    use shocklog_analysis::identify::FitStatus;
+    let car = common::linear_vehicle(&default_vehicle().unwrap());
+    let mut settings = SimSettings::new(ScenarioKind::Slalom);
+    settings.road = RoadSettings::FLAT;
+    let session = simulate(&car, &settings).unwrap();
+    let mut accelerometer = session.vehicle.clone();
+    accelerometer.channels.as_mut().unwrap().yaw_rate = None;
+    for vehicle in [&session.vehicle, &accelerometer] {
+        let mut log = Vec::new();
+        crate::write_candump(&session.frames, &mut log).unwrap();
+        let summary = common::analysed(log, &session.dbc, vehicle);
+        for id in [AxleId::Front, AxleId::Rear] {
+            let fit = &summary.identification[id];
+            assert_eq!(fit.status, FitStatus::NotIdentifiable, "{id:?}: {fit:?}");
+            assert!(fit.reason.is_some(), "{fit:?}");
         }
     }
 }

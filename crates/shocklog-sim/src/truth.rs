@@ -167,8 +167,9 @@ pub struct ModalTruth {
     /// Damping ratios and natural frequencies.
     #[serde(flatten)]
     pub modes: AxleModes,
-    /// The condition whose energy-equivalent coefficients linearise the dampers
-    /// (`slalom`, or `all` when the session has no slalom).
+    /// The samples whose energy-equivalent coefficients linearise the dampers: `moving`
+    /// (the whole session but the standstill, what the roll identification fits), or
+    /// `all` when the car never moves.
     pub linearised_over: String,
     /// Corner damper coefficient, both directions pooled, at the damper, N*s/m.
     pub corner_damper_ns_per_m: f64,

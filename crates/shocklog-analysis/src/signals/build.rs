@@ -271,16 +271,10 @@ fn build_inner(
     let yaw_rate_deg_s = optional("yaw_rate", &map.yaw_rate)?;
     // a_y = r v, for the roll fit and gradient (the accelerometer's vibration biases a
     // least-squares fit that takes it as exact).
-    let lateral_kinematic_m_s2 =
-        yaw_rate_deg_s
-            .as_ref()
-            .zip(speed_kmh.as_ref())
-            .map(|(yaw, speed)| {
-                yaw.iter()
-                    .zip(speed)
-                    .map(|(r, v)| r.to_radians() * v / 3.6)
-                    .collect::<Vec<f64>>()
-            });
+    let lateral_kinematic_m_s2 = yaw_rate_deg_s
+        .as_ref()
+        .zip(speed_kmh.as_ref())
+        .map(|(yaw, speed)| kinematic_lateral_m_s2(yaw, speed, settings.conditions.standstill_kmh));
     let roll_deg = PerAxle::from_fn(|axle| {
         let to_deg = 180.0 / std::f64::consts::PI / (vehicle.axle(axle).track_m * 1000.0);
         let [l, r] = CornerId::of_axle(axle).map(|c| &corners[c]);
@@ -315,4 +309,45 @@ fn build_inner(
             yaw_rate_deg_s,
         },
     })
+}
+
+/// `a_y = r v` from the yaw rate less its reading at rest (a gyro's bias, which `v`
+/// would scale into a false a_y) and the speed, m/s^2. The reading at rest is the mean
+/// yaw rate where the car stands: speed below `standstill_kmh`, the conditions' standing
+/// rule where speed is logged (as it is here). Without a standstill, no zero is taken off.
+pub(crate) fn kinematic_lateral_m_s2(
+    yaw_rate_deg_s: &[f64],
+    speed_kmh: &[f64],
+    standstill_kmh: f64,
+) -> Vec<f64> {
+    let (sum, count) = yaw_rate_deg_s
+        .iter()
+        .zip(speed_kmh)
+        .filter(|(r, v)| r.is_finite() && v.is_finite() && **v < standstill_kmh)
+        .fold((0.0, 0usize), |(sum, count), (r, _)| (sum + r, count + 1));
+    let zero_deg_s = if count > 0 { sum / count as f64 } else { 0.0 };
+    yaw_rate_deg_s
+        .iter()
+        .zip(speed_kmh)
+        .map(|(r, v)| (r - zero_deg_s).to_radians() * v / 3.6)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::kinematic_lateral_m_s2;
+
+    #[test]
+    fn the_gyro_reading_at_rest_is_taken_off_the_kinematic_lateral_acceleration() {
+        // A 0.2 deg/s bias: standing 0-2 samples, then 0.5 rad/s at 36 km/h (10 m/s).
+        let bias = 0.2;
+        let yaw = [bias, bias, bias, 0.5_f64.to_degrees() + bias, bias];
+        let speed = [0.0, 1.0, 0.0, 36.0, 36.0];
+        let a_y = kinematic_lateral_m_s2(&yaw, &speed, 5.0);
+        assert!((a_y[3] - 5.0).abs() < 1e-9, "{a_y:?}");
+        assert!(a_y[4].abs() < 1e-9, "{a_y:?}");
+        // Never standing: nothing to zero with, the reading is taken as it is.
+        let a_y = kinematic_lateral_m_s2(&yaw[3..], &speed[3..], 5.0);
+        assert!((a_y[1] - bias.to_radians() * 10.0).abs() < 1e-9, "{a_y:?}");
+    }
 }
