@@ -17,12 +17,17 @@ struct Run {
 }
 
 fn run(scenario: ScenarioKind, clicks: Option<&str>) -> Run {
-    let base = vehicle::default_vehicle().unwrap();
     let mut settings = SimSettings::new(scenario);
     if let Some(spec) = clicks {
         settings.clicks = ClicksOverride::parse(spec).unwrap();
     }
-    let session = sim::simulate(&base, &settings).unwrap();
+    run_with(&settings)
+}
+
+/// [`run`] with any simulation settings.
+fn run_with(settings: &SimSettings) -> Run {
+    let base = vehicle::default_vehicle().unwrap();
+    let session = sim::simulate(&base, settings).unwrap();
     // The analysis sees the car as fitted in the session, like `--clicks` does.
     let car: Vehicle = settings.clicks.apply(&base).unwrap();
     let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").unwrap();
@@ -121,18 +126,26 @@ fn slalom_effective_ratios_identification_and_segments_match_the_truth() {
     let run = run(ScenarioKind::Slalom, None);
     check_modes(&run, ConditionKey::All, 0.05);
     check_modes(&run, ConditionKey::Only(Condition::Slalom), 0.05);
+    // Roll from motion on a session it can be read from: the smooth track, a yaw rate of
+    // exactly a_y / v (the default sideslip lag and the kerbed track make it refuse:
+    // crates/shocklog-sim/src/tests_roll.rs, docs/analysis.md). At least one axle is
+    // identified, and every identified one within 15 % of the truth's band-fitted mode.
+    let mut smooth = SimSettings::new(ScenarioKind::Slalom);
+    smooth.road = sim::RoadSettings::SMOOTH_TRACK;
+    smooth.sideslip_lag_s = 0.0;
+    let readable = run_with(&smooth);
+    let mut identified = 0;
     for axle in AxleId::BOTH {
-        // Identified within 15 % of the truth's band-fitted roll mode, or honestly not
-        // identifiable (issue 14, item 2): never identified and wrong.
-        let fit = &run.summary.identification[axle];
+        let fit = &readable.summary.identification[axle];
         let truth = if axle == AxleId::Front {
-            &run.truth.modal.front
+            &readable.truth.modal.front
         } else {
-            &run.truth.modal.rear
+            &readable.truth.modal.rear
         };
         let want = truth.modes.roll_frequency_response_fit.zeta;
         match fit.status {
             FitStatus::Identified => {
+                identified += 1;
                 let error = relative_error(fit.zeta.unwrap(), want);
                 assert!(
                     error < 0.15,
@@ -144,6 +157,11 @@ fn slalom_effective_ratios_identification_and_segments_match_the_truth() {
             FitStatus::NotIdentifiable => assert!(fit.reason.is_some(), "{fit:?}"),
         }
     }
+    assert!(
+        identified >= 1,
+        "no axle identified: {:?}",
+        readable.summary.identification
+    );
     let agreement = segment_agreement(&run);
     assert!(
         agreement >= 0.9,

@@ -382,32 +382,38 @@ fn decoded_pots_and_imu_show_the_corner() {
 
 #[test]
 fn without_heave_dampers_roll_is_over_damped_as_the_paper_finds() {
-    let mut settings = SimSettings::new(ScenarioKind::Slalom);
-    settings.duration_s = 10.0;
-    settings.clicks = ClicksOverride::parse("corner=5/6,heave=none").unwrap();
-    let session = simulate(&default_vehicle().unwrap(), &settings).unwrap();
+    // The paper's contradiction (damping.md, design step 5): corner setpoints chosen for
+    // ride without a heave damper put roll far above the 0.65-0.70 target; with the heave
+    // layout the corners are chosen from the roll target. Measured over the slalom (the
+    // condition the roll ratio is about, clear of the standstill and the launch) of the
+    // default 45 s session: about 20 s of slalom on the kerbed track, at 1.15 g.
+    let roll_in_slalom = |clicks: ClicksOverride| {
+        let mut settings = SimSettings::new(ScenarioKind::Slalom);
+        settings.clicks = clicks;
+        let session = simulate(&default_vehicle().unwrap(), &settings).unwrap();
+        let slalom = &session.truth.effective["slalom"];
+        assert!(slalom.duration_s > 20.0, "{} s of slalom", slalom.duration_s);
+        let zeta = slalom.axles.front.roll.zeta.unwrap();
+        (session, zeta)
+    };
+    let (session, roll) = roll_in_slalom(ClicksOverride::parse("corner=5/6,heave=none").unwrap());
     assert!(session.frames.iter().all(|f| f.id != can::HEAVE_POTS_ID));
     assert!(!session.dbc.contains("HEAVE_POTS"));
     let truth = &session.truth;
     assert_eq!(truth.clicks.front.heave, None);
-    let all = &truth.effective["all"];
-    assert!(all.heave_dampers.front.is_none());
-    let roll = all.axles.front.roll.zeta.unwrap();
-    assert!(roll > 1.3, "no-heave roll ratio {roll}");
-    // With the paper's heave layout the corners are softer: roll near the band.
-    let mut with = SimSettings::new(ScenarioKind::Slalom);
-    with.duration_s = 10.0;
-    let session = simulate(&default_vehicle().unwrap(), &with).unwrap();
-    let roll_with = session.truth.effective["all"]
-        .axles
-        .front
-        .roll
-        .zeta
-        .unwrap();
+    assert!(truth.effective["slalom"].heave_dampers.front.is_none());
+    let (_, roll_with) = roll_in_slalom(ClicksOverride::default());
+    eprintln!("front roll ratio in the slalom: no heave {roll}, heave layout {roll_with}");
+    // Without heave dampers: more than twice the target's top (the paper: 1.9-2.6 for the
+    // front from the dyno tables; measured 1.88, the energy-equivalent ratio at the
+    // slalom's damper velocities). With them: within 0.1 of the 0.65-0.70 band (measured
+    // 0.65), as far as the clicker steps and the kerbs' velocities move it.
+    assert!(roll > 1.5, "no-heave roll ratio {roll}");
     assert!(
-        roll_with < 0.8 && roll_with > 0.4,
+        roll_with > 0.55 && roll_with < 0.8,
         "heave layout roll ratio {roll_with}"
     );
+    assert!(roll > 2.0 * roll_with, "{roll} vs {roll_with}");
 }
 
 #[test]
@@ -602,6 +608,8 @@ fn the_pots_roll_is_identified_as_the_low_frequency_second_order_system() {
     // is why the analysis identifies roll from the frequency response (tests_roll.rs).
     let mut settings = SimSettings::new(ScenarioKind::Slalom);
     settings.road = RoadSettings::SMOOTH_TRACK;
+    // The fit takes a_y = r v as exact: no sideslip rate.
+    settings.sideslip_lag_s = 0.0;
     let session = simulate(&default_vehicle().unwrap(), &settings).unwrap();
     let (zeta, f_n, gradient) = fit_front_roll(&session, 101);
     let truth = &session.truth;
