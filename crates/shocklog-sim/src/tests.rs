@@ -392,7 +392,11 @@ fn without_heave_dampers_roll_is_over_damped_as_the_paper_finds() {
         settings.clicks = clicks;
         let session = simulate(&default_vehicle().unwrap(), &settings).unwrap();
         let slalom = &session.truth.effective["slalom"];
-        assert!(slalom.duration_s > 20.0, "{} s of slalom", slalom.duration_s);
+        assert!(
+            slalom.duration_s > 20.0,
+            "{} s of slalom",
+            slalom.duration_s
+        );
         let zeta = slalom.axles.front.roll.zeta.unwrap();
         (session, zeta)
     };
