@@ -9,7 +9,7 @@ use shocklog_ingest::{read_from, LogFormat, ReadOptions};
 use shocklog_vehicle::{default_vehicle, CornerId};
 
 /// An autocross session at `pot_rate_hz` with `pot_noise_mm` on the pots, on the
-/// realistic track (kerbs, class-B tarmac: where a filter's bias is worst).
+/// realistic track (kerbs, class-A tarmac: where a filter's bias is worst).
 fn session(pot_rate_hz: f64, pot_noise_mm: f64, drop_rate: f64, duration_s: f64) -> Session {
     let mut settings = SimSettings::new(ScenarioKind::Autocross);
     settings.duration_s = duration_s;
