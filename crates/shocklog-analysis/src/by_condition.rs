@@ -1,11 +1,13 @@
 //! Effective damping of every condition in one pass per axle: each sample adds to its
-//! own condition's accumulators (and to the click search's table), `all` is their sum.
+//! own condition's accumulators (and, unless standing, to the click search's table),
+//! `all` is their sum less standing (pot noise at rest is no damper motion: a parked car
+//! would otherwise pass the evidence rule on its noise).
 
-use crate::conditions::{ConditionKey, Segment};
+use crate::conditions::{Condition, ConditionKey, Segment};
 use crate::effective::{BlockAccumulators, ByDirection, DamperAt, DirectionAccumulators};
 use crate::histogram::Bootstrap;
 use crate::kinematics::axle_samples;
-use crate::segments::condition_runs;
+use crate::segments::{condition_runs, label_outside_all};
 use crate::signals::Channels;
 use crate::suggest;
 use crate::summary::{ConditionEffective, ModeEffective, ModeIntervals};
@@ -35,7 +37,7 @@ struct AxleAccumulators {
 
 impl AxleAccumulators {
     /// The sums of all of `parts` (each holding other samples).
-    fn merged(parts: &[AxleAccumulators]) -> AxleAccumulators {
+    fn merged(parts: &[&AxleAccumulators]) -> AxleAccumulators {
         let mut out = AxleAccumulators {
             left: DirectionAccumulators::default(),
             right: DirectionAccumulators::default(),
@@ -58,8 +60,8 @@ impl AxleAccumulators {
 
 /// Effective damping for every condition of `conditions` (`None`: all samples), in one
 /// pass over each axle's samples: a sample adds to its own condition (or to an
-/// unlabelled slot), `all` is their sum taken after the pass, and every sample adds to
-/// the axle's click table (of all samples), returned beside.
+/// unlabelled slot), `all` is their sum less standing taken after the pass, and every
+/// sample of `all` adds to the axle's click table, returned beside.
 pub(crate) fn effective_by_condition(
     ch: &Channels,
     vehicle: &Vehicle,
@@ -73,17 +75,27 @@ pub(crate) fn effective_by_condition(
     // Slot of each condition in `conditions` (`all` is the slot of `None`); a sample's
     // own is its label plus one.
     let all_slot = conditions.iter().position(|k| *k == ConditionKey::All);
+    // Standing's slot, left out of `all` and of the click table.
+    let standing_slot = label_outside_all(conditions).map(|l| usize::from(l) + 1);
+    let samples_of = |condition: Option<Condition>| {
+        condition_runs(segments, condition, ch.len)
+            .iter()
+            .map(|(a, b)| b - a)
+            .sum::<usize>()
+    };
+    let standing_samples = if standing_slot.is_some() {
+        samples_of(Some(Condition::Standing))
+    } else {
+        0
+    };
     let mut durations: Vec<(ConditionKey, f64)> = conditions
         .iter()
         .map(|&key| {
-            (
-                key,
-                condition_runs(segments, key.condition(), ch.len)
-                    .iter()
-                    .map(|(a, b)| b - a)
-                    .sum::<usize>() as f64
-                    / ch.rate_hz,
-            )
+            let mut samples = samples_of(key.condition());
+            if key == ConditionKey::All {
+                samples = samples.saturating_sub(standing_samples);
+            }
+            (key, samples as f64 / ch.rate_hz)
         })
         .collect();
     let axles: Vec<_> = design.axles.iter().collect();
@@ -132,15 +144,18 @@ pub(crate) fn effective_by_condition(
                     third = Some((f3, v3, outside, f3 / hd.motion_ratio.static_ratio()));
                     at_3 = Some(at);
                 }
-                let with_third = table.with_heave_damper;
-                table.add(s, &at_l, &at_r, at_3.as_ref().filter(|_| with_third));
                 // Each sample adds to its own condition only (or the unlabelled slot
-                // past the conditions); `all` is their sum, taken after the pass.
+                // past the conditions); `all` is their sum less standing, taken after
+                // the pass.
                 let slot = labels
                     .get(s.index)
                     .map(|&l| usize::from(l) + 1)
                     .filter(|&k| k < conditions.len() && Some(k) != all_slot)
                     .unwrap_or(unlabelled);
+                if Some(slot) != standing_slot {
+                    let with_third = table.with_heave_damper;
+                    table.add(s, &at_l, &at_r, at_3.as_ref().filter(|_| with_third));
+                }
                 let a = &mut acc[slot];
                 a.left.add(fl, vl, out_l);
                 a.right.add(fr, vr, out_r);
@@ -161,7 +176,13 @@ pub(crate) fn effective_by_condition(
                 a.heave_blocks.add(s.index, force, s.heave_velocity_m_s);
             });
             if let Some(all) = all_slot {
-                let merged = AxleAccumulators::merged(&acc);
+                let moving: Vec<&AxleAccumulators> = acc
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| Some(*k) != standing_slot)
+                    .map(|(_, a)| a)
+                    .collect();
+                let merged = AxleAccumulators::merged(&moving);
                 acc[all] = merged;
             }
             acc.truncate(conditions.len());

@@ -157,11 +157,14 @@ pub(crate) const UNLABELLED: u8 = u8::MAX;
 /// The histograms of one damper for all samples and for each label at once, in one pass:
 /// `labels[i]` is sample `i`'s label (below `settings.len() - 1`, or [`UNLABELLED`]),
 /// `settings[0]` is for all samples and `settings[1 + k]` for label `k`. All shares the
-/// labels' bins and sums and keeps only its own bootstrap blocks.
+/// labels' bins and sums and keeps only its own bootstrap blocks. The samples of
+/// `outside_all` (standing: pot noise, not damper motion) have their own histogram and
+/// are not in `all`.
 pub(crate) fn histograms_by_label(
     velocities_mm_s: &[f64],
     labels: &[u8],
     settings: &[HistogramSettings],
+    outside_all: Option<u8>,
 ) -> Vec<Option<Histogram>> {
     let Some(all_settings) = settings.first() else {
         return Vec::new();
@@ -176,6 +179,9 @@ pub(crate) fn histograms_by_label(
         .map(|s| Accumulator::new(&fine, s))
         .collect();
     let mut all = Accumulator::new(&fine, all_settings);
+    // The accumulator left out of `all` (none for an unlabelled `outside_all`).
+    let outside = outside_all.map(usize::from).filter(|&k| k < labelled);
+    let in_all = |label: u8| outside.is_none_or(|k| usize::from(label) != k);
     for (i, &v) in velocities_mm_s.iter().enumerate() {
         if !v.is_finite() {
             continue;
@@ -184,16 +190,27 @@ pub(crate) fn histograms_by_label(
         let label = labels.get(i).copied().unwrap_or(UNLABELLED);
         let k = usize::from(label).min(labelled);
         accs[k].add(v, fine.slot(v), knee);
-        all.add_to_block(v, knee);
+        if in_all(label) {
+            all.add_to_block(v, knee);
+        }
     }
-    all.absorb(&accs);
+    all.absorb(
+        accs.iter()
+            .enumerate()
+            .filter(|(k, _)| Some(*k) != outside)
+            .map(|(_, a)| a),
+    );
     let values = |k: Option<usize>| {
         velocities_mm_s
             .iter()
             .enumerate()
             .filter_map(move |(i, &v)| {
                 let label = labels.get(i).copied().unwrap_or(UNLABELLED);
-                (v.is_finite() && k.is_none_or(|k| usize::from(label) == k)).then_some(v)
+                let wanted = match k {
+                    None => in_all(label),
+                    Some(k) => usize::from(label) == k,
+                };
+                (v.is_finite() && wanted).then_some(v)
             })
     };
     let mut out = vec![all.finish(&fine, all_settings, || values(None))];
@@ -252,7 +269,7 @@ impl Accumulator {
     }
 
     /// Takes the bins and sums of `parts` (which together hold this one's samples).
-    fn absorb(&mut self, parts: &[Accumulator]) {
+    fn absorb<'a>(&mut self, parts: impl IntoIterator<Item = &'a Accumulator>) {
         for part in parts {
             for (a, b) in self.fine_counts.iter_mut().zip(&part.fine_counts) {
                 *a += b;

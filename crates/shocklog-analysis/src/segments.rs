@@ -48,3 +48,12 @@ pub(crate) fn condition_runs(
             .collect(),
     }
 }
+
+/// The label (as [`sample_labels`] gives it) of the samples left out of `all`: standing,
+/// where the pots read noise, not damper motion (`standing` keeps its own figures).
+pub(crate) fn label_outside_all(conditions: &[ConditionKey]) -> Option<u8> {
+    let k = conditions
+        .iter()
+        .position(|k| *k == ConditionKey::Only(Condition::Standing))?;
+    u8::try_from(k.checked_sub(1)?).ok()
+}

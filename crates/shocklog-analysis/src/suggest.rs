@@ -680,6 +680,10 @@ fn best_choices(
 }
 
 /// Suggestions for every figure of the axle off the band at the current clicks.
+/// `evidenced` says, per figure (ride compression, ride rebound, roll compression, roll
+/// rebound), whether it has the evidence for a verdict: a figure with insufficient data
+/// is not off the band and gets no suggestion (docs/analysis.md, "Verdicts and
+/// evidence").
 ///
 /// Among the click choices that put the figure inside the band, the one that keeps most
 /// of the axle's four figures inside, then changes the fewest clickers, then the fewest
@@ -689,6 +693,7 @@ pub(crate) fn suggest(
     table: &AxleClickTable,
     vehicle: &Vehicle,
     current: AxleClicks,
+    evidenced: [bool; 4],
 ) -> Vec<Suggestion> {
     let targets = &vehicle.targets;
     let current = AxleClicks {
@@ -696,9 +701,12 @@ pub(crate) fn suggest(
         heave: current.heave.filter(|_| table.with_heave_damper),
     };
     let now = table.ratios(current.corner, current.heave);
-    let off_band = now.all().map(|(_, _, value)| {
+    let mut off_band = now.all().map(|(_, _, value)| {
         value.is_some_and(|v| !matches!(targets.verdict(v), Verdict::Inside | Verdict::Unknown))
     });
+    for (off, evidenced) in off_band.iter_mut().zip(evidenced) {
+        *off &= evidenced;
+    }
     if !off_band.contains(&true) {
         return Vec::new();
     }
@@ -880,8 +888,13 @@ mod tests {
             corner: c3r4,
             heave: vehicle.front.heave_damper.as_ref().map(|h| h.clicks),
         };
-        let suggestions = suggest(&table, &vehicle, current);
+        let suggestions = suggest(&table, &vehicle, current, [true; 4]);
         assert_eq!(suggestions.len(), 2, "roll compression and rebound");
+        // A figure without the evidence for a verdict is not off the band.
+        let roll_rebound_only = suggest(&table, &vehicle, current, [true, true, false, true]);
+        assert_eq!(roll_rebound_only.len(), 1);
+        assert_eq!(roll_rebound_only[0].direction, Direction::Rebound);
+        assert!(suggest(&table, &vehicle, current, [false; 4]).is_empty());
         let s = &suggestions[0];
         assert_eq!((s.mode, s.direction), (Mode::Roll, Direction::Compression));
         assert!(s.reaches_band);

@@ -5,12 +5,12 @@ use crate::by_condition::effective_by_condition;
 use crate::conditions::{self, Condition, ConditionKey, Labels, Segment};
 use crate::histogram::{self, Histogram, HistogramSettings};
 use crate::identify::{self, FitSettings};
-use crate::segments::sample_labels;
+use crate::segments::{label_outside_all, sample_labels};
 use crate::settings::Settings;
 use crate::signals::Channels;
 use crate::suggest;
 use crate::summary::*;
-use crate::verdicts::verdicts;
+use crate::verdicts::{damping_evidenced, verdicts};
 use crate::{AnalysisError, SessionInfo};
 use rayon::prelude::*;
 use shocklog_ingest::frame::format_key;
@@ -116,6 +116,8 @@ pub(crate) fn summarise(
     // Each analysis sample's condition as its place in `condition_list` less one (the
     // histograms' label), or `UNLABELLED`.
     let sample_labels = sample_labels(ch, &labels.slow, &condition_list);
+    // Standing is left out of `all` (its pot noise is no damper motion).
+    let outside_all = label_outside_all(&condition_list);
     // The histograms (one task per damper) and the effective damping with the click
     // tables (one task per axle) read the channels independently, on every core.
     let (by_damper, (effective, tables)) = rayon::join(
@@ -127,7 +129,12 @@ pub(crate) fn summarise(
                     let per_condition: Vec<HistogramSettings> = (0..condition_list.len())
                         .map(|k| histogram_settings(1 + (k * 16 + d) as u64))
                         .collect();
-                    histogram::histograms_by_label(velocities, &sample_labels, &per_condition)
+                    histogram::histograms_by_label(
+                        velocities,
+                        &sample_labels,
+                        &per_condition,
+                        outside_all,
+                    )
                 })
                 .collect()
         },
@@ -243,9 +250,13 @@ pub(crate) fn summarise(
             heave: axle.heave_damper.as_ref().map(|h| h.clicks),
         }
     });
+    // Only figures with the evidence for a verdict are suggested for.
+    let evidenced = damping_evidenced(vehicle, &effective, ch.rate_hz);
     let suggestions: Vec<suggest::Suggestion> = tables
         .iter()
-        .flat_map(|table| suggest::suggest(table, vehicle, clicks[table.axle]))
+        .flat_map(|table| {
+            suggest::suggest(table, vehicle, clicks[table.axle], evidenced[table.axle])
+        })
         .collect();
     Ok(Summary {
         schema: SCHEMA,

@@ -138,6 +138,83 @@ fn insufficient(
     }
 }
 
+/// One axle's damping figure of `all`: its name, zeta and evidence.
+struct DampingFigure {
+    name: String,
+    zeta: f64,
+    evidence: Evidence,
+}
+
+/// Per axle, the four damping figures of `all` in the click search's order (ride
+/// compression, ride rebound, roll compression, roll rebound); `None` where not computed.
+fn damping_figures(
+    effective: &[ConditionEffective],
+    rate_hz: f64,
+) -> PerAxle<[Option<DampingFigure>; 4]> {
+    let all = effective.iter().find(|e| e.condition == ConditionKey::All);
+    PerAxle::from_fn(|id| {
+        let Some(modes) = all.map(|all| &all.axles[id]) else {
+            return Default::default();
+        };
+        let axle = id.as_str();
+        let figure = |mode: &str, direction: &str, value: Option<_>, interval| {
+            value.map(|value: crate::effective::Equivalent| DampingFigure {
+                name: format!("{axle} {mode} damping, {direction}"),
+                zeta: value.zeta,
+                evidence: Evidence {
+                    seconds: value.samples as f64 / rate_hz,
+                    samples: value.samples,
+                    interval,
+                },
+            })
+        };
+        let (heave, roll) = (&modes.intervals.heave, &modes.intervals.roll);
+        [
+            figure(
+                "ride (heave)",
+                "compression",
+                modes.heave.compression,
+                heave.compression,
+            ),
+            figure(
+                "ride (heave)",
+                "rebound",
+                modes.heave.rebound,
+                heave.rebound,
+            ),
+            figure(
+                "roll",
+                "compression",
+                modes.roll.compression,
+                roll.compression,
+            ),
+            figure("roll", "rebound", modes.roll.rebound, roll.rebound),
+        ]
+    })
+}
+
+/// Per axle, whether each damping figure (in the click search's order, see
+/// [`damping_figures`]) rests on the evidence a verdict needs: a figure with
+/// insufficient data is not off the band, and gets no click suggestion.
+pub(crate) fn damping_evidenced(
+    vehicle: &Vehicle,
+    effective: &[ConditionEffective],
+    rate_hz: f64,
+) -> PerAxle<[bool; 4]> {
+    let t = &vehicle.targets;
+    let band = t.damping_ratio_max - t.damping_ratio_min;
+    let figures = damping_figures(effective, rate_hz);
+    PerAxle::from_fn(|id| {
+        figures[id].each_ref().map(|f| {
+            f.as_ref().is_some_and(|f| {
+                EFFECTIVE_DAMPING
+                    .shortfall(&f.evidence, Some(band))
+                    .is_none()
+            })
+        })
+    })
+}
+
 pub(crate) fn verdicts(
     vehicle: &Vehicle,
     effective: &[ConditionEffective],
@@ -147,38 +224,18 @@ pub(crate) fn verdicts(
     slow_rate_hz: f64,
 ) -> Vec<VerdictLine> {
     let mut lines = Vec::new();
-    let Some(all) = effective.iter().find(|e| e.condition == ConditionKey::All) else {
+    if !effective.iter().any(|e| e.condition == ConditionKey::All) {
         return lines;
-    };
-    for (axle, modes) in all.axles.iter() {
-        let axle = axle.as_str();
-        for (mode, by_direction, intervals) in [
-            ("ride (heave)", &modes.heave, &modes.intervals.heave),
-            ("roll", &modes.roll, &modes.intervals.roll),
-        ] {
-            for (direction, value, interval) in [
-                (
-                    "compression",
-                    by_direction.compression,
-                    intervals.compression,
-                ),
-                ("rebound", by_direction.rebound, intervals.rebound),
-            ] {
-                if let Some(value) = value {
-                    let evidence = Evidence {
-                        seconds: value.samples as f64 / rate_hz,
-                        samples: value.samples,
-                        interval,
-                    };
-                    lines.push(verdict_line(
-                        vehicle,
-                        format!("{axle} {mode} damping, {direction}"),
-                        value.zeta,
-                        &EFFECTIVE_DAMPING,
-                        evidence,
-                    ));
-                }
-            }
+    }
+    for (_, figures) in damping_figures(effective, rate_hz).iter() {
+        for f in figures.iter().flatten() {
+            lines.push(verdict_line(
+                vehicle,
+                f.name.clone(),
+                f.zeta,
+                &EFFECTIVE_DAMPING,
+                f.evidence,
+            ));
         }
     }
     for (axle, fit) in identification.iter() {

@@ -165,7 +165,8 @@ impl TruthSums {
     }
 
     /// One pot-rate sample of axle `id`: the true damper velocities and forces, into its
-    /// condition's sums (when the script is in one) and into all.
+    /// condition's sums (when the script is in one) and, unless standing, into all (as
+    /// the analysis leaves standing out of `all`).
     pub(crate) fn add(
         &mut self,
         id: AxleId,
@@ -181,7 +182,8 @@ impl TruthSums {
         let v_h = 0.5 * (v_w[0] + v_w[1]);
         let roll_rate = (v_w[0] - v_w[1]) / axle.track_m;
         let moment = (f_w[0] - f_w[1]) * 0.5 * axle.track_m;
-        for index in [condition.map(|c| c as usize), Some(ALL)]
+        let into_all = (condition != Some(Condition::Standing)).then_some(ALL);
+        for index in [condition.map(|c| c as usize), into_all]
             .into_iter()
             .flatten()
         {

@@ -53,10 +53,19 @@ fn rms_and_share(v: &[f64]) -> (f64, f64) {
 fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64)> {
     let ch = channels(session, filter);
     let truth = &session.truth.damper_velocity["all"];
+    // The truth's `all` leaves out the standstill the session starts with.
+    let standing_s: f64 = session
+        .truth
+        .segments
+        .iter()
+        .filter(|s| s.condition == crate::scenario::Condition::Standing)
+        .map(|s| s.end_s - s.start_s)
+        .sum();
+    let skip = (standing_s * ch.rate_hz).round() as usize;
     CornerId::ALL
         .into_iter()
         .map(|c| {
-            let (rms, share) = rms_and_share(&ch.corners[c].damper_velocity_mm_s);
+            let (rms, share) = rms_and_share(&ch.corners[c].damper_velocity_mm_s[skip..]);
             let t = &truth.corners[c];
             (
                 c,
@@ -215,41 +224,88 @@ fn the_summary_reports_lost_frames_per_message_and_warns_over_a_tenth_of_a_perce
     }
 }
 
+/// The summary of a `kind` session of `duration_s` read back from its log.
+fn summary_of(kind: ScenarioKind, duration_s: f64) -> shocklog_analysis::Summary {
+    let mut settings = SimSettings::new(kind);
+    settings.duration_s = duration_s;
+    let s = simulate(&default_vehicle().unwrap(), &settings).unwrap();
+    let ingest = read_back(&s);
+    let analysis = shocklog_analysis::Settings::for_vehicle(&s.vehicle);
+    let info = shocklog_analysis::SessionInfo {
+        name: "thin",
+        ingest: &ingest.stats,
+    };
+    shocklog_analysis::analyse_table(ingest.table, &s.vehicle, &analysis, &info)
+        .unwrap()
+        .summary
+}
+
 #[test]
 fn thin_evidence_gets_insufficient_data_not_a_verdict() {
     use shocklog_vehicle::Verdict;
-    let analyse = |duration_s: f64| {
-        let mut settings = SimSettings::new(ScenarioKind::Corner);
-        settings.duration_s = duration_s;
-        let s = simulate(&default_vehicle().unwrap(), &settings).unwrap();
-        let ingest = read_back(&s);
-        let analysis = shocklog_analysis::Settings::for_vehicle(&s.vehicle);
-        let info = shocklog_analysis::SessionInfo {
-            name: "thin",
-            ingest: &ingest.stats,
-        };
-        shocklog_analysis::analyse_table(ingest.table, &s.vehicle, &analysis, &info)
-            .unwrap()
-            .summary
-    };
-    // 4 s: under the 5 s every damping figure needs; whatever apex there is is short.
-    let thin = analyse(4.0);
+    // 8 s of slalom: it corners (entry, apex, exit), but under the 5 s every damping
+    // figure needs once the standstill is left out, and its apex is short.
+    let thin = summary_of(ScenarioKind::Slalom, 8.0);
+    let cornered: f64 = thin
+        .conditions
+        .durations_s
+        .iter()
+        .filter(|(k, _)| k.starts_with("apex") || k.starts_with("corner"))
+        .map(|(_, s)| s)
+        .sum();
+    assert!(cornered > 1.0, "{:?}", thin.conditions.durations_s);
+    assert!(thin
+        .verdicts
+        .iter()
+        .any(|l| l.figure.contains("roll gradient")));
     assert!(!thin.verdicts.is_empty());
     for line in &thin.verdicts {
         assert_eq!(line.verdict, Verdict::InsufficientData, "{}", line.text);
         assert!(line.text.contains("insufficient data"), "{}", line.text);
         assert!(line.evidence.seconds < 5.0, "{:?}", line.evidence);
     }
-    // The whole corner scenario: the damping figures are judged.
-    let full = analyse(20.0);
+    // No click suggestion from a figure without a verdict (the page's headline is
+    // made of the suggestions).
+    assert!(thin.suggestions.is_empty(), "{:?}", thin.suggestions);
+    // 60 s of corners: the ride rebound figures are judged (intervals about 0.02 wide,
+    // under the 0.05 band; at 20 s they are 0.06-0.12 wide and get no verdict).
+    let full = summary_of(ScenarioKind::Corner, 60.0);
+    let standing = full.conditions.durations_s["standing"];
+    let judged: Vec<_> = full
+        .verdicts
+        .iter()
+        .filter(|l| l.figure.contains("damping,") && l.verdict != Verdict::InsufficientData)
+        .collect();
     assert!(
-        full.verdicts
-            .iter()
-            .any(|l| l.figure.contains("ride (heave) damping")
-                && l.verdict != Verdict::InsufficientData),
+        judged.iter().any(|l| l.figure.contains("ride (heave)")),
         "{:?}",
         full.verdicts.iter().map(|l| &l.text).collect::<Vec<_>>()
     );
+    for line in &judged {
+        let [low, high] = line.evidence.interval.unwrap();
+        assert!(high - low <= 0.05, "{}", line.text);
+        // The standstill is not evidence.
+        assert!(
+            line.evidence.seconds >= 5.0 && line.evidence.seconds <= 60.0 - standing,
+            "{:?}",
+            line.evidence
+        );
+    }
+    // Every suggestion is of a judged figure.
+    assert!(!full.suggestions.is_empty());
+    for suggestion in &full.suggestions {
+        let figure = format!(
+            "{} {} damping, {}",
+            suggestion.axle.as_str(),
+            suggestion.mode,
+            suggestion.direction
+        );
+        assert!(
+            judged.iter().any(|l| l.figure == figure),
+            "{figure}: {}",
+            suggestion.text
+        );
+    }
 }
 
 #[test]
@@ -263,11 +319,18 @@ fn the_truth_statistics_are_those_of_the_true_velocities_at_the_pot_instants() {
     let truth = simulate(&vehicle, &settings).unwrap().truth;
     let probe = true_damper_velocities(&vehicle, &settings).unwrap();
     let all = &truth.damper_velocity["all"];
+    // `all` leaves the standstill out: the session's first samples.
+    let standing = truth.damper_velocity["standing"].samples;
     for corner in CornerId::ALL {
         let v: Vec<f64> = probe.corners_m_s[corner]
             .iter()
+            .skip(standing as usize)
             .map(|v| v * 1000.0)
             .collect();
+        assert_eq!(
+            all.samples + standing,
+            probe.corners_m_s[corner].len() as u64
+        );
         assert_eq!(all.samples, v.len() as u64);
         let (rms, share) = rms_and_share(&v);
         let t = &all.corners[corner];
@@ -294,5 +357,5 @@ fn the_truth_statistics_are_those_of_the_true_velocities_at_the_pot_instants() {
         .filter(|(k, _)| k.as_str() != "all")
         .map(|(_, v)| v.samples)
         .sum();
-    assert!(by_condition <= all.samples && by_condition > all.samples / 2);
+    assert!(by_condition <= all.samples + standing && by_condition > all.samples / 2);
 }
