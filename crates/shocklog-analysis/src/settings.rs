@@ -99,10 +99,15 @@ impl Setup {
     }
 }
 
-/// The window of a configured filter that names only its order, ms.
-const CONFIGURED_WINDOW_MS: f64 = 25.0;
-/// The order of a configured filter that names only its window.
-const CONFIGURED_ORDER: usize = 2;
+/// The window of a configured filter that names only its order, ms: the automatic one.
+const CONFIGURED_WINDOW_MS: f64 = crate::signals::velocity::AUTO_WINDOW_S * 1000.0;
+/// The order of a configured filter that names only its window: the automatic one, so
+/// `window_ms = 38` alone is the default filter.
+const CONFIGURED_ORDER: usize = crate::signals::velocity::AUTO_ORDER;
+/// Highest configurable order: the normal equations of an order-8 fit on the scaled
+/// window stay well conditioned (the coefficients differentiate an order-8 polynomial
+/// to 1e-9 relative, signals/velocity.rs's tests).
+const MAX_ORDER: usize = 8;
 
 /// The vehicle file as this module sees it: only `[analysis]` (other keys are the car's).
 #[derive(Deserialize)]
@@ -181,8 +186,8 @@ fn check(
                 "expected \"savitzky_golay\"",
             ));
         }
-        // Either key configures the filter (the other as before: 25 ms, order 2);
-        // neither leaves it chosen from the pot rate.
+        // Either key configures the filter (the other the automatic one's: 38 ms,
+        // order 6); neither leaves it chosen from the pot rate.
         if filter.window_ms.is_some() || filter.order.is_some() {
             let window_ms = match filter.window_ms {
                 Some(window) => {
@@ -199,11 +204,11 @@ fn check(
                 None => CONFIGURED_WINDOW_MS,
             };
             let order = filter.order.unwrap_or(CONFIGURED_ORDER);
-            if !(1..=5).contains(&order) {
+            if !(1..=MAX_ORDER).contains(&order) {
                 return Err(checker.invalid(
                     "analysis.velocity_filter.order",
                     order,
-                    "expected 1 to 5",
+                    &format!("expected 1 to {MAX_ORDER}"),
                 ));
             }
             settings.velocity_filter = VelocityFilter::Configured { window_ms, order };

@@ -33,7 +33,7 @@ pub enum VelocityFilter {
     Configured {
         /// Window length in ms (rounded to an odd number of samples at the analysis rate).
         window_ms: f64,
-        /// Polynomial order (the derivative of orders 1 and 2 is the same).
+        /// Polynomial order, 1 to 8 (the derivative of orders 1 and 2 is the same).
         order: usize,
     },
 }
@@ -64,8 +64,10 @@ impl VelocityFilter {
                 let n = ((AUTO_WINDOW_S * rate_hz).round() as usize) | 1;
                 (n.max(AUTO_MIN_SAMPLES), AUTO_ORDER)
             }
+            // At least the samples the order needs (the rounding warning then says
+            // what was used).
             VelocityFilter::Configured { window_ms, order } => (
-                (((window_ms * 1e-3 * rate_hz).round() as usize) | 1).max(3),
+                (((window_ms * 1e-3 * rate_hz).round() as usize) | 1).max((order + 1) | 1),
                 order,
             ),
         }
@@ -154,4 +156,61 @@ fn low_rate_warning(rate_hz: f64, cutoff_hz: f64, gain_at_20_hz: f64) -> String 
          velocity above the knee, so the rms, the high-speed share and the damping at speed read low \
          (by how much depends on the track; docs/analysis.md, \"Damper velocity\"). Log the pots at 500 Hz or more"
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn order_8_differentiates_its_polynomials_exactly_at_every_window() {
+        // The normal equations of the highest configurable order stay well conditioned
+        // from the shortest window to a long one.
+        let p = |x: f64| {
+            (0..=8)
+                .map(|k| (k as f64 + 1.0) * 0.1 * x.powi(k))
+                .sum::<f64>()
+        };
+        let dp = |x: f64| {
+            (1..=8)
+                .map(|k| (k as f64 + 1.0) * 0.1 * k as f64 * x.powi(k - 1))
+                .sum::<f64>()
+        };
+        for half in [4usize, 10, 100] {
+            let c = dsp::savitzky_golay_coefficients(half, 8, 1).unwrap();
+            // Samples 0.01 apart around x = 0.3 (unit spacing: scale by 1 / 0.01).
+            let h = 0.01 / half as f64 * 4.0;
+            let estimate: f64 = c
+                .iter()
+                .enumerate()
+                .map(|(k, w)| w * p(0.3 + (k as f64 - half as f64) * h))
+                .sum::<f64>()
+                / h;
+            let exact = dp(0.3);
+            assert!(
+                ((estimate - exact) / exact).abs() < 1e-9,
+                "{half}: {estimate} vs {exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_configured_window_alone_is_the_default_filter() {
+        for rate in [200.0, 500.0, 1000.0] {
+            let auto = VelocityFilter::FromPotRate.window_and_order(rate);
+            let window_only = VelocityFilter::Configured {
+                window_ms: AUTO_WINDOW_S * 1000.0,
+                order: AUTO_ORDER,
+            }
+            .window_and_order(rate);
+            assert_eq!(auto, window_only, "{rate} Hz");
+        }
+        // A window too short for the order takes the samples the order needs.
+        let short = VelocityFilter::Configured {
+            window_ms: 2.0,
+            order: 8,
+        };
+        assert_eq!(short.window_and_order(500.0), (9, 8));
+        assert!(short.resolve(500.0).is_ok());
+    }
 }
