@@ -42,15 +42,20 @@ fn channels(session: &Session, filter: VelocityFilter) -> Channels {
 
 /// RMS and percent above 50 mm/s of the finite velocities.
 fn rms_and_share(v: &[f64]) -> (f64, f64) {
+    rms_and_share_above(v, 50.0)
+}
+
+/// RMS and percent above `knee_mm_s` of the finite velocities.
+fn rms_and_share_above(v: &[f64], knee_mm_s: f64) -> (f64, f64) {
     let finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
     let n = finite.len() as f64;
     let rms = (finite.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
-    let above = 100.0 * finite.iter().filter(|x| x.abs() > 50.0).count() as f64 / n;
+    let above = 100.0 * finite.iter().filter(|x| x.abs() > knee_mm_s).count() as f64 / n;
     (rms, above)
 }
 
-/// Per corner: (rms bias, share-above-50 bias), relative.
-fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64)> {
+/// Per corner: (rms bias, share-above-50 bias, share-above-100 bias), relative.
+fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64, f64)> {
     let ch = channels(session, filter);
     let truth = &session.truth.damper_velocity["all"];
     // The truth's `all` leaves out the standstill the session starts with.
@@ -65,12 +70,15 @@ fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64)
     CornerId::ALL
         .into_iter()
         .map(|c| {
-            let (rms, share) = rms_and_share(&ch.corners[c].damper_velocity_mm_s[skip..]);
+            let v = &ch.corners[c].damper_velocity_mm_s[skip..];
+            let (rms, share) = rms_and_share(v);
+            let (_, share_100) = rms_and_share_above(v, 100.0);
             let t = &truth.corners[c];
             (
                 c,
                 rms / t.rms_mm_s - 1.0,
                 share / t.percent_above_50_mm_s - 1.0,
+                share_100 / t.percent_above_100_mm_s - 1.0,
             )
         })
         .collect()
@@ -78,19 +86,26 @@ fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64)
 
 #[test]
 fn the_default_velocity_is_within_2_percent_rms_and_5_percent_share_at_every_rate() {
+    // The shares above 50 mm/s and above 100 mm/s (the default knee, the damper's
+    // highest tabulated velocity); 5 % for both: the 2-3 % of samples above 100 mm/s
+    // scatter no more over 120 s than the 7 % above 50 mm/s do (measured worst -1.1 %).
     for (rate, noise) in [(200.0, 0.02), (500.0, 0.02), (2000.0, 0.02), (1000.0, 0.0)] {
         let s = session(rate, noise, 0.0, 120.0);
         let truth = &s.truth.damper_velocity["all"].corners[CornerId::Fl];
         assert!(
-            truth.rms_mm_s > 25.0 && truth.percent_above_50_mm_s > 2.0,
+            truth.rms_mm_s > 25.0
+                && truth.percent_above_50_mm_s > 2.0
+                && truth.percent_above_100_mm_s > 1.0,
             "a track rough enough to test on: {truth:?}"
         );
-        for (corner, rms, share) in biases(&s, VelocityFilter::default()) {
+        for (corner, rms, share, share_100) in biases(&s, VelocityFilter::default()) {
             assert!(
-                rms.abs() < 0.02 && share.abs() < 0.05,
-                "{rate} Hz, {noise} mm: {corner:?} rms {:+.2} %, share {:+.2} %",
+                rms.abs() < 0.02 && share.abs() < 0.05 && share_100.abs() < 0.05,
+                "{rate} Hz, {noise} mm: {corner:?} rms {:+.2} %, share {:+.2} %, \
+                 share above 100 mm/s {:+.2} %",
                 100.0 * rms,
-                100.0 * share
+                100.0 * share,
+                100.0 * share_100
             );
         }
     }
@@ -104,7 +119,7 @@ fn the_old_default_reads_wheel_hop_low() {
         window_ms: 25.0,
         order: 2,
     };
-    for (corner, rms, share) in biases(&s, old) {
+    for (corner, rms, share, _) in biases(&s, old) {
         assert!(rms < -0.04 && share < -0.10, "{corner:?}: {rms} {share}");
     }
 }
@@ -154,6 +169,11 @@ fn a_pot_rate_under_200_hz_is_warned_about() {
         .expect("a low-rate warning");
     assert!(
         warning.contains("100 Hz") && warning.contains("wheel hop"),
+        "{warning}"
+    );
+    // The measured share missed (the accuracy_velocity example, docs/analysis.md).
+    assert!(
+        warning.contains("true damper-velocity variance") && warning.contains("100 Hz 1.4-3.7 %"),
         "{warning}"
     );
 }

@@ -19,6 +19,16 @@ pub const AUTO_WINDOW_S: f64 = 0.038;
 pub const AUTO_MIN_SAMPLES: usize = 7;
 /// Below this pot rate a warning says what the velocities lose, Hz.
 pub const LOW_RATE_HZ: f64 = 200.0;
+/// What low pot rates miss, measured in the simulator (`accuracy_velocity` example:
+/// autocross, 120 s, its default track, seeds 1-3, pot noise 0-0.02 mm, worst corner):
+/// per pot rate, Hz, the share of the true damper-velocity variance the velocities miss
+/// (`1 - rms^2 / rms_true^2`, %) and how far low the share above 50 mm/s reads (%), each
+/// as the range over the seeds and noises (docs/analysis.md, "Damper velocity").
+pub const LOW_RATE_MEASURED: [(f64, [f64; 2], f64); 3] = [
+    (77.0, [3.7, 6.0], 8.8),
+    (100.0, [1.4, 3.7], 5.0),
+    (150.0, [0.0, 0.8], 1.9),
+];
 /// The wheel-hop band of an FS car, Hz (damping.md): where a filter must pass.
 pub const WHEEL_HOP_HZ: [f64; 2] = [12.0, 20.0];
 
@@ -150,11 +160,25 @@ fn low_rate_warning(rate_hz: f64, cutoff_hz: f64, gain_at_20_hz: f64) -> String 
             100.0 * gain_at_20_hz
         )
     };
+    let measured: Vec<String> = LOW_RATE_MEASURED
+        .iter()
+        .map(|(rate, [low, high], share)| {
+            let missed = if *low <= 0.0 {
+                format!("under {:.0} %", high.ceil())
+            } else {
+                format!("{low:.1}-{high:.1} %")
+            };
+            format!("{rate:.0} Hz {missed} (share above 50 mm/s up to {share:.0} % low)")
+        })
+        .collect();
     format!(
         "the pots are sampled at {rate_hz:.0} Hz, under {LOW_RATE_HZ:.0} Hz: damper velocities above about \
          {cutoff_hz:.0} Hz are attenuated and {band}; on an FS car wheel hop and kerb strikes carry much of the \
-         velocity above the knee, so the rms, the high-speed share and the damping at speed read low \
-         (by how much depends on the track; docs/analysis.md, \"Damper velocity\"). Log the pots at 500 Hz or more"
+         velocity above the knee, so the rms, the high-speed share and the damping at speed read low. \
+         Measured in the simulator on its default track, the velocities miss this share of the true \
+         damper-velocity variance: {}; a rougher track loses more (docs/analysis.md, \"Damper velocity\"). \
+         Log the pots at 500 Hz or more",
+        measured.join(", ")
     )
 }
 
