@@ -105,7 +105,24 @@ fn verdict_class(verdict: Verdict) -> &'static str {
 /// against its target.
 pub(crate) fn verdict_section(summary: &Summary) -> String {
     let mut s = String::from("<section id=\"verdict\" class=\"verdict\">\n<h2>Verdict</h2>\n");
-    if summary.suggestions.is_empty() {
+    // Figures short of the evidence a verdict needs have no suggestion (the analysis
+    // leaves them out): the headline says so rather than calling them on target.
+    let thin = summary
+        .verdicts
+        .iter()
+        .filter(|l| l.verdict == Verdict::InsufficientData)
+        .count();
+    let thin_words = format!(
+        "{thin} figure{} rest{} on too little data for a verdict (every figure below) and get no click change",
+        if thin == 1 { "" } else { "s" },
+        if thin == 1 { "s" } else { "" }
+    );
+    if summary.suggestions.is_empty() && thin > 0 {
+        let _ = writeln!(
+            s,
+            "<p>No click change suggested: {thin_words}; every ride and roll damping ratio with enough data (all conditions together) is inside the target band.</p>"
+        );
+    } else if summary.suggestions.is_empty() {
         s += "<p class=\"ok\">Every ride and roll damping ratio (all conditions together) is inside the target band: no click change suggested.</p>\n";
     } else {
         // Per axle, the figure furthest off target first: the one to act on.
@@ -151,6 +168,9 @@ pub(crate) fn verdict_section(summary: &Summary) -> String {
             s += "</ul></details>\n";
         }
         s += "<p>Click changes predicted from this session's measured damper velocities through the dyno curves at the other clicks (energy-equivalent damping, all conditions): the one that brings the figure into the band keeping most of the axle's other figures inside, with the fewest clickers turned.</p>\n";
+        if thin > 0 {
+            let _ = writeln!(s, "<p>{thin_words}.</p>");
+        }
     }
     s += "<details><summary>every figure against its target</summary>\n<ul>\n";
     for line in &summary.verdicts {

@@ -52,7 +52,8 @@ pub(crate) const BAND: RGBColor = RGBColor(60, 170, 90);
 /// Background colour of a condition in the trace plots (and the page's legend).
 pub(crate) fn condition_colour(condition: Condition) -> RGBColor {
     match condition {
-        Condition::Standing => RGBColor(255, 255, 255),
+        // Grey, darker than straight's: visible on the white page and apart from it.
+        Condition::Standing => RGBColor(200, 200, 200),
         Condition::Straight => RGBColor(225, 225, 225),
         Condition::Braking => RGBColor(250, 200, 200),
         // Left-hand corners a shade lighter than right-hand ones.
