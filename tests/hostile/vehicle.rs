@@ -70,6 +70,27 @@ fn session() -> &'static Path {
     })
 }
 
+/// A 30 s slalom (22 s of it moving): enough evidence for the damping verdicts, so the
+/// click search runs (a figure with insufficient data gets no suggestion, and 5 s holds
+/// under 2 s of each direction once the standstill is left out).
+fn evidenced_session() -> &'static Path {
+    static LOG: OnceLock<PathBuf> = OnceLock::new();
+    LOG.get_or_init(|| {
+        let prefix = temp_dir(PREFIX, "evidenced").join("slalom");
+        let output = shocklog(&[
+            "simulate",
+            "--scenario",
+            "slalom",
+            "--duration",
+            "30",
+            "--out",
+            prefix.to_str().unwrap(),
+        ]);
+        assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+        prefix.with_extension("log")
+    })
+}
+
 /// Runs shocklog under a 4 GB address-space limit (a search that explodes fails to
 /// allocate instead of taking the machine), killed after `deadline`. The output and the
 /// wall time it took; a run past the deadline fails the test.
@@ -122,11 +143,16 @@ fn shocklog_within(args: &[&str], deadline: Duration) -> (Output, Duration) {
 /// `analyse` of the simulated session with the car at `vehicle`, reports beside it; the
 /// output, the time it took and the session's `summary.json` path.
 fn analyse(vehicle: &Path, deadline: Duration) -> (Output, Duration, PathBuf) {
+    analyse_session(session(), vehicle, deadline)
+}
+
+/// [`analyse`] of `log`.
+fn analyse_session(log: &Path, vehicle: &Path, deadline: Duration) -> (Output, Duration, PathBuf) {
     let out = vehicle.with_file_name("reports");
     let (output, elapsed) = shocklog_within(
         &[
             "analyse",
-            session().to_str().unwrap(),
+            log.to_str().unwrap(),
             "--vehicle",
             vehicle.to_str().unwrap(),
             "--out",
@@ -152,7 +178,7 @@ fn setpoints_three_billion_apart_do_not_overflow_the_click_search() {
         &[(CORNER_CLICKS, &ones), (HEAVE_CLICKS, &ones)],
         &dyno_csv(&[25.0, 50.0, 75.0, 100.0], &[1, 3_000_000_000]),
     );
-    let (output, _, summary) = analyse(&path, Duration::from_secs(30));
+    let (output, _, summary) = analyse_session(evidenced_session(), &path, Duration::from_secs(30));
     assert_no_panic(&output);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
     // The suggestions may move clickers to 3000000000: the JSON carries the numbers.
@@ -178,7 +204,8 @@ fn a_hundred_setpoints_per_direction_are_searched_quickly() {
         &[],
         &dyno_csv(&[25.0, 50.0, 75.0, 100.0], &setpoints),
     );
-    let (output, elapsed, summary) = analyse(&path, Duration::from_secs(60));
+    let (output, elapsed, summary) =
+        analyse_session(evidenced_session(), &path, Duration::from_secs(60));
     assert_no_panic(&output);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
     // The bound is 2 s and 200 MB (measured: under 1 s, 30 MB); this debug test

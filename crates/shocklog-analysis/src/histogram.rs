@@ -563,6 +563,41 @@ mod tests {
     }
 
     #[test]
+    fn the_label_outside_all_keeps_its_own_histogram_and_is_not_in_all() {
+        // 1000 standing samples of noise (label 0), 2000 of motion (label 1), 500
+        // unlabelled of motion.
+        let velocities: Vec<f64> = (0..3500)
+            .map(|i| {
+                if i < 1000 {
+                    0.5 * ((i % 7) as f64 - 3.0)
+                } else {
+                    80.0 * (i as f64 * 0.05).sin()
+                }
+            })
+            .collect();
+        let labels: Vec<u8> = (0..3500)
+            .map(|i| match i {
+                0..1000 => 0,
+                1000..3000 => 1,
+                _ => UNLABELLED,
+            })
+            .collect();
+        let s = [settings(500.0), settings(500.0), settings(500.0)];
+        let out = histograms_by_label(&velocities, &labels, &s, Some(0));
+        let (all, standing) = (out[0].as_ref().unwrap(), out[1].as_ref().unwrap());
+        assert_eq!(all.samples, 2500);
+        assert_eq!(standing.samples, 1000);
+        let moving = histograms_by_label(&velocities[1000..], &labels[1000..], &s, None);
+        let moving_all = moving[0].as_ref().unwrap();
+        assert_eq!(all.percent, moving_all.percent);
+        assert!((all.moments.rms_mm_s - moving_all.moments.rms_mm_s).abs() < 1e-9);
+        assert_eq!(all.moments.p95_mm_s, moving_all.moments.p95_mm_s);
+        // Without a label left out, every sample is in `all`.
+        let every = histograms_by_label(&velocities, &labels, &s, None);
+        assert_eq!(every[0].as_ref().unwrap().samples, 3500);
+    }
+
+    #[test]
     fn a_sine_gives_the_arcsine_velocity_histogram() {
         // x = A sin(wt) with velocity amplitude 150 mm/s: v = 150 cos(wt). The share of
         // time with |v| > 100 is 1 - (2/pi) asin(100/150) = 0.5353.
