@@ -157,11 +157,14 @@ pub(crate) const UNLABELLED: u8 = u8::MAX;
 /// The histograms of one damper for all samples and for each label at once, in one pass:
 /// `labels[i]` is sample `i`'s label (below `settings.len() - 1`, or [`UNLABELLED`]),
 /// `settings[0]` is for all samples and `settings[1 + k]` for label `k`. All shares the
-/// labels' bins and sums and keeps only its own bootstrap blocks.
+/// labels' bins and sums and keeps only its own bootstrap blocks. The samples of
+/// `outside_all` (standing: pot noise, not damper motion) have their own histogram and
+/// are not in `all`.
 pub(crate) fn histograms_by_label(
     velocities_mm_s: &[f64],
     labels: &[u8],
     settings: &[HistogramSettings],
+    outside_all: Option<u8>,
 ) -> Vec<Option<Histogram>> {
     let Some(all_settings) = settings.first() else {
         return Vec::new();
@@ -176,6 +179,9 @@ pub(crate) fn histograms_by_label(
         .map(|s| Accumulator::new(&fine, s))
         .collect();
     let mut all = Accumulator::new(&fine, all_settings);
+    // The accumulator left out of `all` (none for an unlabelled `outside_all`).
+    let outside = outside_all.map(usize::from).filter(|&k| k < labelled);
+    let in_all = |label: u8| outside.is_none_or(|k| usize::from(label) != k);
     for (i, &v) in velocities_mm_s.iter().enumerate() {
         if !v.is_finite() {
             continue;
@@ -184,16 +190,27 @@ pub(crate) fn histograms_by_label(
         let label = labels.get(i).copied().unwrap_or(UNLABELLED);
         let k = usize::from(label).min(labelled);
         accs[k].add(v, fine.slot(v), knee);
-        all.add_to_block(v, knee);
+        if in_all(label) {
+            all.add_to_block(v, knee);
+        }
     }
-    all.absorb(&accs);
+    all.absorb(
+        accs.iter()
+            .enumerate()
+            .filter(|(k, _)| Some(*k) != outside)
+            .map(|(_, a)| a),
+    );
     let values = |k: Option<usize>| {
         velocities_mm_s
             .iter()
             .enumerate()
             .filter_map(move |(i, &v)| {
                 let label = labels.get(i).copied().unwrap_or(UNLABELLED);
-                (v.is_finite() && k.is_none_or(|k| usize::from(label) == k)).then_some(v)
+                let wanted = match k {
+                    None => in_all(label),
+                    Some(k) => usize::from(label) == k,
+                };
+                (v.is_finite() && wanted).then_some(v)
             })
     };
     let mut out = vec![all.finish(&fine, all_settings, || values(None))];
@@ -252,7 +269,7 @@ impl Accumulator {
     }
 
     /// Takes the bins and sums of `parts` (which together hold this one's samples).
-    fn absorb(&mut self, parts: &[Accumulator]) {
+    fn absorb<'a>(&mut self, parts: impl IntoIterator<Item = &'a Accumulator>) {
         for part in parts {
             for (a, b) in self.fine_counts.iter_mut().zip(&part.fine_counts) {
                 *a += b;
@@ -543,6 +560,41 @@ mod tests {
             confidence: 0.9,
             seed: 1,
         }
+    }
+
+    #[test]
+    fn the_label_outside_all_keeps_its_own_histogram_and_is_not_in_all() {
+        // 1000 standing samples of noise (label 0), 2000 of motion (label 1), 500
+        // unlabelled of motion.
+        let velocities: Vec<f64> = (0..3500)
+            .map(|i| {
+                if i < 1000 {
+                    0.5 * ((i % 7) as f64 - 3.0)
+                } else {
+                    80.0 * (i as f64 * 0.05).sin()
+                }
+            })
+            .collect();
+        let labels: Vec<u8> = (0..3500)
+            .map(|i| match i {
+                0..1000 => 0,
+                1000..3000 => 1,
+                _ => UNLABELLED,
+            })
+            .collect();
+        let s = [settings(500.0), settings(500.0), settings(500.0)];
+        let out = histograms_by_label(&velocities, &labels, &s, Some(0));
+        let (all, standing) = (out[0].as_ref().unwrap(), out[1].as_ref().unwrap());
+        assert_eq!(all.samples, 2500);
+        assert_eq!(standing.samples, 1000);
+        let moving = histograms_by_label(&velocities[1000..], &labels[1000..], &s, None);
+        let moving_all = moving[0].as_ref().unwrap();
+        assert_eq!(all.percent, moving_all.percent);
+        assert!((all.moments.rms_mm_s - moving_all.moments.rms_mm_s).abs() < 1e-9);
+        assert_eq!(all.moments.p95_mm_s, moving_all.moments.p95_mm_s);
+        // Without a label left out, every sample is in `all`.
+        let every = histograms_by_label(&velocities, &labels, &s, None);
+        assert_eq!(every[0].as_ref().unwrap().samples, 3500);
     }
 
     #[test]

@@ -295,10 +295,8 @@ fn roughness(n: usize, settings: &RoadSettings, rng: &mut Rng) -> [Vec<f64>; 2] 
     }
     // A random walk of increment variance q^2 dx has the one-sided PSD q^2 / (2 pi^2 n^2)
     // in cycles/m (its structure function q^2 L equals 2 int G(n) (1 - cos 2 pi n L) dn).
-    let q2 = 2.0
-        * std::f64::consts::PI.powi(2)
-        * settings.displacement_psd_m3
-        * N0_CYCLES_PER_M.powi(2);
+    let q2 =
+        2.0 * std::f64::consts::PI.powi(2) * settings.displacement_psd_m3 * N0_CYCLES_PER_M.powi(2);
     let alpha = 2.0 * std::f64::consts::PI * CUT_OFF_CYCLES_PER_M;
     let decay = (-alpha * GRID_M).exp();
     let step_sd = (q2 * (1.0 - decay * decay) / (2.0 * alpha)).sqrt();

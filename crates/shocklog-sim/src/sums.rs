@@ -168,7 +168,8 @@ impl TruthSums {
     }
 
     /// One pot-rate sample of axle `id`: the true damper velocities and forces, into its
-    /// condition's sums (when the script is in one) and into all.
+    /// condition's sums (when the script is in one) and, unless standing, into all (as
+    /// the analysis leaves standing out of `all`).
     pub(crate) fn add(
         &mut self,
         id: AxleId,
@@ -184,10 +185,17 @@ impl TruthSums {
         let v_h = 0.5 * (v_w[0] + v_w[1]);
         let roll_rate = (v_w[0] - v_w[1]) / axle.track_m;
         let moment = (f_w[0] - f_w[1]) * 0.5 * axle.track_m;
-        let moving = (condition != Some(Condition::Standing)).then_some(MOVING);
-        for index in [condition.map(|c| c as usize), Some(ALL), moving]
-            .into_iter()
-            .flatten()
+        // `all` leaves the standstill out, as the analysis's does; `moving` (the span the
+        // roll truth is linearised over) is the same samples, kept apart so the roll
+        // truth does not depend on how `all` is defined.
+        let moving = condition != Some(Condition::Standing);
+        for index in [
+            condition.map(|c| c as usize),
+            moving.then_some(ALL),
+            moving.then_some(MOVING),
+        ]
+        .into_iter()
+        .flatten()
         {
             let c = &mut self.sums[index];
             if id == AxleId::Front {

@@ -42,26 +42,43 @@ fn channels(session: &Session, filter: VelocityFilter) -> Channels {
 
 /// RMS and percent above 50 mm/s of the finite velocities.
 fn rms_and_share(v: &[f64]) -> (f64, f64) {
+    rms_and_share_above(v, 50.0)
+}
+
+/// RMS and percent above `knee_mm_s` of the finite velocities.
+fn rms_and_share_above(v: &[f64], knee_mm_s: f64) -> (f64, f64) {
     let finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
     let n = finite.len() as f64;
     let rms = (finite.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
-    let above = 100.0 * finite.iter().filter(|x| x.abs() > 50.0).count() as f64 / n;
+    let above = 100.0 * finite.iter().filter(|x| x.abs() > knee_mm_s).count() as f64 / n;
     (rms, above)
 }
 
-/// Per corner: (rms bias, share-above-50 bias), relative.
-fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64)> {
+/// Per corner: (rms bias, share-above-50 bias, share-above-100 bias), relative.
+fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64, f64)> {
     let ch = channels(session, filter);
     let truth = &session.truth.damper_velocity["all"];
+    // The truth's `all` leaves out the standstill the session starts with.
+    let standing_s: f64 = session
+        .truth
+        .segments
+        .iter()
+        .filter(|s| s.condition == crate::scenario::Condition::Standing)
+        .map(|s| s.end_s - s.start_s)
+        .sum();
+    let skip = (standing_s * ch.rate_hz).round() as usize;
     CornerId::ALL
         .into_iter()
         .map(|c| {
-            let (rms, share) = rms_and_share(&ch.corners[c].damper_velocity_mm_s);
+            let v = &ch.corners[c].damper_velocity_mm_s[skip..];
+            let (rms, share) = rms_and_share(v);
+            let (_, share_100) = rms_and_share_above(v, 100.0);
             let t = &truth.corners[c];
             (
                 c,
                 rms / t.rms_mm_s - 1.0,
                 share / t.percent_above_50_mm_s - 1.0,
+                share_100 / t.percent_above_100_mm_s - 1.0,
             )
         })
         .collect()
@@ -69,19 +86,26 @@ fn biases(session: &Session, filter: VelocityFilter) -> Vec<(CornerId, f64, f64)
 
 #[test]
 fn the_default_velocity_is_within_2_percent_rms_and_5_percent_share_at_every_rate() {
+    // The shares above 50 mm/s and above 100 mm/s (the default knee, the damper's
+    // highest tabulated velocity); 5 % for both: the 2-3 % of samples above 100 mm/s
+    // scatter no more over 120 s than the 7 % above 50 mm/s do (measured worst -1.1 %).
     for (rate, noise) in [(200.0, 0.02), (500.0, 0.02), (2000.0, 0.02), (1000.0, 0.0)] {
         let s = session(rate, noise, 0.0, 120.0);
         let truth = &s.truth.damper_velocity["all"].corners[CornerId::Fl];
         assert!(
-            truth.rms_mm_s > 25.0 && truth.percent_above_50_mm_s > 2.0,
+            truth.rms_mm_s > 25.0
+                && truth.percent_above_50_mm_s > 2.0
+                && truth.percent_above_100_mm_s > 1.0,
             "a track rough enough to test on: {truth:?}"
         );
-        for (corner, rms, share) in biases(&s, VelocityFilter::default()) {
+        for (corner, rms, share, share_100) in biases(&s, VelocityFilter::default()) {
             assert!(
-                rms.abs() < 0.02 && share.abs() < 0.05,
-                "{rate} Hz, {noise} mm: {corner:?} rms {:+.2} %, share {:+.2} %",
+                rms.abs() < 0.02 && share.abs() < 0.05 && share_100.abs() < 0.05,
+                "{rate} Hz, {noise} mm: {corner:?} rms {:+.2} %, share {:+.2} %, \
+                 share above 100 mm/s {:+.2} %",
                 100.0 * rms,
-                100.0 * share
+                100.0 * share,
+                100.0 * share_100
             );
         }
     }
@@ -95,7 +119,7 @@ fn the_old_default_reads_wheel_hop_low() {
         window_ms: 25.0,
         order: 2,
     };
-    for (corner, rms, share) in biases(&s, old) {
+    for (corner, rms, share, _) in biases(&s, old) {
         assert!(rms < -0.04 && share < -0.10, "{corner:?}: {rms} {share}");
     }
 }
@@ -145,6 +169,11 @@ fn a_pot_rate_under_200_hz_is_warned_about() {
         .expect("a low-rate warning");
     assert!(
         warning.contains("100 Hz") && warning.contains("wheel hop"),
+        "{warning}"
+    );
+    // The measured share missed (the accuracy_velocity example, docs/analysis.md).
+    assert!(
+        warning.contains("true damper-velocity variance") && warning.contains("100 Hz 1.4-3.7 %"),
         "{warning}"
     );
 }
@@ -215,41 +244,88 @@ fn the_summary_reports_lost_frames_per_message_and_warns_over_a_tenth_of_a_perce
     }
 }
 
+/// The summary of a `kind` session of `duration_s` read back from its log.
+fn summary_of(kind: ScenarioKind, duration_s: f64) -> shocklog_analysis::Summary {
+    let mut settings = SimSettings::new(kind);
+    settings.duration_s = duration_s;
+    let s = simulate(&default_vehicle().unwrap(), &settings).unwrap();
+    let ingest = read_back(&s);
+    let analysis = shocklog_analysis::Settings::for_vehicle(&s.vehicle);
+    let info = shocklog_analysis::SessionInfo {
+        name: "thin",
+        ingest: &ingest.stats,
+    };
+    shocklog_analysis::analyse_table(ingest.table, &s.vehicle, &analysis, &info)
+        .unwrap()
+        .summary
+}
+
 #[test]
 fn thin_evidence_gets_insufficient_data_not_a_verdict() {
     use shocklog_vehicle::Verdict;
-    let analyse = |duration_s: f64| {
-        let mut settings = SimSettings::new(ScenarioKind::Corner);
-        settings.duration_s = duration_s;
-        let s = simulate(&default_vehicle().unwrap(), &settings).unwrap();
-        let ingest = read_back(&s);
-        let analysis = shocklog_analysis::Settings::for_vehicle(&s.vehicle);
-        let info = shocklog_analysis::SessionInfo {
-            name: "thin",
-            ingest: &ingest.stats,
-        };
-        shocklog_analysis::analyse_table(ingest.table, &s.vehicle, &analysis, &info)
-            .unwrap()
-            .summary
-    };
-    // 4 s: under the 5 s every damping figure needs; whatever apex there is is short.
-    let thin = analyse(4.0);
+    // 8 s of slalom: it corners (entry, apex, exit), but under the 5 s every damping
+    // figure needs once the standstill is left out, and its apex is short.
+    let thin = summary_of(ScenarioKind::Slalom, 8.0);
+    let cornered: f64 = thin
+        .conditions
+        .durations_s
+        .iter()
+        .filter(|(k, _)| k.starts_with("apex") || k.starts_with("corner"))
+        .map(|(_, s)| s)
+        .sum();
+    assert!(cornered > 1.0, "{:?}", thin.conditions.durations_s);
+    assert!(thin
+        .verdicts
+        .iter()
+        .any(|l| l.figure.contains("roll gradient")));
     assert!(!thin.verdicts.is_empty());
     for line in &thin.verdicts {
         assert_eq!(line.verdict, Verdict::InsufficientData, "{}", line.text);
         assert!(line.text.contains("insufficient data"), "{}", line.text);
         assert!(line.evidence.seconds < 5.0, "{:?}", line.evidence);
     }
-    // The whole corner scenario: the damping figures are judged.
-    let full = analyse(20.0);
+    // No click suggestion from a figure without a verdict (the page's headline is
+    // made of the suggestions).
+    assert!(thin.suggestions.is_empty(), "{:?}", thin.suggestions);
+    // 60 s of corners: the ride rebound figures are judged (intervals about 0.02 wide,
+    // under the 0.05 band; at 20 s they are 0.06-0.12 wide and get no verdict).
+    let full = summary_of(ScenarioKind::Corner, 60.0);
+    let standing = full.conditions.durations_s["standing"];
+    let judged: Vec<_> = full
+        .verdicts
+        .iter()
+        .filter(|l| l.figure.contains("damping,") && l.verdict != Verdict::InsufficientData)
+        .collect();
     assert!(
-        full.verdicts
-            .iter()
-            .any(|l| l.figure.contains("ride (heave) damping")
-                && l.verdict != Verdict::InsufficientData),
+        judged.iter().any(|l| l.figure.contains("ride (heave)")),
         "{:?}",
         full.verdicts.iter().map(|l| &l.text).collect::<Vec<_>>()
     );
+    for line in &judged {
+        let [low, high] = line.evidence.interval.unwrap();
+        assert!(high - low <= 0.05, "{}", line.text);
+        // The standstill is not evidence.
+        assert!(
+            line.evidence.seconds >= 5.0 && line.evidence.seconds <= 60.0 - standing,
+            "{:?}",
+            line.evidence
+        );
+    }
+    // Every suggestion is of a judged figure.
+    assert!(!full.suggestions.is_empty());
+    for suggestion in &full.suggestions {
+        let figure = format!(
+            "{} {} damping, {}",
+            suggestion.axle.as_str(),
+            suggestion.mode,
+            suggestion.direction
+        );
+        assert!(
+            judged.iter().any(|l| l.figure == figure),
+            "{figure}: {}",
+            suggestion.text
+        );
+    }
 }
 
 #[test]
@@ -263,11 +339,18 @@ fn the_truth_statistics_are_those_of_the_true_velocities_at_the_pot_instants() {
     let truth = simulate(&vehicle, &settings).unwrap().truth;
     let probe = true_damper_velocities(&vehicle, &settings).unwrap();
     let all = &truth.damper_velocity["all"];
+    // `all` leaves the standstill out: the session's first samples.
+    let standing = truth.damper_velocity["standing"].samples;
     for corner in CornerId::ALL {
         let v: Vec<f64> = probe.corners_m_s[corner]
             .iter()
+            .skip(standing as usize)
             .map(|v| v * 1000.0)
             .collect();
+        assert_eq!(
+            all.samples + standing,
+            probe.corners_m_s[corner].len() as u64
+        );
         assert_eq!(all.samples, v.len() as u64);
         let (rms, share) = rms_and_share(&v);
         let t = &all.corners[corner];
@@ -294,5 +377,5 @@ fn the_truth_statistics_are_those_of_the_true_velocities_at_the_pot_instants() {
         .filter(|(k, _)| k.as_str() != "all")
         .map(|(_, v)| v.samples)
         .sum();
-    assert!(by_condition <= all.samples && by_condition > all.samples / 2);
+    assert!(by_condition <= all.samples + standing && by_condition > all.samples / 2);
 }

@@ -19,6 +19,16 @@ pub const AUTO_WINDOW_S: f64 = 0.038;
 pub const AUTO_MIN_SAMPLES: usize = 7;
 /// Below this pot rate a warning says what the velocities lose, Hz.
 pub const LOW_RATE_HZ: f64 = 200.0;
+/// What low pot rates miss, measured in the simulator (`accuracy_velocity` example:
+/// autocross, 120 s, its default track, seeds 1-3, pot noise 0-0.02 mm, worst corner):
+/// per pot rate, Hz, the share of the true damper-velocity variance the velocities miss
+/// (`1 - rms^2 / rms_true^2`, %) and how far low the share above 50 mm/s reads (%), each
+/// as the range over the seeds and noises (docs/analysis.md, "Damper velocity").
+pub const LOW_RATE_MEASURED: [(f64, [f64; 2], f64); 3] = [
+    (77.0, [3.7, 6.0], 8.8),
+    (100.0, [1.4, 3.7], 5.0),
+    (150.0, [0.0, 0.8], 1.9),
+];
 /// The wheel-hop band of an FS car, Hz (damping.md): where a filter must pass.
 pub const WHEEL_HOP_HZ: [f64; 2] = [12.0, 20.0];
 
@@ -33,7 +43,7 @@ pub enum VelocityFilter {
     Configured {
         /// Window length in ms (rounded to an odd number of samples at the analysis rate).
         window_ms: f64,
-        /// Polynomial order (the derivative of orders 1 and 2 is the same).
+        /// Polynomial order, 1 to 8 (the derivative of orders 1 and 2 is the same).
         order: usize,
     },
 }
@@ -64,8 +74,10 @@ impl VelocityFilter {
                 let n = ((AUTO_WINDOW_S * rate_hz).round() as usize) | 1;
                 (n.max(AUTO_MIN_SAMPLES), AUTO_ORDER)
             }
+            // At least the samples the order needs (the rounding warning then says
+            // what was used).
             VelocityFilter::Configured { window_ms, order } => (
-                (((window_ms * 1e-3 * rate_hz).round() as usize) | 1).max(3),
+                (((window_ms * 1e-3 * rate_hz).round() as usize) | 1).max((order + 1) | 1),
                 order,
             ),
         }
@@ -148,10 +160,81 @@ fn low_rate_warning(rate_hz: f64, cutoff_hz: f64, gain_at_20_hz: f64) -> String 
             100.0 * gain_at_20_hz
         )
     };
+    let measured: Vec<String> = LOW_RATE_MEASURED
+        .iter()
+        .map(|(rate, [low, high], share)| {
+            let missed = if *low <= 0.0 {
+                format!("under {:.0} %", high.ceil())
+            } else {
+                format!("{low:.1}-{high:.1} %")
+            };
+            format!("{rate:.0} Hz {missed} (share above 50 mm/s up to {share:.0} % low)")
+        })
+        .collect();
     format!(
         "the pots are sampled at {rate_hz:.0} Hz, under {LOW_RATE_HZ:.0} Hz: damper velocities above about \
          {cutoff_hz:.0} Hz are attenuated and {band}; on an FS car wheel hop and kerb strikes carry much of the \
-         velocity above the knee, so the rms, the high-speed share and the damping at speed read low \
-         (by how much depends on the track; docs/analysis.md, \"Damper velocity\"). Log the pots at 500 Hz or more"
+         velocity above the knee, so the rms, the high-speed share and the damping at speed read low. \
+         Measured in the simulator on its default track, the velocities miss this share of the true \
+         damper-velocity variance: {}; a rougher track loses more (docs/analysis.md, \"Damper velocity\"). \
+         Log the pots at 500 Hz or more",
+        measured.join(", ")
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn order_8_differentiates_its_polynomials_exactly_at_every_window() {
+        // The normal equations of the highest configurable order stay well conditioned
+        // from the shortest window to a long one.
+        let p = |x: f64| {
+            (0..=8)
+                .map(|k| (k as f64 + 1.0) * 0.1 * x.powi(k))
+                .sum::<f64>()
+        };
+        let dp = |x: f64| {
+            (1..=8)
+                .map(|k| (k as f64 + 1.0) * 0.1 * k as f64 * x.powi(k - 1))
+                .sum::<f64>()
+        };
+        for half in [4usize, 10, 100] {
+            let c = dsp::savitzky_golay_coefficients(half, 8, 1).unwrap();
+            // Samples 0.01 apart around x = 0.3 (unit spacing: scale by 1 / 0.01).
+            let h = 0.01 / half as f64 * 4.0;
+            let estimate: f64 = c
+                .iter()
+                .enumerate()
+                .map(|(k, w)| w * p(0.3 + (k as f64 - half as f64) * h))
+                .sum::<f64>()
+                / h;
+            let exact = dp(0.3);
+            assert!(
+                ((estimate - exact) / exact).abs() < 1e-9,
+                "{half}: {estimate} vs {exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_configured_window_alone_is_the_default_filter() {
+        for rate in [200.0, 500.0, 1000.0] {
+            let auto = VelocityFilter::FromPotRate.window_and_order(rate);
+            let window_only = VelocityFilter::Configured {
+                window_ms: AUTO_WINDOW_S * 1000.0,
+                order: AUTO_ORDER,
+            }
+            .window_and_order(rate);
+            assert_eq!(auto, window_only, "{rate} Hz");
+        }
+        // A window too short for the order takes the samples the order needs.
+        let short = VelocityFilter::Configured {
+            window_ms: 2.0,
+            order: 8,
+        };
+        assert_eq!(short.window_and_order(500.0), (9, 8));
+        assert!(short.resolve(500.0).is_ok());
+    }
 }
