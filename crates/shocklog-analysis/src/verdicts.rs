@@ -31,6 +31,10 @@ pub struct EvidenceRule {
     /// Whether the figure must carry an interval (a figure of this kind without one,
     /// e.g. a bootstrap with too few blocks, gets no verdict).
     pub needs_interval: bool,
+    /// Whether an interval wider than the band still gives a verdict when it lies wholly
+    /// outside the band: the direction is then certain (an engineer acts on "over-damped"
+    /// when even the interval's near end is over), only its amount is not.
+    pub outside_band_suffices: bool,
 }
 
 /// Effective damping of a mode and direction: 5 s of its motion (ten bootstrap blocks
@@ -39,6 +43,7 @@ pub const EFFECTIVE_DAMPING: EvidenceRule = EvidenceRule {
     min_seconds: 5.0,
     min_samples: 1000,
     needs_interval: true,
+    outside_band_suffices: true,
 };
 /// Roll identified from motion: 10 s of fitted data (a few slalom periods), 1000
 /// slow-clock samples, and its 90 % interval no wider than the target band.
@@ -46,6 +51,7 @@ pub const IDENTIFIED_ROLL: EvidenceRule = EvidenceRule {
     min_seconds: 10.0,
     min_samples: 1000,
     needs_interval: true,
+    outside_band_suffices: false,
 };
 /// Steady-cornering roll gradient: 2 s of steady apex, 200 slow-clock samples (issue 14
 /// measured a "within target" from 33 samples, 0.4 s).
@@ -53,12 +59,13 @@ pub const ROLL_GRADIENT: EvidenceRule = EvidenceRule {
     min_seconds: 2.0,
     min_samples: 200,
     needs_interval: false,
+    outside_band_suffices: false,
 };
 
 impl EvidenceRule {
-    /// Why `evidence` is not enough for a verdict on a target band `band_width` wide
-    /// (its units), or `None` when it is.
-    pub fn shortfall(&self, evidence: &Evidence, band_width: Option<f64>) -> Option<String> {
+    /// Why `evidence` is not enough for a verdict on a target band `[min, max]` (its
+    /// units), or `None` when it is.
+    pub fn shortfall(&self, evidence: &Evidence, band: Option<[f64; 2]>) -> Option<String> {
         let mut short = Vec::new();
         // A NaN duration is never enough.
         if evidence.seconds.is_nan() || evidence.seconds < self.min_seconds {
@@ -73,11 +80,17 @@ impl EvidenceRule {
                 evidence.samples, self.min_samples
             ));
         }
-        match (evidence.interval, band_width) {
-            (Some([low, high]), Some(band)) if (high - low).is_nan() || high - low > band => short
-                .push(format!(
-                    "interval {low:.2}-{high:.2} is wider than the target band ({band:.2})"
-                )),
+        match (evidence.interval, band) {
+            (Some([low, high]), Some([min, max]))
+                if (high - low).is_nan()
+                    || (high - low > max - min
+                        && !(self.outside_band_suffices && (low > max || high < min))) =>
+            {
+                short.push(format!(
+                    "interval {low:.2}-{high:.2} is wider than the target band ({:.2})",
+                    max - min
+                ))
+            }
             (None, _) if self.needs_interval => short.push("no interval".to_owned()),
             _ => {}
         }
@@ -93,7 +106,7 @@ fn verdict_line(
     evidence: Evidence,
 ) -> VerdictLine {
     let t = &vehicle.targets;
-    let band = t.damping_ratio_max - t.damping_ratio_min;
+    let band = [t.damping_ratio_min, t.damping_ratio_max];
     let target = format!("{:.2}-{:.2}", t.damping_ratio_min, t.damping_ratio_max);
     if let Some(short) = rule.shortfall(&evidence, Some(band)) {
         return insufficient(figure, value, target, short, evidence);
@@ -202,7 +215,7 @@ pub(crate) fn damping_evidenced(
     rate_hz: f64,
 ) -> PerAxle<[bool; 4]> {
     let t = &vehicle.targets;
-    let band = t.damping_ratio_max - t.damping_ratio_min;
+    let band = [t.damping_ratio_min, t.damping_ratio_max];
     let figures = damping_figures(effective, rate_hz);
     PerAxle::from_fn(|id| {
         figures[id].each_ref().map(|f| {
@@ -322,7 +335,7 @@ mod tests {
 
     #[test]
     fn thin_evidence_is_named_and_enough_passes() {
-        let band = Some(0.2);
+        let band = Some([0.55, 0.75]);
         let ok = evidence(30.0, 15_000, Some([0.60, 0.70]));
         assert_eq!(EFFECTIVE_DAMPING.shortfall(&ok, band), None);
         let short = EFFECTIVE_DAMPING
@@ -346,6 +359,17 @@ mod tests {
             ROLL_GRADIENT.shortfall(&evidence(3.0, 600, None), None),
             None
         );
+        // Wider than the band but wholly above it: the direction is certain for effective
+        // damping (the paper's no-heave roll, 1.90-1.96 against 0.65-0.70), not for the
+        // identified roll, whose rule is the issue's literal one.
+        let above = evidence(60.0, 30_000, Some([1.90, 1.96]));
+        let paper = Some([0.65, 0.70]);
+        assert_eq!(EFFECTIVE_DAMPING.shortfall(&above, paper), None);
+        assert!(IDENTIFIED_ROLL.shortfall(&above, paper).is_some());
+        // Wider than the band and reaching into it: no verdict.
+        assert!(EFFECTIVE_DAMPING
+            .shortfall(&evidence(60.0, 30_000, Some([0.68, 0.77])), paper)
+            .is_some());
         // A NaN duration is never enough.
         assert!(IDENTIFIED_ROLL
             .shortfall(&evidence(f64::NAN, 5000, None), None)
