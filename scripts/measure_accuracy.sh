@@ -12,3 +12,23 @@ ex realism
 ex accuracy_velocity -- --duration 120
 ex accuracy_roll -- "$seeds"
 ex accuracy_conditions
+# Item 4: frames lost at random (0.1, 1 and 10 %), found per message against the truth.
+echo "## lost frames per message: shocklog simulate --drop-rate R, analyse, against the truth"
+cargo build --quiet
+bin="${CARGO_TARGET_DIR:-target}/debug/shocklog"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+for rate in 0.001 0.01 0.1; do
+  "$bin" simulate --scenario autocross --drop-rate "$rate" --out "$work/d$rate" > /dev/null
+  "$bin" analyse "$work/d$rate.log" --out "$work/out$rate" > /dev/null 2>&1
+  python3 - "$work" "$rate" <<'PY'
+import json, sys
+work, rate = sys.argv[1], sys.argv[2]
+truth = json.load(open(f"{work}/d{rate}.truth.json"))
+summary = json.load(open(f"{work}/out{rate}/d{rate}/summary.json"))
+dropped = {m["name"]: m["dropped"] for m in truth["sensors"]["messages"]}
+for m in summary["data_lost"]["messages"]:
+    print(f"drop rate {rate}: {m['name']:<11} period {m['expected_period_ms']:.3f} ms, "
+          f"missing {m['frames_missing']} (truth {dropped.get(m['name'])}), {m['missing_percent']:.2f} %")
+PY
+done

@@ -4,9 +4,6 @@
 use shocklog_analysis::conditions::{Condition, ConditionKey};
 use shocklog_analysis::identify::FitStatus;
 use shocklog_analysis::{self as analysis, Summary};
-use shocklog_ingest::dbc::Dbc;
-use shocklog_ingest::frame::Frame;
-use shocklog_ingest::FrameSink;
 use shocklog_sim::truth::Truth;
 use shocklog_sim::{self as sim, ClicksOverride, ScenarioKind, SimSettings};
 use shocklog_vehicle::{self as vehicle, AxleId, Vehicle};
@@ -30,15 +27,7 @@ fn run_with(settings: &SimSettings) -> Run {
     let session = sim::simulate(&base, settings).unwrap();
     // The analysis sees the car as fitted in the session, like `--clicks` does.
     let car: Vehicle = settings.clicks.apply(&base).unwrap();
-    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").unwrap();
-    let mut sink = FrameSink::new(Some(&dbc));
-    for f in &session.frames {
-        let mut frame = Frame::new(f.timestamp_ns as i64, u32::from(f.id), false);
-        frame.len = f.len;
-        frame.data[..8].copy_from_slice(&f.data);
-        sink.frame(&frame);
-    }
-    let ingest = sink.finish();
+    let ingest = sim::accuracy::decode(&session).unwrap();
     assert_eq!(ingest.stats.unknown_id_frames, 0);
     let info = analysis::SessionInfo {
         name: "sim",

@@ -10,7 +10,7 @@ use shocklog_analysis::conditions::Condition;
 use shocklog_analysis::{self as analysis, Summary};
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::Frame;
-use shocklog_ingest::FrameSink;
+use shocklog_ingest::{FrameSink, Ingest};
 use shocklog_vehicle::units::G;
 use std::collections::BTreeMap;
 
@@ -71,6 +71,20 @@ impl Agreement {
     }
 }
 
+/// The session's frames decoded in memory through its own DBC, as `analyse` would read
+/// its candump log.
+pub fn decode(session: &Session) -> Result<Ingest, String> {
+    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").map_err(|e| e.to_string())?;
+    let mut sink = FrameSink::new(Some(&dbc));
+    for f in &session.frames {
+        let mut frame = Frame::new(f.timestamp_ns as i64, u32::from(f.id), false);
+        frame.len = f.len;
+        frame.data[..8].copy_from_slice(&f.data);
+        sink.frame(&frame);
+    }
+    Ok(sink.finish())
+}
+
 /// Analyses `session` with the default settings and the given driver channels.
 pub fn analyse(session: &Session, driver: DriverChannels) -> Result<Summary, String> {
     let mut car = session.vehicle.clone();
@@ -84,15 +98,7 @@ pub fn analyse(session: &Session, driver: DriverChannels) -> Result<Summary, Str
             map.yaw_rate = None;
         }
     }
-    let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").map_err(|e| e.to_string())?;
-    let mut sink = FrameSink::new(Some(&dbc));
-    for f in &session.frames {
-        let mut frame = Frame::new(f.timestamp_ns as i64, u32::from(f.id), false);
-        frame.len = f.len;
-        frame.data[..8].copy_from_slice(&f.data);
-        sink.frame(&frame);
-    }
-    let ingest = sink.finish();
+    let ingest = decode(session)?;
     let info = analysis::SessionInfo {
         name: "sim",
         ingest: &ingest.stats,
