@@ -393,13 +393,29 @@ fn the_sample_sessions_analyse_and_show_the_papers_contradiction() {
             .as_f64()
             .unwrap()
     };
+    // Each against the truth the simulator wrote beside the log (the energy-equivalent
+    // roll over `all`), and the paper's contradiction: with heave dampers roll is within
+    // 0.1 of the 0.65-0.70 band (the kerbed track's velocities, not the design's, set the
+    // equivalent coefficient: truth 0.76), without them it is far above (truth 1.85).
+    for (summary, truth) in [
+        (&with, "logs/autocross.truth.json"),
+        (&without, "logs/autocross-no-heave.truth.json"),
+    ] {
+        let truth: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(repo(truth)).unwrap()).unwrap();
+        let want = truth["effective"]["all"]["axles"]["front"]["roll"]["zeta"]
+            .as_f64()
+            .unwrap();
+        let got = roll(summary);
+        assert!((got / want - 1.0).abs() < 0.03, "{got} vs truth {want}");
+    }
     assert!(
-        roll(&with) < 0.75,
+        roll(&with) < 0.8,
         "with heave dampers roll is near target: {}",
         roll(&with)
     );
     assert!(
-        roll(&without) > 1.2,
+        roll(&without) > 1.5 && roll(&without) > 2.0 * roll(&with),
         "without, far above: {}",
         roll(&without)
     );

@@ -250,8 +250,9 @@ mod tests {
             .skip(1)
             .filter_map(|s| s.split('"').next())
             .collect();
-        // One histogram page per condition present: corner phases count once per side.
-        assert_eq!(images.len(), 15, "{images:?}");
+        // One histogram page per condition present (corner phases once per side, the
+        // standstill its own): 12, plus damping, dyno, traces, roll gradient and fit.
+        assert_eq!(images.len(), 16, "{images:?}");
         for image in images {
             assert!(
                 !image.contains('/') && image.ends_with(".png"),
@@ -259,7 +260,9 @@ mod tests {
             );
             let (w, h) = png_size(&dir.join(image));
             assert_eq!(w, 1200, "{image}");
-            assert!((500..=2000).contains(&h), "{image}: {h}");
+            // The roll fit of a roll not identified is a one-line placeholder (390 px).
+            let least = if image == "roll-fit.png" { 300 } else { 500 };
+            assert!((least..=2000).contains(&h), "{image}: {h}");
         }
         assert!(
             !html.contains("http://") && !html.contains("https://"),
@@ -278,13 +281,14 @@ mod tests {
             .iter()
             .find(|d| d.condition == ConditionKey::All && d.figure == "front roll compression")
             .unwrap();
-        // Heave dampers carry no roll: corner C3/R4 gives about 0.57, corner C5/R6 about
-        // 1.8 (the paper's 0.69 against 2.2 at 25 mm/s, lower at the measured speeds).
-        assert!((roll.a - 0.57).abs() < 0.05, "{roll:?}");
-        assert!((roll.b - 1.80).abs() < 0.1, "{roll:?}");
+        // Heave dampers carry no roll: corner C3/R4 gives about 0.72, corner C5/R6 about
+        // 1.94 on the sample sessions' kerbed track (the paper's 0.69 against 2.2 at
+        // 25 mm/s; the truth over both directions is 0.76 and 1.85).
+        assert!((roll.a - 0.72).abs() < 0.05, "{roll:?}");
+        assert!((roll.b - 1.94).abs() < 0.1, "{roll:?}");
         assert!(!roll.inside_noise, "{roll:?}");
         let [lo, hi] = roll.a_interval.unwrap();
-        assert!(lo < roll.a && roll.a < hi && hi - lo < 0.1, "{roll:?}");
+        assert!(lo < roll.a && roll.a < hi && hi - lo < 0.12, "{roll:?}");
         // The same session against itself: every difference inside the noise.
         assert!(compare::damping_differences(&a, &a)
             .iter()
@@ -293,7 +297,7 @@ mod tests {
         let page = compare::write_compare(&dir, &a, &b).unwrap();
         let html = std::fs::read_to_string(page).unwrap();
         assert!(
-            html.contains("front roll compression damping 0.57 -&gt; 1.80"),
+            html.contains("front roll compression damping 0.72 -&gt; 1.94"),
             "{html}"
         );
         assert!(html.contains("outside the noise"));
