@@ -101,7 +101,10 @@ fn main() {
                                 f(fit.zeta),
                                 f(fit.interval.map(|i| i[0])),
                                 f(fit.interval.map(|i| i[1])),
-                                f(fit.natural_frequency_hz),
+                                match (fit.natural_frequency_hz, fit.natural_frequency_interval_hz) {
+                                    (Some(v), Some([lo, hi])) => format!("{v:.2} [{lo:.2}-{hi:.2}]"),
+                                    (v, _) => f(v),
+                                },
                                 if fit.status == FitStatus::Identified { "identified" } else { "not identifiable" },
                                 error.map_or("-".to_owned(), |e| format!("{e:+.1}")),
                                 f(fit.coherence),
