@@ -204,6 +204,55 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     Ok(outcome)
 }
 
+/// The setup lines: one per axle, the `--clicks` that reruns them, the before/after
+/// table of every figure and why a figure stays out of the band.
+fn render_setup(summary: &Summary) -> String {
+    let setup = &summary.setup;
+    let mut s = String::new();
+    for (_, axle) in setup.axles() {
+        s += &format!("  {}\n", axle.text);
+    }
+    if setup.axles().next().is_none() {
+        return s;
+    }
+    s += &format!("  rerun with: --clicks {}\n", setup.clicks);
+    let band = format!(
+        "{}-{}",
+        fmt_num(summary.targets.damping_ratio_min, 2),
+        fmt_num(summary.targets.damping_ratio_max, 2)
+    );
+    let mut t = Table::new(["axle", "figure", "now", "recommended", "band"], 2);
+    for (id, axle) in setup.axles() {
+        for f in &axle.figures {
+            let name = match f.direction {
+                analysis::suggest::FigureDirection::Both => f.mode.to_owned(),
+                d => format!("{} {}", f.mode, d.as_str()),
+            };
+            let place = if !f.evidenced {
+                "too little data".to_owned()
+            } else if f.in_band {
+                "in".to_owned()
+            } else {
+                "out".to_owned()
+            };
+            t.row([
+                id.to_string(),
+                name,
+                fmt_num(f.current, 2),
+                fmt_num(f.predicted, 2),
+                format!("{place} ({band})"),
+            ]);
+        }
+    }
+    s += &t.render(4);
+    for (_, axle) in setup.axles() {
+        for why in &axle.out_of_band {
+            s += &format!("    {why}\n");
+        }
+    }
+    s
+}
+
 /// The short table of one session; the names in it (session, vehicle, paths, the
 /// signals warnings quote) escaped for the terminal.
 pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
@@ -218,6 +267,7 @@ pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
         fmt_num(summary.filter.window_ms, 0),
         fmt_num(summary.filter.cutoff_hz, 0)
     );
+    s += &render_setup(summary);
     let durations: Vec<String> = summary
         .conditions
         .durations_s
@@ -271,9 +321,6 @@ pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
     }
     for line in &summary.verdicts {
         s += &format!("  - {}\n", Escaped(&line.text));
-    }
-    for suggestion in &summary.suggestions {
-        s += &format!("  suggestion: {}\n", Escaped(&suggestion.text));
     }
     for warning in &summary.warnings {
         s += &format!("  warning: {}\n", Escaped(warning));

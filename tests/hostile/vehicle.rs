@@ -71,7 +71,7 @@ fn session() -> &'static Path {
 }
 
 /// A 30 s slalom (22 s of it moving): enough evidence for the damping verdicts, so the
-/// click search runs (a figure with insufficient data gets no suggestion, and 5 s holds
+/// click search runs (a figure with insufficient data is not aimed at, and 5 s holds
 /// under 2 s of each direction once the standstill is left out).
 fn evidenced_session() -> &'static Path {
     static LOG: OnceLock<PathBuf> = OnceLock::new();
@@ -181,17 +181,17 @@ fn setpoints_three_billion_apart_do_not_overflow_the_click_search() {
     let (output, _, summary) = analyse_session(evidenced_session(), &path, Duration::from_secs(30));
     assert_no_panic(&output);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
-    // The suggestions may move clickers to 3000000000: the JSON carries the numbers.
+    // The setup may move clickers to 3000000000: the JSON carries the numbers.
     let summary = std::fs::read_to_string(summary).unwrap();
     let json: serde_json::Value = serde_json::from_str(&summary).unwrap();
-    let suggestions = json["suggestions"].as_array().unwrap();
-    assert!(!suggestions.is_empty(), "{summary}");
-    let to: Vec<u64> = suggestions
+    let setpoints: Vec<u64> = ["front", "rear"]
         .iter()
-        .flat_map(|s| s["changes"].as_array().unwrap())
-        .map(|c| c["to"].as_u64().unwrap())
+        .map(|axle| &json["setup"][axle]["recommended"])
+        .flat_map(|r| [&r["corner"], &r["heave"]])
+        .flat_map(|c| [c["compression"].as_u64(), c["rebound"].as_u64()])
+        .flatten()
         .collect();
-    assert!(to.contains(&3_000_000_000), "{to:?}");
+    assert!(setpoints.contains(&3_000_000_000), "{summary}");
 }
 
 /// Regression (issue 13 item 14): the click search enumerated every combination of the
@@ -214,13 +214,20 @@ fn a_hundred_setpoints_per_direction_are_searched_quickly() {
     assert!(elapsed < Duration::from_secs(5), "{elapsed:?}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
-    let suggestions = summary["suggestions"].as_array().unwrap();
-    assert!(!suggestions.is_empty(), "{summary}");
-    for s in suggestions {
-        assert!(s["predicted"].as_f64().unwrap().is_finite(), "{s}");
-        for change in s["changes"].as_array().unwrap() {
-            let to = change["to"].as_u64().unwrap();
-            assert!((1..=100).contains(&to), "{change}");
+    for axle in ["front", "rear"] {
+        let setup = &summary["setup"][axle];
+        for f in setup["figures"].as_array().unwrap() {
+            assert!(f["predicted"].as_f64().unwrap().is_finite(), "{f}");
+        }
+        let r = &setup["recommended"];
+        for c in [&r["corner"], &r["heave"]]
+            .into_iter()
+            .filter(|c| !c.is_null())
+        {
+            for d in ["compression", "rebound"] {
+                let to = c[d].as_u64().unwrap();
+                assert!((1..=100).contains(&to), "{setup}");
+            }
         }
     }
 }

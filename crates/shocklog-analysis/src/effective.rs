@@ -172,6 +172,9 @@ pub struct DirectionIntervals {
     pub compression: Option<[f64; 2]>,
     /// Interval of the rebound zeta; `None` with too few blocks of motion.
     pub rebound: Option<[f64; 2]>,
+    /// Interval of the zeta of both directions together; `None` with too few blocks of
+    /// motion.
+    pub both: Option<[f64; 2]>,
 }
 
 /// `sum(F v)` and `sum(v^2)` per block of consecutive samples and direction, for a block
@@ -265,7 +268,8 @@ impl BlockAccumulators {
             return DirectionIntervals::default();
         }
         let mut rng = super::histogram::SplitMix(seed);
-        let mut ratios: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        // Compression, rebound, both.
+        let mut ratios: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
         for _ in 0..resamples {
             let mut sums = [0.0; 4];
             for _ in 0..n {
@@ -274,9 +278,14 @@ impl BlockAccumulators {
                     *sum += value;
                 }
             }
+            let both = [sums[0] + sums[2], sums[1] + sums[3]];
             for (d, ratio) in ratios.iter_mut().enumerate() {
-                if sums[2 * d + 1] > 0.0 {
-                    ratio.push(sums[2 * d] / sums[2 * d + 1] / critical);
+                let [force_velocity, velocity_squared] = match d {
+                    2 => both,
+                    _ => [sums[2 * d], sums[2 * d + 1]],
+                };
+                if velocity_squared > 0.0 {
+                    ratio.push(force_velocity / velocity_squared / critical);
                 }
             }
         }
@@ -292,10 +301,11 @@ impl BlockAccumulators {
                 super::histogram::quantile(values, 1.0 - tail),
             ])
         };
-        let [mut compression, mut rebound] = ratios;
+        let [mut compression, mut rebound, mut both] = ratios;
         DirectionIntervals {
             compression: interval(&mut compression),
             rebound: interval(&mut rebound),
+            both: interval(&mut both),
         }
     }
 }

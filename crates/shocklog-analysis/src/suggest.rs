@@ -1,23 +1,13 @@
-//! Click suggestions: for each axle mode and direction off the target band, the click
-//! change that brings it into the band, found by evaluating the session's measured
-//! velocities with the same energy-equivalent formula as `effective` at every click of
-//! the dyno model.
+//! One click setting per axle: the session's measured velocities evaluated through the
+//! dyno curves at every click, with the same energy-equivalent formula as `effective`,
+//! and the setting that brings all of the axle's damping figures nearest the band
+//! together (`shocklog_vehicle::click_search`).
 //!
 //! `sum(F v)` of a mode is a sum over the dampers of the axle, and each damper's force
 //! depends on one clicker setting only (the one of the direction it moves in), so one
 //! pass over the samples tabulates, per mode direction, damper and setpoint, that
-//! setpoint's share of `sum(F v)`. Any click combination is then a sum of four table
-//! entries, and the whole click range is searched without another pass.
-//!
-//! The search: [`Separable`] holds, per figure (ride and roll, compression and rebound)
-//! and per clicker (corner compression and rebound, heave compression and rebound), each
-//! setpoint's part of the figure, so evaluating a click choice is O(1) and nothing is
-//! held per choice (every combination was once collected: 60 setpoints took 1.13 GB).
-//! Up to [`EXHAUSTIVE_COMBINATIONS`] choices an axle is searched exhaustively; above
-//! that (a heave damper and more than 32 setpoints per clicker) every pair of clickers
-//! is searched over its setpoints with the others as fitted, O(N^2): the suggestion
-//! then changes at most two clickers. Without a heave damper the two corner clickers
-//! are the whole space, and the pair search is exhaustive.
+//! setpoint's share of `sum(F v)`. Every figure is then separable over the clickers, and
+//! the whole click range is searched without another pass.
 
 use super::effective::DamperAt;
 #[cfg(test)]
@@ -26,9 +16,12 @@ use crate::kinematics::AxleSample;
 use crate::signals::Channels;
 use crate::summary::AxleClicks;
 use serde::Serialize;
+use shocklog_vehicle::click_search::{
+    joint_best, ClickIndex, ClickSpace, Figure, EXHAUSTIVE_COMBINATIONS, TIE_TOLERANCE,
+};
 use shocklog_vehicle::damper::{Clicks, DamperModel, Direction};
 use shocklog_vehicle::design::Design;
-use shocklog_vehicle::{AxleId, Targets, Vehicle, Verdict};
+use shocklog_vehicle::{AxleId, Vehicle, Verdict};
 
 /// One damper and one direction: `sum(F v)`'s part, kept as weights on the dyno table's
 /// force points. Force is linear in the forces at the two points around the speed (or
@@ -54,6 +47,7 @@ impl SetpointSums {
         }
     }
 
+    #[cfg(test)]
     fn get(&self, model: &DamperModel, direction: Direction, setpoint: u32) -> Option<f64> {
         let k = self.setpoints.iter().position(|&p| p == setpoint)?;
         self.at(model, direction, k)
@@ -94,6 +88,7 @@ impl ModeBucket {
 
     /// `sum(F v) / sum(v^2)` at the clicks; `None` without motion or for a setpoint
     /// outside the table.
+    #[cfg(test)]
     fn coefficient(
         &self,
         models: (&DamperModel, Option<&DamperModel>),
@@ -163,7 +158,7 @@ pub(crate) struct AxleClickTable {
 /// A mode of an axle's motion the damping ratios are taken in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
-    /// Ride: the axle's heave mode (`ride (heave)`).
+    /// Ride: the axle's heave mode (`ride`).
     Ride,
     /// Roll (`roll`).
     Roll,
@@ -173,10 +168,10 @@ impl Mode {
     /// Both modes, ride first.
     pub const BOTH: [Mode; 2] = [Mode::Ride, Mode::Roll];
 
-    /// `ride (heave)` or `roll`, as the summary and the report write it.
+    /// `ride` or `roll`, as the summary and the report write it.
     pub fn as_str(self) -> &'static str {
         match self {
-            Mode::Ride => "ride (heave)",
+            Mode::Ride => "ride",
             Mode::Roll => "roll",
         }
     }
@@ -195,6 +190,7 @@ impl Serialize for Mode {
 }
 
 /// The four ratios of an axle at one click choice.
+#[cfg(test)]
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct AxleRatios {
     /// Ride (heave-mode) damping ratio zeta in compression.
@@ -205,25 +201,6 @@ pub struct AxleRatios {
     pub roll_compression: Option<f64>,
     /// Roll-mode damping ratio zeta in rebound (roll rate negative).
     pub roll_rebound: Option<f64>,
-}
-
-impl AxleRatios {
-    fn all(&self) -> [(Mode, Direction, Option<f64>); 4] {
-        use Direction::{Compression, Rebound};
-        [
-            (Mode::Ride, Compression, self.ride_compression),
-            (Mode::Ride, Rebound, self.ride_rebound),
-            (Mode::Roll, Compression, self.roll_compression),
-            (Mode::Roll, Rebound, self.roll_rebound),
-        ]
-    }
-
-    fn get(&self, mode: Mode, direction: Direction) -> Option<f64> {
-        self.all()
-            .into_iter()
-            .find(|(m, d, _)| *m == mode && *d == direction)
-            .and_then(|(_, _, v)| v)
-    }
 }
 
 impl AxleClickTable {
@@ -332,7 +309,9 @@ impl AxleClickTable {
         }
     }
 
-    /// The four ratios at a click choice (`heave` ignored without a heave damper).
+    /// The four ratios at a click choice (`heave` ignored without a heave damper): the
+    /// tests' check of the tables against the hand formula.
+    #[cfg(test)]
     pub(crate) fn ratios(&self, corner: Clicks, heave: Option<Clicks>) -> AxleRatios {
         let heave = heave.filter(|_| self.with_heave_damper);
         let models = (self.corner_model.as_ref(), self.heave_model.as_deref());
@@ -348,465 +327,445 @@ impl AxleClickTable {
     }
 }
 
-/// One clicker change.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct ClickChange {
-    /// `corner` or `heave`.
-    pub damper: &'static str,
-    /// The clicker turned: compression or rebound.
-    pub direction: Direction,
-    /// Clicks now.
-    pub from: u32,
-    /// Clicks suggested.
-    pub to: u32,
+/// The direction a damping figure is taken in: one of the two, or both together (roll,
+/// where the car makes the two no different).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FigureDirection {
+    /// Compression (mode velocity positive).
+    Compression,
+    /// Rebound (mode velocity negative).
+    Rebound,
+    /// Both directions in one coefficient.
+    Both,
 }
 
-/// A click change for one figure off target.
-#[derive(Clone, Debug, Serialize)]
-pub struct Suggestion {
-    /// The axle (serialised as `front` or `rear`).
-    pub axle: AxleId,
-    /// The mode (serialised as `ride (heave)` or `roll`).
+impl FigureDirection {
+    /// `compression`, `rebound` or `both`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FigureDirection::Compression => "compression",
+            FigureDirection::Rebound => "rebound",
+            FigureDirection::Both => "both",
+        }
+    }
+}
+
+/// One of an axle's damping figures: a mode and a direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FigureId {
+    /// Ride or roll.
     pub mode: Mode,
-    /// The direction (serialised as `compression` or `rebound`).
-    pub direction: Direction,
-    /// The damping ratio zeta at the session's clicks (condition `all`).
-    pub value: f64,
-    /// Below or above the target band.
-    pub verdict: Verdict,
-    /// The target band of zeta in words, e.g. `0.60-0.80`.
-    pub target: String,
-    /// Empty when no click choice changes the figure.
-    pub changes: Vec<ClickChange>,
-    /// The axle's clicks with the changes made.
-    pub clicks: AxleClicks,
-    /// The figure at the suggested clicks.
+    /// Compression, rebound, or both.
+    pub direction: FigureDirection,
+}
+
+impl FigureId {
+    /// `ride compression`, `roll` (both directions), `roll rebound`.
+    pub fn name(self) -> String {
+        match self.direction {
+            FigureDirection::Both => self.mode.as_str().to_owned(),
+            d => format!("{} {}", self.mode, d.as_str()),
+        }
+    }
+}
+
+/// The prediction error of a recommended setting: the largest difference between a
+/// figure re-measured on a session simulated at the recommended clicks (same road and
+/// driver) and its prediction from the session before, over the simulator's scenarios
+/// (docs/analysis.md, "Closed loop"; `cargo test -p shocklog-sim closed_loop` measures
+/// it).
+pub const EXPECTED_ERROR: f64 = 0.03;
+
+/// One figure of an axle's setup, now and at the recommended clicks.
+#[derive(Clone, Debug, Serialize)]
+pub struct SetupFigure {
+    /// `ride` or `roll`.
+    pub mode: &'static str,
+    /// `compression`, `rebound` or `both`.
+    pub direction: FigureDirection,
+    /// The damping ratio at the session's clicks (condition `all`).
+    pub current: f64,
+    /// The damping ratio predicted at the recommended clicks.
     pub predicted: f64,
-    /// Whether the suggested clicks bring the figure into the band (else: the closest).
+    /// Whether the prediction is inside the target band.
+    pub in_band: bool,
+    /// Whether the figure has the evidence for a verdict (docs/analysis.md, "Verdicts
+    /// and evidence"): a figure without it is predicted, not aimed at.
+    pub evidenced: bool,
+}
+
+/// One axle's recommended setting against all its figures at once.
+#[derive(Clone, Debug, Serialize)]
+pub struct AxleSetup {
+    /// The clicks the session was logged at.
+    pub current: AxleClicks,
+    /// The clicks recommended (the current ones when nothing needs to change).
+    pub recommended: AxleClicks,
+    /// Every figure of the axle, current and predicted.
+    pub figures: Vec<SetupFigure>,
+    /// Whether every figure with the evidence for a verdict is predicted in the band.
     pub reaches_band: bool,
-    /// All four of the axle's ratios at the suggested clicks.
-    pub predicted_axle: AxleRatios,
-    /// The suggestion as a sentence.
+    /// Clicks moved from the current setting, summed over the clickers.
+    pub clicks_changed: u64,
+    /// Clickers turned.
+    pub clickers_changed: usize,
+    /// How far a re-measured figure lies from its prediction ([`EXPECTED_ERROR`]).
+    pub expected_error: f64,
+    /// The recommendation as `--clicks` takes it (`front.corner=1/5,front.heave=5/5`).
+    pub clicks: String,
+    /// Per figure out of the band at the recommended clicks, why no setting brings it in.
+    pub out_of_band: Vec<String>,
+    /// The recommendation in one line.
     pub text: String,
 }
 
-fn changes(from: AxleClicks, to: AxleClicks) -> Vec<ClickChange> {
-    let mut out = Vec::new();
-    let mut push = |damper, a: Clicks, b: Clicks| {
-        for direction in Direction::BOTH {
-            if a.get(direction) != b.get(direction) {
-                out.push(ClickChange {
-                    damper,
-                    direction,
-                    from: a.get(direction),
-                    to: b.get(direction),
-                });
-            }
-        }
-    };
-    push("corner", from.corner, to.corner);
-    if let (Some(a), Some(b)) = (from.heave, to.heave) {
-        push("heave", a, b);
+/// The axle's figures: ride compression and rebound where the ride mode moved, roll as
+/// one figure unless `split_roll` (the car makes the two directions differ).
+fn axle_figures(
+    table: &AxleClickTable,
+    split_roll: bool,
+) -> Vec<(FigureId, Vec<&ModeBucket>, f64)> {
+    use FigureDirection::{Both, Compression, Rebound};
+    let id = |mode, direction| FigureId { mode, direction };
+    let mut out = vec![
+        (
+            id(Mode::Ride, Compression),
+            vec![&table.heave[0]],
+            table.heave_critical,
+        ),
+        (
+            id(Mode::Ride, Rebound),
+            vec![&table.heave[1]],
+            table.heave_critical,
+        ),
+    ];
+    if split_roll {
+        out.push((
+            id(Mode::Roll, Compression),
+            vec![&table.roll[0]],
+            table.roll_critical,
+        ));
+        out.push((
+            id(Mode::Roll, Rebound),
+            vec![&table.roll[1]],
+            table.roll_critical,
+        ));
+    } else {
+        out.push((
+            id(Mode::Roll, Both),
+            vec![&table.roll[0], &table.roll[1]],
+            table.roll_critical,
+        ));
     }
+    out.retain(|(_, buckets, _)| buckets.iter().map(|b| b.velocity_squared).sum::<f64>() > 0.0);
     out
 }
 
-/// Axles with at most this many click choices (32 setpoints on each of four clickers)
-/// are searched exhaustively, O(N^4) at O(1) a choice and no memory; above it, among the
-/// choices that change at most two clickers, O(N^2): an engineer changes one or two
-/// clickers between runs. Both give the same suggestion whenever the best choice
-/// changes at most two clickers.
-pub const EXHAUSTIVE_COMBINATIONS: u64 = 1 << 20;
-
-/// An axle's clickers: corner compression, corner rebound, heave compression, heave
-/// rebound (the order ties are broken in).
-const CLICKERS: usize = 4;
-
-/// Setpoint indices of the four clickers (heave ones 0 and unused without a heave damper).
-type ClickIndex = [usize; CLICKERS];
-
-/// The axle's four figures (`AxleRatios::all` order) as separable sums over its clickers:
-/// `parts[figure][clicker][k]` is that clicker's part of the figure's `sum(F v)` at its
-/// `k`-th setpoint, independent of the other clickers. A figure at a click choice is
-/// `(sum of its clickers' parts) / sum(v^2) / critical`: O(1).
-struct Separable {
-    /// Per clicker, its setpoints in increasing order (empty: not searched).
-    setpoints: [Vec<u32>; CLICKERS],
-    /// Per figure, per clicker, per setpoint: its part of `sum(F v)`.
-    parts: [[Vec<f64>; CLICKERS]; 4],
-    /// Per figure, `sum(v^2)` of its mode and direction.
-    velocity_squared: [f64; 4],
-    /// Per figure, the critical damping it is a ratio of.
-    critical: [f64; 4],
-    /// Whether the heave clickers take part.
-    with_heave: bool,
-}
-
-impl Separable {
-    fn new(table: &AxleClickTable) -> Separable {
-        let corner = table.corner_model.as_ref();
-        let heave = table
+impl AxleClickTable {
+    /// The clickers' setpoints: the corner pair, and the heave pair when the heave damper
+    /// takes part.
+    fn space(&self) -> ClickSpace {
+        let corner = self.corner_model.as_ref();
+        let heave = self
             .heave_model
             .as_deref()
-            .filter(|_| table.with_heave_damper);
-        let buckets = [
-            &table.heave[0],
-            &table.heave[1],
-            &table.roll[0],
-            &table.roll[1],
-        ];
-        let critical = [
-            table.heave_critical,
-            table.heave_critical,
-            table.roll_critical,
-            table.roll_critical,
-        ];
-        // Clicker -> (model, direction, which of the bucket's sums).
-        let clicker = |c: usize| {
-            let direction = Direction::BOTH[c % 2];
-            match (c / 2, heave) {
-                (0, _) => Some((corner, direction, false)),
-                (_, Some(model)) => Some((model, direction, true)),
-                _ => None,
-            }
-        };
-        let setpoints = std::array::from_fn(|c| {
-            clicker(c).map_or_else(Vec::new, |(model, d, _)| model.setpoints(d).collect())
-        });
-        let parts = std::array::from_fn(|f| {
-            let bucket = buckets[f];
-            std::array::from_fn(|c| {
-                let Some((model, direction, is_heave)) = clicker(c) else {
-                    return Vec::new();
-                };
-                let sums = if is_heave {
-                    &bucket.heave
-                } else {
-                    &bucket.corner
-                };
-                let sums = &sums[c % 2];
-                (0..model.setpoints(direction).count())
-                    .map(|k| sums.at(model, direction, k).unwrap_or(f64::NAN))
-                    .collect()
-            })
-        });
-        Separable {
-            setpoints,
-            parts,
-            velocity_squared: buckets.map(|b| b.velocity_squared),
-            critical,
-            with_heave: heave.is_some(),
-        }
-    }
-
-    /// The clickers searched: the corner pair, and the heave pair with a heave damper.
-    fn clickers(&self) -> usize {
-        if self.with_heave {
-            CLICKERS
-        } else {
-            2
-        }
-    }
-
-    /// The setpoint indices of `clicks`; `None` if one is not in the table (the vehicle
-    /// checks clicks against it, so only a caller's mistake).
-    fn index_of(&self, clicks: AxleClicks) -> Option<ClickIndex> {
-        let mut index = [0; CLICKERS];
-        let heave = if self.with_heave {
-            Some(clicks.heave?)
-        } else {
-            None
-        };
-        for (c, slot) in index.iter_mut().enumerate().take(self.clickers()) {
-            let setpoint = match c / 2 {
-                0 => clicks.corner,
-                _ => heave?,
-            }
-            .get(Direction::BOTH[c % 2]);
-            *slot = self.setpoints[c].iter().position(|&s| s == setpoint)?;
-        }
-        Some(index)
-    }
-
-    fn clicks(&self, index: ClickIndex) -> AxleClicks {
-        let clicks = |first: usize| Clicks {
-            compression: self.setpoints[first][index[first]],
-            rebound: self.setpoints[first + 1][index[first + 1]],
-        };
-        AxleClicks {
-            corner: clicks(0),
-            heave: self.with_heave.then(|| clicks(2)),
-        }
-    }
-
-    /// The four figures at a click choice, in `AxleRatios::all` order.
-    fn figures(&self, index: ClickIndex) -> [Option<f64>; 4] {
-        std::array::from_fn(|f| {
-            if self.velocity_squared[f] <= 0.0 {
-                return None;
-            }
-            let part = |c: usize| self.parts[f][c][index[c]];
-            let mut sum = part(0) + part(1);
-            if self.with_heave {
-                sum += part(2) + part(3);
-            }
-            Some(sum / self.velocity_squared[f] / self.critical[f])
-        })
-    }
-
-    fn ratios(&self, index: ClickIndex) -> AxleRatios {
-        let [ride_compression, ride_rebound, roll_compression, roll_rebound] = self.figures(index);
-        AxleRatios {
-            ride_compression,
-            ride_rebound,
-            roll_compression,
-            roll_rebound,
-        }
-    }
-
-    /// How many click choices the axle has (widened: up to 256^4).
-    fn combinations(&self) -> u64 {
-        self.setpoints[..self.clickers()]
-            .iter()
-            .map(|s| s.len() as u64)
-            .product()
-    }
-
-    /// The click choices searched: every one when there are at most `exhaustive_up_to`
-    /// ([`EXHAUSTIVE_COMBINATIONS`]), else those that change at most two clickers from
-    /// `current` (some more than once; the search's key does not depend on the order).
-    fn for_each_candidate(
-        &self,
-        current: ClickIndex,
-        exhaustive_up_to: u64,
-        mut visit: impl FnMut(ClickIndex),
-    ) {
-        let n = self.clickers();
-        if self.setpoints[..n].iter().any(Vec::is_empty) {
-            return;
-        }
-        if self.combinations() <= exhaustive_up_to {
-            // An odometer over the clickers, the last one fastest.
-            let mut index = [0; CLICKERS];
-            loop {
-                visit(index);
-                let Some(c) = (0..n)
-                    .rev()
-                    .find(|&c| index[c] + 1 < self.setpoints[c].len())
-                else {
-                    return;
-                };
-                index[c] += 1;
-                index[c + 1..n].iter_mut().for_each(|i| *i = 0);
-            }
-        }
-        visit(current);
-        for a in 0..n {
-            for b in a + 1..n {
-                for i in 0..self.setpoints[a].len() {
-                    for j in 0..self.setpoints[b].len() {
-                        let mut index = current;
-                        index[a] = i;
-                        index[b] = j;
-                        visit(index);
-                    }
+            .filter(|_| self.with_heave_damper);
+        ClickSpace {
+            setpoints: std::array::from_fn(|c| {
+                let direction = Direction::BOTH[c % 2];
+                match (c / 2, heave) {
+                    (0, _) => corner.setpoints(direction).collect(),
+                    (_, Some(model)) => model.setpoints(direction).collect(),
+                    _ => Vec::new(),
                 }
-            }
+            }),
         }
     }
 
-    /// Clickers changed and clicks moved (widened: setpoints are any u32) from `current`.
-    fn distance(&self, current: ClickIndex, index: ClickIndex) -> (usize, u64) {
-        let mut moved = 0;
-        let mut clicks = 0u64;
-        for c in 0..self.clickers() {
-            if index[c] != current[c] {
-                moved += 1;
-                let (from, to) = (self.setpoints[c][current[c]], self.setpoints[c][index[c]]);
-                clicks += u64::from(from.abs_diff(to));
-            }
+    /// A figure over `buckets` (one mode, one or both directions) as separable parts.
+    fn figure(&self, buckets: &[&ModeBucket], critical: f64, searched: bool) -> Figure {
+        let corner = self.corner_model.as_ref();
+        let heave = self
+            .heave_model
+            .as_deref()
+            .filter(|_| self.with_heave_damper);
+        let velocity_squared: f64 = buckets.iter().map(|b| b.velocity_squared).sum();
+        let parts = std::array::from_fn(|c| {
+            let direction = Direction::BOTH[c % 2];
+            let (model, is_heave) = match (c / 2, heave) {
+                (0, _) => (corner, false),
+                (_, Some(model)) => (model, true),
+                _ => return Vec::new(),
+            };
+            (0..model.setpoints(direction).count())
+                .map(|k| {
+                    buckets
+                        .iter()
+                        .map(|b| {
+                            let sums = if is_heave { &b.heave } else { &b.corner };
+                            sums[c % 2].at(model, direction, k).unwrap_or(f64::NAN)
+                        })
+                        .sum()
+                })
+                .collect()
+        });
+        Figure {
+            parts,
+            scale: 1.0 / (velocity_squared * critical),
+            searched,
         }
-        (moved, clicks)
     }
 }
 
-/// How a click choice ranks for one figure, best first: nearest the band, most of the
-/// axle's figures inside, fewest clickers changed, fewest clicks, nearest the band
-/// centre, then the lowest setpoints (corner compression first).
-type Rank = (
-    OrderedF64,
-    std::cmp::Reverse<usize>,
-    usize,
-    u64,
-    OrderedF64,
-    ClickIndex,
-);
-
-/// For each figure that is off the band now, the best click choice and its ratios.
-fn best_choices(
-    figures: &Separable,
-    targets: &Targets,
-    current: ClickIndex,
-    off_band: [bool; 4],
-    exhaustive_up_to: u64,
-) -> [Option<(ClickIndex, AxleRatios)>; 4] {
-    let mut best: [Option<(Rank, ClickIndex)>; 4] = [None; 4];
-    figures.for_each_candidate(current, exhaustive_up_to, |index| {
-        let values = figures.figures(index);
-        let inside = values
-            .iter()
-            .filter(|v| v.is_some_and(|v| targets.verdict(v) == Verdict::Inside))
-            .count();
-        let (moved, clicks_moved) = figures.distance(current, index);
-        for (f, value) in values.iter().enumerate() {
-            if !off_band[f] {
-                continue;
-            }
-            let figure = value.unwrap_or(f64::INFINITY);
-            let rank = (
-                ordered(targets.distance(figure)),
-                std::cmp::Reverse(inside),
-                moved,
-                clicks_moved,
-                ordered((figure - targets.band_centre()).abs()),
-                index,
-            );
-            if best[f].as_ref().is_none_or(|(b, _)| rank < *b) {
-                best[f] = Some((rank, index));
-            }
+/// `C3->1 R4->5` for the clickers that move, or `None` when neither does.
+fn moves(from: Clicks, to: Clicks) -> Option<String> {
+    let mut out = Vec::new();
+    for (letter, a, b) in [
+        ("C", from.compression, to.compression),
+        ("R", from.rebound, to.rebound),
+    ] {
+        if a != b {
+            out.push(format!("{letter}{a}->{b}"));
         }
+    }
+    (!out.is_empty()).then(|| out.join(" "))
+}
+
+/// The axle's part of a `--clicks` spec: `front.corner=1/5,front.heave=5/5`, or
+/// `front.heave=none` for an axle without a heave damper (so a rerun on a vehicle file
+/// that has one reproduces the car as analysed).
+pub fn clicks_spec(axle: AxleId, clicks: &AxleClicks) -> String {
+    let name = axle.as_str();
+    let heave = clicks.heave.map_or("none".to_owned(), |h| {
+        format!("{}/{}", h.compression, h.rebound)
     });
-    best.map(|b| b.map(|(_, index)| (index, figures.ratios(index))))
+    format!(
+        "{name}.corner={}/{},{name}.heave={heave}",
+        clicks.corner.compression, clicks.corner.rebound
+    )
 }
 
-/// Suggestions for every figure of the axle off the band at the current clicks.
-/// `evidenced` says, per figure (ride compression, ride rebound, roll compression, roll
-/// rebound), whether it has the evidence for a verdict: a figure with insufficient data
-/// is not off the band and gets no suggestion (docs/analysis.md, "Verdicts and
-/// evidence").
-///
-/// Among the click choices that put the figure inside the band, the one that keeps most
-/// of the axle's four figures inside, then changes the fewest clickers, then the fewest
-/// clicks, then lands nearest the band centre. When no choice reaches the band, the one
-/// nearest it (same tie-breaks).
-pub(crate) fn suggest(
+/// The one setting recommended for an axle: all its figures searched jointly
+/// (`click_search::joint_best`), the figures without the evidence for a verdict predicted
+/// but not aimed at. `evidenced(figure)` says whether a figure has that evidence;
+/// `split_roll` whether roll is two figures (compression and rebound differ beyond their
+/// intervals) rather than one. `None` when the axle has no figure (no motion) or its
+/// clicks are not in the dyno table.
+pub(crate) fn axle_setup(
     table: &AxleClickTable,
     vehicle: &Vehicle,
     current: AxleClicks,
-    evidenced: [bool; 4],
-) -> Vec<Suggestion> {
+    split_roll: bool,
+    evidenced: impl Fn(FigureId) -> bool,
+) -> Option<AxleSetup> {
     let targets = &vehicle.targets;
-    let current = AxleClicks {
-        corner: current.corner,
-        heave: current.heave.filter(|_| table.with_heave_damper),
-    };
-    let now = table.ratios(current.corner, current.heave);
-    let mut off_band = now.all().map(|(_, _, value)| {
-        value.is_some_and(|v| !matches!(targets.verdict(v), Verdict::Inside | Verdict::Unknown))
-    });
-    for (off, evidenced) in off_band.iter_mut().zip(evidenced) {
-        *off &= evidenced;
+    let space = table.space();
+    let heave_now = current.heave.filter(|_| space.with_heave());
+    let current_setpoints = [
+        current.corner.compression,
+        current.corner.rebound,
+        heave_now.map_or(0, |h| h.compression),
+        heave_now.map_or(0, |h| h.rebound),
+    ];
+    let current_index = space.index_of(current_setpoints)?;
+    let ids = axle_figures(table, split_roll);
+    if ids.is_empty() {
+        return None;
     }
-    if !off_band.contains(&true) {
-        return Vec::new();
-    }
-    let figures = Separable::new(table);
-    let Some(current_index) = figures.index_of(current) else {
-        return Vec::new();
-    };
-    let best = best_choices(
+    let figures: Vec<Figure> = ids
+        .iter()
+        .map(|(id, buckets, critical)| table.figure(buckets, *critical, evidenced(*id)))
+        .collect();
+    let choice = joint_best(
+        &space,
         &figures,
         targets,
         current_index,
-        off_band,
         EXHAUSTIVE_COMBINATIONS,
-    );
-    let band = format!(
-        "{:.2}-{:.2}",
-        targets.damping_ratio_min, targets.damping_ratio_max
-    );
-    let mut out = Vec::new();
-    for ((mode, direction, value), best) in now.all().into_iter().zip(best) {
-        let (Some(value), Some((index, ratios))) = (value, best) else {
-            continue;
-        };
-        let verdict = targets.verdict(value);
-        let clicks = figures.clicks(index);
-        let predicted = ratios.get(mode, direction).unwrap_or(f64::NAN);
-        let reaches_band = targets.verdict(predicted) == Verdict::Inside;
-        let change_list = changes(current, clicks);
-        let words = match verdict {
-            Verdict::Above => "over-damped",
-            _ => "under-damped",
-        };
-        let name = table.axle.as_str();
-        let mut text =
-            format!("{name} {mode} damping, {direction} {value:.2}, target {band}: {words}; ");
-        if change_list.is_empty() {
-            text += "no click in the dyno table changes it";
+    )?;
+    let clicks_at = |index: ClickIndex| AxleClicks {
+        corner: Clicks {
+            compression: space.setpoint(index, 0),
+            rebound: space.setpoint(index, 1),
+        },
+        heave: if space.with_heave() {
+            Some(Clicks {
+                compression: space.setpoint(index, 2),
+                rebound: space.setpoint(index, 3),
+            })
         } else {
-            let moves: Vec<String> = change_list
-                .iter()
-                .map(|c| format!("{} {} {} -> {}", c.damper, c.direction, c.from, c.to))
-                .collect();
-            text += &format!("{} gives {predicted:.2}", moves.join(", "));
-            if !reaches_band {
-                text += " (the nearest the clicks reach)";
+            current.heave
+        },
+    };
+    let recommended = clicks_at(choice.index);
+    let in_band = |v: f64| targets.verdict(v) == Verdict::Inside;
+    let setup_figures: Vec<SetupFigure> = ids
+        .iter()
+        .zip(&figures)
+        .zip(&choice.values)
+        .map(|(((id, _, _), figure), predicted)| SetupFigure {
+            mode: match id.mode {
+                Mode::Ride => "ride",
+                Mode::Roll => "roll",
+            },
+            direction: id.direction,
+            current: figure.value(&space, current_index),
+            predicted: *predicted,
+            in_band: in_band(*predicted),
+            evidenced: figure.searched,
+        })
+        .collect();
+    let reaches_band = setup_figures.iter().all(|f| !f.evidenced || f.in_band);
+
+    // Why a figure stays out: beyond what the clicks reach, or in conflict with others.
+    let mut out_of_band = Vec::new();
+    let names: Vec<String> = ids.iter().map(|(id, _, _)| id.name()).collect();
+    for (f, figure) in setup_figures.iter().enumerate() {
+        if !figure.evidenced {
+            let (now, then) = (
+                targets.distance(figure.current),
+                targets.distance(figure.predicted),
+            );
+            if then > now + TIE_TOLERANCE {
+                out_of_band.push(format!(
+                    "{} {} has too little data for a verdict; the setting moves it from \
+                     {:.2} to {:.2}, the price of bringing the others nearer the band",
+                    table.axle.as_str(),
+                    names[f],
+                    figure.current,
+                    figure.predicted
+                ));
             }
-            // What the change costs elsewhere on the axle: figures that leave the band.
-            let costs: Vec<String> = now
-                .all()
-                .iter()
-                .zip(ratios.all())
-                .filter_map(|((m, d, before), (_, _, after))| {
-                    let (b, a) = ((*before)?, after?);
-                    let left = targets.verdict(b) == Verdict::Inside
-                        && targets.verdict(a) != Verdict::Inside;
-                    left.then(|| format!("{m} {d} {b:.2} -> {a:.2}"))
-                })
-                .collect();
-            if !costs.is_empty() {
-                text += &format!("; leaves the band: {}", costs.join(", "));
-            }
+            continue;
         }
-        out.push(Suggestion {
-            axle: table.axle,
-            mode,
-            direction,
-            value,
-            verdict,
-            target: band.clone(),
-            changes: change_list,
-            clicks,
-            predicted,
-            reaches_band,
-            predicted_axle: ratios,
-            text,
-        });
+        if figure.in_band {
+            continue;
+        }
+        let [low, high] = choice.reach[f];
+        let name = format!("{} {}", table.axle.as_str(), names[f]);
+        let side = if figure.predicted < targets.damping_ratio_min {
+            "below"
+        } else {
+            "above"
+        };
+        if high < targets.damping_ratio_min || low > targets.damping_ratio_max {
+            out_of_band.push(format!(
+                "{name} {:.2} stays {side} the band: the dyno table's clicks reach {low:.2}-{high:.2} only",
+                figure.predicted
+            ));
+            continue;
+        }
+        let (alone, at) = &choice.alone[f];
+        let costs: Vec<String> = at
+            .iter()
+            .enumerate()
+            .filter(|&(g, v)| g != f && setup_figures[g].evidenced && !in_band(*v))
+            .map(|(g, v)| format!("{} {v:.2}", names[g]))
+            .collect();
+        let at_clicks = clicks_at(*alone);
+        let mut why = format!(
+            "{name} {:.2} stays {side} the band: the band needs {}, which puts {} out of it",
+            figure.predicted,
+            setting_words(&at_clicks),
+            costs.join(", ")
+        );
+        let conflict_is_ride_roll =
+            ids[f].0.mode == Mode::Roll || costs.iter().any(|c| c.starts_with("roll"));
+        if !space.with_heave() && conflict_is_ride_roll {
+            why += " (without a heave damper ride and roll share the corner clickers)";
+        }
+        out_of_band.push(why);
     }
-    out
+
+    let name = table.axle.as_str();
+    let mut changes = Vec::new();
+    if let Some(m) = moves(current.corner, recommended.corner) {
+        changes.push(format!("corner {m}"));
+    }
+    if let (Some(a), Some(b)) = (current.heave, recommended.heave) {
+        if let Some(m) = moves(a, b) {
+            changes.push(format!("heave {m}"));
+        }
+    }
+    let what = if changes.is_empty() {
+        format!("keep {}", setting_words(&current))
+    } else {
+        changes.join(", ")
+    };
+    let ride: Vec<String> = setup_figures
+        .iter()
+        .filter(|f| f.mode == "ride")
+        .map(|f| format!("{:.2}", f.predicted))
+        .collect();
+    let roll: Vec<String> = setup_figures
+        .iter()
+        .filter(|f| f.mode == "roll")
+        .map(|f| format!("{:.2}", f.predicted))
+        .collect();
+    let mut values = Vec::new();
+    if !ride.is_empty() {
+        values.push(format!("ride {}", ride.join("/")));
+    }
+    if !roll.is_empty() {
+        values.push(format!("roll {}", roll.join("/")));
+    }
+    let thin: Vec<&str> = names
+        .iter()
+        .zip(&setup_figures)
+        .filter(|(_, f)| !f.evidenced)
+        .map(|(n, _)| n.as_str())
+        .collect();
+    let status = if !setup_figures.iter().any(|f| f.evidenced) {
+        "no figure has the evidence for a verdict".to_owned()
+    } else if reaches_band {
+        "all in band".to_owned()
+    } else {
+        let out: Vec<&str> = names
+            .iter()
+            .zip(&setup_figures)
+            .filter(|(_, f)| f.evidenced && !f.in_band)
+            .map(|(n, _)| n.as_str())
+            .collect();
+        format!("{} out of band", out.join(", "))
+    };
+    let thin_words = if thin.is_empty() || !setup_figures.iter().any(|f| f.evidenced) {
+        String::new()
+    } else {
+        format!("; {}: too little data, predicted only", thin.join(", "))
+    };
+    let mut capitalised = name.to_owned();
+    if let Some(first) = capitalised.get_mut(0..1) {
+        first.make_ascii_uppercase();
+    }
+    let text = format!(
+        "{capitalised} setup: {what}: {} ({status}{thin_words})",
+        values.join(", ")
+    );
+    Some(AxleSetup {
+        current,
+        clicks: clicks_spec(table.axle, &recommended),
+        recommended,
+        figures: setup_figures,
+        reaches_band,
+        clicks_changed: choice.clicks_moved,
+        clickers_changed: choice.clickers_moved,
+        expected_error: EXPECTED_ERROR,
+        out_of_band,
+        text,
+    })
 }
 
-/// Total order on finite-or-not floats for `min_by_key` (NaN sorts last).
-fn ordered(x: f64) -> OrderedF64 {
-    OrderedF64(if x.is_nan() { f64::INFINITY } else { x })
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct OrderedF64(f64);
-
-impl Eq for OrderedF64 {}
-
-impl PartialOrd for OrderedF64 {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
+/// `corner C3 R4, heave C5 R6`.
+fn setting_words(clicks: &AxleClicks) -> String {
+    let mut s = format!(
+        "corner C{} R{}",
+        clicks.corner.compression, clicks.corner.rebound
+    );
+    if let Some(h) = clicks.heave {
+        s += &format!(", heave C{} R{}", h.compression, h.rebound);
     }
-}
-
-impl Ord for OrderedF64 {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
+    s
 }
 
 #[cfg(test)]
@@ -884,92 +843,90 @@ mod tests {
         assert!((roll - zeta(2260.0)).abs() < 1e-9, "{roll}");
         // The only in-band pair at 50 mm/s is C1/R5: 420 + 2160 = 2580, zeta 0.679
         // (C4/R2 gives 2420 -> 0.637, C2/R5 2840 -> 0.747, C4/R3 2800 -> 0.737).
+        let heave = vehicle.front.heave_damper.as_ref().map(|h| h.clicks);
         let current = AxleClicks {
             corner: c3r4,
-            heave: vehicle.front.heave_damper.as_ref().map(|h| h.clicks),
+            heave,
         };
-        let suggestions = suggest(&table, &vehicle, current, [true; 4]);
-        assert_eq!(suggestions.len(), 2, "roll compression and rebound");
-        // A figure without the evidence for a verdict is not off the band.
-        let roll_rebound_only = suggest(&table, &vehicle, current, [true, true, false, true]);
-        assert_eq!(roll_rebound_only.len(), 1);
-        assert_eq!(roll_rebound_only[0].direction, Direction::Rebound);
-        assert!(suggest(&table, &vehicle, current, [false; 4]).is_empty());
-        let s = &suggestions[0];
-        assert_eq!((s.mode, s.direction), (Mode::Roll, Direction::Compression));
-        assert!(s.reaches_band);
+        let setup = axle_setup(&table, &vehicle, current, false, |_| true).unwrap();
+        // No heave pot: no ride figure; roll as one figure (both directions).
+        assert_eq!(setup.figures.len(), 1, "{setup:?}");
+        let roll = &setup.figures[0];
+        assert_eq!((roll.mode, roll.direction), ("roll", FigureDirection::Both));
+        assert!((roll.current - zeta(2260.0)).abs() < 1e-9);
+        assert!((roll.predicted - zeta(2580.0)).abs() < 1e-9);
+        assert!((roll.predicted - 0.679).abs() < 1e-3);
+        assert!(roll.in_band && setup.reaches_band);
         assert_eq!(
-            (s.clicks.corner.compression, s.clicks.corner.rebound),
-            (1, 5),
-            "{s:?}"
+            (
+                setup.recommended.corner.compression,
+                setup.recommended.corner.rebound
+            ),
+            (1, 5)
         );
-        assert!((s.predicted - zeta(2580.0)).abs() < 1e-9);
-        assert!((s.predicted - 0.679).abs() < 1e-3);
+        assert_eq!((setup.clicks_changed, setup.clickers_changed), (3, 2));
+        let h = heave.unwrap();
         assert_eq!(
-            s.text,
-            "front roll damping, compression 0.59, target 0.65-0.70: under-damped; \
-             corner compression 3 -> 1, corner rebound 4 -> 5 gives 0.68"
+            setup.clicks,
+            format!(
+                "front.corner=1/5,front.heave={}/{}",
+                h.compression, h.rebound
+            )
         );
-    }
-
-    /// A [`Separable`] with pseudo-random parts (a fixed LCG), `n` setpoints per clicker
-    /// numbered from `first`.
-    fn random_figures(seed: u64, n: usize, first: u32) -> Separable {
-        let mut state = seed;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let setpoints = std::array::from_fn(|_| (0..n as u32).map(|k| first + k).collect());
-        let parts =
-            std::array::from_fn(|_| std::array::from_fn(|_| (0..n).map(|_| next()).collect()));
-        Separable {
-            setpoints,
-            parts,
-            velocity_squared: [1.0; 4],
-            critical: [2.0; 4],
-            with_heave: true,
-        }
+        assert_eq!(
+            setup.text,
+            "Front setup: corner C3->1 R4->5: roll 0.68 (all in band)"
+        );
+        // Split into its directions, both roll figures are the same and so is the setting.
+        let split = axle_setup(&table, &vehicle, current, true, |_| true).unwrap();
+        assert_eq!(split.figures.len(), 2);
+        assert_eq!(split.recommended.corner, setup.recommended.corner);
+        assert_eq!(
+            split.text,
+            "Front setup: corner C3->1 R4->5: roll 0.68/0.68 (all in band)"
+        );
+        // A figure without the evidence for a verdict is predicted, not aimed at.
+        let thin = axle_setup(&table, &vehicle, current, false, |_| false).unwrap();
+        assert_eq!(thin.recommended.corner, c3r4);
+        assert_eq!(thin.clicks_changed, 0);
+        assert_eq!(
+            thin.text,
+            format!(
+                "Front setup: keep corner C3 R4, heave C{} R{}: roll 0.59 \
+                 (no figure has the evidence for a verdict)",
+                h.compression, h.rebound
+            )
+        );
     }
 
     #[test]
-    fn the_pair_search_agrees_with_the_exhaustive_one_when_two_clickers_suffice() {
-        let targets = shocklog_vehicle::default_vehicle().unwrap().targets;
-        let (mut agreed, mut wider) = (0, 0);
-        for seed in 0..200 {
-            let figures = random_figures(seed, 6, 1);
-            let current = [seed as usize % 6, 2, 3, (seed as usize / 6) % 6];
-            let off_band = [true; 4];
-            let exhaustive = best_choices(&figures, &targets, current, off_band, u64::MAX);
-            let pairs = best_choices(&figures, &targets, current, off_band, 0);
-            for (e, p) in exhaustive.iter().zip(&pairs) {
-                let (e, p) = (e.unwrap().0, p.unwrap().0);
-                if figures.distance(current, e).0 <= 2 {
-                    assert_eq!(e, p, "seed {seed}");
-                    agreed += 1;
-                } else {
-                    assert!(figures.distance(current, p).0 <= 2);
-                    wider += 1;
-                }
-            }
-        }
-        // Both kinds occur, so the comparison means something.
-        assert!(agreed > 100 && wider > 0, "{agreed} {wider}");
-    }
-
-    /// Regression (issue 13 item 13): setpoints 1 and 3000000000 on every clicker; the
-    /// clicks moved summed in u32 overflowed.
-    #[test]
-    fn clicks_moved_are_summed_wide() {
-        let mut figures = random_figures(7, 2, 1);
-        for setpoints in &mut figures.setpoints {
-            setpoints[1] = 3_000_000_000;
-        }
-        assert_eq!(figures.distance([0; 4], [1; 4]), (4, 4 * 2_999_999_999));
-        let targets = shocklog_vehicle::default_vehicle().unwrap().targets;
-        let best = best_choices(&figures, &targets, [0; 4], [true; 4], u64::MAX);
-        assert!(best.iter().all(Option::is_some));
+    fn a_roll_target_beyond_the_clicks_says_what_they_reach() {
+        // The band raised to 5-6: no setting reaches it; the nearest is the stiffest,
+        // and the reason names what the clicks reach.
+        let mut vehicle = shocklog_vehicle::default_vehicle().unwrap();
+        vehicle.targets.damping_ratio_min = 5.0;
+        vehicle.targets.damping_ratio_max = 6.0;
+        let design = shocklog_vehicle::design::design(&vehicle);
+        let ch = pure_roll_front(&vehicle);
+        let table = AxleClickTable::build(&ch, &vehicle, &design, AxleId::Front, &[(0, ch.len)]);
+        let current = AxleClicks {
+            corner: Clicks {
+                compression: 3,
+                rebound: 4,
+            },
+            heave: None,
+        };
+        let setup = axle_setup(&table, &vehicle, current, false, |_| true).unwrap();
+        assert!(!setup.reaches_band);
+        assert_eq!(setup.out_of_band.len(), 1, "{setup:?}");
+        let reach_high = setup.figures[0].predicted;
+        assert!(
+            setup.out_of_band[0].starts_with(&format!(
+                "front roll {reach_high:.2} stays below the band: the dyno table's clicks reach "
+            )),
+            "{}",
+            setup.out_of_band[0]
+        );
+        assert!(setup.text.ends_with("(roll out of band)"), "{}", setup.text);
     }
 }

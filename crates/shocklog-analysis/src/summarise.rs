@@ -10,13 +10,13 @@ use crate::settings::Settings;
 use crate::signals::Channels;
 use crate::suggest;
 use crate::summary::*;
-use crate::verdicts::{damping_evidenced, verdicts};
+use crate::verdicts::{damping_evidenced, roll_split, verdicts};
 use crate::{AnalysisError, SessionInfo};
 use rayon::prelude::*;
 use shocklog_ingest::frame::format_key;
 use shocklog_ingest::{IngestStats, MISSING_WARN_SHARE};
 use shocklog_vehicle::design::Design;
-use shocklog_vehicle::{PerAxle, Vehicle};
+use shocklog_vehicle::{AxleId, PerAxle, Vehicle};
 use std::collections::BTreeMap;
 
 /// Frames missing per decoded message, with a warning for each over
@@ -204,6 +204,15 @@ pub(crate) fn summarise(
         gradient
     });
 
+    let roll = PerAxle::from_fn(|id| {
+        roll_figures(
+            effective.iter().find(|e| e.condition == ConditionKey::All),
+            id,
+            &identification[id],
+            design,
+            vehicle,
+        )
+    });
     let mut durations_s = BTreeMap::new();
     for segment in &segments {
         *durations_s.entry(segment.condition.as_str()).or_insert(0.0) +=
@@ -252,14 +261,30 @@ pub(crate) fn summarise(
             heave: axle.heave_damper.as_ref().map(|h| h.clicks),
         }
     });
-    // Only figures with the evidence for a verdict are suggested for.
+    // One setting per axle; figures without the evidence for a verdict are predicted,
+    // not aimed at.
     let evidenced = damping_evidenced(vehicle, &effective, ch.rate_hz);
-    let suggestions: Vec<suggest::Suggestion> = tables
-        .iter()
-        .flat_map(|table| {
-            suggest::suggest(table, vehicle, clicks[table.axle], evidenced[table.axle])
+    let all = effective.iter().find(|e| e.condition == ConditionKey::All);
+    let axle_setup = |id: AxleId| {
+        let table = tables.iter().find(|t| t.axle == id)?;
+        let split = all.is_some_and(|all| roll_split(&all.axles[id]));
+        suggest::axle_setup(table, vehicle, clicks[id], split, |f| {
+            evidenced[id].contains(&f)
         })
-        .collect();
+    };
+    let (front, rear) = (axle_setup(AxleId::Front), axle_setup(AxleId::Rear));
+    let setup = Setup {
+        clicks: [(AxleId::Front, &front), (AxleId::Rear, &rear)]
+            .iter()
+            .map(|(id, s)| match s {
+                Some(s) => s.clicks.clone(),
+                None => suggest::clicks_spec(*id, &clicks[*id]),
+            })
+            .collect::<Vec<_>>()
+            .join(","),
+        front,
+        rear,
+    };
     Ok(Summary {
         schema: SCHEMA,
         session: session.name.to_owned(),
@@ -292,12 +317,67 @@ pub(crate) fn summarise(
         histograms,
         effective,
         identification,
+        roll,
         roll_gradient,
         targets,
         verdicts,
-        suggestions,
+        setup,
         warnings,
     })
+}
+
+/// An axle's three roll figures and what each measures.
+fn roll_figures(
+    all: Option<&ConditionEffective>,
+    id: AxleId,
+    identified: &identify::RollIdentification,
+    design: &Design,
+    vehicle: &Vehicle,
+) -> RollFigures {
+    let modes = all.map(|all| &all.axles[id]);
+    let energy = modes.and_then(|m| m.roll.both).map(|e| e.zeta);
+    let energy_interval = modes.and_then(|m| m.intervals.roll.both);
+    let is_identified = identified.status == identify::FitStatus::Identified;
+    let design_zeta = design.axles[id].current.roll_ratio;
+    let velocity_mm_s = vehicle.targets.selection_velocity_m_s * 1000.0;
+    let mut explained = vec![
+        format!(
+            "Energy-equivalent{}: what the dampers dissipate in this session's roll motion, \
+             sum(F v) / sum(v^2) over every roll sample through the dyno curves at the \
+             fitted clicks, over the critical roll damping; the setup aims at it.",
+            energy.map_or(String::new(), |z| format!(" {z:.2}"))
+        ),
+        format!(
+            "Design {design_zeta:.2}: the paper's figure, the dyno force over velocity at \
+             {velocity_mm_s:.0} mm/s at the fitted clicks; it differs from the \
+             energy-equivalent because the session's velocities are not all at \
+             {velocity_mm_s:.0} mm/s and the dampers are not linear."
+        ),
+    ];
+    explained.push(match (is_identified, identified.zeta) {
+        (true, Some(z)) => format!(
+            "Identified {z:.2}: the damping of a second-order model fitted to the a_y -> \
+             roll response (the body mode, tyre compliance and wheel inertia included, \
+             the dampers linearised over the slalom band); it differs from the \
+             energy-equivalent, which weighs every damper velocity of the session, \
+             wheel hop included."
+        ),
+        _ => format!(
+            "Identified: not identifiable ({}); the a_y -> roll response would give the \
+             body mode's damping, but this session does not pin it down.",
+            identified.reason.as_deref().unwrap_or("no fit")
+        ),
+    });
+    RollFigures {
+        energy_equivalent: energy,
+        energy_equivalent_interval: energy_interval,
+        identified: identified.zeta.filter(|_| is_identified),
+        identified_interval: identified.interval.filter(|_| is_identified),
+        identified_reason: identified.reason.clone().filter(|_| !is_identified),
+        design: design_zeta,
+        design_velocity_mm_s: velocity_mm_s,
+        explained,
+    }
 }
 
 /// The maximal runs of slow-clock samples not labelled standing.

@@ -14,7 +14,7 @@ use shocklog_vehicle::{AxleId, PerAxle, PerCorner, Verdict};
 use std::collections::BTreeMap;
 
 /// The schema name written as `schema` in every summary.json.
-pub const SCHEMA: &str = "shocklog.summary/1";
+pub const SCHEMA: &str = "shocklog.summary/2";
 
 /// Every figure of one session: what was analysed, the damper velocity histograms, the
 /// effective and identified damping, the verdicts and the click suggestions.
@@ -52,20 +52,44 @@ pub struct Summary {
     pub effective: Vec<ConditionEffective>,
     /// Per axle, the roll damping identified from motion.
     pub identification: PerAxle<RollIdentification>,
+    /// Per axle, the three roll damping figures side by side, each with what it
+    /// measures.
+    pub roll: PerAxle<RollFigures>,
     /// Per axle, the steady-cornering roll gradient; `None` without enough apex.
     pub roll_gradient: PerAxle<Option<RollGradient>>,
     /// The vehicle's targets the verdicts compare against.
     pub targets: Targets,
     /// Each headline figure against its target, in words.
     pub verdicts: Vec<VerdictLine>,
-    /// Click changes for the figures off target (condition `all`).
-    pub suggestions: Vec<suggest::Suggestion>,
+    /// One recommended click setting per axle for all its figures (condition `all`).
+    pub setup: Setup,
     /// Everything the checks found, in words.
     pub warnings: Vec<String>,
 }
 
+/// The recommended setup: per axle one click setting searched against all the axle's
+/// figures at once, and the whole car's as `--clicks` takes it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Setup {
+    /// The front axle's; `None` without its motion or with clicks outside the dyno table.
+    pub front: Option<suggest::AxleSetup>,
+    /// The rear axle's.
+    pub rear: Option<suggest::AxleSetup>,
+    /// Both axles' recommended clicks as one `--clicks` spec: a copy-paste reruns it.
+    pub clicks: String,
+}
+
+impl Setup {
+    /// The axles' setups, front first.
+    pub fn axles(&self) -> impl Iterator<Item = (AxleId, &suggest::AxleSetup)> {
+        [(AxleId::Front, &self.front), (AxleId::Rear, &self.rear)]
+            .into_iter()
+            .filter_map(|(id, s)| s.as_ref().map(|s| (id, s)))
+    }
+}
+
 /// An axle's clicker settings.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub struct AxleClicks {
     /// The corner dampers' clicks (both sides share them), compression and rebound.
     pub corner: Clicks,
@@ -195,6 +219,29 @@ pub struct ConditionEffective {
     pub heave_dampers: BTreeMap<AxleId, ByDirection>,
     /// Per axle, the heave and roll modes.
     pub axles: PerAxle<ModeEffective>,
+}
+
+/// An axle's three roll damping figures, which differ by what they measure.
+#[derive(Clone, Debug, Serialize)]
+pub struct RollFigures {
+    /// Energy-equivalent roll damping ratio of `all` (both directions) and its 90 %
+    /// interval: what the setup aims at.
+    pub energy_equivalent: Option<f64>,
+    /// Its 90 % bootstrap interval.
+    pub energy_equivalent_interval: Option<[f64; 2]>,
+    /// The roll damping ratio identified from the a_y -> roll response, where identified.
+    pub identified: Option<f64>,
+    /// Its 90 % interval.
+    pub identified_interval: Option<[f64; 2]>,
+    /// Why it is not identified, where it is not.
+    pub identified_reason: Option<String>,
+    /// The design's roll damping ratio at the session's clicks, at the design's selection
+    /// velocity.
+    pub design: f64,
+    /// That velocity, mm/s.
+    pub design_velocity_mm_s: f64,
+    /// One sentence per figure: what it measures and why it differs from the others.
+    pub explained: Vec<String>,
 }
 
 /// The suspension roll gradient measured in steady cornering.

@@ -6,6 +6,7 @@
 
 use crate::conditions::ConditionKey;
 use crate::identify::{FitStatus, RollIdentification};
+use crate::suggest::{FigureDirection, FigureId, Mode};
 use crate::summary::{ConditionEffective, RollGradient, VerdictLine};
 use serde::Serialize;
 use shocklog_vehicle::{PerAxle, Vehicle, Verdict};
@@ -151,80 +152,112 @@ fn insufficient(
     }
 }
 
-/// One axle's damping figure of `all`: its name, zeta and evidence.
-struct DampingFigure {
+/// One axle's damping figure of `all`: which it is, its name, zeta and evidence.
+pub(crate) struct DampingFigure {
+    pub(crate) id: FigureId,
     name: String,
     zeta: f64,
     evidence: Evidence,
 }
 
-/// Per axle, the four damping figures of `all` in the click search's order (ride
-/// compression, ride rebound, roll compression, roll rebound); `None` where not computed.
-fn damping_figures(
+/// Whether an axle's roll damping is two figures: compression and rebound intervals
+/// that do not overlap (the car makes them differ beyond what the session can tell).
+/// Otherwise one roll figure, both directions together: in roll one side's damper is in
+/// compression while the other's is in rebound, so the two directions carry the same
+/// forces on a symmetric car.
+pub(crate) fn roll_split(modes: &crate::summary::ModeEffective) -> bool {
+    match (
+        modes.intervals.roll.compression,
+        modes.intervals.roll.rebound,
+    ) {
+        (Some([cl, ch]), Some([rl, rh])) => ch < rl || rh < cl,
+        _ => false,
+    }
+}
+
+/// Per axle, the damping figures of `all` in the click search's order: ride
+/// compression, ride rebound, then roll (one figure, or compression and rebound where
+/// [`roll_split`]); figures not computed are left out.
+pub(crate) fn damping_figures(
     effective: &[ConditionEffective],
     rate_hz: f64,
-) -> PerAxle<[Option<DampingFigure>; 4]> {
+) -> PerAxle<Vec<DampingFigure>> {
+    use FigureDirection::{Both, Compression, Rebound};
     let all = effective.iter().find(|e| e.condition == ConditionKey::All);
-    PerAxle::from_fn(|id| {
-        let Some(modes) = all.map(|all| &all.axles[id]) else {
-            return Default::default();
+    PerAxle::from_fn(|axle_id| {
+        let Some(modes) = all.map(|all| &all.axles[axle_id]) else {
+            return Vec::new();
         };
-        let axle = id.as_str();
-        let figure = |mode: &str, direction: &str, value: Option<_>, interval| {
-            value.map(|value: crate::effective::Equivalent| DampingFigure {
-                name: format!("{axle} {mode} damping, {direction}"),
-                zeta: value.zeta,
-                evidence: Evidence {
-                    seconds: value.samples as f64 / rate_hz,
-                    samples: value.samples,
-                    interval,
-                },
+        let axle = axle_id.as_str();
+        let figure = |mode: Mode, direction: FigureDirection, value: Option<_>, interval| {
+            value.map(|value: crate::effective::Equivalent| {
+                let id = FigureId { mode, direction };
+                DampingFigure {
+                    id,
+                    name: match direction {
+                        Both => format!("{axle} {mode} damping"),
+                        d => format!("{axle} {mode} damping, {}", d.as_str()),
+                    },
+                    zeta: value.zeta,
+                    evidence: Evidence {
+                        seconds: value.samples as f64 / rate_hz,
+                        samples: value.samples,
+                        interval,
+                    },
+                }
             })
         };
         let (heave, roll) = (&modes.intervals.heave, &modes.intervals.roll);
-        [
+        let mut out = vec![
             figure(
-                "ride (heave)",
-                "compression",
+                Mode::Ride,
+                Compression,
                 modes.heave.compression,
                 heave.compression,
             ),
-            figure(
-                "ride (heave)",
-                "rebound",
-                modes.heave.rebound,
-                heave.rebound,
-            ),
-            figure(
-                "roll",
-                "compression",
+            figure(Mode::Ride, Rebound, modes.heave.rebound, heave.rebound),
+        ];
+        if roll_split(modes) {
+            out.push(figure(
+                Mode::Roll,
+                Compression,
                 modes.roll.compression,
                 roll.compression,
-            ),
-            figure("roll", "rebound", modes.roll.rebound, roll.rebound),
-        ]
+            ));
+            out.push(figure(
+                Mode::Roll,
+                Rebound,
+                modes.roll.rebound,
+                roll.rebound,
+            ));
+        } else {
+            out.push(figure(Mode::Roll, Both, modes.roll.both, roll.both));
+        }
+        out.into_iter().flatten().collect()
     })
 }
 
-/// Per axle, whether each damping figure (in the click search's order, see
-/// [`damping_figures`]) rests on the evidence a verdict needs: a figure with
-/// insufficient data is not off the band, and gets no click suggestion.
+/// Per axle, the damping figures (see [`damping_figures`]) that rest on the evidence a
+/// verdict needs: a figure with insufficient data is not off the band, and is predicted
+/// by the click search but not aimed at.
 pub(crate) fn damping_evidenced(
     vehicle: &Vehicle,
     effective: &[ConditionEffective],
     rate_hz: f64,
-) -> PerAxle<[bool; 4]> {
+) -> PerAxle<Vec<FigureId>> {
     let t = &vehicle.targets;
     let band = [t.damping_ratio_min, t.damping_ratio_max];
     let figures = damping_figures(effective, rate_hz);
     PerAxle::from_fn(|id| {
-        figures[id].each_ref().map(|f| {
-            f.as_ref().is_some_and(|f| {
+        figures[id]
+            .iter()
+            .filter(|f| {
                 EFFECTIVE_DAMPING
                     .shortfall(&f.evidence, Some(band))
                     .is_none()
             })
-        })
+            .map(|f| f.id)
+            .collect()
     })
 }
 
@@ -241,7 +274,7 @@ pub(crate) fn verdicts(
         return lines;
     }
     for (_, figures) in damping_figures(effective, rate_hz).iter() {
-        for f in figures.iter().flatten() {
+        for f in figures {
             lines.push(verdict_line(
                 vehicle,
                 f.name.clone(),

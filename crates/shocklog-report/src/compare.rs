@@ -79,7 +79,7 @@ pub(crate) fn damping_differences(a: &Summary, b: &Summary) -> Vec<Difference> {
             let mb = &eb.axles[id];
             for (mode, (va, ia), (vb, ib)) in [
                 (
-                    "ride (heave)",
+                    "ride",
                     (ma.heave, ma.intervals.heave),
                     (mb.heave, mb.intervals.heave),
                 ),

@@ -5,7 +5,7 @@
 use shocklog_analysis::conditions::Condition;
 use shocklog_analysis::histogram::Share;
 use shocklog_analysis::Summary;
-use shocklog_vehicle::{AxleId, Verdict};
+use shocklog_vehicle::Verdict;
 use std::fmt::Write as _;
 
 /// HTML-escapes text for element content and quoted attribute values.
@@ -101,76 +101,78 @@ fn verdict_class(verdict: Verdict) -> &'static str {
     }
 }
 
-/// The verdict section: the click suggestions first (what to turn), then every figure
+/// The verdict section: the recommended setup first (one line per axle, what to turn),
+/// its before/after table of every figure, why a figure stays out, then every figure
 /// against its target.
 pub(crate) fn verdict_section(summary: &Summary) -> String {
     let mut s = String::from("<section id=\"verdict\" class=\"verdict\">\n<h2>Verdict</h2>\n");
-    // Figures short of the evidence a verdict needs have no suggestion (the analysis
-    // leaves them out): the headline says so rather than calling them on target.
-    let thin = summary
-        .verdicts
-        .iter()
-        .filter(|l| l.verdict == Verdict::InsufficientData)
-        .count();
-    let thin_words = format!(
-        "{thin} figure{} rest{} on too little data for a verdict (every figure below) and get no click change",
-        if thin == 1 { "" } else { "s" },
-        if thin == 1 { "s" } else { "" }
-    );
-    if summary.suggestions.is_empty() && thin > 0 {
-        let _ = writeln!(
-            s,
-            "<p>No click change suggested: {thin_words}; every ride and roll damping ratio with enough data (all conditions together) is inside the target band.</p>"
-        );
-    } else if summary.suggestions.is_empty() {
-        s += "<p class=\"ok\">Every ride and roll damping ratio (all conditions together) is inside the target band: no click change suggested.</p>\n";
+    let setup = &summary.setup;
+    if setup.axles().next().is_none() {
+        s += "<p>No setup recommended: no axle's ride or roll damping could be computed.</p>\n";
     } else {
-        // Per axle, the figure furthest off target first: the one to act on.
-        let distance = |x: &shocklog_analysis::suggest::Suggestion| {
-            (x.value - summary.targets.damping_ratio_max)
-                .max(summary.targets.damping_ratio_min - x.value)
-        };
-        let mut headlines = Vec::new();
-        let mut others = Vec::new();
-        for axle in AxleId::BOTH {
-            let mut of_axle: Vec<_> = summary
-                .suggestions
-                .iter()
-                .filter(|x| x.axle == axle)
-                .collect();
-            of_axle.sort_by(|a, b| distance(b).total_cmp(&distance(a)));
-            if let Some((first, rest)) = of_axle.split_first() {
-                headlines.push(*first);
-                others.extend(rest.iter().copied());
-            }
-        }
-        let item = |x: &shocklog_analysis::suggest::Suggestion| {
-            format!(
-                "<li class=\"{}\">{}</li>\n",
-                verdict_class(x.verdict),
-                escape(&x.text)
-            )
-        };
-        s += "<ul>\n";
-        for x in &headlines {
-            s += &item(x);
-        }
-        s += "</ul>\n";
-        if !others.is_empty() {
+        s += "<ul class=\"setup\">\n";
+        for (_, axle) in setup.axles() {
+            let class = if axle.figures.iter().all(|f| !f.evidenced) {
+                ""
+            } else if axle.reaches_band {
+                "ok"
+            } else {
+                "over"
+            };
             let _ = writeln!(
                 s,
-                "<details><summary>{} more figures off target, with their own click changes</summary>\n<ul>",
-                others.len()
+                "<li class=\"{class}\"><strong>{}</strong></li>",
+                escape(&axle.text)
             );
-            for x in &others {
-                s += &item(x);
+        }
+        s += "</ul>\n";
+        let _ = writeln!(
+            s,
+            "<p>To rerun at the recommended clicks: <code>--clicks {}</code></p>",
+            escape(&setup.clicks)
+        );
+        let band = format!(
+            "{:.2}-{:.2}",
+            summary.targets.damping_ratio_min, summary.targets.damping_ratio_max
+        );
+        s += "<table class=\"setup\"><thead><tr><th>axle</th><th>figure</th><th>now</th><th>recommended</th><th>band</th></tr></thead><tbody>\n";
+        for (id, axle) in setup.axles() {
+            for f in &axle.figures {
+                let name = match f.direction {
+                    shocklog_analysis::suggest::FigureDirection::Both => f.mode.to_owned(),
+                    d => format!("{} {}", f.mode, d.as_str()),
+                };
+                let (class, place) = if !f.evidenced {
+                    ("", "too little data: predicted only")
+                } else if f.in_band {
+                    ("ok", "in")
+                } else {
+                    ("over", "out")
+                };
+                let _ = writeln!(
+                    s,
+                    "<tr class=\"{class}\"><td>{id}</td><td>{name}</td><td>{:.2}</td><td>{:.2}</td><td>{place} ({band})</td></tr>",
+                    f.current, f.predicted
+                );
             }
-            s += "</ul></details>\n";
         }
-        s += "<p>Click changes predicted from this session's measured damper velocities through the dyno curves at the other clicks (energy-equivalent damping, all conditions): the one that brings the figure into the band keeping most of the axle's other figures inside, with the fewest clickers turned.</p>\n";
-        if thin > 0 {
-            let _ = writeln!(s, "<p>{thin_words}.</p>");
+        s += "</tbody></table>\n";
+        let reasons: Vec<&String> = setup.axles().flat_map(|(_, a)| &a.out_of_band).collect();
+        if !reasons.is_empty() {
+            s += "<ul>\n";
+            for why in reasons {
+                let _ = writeln!(s, "<li>{}</li>", escape(why));
+            }
+            s += "</ul>\n";
         }
+        let error = setup
+            .axles()
+            .map(|(_, a)| a.expected_error)
+            .fold(0.0, f64::max);
+        let _ = writeln!(
+            s,
+            "<p>One setting per axle, searched over all its clickers against all its figures at once: the figures nearest the band together, then the fewest clicks from the session's. Predicted from this session's measured damper velocities through the dyno curves at the other clicks (energy-equivalent damping, all conditions); velocities change a little when the damping does, and a session re-run at the recommended clicks measures within {error:.2} of the prediction (simulated, docs/analysis.md). Figures with too little data for a verdict are predicted but not aimed at.</p>"
+        );
     }
     s += "<details><summary>every figure against its target</summary>\n<ul>\n";
     for line in &summary.verdicts {
@@ -182,6 +184,43 @@ pub(crate) fn verdict_section(summary: &Summary) -> String {
         );
     }
     s += "</ul>\n</details>\n</section>\n";
+    s
+}
+
+/// The roll panel: per axle the energy-equivalent, the identified (with its interval)
+/// and the design roll damping side by side, and one sentence each on what it measures.
+pub(crate) fn roll_section(summary: &Summary) -> String {
+    let mut s = String::from(
+        "<section id=\"roll\">\n<h2>Roll damping: three figures</h2>\n<table class=\"roll\"><thead><tr><th>axle</th><th>energy-equivalent (90 %)</th><th>identified from motion (90 %)</th><th>design</th></tr></thead><tbody>\n",
+    );
+    let value = |z: Option<f64>, interval: Option<[f64; 2]>| match (z, interval) {
+        (Some(z), Some([lo, hi])) => format!("{z:.2} ({lo:.2}-{hi:.2})"),
+        (Some(z), None) => format!("{z:.2}"),
+        _ => "-".to_owned(),
+    };
+    for (id, r) in summary.roll.iter() {
+        let identified = match (&r.identified, &r.identified_reason) {
+            (Some(_), _) => value(r.identified, r.identified_interval),
+            (None, Some(reason)) => format!("not identifiable: {}", escape(reason)),
+            _ => "not identifiable".to_owned(),
+        };
+        let _ = writeln!(
+            s,
+            "<tr><td>{id}</td><td>{}</td><td>{identified}</td><td>{:.2} at {:.0} mm/s</td></tr>",
+            value(r.energy_equivalent, r.energy_equivalent_interval),
+            r.design,
+            r.design_velocity_mm_s
+        );
+    }
+    s += "</tbody></table>\n";
+    for (id, r) in summary.roll.iter() {
+        let _ = writeln!(s, "<p><strong>{id}</strong></p>\n<ul>");
+        for sentence in &r.explained {
+            let _ = writeln!(s, "<li>{}</li>", escape(sentence));
+        }
+        s += "</ul>\n";
+    }
+    s += "</section>\n";
     s
 }
 

@@ -66,6 +66,7 @@ pub fn write_session(
         html::escape(&s.log)
     );
     body += &html::verdict_section(s);
+    body += &html::roll_section(s);
     body += "<section id=\"evidence\">\n<h2>Evidence</h2>\n";
 
     step("plotting effective damping");

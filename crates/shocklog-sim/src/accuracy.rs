@@ -196,3 +196,94 @@ pub fn lateral_rate_noise_g_per_s(session: &Session) -> f64 {
         (sum / count as f64).sqrt()
     }
 }
+
+/// One figure of the closed loop: its value in the session simulated at the clicks
+/// fitted, its prediction there for the recommended clicks, and its value re-measured
+/// on the session simulated at the recommended clicks (same seed: same road, driver
+/// and noise).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopFigure {
+    /// `front` or `rear`.
+    pub axle: &'static str,
+    /// `ride compression`, `roll`, ...
+    pub figure: String,
+    /// Whether the figure had the evidence for a verdict (it was aimed at).
+    pub evidenced: bool,
+    /// Measured at the clicks fitted.
+    pub before: f64,
+    /// Predicted for the recommended clicks.
+    pub predicted: f64,
+    /// Re-measured at the recommended clicks.
+    pub remeasured: f64,
+}
+
+/// A closed-loop check of the setup recommendation.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop {
+    /// The recommendation as `--clicks` takes it.
+    pub clicks: String,
+    /// The setup lines of the first session.
+    pub text: Vec<String>,
+    /// Every figure present in both sessions.
+    pub figures: Vec<LoopFigure>,
+}
+
+/// Simulates `settings` on `vehicle` with the clicks `base` (a `--clicks` spec, may be
+/// empty), analyses it, simulates again at its recommended clicks (`base` first, so a
+/// removed heave damper stays removed, then the recommendation) with the same seed,
+/// analyses that, and pairs the figures.
+pub fn closed_loop(
+    vehicle: &shocklog_vehicle::Vehicle,
+    settings: &crate::SimSettings,
+    base: &str,
+) -> Result<ClosedLoop, String> {
+    let parse =
+        |spec: &str| shocklog_vehicle::ClicksOverride::parse(spec).map_err(|e| e.to_string());
+    let mut settings = settings.clone();
+    if !base.is_empty() {
+        settings.clicks = parse(base)?;
+    }
+    let first = crate::simulate(vehicle, &settings).map_err(|e| e.to_string())?;
+    let before = analyse(&first, DriverChannels::All)?;
+    let spec = if base.is_empty() {
+        before.setup.clicks.clone()
+    } else {
+        format!("{base},{}", before.setup.clicks)
+    };
+    let mut again = settings.clone();
+    again.clicks = parse(&spec)?;
+    let second = crate::simulate(vehicle, &again).map_err(|e| e.to_string())?;
+    let after = analyse(&second, DriverChannels::All)?;
+    let mut figures = Vec::new();
+    for (id, a) in before.setup.axles() {
+        let Some((_, b)) = after.setup.axles().find(|(other, _)| *other == id) else {
+            continue;
+        };
+        for fa in &a.figures {
+            let Some(fb) = b
+                .figures
+                .iter()
+                .find(|f| f.mode == fa.mode && f.direction == fa.direction)
+            else {
+                continue;
+            };
+            let figure = match fa.direction {
+                analysis::suggest::FigureDirection::Both => fa.mode.to_owned(),
+                d => format!("{} {}", fa.mode, d.as_str()),
+            };
+            figures.push(LoopFigure {
+                axle: id.as_str(),
+                figure,
+                evidenced: fa.evidenced,
+                before: fa.current,
+                predicted: fa.predicted,
+                remeasured: fb.current,
+            });
+        }
+    }
+    Ok(ClosedLoop {
+        clicks: before.setup.clicks.clone(),
+        text: before.setup.axles().map(|(_, a)| a.text.clone()).collect(),
+        figures,
+    })
+}

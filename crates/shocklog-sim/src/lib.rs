@@ -44,6 +44,8 @@ pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
+mod tests_closed_loop;
+#[cfg(test)]
 mod tests_realism;
 #[cfg(test)]
 mod tests_roll;

@@ -284,9 +284,17 @@ fn thin_evidence_gets_insufficient_data_not_a_verdict() {
         assert!(line.text.contains("insufficient data"), "{}", line.text);
         assert!(line.evidence.seconds < 5.0, "{:?}", line.evidence);
     }
-    // No click suggestion from a figure without a verdict (the page's headline is
-    // made of the suggestions).
-    assert!(thin.suggestions.is_empty(), "{:?}", thin.suggestions);
+    // No click change from figures without a verdict: every figure is predicted only,
+    // and the setup keeps the session's clicks.
+    for (_, axle) in thin.setup.axles() {
+        assert!(axle.figures.iter().all(|f| !f.evidenced), "{}", axle.text);
+        assert_eq!(axle.recommended, axle.current, "{}", axle.text);
+        assert!(
+            axle.text.contains("no figure has the evidence"),
+            "{}",
+            axle.text
+        );
+    }
     // 60 s of corners: the ride rebound figures are judged (intervals about 0.02 wide,
     // under the 0.05 band; at 20 s they are 0.06-0.12 wide and get no verdict).
     let full = summary_of(ScenarioKind::Corner, 60.0);
@@ -294,10 +302,14 @@ fn thin_evidence_gets_insufficient_data_not_a_verdict() {
     let judged: Vec<_> = full
         .verdicts
         .iter()
-        .filter(|l| l.figure.contains("damping,") && l.verdict != Verdict::InsufficientData)
+        .filter(|l| {
+            l.figure.contains("damping")
+                && !l.figure.contains("identified")
+                && l.verdict != Verdict::InsufficientData
+        })
         .collect();
     assert!(
-        judged.iter().any(|l| l.figure.contains("ride (heave)")),
+        judged.iter().any(|l| l.figure.contains("ride damping")),
         "{:?}",
         full.verdicts.iter().map(|l| &l.text).collect::<Vec<_>>()
     );
@@ -311,20 +323,27 @@ fn thin_evidence_gets_insufficient_data_not_a_verdict() {
             line.evidence
         );
     }
-    // Every suggestion is of a judged figure.
-    assert!(!full.suggestions.is_empty());
-    for suggestion in &full.suggestions {
-        let figure = format!(
-            "{} {} damping, {}",
-            suggestion.axle.as_str(),
-            suggestion.mode,
-            suggestion.direction
-        );
-        assert!(
-            judged.iter().any(|l| l.figure == figure),
-            "{figure}: {}",
-            suggestion.text
-        );
+    // The setup aims at the judged figures only: a figure is evidenced exactly when its
+    // verdict line has a verdict.
+    assert!(full.setup.axles().next().is_some());
+    for (id, axle) in full.setup.axles() {
+        for f in &axle.figures {
+            let figure = match f.direction {
+                shocklog_analysis::suggest::FigureDirection::Both => {
+                    format!("{} {} damping", id.as_str(), f.mode)
+                }
+                d => format!("{} {} damping, {}", id.as_str(), f.mode, d.as_str()),
+            };
+            let line = full.verdicts.iter().find(|l| l.figure == figure);
+            let line = line.unwrap_or_else(|| panic!("{figure}: no verdict line"));
+            assert_eq!(
+                f.evidenced,
+                line.verdict != Verdict::InsufficientData,
+                "{figure}: {}",
+                line.text
+            );
+            assert!((f.current - line.value).abs() < 1e-9, "{figure}");
+        }
     }
 }
 

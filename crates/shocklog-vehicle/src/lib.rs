@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod channels;
+pub mod click_search;
 mod clicks_override;
 mod config;
 pub mod damper;
