@@ -194,6 +194,73 @@ fn bad_clicks_are_reported_once_for_many_logs() {
     assert!(!err.contains("read and decoded"), "no log was read: {err}");
 }
 
+/// Issue 15 item 3: `--clicks` per axle. Each axle's keys land on that axle in
+/// summary.json; the older keys still set both axles.
+#[test]
+fn per_axle_clicks_land_on_their_axle_in_the_summary() {
+    let out = std::env::temp_dir().join(format!("shocklog-cli-{}-peraxle", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let output = shocklog(&[
+        "analyse",
+        repo("logs/autocross.log").to_str().unwrap(),
+        "--clicks",
+        "front.corner=5/6,front.heave=2/3,rear.corner=4/3,rear.heave=none",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("autocross/summary.json")).unwrap())
+            .unwrap();
+    let clicks = &summary["clicks"];
+    let pair = |v: &serde_json::Value| (v["compression"].clone(), v["rebound"].clone());
+    assert_eq!(pair(&clicks["front"]["corner"]), (5.into(), 6.into()));
+    assert_eq!(pair(&clicks["front"]["heave"]), (2.into(), 3.into()));
+    assert_eq!(pair(&clicks["rear"]["corner"]), (4.into(), 3.into()));
+    assert_eq!(clicks["rear"]["heave"], serde_json::Value::Null);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Issue 15 item 3: `front=3/4` (what the issue's engineer typed) is refused before any
+/// log is read, listing the keys that are accepted.
+#[test]
+fn an_unknown_clicks_key_lists_the_accepted_ones() {
+    let output = shocklog(&[
+        "analyse",
+        repo("logs/autocross.log").to_str().unwrap(),
+        "--clicks",
+        "front=3/4",
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    let err = stderr(&output);
+    assert!(
+        err.contains(
+            "unknown damper `front`; expected `corner`, `heave`, `front.corner`, \
+             `front.heave`, `rear.corner`, `rear.heave`"
+        ),
+        "{err}"
+    );
+    assert!(!err.contains("read and decoded"), "no log was read: {err}");
+    // `compare` reads its two specs the same way; the error names the flag.
+    let log = repo("logs/autocross.log");
+    let output = shocklog(&[
+        "compare",
+        log.to_str().unwrap(),
+        log.to_str().unwrap(),
+        "--clicks-a",
+        "rear.corner=4/3",
+        "--clicks-b",
+        "front.heave=5/6,front.heave=none",
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    let err = stderr(&output);
+    assert!(
+        err.contains("`--clicks-b`") && err.contains("`front.heave` is given twice"),
+        "{err}"
+    );
+    assert!(!err.contains("--clicks-a"), "A's spec is valid: {err}");
+}
+
 /// One log that cannot be read does not stop the others: they are analysed and written,
 /// in the order given, and the command exits 1 naming the one that failed.
 #[test]

@@ -51,7 +51,9 @@ fn a_simulated_mcap_analyses_like_its_candump_log_with_vehicle_and_clicks_attach
         "--duration",
         "20",
         "--clicks",
-        "corner=5/6,heave=none",
+        // Per-axle keys over the both-axle one, read back from the sidecar (the log)
+        // and the metadata record (the MCAP alone).
+        "front.corner=5/6,rear.corner=4/3,heave=none",
         "--out",
         &prefix,
     ]);
@@ -76,10 +78,12 @@ fn a_simulated_mcap_analyses_like_its_candump_log_with_vehicle_and_clicks_attach
         serde_json::from_slice(&std::fs::read(dir.join("reports/run/summary.json")).unwrap())
             .unwrap();
     assert_eq!(mcap_summary["clicks"], log_summary["clicks"]);
-    assert_eq!(
-        mcap_summary["clicks"]["front"]["heave"],
-        serde_json::Value::Null
-    );
+    for (axle, compression, rebound) in [("front", 5, 6), ("rear", 4, 3)] {
+        let clicks = &mcap_summary["clicks"][axle];
+        assert_eq!(clicks["corner"]["compression"], compression, "{axle}");
+        assert_eq!(clicks["corner"]["rebound"], rebound, "{axle}");
+        assert_eq!(clicks["heave"], serde_json::Value::Null, "{axle}");
+    }
     assert_eq!(mcap_summary["effective"], log_summary["effective"]);
     assert_eq!(mcap_summary["histograms"], log_summary["histograms"]);
 }

@@ -114,7 +114,7 @@ fn bad_arguments_fail_with_a_message_and_no_panic() {
         (
             &["--scenario", "slalom", "--clicks", "tail=none"],
             1,
-            &["`tail`", "`corner` or `heave`"],
+            &["unknown damper `tail`", "`corner`, `heave`, `front.corner`"],
         ),
         (
             &["--scenario", "slalom", "--imu-rate", "1e6"],

@@ -32,7 +32,9 @@ pub struct AnalyseArgs {
     pub dbc: Option<PathBuf>,
     #[command(flatten)]
     pub csv: log_input::CsvArgs,
-    /// Clicks fitted in the session(s), e.g. `corner=5/6,heave=none`; default: a
+    /// Clicks fitted in the session(s), per axle, e.g.
+    /// `front.corner=3/4,front.heave=5/6,rear.corner=4/3,rear.heave=none`, or both axles at
+    /// once, `corner=5/6,heave=none` (docs/analysis.md); default: a
     /// `LOG-STEM.clicks` file beside the log, else an MCAP log's `shocklog` metadata
     /// `clicks`, else the vehicle file's clicks.
     #[arg(long, value_name = "SPEC")]

@@ -24,8 +24,9 @@ pub struct CompareArgs {
     /// DBC for both logs; default: `LOG-STEM.dbc` beside each.
     #[arg(long, value_name = "FILE")]
     pub dbc: Option<PathBuf>,
-    /// Clicks fitted in A (`corner=5/6,heave=none`); default: `A-STEM.clicks`, else the
-    /// vehicle file's.
+    /// Clicks fitted in A, as `analyse --clicks` takes them
+    /// (`front.corner=3/4,rear.corner=4/3,rear.heave=none`, or `corner=5/6,heave=none` for
+    /// both axles); default: `A-STEM.clicks`, else the vehicle file's.
     #[arg(long, value_name = "SPEC")]
     pub clicks_a: Option<String>,
     /// Clicks fitted in B; default: `B-STEM.clicks`, else the vehicle file's.

@@ -113,8 +113,10 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub seed: u64,
-    /// Clicks replacing the vehicle's on both axles: `corner=5/6,heave=none` (no heave
-    /// dampers; heave springs stay) or `corner=3/4,heave=5/6`.
+    /// Clicks replacing the vehicle's, per axle:
+    /// `front.corner=3/4,front.heave=5/6,rear.corner=4/3,rear.heave=none` (`none`: no
+    /// heave damper, the heave spring stays); `corner=`/`heave=` set both axles
+    /// (`corner=5/6,heave=none`), an axle key wins over them for its axle.
     #[arg(long, value_name = "SPEC")]
     pub clicks: Option<String>,
     /// Pot sample rate, Hz.

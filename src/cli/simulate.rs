@@ -298,7 +298,8 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            message.contains("`rear`") && message.contains("`corner` or `heave`"),
+            message.contains("unknown damper `rear`")
+                && message.contains("`rear.corner`, `rear.heave`"),
             "{message}"
         );
         let message = settings(&args(&["--scenario", "slalom", "--pot-rate", "90000"]))
@@ -319,8 +320,22 @@ mod tests {
         ]))
         .unwrap();
         assert_eq!(s.duration_s, 35.0);
-        assert_eq!(s.clicks.heave, sim::HeaveOverride::Remove);
+        assert_eq!(s.clicks.axles.rear.heave, sim::HeaveOverride::Remove);
         assert_eq!(s.road, RoadSettings::TRACK);
+        let s = settings(&args(&[
+            "--scenario",
+            "slalom",
+            "--clicks",
+            "front.corner=5/6,rear.heave=none",
+        ]))
+        .unwrap();
+        let front = s.clicks.axles.front;
+        assert_eq!(
+            (front.corner.map(|c| c.rebound), front.heave),
+            (Some(6), sim::HeaveOverride::Keep)
+        );
+        assert_eq!(s.clicks.axles.rear.corner, None);
+        assert_eq!(s.clicks.axles.rear.heave, sim::HeaveOverride::Remove);
         let s = settings(&args(&["--scenario", "slalom", "--road", "smooth"])).unwrap();
         assert_eq!(s.road, RoadSettings::SMOOTH_TRACK);
         let s = settings(&args(&["--scenario", "slalom", "--road", "rough"])).unwrap();

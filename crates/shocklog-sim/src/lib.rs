@@ -39,7 +39,7 @@ pub use run::{true_damper_velocities, TrueDamperVelocities};
 pub use scenario::{ScenarioKind, SIDESLIP_LAG_S};
 pub use session::{simulate, Session};
 pub use settings::{SimSettings, DROP_RATE, POT_NOISE_MM_RMS};
-pub use shocklog_vehicle::{ClicksOverride, HeaveOverride};
+pub use shocklog_vehicle::{AxleClicksOverride, ClicksOverride, HeaveOverride};
 
 #[cfg(test)]
 mod tests;

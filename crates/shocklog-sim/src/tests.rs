@@ -422,18 +422,22 @@ fn without_heave_dampers_roll_is_over_damped_as_the_paper_finds() {
 
 #[test]
 fn clicks_specs_parse_and_bad_ones_name_the_value_and_choices() {
+    // The older form sets both axles (the vehicle crate tests the per-axle keys).
     let o = ClicksOverride::parse("corner=5/6,heave=none").unwrap();
+    for id in AxleId::BOTH {
+        assert_eq!(
+            o.axles[id].corner,
+            Some(Clicks {
+                compression: 5,
+                rebound: 6
+            })
+        );
+        assert_eq!(o.axles[id].heave, HeaveOverride::Remove);
+    }
+    let o = ClicksOverride::parse("corner=3/4, rear.heave=5/6").unwrap();
+    assert_eq!(o.axles.front.heave, HeaveOverride::Keep);
     assert_eq!(
-        o.corner,
-        Some(Clicks {
-            compression: 5,
-            rebound: 6
-        })
-    );
-    assert_eq!(o.heave, HeaveOverride::Remove);
-    let o = ClicksOverride::parse("corner=3/4, heave=5/6").unwrap();
-    assert_eq!(
-        o.heave,
+        o.axles.rear.heave,
         HeaveOverride::Set(Clicks {
             compression: 5,
             rebound: 6
@@ -442,7 +446,7 @@ fn clicks_specs_parse_and_bad_ones_name_the_value_and_choices() {
     for (spec, needle) in [
         ("corner", "key=value"),
         ("corner=5", "compression/rebound"),
-        ("wing=5/6", "`corner` or `heave`"),
+        ("wing=5/6", "`corner`, `heave`, `front.corner`"),
         ("", "nothing to set"),
         ("corner=a/6", "`a/6`"),
     ] {

@@ -31,7 +31,7 @@ impl std::fmt::Display for AxleId {
 }
 
 /// Per-axle pair of values, as the TOML writes them (`{ front = .., rear = .. }`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PerAxle<T> {
     /// The front axle's value.

@@ -26,7 +26,7 @@ mod targets;
 mod vehicle;
 
 pub use axles::{AxleId, CornerId, PerAxle, PerCorner};
-pub use clicks_override::{ClicksError, ClicksOverride, HeaveOverride};
+pub use clicks_override::{AxleClicksOverride, ClicksError, ClicksOverride, HeaveOverride};
 pub use config::{load_file, parse_str, read_file, VehicleFile};
 pub use damper::{Clicks, DamperModel, DamperModelError, Direction};
 pub use defaults::{

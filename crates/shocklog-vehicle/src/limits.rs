@@ -24,7 +24,7 @@ pub const MAX_VELOCITY_POINTS: usize = 1_000;
 pub const MAX_DESIGN_GRID_CELLS: u64 = 65_536;
 
 /// Bytes of a clicks spec (`--clicks`, a `.clicks` sidecar, MCAP metadata):
-/// `corner=12/14,heave=10/11` is 25.
+/// `front.corner=3/4,front.heave=5/6,rear.corner=4/3,rear.heave=none` is 64.
 pub const MAX_CLICKS_SPEC_BYTES: usize = 1024;
 
 /// Coefficients of a calibration polynomial (degree 15), evaluated per sample.
