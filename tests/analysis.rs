@@ -210,6 +210,15 @@ fn autocross_conditions_and_ratios_match_the_truth() {
         relative_error(measured, truth) < 0.05,
         "{measured} vs {truth}"
     );
+    // Its whole-car estimate (tyres added by the series split) against the simulator's
+    // body roll to the road over the same apexes.
+    let gradient = run.summary.roll_gradient.front.unwrap();
+    let body = run.truth.roll_gradient_deg_per_g.front.apex_body.unwrap();
+    assert!(
+        relative_error(gradient.whole_car_deg_per_g, body) < 0.05,
+        "{} vs {body}",
+        gradient.whole_car_deg_per_g
+    );
 }
 
 #[test]

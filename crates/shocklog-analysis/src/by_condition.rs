@@ -4,7 +4,9 @@
 //! would otherwise pass the evidence rule on its noise).
 
 use crate::conditions::{Condition, ConditionKey, Segment};
-use crate::effective::{BlockAccumulators, ByDirection, DamperAt, DirectionAccumulators};
+use crate::effective::{
+    BlockAccumulators, ByDirection, DamperAt, DirectionAccumulators, TableSpan,
+};
 use crate::histogram::Bootstrap;
 use crate::kinematics::axle_samples;
 use crate::segments::{condition_runs, label_outside_all};
@@ -141,7 +143,8 @@ pub(crate) fn effective_by_condition(
                 if let (Some(hd), Some(v3)) = (heave_damper, s.heave_damper_m_s) {
                     let at = DamperAt::new(&hd.damper, v3);
                     let (f3, outside) = at.force(&hd.damper, hd.clicks);
-                    third = Some((f3, v3, outside, f3 / hd.motion_ratio.static_ratio()));
+                    let at_wheel = f3 / hd.motion_ratio.static_ratio();
+                    third = Some((f3, v3, at.span(), outside, at_wheel));
                     at_3 = Some(at);
                 }
                 // Each sample adds to its own condition only (or the unlabelled slot
@@ -157,22 +160,23 @@ pub(crate) fn effective_by_condition(
                     table.add(s, &at_l, &at_r, at_3.as_ref().filter(|_| with_third));
                 }
                 let a = &mut acc[slot];
-                a.left.add(fl, vl, out_l);
-                a.right.add(fr, vr, out_r);
-                a.roll.add(moment, s.roll_rate_rad_s, out_l || out_r);
+                a.left.add(fl, vl, at_l.span());
+                a.right.add(fr, vr, at_r.span());
+                let roll_span = TableSpan::above_if(out_l || out_r);
+                a.roll.add(moment, s.roll_rate_rad_s, roll_span);
                 a.roll_blocks.add(s.index, moment, s.roll_rate_rad_s);
                 if !s.heave_valid {
                     return;
                 }
                 let (mut f3_wheel, mut out_3) = (0.0, false);
-                if let Some((f3, v3, outside, at_wheel)) = third {
-                    a.heave_damper.add(f3, v3, outside);
+                if let Some((f3, v3, span, outside, at_wheel)) = third {
+                    a.heave_damper.add(f3, v3, span);
                     f3_wheel = at_wheel;
                     out_3 = outside;
                 }
                 let force = fl / mr_l + fr / mr_r + f3_wheel;
-                a.heave
-                    .add(force, s.heave_velocity_m_s, out_l || out_r || out_3);
+                let heave_span = TableSpan::above_if(out_l || out_r || out_3);
+                a.heave.add(force, s.heave_velocity_m_s, heave_span);
                 a.heave_blocks.add(s.index, force, s.heave_velocity_m_s);
             });
             if let Some(all) = all_slot {
@@ -197,14 +201,14 @@ pub(crate) fn effective_by_condition(
                     let axle_seed = (1 + k as u64).wrapping_mul(4) + id as u64 * 2;
                     let heave_damper_ratio = heave_damper.filter(|_| heave.is_some()).map(|hd| {
                         let mr3 = hd.motion_ratio.static_ratio();
-                        a.heave_damper.finish(mr3 * mr3 * cc)
+                        a.heave_damper.finish_damper(mr3 * mr3 * cc, &hd.damper)
                     });
                     (
                         id,
                         EffectiveParts {
                             corners: [
-                                a.left.finish(corner_critical),
-                                a.right.finish(corner_critical),
+                                a.left.finish_damper(corner_critical, corner_model),
+                                a.right.finish_damper(corner_critical, corner_model),
                             ],
                             heave_damper: heave_damper_ratio,
                             modes: ModeEffective {

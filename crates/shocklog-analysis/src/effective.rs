@@ -18,40 +18,122 @@ pub struct Equivalent {
     /// Damping ratio zeta: the coefficient over the critical damping of the same
     /// motion.
     pub zeta: f64,
-    /// Share of samples beyond the dyno table's highest velocity (force extrapolated).
+    /// Share of samples beyond the dyno table's highest velocity (force extrapolated
+    /// along the table's last segment).
     pub outside_table_share: f64,
+    /// One damper's samples below the dyno table's first velocity (force interpolated
+    /// linearly to the origin); `None` for the heave and roll modes (several dampers).
+    pub below_table_share: Option<BelowTableShare>,
 }
 
-/// Accumulates `sum(F v)`, `sum(v^2)` and the samples beyond the table.
+/// A damper gets a warning when more of its damping energy (`sum(F v)`, condition `all`)
+/// than this comes from below its dyno table's first velocity.
+pub const BELOW_TABLE_WARN_ENERGY_SHARE: f64 = 0.5;
+
+/// How much of one damper's figure rests on the range below its dyno table's first
+/// velocity, where the force is a straight line to the origin and no dyno point was
+/// measured.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct BelowTableShare {
+    /// The dyno table's first (lowest) tabulated velocity, mm/s.
+    pub first_velocity_mm_s: f64,
+    /// Share of the samples whose speed is below it.
+    pub samples: f64,
+    /// Their share of `sum(F v)`, the damping energy `c_eq` is made of (0 without any).
+    pub energy: f64,
+}
+
+/// Accumulates `sum(F v)`, `sum(v^2)`, the samples beyond the table and the samples
+/// (and their `sum(F v)`) below its first velocity.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Accumulator {
     force_velocity: f64,
     velocity_squared: f64,
     samples: usize,
     outside: usize,
+    below: usize,
+    below_force_velocity: f64,
 }
 
 impl Accumulator {
     #[inline]
-    pub(crate) fn add(&mut self, force: f64, velocity: f64, outside_table: bool) {
-        self.force_velocity += force * velocity;
+    pub(crate) fn add(&mut self, force: f64, velocity: f64, span: TableSpan) {
+        let force_velocity = force * velocity;
+        self.force_velocity += force_velocity;
         self.velocity_squared += velocity * velocity;
         self.samples += 1;
-        self.outside += usize::from(outside_table);
+        match span {
+            TableSpan::Below => {
+                self.below += 1;
+                self.below_force_velocity += force_velocity;
+            }
+            TableSpan::Within => {}
+            TableSpan::Above => self.outside += 1,
+        }
     }
 
-    /// `None` without samples or motion.
-    pub(crate) fn finish(&self, critical: f64) -> Option<Equivalent> {
+    /// Adds another's sums (of other samples).
+    fn absorb(&mut self, other: &Accumulator) {
+        self.force_velocity += other.force_velocity;
+        self.velocity_squared += other.velocity_squared;
+        self.samples += other.samples;
+        self.outside += other.outside;
+        self.below += other.below;
+        self.below_force_velocity += other.below_force_velocity;
+    }
+
+    /// `None` without samples or motion. `first_velocity_m_s`: the damper's first
+    /// tabulated velocity, for one damper's figure; `None` for a mode.
+    pub(crate) fn finish(
+        &self,
+        critical: f64,
+        first_velocity_m_s: Option<f64>,
+    ) -> Option<Equivalent> {
         if self.samples == 0 || self.velocity_squared <= 0.0 {
             return None;
         }
         let coefficient = self.force_velocity / self.velocity_squared;
+        let below_table_share = first_velocity_m_s.map(|first| BelowTableShare {
+            first_velocity_mm_s: first * 1e3,
+            samples: self.below as f64 / self.samples as f64,
+            // F v >= 0 for a damper: no energy at all (zero forces) has none below.
+            energy: if self.force_velocity > 0.0 {
+                self.below_force_velocity / self.force_velocity
+            } else {
+                0.0
+            },
+        });
         Some(Equivalent {
             samples: self.samples,
             coefficient,
             zeta: coefficient / critical,
             outside_table_share: self.outside as f64 / self.samples as f64,
+            below_table_share,
         })
+    }
+}
+
+/// Where a sample's speed lies against the dyno table of its damper: below the first
+/// tabulated velocity (interpolated to the origin), within, or above the last
+/// (extrapolated). A mode's sample is `Above` when any of its dampers is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum TableSpan {
+    /// Below the first tabulated velocity.
+    Below,
+    /// From the first to the last tabulated velocity.
+    Within,
+    /// Beyond the last tabulated velocity.
+    Above,
+}
+
+impl TableSpan {
+    /// A mode's span from whether any of its dampers lay beyond the table.
+    pub(crate) fn above_if(outside_table: bool) -> TableSpan {
+        if outside_table {
+            TableSpan::Above
+        } else {
+            TableSpan::Within
+        }
     }
 }
 
@@ -90,6 +172,17 @@ impl DamperAt {
     /// `(j, t)` of [`DamperModel::segment`]; `None` beyond the table.
     pub(crate) fn segment(&self) -> Option<(usize, f64)> {
         self.segment
+    }
+
+    /// Where the speed lies against the table.
+    #[inline]
+    pub(crate) fn span(&self) -> TableSpan {
+        match self.segment {
+            // On the origin segment short of its end: below the first velocity.
+            Some((0, t)) if t < 1.0 => TableSpan::Below,
+            Some(_) => TableSpan::Within,
+            None => TableSpan::Above,
+        }
     }
 
     /// [`damper_force`] from the segment already found.
@@ -131,36 +224,36 @@ pub(crate) struct DirectionAccumulators {
 impl DirectionAccumulators {
     /// Adds another's sums (of other samples).
     pub(crate) fn merge(&mut self, other: &DirectionAccumulators) {
-        for (a, b) in [
-            (&mut self.compression, &other.compression),
-            (&mut self.rebound, &other.rebound),
-        ] {
-            a.force_velocity += b.force_velocity;
-            a.velocity_squared += b.velocity_squared;
-            a.samples += b.samples;
-            a.outside += b.outside;
-        }
+        self.compression.absorb(&other.compression);
+        self.rebound.absorb(&other.rebound);
     }
 
     #[inline]
-    pub(crate) fn add(&mut self, force: f64, velocity: f64, outside: bool) {
+    pub(crate) fn add(&mut self, force: f64, velocity: f64, span: TableSpan) {
         if velocity > 0.0 {
-            self.compression.add(force, velocity, outside);
+            self.compression.add(force, velocity, span);
         } else if velocity < 0.0 {
-            self.rebound.add(force, velocity, outside);
+            self.rebound.add(force, velocity, span);
         }
     }
 
+    /// A mode's figures (no below-table share: several dampers make them).
     pub(crate) fn finish(&self, critical: f64) -> ByDirection {
+        self.finish_with(critical, None)
+    }
+
+    /// One damper's figures, with the share below its first tabulated velocity.
+    pub(crate) fn finish_damper(&self, critical: f64, model: &DamperModel) -> ByDirection {
+        self.finish_with(critical, model.velocities_m_s().first().copied())
+    }
+
+    fn finish_with(&self, critical: f64, first_velocity_m_s: Option<f64>) -> ByDirection {
         let mut both = self.compression;
-        both.force_velocity += self.rebound.force_velocity;
-        both.velocity_squared += self.rebound.velocity_squared;
-        both.samples += self.rebound.samples;
-        both.outside += self.rebound.outside;
+        both.absorb(&self.rebound);
         ByDirection {
-            compression: self.compression.finish(critical),
-            rebound: self.rebound.finish(critical),
-            both: both.finish(critical),
+            compression: self.compression.finish(critical, first_velocity_m_s),
+            rebound: self.rebound.finish(critical, first_velocity_m_s),
+            both: both.finish(critical, first_velocity_m_s),
         }
     }
 }
@@ -324,8 +417,9 @@ mod tests {
         let mut acc = DirectionAccumulators::default();
         for i in 0..1000 {
             let v = 0.08 * (i as f64 * 0.01).sin();
-            let (f, outside) = damper_force(&model, clicks, v);
-            acc.add(f, v, outside);
+            let at = DamperAt::new(&model, v);
+            let (f, _) = at.force(&model, clicks);
+            acc.add(f, v, at.span());
         }
         let result = acc.finish(3000.0);
         for e in [
@@ -351,9 +445,9 @@ mod tests {
         };
         for (v, want) in [(0.025, 960.0), (0.1, 1260.0), (-0.05, 1280.0)] {
             let mut acc = Accumulator::default();
-            let (f, outside) = damper_force(model, clicks, v);
-            acc.add(f, v, outside);
-            assert!((acc.finish(1.0).unwrap().coefficient - want).abs() < 1e-6);
+            let (f, _) = damper_force(model, clicks, v);
+            acc.add(f, v, TableSpan::Within);
+            assert!((acc.finish(1.0, None).unwrap().coefficient - want).abs() < 1e-6);
         }
         let (_, outside) = damper_force(model, clicks, 0.2);
         assert!(outside);
@@ -383,6 +477,63 @@ mod tests {
 
     #[test]
     fn no_motion_gives_nothing() {
-        assert!(Accumulator::default().finish(1.0).is_none());
+        assert!(Accumulator::default().finish(1.0, None).is_none());
+    }
+
+    #[test]
+    fn the_share_below_the_first_dyno_velocity_counts_samples_and_energy() {
+        // F = 1000 v tabulated at 25, 50, 100 mm/s (25, 50, 100 N): below 25 mm/s the
+        // force is the origin segment's, the same law. F v = 1000 v^2 W per sample:
+        // 10 mm/s 0.1 W, 20 mm/s 0.4 W, 25 mm/s 0.625 W, 40 mm/s 1.6 W, 150 mm/s 22.5 W
+        // (extrapolated along the last segment: 100 N + 1000 * 0.05 = 150 N).
+        let velocities = vec![0.025, 0.05, 0.1];
+        let mut forces = BTreeMap::new();
+        forces.insert((Direction::Compression, 1), vec![25.0, 50.0, 100.0]);
+        forces.insert((Direction::Rebound, 1), vec![25.0, 50.0, 100.0]);
+        let model = DamperModel::from_forces("law".into(), velocities, forces).unwrap();
+        let clicks = Clicks {
+            compression: 1,
+            rebound: 1,
+        };
+        // Compression: 6 x 10 mm/s (below), 25 mm/s (tabulated: within), 40 mm/s.
+        // Rebound: 2 x 20 mm/s (below), 40 mm/s, 150 mm/s (above the table).
+        let mut series = vec![0.010; 6];
+        series.extend([0.025, 0.040, -0.020, -0.020, -0.040, -0.150]);
+        let mut acc = DirectionAccumulators::default();
+        for &v in &series {
+            let at = DamperAt::new(&model, v);
+            let (f, _) = at.force(&model, clicks);
+            acc.add(f, v, at.span());
+        }
+        let result = acc.finish_damper(1.0, &model);
+        // (direction, sample share below, energy share below, share above)
+        // compression: 6 of 8; 0.6 / (0.6 + 0.625 + 1.6) = 0.212389
+        // rebound: 2 of 4; 0.8 / (0.8 + 1.6 + 22.5) = 0.032129; 1 of 4 above
+        // both: 8 of 12; 1.4 / 27.725 = 0.050496; 1 of 12 above
+        for (e, samples, energy, above) in [
+            (result.compression, 0.75, 0.6 / 2.825, 0.0),
+            (result.rebound, 0.5, 0.8 / 24.9, 0.25),
+            (result.both, 8.0 / 12.0, 1.4 / 27.725, 1.0 / 12.0),
+        ] {
+            let e = e.unwrap();
+            let below = e.below_table_share.unwrap();
+            assert_eq!(below.first_velocity_mm_s, 25.0);
+            assert!((below.samples - samples).abs() < 1e-12, "{e:?}");
+            assert!((below.energy - energy).abs() < 1e-9, "{e:?}");
+            assert!((e.outside_table_share - above).abs() < 1e-12, "{e:?}");
+        }
+        assert!(
+            (result
+                .compression
+                .unwrap()
+                .below_table_share
+                .unwrap()
+                .energy
+                - 0.212389)
+                .abs()
+                < 1e-6
+        );
+        // A mode's figure has no single table to be below.
+        assert_eq!(acc.finish(1.0).both.unwrap().below_table_share, None);
     }
 }

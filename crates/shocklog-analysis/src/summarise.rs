@@ -3,6 +3,7 @@
 
 use crate::by_condition::effective_by_condition;
 use crate::conditions::{self, Condition, ConditionKey, Labels, Segment};
+use crate::effective::BELOW_TABLE_WARN_ENERGY_SHARE;
 use crate::histogram::{self, Histogram, HistogramSettings};
 use crate::identify::{self, FitSettings};
 use crate::segments::{label_outside_all, sample_labels};
@@ -10,7 +11,7 @@ use crate::settings::Settings;
 use crate::signals::Channels;
 use crate::suggest;
 use crate::summary::*;
-use crate::verdicts::{damping_evidenced, verdicts};
+use crate::verdicts::{damping_evidenced, suspension_roll_target, verdicts};
 use crate::{AnalysisError, SessionInfo};
 use rayon::prelude::*;
 use shocklog_ingest::frame::format_key;
@@ -47,6 +48,45 @@ fn messages_lost(stats: &IngestStats, warnings: &mut Vec<String>) -> Vec<Message
         out.push(loss);
     }
     out
+}
+
+/// One warning naming every damper (corner and heave) whose damping energy in `all` comes
+/// mostly from below its dyno table's first velocity, with its shares; `None` when none
+/// does.
+fn below_table_warning(effective: &[ConditionEffective]) -> Option<String> {
+    let all = effective
+        .iter()
+        .find(|e| e.condition == ConditionKey::All)?;
+    let corners = all
+        .corners
+        .iter()
+        .map(|(corner, d)| (corner.as_str().to_owned(), d));
+    let heave = all
+        .heave_dampers
+        .iter()
+        .map(|(axle, d)| (format!("heave_{}", axle.as_str()), d));
+    let dampers: Vec<String> = corners
+        .chain(heave)
+        .filter_map(|(name, d)| {
+            let share = d.both?.below_table_share?;
+            (share.energy > BELOW_TABLE_WARN_ENERGY_SHARE).then(|| {
+                format!(
+                    "`{name}` {:.0} % of samples, {:.0} % of energy below {:.0} mm/s",
+                    100.0 * share.samples,
+                    100.0 * share.energy,
+                    share.first_velocity_mm_s
+                )
+            })
+        })
+        .collect();
+    (!dampers.is_empty()).then(|| {
+        format!(
+            "most of the damping energy (sum F v, condition `all`) comes from below the first dyno \
+             velocity, where the force is interpolated linearly to the origin, not measured: {}; \
+             hint: have the dampers measured at low velocity (e.g. 5, 10, 15 mm/s), docs/analysis.md",
+            dampers.join("; ")
+        )
+    })
 }
 
 /// The summary of one session from its channels and labels.
@@ -150,6 +190,7 @@ pub(crate) fn summarise(
             )
         },
     );
+    warnings.extend(below_table_warning(&effective));
     let mut histograms = Vec::new();
     for (k, &condition) in condition_list.iter().enumerate() {
         for ((damper, _), per_condition) in dampers.iter().zip(&by_damper) {
@@ -186,14 +227,21 @@ pub(crate) fn summarise(
             &FitSettings::new(ch.slow.rate_hz),
         )
     });
+    // The pots see suspension roll only: the target is taken to the same basis.
+    let roll_targets = PerAxle::from_fn(|axle| {
+        suspension_roll_target(vehicle, &design.axles[axle].roll_stiffness)
+    });
     let roll_gradient = PerAxle::from_fn(|axle| {
         let name = axle.as_str();
         let roll_deg = ch.slow.roll_deg(axle);
+        let target = roll_targets[axle];
         let gradient = identify::steady_gradient(roll_deg, lateral, &apex, ch.slow.rate_hz).map(
             |(deg_per_g, samples)| RollGradient {
                 deg_per_g,
                 samples,
                 source: "apex (steady cornering)",
+                target,
+                whole_car_deg_per_g: deg_per_g / target.suspension_share,
             },
         );
         if gradient.is_none() {
@@ -236,6 +284,7 @@ pub(crate) fn summarise(
         damping_ratio_min: vehicle.targets.damping_ratio_min,
         damping_ratio_max: vehicle.targets.damping_ratio_max,
         roll_gradient_deg_per_g: vehicle.targets.roll_gradient_deg_per_g,
+        roll_gradient_suspension_deg_per_g: PerAxle::from_fn(|axle| roll_targets[axle].deg_per_g),
     };
     let verdicts = verdicts(
         vehicle,
@@ -317,4 +366,82 @@ fn moving_runs(labels: &[Option<Condition>]) -> Vec<(usize, usize)> {
         runs.push((a, labels.len()));
     }
     runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::effective::{BelowTableShare, ByDirection, Equivalent};
+    use shocklog_vehicle::{AxleId, CornerId, PerCorner};
+
+    fn damper(samples: f64, energy: f64) -> ByDirection {
+        let both = Equivalent {
+            samples: 1000,
+            coefficient: 1000.0,
+            zeta: 0.5,
+            outside_table_share: 0.0,
+            below_table_share: Some(BelowTableShare {
+                first_velocity_mm_s: 25.0,
+                samples,
+                energy,
+            }),
+        };
+        ByDirection {
+            both: Some(both),
+            ..ByDirection::default()
+        }
+    }
+
+    fn effective(corners: PerCorner<ByDirection>, heave: ByDirection) -> ConditionEffective {
+        let modes = ModeEffective {
+            heave: ByDirection::default(),
+            roll: ByDirection::default(),
+            heave_critical: 1.0,
+            roll_critical: 1.0,
+            roll_motion_ratio: 1.0,
+            roll_motion_ratio_source: "test",
+            intervals: ModeIntervals {
+                heave: Default::default(),
+                roll: Default::default(),
+            },
+        };
+        ConditionEffective {
+            condition: ConditionKey::All,
+            duration_s: 60.0,
+            corners,
+            heave_dampers: BTreeMap::from([(AxleId::Front, heave)]),
+            axles: PerAxle {
+                front: modes.clone(),
+                rear: modes,
+            },
+        }
+    }
+
+    #[test]
+    fn dampers_whose_energy_lies_mostly_below_the_table_are_named() {
+        // FL and heave_front over half their energy below 25 mm/s; FR at exactly half
+        // (not over); RL and RR well under.
+        let corners = PerCorner::from_fn(|corner| match corner {
+            CornerId::Fl => damper(0.96, 0.62),
+            CornerId::Fr => damper(0.95, 0.50),
+            _ => damper(0.94, 0.31),
+        });
+        let warning = below_table_warning(&[effective(corners, damper(0.97, 0.72))]).unwrap();
+        assert!(
+            warning.contains(
+                "`FL` 96 % of samples, 62 % of energy below 25 mm/s; \
+                 `heave_front` 97 % of samples, 72 % of energy below 25 mm/s; hint:"
+            ),
+            "{warning}"
+        );
+        assert!(
+            !warning.contains("`FR`") && !warning.contains("`RL`"),
+            "{warning}"
+        );
+        let quiet = PerCorner::from_fn(|_| damper(0.9, 0.2));
+        assert_eq!(
+            below_table_warning(&[effective(quiet, damper(0.9, 0.2))]),
+            None
+        );
+    }
 }

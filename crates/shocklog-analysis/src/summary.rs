@@ -206,6 +206,40 @@ pub struct RollGradient {
     pub samples: usize,
     /// The condition it was fitted in, in words.
     pub source: &'static str,
+    /// The target it was compared with, on the same (suspension-only) basis.
+    pub target: RollGradientTarget,
+    /// The whole-car roll gradient (tyres included) estimated from it:
+    /// `deg_per_g / target.suspension_share`.
+    pub whole_car_deg_per_g: f64,
+}
+
+/// What a roll gradient is measured or targeted over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RollBasis {
+    /// Body to wheel (the pots): tyre deflection excluded.
+    SuspensionOnly,
+    /// Body to road: tyre deflection included.
+    WholeCar,
+}
+
+/// An axle's roll-gradient target on the pots' (suspension-only) basis, derived from the
+/// vehicle's whole-car target: springs and bar in series with the tyres share the roll
+/// moment, so the suspension takes `suspension_share` of the whole-car roll and the tyres
+/// the rest.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct RollGradientTarget {
+    /// Highest suspension roll gradient wanted, deg/g: what the figure is compared with.
+    pub deg_per_g: f64,
+    /// Always [`RollBasis::SuspensionOnly`]: the basis of `deg_per_g` and the figure.
+    pub basis: RollBasis,
+    /// The vehicle's target, tyres included (`[targets] roll_gradient_deg_per_g`), deg/g.
+    pub whole_car_deg_per_g: f64,
+    /// The tyres' deflection at the whole-car target, deg/g.
+    pub tyres_deg_per_g: f64,
+    /// `K_t / (K_t + K_tyre_free)`: the design's tyre and tyre-free roll stiffness
+    /// (the one in use).
+    pub suspension_share: f64,
 }
 
 /// The vehicle's targets, as the verdicts used them.
@@ -215,8 +249,11 @@ pub struct Targets {
     pub damping_ratio_min: f64,
     /// Upper edge of the target band of the damping ratio zeta.
     pub damping_ratio_max: f64,
-    /// Highest suspension roll gradient wanted, deg/g.
+    /// Highest whole-car roll gradient (tyres included) wanted, deg/g.
     pub roll_gradient_deg_per_g: f64,
+    /// Per axle the same target on the pots' basis, suspension only (tyres excluded),
+    /// deg/g: what the measured roll gradient is compared with.
+    pub roll_gradient_suspension_deg_per_g: PerAxle<f64>,
 }
 
 /// One figure against its target.

@@ -6,8 +6,11 @@
 
 use crate::conditions::ConditionKey;
 use crate::identify::{FitStatus, RollIdentification};
-use crate::summary::{ConditionEffective, RollGradient, VerdictLine};
+use crate::summary::{
+    ConditionEffective, RollBasis, RollGradient, RollGradientTarget, VerdictLine,
+};
 use serde::Serialize;
+use shocklog_vehicle::design::RollStiffness;
 use shocklog_vehicle::{PerAxle, Vehicle, Verdict};
 
 /// What a figure rests on.
@@ -273,22 +276,37 @@ pub(crate) fn verdicts(
     for (axle, gradient) in roll_gradient.iter() {
         let axle = axle.as_str();
         if let Some(g) = gradient {
-            lines.push(gradient_line(vehicle, axle, g, slow_rate_hz));
+            lines.push(gradient_line(axle, g, slow_rate_hz));
         }
     }
     lines
 }
 
-/// The roll gradient against its one-sided target.
-fn gradient_line(
+/// An axle's roll-gradient target on the pots' basis: the whole-car target times the
+/// suspension's share of the roll (the design's tyre and tyre-free roll stiffness in
+/// series, damping.md "Roll stiffness").
+pub(crate) fn suspension_roll_target(
     vehicle: &Vehicle,
-    axle: &str,
-    g: &RollGradient,
-    slow_rate_hz: f64,
-) -> VerdictLine {
-    let target = vehicle.targets.roll_gradient_deg_per_g;
+    roll_stiffness: &RollStiffness,
+) -> RollGradientTarget {
+    let whole_car = vehicle.targets.roll_gradient_deg_per_g;
+    let share = roll_stiffness.suspension_share_of_roll();
+    RollGradientTarget {
+        deg_per_g: whole_car * share,
+        basis: RollBasis::SuspensionOnly,
+        whole_car_deg_per_g: whole_car,
+        tyres_deg_per_g: whole_car * (1.0 - share),
+        suspension_share: share,
+    }
+}
+
+/// The suspension roll gradient against its one-sided suspension-only target (the pots
+/// do not see the tyres' deflection, so neither does the target).
+fn gradient_line(axle: &str, g: &RollGradient, slow_rate_hz: f64) -> VerdictLine {
+    let t = &g.target;
+    let target = t.deg_per_g;
     let figure = format!("{axle} suspension roll gradient");
-    let target_words = format!("<= {target:.2} deg/g");
+    let target_words = format!("<= {target:.2} deg/g (suspension only)");
     let evidence = Evidence {
         seconds: g.samples as f64 / slow_rate_hz,
         samples: g.samples,
@@ -304,8 +322,12 @@ fn gradient_line(
     };
     VerdictLine {
         text: format!(
-            "{figure} {:.2} deg/g, target {target:.2} deg/g: {}",
+            "{figure} {:.2} deg/g {} {target:.2} deg/g suspension-only target \
+             ({:.2} deg/g whole car, tyres {:.2}): {}",
             g.deg_per_g,
+            if by > 0.0 { ">" } else { "<=" },
+            t.whole_car_deg_per_g,
+            t.tyres_deg_per_g,
             if by > 0.0 {
                 format!("too soft in roll by {by:.2} deg/g")
             } else {
@@ -374,5 +396,52 @@ mod tests {
         assert!(IDENTIFIED_ROLL
             .shortfall(&evidence(f64::NAN, 5000, None), None)
             .is_some());
+    }
+
+    #[test]
+    fn the_roll_gradient_is_compared_with_a_suspension_only_target() {
+        // fs2019-car.md, front: tyre-free roll stiffness 804.14 N*m/deg in series with
+        // tyres 1230.83 N*m/deg. The suspension takes 1230.83 / 2034.97 = 0.60484 of the
+        // roll: of the whole-car 0.70 deg/g, 0.42339 suspension and 0.27661 tyres. Rear:
+        // tyres (pi/180) 90270 N/m 1.22^2 / 2 = 1172.49, tyre-free 693.2:
+        // 0.7 * 1172.49 / 1865.69 = 0.43992.
+        let vehicle = shocklog_vehicle::default_vehicle().unwrap();
+        let design = shocklog_vehicle::design::design(&vehicle);
+        let front = suspension_roll_target(&vehicle, &design.axles.front.roll_stiffness);
+        let rear = suspension_roll_target(&vehicle, &design.axles.rear.roll_stiffness);
+        let close = |got: f64, want: f64| ((got - want) / want).abs() < 1e-3;
+        assert!(close(front.deg_per_g, 0.42339), "{front:?}");
+        assert!(close(front.tyres_deg_per_g, 0.27661), "{front:?}");
+        assert!(close(front.suspension_share, 0.60484), "{front:?}");
+        assert_eq!(front.whole_car_deg_per_g, 0.7);
+        assert_eq!(front.basis, RollBasis::SuspensionOnly);
+        assert!(close(rear.deg_per_g, 0.43992), "{rear:?}");
+        let gradient = |deg_per_g: f64| RollGradient {
+            deg_per_g,
+            samples: 600,
+            source: "apex (steady cornering)",
+            target: front,
+            whole_car_deg_per_g: deg_per_g / front.suspension_share,
+        };
+        // 600 samples at 200 Hz: 3 s, enough for a verdict.
+        let line = gradient_line("front", &gradient(0.37), 200.0);
+        assert_eq!(
+            line.text,
+            "front suspension roll gradient 0.37 deg/g <= 0.42 deg/g suspension-only target \
+             (0.70 deg/g whole car, tyres 0.28): within target"
+        );
+        assert_eq!(line.target, "<= 0.42 deg/g (suspension only)");
+        assert_eq!(line.verdict, Verdict::Inside);
+        // 0.50 deg/g passed the whole-car 0.70 before; on one basis it is 0.0766 over.
+        let line = gradient_line("front", &gradient(0.50), 200.0);
+        assert_eq!(line.verdict, Verdict::Above);
+        assert!((line.by - (0.50 - 0.42339)).abs() < 5e-4, "{}", line.by);
+        assert_eq!(
+            line.text,
+            "front suspension roll gradient 0.50 deg/g > 0.42 deg/g suspension-only target \
+             (0.70 deg/g whole car, tyres 0.28): too soft in roll by 0.08 deg/g"
+        );
+        // Whole car: 0.37 / 0.60484 = 0.6117 deg/g.
+        assert!(close(gradient(0.37).whole_car_deg_per_g, 0.6117));
     }
 }

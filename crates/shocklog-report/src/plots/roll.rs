@@ -57,7 +57,9 @@ pub(crate) fn roll_gradient(path: &Path, summary: &Summary, series: &Traces) -> 
                     PathElement::new([(x, y), (x + 20, y)], SESSION_B.stroke_width(3))
                 });
         }
-        let target = summary.targets.roll_gradient_deg_per_g;
+        // The pots' roll is the suspension's: its target leaves the tyres out too.
+        let target = summary.targets.roll_gradient_suspension_deg_per_g[scatter.axle];
+        let whole_car = summary.targets.roll_gradient_deg_per_g;
         chart
             .draw_series(DashedLineSeries::new(
                 line(scatter.slope_sign * target),
@@ -65,7 +67,9 @@ pub(crate) fn roll_gradient(path: &Path, summary: &Summary, series: &Traces) -> 
                 6,
                 BAND.stroke_width(3),
             ))?
-            .label(format!("target {target:.2} deg/g"))
+            .label(format!(
+                "suspension-only target {target:.2} deg/g ({whole_car:.2} whole car)"
+            ))
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BAND.stroke_width(3)));
         chart
             .configure_series_labels()

@@ -133,3 +133,13 @@ impl AxleCalc<'_> {
         (4.0 * self.axle.roll_inertia_kg_m2 * used_nm_per_rad).sqrt()
     }
 }
+
+impl RollStiffness {
+    /// The suspension's share of this axle's roll (tyres included) in steady cornering:
+    /// springs and bar (the tyre-free stiffness in use) in series with the tyres carry
+    /// the same moment, so the roll splits inversely to the stiffnesses,
+    /// `K_t / (K_t + K_tyre_free)`. The rest is tyre deflection, which the pots miss.
+    pub fn suspension_share_of_roll(&self) -> f64 {
+        self.tyres_nm_per_deg / (self.tyres_nm_per_deg + self.tyre_free_used_nm_per_deg)
+    }
+}

@@ -247,6 +247,22 @@ fn roll_stiffness_split_reproduces_the_paper_within_a_tenth_of_a_percent() {
 }
 
 #[test]
+fn the_suspension_share_of_roll_splits_it_against_the_tyres() {
+    // fs2019-car.md: front tyre-free 804.14, tyres 1230.83 N*m/deg in series:
+    // 1230.83 / (1230.83 + 804.14) = 0.60484. Rear: tyres (pi/180) 90270 N/m 1.22^2/2 =
+    // 1172.49, tyre-free 693.2: 1172.49 / 1865.69 = 0.62845.
+    let d = paper();
+    assert_close!(
+        d.axles.front.roll_stiffness.suspension_share_of_roll(),
+        0.60484
+    );
+    assert_close!(
+        d.axles.rear.roll_stiffness.suspension_share_of_roll(),
+        0.62845
+    );
+}
+
+#[test]
 fn without_a_roll_motion_ratio_the_corner_damper_ratio_is_used() {
     let mut car = default_vehicle().unwrap();
     car.front.roll_motion_ratio = None;
