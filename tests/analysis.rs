@@ -237,16 +237,27 @@ fn without_heave_dampers_roll_is_over_damped_as_the_paper_finds() {
 fn the_sample_histograms_are_consistent() {
     let run = run(ScenarioKind::Slalom, None);
     for h in &run.summary.histograms {
-        let total: f64 = h.histogram.percent.iter().sum::<f64>()
-            + h.histogram.below_range_percent
-            + h.histogram.above_range_percent;
+        // Samples beyond the range are in the end bins (MoTeC i2), so the bins sum to
+        // 100 and the end bins hold at least the share beyond.
+        let hist = &h.histogram;
+        let total: f64 = hist.percent.iter().sum::<f64>();
         assert!(
             (total - 100.0).abs() < 1e-6,
             "{} {}: {total}",
             h.damper,
             h.condition
         );
+        assert!(hist.percent[0] >= hist.below_range_percent - 1e-9);
+        assert!(hist.percent[hist.percent.len() - 1] >= hist.above_range_percent - 1e-9);
+        assert_eq!((hist.first_centre_mm_s, hist.knee_mm_s), (-250.0, 50.0));
         let s = &h.histogram.shares;
+        assert!(
+            (s.low_speed_bump.percent + s.high_speed_bump.percent - s.compression.percent).abs()
+                < 1e-6
+                && (s.low_speed_rebound.percent + s.high_speed_rebound.percent - s.rebound.percent)
+                    .abs()
+                    < 1e-6
+        );
         assert!(
             s.compression.low <= s.compression.percent
                 && s.compression.percent <= s.compression.high

@@ -1,8 +1,11 @@
-//! Damper velocity histograms as practitioners read them: percent of time per bin (a bin
-//! centred on zero), compression/rebound and low/high-speed shares with block-bootstrap
-//! intervals, and the distribution's mean, median, percentiles and skew.
+//! Damper velocity histograms as practitioners read them (MoTeC i2's conventions):
+//! percent of time per bin over a fixed range (a bin centred on zero, samples beyond the
+//! range in the end bins), compression/rebound, low/high-speed and the four-way
+//! low/high-speed bump/rebound shares with block-bootstrap intervals, and the
+//! distribution's mean, average bump and rebound velocity, median, percentiles and skew.
 
 use serde::Serialize;
+use shocklog_vehicle::PerAxle;
 
 /// A share (percent of the condition's valid samples) with its bootstrap interval.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
@@ -16,6 +19,7 @@ pub struct Share {
 }
 
 /// The shares practitioners read off a damper velocity histogram, with their intervals.
+/// A sample at exactly 0 is low speed but neither bump nor rebound.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Shares {
     /// Velocity > 0 (bump).
@@ -26,6 +30,14 @@ pub struct Shares {
     pub low_speed: Share,
     /// |v| > knee (the high-speed range).
     pub high_speed: Share,
+    /// 0 < v <= knee.
+    pub low_speed_bump: Share,
+    /// v > knee.
+    pub high_speed_bump: Share,
+    /// -knee <= v < 0.
+    pub low_speed_rebound: Share,
+    /// v < -knee.
+    pub high_speed_rebound: Share,
 }
 
 /// The damper velocity distribution's location, spread and skew.
@@ -33,6 +45,12 @@ pub struct Shares {
 pub struct Moments {
     /// Mean damper velocity, mm/s.
     pub mean_mm_s: f64,
+    /// Average bump velocity: the mean of v over the samples with v > 0, mm/s; `None`
+    /// without any.
+    pub mean_bump_mm_s: Option<f64>,
+    /// Average rebound velocity: the mean of v over the samples with v < 0, mm/s
+    /// (negative); `None` without any.
+    pub mean_rebound_mm_s: Option<f64>,
     /// Median, mm/s (within a fine bin; exact beyond the histogram's range).
     pub median_mm_s: f64,
     /// 5th percentile, mm/s.
@@ -46,28 +64,33 @@ pub struct Moments {
 }
 
 /// A damper velocity histogram: percent of time per bin of damper velocity (mm/s,
-/// compression positive), one bin centred on zero.
+/// compression positive), one bin centred on zero; as MoTeC i2 does, a sample beyond the
+/// range counts in the end bin on its side (and in `below_range_percent` /
+/// `above_range_percent`, which say how much of the end bins lies beyond).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Histogram {
     /// Bin width, mm/s.
     pub bin_mm_s: f64,
     /// Centre of the first bin, mm/s; bins are `first_centre_mm_s + k * bin_mm_s`.
     pub first_centre_mm_s: f64,
-    /// Percent of the condition's valid samples per bin.
+    /// Percent of the condition's valid samples per bin (they sum to 100: the end bins
+    /// hold the samples beyond the range).
     pub percent: Vec<f64>,
-    /// Percent of samples below the range (faster rebound than the first bin).
+    /// Percent of samples below the range (faster rebound than the first bin's lower
+    /// edge), counted in the first bin.
     pub below_range_percent: f64,
-    /// Percent of samples above the range (faster compression than the last bin).
+    /// Percent of samples above the range (faster compression than the last bin's upper
+    /// edge), counted in the last bin.
     pub above_range_percent: f64,
     /// Valid samples counted.
     pub samples: usize,
     /// The time they cover, s.
     pub duration_s: f64,
-    /// The low/high-speed knee, mm/s.
+    /// The damper's low/high-speed knee, mm/s.
     pub knee_mm_s: f64,
-    /// Compression, rebound, low- and high-speed shares with intervals.
+    /// Compression, rebound, low- and high-speed and four-way shares with intervals.
     pub shares: Shares,
-    /// Mean, median, percentiles, rms and skew.
+    /// Mean, average bump and rebound velocity, median, percentiles, rms and skew.
     pub moments: Moments,
 }
 
@@ -78,16 +101,35 @@ impl Histogram {
     }
 }
 
+/// The histogram range when `[analysis]` gives none, mm/s: MoTeC i2's default, wide
+/// enough for kerbs on a Formula Student car and the same for every session.
+pub const DEFAULT_RANGE_MM_S: f64 = 250.0;
+/// The widest configurable range, mm/s (`histogram_range_mm_s`).
+pub const MAX_RANGE_MM_S: f64 = 5_000.0;
+/// The low/high-speed knee of a damper neither the vehicle file nor `[analysis]` gives
+/// one for, mm/s.
+pub const DEFAULT_KNEE_MM_S: f64 = 50.0;
+
 /// The histogram bins of the vehicle file's `[analysis]`, defaults resolved.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bins {
     /// Display bin width, mm/s.
     pub bin_mm_s: f64,
-    /// The histograms span `-range_mm_s..range_mm_s`.
+    /// The outer bins are centred on `-range_mm_s` and `range_mm_s` (a whole number of
+    /// bins each side of the one on zero); samples beyond count in them.
     pub range_mm_s: f64,
-    /// Low/high-speed knee, mm/s (the file's value, else the corner damper's highest
-    /// tabulated velocity).
-    pub knee_mm_s: f64,
+    /// Per axle, the corner and heave dampers' low/high-speed knees.
+    pub knees: PerAxle<AxleKnees>,
+}
+
+/// The low/high-speed knees of an axle's dampers, mm/s: the vehicle file's
+/// `knee_mm_s` of the damper, else `[analysis] knee_mm_s`, else [`DEFAULT_KNEE_MM_S`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxleKnees {
+    /// The corner dampers' (left and right alike).
+    pub corner_mm_s: f64,
+    /// The heave damper's (the default where the axle has none).
+    pub heave_mm_s: f64,
 }
 
 /// The block bootstrap behind every interval (histogram shares, damping ratios).
@@ -220,16 +262,20 @@ pub(crate) fn histograms_by_label(
     out
 }
 
+/// Counts per bootstrap block: samples, then one per share in [`Shares`]' order.
+const COUNTS: usize = 9;
+
 /// What one histogram gathers in its pass.
 struct Accumulator {
     fine_counts: Vec<u32>,
-    blocks: Vec<[u32; 5]>,
-    /// The open block: samples, compression, rebound, low speed, high speed.
-    current: [u32; 5],
+    blocks: Vec<[u32; COUNTS]>,
+    /// The open block: samples, compression, rebound, low speed, high speed, low-speed
+    /// bump, high-speed bump, low-speed rebound, high-speed rebound.
+    current: [u32; COUNTS],
     block: u32,
     n: usize,
-    /// Sums of v, v^2, v^3.
-    sums: [f64; 3],
+    /// Sums of v, v^2, v^3, of v over v > 0 and of v over v < 0.
+    sums: [f64; 5],
 }
 
 impl Accumulator {
@@ -237,10 +283,10 @@ impl Accumulator {
         Accumulator {
             fine_counts: vec![0; fine.slots()],
             blocks: Vec::new(),
-            current: [0; 5],
+            current: [0; COUNTS],
             block: u32::try_from(s.block_samples.max(1)).unwrap_or(u32::MAX),
             n: 0,
-            sums: [0.0; 3],
+            sums: [0.0; 5],
         }
     }
 
@@ -252,19 +298,26 @@ impl Accumulator {
         self.sums[0] += v;
         self.sums[1] += v * v;
         self.sums[2] += v * v * v;
+        self.sums[3] += v.max(0.0);
+        self.sums[4] += v.min(0.0);
     }
 
     #[inline(always)]
     fn add_to_block(&mut self, v: f64, knee: f64) {
         let c = &mut self.current;
+        let (bump, rebound, low) = (v > 0.0, v < 0.0, v.abs() <= knee);
         c[0] += 1;
-        c[1] += u32::from(v > 0.0);
-        c[2] += u32::from(v < 0.0);
-        c[3] += u32::from(v.abs() <= knee);
-        c[4] += u32::from(v.abs() > knee);
+        c[1] += u32::from(bump);
+        c[2] += u32::from(rebound);
+        c[3] += u32::from(low);
+        c[4] += u32::from(!low);
+        c[5] += u32::from(bump && low);
+        c[6] += u32::from(bump && !low);
+        c[7] += u32::from(rebound && low);
+        c[8] += u32::from(rebound && !low);
         if c[0] == self.block {
             self.blocks.push(*c);
-            *c = [0; 5];
+            *c = [0; COUNTS];
         }
     }
 
@@ -300,14 +353,18 @@ impl Accumulator {
         for (slot, &c) in fine_counts.iter().enumerate().take(last).skip(1) {
             counts[(slot - 1) / fine.per_bin] += u64::from(c);
         }
+        // Beyond the range: in the end bins, as MoTeC i2 counts them.
+        let end = counts.len() - 1;
+        counts[0] += u64::from(below);
+        counts[end] += u64::from(above);
         let total = self.n as f64;
         let percent = counts.iter().map(|&c| 100.0 * c as f64 / total).collect();
-        let [sum, sum_sq, sum_cube] = self.sums;
+        let [sum, sum_sq, sum_cube, sum_bump, sum_rebound] = self.sums;
         let mean = sum / total;
         let m2 = (sum_sq / total - mean * mean).max(0.0);
         let m3 = sum_cube / total - 3.0 * mean * sum_sq / total + 2.0 * mean.powi(3);
         let [median, p5, p95] = fine.quantiles(fine_counts, values, [0.5, 0.05, 0.95]);
-        let totals = self.blocks.iter().fold([0u64; 5], |mut acc, b| {
+        let totals = self.blocks.iter().fold([0u64; COUNTS], |mut acc, b| {
             for (a, &c) in acc.iter_mut().zip(b) {
                 *a += u64::from(c);
             }
@@ -325,6 +382,8 @@ impl Accumulator {
             shares: shares(&self.blocks, totals, s),
             moments: Moments {
                 mean_mm_s: mean,
+                mean_bump_mm_s: (totals[1] > 0).then(|| sum_bump / totals[1] as f64),
+                mean_rebound_mm_s: (totals[2] > 0).then(|| sum_rebound / totals[2] as f64),
                 median_mm_s: median,
                 p5_mm_s: p5,
                 p95_mm_s: p95,
@@ -499,15 +558,15 @@ impl SplitMix {
     }
 }
 
-/// The four shares with their block-bootstrap intervals: the blocks (of
+/// The eight shares with their block-bootstrap intervals: the blocks (of
 /// `block_samples` consecutive values, the last one shorter) drawn with replacement
-/// `bootstrap_resamples` times, each draw giving all four shares at once.
-fn shares(blocks: &[[u32; 5]], totals: [u64; 5], s: &HistogramSettings) -> Shares {
+/// `bootstrap_resamples` times, each draw giving all eight shares at once.
+fn shares(blocks: &[[u32; COUNTS]], totals: [u64; COUNTS], s: &HistogramSettings) -> Shares {
     let mut rng = SplitMix(s.seed);
-    let mut draws: [Vec<f64>; 4] = Default::default();
+    let mut draws: [Vec<f64>; COUNTS - 1] = Default::default();
     if blocks.len() > 1 {
         for _ in 0..s.bootstrap_resamples {
-            let mut sums = [0u64; 5];
+            let mut sums = [0u64; COUNTS];
             for _ in 0..blocks.len() {
                 let block = &blocks[rng.below(blocks.len())];
                 for (sum, &c) in sums.iter_mut().zip(block) {
@@ -520,28 +579,33 @@ fn shares(blocks: &[[u32; 5]], totals: [u64; 5], s: &HistogramSettings) -> Share
         }
     }
     let tail = (1.0 - s.confidence) / 2.0;
-    let [compression, rebound, low_speed, high_speed] = [0, 1, 2, 3].map(|k| {
-        let percent = 100.0 * totals[k + 1] as f64 / totals[0].max(1) as f64;
-        let draw = &mut draws[k];
-        if draw.is_empty() {
-            return Share {
+    let [compression, rebound, low_speed, high_speed, low_speed_bump, high_speed_bump, low_speed_rebound, high_speed_rebound] =
+        std::array::from_fn(|k| {
+            let percent = 100.0 * totals[k + 1] as f64 / totals[0].max(1) as f64;
+            let draw = &mut draws[k];
+            if draw.is_empty() {
+                return Share {
+                    percent,
+                    low: percent,
+                    high: percent,
+                };
+            }
+            draw.sort_by(f64::total_cmp);
+            Share {
                 percent,
-                low: percent,
-                high: percent,
-            };
-        }
-        draw.sort_by(f64::total_cmp);
-        Share {
-            percent,
-            low: quantile(draw, tail),
-            high: quantile(draw, 1.0 - tail),
-        }
-    });
+                low: quantile(draw, tail),
+                high: quantile(draw, 1.0 - tail),
+            }
+        });
     Shares {
         compression,
         rebound,
         low_speed,
         high_speed,
+        low_speed_bump,
+        high_speed_bump,
+        low_speed_rebound,
+        high_speed_rebound,
     }
 }
 
@@ -638,14 +702,135 @@ mod tests {
     }
 
     #[test]
-    fn out_of_range_and_nan_samples() {
-        let v = vec![0.0, 2.4, 2.6, -300.0, 300.0, f64::NAN];
-        let h = histogram(&v, &[(0, 6)], &settings(100.0)).unwrap();
-        assert_eq!(h.samples, 5);
-        assert_eq!(h.percent[50], 40.0, "0 and 2.4 round into the zero bin");
-        assert_eq!(h.percent[51], 20.0);
-        assert_eq!((h.below_range_percent, h.above_range_percent), (20.0, 20.0));
+    fn the_zero_bin_is_centred_and_samples_beyond_the_range_clamp_into_the_end_bins() {
+        // Bins of 5 mm/s centred on -250, -245, .., 250: edges at +-2.5, +-7.5, ..,
+        // +-252.5, each bin [c - 2.5, c + 2.5).
+        let v = vec![
+            0.0,
+            2.4,
+            -2.5, // the zero bin (index 50)
+            2.6,
+            2.5,   // the next (52.5 is not reached: index 51)
+            -2.6,  // index 49
+            252.4, // inside the last bin
+            252.5,
+            300.0,
+            1.0e6,  // beyond: clamped into the last bin
+            -252.6, // beyond: clamped into the first bin
+            f64::NAN,
+        ];
+        let h = histogram(&v, &[(0, v.len())], &settings(100.0)).unwrap();
+        assert_eq!(h.samples, 11);
+        assert_eq!(h.percent.len(), 101);
+        assert_eq!((h.first_centre_mm_s, h.bin_mm_s), (-250.0, 5.0));
+        let pct = |n: f64| 100.0 * n / 11.0;
+        assert_eq!(h.percent[50], pct(3.0));
+        assert_eq!(h.percent[51], pct(2.0));
+        assert_eq!(h.percent[49], pct(1.0));
+        assert_eq!(h.percent[100], pct(4.0), "252.4 and the three beyond");
+        assert_eq!(h.percent[0], pct(1.0));
+        assert!((h.percent.iter().sum::<f64>() - 100.0).abs() < 1e-9);
+        // The share beyond the range is kept apart too.
+        assert_eq!(h.above_range_percent, pct(3.0));
+        assert_eq!(h.below_range_percent, pct(1.0));
         assert!(histogram(&[f64::NAN], &[(0, 1)], &settings(100.0)).is_none());
+    }
+
+    #[test]
+    fn four_way_shares_and_average_bump_and_rebound_velocity_by_hand() {
+        // Knee 50 mm/s. Bump (v > 0): 10, 60, 50, 120, 30: 5 of 10, mean 270 / 5 = 54.
+        // Rebound: -20, -80, -50, -5: 4 of 10, mean -155 / 4 = -38.75. 0 is neither.
+        // Low-speed bump 10, 50, 30; high-speed bump 60, 120; low-speed rebound -20,
+        // -50, -5; high-speed rebound -80.
+        let v = [
+            10.0, 60.0, -20.0, -80.0, 0.0, 50.0, -50.0, 120.0, -5.0, 30.0,
+        ];
+        let s = HistogramSettings {
+            knee_mm_s: 50.0,
+            ..settings(100.0)
+        };
+        let h = histogram(&v, &[(0, v.len())], &s).unwrap();
+        let sh = &h.shares;
+        let percent = |x: &Share| x.percent;
+        assert_eq!(
+            [
+                percent(&sh.low_speed_bump),
+                percent(&sh.high_speed_bump),
+                percent(&sh.low_speed_rebound),
+                percent(&sh.high_speed_rebound),
+            ],
+            [30.0, 20.0, 30.0, 10.0]
+        );
+        assert_eq!(
+            [
+                percent(&sh.compression),
+                percent(&sh.rebound),
+                percent(&sh.low_speed),
+                percent(&sh.high_speed)
+            ],
+            [50.0, 40.0, 70.0, 30.0]
+        );
+        // One bootstrap block (50 samples): the interval is the value.
+        assert_eq!(
+            sh.high_speed_bump,
+            Share {
+                percent: 20.0,
+                low: 20.0,
+                high: 20.0
+            }
+        );
+        assert_eq!(h.moments.mean_bump_mm_s, Some(54.0));
+        assert_eq!(h.moments.mean_rebound_mm_s, Some(-38.75));
+        assert_eq!(h.knee_mm_s, 50.0);
+        // Only bump: no average rebound velocity.
+        let h = histogram(&v[..2], &[(0, 2)], &s).unwrap();
+        assert_eq!(h.moments.mean_bump_mm_s, Some(35.0));
+        assert_eq!(h.moments.mean_rebound_mm_s, None);
+        // A knee of 100 moves 60 to low-speed bump and -80 to low-speed rebound.
+        let h = histogram(&v, &[(0, v.len())], &settings(100.0)).unwrap();
+        assert_eq!(h.shares.low_speed_bump.percent, 40.0);
+        assert_eq!(h.shares.high_speed_rebound.percent, 0.0);
+    }
+
+    #[test]
+    fn the_four_way_intervals_bracket_their_shares_and_all_matches_the_labels() {
+        let rate = 500.0;
+        let v: Vec<f64> = (0..20_000)
+            .map(|i| 70.0 * (i as f64 * 0.021).sin() + 25.0 * (i as f64 * 0.37).cos() + 5.0)
+            .collect();
+        let h = histogram(&v, &[(0, v.len())], &settings(rate)).unwrap();
+        let s = &h.shares;
+        let four = [
+            s.low_speed_bump,
+            s.high_speed_bump,
+            s.low_speed_rebound,
+            s.high_speed_rebound,
+        ];
+        for share in four {
+            assert!(
+                share.low <= share.percent && share.percent <= share.high,
+                "{share:?}"
+            );
+        }
+        assert!((four.iter().map(|x| x.percent).sum::<f64>() - 100.0).abs() < 1e-9);
+        assert!(
+            (s.low_speed_bump.percent + s.high_speed_bump.percent - s.compression.percent).abs()
+                < 1e-9
+        );
+        // `all` of two labels equals the single histogram: four-way shares and averages.
+        let labels: Vec<u8> = (0..v.len()).map(|i| u8::from(i >= 7_000)).collect();
+        let st = [settings(rate), settings(rate), settings(rate)];
+        let out = histograms_by_label(&v, &labels, &st, None);
+        let all = out[0].as_ref().unwrap();
+        assert_eq!(
+            all.shares.high_speed_rebound.percent,
+            s.high_speed_rebound.percent
+        );
+        let (a, b) = (
+            all.moments.mean_bump_mm_s.unwrap(),
+            h.moments.mean_bump_mm_s.unwrap(),
+        );
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
     }
 
     #[test]

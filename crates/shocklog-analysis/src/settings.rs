@@ -1,15 +1,18 @@
 //! The analysis settings: the `[analysis]` table of the vehicle file, checked, with every
-//! default resolved once (the knee from the damper's dyno table). Each room owns its
+//! default resolved once (each damper's knee from the vehicle file, else `[analysis]`,
+//! else 50 mm/s). Each room owns its
 //! part: the velocity filter (`signals::VelocityFilter`), the histogram bins and the
 //! bootstrap (`histogram::Bins`, `histogram::Bootstrap`) and the condition thresholds
 //! (`conditions::Thresholds`); this module only reads them from the file.
 
 use crate::conditions::Thresholds;
-use crate::histogram::{Bins, Bootstrap};
+use crate::histogram::{
+    AxleKnees, Bins, Bootstrap, DEFAULT_KNEE_MM_S, DEFAULT_RANGE_MM_S, MAX_RANGE_MM_S,
+};
 use crate::signals::VelocityFilter;
 use serde::Deserialize;
 use shocklog_vehicle::file::{deserialize, Checker, VehicleError};
-use shocklog_vehicle::{Vehicle, VehicleFile};
+use shocklog_vehicle::{AxleId, PerAxle, Vehicle, VehicleFile};
 use std::path::Path;
 
 /// Everything the analysis is told by the vehicle file's `[analysis]`, defaults resolved.
@@ -19,7 +22,7 @@ pub struct Settings {
     pub rate_hz: Option<f64>,
     /// Damper velocity from pot position.
     pub velocity_filter: VelocityFilter,
-    /// Histogram bins and knee.
+    /// Histogram bins and the dampers' knees.
     pub bins: Bins,
     /// Interval settings.
     pub bootstrap: Bootstrap,
@@ -28,25 +31,16 @@ pub struct Settings {
 }
 
 impl Settings {
-    /// The defaults for `vehicle`: the knee at its front corner damper's highest
-    /// tabulated velocity.
+    /// The defaults for `vehicle`: each damper's knee its own `knee_mm_s`, else
+    /// [`DEFAULT_KNEE_MM_S`]; the histograms over [`DEFAULT_RANGE_MM_S`].
     pub fn for_vehicle(vehicle: &Vehicle) -> Settings {
-        let knee_mm_s = vehicle
-            .front
-            .corner
-            .damper
-            .velocities_m_s()
-            .last()
-            .copied()
-            .unwrap_or(0.1)
-            * 1000.0;
         Settings {
             rate_hz: None,
             velocity_filter: VelocityFilter::default(),
             bins: Bins {
                 bin_mm_s: 5.0,
-                range_mm_s: 250.0,
-                knee_mm_s,
+                range_mm_s: DEFAULT_RANGE_MM_S,
+                knees: knees(vehicle, DEFAULT_KNEE_MM_S),
             },
             bootstrap: Bootstrap::default(),
             conditions: Thresholds::default(),
@@ -97,6 +91,57 @@ impl Setup {
     pub fn built_in() -> Result<Setup, VehicleError> {
         Setup::from_file(shocklog_vehicle::default_file()?)
     }
+}
+
+/// Where a knee comes from, as the vehicle file's key: `front.corner.knee_mm_s`, or
+/// `analysis.knee_mm_s` for the default.
+#[derive(Clone, Debug)]
+struct KneeSource {
+    key: String,
+    knee_mm_s: f64,
+}
+
+/// The knees of `vehicle`'s dampers: each its own `knee_mm_s`, else `default_mm_s`.
+fn knees(vehicle: &Vehicle, default_mm_s: f64) -> PerAxle<AxleKnees> {
+    PerAxle::from_fn(|id| {
+        let axle = vehicle.axle(id);
+        let own = |knee_m_s: Option<f64>| knee_m_s.map_or(default_mm_s, |k| k * 1000.0);
+        AxleKnees {
+            corner_mm_s: own(axle.corner.knee_m_s),
+            heave_mm_s: own(axle.heave_damper.as_ref().and_then(|h| h.knee_m_s)),
+        }
+    })
+}
+
+/// Every damper's knee with the key it comes from (heave dampers only where fitted).
+fn knee_sources(vehicle: &Vehicle, knees: &PerAxle<AxleKnees>) -> Vec<KneeSource> {
+    let source = |id: AxleId, part: &str, own: bool, knee_mm_s: f64| KneeSource {
+        key: if own {
+            format!("{id}.{part}.knee_mm_s")
+        } else {
+            "analysis.knee_mm_s".to_owned()
+        },
+        knee_mm_s,
+    };
+    let mut out = Vec::new();
+    for (id, k) in knees.iter() {
+        let axle = vehicle.axle(id);
+        out.push(source(
+            id,
+            "corner",
+            axle.corner.knee_m_s.is_some(),
+            k.corner_mm_s,
+        ));
+        if let Some(heave) = &axle.heave_damper {
+            out.push(source(
+                id,
+                "heave_damper",
+                heave.knee_m_s.is_some(),
+                k.heave_mm_s,
+            ));
+        }
+    }
+    out
 }
 
 /// The window of a configured filter that names only its order, ms: the automatic one.
@@ -161,12 +206,44 @@ struct RawAnalysis {
     rate_hz: Option<f64>,
     velocity_filter: Option<RawVelocityFilter>,
     bin_mm_s: Option<f64>,
-    range_mm_s: Option<f64>,
+    histogram_range_mm_s: Option<f64>,
     knee_mm_s: Option<f64>,
     bootstrap_resamples: Option<usize>,
     bootstrap_block_s: Option<f64>,
     confidence: Option<f64>,
     conditions: Option<RawConditions>,
+}
+
+/// The range a whole number of bins each side of the one on zero, bounded, and the bins
+/// not too many.
+fn check_bins(checker: &Checker<'_>, bins: &Bins) -> Result<(), VehicleError> {
+    let (bin, range) = (bins.bin_mm_s, bins.range_mm_s);
+    let key = "analysis.histogram_range_mm_s";
+    if range > MAX_RANGE_MM_S {
+        return Err(checker.invalid(
+            key,
+            range,
+            &format!("expected at most {MAX_RANGE_MM_S} mm/s"),
+        ));
+    }
+    let half_bins = range / bin;
+    if half_bins > 10_000.0 {
+        return Err(checker.invalid(
+            "analysis.bin_mm_s",
+            bin,
+            "more than 20000 bins; use wider bins",
+        ));
+    }
+    if half_bins.round() < 1.0 || (half_bins - half_bins.round()).abs() > 1e-9 * half_bins {
+        return Err(checker.invalid(
+            key,
+            range,
+            &format!(
+                "expected a whole number of bins of {bin} mm/s (`analysis.bin_mm_s`): the outer bins are centred on -range and +range"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn check(
@@ -232,20 +309,27 @@ fn check(
         raw.bin_mm_s,
         &mut settings.bins.bin_mm_s,
     )?;
-    positive(
-        "analysis.range_mm_s",
-        raw.range_mm_s,
-        &mut settings.bins.range_mm_s,
-    )?;
-    if settings.bins.range_mm_s / settings.bins.bin_mm_s > 10_000.0 {
-        return Err(checker.invalid(
-            "analysis.bin_mm_s",
-            settings.bins.bin_mm_s,
-            "more than 20000 bins; use wider bins",
-        ));
+    if let Some(range) = raw.histogram_range_mm_s {
+        settings.bins.range_mm_s = checker.positive("analysis.histogram_range_mm_s", range)?;
     }
+    check_bins(checker, &settings.bins)?;
     if let Some(knee) = raw.knee_mm_s {
-        settings.bins.knee_mm_s = checker.positive("analysis.knee_mm_s", knee)?;
+        let knee_mm_s = checker.knee_mm_s("analysis.knee_mm_s", knee)?;
+        settings.bins.knees = knees(vehicle, knee_mm_s);
+    }
+    let range = settings.bins.range_mm_s;
+    if let Some(knee) = knee_sources(vehicle, &settings.bins.knees)
+        .into_iter()
+        .find(|k| k.knee_mm_s >= range)
+    {
+        return Err(checker.invalid(
+            "analysis.histogram_range_mm_s",
+            range,
+            &format!(
+                "expected a range beyond every damper's knee; `{}` is {} mm/s",
+                knee.key, knee.knee_mm_s
+            ),
+        ));
     }
     if let Some(n) = raw.bootstrap_resamples {
         if !(10..=2000).contains(&n) {
@@ -389,4 +473,153 @@ fn check(
         }
     }
     Ok(settings)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The built-in car's TOML with `edit` applied and `analysis` appended as its
+    /// `[analysis]` table: the car and its settings, or the first error's text.
+    fn settings_of(edit: &dyn Fn(&str) -> String, analysis: &str) -> Result<Settings, String> {
+        let text = format!(
+            "{}\n[analysis]\n{analysis}\n",
+            edit(shocklog_vehicle::DEFAULT_VEHICLE_TOML)
+        );
+        let vehicle = shocklog_vehicle::parse_str(&text, "car.toml", &|_| {
+            Ok(shocklog_vehicle::DEFAULT_DYNO_CSV.to_owned())
+        })
+        .map_err(|e| e.to_string())?;
+        Settings::parse_str(&text, "car.toml", &vehicle).map_err(|e| e.to_string())
+    }
+
+    fn unchanged(text: &str) -> String {
+        text.to_owned()
+    }
+
+    /// The front corner damper given its own knee of 40 mm/s.
+    fn front_corner_knee_40(text: &str) -> String {
+        let edited = text.replacen(
+            "clicks = { compression = 3, rebound = 4 }\n",
+            "clicks = { compression = 3, rebound = 4 }\nknee_mm_s = 40\n",
+            1,
+        );
+        assert_ne!(edited, text);
+        edited
+    }
+
+    #[test]
+    fn the_defaults_are_250_mm_s_and_a_50_mm_s_knee_not_the_dyno_table() {
+        // The default car's dyno table ends at 100 mm/s; the knee no longer follows it.
+        let s = settings_of(&unchanged, "").unwrap();
+        assert_eq!(s.bins.range_mm_s, 250.0);
+        assert_eq!(s.bins.bin_mm_s, 5.0);
+        let fifty = AxleKnees {
+            corner_mm_s: 50.0,
+            heave_mm_s: 50.0,
+        };
+        assert_eq!(
+            s.bins.knees,
+            PerAxle {
+                front: fifty,
+                rear: fifty
+            }
+        );
+        let built_in = Settings::for_vehicle(&shocklog_vehicle::default_vehicle().unwrap());
+        assert_eq!(built_in.bins, s.bins);
+        let s = settings_of(&unchanged, "histogram_range_mm_s = 400").unwrap();
+        assert_eq!(s.bins.range_mm_s, 400.0);
+    }
+
+    #[test]
+    fn a_damper_knee_from_the_vehicle_file_wins_over_the_analysis_default() {
+        let s = settings_of(&front_corner_knee_40, "").unwrap();
+        assert!((s.bins.knees.front.corner_mm_s - 40.0).abs() < 1e-9);
+        assert_eq!(s.bins.knees.front.heave_mm_s, 50.0);
+        assert_eq!(s.bins.knees.rear.corner_mm_s, 50.0);
+        // `[analysis] knee_mm_s` is the default of every damper without its own.
+        let s = settings_of(&front_corner_knee_40, "knee_mm_s = 30").unwrap();
+        assert!((s.bins.knees.front.corner_mm_s - 40.0).abs() < 1e-9);
+        assert_eq!(s.bins.knees.front.heave_mm_s, 30.0);
+        assert_eq!(s.bins.knees.rear.corner_mm_s, 30.0);
+        assert_eq!(s.bins.knees.rear.heave_mm_s, 30.0);
+    }
+
+    #[test]
+    fn bad_range_and_knee_values_are_errors_naming_the_key() {
+        for (analysis, key, expected) in [
+            (
+                "histogram_range_mm_s = 0",
+                "analysis.histogram_range_mm_s",
+                "positive",
+            ),
+            (
+                "histogram_range_mm_s = -250",
+                "analysis.histogram_range_mm_s",
+                "positive",
+            ),
+            (
+                "histogram_range_mm_s = nan",
+                "analysis.histogram_range_mm_s",
+                "positive",
+            ),
+            (
+                "histogram_range_mm_s = 6000",
+                "analysis.histogram_range_mm_s",
+                "at most 5000",
+            ),
+            (
+                "histogram_range_mm_s = 242",
+                "analysis.histogram_range_mm_s",
+                "whole number of bins of 5",
+            ),
+            (
+                "histogram_range_mm_s = 2",
+                "analysis.histogram_range_mm_s",
+                "whole number of bins",
+            ),
+            (
+                "knee_mm_s = 0",
+                "analysis.knee_mm_s",
+                "above 0 and at most 1000 mm/s",
+            ),
+            (
+                "knee_mm_s = 1001",
+                "analysis.knee_mm_s",
+                "at most 1000 mm/s",
+            ),
+            // The default knee (50) must lie inside the range, for the lines and shares.
+            (
+                "histogram_range_mm_s = 50",
+                "analysis.histogram_range_mm_s",
+                "`analysis.knee_mm_s` is 50 mm/s",
+            ),
+            (
+                "knee_mm_s = 300",
+                "analysis.histogram_range_mm_s",
+                "`analysis.knee_mm_s` is 300 mm/s",
+            ),
+            // The old key name is refused, not silently ignored.
+            ("range_mm_s = 250", "range_mm_s", "unknown field"),
+        ] {
+            let message = settings_of(&unchanged, analysis).unwrap_err();
+            assert!(
+                message.contains(key) && message.contains(expected),
+                "{analysis}: {message}"
+            );
+        }
+        let message = settings_of(&front_corner_knee_40, "histogram_range_mm_s = 40").unwrap_err();
+        assert!(
+            message.contains("`front.corner.knee_mm_s` is 40"),
+            "{message}"
+        );
+        // Range 45 is beyond the front corner's 40 but not the others' 50.
+        let message = settings_of(&front_corner_knee_40, "histogram_range_mm_s = 45").unwrap_err();
+        assert!(message.contains("`analysis.knee_mm_s` is 50"), "{message}");
+        assert!(settings_of(
+            &front_corner_knee_40,
+            "histogram_range_mm_s = 45\nknee_mm_s = 35"
+        )
+        .is_ok());
+    }
 }

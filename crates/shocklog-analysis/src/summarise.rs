@@ -92,25 +92,31 @@ pub(crate) fn summarise(
     let mut condition_list = vec![ConditionKey::All];
     condition_list.extend(conditions_present.iter().map(|&c| ConditionKey::Only(c)));
 
-    let histogram_settings = |seed: u64| HistogramSettings {
+    let histogram_settings = |seed: u64, knee_mm_s: f64| HistogramSettings {
         bin_mm_s: settings.bins.bin_mm_s,
         range_mm_s: settings.bins.range_mm_s,
-        knee_mm_s: settings.bins.knee_mm_s,
+        knee_mm_s,
         rate_hz: ch.rate_hz,
         bootstrap_resamples: settings.bootstrap.resamples,
         block_samples: ((settings.bootstrap.block_s * ch.rate_hz).round() as usize).max(1),
         confidence: settings.bootstrap.confidence,
         seed,
     };
-    let mut dampers: Vec<(String, &[f64])> = ch
+    // Each damper with its velocities and its knee.
+    let knees = &settings.bins.knees;
+    let mut dampers: Vec<(String, &[f64], f64)> = ch
         .corners
-        .values()
-        .map(|c| (c.name.to_owned(), c.damper_velocity_mm_s.as_slice()))
+        .iter()
+        .map(|(id, c)| {
+            let knee = knees[id.axle()].corner_mm_s;
+            (c.name.to_owned(), c.damper_velocity_mm_s.as_slice(), knee)
+        })
         .collect();
     dampers.extend(ch.heave.iter().map(|h| {
         (
             format!("heave_{}", h.axle.as_str()),
             h.damper_velocity_mm_s.as_slice(),
+            knees[h.axle].heave_mm_s,
         )
     }));
     // Each analysis sample's condition as its place in `condition_list` less one (the
@@ -125,9 +131,9 @@ pub(crate) fn summarise(
             dampers
                 .par_iter()
                 .enumerate()
-                .map(|(d, (_, velocities))| {
+                .map(|(d, (_, velocities, knee))| {
                     let per_condition: Vec<HistogramSettings> = (0..condition_list.len())
-                        .map(|k| histogram_settings(1 + (k * 16 + d) as u64))
+                        .map(|k| histogram_settings(1 + (k * 16 + d) as u64, *knee))
                         .collect();
                     histogram::histograms_by_label(
                         velocities,
@@ -152,7 +158,7 @@ pub(crate) fn summarise(
     );
     let mut histograms = Vec::new();
     for (k, &condition) in condition_list.iter().enumerate() {
-        for ((damper, _), per_condition) in dampers.iter().zip(&by_damper) {
+        for ((damper, _, _), per_condition) in dampers.iter().zip(&by_damper) {
             if let Some(Some(histogram)) = per_condition.get(k) {
                 histograms.push(DamperHistogram {
                     damper: damper.clone(),

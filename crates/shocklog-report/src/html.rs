@@ -2,7 +2,7 @@
 //! relative name, no script and no network resource. Every string that comes from a
 //! log, a vehicle file, a path or a signal name goes through [`escape`].
 
-use shocklog_analysis::conditions::Condition;
+use shocklog_analysis::conditions::{Condition, ConditionKey};
 use shocklog_analysis::histogram::Share;
 use shocklog_analysis::Summary;
 use shocklog_vehicle::{AxleId, Verdict};
@@ -222,6 +222,48 @@ pub(crate) fn shares_table(summary: &Summary) -> String {
             "low speed",
             "high speed",
             "rms mm/s",
+        ],
+        &rows,
+    )
+}
+
+/// An average velocity, mm/s, signed (`-` without samples in that direction).
+fn mean_velocity(mm_s: Option<f64>) -> String {
+    mm_s.map_or("-".to_owned(), |v| format!("{v:+.1}"))
+}
+
+/// The four-way table of one condition, a row per damper: the low- and high-speed bump
+/// and rebound shares of time with their intervals, and the average bump and rebound
+/// velocity (MoTeC i2's histogram table).
+pub(crate) fn four_way_table(summary: &Summary, condition: ConditionKey) -> String {
+    let rows: Vec<Vec<String>> = summary
+        .histograms
+        .iter()
+        .filter(|h| h.condition == condition)
+        .map(|h| {
+            let (s, m) = (&h.histogram.shares, &h.histogram.moments);
+            vec![
+                h.damper.clone(),
+                format!("{:.0}", h.histogram.knee_mm_s),
+                share(&s.low_speed_bump),
+                share(&s.high_speed_bump),
+                share(&s.low_speed_rebound),
+                share(&s.high_speed_rebound),
+                mean_velocity(m.mean_bump_mm_s),
+                mean_velocity(m.mean_rebound_mm_s),
+            ]
+        })
+        .collect();
+    table(
+        &[
+            "damper",
+            "knee mm/s",
+            "low-speed bump",
+            "high-speed bump",
+            "low-speed rebound",
+            "high-speed rebound",
+            "avg bump mm/s",
+            "avg rebound mm/s",
         ],
         &rows,
     )

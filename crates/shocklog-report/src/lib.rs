@@ -78,7 +78,8 @@ pub fn write_session(
     let f = draw(dir, "histograms-all.png", |p| {
         plots::histograms(p, s, None, ConditionKey::All, y_max)
     })?;
-    body += &html::figure(&f, "damper velocity histograms, all conditions", "Damper velocity histograms, whole session, one scale for every panel and condition. C/R: compression and rebound share of time with the 90 % interval; |v| > knee: the high-speed share (vertical lines: the knee).");
+    body += &html::figure(&f, "damper velocity histograms, all conditions", "Damper velocity histograms, whole session: per axle the left and right corners overlaid, the heave damper beside; the same velocity axis and scale on every panel, condition and page. Samples beyond the range count in the end bins. Legend: the low-/high-speed (LS/HS) bump and rebound shares of time; dashed lines: the knee.");
+    body += &html::four_way_table(s, ConditionKey::All);
     let conditions: Vec<ConditionKey> = s
         .histograms
         .iter()
@@ -101,8 +102,8 @@ pub fn write_session(
             html::figure(
                 &f,
                 &format!("damper velocity histograms, {condition}"),
-                &format!("Damper velocity histograms in {condition}, same scale as above.")
-            )
+                &format!("Damper velocity histograms in {condition}, same axes as above.")
+            ) + &html::four_way_table(s, *condition)
         );
     }
     body += "<details><summary>shares with intervals, every damper and condition</summary>\n";
@@ -251,8 +252,12 @@ mod tests {
             .filter_map(|s| s.split('"').next())
             .collect();
         // One histogram page per condition present (corner phases once per side, the
-        // standstill its own): 12, plus damping, dyno, traces, roll gradient and fit.
+        // standstill its own) and `all`: 11, plus damping, dyno, traces, roll gradient
+        // and fit.
         assert_eq!(images.len(), 16, "{images:?}");
+        // A four-way table under each of the 11 histogram figures.
+        assert_eq!(html.matches("<th>high-speed rebound</th>").count(), 11);
+        assert!(html.contains("<th>avg rebound mm/s</th>"));
         for image in images {
             assert!(
                 !image.contains('/') && image.ends_with(".png"),

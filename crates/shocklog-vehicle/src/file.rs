@@ -236,6 +236,21 @@ impl Checker<'_> {
         }
     }
 
+    /// A damper's low/high-speed knee `key` = `knee_mm_s`, mm/s, if positive and at most
+    /// [`crate::limits::MAX_KNEE_MM_S`].
+    pub fn knee_mm_s(&self, key: &str, knee_mm_s: f64) -> Result<f64, VehicleError> {
+        let max = crate::limits::MAX_KNEE_MM_S;
+        if knee_mm_s.is_finite() && knee_mm_s > 0.0 && knee_mm_s <= max {
+            Ok(knee_mm_s)
+        } else {
+            Err(self.invalid(
+                key,
+                knee_mm_s,
+                &format!("expected a damper velocity above 0 and at most {max} mm/s, e.g. 50"),
+            ))
+        }
+    }
+
     /// `value` if finite and >= 0, else an error naming `key`.
     pub(crate) fn non_negative(&self, key: &str, value: f64) -> Result<f64, VehicleError> {
         if value.is_finite() && value >= 0.0 {

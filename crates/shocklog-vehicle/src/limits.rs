@@ -30,6 +30,10 @@ pub const MAX_CLICKS_SPEC_BYTES: usize = 1024;
 /// Coefficients of a calibration polynomial (degree 15), evaluated per sample.
 pub const MAX_POLYNOMIAL_COEFFICIENTS: usize = 16;
 
+/// A damper's low/high-speed knee, mm/s (`knee_mm_s`, the vehicle file's and
+/// `[analysis]`'s). Knees sit at 25-100 mm/s; a damper moves at a few hundred mm/s.
+pub const MAX_KNEE_MM_S: f64 = 1_000.0;
+
 /// The design grid of `a` x `b` setpoints at `velocities`, widened (no overflow).
 pub(crate) fn grid_cells(a: usize, b: usize, velocities: usize) -> u64 {
     (a as u64)

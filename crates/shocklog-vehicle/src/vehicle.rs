@@ -132,6 +132,9 @@ pub struct Corner {
     pub damper: Arc<DamperModel>,
     /// The clicks fitted now.
     pub clicks: Clicks,
+    /// The damper's low/high-speed knee (`knee_mm_s`), m/s; `None`: the analysis
+    /// default.
+    pub knee_m_s: Option<f64>,
 }
 
 /// A third (heave) spring, acting in heave and pitch, not in roll.
@@ -152,4 +155,7 @@ pub struct HeaveDamper {
     pub damper: Arc<DamperModel>,
     /// The clicks fitted now.
     pub clicks: Clicks,
+    /// The damper's low/high-speed knee (`knee_mm_s`), m/s; `None`: the analysis
+    /// default.
+    pub knee_m_s: Option<f64>,
 }

@@ -1,6 +1,6 @@
 //! The dyno curves at the session's clicks against the measured velocity distribution.
 
-use super::scale::velocity_range;
+use super::scale::histogram_range;
 use super::style::{canvas, tick, PlotResult, AXIS, DAMPER_COLOURS, FONT, LABEL, TITLE};
 use plotters::prelude::*;
 use shocklog_analysis::traces::{DynoCurve, Traces};
@@ -15,7 +15,8 @@ pub(crate) fn dyno(path: &Path, summary: &Summary, traces: &Traces) -> PlotResul
     for (panel, (id, dyno)) in panels.iter().zip(traces.dyno.iter()) {
         let name = id.as_str();
         let table_max = dyno.table_max_mm_s;
-        let range = velocity_range(&[summary], table_max * 1.2);
+        // The histograms' axis, wider where the dyno table reaches beyond it.
+        let range = histogram_range(&[summary]).max(table_max * 1.2);
         let within = |curve: &DynoCurve| -> Vec<(f64, f64)> {
             curve
                 .points

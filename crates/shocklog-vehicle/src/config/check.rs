@@ -74,6 +74,13 @@ impl Checker<'_> {
         }
     }
 
+    /// An optional damper knee (`knee_mm_s`), m/s.
+    fn knee(&self, key: &str, knee_mm_s: Option<f64>) -> Result<Option<f64>, VehicleError> {
+        knee_mm_s
+            .map(|knee| self.knee_mm_s(key, knee).map(units::mm))
+            .transpose()
+    }
+
     pub(crate) fn increasing(&self, key: &str, values: &[f64]) -> Result<(), VehicleError> {
         for (i, &value) in values.iter().enumerate() {
             self.finite(&format!("{key}[{i}]"), value)?;
@@ -241,6 +248,7 @@ impl Checker<'_> {
                     raw.corner.damper_motion_ratio,
                 )?,
                 clicks: self.clicks(&key("corner.clicks"), raw.corner.clicks, &damper)?,
+                knee_m_s: self.knee(&key("corner.knee_mm_s"), raw.corner.knee_mm_s)?,
                 damper,
             }
         };
@@ -262,6 +270,7 @@ impl Checker<'_> {
                     motion_ratio: self
                         .motion_ratio(&key("heave_damper.motion_ratio"), heave.motion_ratio)?,
                     clicks: self.clicks(&key("heave_damper.clicks"), heave.clicks, &damper)?,
+                    knee_m_s: self.knee(&key("heave_damper.knee_mm_s"), heave.knee_mm_s)?,
                     damper,
                 })
             }

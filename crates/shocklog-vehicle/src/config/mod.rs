@@ -162,6 +162,35 @@ mod tests {
     }
 
     #[test]
+    fn a_damper_knee_is_optional_in_m_s_and_bounded() {
+        let vehicle = parse(default_text()).unwrap();
+        assert_eq!(vehicle.front.corner.knee_m_s, None);
+        let text = default_text()
+            .replace(
+                "clicks = { compression = 3, rebound = 4 }\n\n[front.heave_spring]",
+                "clicks = { compression = 3, rebound = 4 }\nknee_mm_s = 40\n\n[front.heave_spring]",
+            )
+            .replace(
+                "clicks = { compression = 5, rebound = 6 }\n\n[rear]",
+                "clicks = { compression = 5, rebound = 6 }\nknee_mm_s = 25\n\n[rear]",
+            );
+        let vehicle = parse(&text).unwrap();
+        assert_eq!(vehicle.front.corner.knee_m_s, Some(0.04));
+        assert_eq!(
+            vehicle.front.heave_damper.as_ref().unwrap().knee_m_s,
+            Some(0.025)
+        );
+        assert_eq!(vehicle.rear.corner.knee_m_s, None);
+        for bad in ["0", "-5", "1500", "nan"] {
+            let message = parse(&text.replace("knee_mm_s = 40", &format!("knee_mm_s = {bad}")))
+                .unwrap_err()
+                .to_string();
+            assert!(message.contains("`front.corner.knee_mm_s`"), "{message}");
+            assert!(message.contains("at most 1000 mm/s"), "{message}");
+        }
+    }
+
+    #[test]
     fn bad_spring_units_are_refused() {
         let text = default_text().replace("spring_rate = \"450 lb/in\"", "spring_rate = \"450\"");
         let message = parse(&text).unwrap_err().to_string();

@@ -86,6 +86,8 @@ pub(crate) struct RawCorner {
     pub(crate) damper_motion_ratio: RawMotionRatio,
     pub(crate) damper: String,
     pub(crate) clicks: crate::Clicks,
+    /// The damper's low/high-speed knee, mm/s.
+    pub(crate) knee_mm_s: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -101,6 +103,8 @@ pub(crate) struct RawHeaveDamper {
     pub(crate) motion_ratio: RawMotionRatio,
     pub(crate) damper: String,
     pub(crate) clicks: crate::Clicks,
+    /// The damper's low/high-speed knee, mm/s.
+    pub(crate) knee_mm_s: Option<f64>,
 }
 
 #[derive(Deserialize)]
