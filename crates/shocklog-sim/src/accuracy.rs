@@ -220,40 +220,25 @@ pub struct LoopFigure {
 /// A closed-loop check of the setup recommendation.
 #[derive(Clone, Debug)]
 pub struct ClosedLoop {
+    /// Per step, the recommendation as `--clicks` takes it, the setup lines of the
+    /// session it came from, and every figure present in both that session and the one
+    /// simulated at the recommendation.
+    pub steps: Vec<LoopStep>,
+}
+
+/// One step of the closed loop.
+#[derive(Clone, Debug)]
+pub struct LoopStep {
     /// The recommendation as `--clicks` takes it.
     pub clicks: String,
-    /// The setup lines of the first session.
+    /// The setup lines of the session it came from.
     pub text: Vec<String>,
     /// Every figure present in both sessions.
     pub figures: Vec<LoopFigure>,
 }
 
-/// Simulates `settings` on `vehicle` with the clicks `base` (a `--clicks` spec, may be
-/// empty), analyses it, simulates again at its recommended clicks (`base` first, so a
-/// removed heave damper stays removed, then the recommendation) with the same seed,
-/// analyses that, and pairs the figures.
-pub fn closed_loop(
-    vehicle: &shocklog_vehicle::Vehicle,
-    settings: &crate::SimSettings,
-    base: &str,
-) -> Result<ClosedLoop, String> {
-    let parse =
-        |spec: &str| shocklog_vehicle::ClicksOverride::parse(spec).map_err(|e| e.to_string());
-    let mut settings = settings.clone();
-    if !base.is_empty() {
-        settings.clicks = parse(base)?;
-    }
-    let first = crate::simulate(vehicle, &settings).map_err(|e| e.to_string())?;
-    let before = analyse(&first, DriverChannels::All)?;
-    let spec = if base.is_empty() {
-        before.setup.clicks.clone()
-    } else {
-        format!("{base},{}", before.setup.clicks)
-    };
-    let mut again = settings.clone();
-    again.clicks = parse(&spec)?;
-    let second = crate::simulate(vehicle, &again).map_err(|e| e.to_string())?;
-    let after = analyse(&second, DriverChannels::All)?;
+/// Pairs the setup figures of `before` with the re-measured ones of `after`.
+fn loop_figures(before: &Summary, after: &Summary) -> Vec<LoopFigure> {
     let mut figures = Vec::new();
     for (id, a) in before.setup.axles() {
         let Some((_, b)) = after.setup.axles().find(|(other, _)| *other == id) else {
@@ -281,9 +266,51 @@ pub fn closed_loop(
             });
         }
     }
-    Ok(ClosedLoop {
-        clicks: before.setup.clicks.clone(),
-        text: before.setup.axles().map(|(_, a)| a.text.clone()).collect(),
-        figures,
-    })
+    figures
+}
+
+/// Simulates `settings` on `vehicle` with the clicks `base` (a `--clicks` spec, may be
+/// empty), analyses it, simulates again at its recommended clicks (`base` first, so a
+/// removed heave damper stays removed, then the recommendation) with the same seed, and
+/// analyses that; repeated on the re-simulated session up to `steps` times while the
+/// recommendation changes the clicks.
+pub fn closed_loop(
+    vehicle: &shocklog_vehicle::Vehicle,
+    settings: &crate::SimSettings,
+    base: &str,
+    steps: usize,
+) -> Result<ClosedLoop, String> {
+    let parse =
+        |spec: &str| shocklog_vehicle::ClicksOverride::parse(spec).map_err(|e| e.to_string());
+    let mut settings = settings.clone();
+    if !base.is_empty() {
+        settings.clicks = parse(base)?;
+    }
+    let session = crate::simulate(vehicle, &settings).map_err(|e| e.to_string())?;
+    let mut before = analyse(&session, DriverChannels::All)?;
+    let mut out = Vec::new();
+    for _ in 0..steps {
+        let unchanged = before
+            .setup
+            .axles()
+            .all(|(_, a)| a.recommended == a.current);
+        if unchanged && !out.is_empty() {
+            break;
+        }
+        let spec = if base.is_empty() {
+            before.setup.clicks.clone()
+        } else {
+            format!("{base},{}", before.setup.clicks)
+        };
+        settings.clicks = parse(&spec)?;
+        let session = crate::simulate(vehicle, &settings).map_err(|e| e.to_string())?;
+        let after = analyse(&session, DriverChannels::All)?;
+        out.push(LoopStep {
+            clicks: before.setup.clicks.clone(),
+            text: before.setup.axles().map(|(_, a)| a.text.clone()).collect(),
+            figures: loop_figures(&before, &after),
+        });
+        before = after;
+    }
+    Ok(ClosedLoop { steps: out })
 }

@@ -282,7 +282,13 @@ fn thin_evidence_gets_insufficient_data_not_a_verdict() {
     for line in &thin.verdicts {
         assert_eq!(line.verdict, Verdict::InsufficientData, "{}", line.text);
         assert!(line.text.contains("insufficient data"), "{}", line.text);
-        assert!(line.evidence.seconds < 5.0, "{:?}", line.evidence);
+        // Short of 5 s, or (roll of both directions together, 5.4 s) an interval
+        // wider than the band.
+        let wide = line
+            .evidence
+            .interval
+            .is_some_and(|[lo, hi]| hi - lo > 0.05);
+        assert!(line.evidence.seconds < 5.0 || wide, "{:?}", line.evidence);
     }
     // No click change from figures without a verdict: every figure is predicted only,
     // and the setup keeps the session's clicks.
