@@ -579,3 +579,73 @@ fn a_dbc_with_bad_signals_loads_and_warns_once_per_run() {
         "{rows}"
     );
 }
+
+/// Issue 15 items 1 and 3: one setup per axle on both sample sessions, led by one line
+/// per axle on the terminal, and its `--clicks` spec reruns it: the same data at the
+/// recommended clicks measure exactly what was predicted (the prediction is the same
+/// energy sum at other dyno rows).
+#[test]
+fn the_setup_reruns_from_its_own_clicks_spec_and_measures_its_prediction() {
+    for session in ["autocross", "autocross-no-heave"] {
+        let out = std::env::temp_dir().join(format!("shocklog-cli-setup-{session}"));
+        let _ = std::fs::remove_dir_all(&out);
+        let log = repo(&format!("logs/{session}.log"));
+        let run = |extra: &[&str], dir: &str| {
+            let dir = out.join(dir);
+            let mut args = vec![
+                "analyse",
+                log.to_str().unwrap(),
+                "--out",
+                dir.to_str().unwrap(),
+            ];
+            args.extend_from_slice(extra);
+            let output = shocklog(&args);
+            assert!(output.status.success(), "{}", stderr(&output));
+            let summary: serde_json::Value = serde_json::from_slice(
+                &std::fs::read(dir.join(session).join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            (stdout(&output), summary)
+        };
+        let (text, first) = run(&[], "first");
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(lines[1].starts_with("  Front setup: "), "{text}");
+        assert!(lines[2].starts_with("  Rear setup: "), "{text}");
+        let spec = first["setup"]["clicks"].as_str().unwrap().to_owned();
+        assert!(
+            text.contains(&format!("rerun with: --clicks {spec}")),
+            "{text}"
+        );
+        let (_, second) = run(&["--clicks", &spec], "second");
+        for axle in ["front", "rear"] {
+            let a = &first["setup"][axle];
+            let b = &second["setup"][axle];
+            assert_eq!(second["clicks"][axle], a["recommended"], "{session} {axle}");
+            assert_eq!(b["current"], a["recommended"]);
+            // Roll may be one figure at one setting and split at the other (the split
+            // follows the intervals, which follow the clicks): pair what both have.
+            let (fa, fb) = (
+                a["figures"].as_array().unwrap(),
+                b["figures"].as_array().unwrap(),
+            );
+            let mut paired = 0;
+            for x in fa {
+                let key = (&x["mode"], &x["direction"]);
+                let Some(y) = fb.iter().find(|y| (&y["mode"], &y["direction"]) == key) else {
+                    continue;
+                };
+                let (predicted, measured) = (
+                    x["predicted"].as_f64().unwrap(),
+                    y["current"].as_f64().unwrap(),
+                );
+                assert!(
+                    (predicted - measured).abs() < 1e-9,
+                    "{session} {axle} {x} {y}"
+                );
+                paired += 1;
+            }
+            assert!(paired >= 2, "{session} {axle}: {fa:?} {fb:?}");
+        }
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}

@@ -718,8 +718,16 @@ pub(crate) fn axle_setup(
         .collect();
     let status = if !setup_figures.iter().any(|f| f.evidenced) {
         "no figure has the evidence for a verdict".to_owned()
-    } else if reaches_band {
+    } else if setup_figures.iter().all(|f| f.in_band) {
         "all in band".to_owned()
+    } else if reaches_band {
+        let inside: Vec<&str> = names
+            .iter()
+            .zip(&setup_figures)
+            .filter(|(_, f)| f.evidenced)
+            .map(|(n, _)| n.as_str())
+            .collect();
+        format!("{} in band", inside.join(", "))
     } else {
         let out: Vec<&str> = names
             .iter()
