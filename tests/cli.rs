@@ -579,3 +579,243 @@ fn a_dbc_with_bad_signals_loads_and_warns_once_per_run() {
         "{rows}"
     );
 }
+
+/// How far a damping ratio is outside the summary's target band (0 inside).
+fn distance_to_band(summary: &serde_json::Value, zeta: f64) -> f64 {
+    let t = &summary["targets"];
+    let (lo, hi) = (
+        t["damping_ratio_min"].as_f64().unwrap(),
+        t["damping_ratio_max"].as_f64().unwrap(),
+    );
+    (lo - zeta).max(zeta - hi).max(0.0)
+}
+
+fn read_summary(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+/// Two sessions' data (with and without heave dampers): each setup figure's distance to
+/// the band A -> B as computed from the two summaries, and measured verdicts.
+#[test]
+fn compare_of_two_sessions_gives_measured_verdicts_on_the_distance_to_the_band() {
+    let out = common::temp_dir("cli", "compare-measured");
+    let (a_log, b_log) = (
+        repo("logs/autocross.log"),
+        repo("logs/autocross-no-heave.log"),
+    );
+    let analysed = shocklog(&[
+        "analyse",
+        a_log.to_str().unwrap(),
+        b_log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(analysed.status.success(), "{}", stderr(&analysed));
+    let a = read_summary(&out.join("autocross/summary.json"));
+    let b = read_summary(&out.join("autocross-no-heave/summary.json"));
+    let compared = shocklog(&[
+        "compare",
+        a_log.to_str().unwrap(),
+        b_log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(compared.status.success(), "{}", stderr(&compared));
+    let text = stdout(&compared);
+    assert!(
+        text.starts_with("compare autocross (A) with autocross-no-heave (B): measured"),
+        "{text}"
+    );
+    assert!(!text.contains("predict"), "two sessions' data: {text}");
+    // B splits roll (its compression and rebound intervals are apart), so both sessions
+    // show roll compression and rebound. By hand from the summaries: front roll
+    // compression 0.72 (0.02 over the 0.65-0.70 band) against 1.94 (1.24 over), worse;
+    // rear ride rebound 0.80 (0.10 over) against 0.68 (inside), better; front ride
+    // rebound 0.88 -> 0.81 moves 0.07 nearer, but its intervals overlap: no change.
+    let figures = [
+        ("front", "heave", "ride", "compression", "no change", None),
+        (
+            "front",
+            "heave",
+            "ride",
+            "rebound",
+            "no change",
+            Some((0.180, 0.110)),
+        ),
+        (
+            "front",
+            "roll",
+            "roll",
+            "compression",
+            "worse",
+            Some((0.021, 1.240)),
+        ),
+        (
+            "front",
+            "roll",
+            "roll",
+            "rebound",
+            "worse",
+            Some((0.105, 1.075)),
+        ),
+        (
+            "rear",
+            "heave",
+            "ride",
+            "compression",
+            "no change",
+            Some((0.0, 0.0)),
+        ),
+        (
+            "rear",
+            "heave",
+            "ride",
+            "rebound",
+            "better",
+            Some((0.099, 0.0)),
+        ),
+        (
+            "rear",
+            "roll",
+            "roll",
+            "compression",
+            "worse",
+            Some((0.0, 1.136)),
+        ),
+        (
+            "rear",
+            "roll",
+            "roll",
+            "rebound",
+            "worse",
+            Some((0.083, 0.952)),
+        ),
+    ];
+    for (axle, key, mode, direction, verdict, by_hand) in figures {
+        let zeta = |s: &serde_json::Value| {
+            assert_eq!(s["effective"][0]["condition"], "all");
+            s["effective"][0]["axles"][axle][key][direction]["zeta"]
+                .as_f64()
+                .unwrap()
+        };
+        let (da, db) = (
+            distance_to_band(&a, zeta(&a)),
+            distance_to_band(&b, zeta(&b)),
+        );
+        if let Some((ha, hb)) = by_hand {
+            assert!(
+                (da - ha).abs() < 0.002 && (db - hb).abs() < 0.002,
+                "{axle} {mode} {direction}: {da} {db}"
+            );
+        }
+        let name = format!("  {axle} {mode} {direction} ");
+        let line = text
+            .lines()
+            .find(|l| l.starts_with(&name))
+            .unwrap_or_else(|| panic!("no `{name}` in {text}"));
+        let distances = format!("{da:.2} -> {db:.2}");
+        let (_, rest) = line
+            .split_once(&distances)
+            .unwrap_or_else(|| panic!("`{distances}` not in `{line}`"));
+        assert!(
+            rest.trim_start().starts_with(verdict),
+            "{verdict}: `{line}`"
+        );
+    }
+    assert!(text.contains("1 better, 4 worse, 3 no change"), "{text}");
+    // No prediction table: B's clicks are not A's recommendation.
+    assert!(!text.contains("A's recommendation"), "{text}");
+    let page =
+        std::fs::read_to_string(out.join("compare-autocross-vs-autocross-no-heave/index.html"))
+            .unwrap();
+    assert!(page.contains("<strong>Measured: two sessions&#39; data</strong>"));
+    assert!(
+        page.contains("<td class=\"num\">0.10 -&gt; 0.00</td><td>better</td>"),
+        "{page}"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// The same log at its own recommendation (`--clicks-b` = `setup.clicks`): labelled a
+/// prediction, never a measured change, with A's predicted figures against B's.
+#[test]
+fn compare_of_the_same_log_at_its_recommendation_is_a_prediction() {
+    let out = common::temp_dir("cli", "compare-predicted");
+    let log = repo("logs/autocross.log");
+    let analysed = shocklog(&[
+        "analyse",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(analysed.status.success(), "{}", stderr(&analysed));
+    let a = read_summary(&out.join("autocross/summary.json"));
+    let clicks = a["setup"]["clicks"].as_str().unwrap();
+    assert_eq!(
+        clicks,
+        "front.corner=1/5,front.heave=6/2,rear.corner=3/4,rear.heave=5/5"
+    );
+    let compared = shocklog(&[
+        "compare",
+        log.to_str().unwrap(),
+        log.to_str().unwrap(),
+        "--clicks-b",
+        clicks,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(compared.status.success(), "{}", stderr(&compared));
+    let text = stdout(&compared);
+    let headline =
+        "same data at other clicks: a prediction through the dyno curves, not a measurement";
+    assert!(text.lines().next().unwrap().ends_with(headline), "{text}");
+    assert!(!text.contains("outside the noise"), "{text}");
+    for word in [" better", " worse", " no change"] {
+        assert_eq!(
+            text.matches(word).count(),
+            text.matches(&format!("predicted{word}")).count(),
+            "every `{word}` is predicted: {text}"
+        );
+    }
+    // Front ride rebound 0.88 (0.18 over the band) -> 0.66 (inside).
+    assert!(
+        text.lines().any(|l| l.starts_with("  front ride rebound")
+            && l.contains("0.18 -> 0.00  predicted better")),
+        "{text}"
+    );
+    // Per axle the table of A's prediction and B's figure: the same data, so equal (the
+    // report's unit test holds them within 1e-6; here to the printed three decimals).
+    for axle in ["front", "rear"] {
+        let setup = &a["setup"][axle];
+        let title = format!(
+            "  {axle} at A's recommendation ({}",
+            setup["clicks"].as_str().unwrap()
+        );
+        let start = text
+            .find(&title)
+            .unwrap_or_else(|| panic!("no `{title}` in {text}"));
+        let table: Vec<&str> = text[start..].lines().skip(2).collect();
+        for (figure, line) in setup["figures"].as_array().unwrap().iter().zip(&table) {
+            let predicted = format!("{:.3}", figure["predicted"].as_f64().unwrap());
+            let cells: Vec<&str> = line.split_whitespace().collect();
+            let n = cells.len();
+            assert_eq!(
+                &cells[n - 4..n - 1],
+                [predicted.as_str(), predicted.as_str(), "+0.000"],
+                "{line}"
+            );
+            let in_band = if figure["in_band"].as_bool().unwrap() {
+                "yes"
+            } else {
+                "no"
+            };
+            assert_eq!(cells[n - 1], in_band, "{line}");
+        }
+    }
+    let page =
+        std::fs::read_to_string(out.join("compare-autocross-vs-autocross/index.html")).unwrap();
+    assert!(page.contains("<strong>Same data at other clicks: a prediction through the dyno curves, not a measurement</strong>"), "{page}");
+    assert!(!page.contains("outside the noise"));
+    assert_eq!(page.matches("A&#39;s recommendation").count(), 2, "{page}");
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -451,9 +451,12 @@ fn compare_does_not_write_through_a_symlink() {
         .unwrap()
         .is_file());
     assert_eq!(names(&out), ["compare-a-vs-b"]);
-    assert_eq!(
-        names(&folder),
-        ["damping.png", "histograms.png", "index.html"]
+    let names = names(&folder);
+    assert!(
+        names.starts_with(&["damping.png".to_owned(), "histograms-all.png".to_owned()])
+            && names.last().map(String::as_str) == Some("index.html")
+            && names.iter().all(|n| shocklog_report::is_report_file(n)),
+        "{names:?}"
     );
 }
 

@@ -101,6 +101,25 @@ fn verdict_class(verdict: Verdict) -> &'static str {
     }
 }
 
+/// Per axle the session's clicks in words: `front: corner C3/R4, heave C5/R6`.
+pub(crate) fn clicks_text(summary: &Summary) -> Vec<String> {
+    summary
+        .clicks
+        .iter()
+        .map(|(axle, c)| {
+            let heave = c.heave.map_or("no heave damper".to_owned(), |h| {
+                format!("heave C{}/R{}", h.compression, h.rebound)
+            });
+            format!(
+                "{}: corner C{}/R{}, {heave}",
+                axle.as_str(),
+                c.corner.compression,
+                c.corner.rebound
+            )
+        })
+        .collect()
+}
+
 /// The verdict section: the recommended setup first (one line per axle, what to turn),
 /// its before/after table of every figure, why a figure stays out, then every figure
 /// against its target.
@@ -326,20 +345,7 @@ pub(crate) fn condition_key() -> String {
 /// warnings.
 pub(crate) fn metadata_section(summary: &Summary, vehicle_origin: &str) -> String {
     let mut s = String::from("<section id=\"session\" class=\"meta\">\n<h2>Session</h2>\n");
-    let clicks: Vec<String> = summary
-        .clicks
-        .iter()
-        .map(|(axle, c)| {
-            let axle = axle.as_str();
-            let heave = c.heave.map_or("no heave damper".to_owned(), |h| {
-                format!("heave C{}/R{}", h.compression, h.rebound)
-            });
-            format!(
-                "{axle}: corner C{}/R{}, {heave}",
-                c.corner.compression, c.corner.rebound
-            )
-        })
-        .collect();
+    let clicks = clicks_text(summary);
     let f = &summary.filter;
     let lost = &summary.data_lost;
     let rows: Vec<Vec<String>> = vec![

@@ -300,17 +300,64 @@ mod tests {
             .iter()
             .all(|d| d.inside_noise));
         let dir = scratch("compare");
-        let page = compare::write_compare(&dir, &a, &b).unwrap();
+        let page = compare::write_compare(&dir, &a, &b, compare::Basis::Measured).unwrap();
         let html = std::fs::read_to_string(page).unwrap();
+        // Front roll compression 0.72 (0.02 over the band) -> 1.94 (1.24 over).
         assert!(
-            html.contains("front roll compression damping 0.72 -&gt; 1.94"),
+            html.contains(
+                "<td>front roll compression</td><td class=\"num\">0.72</td>"
+            ) && html.contains("<td class=\"num\">0.02 -&gt; 1.24</td><td>worse</td><td>outside the noise</td>"),
             "{html}"
         );
-        assert!(html.contains("outside the noise"));
-        assert_eq!(png_size(&dir.join("histograms.png")).0, 1200);
+        assert!(html.contains("<strong>Measured: two sessions&#39; data</strong>"));
+        assert!(!html.contains("prediction"), "two sessions' data: {html}");
+        // The whole session and one overlay per condition both sessions have: 11.
+        let images = html.matches("<img src=\"histograms-").count();
+        assert_eq!(images, 11, "{html}");
+        assert_eq!(png_size(&dir.join("histograms-all.png")).0, 1200);
+        assert_eq!(png_size(&dir.join("histograms-slalom.png")).0, 1200);
         assert_eq!(png_size(&dir.join("damping.png")).0, 1200);
-        let text = compare::render_text(&a, &b);
+        let text = compare::render_text(&a, &b, compare::Basis::Measured);
         assert!(text.contains("front roll compression"), "{text}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The same log at A's own recommendation: B's figures are A's velocities through
+    /// the dyno curves at the recommended clicks, so the prediction is exact.
+    #[test]
+    fn the_same_data_at_the_recommendation_reproduces_the_prediction() {
+        let car = shocklog_vehicle::default_vehicle().unwrap();
+        let a = sample("autocross", &car).summary;
+        let spec = shocklog_vehicle::ClicksOverride::parse(&a.setup.clicks).unwrap();
+        let b = sample("autocross", &spec.apply(&car).unwrap()).summary;
+        let checks = compare::prediction_checks(&a, &b);
+        assert_eq!(
+            checks.len(),
+            2,
+            "both axles at A's recommendation: {checks:?}"
+        );
+        for (check, (_, setup)) in checks.iter().zip(a.setup.axles()) {
+            assert_eq!(check.rows.len(), setup.figures.len(), "{check:?}");
+            for (row, figure) in check.rows.iter().zip(&setup.figures) {
+                assert_eq!(row.predicted, figure.predicted);
+                assert!(
+                    (row.measured - row.predicted).abs() < 1e-6,
+                    "{} {}: {row:?}",
+                    check.axle,
+                    row.figure
+                );
+                assert_eq!(row.in_band, figure.in_band, "{row:?}");
+            }
+        }
+        let text = compare::render_text(&a, &b, compare::Basis::SameData);
+        assert!(text.contains("same data at other clicks: a prediction through the dyno curves, not a measurement"), "{text}");
+        assert!(!text.contains("outside the noise"), "{text}");
+        // Front ride rebound 0.88 (0.18 over the band) predicted 0.66, inside it.
+        assert!(
+            text.lines().any(|l| l.starts_with("  front ride rebound")
+                && l.contains("0.18 -> 0.00")
+                && l.contains("predicted better")),
+            "{text}"
+        );
     }
 }

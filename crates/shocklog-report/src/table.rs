@@ -24,6 +24,15 @@ impl Table {
         }
     }
 
+    /// The same table with column `column` (from 0) left-aligned as text too: a text
+    /// column after the numbers.
+    pub fn text_column(mut self, column: usize) -> Table {
+        if let Some(left) = self.left.get_mut(column) {
+            *left = true;
+        }
+        self
+    }
+
     /// Adds a row of cells (a row may be shorter or longer than the header).
     pub fn row<S: Into<String>>(&mut self, cells: impl IntoIterator<Item = S>) {
         self.rows.push(cells.into_iter().map(Into::into).collect());
@@ -76,5 +85,16 @@ mod tests {
         t.row(["a", "1.5"]);
         t.row(["longer", "10.25"]);
         assert_eq!(t.render(0), "name    value\na         1.5\nlonger  10.25\n");
+    }
+
+    #[test]
+    fn a_text_column_after_the_numbers_is_left_aligned() {
+        let mut t = Table::new(["name", "value", "verdict"], 1).text_column(2);
+        t.row(["a", "1.5", "better"]);
+        t.row(["longer", "10.25", "no change"]);
+        assert_eq!(
+            t.render(0),
+            "name    value  verdict\na         1.5  better\nlonger  10.25  no change\n"
+        );
     }
 }

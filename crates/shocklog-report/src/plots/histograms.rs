@@ -3,7 +3,7 @@
 //! velocity axis (the analysis's fixed range) and the same height.
 
 use super::scale::histogram_range;
-use super::style::{canvas, damper_colour, tick, PlotResult, AXIS, FONT, LABEL};
+use super::style::{canvas, damper_colour, darker, tick, PlotResult, AXIS, FONT, LABEL};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use shocklog_analysis::conditions::ConditionKey;
@@ -17,6 +17,8 @@ use std::path::Path;
 const LINE: i32 = 22;
 /// Height of a panel's caption, px.
 const CAPTION: i32 = 34;
+/// Width of the white halo under B's outline (compare), px.
+const HALO: u32 = 6;
 
 /// One panel: an axle's corner dampers (left and right) or its heave damper.
 struct Panel<'a> {
@@ -140,8 +142,8 @@ fn outline(hist: &Histogram) -> Vec<(f64, f64)> {
 /// Damper velocity histograms of one condition on the shared `y_max` and the shared
 /// velocity range: per axle the left and right corners overlaid (each its colour, the
 /// four-way shares in the legend above the plot), the heave damper beside, the knees as
-/// vertical lines. With `other`, the second session is drawn as outlines over the first's
-/// filled bars (compare).
+/// vertical lines. With `other`, the second session is drawn as dark outlines on a white
+/// halo over the first's filled bars (compare).
 pub(crate) fn histograms(
     path: &Path,
     summary: &Summary,
@@ -203,8 +205,11 @@ fn draw_panel(
         let swatch = [(72, y + 3), (90, y + 17)];
         if *filled {
             top.draw(&Rectangle::new(swatch, colour.mix(0.6).filled()))?;
+            top.draw(&Rectangle::new(swatch, colour.stroke_width(2)))?;
+        } else {
+            top.draw(&Rectangle::new(swatch, WHITE.stroke_width(HALO)))?;
+            top.draw(&Rectangle::new(swatch, darker(*colour).stroke_width(2)))?;
         }
-        top.draw(&Rectangle::new(swatch, colour.stroke_width(2)))?;
         top.draw_text(line, &text, (98, y))?;
     }
     let mut chart = ChartBuilder::on(&plot)
@@ -252,10 +257,16 @@ fn draw_panel(
                 colour.stroke_width(2),
             ))?;
         }
+        // B over A's fill, the other corner's and the knee lines: a dark line of the
+        // damper's colour on a white halo stands out on every colour under it.
         if let Some(b) = b {
             chart.draw_series(LineSeries::new(
                 outline(&b.histogram),
-                colour.stroke_width(3),
+                WHITE.stroke_width(HALO),
+            ))?;
+            chart.draw_series(LineSeries::new(
+                outline(&b.histogram),
+                darker(colour).stroke_width(2),
             ))?;
         }
     }

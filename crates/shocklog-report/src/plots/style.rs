@@ -81,6 +81,13 @@ pub(crate) fn damper_colour(name: &str) -> RGBColor {
     DAMPER_COLOURS[k]
 }
 
+/// A colour at 55 % of its brightness: an outline that stays apart from the same colour's
+/// translucent fill.
+pub(crate) fn darker(c: RGBColor) -> RGBColor {
+    let dim = |v: u8| (u16::from(v) * 55 / 100) as u8;
+    RGBColor(dim(c.0), dim(c.1), dim(c.2))
+}
+
 /// Axis tick text: at most two decimals, no trailing zeros, no `-0`.
 pub(crate) fn tick(v: &f64) -> String {
     let text = format!("{v:.2}");
