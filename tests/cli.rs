@@ -648,6 +648,7 @@ fn the_setup_reruns_from_its_own_clicks_spec_and_measures_its_prediction() {
         }
         let _ = std::fs::remove_dir_all(&out);
     }
+}
 
 /// How far a damping ratio is outside the summary's target band (0 inside).
 fn distance_to_band(summary: &serde_json::Value, zeta: f64) -> f64 {
