@@ -246,6 +246,29 @@ fn check_bins(checker: &Checker<'_>, bins: &Bins) -> Result<(), VehicleError> {
     Ok(())
 }
 
+/// Every damper's knee inside the histogram range.
+fn check_knees_in_range(
+    checker: &Checker<'_>,
+    vehicle: &Vehicle,
+    settings: &Settings,
+) -> Result<(), VehicleError> {
+    let range = settings.bins.range_mm_s;
+    if let Some(knee) = knee_sources(vehicle, &settings.bins.knees)
+        .into_iter()
+        .find(|k| k.knee_mm_s >= range)
+    {
+        return Err(checker.invalid(
+            "analysis.histogram_range_mm_s",
+            range,
+            &format!(
+                "expected a range beyond every damper's knee; `{}` is {} mm/s",
+                knee.key, knee.knee_mm_s
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn check(
     checker: &Checker<'_>,
     raw: Option<RawAnalysis>,
@@ -253,6 +276,8 @@ fn check(
 ) -> Result<Settings, VehicleError> {
     let mut settings = Settings::for_vehicle(vehicle);
     let Some(raw) = raw else {
+        // The vehicle file's knees still have to lie inside the default range.
+        check_knees_in_range(checker, vehicle, &settings)?;
         return Ok(settings);
     };
     if let Some(rate) = raw.rate_hz {
@@ -317,20 +342,7 @@ fn check(
         let knee_mm_s = checker.knee_mm_s("analysis.knee_mm_s", knee)?;
         settings.bins.knees = knees(vehicle, knee_mm_s);
     }
-    let range = settings.bins.range_mm_s;
-    if let Some(knee) = knee_sources(vehicle, &settings.bins.knees)
-        .into_iter()
-        .find(|k| k.knee_mm_s >= range)
-    {
-        return Err(checker.invalid(
-            "analysis.histogram_range_mm_s",
-            range,
-            &format!(
-                "expected a range beyond every damper's knee; `{}` is {} mm/s",
-                knee.key, knee.knee_mm_s
-            ),
-        ));
-    }
+    check_knees_in_range(checker, vehicle, &settings)?;
     if let Some(n) = raw.bootstrap_resamples {
         if !(10..=2000).contains(&n) {
             return Err(checker.invalid("analysis.bootstrap_resamples", n, "expected 10 to 2000"));
@@ -529,6 +541,26 @@ mod tests {
         assert_eq!(built_in.bins, s.bins);
         let s = settings_of(&unchanged, "histogram_range_mm_s = 400").unwrap();
         assert_eq!(s.bins.range_mm_s, 400.0);
+    }
+
+    #[test]
+    fn a_damper_knee_beyond_the_default_range_is_refused_without_an_analysis_table() {
+        // No `[analysis]` table at all: the 300 mm/s knee still has to lie inside the
+        // default +-250 mm/s range (review of issue 15: the check was skipped).
+        let text = shocklog_vehicle::DEFAULT_VEHICLE_TOML.replacen(
+            "clicks = { compression = 3, rebound = 4 }\n",
+            "clicks = { compression = 3, rebound = 4 }\nknee_mm_s = 300\n",
+            1,
+        );
+        assert!(!text.contains("[analysis]"));
+        let vehicle = shocklog_vehicle::parse_str(&text, "car.toml", &|_| {
+            Ok(shocklog_vehicle::DEFAULT_DYNO_CSV.to_owned())
+        })
+        .unwrap();
+        let error = Settings::parse_str(&text, "car.toml", &vehicle)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("beyond every damper's knee"), "{error}");
     }
 
     #[test]

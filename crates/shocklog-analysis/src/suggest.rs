@@ -404,13 +404,15 @@ pub struct AxleSetup {
     pub recommended: AxleClicks,
     /// Every figure of the axle, current and predicted.
     pub figures: Vec<SetupFigure>,
-    /// Whether every figure with the evidence for a verdict is predicted in the band.
+    /// Whether every figure with the evidence for a verdict is predicted in the band
+    /// (false when no figure has it).
     pub reaches_band: bool,
     /// Clicks moved from the current setting, summed over the clickers.
     pub clicks_changed: u64,
     /// Clickers turned.
     pub clickers_changed: usize,
-    /// How far a re-measured figure lies from its prediction ([`EXPECTED_ERROR`]).
+    /// How far a re-measured aimed-at figure lies from its prediction
+    /// ([`EXPECTED_ERROR`]; predicted-only figures can be further off).
     pub expected_error: f64,
     /// The recommendation as `--clicks` takes it (`front.corner=1/5,front.heave=5/5`).
     pub clicks: String,
@@ -616,7 +618,9 @@ pub(crate) fn axle_setup(
             evidenced: figure.searched,
         })
         .collect();
-    let reaches_band = setup_figures.iter().all(|f| !f.evidenced || f.in_band);
+    // With nothing aimed at, nothing is reached.
+    let reaches_band = setup_figures.iter().any(|f| f.evidenced)
+        && setup_figures.iter().all(|f| !f.evidenced || f.in_band);
 
     // Why a figure stays out: beyond what the clicks reach, or in conflict with others.
     let mut out_of_band = Vec::new();
@@ -657,10 +661,19 @@ pub(crate) fn axle_setup(
             continue;
         }
         let (alone, at) = &choice.alone[f];
+        // What the figure's own best setting costs: aimed-at figures it takes out of the
+        // band, predicted-only ones it makes worse.
         let costs: Vec<String> = at
             .iter()
             .enumerate()
-            .filter(|&(g, v)| g != f && setup_figures[g].evidenced && !in_band(*v))
+            .filter(|&(g, v)| {
+                g != f
+                    && if setup_figures[g].evidenced {
+                        !in_band(*v)
+                    } else {
+                        targets.distance(*v) > targets.distance(setup_figures[g].current)
+                    }
+            })
             .map(|(g, v)| format!("{} {v:.2}", names[g]))
             .collect();
         let at_clicks = clicks_at(*alone);

@@ -394,6 +394,9 @@ fn roll_figures(
     let energy_interval = modes.and_then(|m| m.intervals.roll.both);
     let is_identified = identified.status == identify::FitStatus::Identified;
     let design_zeta = design.axles[id].current.roll_ratio;
+    let design_mr = design.axles[id].roll_motion_ratio;
+    let design_mr_source = design.axles[id].roll_motion_ratio_source;
+    let physical_mr = modes.map(|m| m.roll_motion_ratio);
     let velocity_mm_s = vehicle.targets.selection_velocity_m_s * 1000.0;
     let mut explained = vec![
         format!(
@@ -404,9 +407,20 @@ fn roll_figures(
         ),
         format!(
             "Design {design_zeta:.2}: the paper's figure, the dyno force over velocity at \
-             {velocity_mm_s:.0} mm/s at the fitted clicks; it differs from the \
-             energy-equivalent because the session's velocities are not all at \
-             {velocity_mm_s:.0} mm/s and the dampers are not linear."
+             {velocity_mm_s:.0} mm/s at the fitted clicks, with the roll motion ratio \
+             {design_mr:.2} ({design_mr_source}){}; it differs from the energy-equivalent \
+             because the session's velocities are not all at {velocity_mm_s:.0} mm/s, \
+             the dampers are not linear{}.",
+            physical_mr.map_or(String::new(), |mr| format!(
+                " where the energy-equivalent uses the physical corner damper ratio {mr:.2}"
+            )),
+            match physical_mr {
+                Some(mr) if (mr - design_mr).abs() > 1e-6 => format!(
+                    ", and the motion ratios differ (a factor ({mr:.2} / {design_mr:.2})^2 = {:.2})",
+                    (mr / design_mr).powi(2)
+                ),
+                _ => String::new(),
+            }
         ),
     ];
     explained.push(match (is_identified, identified.zeta) {

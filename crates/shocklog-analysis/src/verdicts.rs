@@ -348,6 +348,27 @@ fn gradient_line(axle: &str, g: &RollGradient, slow_rate_hz: f64) -> VerdictLine
     if let Some(short) = ROLL_GRADIENT.shortfall(&evidence, None) {
         return insufficient(figure, g.deg_per_g, target_words, short, evidence);
     }
+    // The tyres alone roll more than the whole-car target allows (the tyre-free
+    // stiffness it needs is negative): no suspension-only target exists.
+    if !(t.suspension_share > 0.0 && t.suspension_share <= 1.0) || !target.is_finite() {
+        return VerdictLine {
+            text: format!(
+                "{figure} {:.2} deg/g: no suspension-only target: the tyres alone roll \
+                 more than the {:.2} deg/g whole-car target allows (suspension share \
+                 {:.2}); no verdict",
+                g.deg_per_g, t.whole_car_deg_per_g, t.suspension_share
+            ),
+            figure,
+            value: g.deg_per_g,
+            target: format!(
+                "<= {:.2} deg/g (whole car, unreachable)",
+                t.whole_car_deg_per_g
+            ),
+            verdict: Verdict::Unknown,
+            by: 0.0,
+            evidence,
+        };
+    }
     let (verdict, by) = if g.deg_per_g > target {
         (Verdict::Above, g.deg_per_g - target)
     } else {
@@ -386,6 +407,32 @@ mod tests {
             samples,
             interval,
         }
+    }
+
+    #[test]
+    fn an_unreachable_suspension_target_gives_no_verdict() {
+        // A share of -0.38 (the tyres roll more than the whole-car target allows): the
+        // target would be negative and every session "too soft".
+        let g = RollGradient {
+            deg_per_g: 0.37,
+            samples: 1000,
+            source: "apex (steady cornering)",
+            target: RollGradientTarget {
+                deg_per_g: 0.2 * -0.38,
+                basis: RollBasis::SuspensionOnly,
+                whole_car_deg_per_g: 0.2,
+                tyres_deg_per_g: 0.2 * 1.38,
+                suspension_share: -0.38,
+            },
+            whole_car_deg_per_g: 0.37 / -0.38,
+        };
+        let line = gradient_line("front", &g, 200.0);
+        assert_eq!(line.verdict, Verdict::Unknown, "{}", line.text);
+        assert!(
+            line.text.contains("no suspension-only target"),
+            "{}",
+            line.text
+        );
     }
 
     #[test]
