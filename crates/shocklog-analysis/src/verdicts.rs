@@ -350,7 +350,7 @@ fn gradient_line(axle: &str, g: &RollGradient, slow_rate_hz: f64) -> VerdictLine
     }
     // The tyres alone roll more than the whole-car target allows (the tyre-free
     // stiffness it needs is negative): no suspension-only target exists.
-    if !(t.suspension_share > 0.0 && t.suspension_share <= 1.0) || !target.is_finite() {
+    if !(t.suspension_share > 0.0 && t.suspension_share <= 1.0 && target.is_finite()) {
         return VerdictLine {
             text: format!(
                 "{figure} {:.2} deg/g: no suspension-only target: the tyres alone roll \
