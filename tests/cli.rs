@@ -66,13 +66,71 @@ fn design_json_has_the_stable_shape_and_the_paper_values() {
         .iter()
         .any(|r| r["damper"] == "heave" && r["direction"] == "rebound"));
     assert_eq!(front["roll_ratio"].as_array().unwrap().len(), 196);
-    assert_eq!(
-        front["recommended"]["with_heave_damper"]["corner"]["compression"],
-        3
+    // The joint search's setting (design/tests.rs works it by hand), with the figures it
+    // leaves out of band named.
+    let with = &front["recommended"]["with_heave_damper"];
+    assert_eq!(with["corner"]["compression"], 4);
+    assert_eq!(with["corner"]["rebound"], 2);
+    assert_eq!(with["heave"]["compression"], 5);
+    assert_eq!(with["reaches_band"], false);
+    assert_eq!(with["clicks_changed"], 3);
+    assert_eq!(with["out_of_band"].as_array().unwrap().len(), 2);
+    assert!(with["statement"]
+        .as_str()
+        .unwrap()
+        .contains("out of band: ride compression 0.74 over-damped, roll 0.73 over-damped"));
+}
+
+/// Regression (issue 15 item 9): without heave dampers the design says "ride", names the
+/// figures out of band, and prints no heave-spring note.
+#[test]
+fn design_of_a_car_without_heave_dampers_says_ride_and_names_the_figures_out_of_band() {
+    let dir = std::env::temp_dir().join(format!("shocklog-cli-no-heave-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let car = std::fs::read_to_string(repo("vehicles/fs2019.toml")).unwrap();
+    // Drop the four heave tables (each runs to the next blank line).
+    let mut kept = Vec::new();
+    let mut skipping = false;
+    for line in car.lines() {
+        if line.starts_with('[') {
+            skipping = line.contains(".heave_");
+        } else if line.is_empty() {
+            skipping = false;
+        }
+        if !skipping {
+            kept.push(line);
+        }
+    }
+    std::fs::write(dir.join("car.toml"), kept.join("\n")).unwrap();
+    std::fs::copy(
+        repo("vehicles/fs2019-dyno.csv"),
+        dir.join("fs2019-dyno.csv"),
+    )
+    .unwrap();
+    let path = dir.join("car.toml");
+    let output = shocklog(&["design", "--vehicle", path.to_str().unwrap()]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(!text.contains("with heave damper:"), "{text}");
+    assert!(!text.contains("ride (heave)") && !text.contains("heave spring:"));
+    assert!(
+        text.contains(
+            "without heave damper: front corner C4/R4: ride 0.389 compression / 0.272 rebound, roll 0.930"
+        ),
+        "{text}"
     );
+    assert!(text.contains("(without a heave damper ride and roll share the corner clickers)"));
+    let json = shocklog(&["design", "--json", "--vehicle", path.to_str().unwrap()]);
+    let json: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let front = &json["axles"]["front"]["recommended"];
+    assert!(front["with_heave_damper"].is_null());
+    assert!(front["without_heave_damper"]["heave"].is_null());
     assert_eq!(
-        front["recommended"]["with_heave_damper"]["corner"]["rebound"],
-        4
+        front["without_heave_damper"]["out_of_band"]
+            .as_array()
+            .unwrap()
+            .len(),
+        3
     );
 }
 

@@ -48,16 +48,27 @@ pub fn render(result: &Design, origin: &str, only_velocity: Option<f64>) -> Stri
 
     s += "Recommended clicks\n";
     for (_, axle) in result.axles.iter() {
-        s += &format!(
-            "  without heave damper: {}\n",
-            axle.recommended.without_heave_damper.statement
-        );
-        if let Some(with) = &axle.recommended.with_heave_damper {
-            s += &format!("  with heave damper:    {}\n", with.statement);
+        let layouts = [
+            (
+                "without heave damper:",
+                Some(&axle.recommended.without_heave_damper),
+            ),
+            (
+                "with heave damper:   ",
+                axle.recommended.with_heave_damper.as_ref(),
+            ),
+        ];
+        for (label, layout) in layouts {
+            let Some(layout) = layout else { continue };
+            s += &format!("  {label} {}\n", layout.statement);
+            for why in &layout.out_of_band {
+                s += &format!("    {why}\n");
+            }
         }
     }
     s += &format!(
-        "  (clicks chosen at {} mm/s: nearest the band, rebound damping above compression)\n\n",
+        "  (one setting per axle and layout at {} mm/s: all three figures nearest the band together, \
+         then the fewest clicks from the vehicle file's; rebound is not forced above compression)\n\n",
         fmt_num(f.selection_velocity_mm_s, 0)
     );
 
@@ -150,7 +161,10 @@ pub fn render(result: &Design, origin: &str, only_velocity: Option<f64>) -> Stri
         }
     }
     s += &t.render(2);
-    s += "  heave spring: K_w = K_s1/MR1^2 + K_s3/(2 MR3^2); it takes the wheel rate the corner springs leave.\n\n";
+    if result.axles.iter().any(|(_, a)| a.springs.heave.is_some()) {
+        s += "  heave spring: K_w = K_s1/MR1^2 + K_s3/(2 MR3^2); it takes the wheel rate the corner springs leave.\n";
+    }
+    s += "\n";
 
     s += "Roll stiffness (steady state)\n";
     let rs = (&f.roll_stiffness, &r.roll_stiffness);

@@ -88,6 +88,12 @@ impl AxleCalc<'_> {
         Some(Self::coefficient(&heave.damper, direction, setpoint, v) / (mr * mr * self.critical))
     }
 
+    /// The heave damper's part of the total ride ratio, `zeta3 / 2` (one heave damper
+    /// serves both corners); `None` without a heave damper.
+    pub(super) fn heave_share(&self, direction: Direction, setpoint: u32, v: f64) -> Option<f64> {
+        Some(self.heave_ratio(direction, setpoint, v)? / 2.0)
+    }
+
     /// Total ride ratio `zeta + zeta3 / 2`; `None` without a heave damper.
     pub(super) fn total_ratio(
         &self,
@@ -96,18 +102,20 @@ impl AxleCalc<'_> {
         heave: u32,
         v: f64,
     ) -> Option<f64> {
-        Some(self.corner_ratio(direction, corner, v) + self.heave_ratio(direction, heave, v)? / 2.0)
+        Some(self.corner_ratio(direction, corner, v) + self.heave_share(direction, heave, v)?)
+    }
+
+    /// One corner clicker's part of the roll ratio: roll damping is linear in the two
+    /// coefficients, so the ratio is the compression part plus the rebound part.
+    pub(super) fn roll_part(&self, direction: Direction, setpoint: u32, v: f64) -> f64 {
+        let coefficient = Self::coefficient(self.corner_model(), direction, setpoint, v);
+        roll_damping(coefficient, 0.0, self.axle.track_m, self.roll_mr) / self.critical_roll
     }
 
     /// Roll ratio `C_roll / Cc_roll` of the corner dampers.
     pub(super) fn roll_ratio(&self, compression: u32, rebound: u32, v: f64) -> f64 {
-        let model = self.corner_model();
-        roll_damping(
-            Self::coefficient(model, Direction::Compression, compression, v),
-            Self::coefficient(model, Direction::Rebound, rebound, v),
-            self.axle.track_m,
-            self.roll_mr,
-        ) / self.critical_roll
+        self.roll_part(Direction::Compression, compression, v)
+            + self.roll_part(Direction::Rebound, rebound, v)
     }
 
     /// The ride, total ride and roll tables over every setpoint and tabulated velocity.

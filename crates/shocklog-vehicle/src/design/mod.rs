@@ -9,7 +9,7 @@
 //! Files by what they compute: `formulas` (ride frequency, wheel rate, critical damping,
 //! roll stiffness and damping), `axle` (one axle's calculation and [`AxleDesign`]),
 //! `springs`, `roll` (stiffness split, bar, critical roll damping), `damping` (ratio
-//! tables) and `clicks` (the recommended setpoints).
+//! tables) and `clicks` (the recommended setpoints, one joint search per layout).
 
 mod axle;
 mod clicks;
