@@ -69,16 +69,15 @@ fn design_json_has_the_stable_shape_and_the_paper_values() {
     // The joint search's setting (design/tests.rs works it by hand), with the figures it
     // leaves out of band named.
     let with = &front["recommended"]["with_heave_damper"];
-    assert_eq!(with["corner"]["compression"], 4);
-    assert_eq!(with["corner"]["rebound"], 2);
+    assert_eq!(with["corner"]["compression"], 3);
+    assert_eq!(with["corner"]["rebound"], 4);
     assert_eq!(with["heave"]["compression"], 5);
     assert_eq!(with["reaches_band"], false);
-    assert_eq!(with["clicks_changed"], 3);
+    assert_eq!(with["clicks_changed"], 0);
     assert_eq!(with["out_of_band"].as_array().unwrap().len(), 2);
-    assert!(with["statement"]
-        .as_str()
-        .unwrap()
-        .contains("out of band: ride compression 0.74 over-damped, roll 0.73 over-damped"));
+    assert!(with["statement"].as_str().unwrap().contains(
+        "out of band: ride compression 0.57 under-damped, ride rebound 0.81 over-damped"
+    ));
 }
 
 /// Regression (issue 15 item 9): without heave dampers the design says "ride", names the
@@ -115,7 +114,7 @@ fn design_of_a_car_without_heave_dampers_says_ride_and_names_the_figures_out_of_
     assert!(!text.contains("ride (heave)") && !text.contains("heave spring:"));
     assert!(
         text.contains(
-            "without heave damper: front corner C4/R4: ride 0.389 compression / 0.272 rebound, roll 0.930"
+            "without heave damper: front corner C3/R5: ride 0.217 compression / 0.426 rebound, roll 0.904"
         ),
         "{text}"
     );
@@ -881,7 +880,7 @@ fn compare_of_the_same_log_at_its_recommendation_is_a_prediction() {
     let clicks = a["setup"]["clicks"].as_str().unwrap();
     assert_eq!(
         clicks,
-        "front.corner=1/5,front.heave=6/2,rear.corner=3/4,rear.heave=5/5"
+        "front.corner=3/4,front.heave=4/5,rear.corner=3/4,rear.heave=5/6"
     );
     let compared = shocklog(&[
         "compare",
@@ -905,10 +904,11 @@ fn compare_of_the_same_log_at_its_recommendation_is_a_prediction() {
             "every `{word}` is predicted: {text}"
         );
     }
-    // Front ride rebound 0.88 (0.18 over the band) -> 0.66 (inside).
+    // Front ride rebound 0.88 (0.18 over the band) -> 0.72 (0.02 over: heave C5->4 R6->5,
+    // rebound kept above compression).
     assert!(
         text.lines().any(|l| l.starts_with("  front ride rebound")
-            && l.contains("0.18 -> 0.00  predicted better")),
+            && l.contains("0.18 -> 0.02  predicted better")),
         "{text}"
     );
     // Per axle the table of A's prediction and B's figure: the same data, so equal (the

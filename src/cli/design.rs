@@ -68,7 +68,7 @@ pub fn render(result: &Design, origin: &str, only_velocity: Option<f64>) -> Stri
     }
     s += &format!(
         "  (one setting per axle and layout at {} mm/s: all three figures nearest the band together, \
-         then the fewest clicks from the vehicle file's; rebound is not forced above compression)\n\n",
+         then the fewest clicks from the vehicle file's; rebound damping above compression on every damper)\n\n",
         fmt_num(f.selection_velocity_mm_s, 0)
     );
 

@@ -17,7 +17,8 @@ use crate::signals::Channels;
 use crate::summary::AxleClicks;
 use serde::Serialize;
 use shocklog_vehicle::click_search::{
-    joint_best, ClickIndex, ClickSpace, Figure, EXHAUSTIVE_COMBINATIONS, TIE_TOLERANCE,
+    joint_best_where, rebound_above_compression, ClickIndex, ClickSpace, Figure,
+    EXHAUSTIVE_COMBINATIONS, TIE_TOLERANCE,
 };
 use shocklog_vehicle::damper::{Clicks, DamperModel, Direction};
 use shocklog_vehicle::design::Design;
@@ -579,12 +580,23 @@ pub(crate) fn axle_setup(
         .iter()
         .map(|(id, buckets, critical)| table.figure(buckets, *critical, evidenced(*id)))
         .collect();
-    let choice = joint_best(
+    // Rebound damping above compression on every damper at the design's selection
+    // velocity (the paper's convention, as `design` keeps it; over every setting when
+    // none satisfies it).
+    let v = targets.selection_velocity_m_s;
+    let heave_model = table.heave_model.as_deref().filter(|_| space.with_heave());
+    let allowed = |index: ClickIndex| {
+        let at = |c: usize| space.setpoint(index, c);
+        rebound_above_compression(&table.corner_model, at(0), at(1), v)
+            && heave_model.is_none_or(|m| rebound_above_compression(m, at(2), at(3), v))
+    };
+    let choice = joint_best_where(
         &space,
         &figures,
         targets,
         current_index,
         EXHAUSTIVE_COMBINATIONS,
+        &allowed,
     )?;
     let clicks_at = |index: ClickIndex| AxleClicks {
         corner: Clicks {
@@ -661,6 +673,17 @@ pub(crate) fn axle_setup(
             continue;
         }
         let (alone, at) = &choice.alone[f];
+        if !in_band(at[f]) {
+            // The clicks step over the band: no setting puts the figure in it.
+            out_of_band.push(format!(
+                "{name} {:.2} stays {side} the band: the clicks step over it (the nearest, \
+                 {:.2}, at {})",
+                figure.predicted,
+                at[f],
+                setting_words(&clicks_at(*alone))
+            ));
+            continue;
+        }
         // What the figure's own best setting costs: aimed-at figures it takes out of the
         // band, predicted-only ones it makes worse.
         let costs: Vec<String> = at

@@ -352,10 +352,11 @@ mod tests {
         let text = compare::render_text(&a, &b, compare::Basis::SameData);
         assert!(text.contains("same data at other clicks: a prediction through the dyno curves, not a measurement"), "{text}");
         assert!(!text.contains("outside the noise"), "{text}");
-        // Front ride rebound 0.88 (0.18 over the band) predicted 0.66, inside it.
+        // Front ride rebound 0.88 (0.18 over the band) predicted 0.72, 0.02 over it (the
+        // recommendation keeps rebound damping above compression).
         assert!(
             text.lines().any(|l| l.starts_with("  front ride rebound")
-                && l.contains("0.18 -> 0.00")
+                && l.contains("0.18 -> 0.02")
                 && l.contains("predicted better")),
             "{text}"
         );

@@ -38,6 +38,8 @@ fn closed_loop_recommendations_hold_when_re_simulated() {
     let vehicle = default_vehicle().unwrap();
     let targets = &vehicle.targets;
     let (mut first_worst, mut last_worst): (f64, f64) = (0.0, 0.0);
+    // Figures predicted only (too little data for a verdict): reported, not held.
+    let mut predicted_only_worst: (f64, String) = (0.0, String::new());
     let mut checked = 0;
     let mut failures = Vec::new();
     eprintln!(
@@ -68,9 +70,20 @@ fn closed_loop_recommendations_hold_when_re_simulated() {
             }
             let first = &result.steps[0];
             let last = result.steps.last().unwrap();
-            for f in first.figures.iter().filter(|f| f.evidenced) {
-                checked += 1;
-                first_worst = first_worst.max((f.remeasured - f.predicted).abs());
+            for f in &first.figures {
+                let error = (f.remeasured - f.predicted).abs();
+                if f.evidenced {
+                    checked += 1;
+                    first_worst = first_worst.max(error);
+                } else if error > predicted_only_worst.0 {
+                    predicted_only_worst = (
+                        error,
+                        format!(
+                            "{label} {} {}: predicted {:.3}, re-measured {:.3}",
+                            f.axle, f.figure, f.predicted, f.remeasured
+                        ),
+                    );
+                }
             }
             for f in last.figures.iter().filter(|f| f.evidenced) {
                 let error = (f.remeasured - f.predicted).abs();
@@ -100,6 +113,10 @@ fn closed_loop_recommendations_hold_when_re_simulated() {
     }
     eprintln!(
         "worst |re-measured - predicted| over {checked} aimed-at figures: first step {first_worst:.3}, last step {last_worst:.3}"
+    );
+    eprintln!(
+        "predicted-only figures: worst {:.3} ({})",
+        predicted_only_worst.0, predicted_only_worst.1
     );
     assert!(checked >= 20, "{checked}");
     assert!(

@@ -20,6 +20,7 @@
 //! settings an axle is searched exhaustively; above that (a heave damper and more than 32
 //! setpoints per clicker) among the settings that change at most two clickers, O(N^2).
 
+use crate::damper::{DamperModel, Direction};
 use crate::Targets;
 
 /// An axle's clickers: corner compression, corner rebound, heave compression, heave
@@ -199,6 +200,24 @@ pub struct JointChoice {
     pub alone: Vec<(ClickIndex, Vec<f64>)>,
 }
 
+/// Whether a damper at `clicks` damps more in rebound than in compression at `speed_m_s`
+/// (the paper's convention, which `design` and the setup keep: rebound controls the
+/// sprung mass coming back up, and a damper softer in rebound than in bump packs down
+/// over bumps).
+pub fn rebound_above_compression(
+    model: &DamperModel,
+    compression: u32,
+    rebound: u32,
+    speed_m_s: f64,
+) -> bool {
+    let force = |direction, setpoint| {
+        model
+            .force(direction, setpoint, speed_m_s)
+            .map_or(f64::NAN, |f| f.force_n)
+    };
+    force(Direction::Rebound, rebound) > force(Direction::Compression, compression)
+}
+
 /// The setting of `space` that brings `figures` nearest the band together (the rule in
 /// the module's documentation); `None` when the space is empty.
 pub fn joint_best(
@@ -207,6 +226,36 @@ pub fn joint_best(
     targets: &Targets,
     current: ClickIndex,
     exhaustive_up_to: u64,
+) -> Option<JointChoice> {
+    joint_best_where(space, figures, targets, current, exhaustive_up_to, &|_| {
+        true
+    })
+}
+
+/// [`joint_best`] among the settings `allowed` accepts (rebound damping above
+/// compression on every damper, say); over every setting when none is allowed.
+pub fn joint_best_where(
+    space: &ClickSpace,
+    figures: &[Figure],
+    targets: &Targets,
+    current: ClickIndex,
+    exhaustive_up_to: u64,
+    allowed: &dyn Fn(ClickIndex) -> bool,
+) -> Option<JointChoice> {
+    search(space, figures, targets, current, exhaustive_up_to, allowed).or_else(|| {
+        search(space, figures, targets, current, exhaustive_up_to, &|_| {
+            true
+        })
+    })
+}
+
+fn search(
+    space: &ClickSpace,
+    figures: &[Figure],
+    targets: &Targets,
+    current: ClickIndex,
+    exhaustive_up_to: u64,
+    allowed: &dyn Fn(ClickIndex) -> bool,
 ) -> Option<JointChoice> {
     let values =
         |index: ClickIndex| -> Vec<f64> { figures.iter().map(|f| f.value(space, index)).collect() };
@@ -243,6 +292,9 @@ pub fn joint_best(
     let mut alone: Vec<Option<(AloneKey, ClickIndex)>> = vec![None; figures.len()];
     let mut any = false;
     space.for_each_candidate(current, exhaustive_up_to, |index| {
+        if !allowed(index) {
+            return;
+        }
         any = true;
         let v = values(index);
         nearest = nearest.min(total(&v));
@@ -268,7 +320,7 @@ pub fn joint_best(
     }
     // Pass 2: among the settings as near as the nearest (within the tolerance when
     // nothing reaches the band), fewest clicks, fewest clickers, nearest, most central.
-    let allowed = if nearest == 0.0 {
+    let within = if nearest == 0.0 {
         0.0
     } else {
         nearest + TIE_TOLERANCE
@@ -276,9 +328,12 @@ pub fn joint_best(
     type Key = (u64, usize, OrderedF64, OrderedF64, ClickIndex);
     let mut best: Option<(Key, ClickIndex)> = None;
     space.for_each_candidate(current, exhaustive_up_to, |index| {
+        if !allowed(index) {
+            return;
+        }
         let v = values(index);
         let distance = total(&v);
-        if distance > allowed {
+        if distance > within {
             return;
         }
         let (moved, clicks) = space.distance(current, index);
@@ -395,6 +450,33 @@ mod tests {
             (best.values[1] - 0.25).abs() < 1e-12,
             "B predicted: {best:?}"
         );
+    }
+
+    #[test]
+    fn only_allowed_settings_are_chosen_and_none_allowed_falls_back() {
+        // From c1/r1 the fewest clicks to the band are c3 r3; with c < r required the
+        // nearest allowed is c3 r4 (A 0.7, B 0.75): 5 clicks.
+        let (space, figures) = two_figures();
+        let rule = |i: ClickIndex| i[0] < i[1];
+        let best = joint_best_where(&space, &figures, &targets(), [0; 4], u64::MAX, &rule).unwrap();
+        assert_eq!((best.index[0], best.index[1]), (2, 3), "{best:?}");
+        assert_eq!(best.clicks_moved, 5);
+        let never = |_: ClickIndex| false;
+        let any = joint_best_where(&space, &figures, &targets(), [0; 4], u64::MAX, &never);
+        assert_eq!(any.unwrap().index, [2, 2, 0, 0]);
+    }
+
+    #[test]
+    fn rebound_above_compression_compares_the_dyno_forces() {
+        // The paper's dyno table at 25 mm/s (fs2019-car.md): compression setpoint 3 is
+        // 960 N*s/m, rebound 4 is 1200 N*s/m; compression 7 (14920) beats rebound 1 (520).
+        let vehicle = crate::default_vehicle().unwrap();
+        let model = &vehicle.front.corner.damper;
+        let f = |d, s| model.force(d, s, 0.025).unwrap().force_n;
+        assert!(f(Direction::Rebound, 4) > f(Direction::Compression, 3));
+        assert!(rebound_above_compression(model, 3, 4, 0.025));
+        assert!(f(Direction::Compression, 7) > f(Direction::Rebound, 1));
+        assert!(!rebound_above_compression(model, 7, 1, 0.025));
     }
 
     #[test]

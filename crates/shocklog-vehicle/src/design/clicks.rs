@@ -8,13 +8,14 @@
 //! direction; roll: the corner compression part plus the corner rebound part), so the
 //! design builds the [`Figure`]s from the dyno model at the selection velocity and
 //! searches the corner pair (without a heave damper) or all four clickers (with one),
-//! ties broken by the fewest clicks from the vehicle file's. The paper's per-figure rule
-//! also kept rebound damping above compression; that ties two clickers together, which a
-//! separable search cannot express, so the joint search does not impose it.
+//! ties broken by the fewest clicks from the vehicle file's. The paper's rule of rebound
+//! damping above compression ties two clickers together, which the separable figures
+//! cannot express, so it filters the candidates (`joint_best_where`).
 
 use super::axle::AxleCalc;
 use crate::click_search::{
-    joint_best, ClickIndex, ClickSpace, Figure, JointChoice, CLICKERS, EXHAUSTIVE_COMBINATIONS,
+    joint_best_where, rebound_above_compression, ClickIndex, ClickSpace, Figure, JointChoice,
+    CLICKERS, EXHAUSTIVE_COMBINATIONS,
 };
 use crate::damper::{Clicks, DamperModel, Direction};
 use crate::Verdict;
@@ -186,12 +187,27 @@ impl AxleCalc<'_> {
         ];
         // The vehicle file's clicks were checked against the dyno table at load time.
         let current = space.index_of(setpoints).unwrap_or([0; CLICKERS]);
-        let Some(choice) = joint_best(
+        // Rebound damping above compression on every damper at the selection velocity.
+        let v = self.targets.selection_velocity_m_s;
+        let corner_model = self.corner_model();
+        let heave_model = self
+            .axle
+            .heave_damper
+            .as_ref()
+            .filter(|_| with_heave)
+            .map(|h| h.damper.as_ref());
+        let allowed = |index: ClickIndex| {
+            let at = |c: usize| space.setpoint(index, c);
+            rebound_above_compression(corner_model, at(0), at(1), v)
+                && heave_model.is_none_or(|m| rebound_above_compression(m, at(2), at(3), v))
+        };
+        let Some(choice) = joint_best_where(
             &space,
             &figures,
             self.targets,
             current,
             EXHAUSTIVE_COMBINATIONS,
+            &allowed,
         ) else {
             return self.layout(fitted, fitted_heave, 0, Vec::new());
         };
@@ -246,6 +262,17 @@ impl AxleCalc<'_> {
                 continue;
             }
             let (alone, at) = &choice.alone[f];
+            if !in_band(at[f]) {
+                // The clicks step over the band: no setting puts the figure in it.
+                let (corner, heave) = clicks_at(*alone);
+                reasons.push(format!(
+                    "{name} {value:.2} stays {side} the band: the clicks step over it (the \
+                     nearest, {:.2}, at {})",
+                    at[f],
+                    clicks_words(corner, heave)
+                ));
+                continue;
+            }
             let costs: Vec<String> = at
                 .iter()
                 .enumerate()

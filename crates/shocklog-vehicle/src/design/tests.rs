@@ -178,12 +178,10 @@ fn figures_of(layout: &super::Layout) -> [f64; 3] {
     ]
 }
 
-/// The paper chose per figure (with a heave damper: corner C3/R4 for roll, then heave
-/// C5/R6 for ride; without: C5/R6 for ride), which leaves the other figures out of band.
 /// The joint search (`click_search`, as `analyse` runs it) minimises the distance of all
-/// three together, so its settings differ from the paper's; these are its choices, by
-/// hand at 25 mm/s from the dyno table (Cc 3650.5 front, 4276.1 rear; MR 1.10/1.025 front,
-/// 1.09/0.98 rear; roll MR 1.0).
+/// three figures together among the settings whose rebound damps more than compression on
+/// every damper at 25 mm/s (the paper's convention). By hand at 25 mm/s from the dyno
+/// table (Cc 3650.5 front, 4276.1 rear; MR 1.10/1.025 front, 1.09/0.98 rear; roll MR 1.0).
 #[test]
 fn the_joint_search_recommends_one_setting_per_axle_and_layout() {
     let d = paper();
@@ -192,19 +190,19 @@ fn the_joint_search_recommends_one_setting_per_axle_and_layout() {
     let k_roll = 1.25 * 1.25 / 4.0 / front.critical_roll_damping_nms_per_rad;
     let (corner, heave) = (1.10 * 1.10 * cc, 1.025 * 1.025 * cc);
 
-    // Front with heave damper: no setting reaches the band. The nearest, corner C4/R1,
-    // heave C4/R6 (0.614/0.655/0.713), is 0.039 from it at 5 clicks; corner C4/R2, heave
-    // C5/R6 is 0.047, within the 0.01 tie tolerance, at 3 clicks (C3->4, R4->2):
-    // ride compression 1720/corner + 2680/heave/2 = 0.3894 + 0.3494 = 0.7388,
-    // ride rebound 560/corner + 4120/heave/2 = 0.1268 + 0.5371 = 0.6639,
-    // roll (1720 + 560) k_roll = 0.7258.
+    // Front with heave damper: no setting reaches the band; the vehicle file's (and the
+    // paper's) corner C3/R4, heave C5/R6 is within the 0.01 tie tolerance of the nearest
+    // and moves no click: ride compression 960/corner + 2680/heave/2 = 0.567, ride
+    // rebound 1200/corner + 4120/heave/2 = 0.809, roll (960 + 1200) k_roll = 0.688, 0.137
+    // from the band. (Without the rebound-above-compression rule the search took corner
+    // C4/R2, rebound 560 against compression 1720 N*s/m, 0.047 from the band.)
     let with = front.recommended.with_heave_damper.as_ref().unwrap();
     assert_eq!(
         (with.corner, with.heave),
         (
             Clicks {
-                compression: 4,
-                rebound: 2
+                compression: 3,
+                rebound: 4
             },
             Some(Clicks {
                 compression: 5,
@@ -214,80 +212,78 @@ fn the_joint_search_recommends_one_setting_per_axle_and_layout() {
     );
     assert_close!(
         with.ride_compression_ratio,
-        1720.0 / corner + 2680.0 / heave / 2.0
+        960.0 / corner + 2680.0 / heave / 2.0
     );
-    assert_close!(with.ride_compression_ratio, 0.7388);
     assert_close!(
         with.ride_rebound_ratio,
-        560.0 / corner + 4120.0 / heave / 2.0
+        1200.0 / corner + 4120.0 / heave / 2.0
     );
-    assert_close!(with.ride_rebound_ratio, 0.6639);
-    assert_close!(with.roll_ratio, 2280.0 * k_roll);
-    assert_close!(with.roll_ratio, 0.7258);
-    assert_eq!(with.clicks_changed, 3);
+    assert_close!(with.roll_ratio, 2160.0 * k_roll);
+    assert_close!(with.roll_ratio, 0.6876);
+    assert_eq!(with.clicks_changed, 0);
     assert!(!with.reaches_band);
-    // The paper's setting is 0.137 from the band (ride 0.567/0.809, roll 0.688).
-    assert_close!(band_distance(figures_of(with)), 0.0466);
     let paper_clicks = [
         total(front, Direction::Compression, 3, 5, 25.0),
         total(front, Direction::Rebound, 4, 6, 25.0),
         roll(front, 3, 4, 25.0),
     ];
+    assert_close!(band_distance(figures_of(with)), 0.1370);
     assert_close!(band_distance(paper_clicks), 0.1370);
 
-    // Front without heave damper: the corner pair alone. Nearest the band (0.514), one
-    // click from the vehicle file's C3/R4: C4/R4, ride 1720/corner = 0.389 and
-    // 1200/corner = 0.272, roll (1720 + 1200) k_roll = 0.930. The paper's C5/R6 (ride
-    // 0.607/0.933, roll 2.165) is 1.484 from the band.
+    // Front without heave damper: the corner pair alone, one click from C3/R4: C3/R5,
+    // ride 960/corner = 0.217 and 1880/corner = 0.426, roll (960 + 1880) k_roll = 0.904.
+    // The paper's C5/R6 (ride 0.607/0.933, roll 2.165) is 1.484 from the band.
     let without = &front.recommended.without_heave_damper;
     assert_eq!(
         (without.corner, without.heave),
         (
             Clicks {
-                compression: 4,
-                rebound: 4
+                compression: 3,
+                rebound: 5
             },
             None
         )
     );
-    assert_close!(without.ride_compression_ratio, 1720.0 / corner);
-    assert_close!(without.ride_rebound_ratio, 1200.0 / corner);
-    assert_close!(without.roll_ratio, 2920.0 * k_roll);
-    assert_close!(without.roll_ratio, 0.9296);
-    assert_close!(band_distance(figures_of(without)), 0.5136);
+    assert_close!(without.ride_compression_ratio, 960.0 / corner);
+    assert_close!(without.ride_rebound_ratio, 1880.0 / corner);
+    assert_close!(without.roll_ratio, 2840.0 * k_roll);
+    assert_close!(without.roll_ratio, 0.9041);
     assert_eq!(without.clicks_changed, 1);
 
-    // Rear: the same settings (the table and the 0.65-0.70 band put them there too):
-    // with heave 0.665/0.612/0.675, only ride rebound out; without 0.339/0.236/0.865.
+    // Rear: the same settings; with heave 0.515/0.738/0.640, all three out.
     let rear = &d.axles.rear;
     let with = rear.recommended.with_heave_damper.as_ref().unwrap();
-    assert_eq!(with.corner.compression, 4);
-    assert_eq!(with.corner.rebound, 2);
     assert_eq!(
-        with.heave,
-        Some(Clicks {
-            compression: 5,
-            rebound: 6
-        })
+        (with.corner, with.heave),
+        (
+            Clicks {
+                compression: 3,
+                rebound: 4
+            },
+            Some(Clicks {
+                compression: 5,
+                rebound: 6
+            })
+        )
     );
-    assert_close!(with.ride_rebound_ratio, 0.6118);
+    assert_close!(with.ride_rebound_ratio, 0.7378);
     assert_eq!(
         [
             with.ride_compression_verdict,
             with.ride_rebound_verdict,
             with.roll_verdict
         ],
-        [Verdict::Inside, Verdict::Below, Verdict::Inside]
+        [Verdict::Below, Verdict::Above, Verdict::Below]
     );
     let without = &rear.recommended.without_heave_damper;
     assert_eq!(
         without.corner,
         Clicks {
-            compression: 4,
-            rebound: 4
+            compression: 3,
+            rebound: 5
         }
     );
-    assert_close!(without.roll_ratio, 0.8647);
+    assert_close!(without.roll_ratio, 0.8409);
 }
 
 #[test]
@@ -301,46 +297,44 @@ fn the_recommendation_names_the_figures_still_out_of_band() {
         .as_ref()
         .unwrap();
     let s = &with.statement;
-    assert!(s.contains("front corner C4/R2, heave C5/R6"), "{s}");
-    assert!(s.contains("ride rebound 0.66 on target"), "{s}");
+    assert!(s.contains("front corner C3/R4, heave C5/R6"), "{s}");
+    assert!(s.contains("roll 0.69 on target"), "{s}");
     assert!(
-        s.contains("out of band: ride compression 0.74 over-damped, roll 0.73 over-damped"),
+        s.contains(
+            "out of band: ride compression 0.57 under-damped, ride rebound 0.81 over-damped"
+        ),
         "{s}"
     );
-    // Each figure out of band says what it would need alone: roll is in band at the
-    // vehicle file's clicks (0.688), where ride is 0.567/0.809.
+    // Each figure out of band says what it would need alone, and what that costs.
     assert_eq!(with.out_of_band.len(), 2, "{:?}", with.out_of_band);
     assert_eq!(
         with.out_of_band[1],
-        "roll 0.73 stays above the band: the band needs corner C3/R4, heave C5/R6, \
-         which puts ride compression 0.57, ride rebound 0.81 out of it"
+        "ride rebound 0.81 stays above the band: the band needs corner C3/R5, heave C4/R5, \
+         which puts ride compression 0.44, roll 0.90 out of it"
     );
-    // Without a heave damper all three stay out, and the line says why.
+    // Without a heave damper all three stay out, and the line says why; a figure the
+    // clicks step over says so.
     let without = &d.axles.front.recommended.without_heave_damper;
     let s = &without.statement;
     assert!(!s.contains("on target"), "{s}");
     assert!(
         s.contains(
-            "out of band: ride compression 0.39 under-damped, ride rebound 0.27 under-damped, \
-             roll 0.93 over-damped (without a heave damper ride and roll share the corner clickers)"
+            "out of band: ride compression 0.22 under-damped, ride rebound 0.43 under-damped, \
+             roll 0.90 over-damped (without a heave damper ride and roll share the corner clickers)"
         ),
         "{s}"
     );
     assert_eq!(without.out_of_band.len(), 3);
+    assert_eq!(
+        without.out_of_band[1],
+        "ride rebound 0.43 stays below the band: the clicks step over it (the nearest, 0.43, \
+         at corner C3/R5)"
+    );
     assert!(
         without.out_of_band[2]
-            .starts_with("roll 0.93 stays above the band: the band needs corner C3/R4"),
+            .starts_with("roll 0.90 stays above the band: the band needs corner C3/R4"),
         "{:?}",
         without.out_of_band
-    );
-    // The rear with a heave damper: ride compression and roll on target, rebound not.
-    let rear = d.axles.rear.recommended.with_heave_damper.as_ref().unwrap();
-    assert!(
-        rear.statement.contains(
-            "ride compression 0.66, roll 0.68 on target; out of band: ride rebound 0.61 under-damped"
-        ),
-        "{}",
-        rear.statement
     );
 }
 
@@ -354,7 +348,7 @@ fn without_heave_damper_the_papers_ride_clicks_over_damp_roll() {
     let without = &d.axles.front.recommended.without_heave_damper;
     assert_eq!(without.roll_verdict, Verdict::Above);
     assert!(
-        without.statement.contains("roll 0.93 over-damped"),
+        without.statement.contains("roll 0.90 over-damped"),
         "{}",
         without.statement
     );
@@ -452,7 +446,7 @@ fn a_car_without_heave_parts_gets_corner_and_roll_tables_only() {
     // paper car's layout without heave damper.
     let without = &a.recommended.without_heave_damper;
     let text = format!("{} {:?}", without.statement, without.out_of_band);
-    assert!(text.contains("ride compression 0.39"), "{text}");
+    assert!(text.contains("ride compression 0.22"), "{text}");
     assert!(
         !text.contains("ride (heave)") && !text.contains("heave C"),
         "{text}"
@@ -460,8 +454,8 @@ fn a_car_without_heave_parts_gets_corner_and_roll_tables_only() {
     assert_eq!(
         without.corner,
         Clicks {
-            compression: 4,
-            rebound: 4
+            compression: 3,
+            rebound: 5
         }
     );
     assert!(a.springs.heave.is_none());
