@@ -226,10 +226,7 @@ fn render_setup(summary: &Summary) -> String {
     let mut t = Table::new(["axle", "figure", "now", "recommended", "band"], 2);
     for (id, axle) in setup.axles() {
         for f in &axle.figures {
-            let name = match f.direction {
-                analysis::suggest::FigureDirection::Both => f.mode.to_owned(),
-                d => format!("{} {}", f.mode, d.as_str()),
-            };
+            let name = f.id().name();
             let place = if !f.evidenced {
                 "too little data".to_owned()
             } else if f.in_band {

@@ -382,7 +382,7 @@ pub const EXPECTED_ERROR: f64 = 0.03;
 #[derive(Clone, Debug, Serialize)]
 pub struct SetupFigure {
     /// `ride` or `roll`.
-    pub mode: &'static str,
+    pub mode: Mode,
     /// `compression`, `rebound` or `both`.
     pub direction: FigureDirection,
     /// The damping ratio at the session's clicks (condition `all`).
@@ -394,6 +394,16 @@ pub struct SetupFigure {
     /// Whether the figure has the evidence for a verdict (docs/analysis.md, "Verdicts
     /// and evidence"): a figure without it is predicted, not aimed at.
     pub evidenced: bool,
+}
+
+impl SetupFigure {
+    /// Which figure it is.
+    pub fn id(&self) -> FigureId {
+        FigureId {
+            mode: self.mode,
+            direction: self.direction,
+        }
+    }
 }
 
 /// One axle's recommended setting against all its figures at once.
@@ -619,10 +629,7 @@ pub(crate) fn axle_setup(
         .zip(&figures)
         .zip(&choice.values)
         .map(|(((id, _, _), figure), predicted)| SetupFigure {
-            mode: match id.mode {
-                Mode::Ride => "ride",
-                Mode::Roll => "roll",
-            },
+            mode: id.mode,
             direction: id.direction,
             current: figure.value(&space, current_index),
             predicted: *predicted,
@@ -731,12 +738,12 @@ pub(crate) fn axle_setup(
     };
     let ride: Vec<String> = setup_figures
         .iter()
-        .filter(|f| f.mode == "ride")
+        .filter(|f| f.mode == Mode::Ride)
         .map(|f| format!("{:.2}", f.predicted))
         .collect();
     let roll: Vec<String> = setup_figures
         .iter()
-        .filter(|f| f.mode == "roll")
+        .filter(|f| f.mode == Mode::Roll)
         .map(|f| format!("{:.2}", f.predicted))
         .collect();
     let mut values = Vec::new();
@@ -896,7 +903,10 @@ mod tests {
         // No heave pot: no ride figure; roll as one figure (both directions).
         assert_eq!(setup.figures.len(), 1, "{setup:?}");
         let roll = &setup.figures[0];
-        assert_eq!((roll.mode, roll.direction), ("roll", FigureDirection::Both));
+        assert_eq!(
+            (roll.mode, roll.direction),
+            (Mode::Roll, FigureDirection::Both)
+        );
         assert!((roll.current - zeta(2260.0)).abs() < 1e-9);
         assert!((roll.predicted - zeta(2580.0)).abs() < 1e-9);
         assert!((roll.predicted - 0.679).abs() < 1e-3);

@@ -10,7 +10,7 @@ use crate::page::{draw, file_stem, write_page, ReportError};
 use crate::{html, plots};
 use shocklog_analysis::conditions::ConditionKey;
 use shocklog_analysis::histogram::Share;
-use shocklog_analysis::suggest::{AxleSetup, FigureDirection, FigureId, Mode, SetupFigure};
+use shocklog_analysis::suggest::{AxleSetup, FigureDirection, FigureId, Mode};
 use shocklog_analysis::summary::{ModeEffective, Targets};
 use shocklog_analysis::Summary;
 use shocklog_vehicle::AxleId;
@@ -164,15 +164,6 @@ fn axle_setup(s: &Summary, axle: AxleId) -> Option<&AxleSetup> {
     s.setup.axles().find(|(id, _)| *id == axle).map(|(_, a)| a)
 }
 
-/// A setup figure's mode and direction (the summary writes its mode as `ride`/`roll`).
-fn setup_figure_id(f: &SetupFigure) -> Option<FigureId> {
-    let mode = Mode::BOTH.into_iter().find(|m| m.as_str() == f.mode)?;
-    Some(FigureId {
-        mode,
-        direction: f.direction,
-    })
-}
-
 /// The setup's figures of an axle: ride compression and rebound, and roll as one figure
 /// unless either session splits it into compression and rebound.
 fn figure_ids(a: &Summary, b: &Summary, axle: AxleId) -> Vec<FigureId> {
@@ -182,7 +173,6 @@ fn figure_ids(a: &Summary, b: &Summary, axle: AxleId) -> Vec<FigureId> {
             setup
                 .figures
                 .iter()
-                .filter_map(setup_figure_id)
                 .any(|f| f.mode == Mode::Roll && f.direction != Both)
         })
     };
@@ -298,7 +288,7 @@ pub(crate) fn prediction_checks(a: &Summary, b: &Summary) -> Vec<AxlePrediction>
             .figures
             .iter()
             .filter_map(|f| {
-                let id = setup_figure_id(f)?;
+                let id = f.id();
                 let (measured, _) = figure_value(mb, id)?;
                 Some(PredictionRow {
                     figure: id.name(),

@@ -157,10 +157,7 @@ pub(crate) fn verdict_section(summary: &Summary) -> String {
         s += "<table class=\"setup\"><thead><tr><th>axle</th><th>figure</th><th>now</th><th>recommended</th><th>band</th></tr></thead><tbody>\n";
         for (id, axle) in setup.axles() {
             for f in &axle.figures {
-                let name = match f.direction {
-                    shocklog_analysis::suggest::FigureDirection::Both => f.mode.to_owned(),
-                    d => format!("{} {}", f.mode, d.as_str()),
-                };
+                let name = f.id().name();
                 let (class, place) = if !f.evidenced {
                     ("", "too little data: predicted only")
                 } else if f.in_band {

@@ -245,17 +245,10 @@ fn loop_figures(before: &Summary, after: &Summary) -> Vec<LoopFigure> {
             continue;
         };
         for fa in &a.figures {
-            let Some(fb) = b
-                .figures
-                .iter()
-                .find(|f| f.mode == fa.mode && f.direction == fa.direction)
-            else {
+            let Some(fb) = b.figures.iter().find(|f| f.id() == fa.id()) else {
                 continue;
             };
-            let figure = match fa.direction {
-                analysis::suggest::FigureDirection::Both => fa.mode.to_owned(),
-                d => format!("{} {}", fa.mode, d.as_str()),
-            };
+            let figure = fa.id().name();
             figures.push(LoopFigure {
                 axle: id.as_str(),
                 figure,

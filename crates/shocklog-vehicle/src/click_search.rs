@@ -242,13 +242,13 @@ pub fn joint_best_where(
     exhaustive_up_to: u64,
     allowed: &dyn Fn(ClickIndex) -> bool,
 ) -> Option<JointChoice> {
-    search(space, figures, targets, current, exhaustive_up_to, allowed).or_else(|| {
-        search(space, figures, targets, current, exhaustive_up_to, &|_| {
-            true
-        })
-    })
+    let among = |allowed: &dyn Fn(ClickIndex) -> bool| {
+        search(space, figures, targets, current, exhaustive_up_to, allowed)
+    };
+    among(allowed).or_else(|| among(&|_| true))
 }
 
+/// [`joint_best_where`] without its fall-back to every setting.
 fn search(
     space: &ClickSpace,
     figures: &[Figure],
