@@ -23,6 +23,7 @@ pub mod dbc;
 mod error;
 mod format;
 pub mod frame;
+pub mod info;
 pub mod lines;
 pub mod mcap;
 pub mod names;
@@ -35,6 +36,7 @@ pub mod trc;
 
 pub use error::IngestError;
 pub use format::LogFormat;
+pub use info::SessionInfo;
 pub use sink::FrameSink;
 pub use stats::{IdStats, Ingest, IngestStats, MISSING_WARN_SHARE};
 pub use table::{SignalData, SignalTable};

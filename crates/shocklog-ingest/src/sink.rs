@@ -182,6 +182,7 @@ impl<'a> FrameSink<'a> {
         Ingest {
             table: self.table,
             stats: self.stats,
+            info: crate::SessionInfo::default(),
         }
     }
 }

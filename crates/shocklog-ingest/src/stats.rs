@@ -299,6 +299,8 @@ pub struct Ingest {
     pub table: SignalTable,
     /// What was read and what was not.
     pub stats: IngestStats,
+    /// What the log says about its session (empty where the format carries nothing).
+    pub info: crate::SessionInfo,
 }
 
 #[cfg(test)]

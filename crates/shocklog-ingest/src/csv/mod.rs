@@ -234,6 +234,7 @@ impl CsvReader {
         Ok(Ingest {
             table,
             stats: self.stats,
+            info: crate::SessionInfo::default(),
         })
     }
 
