@@ -2,28 +2,7 @@
 //! session itself, and a CSV with bad rows exits 3 naming them.
 
 mod common;
-use common::{repo, shocklog, stderr, stdout, temp_dir};
-
-use std::path::Path;
-
-/// (condition, axle, mode, direction) -> zeta from a summary.json.
-fn zetas(summary: &Path) -> Vec<(String, f64)> {
-    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(summary).unwrap()).unwrap();
-    let mut out = Vec::new();
-    for effective in json["effective"].as_array().unwrap() {
-        let condition = effective["condition"].as_str().unwrap();
-        for (axle, modes) in effective["axles"].as_object().unwrap() {
-            for mode in ["heave", "roll"] {
-                for direction in ["compression", "rebound"] {
-                    if let Some(zeta) = modes[mode][direction]["zeta"].as_f64() {
-                        out.push((format!("{condition} {axle} {mode} {direction}"), zeta));
-                    }
-                }
-            }
-        }
-    }
-    out
-}
+use common::{repo, shocklog, stderr, stdout, temp_dir, zetas};
 
 #[test]
 fn a_wide_csv_export_analyses_like_the_can_log() {

@@ -108,10 +108,7 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
 /// A log read without a DBC: a CSV's columns or an MCAP's JSON channels are its
 /// signals, and `--signals` is checked against them once read.
 fn export_decoded_log(args: &ExportArgs, log: OpenLog) -> anyhow::Result<Outcome> {
-    let what = match log.format() {
-        shocklog_ingest::LogFormat::Csv => "CSV",
-        _ => "MCAP",
-    };
+    let what = log.format().as_str();
     let ingest = log_input::read(log, None, &args.input.csv)?;
     log_input::check_decoded(&args.input.log, &ingest, false)?;
     let known: Vec<&str> = ingest
@@ -179,10 +176,11 @@ fn export_mcap(args: &ExportArgs) -> anyhow::Result<Outcome> {
     use shocklog_ingest::mcap::writer::{LogWriter, WriterSettings};
     let log = &args.input.log;
     let input = OpenLog::open(log)?;
-    if input.format() == shocklog_ingest::LogFormat::Csv {
+    if !input.format().carries_frames() {
         anyhow::bail!(
-            "`{}` is a CSV: MCAP export writes CAN frames, and a CSV has none\nhint: export it to `.csv` or `.parquet`",
-            log.display()
+            "`{}` is a {}: MCAP export writes CAN frames, and it has none\nhint: export it to `.csv` or `.parquet`",
+            log.display(),
+            input.format().as_str()
         );
     }
     let catalog = log_input::mcap_catalog(&input)?;

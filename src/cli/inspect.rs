@@ -183,6 +183,9 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> (String, Vec<String>) {
     if let Some(csv) = &s.csv {
         return (text + &render_csv(ingest, csv), Vec::new());
     }
+    if let Some(ld) = &s.motec {
+        return (text + &render_motec(ingest, ld), Vec::new());
+    }
     text += &format!(
         "log: {} ({}), {} lines, {} frames, {span}\n",
         Escaped(&s.source),
@@ -312,6 +315,70 @@ fn render_csv(ingest: &Ingest, csv: &shocklog_ingest::csv::CsvStats) -> String {
     for (line, reason) in examples {
         text += &format!("  line {line}: {}\n", Escaped(reason));
     }
+    for note in &s.notes {
+        text += &format!("note: {}\n", Escaped(note));
+    }
+    text + &signals_table(ingest)
+}
+
+/// A MoTeC log: channels read and not, the session's description, the `.ldx`, the
+/// signals.
+fn render_motec(ingest: &Ingest, ld: &shocklog_ingest::motec::LdStats) -> String {
+    let s = &ingest.stats;
+    let types: Vec<String> = ld
+        .sample_types
+        .iter()
+        .map(|(kind, n)| format!("{n} {}", kind.as_str()))
+        .collect();
+    let mut text = format!(
+        "log: {} (MoTeC ld), {} of {} channels read ({}), {} samples; the header declares {}\n",
+        Escaped(&s.source),
+        ld.channels_read,
+        ld.channels_read + ld.unread_channels,
+        types.join(", "),
+        ld.samples,
+        ld.declared_channels
+    );
+    for problem in &ld.problems {
+        text += &format!("  {}\n", Escaped(problem));
+    }
+    if ld.more_problems > 0 {
+        text += &format!("  and {} more\n", ld.more_problems);
+    }
+    let info = &ingest.info;
+    let fields = [
+        ("start", &info.start_time),
+        ("venue", &info.venue),
+        ("driver", &info.driver),
+        ("vehicle", &info.vehicle),
+        ("event", &info.event),
+        ("session", &info.session),
+        ("comment", &info.comment),
+        ("device", &info.device),
+    ];
+    for (key, value) in fields {
+        if let Some(value) = value {
+            text += &format!("{key}: {}\n", Escaped(value));
+        }
+    }
+    for (key, value) in &info.extra {
+        text += &format!("{}: {}\n", Escaped(key), Escaped(value));
+    }
+    let beacons: Vec<String> = info
+        .beacons_ns
+        .iter()
+        .take(20)
+        .map(|&t| fmt_num(seconds(t), 3))
+        .collect();
+    text += &format!(
+        "ldx: {}{}\n",
+        Escaped(&ld.ldx),
+        if beacons.is_empty() {
+            String::new()
+        } else {
+            format!(", beacons at {} s", beacons.join(", "))
+        }
+    );
     for note in &s.notes {
         text += &format!("note: {}\n", Escaped(note));
     }

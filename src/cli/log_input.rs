@@ -90,9 +90,9 @@ pub fn dbc_for_log(
     catalog: Option<&McapStats>,
 ) -> anyhow::Result<LogDbc> {
     let (format, log) = (log.format(), log.path());
-    if format == LogFormat::Csv {
+    if !format.carries_frames() {
         if let Some(dbc) = dbc {
-            note_dbc_unused(dbc, log);
+            note_dbc_unused(dbc, log, format);
         }
         return Ok(LogDbc::Csv);
     }
@@ -103,12 +103,14 @@ pub fn dbc_for_log(
     })
 }
 
-/// The note that `--dbc` is not used for a CSV.
-pub fn note_dbc_unused(dbc: &Path, log: &Path) {
+/// The note that `--dbc` is not used for a log of signals (CSV, MoTeC).
+pub fn note_dbc_unused(dbc: &Path, log: &Path, format: LogFormat) {
     diag!(
-        "note: `--dbc {}` is not used: `{}` is a CSV, its columns are the signals",
+        "note: `--dbc {}` is not used: `{}` is a {}, its {} are the signals",
         shown(dbc),
-        shown(log)
+        shown(log),
+        format.as_str(),
+        format.signals_are()
     );
 }
 
@@ -268,7 +270,7 @@ pub fn read(log: OpenLog, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<In
 
 /// Says on stderr what could not be read; `PartialInput` (exit 3) when lines, messages
 /// or part of an MCAP file were lost (or, for CSV, rows read in part or cells that were
-/// not numbers).
+/// not numbers; for MoTeC, channels not read).
 pub fn report_losses(stats: &IngestStats) -> Outcome {
     let mut outcome = report_csv(stats);
     let lost = stats.unreadable_lines();
@@ -333,6 +335,32 @@ pub fn report_losses(stats: &IngestStats) -> Outcome {
             }
             for example in mcap.bad_payload_examples.iter().take(5) {
                 diag!("  {example}");
+            }
+            outcome = Outcome::PartialInput;
+        }
+    }
+    if let Some(ld) = &stats.motec {
+        if let Some(warning) = &ld.ldx_warning {
+            diag!("warning: {} (laps from it are not known)", Escaped(warning));
+        }
+        if ld.is_damaged() {
+            diag!(
+                "warning: `{}` is damaged: {} of {} channels read, {} not{}",
+                Escaped(&stats.source),
+                ld.channels_read,
+                ld.channels_read + ld.unread_channels,
+                ld.unread_channels,
+                if ld.list_broken {
+                    " (the channel list ends early)"
+                } else {
+                    ""
+                }
+            );
+            for problem in &ld.problems {
+                diag!("  {}", Escaped(problem));
+            }
+            if ld.more_problems > 0 {
+                diag!("  and {} more", ld.more_problems);
             }
             outcome = Outcome::PartialInput;
         }

@@ -42,10 +42,11 @@ pub fn run(args: &ReplayArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     // The log first: a missing or unreadable one is named before the bus is opened.
     // Opened once: a log from a pipe or a FIFO cannot be opened twice.
     let log = shocklog_ingest::OpenLog::open(&args.log)?;
-    if log.format() == shocklog_ingest::LogFormat::Csv {
+    if !log.format().carries_frames() {
         anyhow::bail!(
-            "`{}` is a CSV: replay sends CAN frames, and a CSV has none",
-            super::shown(&args.log)
+            "`{}` is a {}: replay sends CAN frames, and it has none",
+            super::shown(&args.log),
+            log.format().as_str()
         );
     }
     let mut sender = SocketCanSender::open(&args.iface)?;

@@ -156,9 +156,9 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
     // there, before anything is said of DBCs).
     let format = input.format();
     let dbc = match (format, &common.dbc) {
-        (LogFormat::Csv, flag) => {
+        (format, flag) if !format.carries_frames() => {
             if let Some((_, path)) = flag {
-                log_input::note_dbc_unused(path, log);
+                log_input::note_dbc_unused(path, log, format);
             }
             None
         }
@@ -273,9 +273,10 @@ pub(crate) fn analyse(mut plan: Plan) -> anyhow::Result<Session> {
     log_input::check_decoded(log, &ingest, plan.dbc.is_some())?;
     let read_s = started.elapsed().as_secs_f64();
     let outcome = log_input::report_losses(&ingest.stats);
-    let read_what = match &ingest.stats.csv {
-        Some(csv) => format!("{} CSV rows", csv.data_rows),
-        None => format!("{} frames", ingest.stats.frames),
+    let read_what = match (&ingest.stats.csv, &ingest.stats.motec) {
+        (Some(csv), _) => format!("{} CSV rows", csv.data_rows),
+        (_, Some(ld)) => format!("{} MoTeC channels", ld.channels_read),
+        _ => format!("{} frames", ingest.stats.frames),
     };
     let bar = super::progress::spinner(&format!("analysing {}", plan.name), long);
     let session = SessionInfo {

@@ -67,3 +67,22 @@ pub fn shocklog_in_one_gigabyte(args: &[&str]) -> Output {
         .output()
         .expect("sh runs")
 }
+
+/// (condition, axle, mode, direction) -> zeta from a summary.json.
+pub fn zetas(summary: &Path) -> Vec<(String, f64)> {
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(summary).unwrap()).unwrap();
+    let mut out = Vec::new();
+    for effective in json["effective"].as_array().unwrap() {
+        let condition = effective["condition"].as_str().unwrap();
+        for (axle, modes) in effective["axles"].as_object().unwrap() {
+            for mode in ["heave", "roll"] {
+                for direction in ["compression", "rebound"] {
+                    if let Some(zeta) = modes[mode][direction]["zeta"].as_f64() {
+                        out.push((format!("{condition} {axle} {mode} {direction}"), zeta));
+                    }
+                }
+            }
+        }
+    }
+    out
+}

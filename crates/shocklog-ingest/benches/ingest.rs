@@ -7,6 +7,10 @@
 //! MCAP: the same frames as an indexed, zstd-chunked MCAP (shocklog's raw-frame
 //! channel), read by shocklog (frames only, and decoded through the DBC) against the
 //! `mcap` crate's own `MessageStream` iterating the same bytes.
+//!
+//! MoTeC `.ld`: value channels (8 float32 and 8 int16 with decimals, 1 M samples each by
+//! default, `SHOCKLOG_BENCH_LD_SAMPLES`), throughput in bytes of the file, against the
+//! floor of touching every sample once (summing the float32 channels' words).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use shocklog_ingest::dbc::Dbc;
@@ -130,5 +134,66 @@ fn mcap(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, ingest, mcap);
+/// Value channels as a `.ld`, in memory: `samples` per channel.
+fn bench_ld(samples: usize) -> Vec<u8> {
+    use shocklog_ingest::motec::layout::SampleType;
+    use shocklog_ingest::motec::writer::{write, LdChannel, LdSession};
+    let wave = |k: usize| -> Vec<f64> {
+        (0..samples)
+            .map(|i| 20.0 * ((i * (k + 1)) as f64 * 1e-3).sin())
+            .collect()
+    };
+    let mut channels = Vec::new();
+    for k in 0..8 {
+        channels.push(LdChannel::float32(
+            &format!("Float {k}"),
+            "G",
+            1000,
+            wave(k),
+        ));
+        let mut pot = LdChannel::float32(&format!("Susp Pos {k}"), "mm", 1000, wave(k));
+        pot.sample_type = SampleType::Int16;
+        pot.decimals = 2;
+        channels.push(pot);
+    }
+    write(&LdSession {
+        channels,
+        ..LdSession::default()
+    })
+}
+
+fn motec(c: &mut Criterion) {
+    let samples = std::env::var("SHOCKLOG_BENCH_LD_SAMPLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1_000_000);
+    let bytes = bench_ld(samples);
+    let mut group = c.benchmark_group(format!("motec_ld_16x{samples}_samples"));
+    group.sample_size(10);
+    group.throughput(Throughput::Bytes(bytes.len() as u64));
+    group.bench_function("baseline_sum_words", |b| {
+        b.iter(|| {
+            let sum: f32 = bytes
+                .chunks_exact(4)
+                .map(|w| f32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+                .sum();
+            black_box(sum)
+        })
+    });
+    let options = ReadOptions {
+        size_bytes: Some(bytes.len() as u64),
+        ..ReadOptions::default()
+    };
+    group.bench_function("shocklog_read", |b| {
+        b.iter(|| {
+            black_box(
+                read_from(&bytes[..], LogFormat::MotecLd, &options, None)
+                    .map(|i| i.table.sample_count()),
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, ingest, mcap, motec);
 criterion_main!(benches);

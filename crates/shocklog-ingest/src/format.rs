@@ -3,6 +3,7 @@
 use crate::asc::AscParser;
 use crate::candump::{parse_log_line, parse_stdout_line, Record, StdoutRecord};
 use crate::csv::looks_like_csv;
+use crate::motec::looks_like_ld;
 use crate::trc::TrcParser;
 
 /// Bytes of a file's start that detection looks at.
@@ -25,6 +26,8 @@ pub enum LogFormat {
     Mcap,
     /// CSV: MoTeC i2 / AiM exports or plain, one column per signal ([`crate::csv`]).
     Csv,
+    /// MoTeC `.ld`, one signal per channel ([`crate::motec`]).
+    MotecLd,
 }
 
 impl LogFormat {
@@ -37,6 +40,22 @@ impl LogFormat {
             LogFormat::Trc => "PEAK TRC",
             LogFormat::Mcap => "MCAP",
             LogFormat::Csv => "CSV",
+            LogFormat::MotecLd => "MoTeC ld",
+        }
+    }
+
+    /// Whether the log holds CAN frames (decoded through a DBC, exported to MCAP,
+    /// replayed); a CSV's columns and a MoTeC log's channels are signals already.
+    pub fn carries_frames(self) -> bool {
+        !matches!(self, LogFormat::Csv | LogFormat::MotecLd)
+    }
+
+    /// What a log of this format has for signals, for messages: `columns`, `channels`.
+    pub fn signals_are(self) -> &'static str {
+        match self {
+            LogFormat::Csv => "columns",
+            LogFormat::MotecLd | LogFormat::Mcap => "channels",
+            _ => "decoded frames",
         }
     }
 
@@ -45,6 +64,9 @@ impl LogFormat {
     pub fn detect(head: &[u8]) -> Result<LogFormat, String> {
         if head.starts_with(b"\x89MCAP") {
             return Ok(LogFormat::Mcap);
+        }
+        if looks_like_ld(head) {
+            return Ok(LogFormat::MotecLd);
         }
         if head.is_empty() {
             return Err("it is empty".into());

@@ -33,6 +33,10 @@ pub struct SessionInfo {
     /// Logging device (type, serial).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub device: Option<String>,
+    /// Beacon (lap marker) times on the log's clock, ns, in the log's order: a MoTeC
+    /// `.ldx`'s markers.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub beacons_ns: Vec<i64>,
     /// Further key/value pairs the log carries, in its order.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub extra: Vec<(String, String)>,

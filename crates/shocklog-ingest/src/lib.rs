@@ -26,6 +26,7 @@ pub mod frame;
 pub mod info;
 pub mod lines;
 pub mod mcap;
+pub mod motec;
 pub mod names;
 mod sink;
 mod stats;
@@ -122,11 +123,7 @@ pub fn read_from<R: BufRead>(
         on_frame,
         UNNAMED,
         |mut reader| {
-            let reserve = options
-                .size_bytes
-                .unwrap_or(0)
-                .min(MAX_STREAM_RESERVE_BYTES);
-            let mut bytes = Vec::with_capacity(usize::try_from(reserve).unwrap_or(0));
+            let mut bytes = Vec::with_capacity(reserve_bytes(options.size_bytes));
             reader.read_to_end(&mut bytes)?;
             let size = bytes.len() as u64;
             Ok((std::io::Cursor::new(bytes), size))
@@ -291,9 +288,44 @@ impl OpenLog {
                 })
             },
         )?;
+        if format == LogFormat::MotecLd {
+            read_ldx_beside(&path, &mut ingest);
+        }
         ingest.stats.source = shown;
         Ok(ingest)
     }
+}
+
+/// Reads the `.ldx` beside a MoTeC log (same stem) into its ingest, if there is one.
+fn read_ldx_beside(ld: &Path, ingest: &mut Ingest) {
+    let path = ld.with_extension("ldx");
+    let shown = shocklog_output::terminal::shown_path(&path);
+    let bytes = match std::fs::File::open(&path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => Some(Err(e.to_string())),
+        Ok(file) => {
+            let mut bytes = Vec::new();
+            Some(
+                match file
+                    .take(motec::ldx::MAX_LDX_BYTES + 1)
+                    .read_to_end(&mut bytes)
+                {
+                    Err(e) => Err(e.to_string()),
+                    Ok(_) if bytes.len() as u64 > motec::ldx::MAX_LDX_BYTES => Err(format!(
+                        "it is over {} MiB (expected a few kilobytes)",
+                        motec::ldx::MAX_LDX_BYTES >> 20
+                    )),
+                    Ok(_) => Ok(bytes),
+                },
+            )
+        }
+    };
+    motec::apply_ldx(ingest, &shown, bytes);
+}
+
+/// Bytes to reserve for a log read whole, from its size where known.
+fn reserve_bytes(size_bytes: Option<u64>) -> usize {
+    usize::try_from(size_bytes.unwrap_or(0).min(MAX_STREAM_RESERVE_BYTES)).unwrap_or(0)
 }
 
 /// What the MCAP reader seeks in: a file, or a stream held in memory.
@@ -410,6 +442,19 @@ fn read_format<R: BufRead, S: Read + Seek>(
             LogFormat::Mcap => {
                 let (input, size) = seekable(reader).map_err(read_error)?;
                 mcap::read(input, size, sink(), &mut progress).map_err(read_error)?
+            }
+            LogFormat::MotecLd => {
+                let mut reader = reader;
+                let mut bytes = Vec::with_capacity(reserve_bytes(size_bytes));
+                reader.read_to_end(&mut bytes).map_err(read_error)?;
+                let mut ingest = motec::read(&bytes, &mut progress);
+                if let Some(dbc) = options.dbc {
+                    ingest.stats.notes.push(format!(
+                        "the DBC `{}` is not used: a MoTeC log's channels are its signals",
+                        dbc.origin
+                    ));
+                }
+                ingest
             }
             LogFormat::Csv => {
                 let mut ingest = csv::read(reader, &options.csv, size_bytes, &mut progress)

@@ -5,6 +5,7 @@ use crate::csv::CsvStats;
 use crate::format::LogFormat;
 use crate::lines::MAX_LINE_BYTES;
 use crate::mcap::McapStats;
+use crate::motec::LdStats;
 use crate::table::{span_ns, SignalTable};
 use std::collections::BTreeMap;
 
@@ -256,6 +257,9 @@ pub struct IngestStats {
     pub mcap: Option<McapStats>,
     /// What a CSV log held beyond lines: layout, metadata, ragged rows, bad cells.
     pub csv: Option<CsvStats>,
+    /// MoTeC `.ld` files: channels read and not, damage, the `.ldx`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motec: Option<LdStats>,
 }
 
 impl IngestStats {
