@@ -311,44 +311,44 @@ fn read_channel(bytes: &[u8], meta: &ChannelMeta) -> Result<(SignalData, SampleT
         ));
     };
     let mut signal = SignalData::new(meta.name.clone(), meta.unit.clone());
-    signal.time_ns.reserve_exact(meta.count as usize);
-    signal.values.reserve_exact(meta.count as usize);
-    let rate = i64::from(meta.rate_hz);
-    let step_ns = 1_000_000_000 / rate;
-    let exact = 1_000_000_000 % rate == 0;
-    let time = |i: usize| {
-        if exact {
-            i as i64 * step_ns
-        } else {
-            // i < 2^32 and 10^9 < 2^30: no overflow in i64.
-            i as i64 * 1_000_000_000 / rate
-        }
+    // Collected from exact-size iterators, not pushed: no capacity check per sample,
+    // and the loops vectorise (the bench's 200 MB/s target).
+    signal.time_ns = sample_times(meta.count as usize, meta.rate_hz);
+    signal.values = match kind {
+        SampleType::Int16 => words(data, |b: [u8; 2]| f64::from(i16::from_le_bytes(b))),
+        SampleType::Int32 => words(data, |b: [u8; 4]| f64::from(i32::from_le_bytes(b))),
+        SampleType::Float16 => words(data, |b: [u8; 2]| f16_to_f64(u16::from_le_bytes(b))),
+        SampleType::Float32 => words(data, |b: [u8; 4]| f64::from(f32::from_le_bytes(b))),
+        SampleType::Float64 => words(data, f64::from_le_bytes),
     };
     // The identity scaling skips the arithmetic (most float channels).
     let identity = meta.shift == 0 && meta.multiplier == 1 && meta.scale == 1 && meta.decimals == 0;
-    let mut push = |i: usize, raw: f64| {
-        let value = if identity { raw } else { meta.value(raw) };
-        signal.time_ns.push(time(i));
-        signal.values.push(value);
-    };
-    match kind {
-        SampleType::Int16 => data.chunks_exact(2).enumerate().for_each(|(i, b)| {
-            push(i, f64::from(i16::from_le_bytes([b[0], b[1]])));
-        }),
-        SampleType::Int32 => data.chunks_exact(4).enumerate().for_each(|(i, b)| {
-            push(i, f64::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])));
-        }),
-        SampleType::Float16 => data.chunks_exact(2).enumerate().for_each(|(i, b)| {
-            push(i, f16_to_f64(u16::from_le_bytes([b[0], b[1]])));
-        }),
-        SampleType::Float32 => data.chunks_exact(4).enumerate().for_each(|(i, b)| {
-            push(i, f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])));
-        }),
-        SampleType::Float64 => data.chunks_exact(8).enumerate().for_each(|(i, b)| {
-            push(i, f64::from_le_bytes(b.try_into().expect("chunks of 8")));
-        }),
+    if !identity {
+        signal.values.iter_mut().for_each(|v| *v = meta.value(*v));
     }
     Ok((signal, kind))
+}
+
+/// Times of `count` samples at `rate_hz` from 0, ns: `i * 10^9 / rate` rounded down
+/// (`i * step` when the rate divides 10^9).
+fn sample_times(count: usize, rate_hz: u16) -> Vec<i64> {
+    let rate = i64::from(rate_hz.max(1));
+    let step_ns = 1_000_000_000 / rate;
+    if 1_000_000_000 % rate == 0 {
+        (0..count as i64).map(|i| i * step_ns).collect()
+    } else {
+        // i < 2^32 and 10^9 < 2^30: no overflow in i64.
+        (0..count as i64)
+            .map(|i| i * 1_000_000_000 / rate)
+            .collect()
+    }
+}
+
+/// Every `N`-byte little-endian word of `data` (whole words only) through `decode`.
+fn words<const N: usize>(data: &[u8], decode: impl Fn([u8; N]) -> f64) -> Vec<f64> {
+    data.chunks_exact(N)
+        .map(|b| decode(b.try_into().expect("chunks of N")))
+        .collect()
 }
 
 /// The header's and the event, venue and vehicle blocks' description of the session.
