@@ -79,13 +79,12 @@ impl LdStats {
     }
 }
 
-/// Whether `head` starts like a `.ld` file: the marker, and a first channel block
-/// after the header.
+/// Whether `head` starts like a `.ld` file: the marker (`@` and three NULs, which no
+/// text log starts with), and a first channel block after the header (or none).
 pub fn looks_like_ld(head: &[u8]) -> bool {
     u32_at(head, 0) == Some(LD_MARKER)
         && head.len() >= header::CHANNEL_COUNT + 4
         && u32_at(head, header::META_PTR).is_some_and(|p| p as usize >= HEADER_BYTES || p == 0)
-        && u32_at(head, 4) == Some(0)
 }
 
 /// One channel's metadata block, as read.
