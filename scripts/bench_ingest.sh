@@ -2,9 +2,10 @@
 # Ingest speed and memory on the synthetic bus (4 pots at 1 kHz, IMU at 500 Hz, 20 ECU
 # IDs): criterion's throughput against a line-split baseline in the same run, peak memory
 # of a whole `shocklog inspect` against the size of the decoded output, and cantools on
-# the same file (frames per second of each, and the ratio).
+# the same file (frames per second of each, and the ratio); the same frames as a BLF read
+# by python-can's BLFReader (frames per second) beside criterion's BLF group.
 # Usage: scripts/bench_ingest.sh [FRAMES] (default 5000000). Needs python3; cantools is
-# measured when it is installed (pip install cantools).
+# measured when it is installed (pip install cantools), python-can likewise.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 frames=${1:-5000000}
@@ -30,6 +31,10 @@ PY
 if python3 -c "import cantools" 2>/dev/null; then
   echo "== cantools on the first 500000 frames of the same log"
   python3 scripts/cantools_speed.py "$dir/bench.log" "$dir/bench.dbc" 500000
+fi
+if python3 -c "import can" 2>/dev/null; then
+  echo "== python-can's BLFReader on the first 1000000 frames of bench.blf (the same frames)"
+  python3 scripts/python_can_blf_speed.py "$dir/bench.blf" 1000000
 fi
 echo "== criterion (dev profile, shocklog at opt-level 2)"
 SHOCKLOG_BENCH_FRAMES=$frames cargo bench --profile dev --bench ingest -- --noplot

@@ -48,9 +48,10 @@ MESSAGES = [
 ]
 
 
-def dbc_text() -> str:
+def dbc_text(messages=MESSAGES) -> str:
+    """A DBC of `messages`: (ID, extended, length, signals), each signal scaled 0.5, -3."""
     lines = ['VERSION ""', "", "NS_ :", "", "BS_:", "", "BU_: ECU", ""]
-    for can_id, extended, length, signals in MESSAGES:
+    for can_id, extended, length, signals in messages:
         number = can_id | 0x8000_0000 if extended else can_id
         lines.append(f"BO_ {number} M{can_id:X}: {length} ECU")
         for i, layout in enumerate(signals):
@@ -127,30 +128,44 @@ def compare(args, workdir: Path, dbc: Path, version: TRCFileVersion, name: str) 
     return problems
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def arguments(doc: str) -> argparse.ArgumentParser:
+    """The options every python-can comparison takes."""
+    parser = argparse.ArgumentParser(description=doc.split("\n\n")[0])
     parser.add_argument("--shocklog", default=DEFAULT_SHOCKLOG, help="path to the shocklog binary")
     parser.add_argument("--frames", type=int, default=5000, help="frames per file (default 5000)")
     parser.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
     parser.add_argument("--keep", type=Path, help="write the files here and keep them")
-    args = parser.parse_args()
+    return parser
+
+
+def run_comparisons(args, name: str, dbc: str, comparisons) -> int:
+    """Writes the DBC into a work folder and runs each `compare(workdir, dbc_path)` of
+    `comparisons` (lists of problems), printing the first problems and a tally."""
     if not Path(args.shocklog).is_file():
         print(f"shocklog binary not found: {args.shocklog}", file=sys.stderr)
         return 2
     print(f"python-can {can.__version__}, shocklog {args.shocklog}, seed {args.seed}")
     failed = 0
-    with tempfile.TemporaryDirectory(prefix="compare_trc_") as tmp:
+    with tempfile.TemporaryDirectory(prefix=f"compare_{name}_") as tmp:
         workdir = args.keep or Path(tmp)
         workdir.mkdir(parents=True, exist_ok=True)
-        dbc = workdir / "trc.dbc"
-        dbc.write_text(dbc_text())
-        for version, name in ((TRCFileVersion.V2_1, "v2_1"), (TRCFileVersion.V1_0, "v1_0")):
-            problems = compare(args, workdir, dbc, version, name)
+        dbc_path = workdir / f"{name}.dbc"
+        dbc_path.write_text(dbc)
+        for compare_one in comparisons:
+            problems = compare_one(workdir, dbc_path)
             for line in problems[:20]:
                 print(f"  {line}")
             failed += bool(problems)
-    print(f"{2 - failed} passed, {failed} failed")
+    print(f"{len(comparisons) - failed} passed, {failed} failed")
     return 1 if failed else 0
+
+
+def main() -> int:
+    args = arguments(__doc__).parse_args()
+    versions = ((TRCFileVersion.V2_1, "v2_1"), (TRCFileVersion.V1_0, "v1_0"))
+    return run_comparisons(args, "trc", dbc_text(), [
+        lambda workdir, dbc, v=version, n=name: compare(args, workdir, dbc, v, n)
+        for version, name in versions])
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ SECS="${1:-60}"
 shift || true
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 FUZZ="$ROOT/fuzz"
-ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines trc_lines dbc_decode ingest_lines mcap_ingest csv_ingest vehicle_file)
+ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines trc_lines dbc_decode ingest_lines mcap_ingest blf csv_ingest vehicle_file)
 if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
 # The main build (for the MCAP seeds) keeps its own target dir and a plain toolchain.
@@ -95,6 +95,10 @@ mkdir -p "$FUZZ/corpus/mcap_ingest"
 if [ -f "$FUZZ/corpus/mcap_ingest/seed-0.mcap" ]; then
     head -c 700 "$FUZZ/corpus/mcap_ingest/seed-0.mcap" >"$FUZZ/corpus/mcap_ingest/seed-1"
 fi
+# BLF: python-can's fixture (zlib containers of 1 KiB) and the same file cut short.
+mkdir -p "$FUZZ/corpus/blf"
+cp "$ROOT/fixtures/python-can.blf" "$FUZZ/corpus/blf/seed-0.blf"
+head -c 1500 "$ROOT/fixtures/python-can.blf" >"$FUZZ/corpus/blf/seed-1"
 # CSV: a MoTeC-style export, an AiM-style one with `;` and decimal commas, plain with
 # units in the header and bad rows.
 seed csv_ingest 0 '"Format","MoTeC CSV File",,,"Workbook",""\n"Venue","Calder Park"\n"Sample Rate","500.000","Hz"\n\n"Time","Distance","Damper Pos FL"\n"s","m","mm"\n\n"0.000","0.0","25.10"\n"0.002","0.03",""\n'

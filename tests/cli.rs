@@ -378,6 +378,34 @@ fn inspect_counts_what_it_read_and_exits_3_for_the_bad_line() {
 }
 
 #[test]
+fn a_truncated_blf_exits_3_naming_where_it_ends() {
+    let whole = std::fs::read(repo("fixtures/python-can.blf")).unwrap();
+    let dir = std::env::temp_dir().join(format!("shocklog-blf-cut-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("cut.blf");
+    std::fs::write(&path, &whole[..3000]).unwrap();
+    let output = shocklog(&["inspect", path.to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(3));
+    let err = stderr(&output);
+    assert!(err.contains("is damaged"), "{err}");
+    assert!(
+        err.contains(
+            "at byte 3000: the file ends inside the header of the log container at byte 2984"
+        ),
+        "{err}"
+    );
+    let whole_output = shocklog(&["inspect", repo("fixtures/python-can.blf").to_str().unwrap()]);
+    assert_eq!(
+        whole_output.status.code(),
+        Some(0),
+        "{}",
+        stderr(&whole_output)
+    );
+    assert!(stdout(&whole_output).contains("(Vector BLF), 0 lines, 150 frames"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn inspect_warns_of_lost_frames_on_stderr_for_decoded_messages_only() {
     // POTS (decoded) every 10 ms with 20 frames lost in the middle; ID 555 (not in the
     // DBC) the same; ID 200 (not in the DBC either) a burst of two every 10 ms.

@@ -214,6 +214,9 @@ fn render(ingest: &Ingest, dbc: Option<&Dbc>) -> (String, Vec<String>) {
     if let Some(mcap) = &s.mcap {
         text += &render_mcap(mcap);
     }
+    for line in s.blf.iter().flat_map(|blf| blf.damage_lines()) {
+        text += &format!("  BLF damage {}\n", Escaped(&line));
+    }
     text += "\nMessages\n";
     let mut t = Table::new(
         [

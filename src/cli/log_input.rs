@@ -267,7 +267,7 @@ pub fn read(log: OpenLog, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<In
 }
 
 /// Says on stderr what could not be read; `PartialInput` (exit 3) when lines, messages
-/// or part of an MCAP file were lost (or, for CSV, rows read in part or cells that were
+/// or part of an MCAP or BLF file were lost (or, for CSV, rows read in part or cells that were
 /// not numbers).
 pub fn report_losses(stats: &IngestStats) -> Outcome {
     let mut outcome = report_csv(stats);
@@ -336,6 +336,17 @@ pub fn report_losses(stats: &IngestStats) -> Outcome {
             }
             outcome = Outcome::PartialInput;
         }
+    }
+    if let Some(blf) = stats.blf.as_ref().filter(|b| b.is_damaged()) {
+        diag!(
+            "warning: `{}` is damaged: {} frames read; what could not be read:",
+            Escaped(&stats.source),
+            stats.frames
+        );
+        for line in blf.damage_lines() {
+            diag!("  {}", Escaped(&line));
+        }
+        outcome = Outcome::PartialInput;
     }
     outcome
 }

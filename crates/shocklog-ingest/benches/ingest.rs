@@ -7,8 +7,14 @@
 //! MCAP: the same frames as an indexed, zstd-chunked MCAP (shocklog's raw-frame
 //! channel), read by shocklog (frames only, and decoded through the DBC) against the
 //! `mcap` crate's own `MessageStream` iterating the same bytes.
+//!
+//! BLF: the same frames as a Vector BLF (zlib containers of 128 KiB, as python-can
+//! writes them), read by shocklog (frames only, and decoded), against inflating the
+//! containers alone (`baseline_inflate`). python-can's BLFReader on the same file is
+//! measured by `scripts/bench_ingest.sh`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use shocklog_ingest::blf::writer::BlfWriter;
 use shocklog_ingest::dbc::Dbc;
 use shocklog_ingest::frame::Frame;
 use shocklog_ingest::lines::{Line, LineReader};
@@ -74,24 +80,30 @@ fn ingest(c: &mut Criterion) {
     group.finish();
 }
 
-/// The synthetic bus as an indexed, zstd-chunked MCAP, in memory.
-fn bench_mcap(frames: u64) -> Vec<u8> {
+/// Every frame of the synthetic bus, in order, to `tap`.
+fn for_each_bench_frame(frames: u64, tap: &mut dyn FnMut(&Frame)) {
     let mut log = Vec::new();
     synthetic::write_bench_log(&mut log, frames, 1, 1_765_432_100).expect("in-memory write");
+    read_from(
+        &log[..],
+        LogFormat::CandumpLog,
+        &ReadOptions::default(),
+        Some(tap),
+    )
+    .expect("in-memory log");
+}
+
+/// The synthetic bus as an indexed, zstd-chunked MCAP, in memory.
+fn bench_mcap(frames: u64) -> Vec<u8> {
     let mut out = writer::LogWriter::new(
         std::io::Cursor::new(Vec::new()),
         &writer::WriterSettings::default(),
         None,
     )
     .expect("in-memory MCAP");
-    let mut tap = |frame: &Frame| out.frame(frame).expect("in-memory MCAP");
-    read_from(
-        &log[..],
-        LogFormat::CandumpLog,
-        &ReadOptions::default(),
-        Some(&mut tap),
-    )
-    .expect("in-memory log");
+    for_each_bench_frame(frames, &mut |frame| {
+        out.frame(frame).expect("in-memory MCAP")
+    });
     out.finish().expect("in-memory MCAP").into_inner()
 }
 
@@ -130,5 +142,66 @@ fn mcap(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, ingest, mcap);
+/// The synthetic bus as a BLF, in memory.
+fn bench_blf(frames: u64) -> Vec<u8> {
+    let mut out =
+        BlfWriter::new(std::io::Cursor::new(Vec::new()), 1 << 17, true).expect("in-memory BLF");
+    for_each_bench_frame(frames, &mut |frame| {
+        out.frame(frame).expect("in-memory BLF")
+    });
+    out.finish().expect("in-memory BLF").into_inner()
+}
+
+/// Inflates every zlib container of a BLF (the file header 144 bytes, containers back
+/// to back with their padding): what decompression alone costs.
+fn inflate_containers(bytes: &[u8]) -> usize {
+    let mut at = 144;
+    let mut out = Vec::new();
+    let mut total = 0;
+    while at + 32 <= bytes.len() {
+        let size = u32::from_le_bytes(bytes[at + 8..at + 12].try_into().unwrap()) as usize;
+        let uncompressed = u32::from_le_bytes(bytes[at + 24..at + 28].try_into().unwrap()) as usize;
+        out.clear();
+        out.reserve(uncompressed);
+        let mut z = flate2::Decompress::new(true);
+        z.decompress_vec(
+            &bytes[at + 32..at + size],
+            &mut out,
+            flate2::FlushDecompress::Finish,
+        )
+        .expect("valid zlib");
+        total += out.len();
+        at += size + size % 4;
+    }
+    total
+}
+
+fn blf(c: &mut Criterion) {
+    let frames = frames();
+    let bytes = bench_blf(frames);
+    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
+        .expect("the bench DBC compiles");
+    let mut group = c.benchmark_group(format!("blf_zlib_{frames}_frames"));
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frames));
+    group.bench_function("baseline_inflate", |b| {
+        b.iter(|| black_box(inflate_containers(&bytes)))
+    });
+    let read = |dbc: Option<&Dbc>| {
+        let options = ReadOptions {
+            dbc,
+            size_bytes: Some(bytes.len() as u64),
+            ..ReadOptions::default()
+        };
+        read_from(&bytes[..], LogFormat::Blf, &options, None)
+            .map(|i| (i.stats.frames, i.table.sample_count()))
+    };
+    group.bench_function("shocklog_frames", |b| b.iter(|| black_box(read(None))));
+    group.bench_function("shocklog_frames_and_decode", |b| {
+        b.iter(|| black_box(read(Some(&dbc))))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, ingest, mcap, blf);
 criterion_main!(benches);

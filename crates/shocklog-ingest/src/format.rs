@@ -21,6 +21,8 @@ pub enum LogFormat {
     Asc,
     /// PEAK PCAN-View / PCAN-Explorer trace, file versions 1.0 to 2.1 ([`crate::trc`]).
     Trc,
+    /// Vector BLF, CAN frames in zlib log containers ([`crate::blf`]).
+    Blf,
     /// MCAP: shocklog's raw-frame channel, ROS 2 CAN frames, JSON channels.
     Mcap,
     /// CSV: MoTeC i2 / AiM exports or plain, one column per signal ([`crate::csv`]).
@@ -35,6 +37,7 @@ impl LogFormat {
             LogFormat::CandumpStdout => "candump stdout",
             LogFormat::Asc => "Vector ASC",
             LogFormat::Trc => "PEAK TRC",
+            LogFormat::Blf => "Vector BLF",
             LogFormat::Mcap => "MCAP",
             LogFormat::Csv => "CSV",
         }
@@ -45,6 +48,9 @@ impl LogFormat {
     pub fn detect(head: &[u8]) -> Result<LogFormat, String> {
         if head.starts_with(b"\x89MCAP") {
             return Ok(LogFormat::Mcap);
+        }
+        if head.starts_with(b"LOGG") {
+            return Ok(LogFormat::Blf);
         }
         if head.is_empty() {
             return Err("it is empty".into());

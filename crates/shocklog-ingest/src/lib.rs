@@ -17,6 +17,7 @@
 #![warn(missing_docs)]
 
 pub mod asc;
+pub mod blf;
 pub mod candump;
 pub mod csv;
 pub mod dbc;
@@ -407,6 +408,9 @@ fn read_format<R: BufRead, S: Read + Seek>(
                 size_bytes,
             )
             .map_err(read_error)?,
+            LogFormat::Blf => {
+                blf::read(reader, sink(), &mut progress, size_bytes).map_err(read_error)?
+            }
             LogFormat::Mcap => {
                 let (input, size) = seekable(reader).map_err(read_error)?;
                 mcap::read(input, size, sink(), &mut progress).map_err(read_error)?

@@ -1,6 +1,7 @@
 //! What reading a log found, good and bad: the counts every reader keeps, per-ID frame
 //! statistics, and the format-specific stats (MCAP, CSV) in one place at the end.
 
+use crate::blf::BlfStats;
 use crate::csv::CsvStats;
 use crate::format::LogFormat;
 use crate::lines::MAX_LINE_BYTES;
@@ -254,6 +255,9 @@ pub struct IngestStats {
     /// MCAP files: channels, attachments, metadata, damage.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mcap: Option<McapStats>,
+    /// Vector BLF files: header, containers, skipped objects, damage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blf: Option<BlfStats>,
     /// What a CSV log held beyond lines: layout, metadata, ragged rows, bad cells.
     pub csv: Option<CsvStats>,
 }
