@@ -269,8 +269,8 @@ pub fn read(log: OpenLog, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<In
 }
 
 /// Says on stderr what could not be read; `PartialInput` (exit 3) when lines, messages
-/// or part of an MCAP file were lost (or, for CSV, rows read in part or cells that were
-/// not numbers; for MoTeC, channels not read).
+/// or part of an MCAP or BLF file were lost (or, for CSV, rows read in part or cells that
+/// were not numbers; for MoTeC, channels not read).
 pub fn report_losses(stats: &IngestStats) -> Outcome {
     let mut outcome = report_csv(stats);
     let lost = stats.unreadable_lines();
@@ -364,6 +364,17 @@ pub fn report_losses(stats: &IngestStats) -> Outcome {
             }
             outcome = Outcome::PartialInput;
         }
+    }
+    if let Some(blf) = stats.blf.as_ref().filter(|b| b.is_damaged()) {
+        diag!(
+            "warning: `{}` is damaged: {} frames read; what could not be read:",
+            Escaped(&stats.source),
+            stats.frames
+        );
+        for line in blf.damage_lines() {
+            diag!("  {}", Escaped(&line));
+        }
+        outcome = Outcome::PartialInput;
     }
     outcome
 }
