@@ -110,6 +110,7 @@ pub fn run(args: &ExportArgs, _out: &mut dyn Write) -> anyhow::Result<Outcome> {
 fn export_decoded_log(args: &ExportArgs, log: OpenLog) -> anyhow::Result<Outcome> {
     let what = match log.format() {
         shocklog_ingest::LogFormat::Csv => "CSV",
+        shocklog_ingest::LogFormat::Mdf4 => "MDF4",
         _ => "MCAP",
     };
     let ingest = log_input::read(log, None, &args.input.csv)?;

@@ -63,8 +63,8 @@ fn delimiter(text: &str) -> Result<u8, String> {
 pub enum LogDbc {
     /// A CSV: its columns are the signals.
     Csv,
-    /// An MCAP log: its JSON channels are signals; the DBC, if one was found, decodes
-    /// its raw frames (boxed: a DBC is large, `Csv` empty).
+    /// An MCAP or MDF4 log: its JSON or value channels are signals; the DBC, if one
+    /// was found, decodes its raw frames (boxed: a DBC is large, `Csv` empty).
     Mcap(Option<Box<Dbc>>),
     /// A candump or ASC log: frames only, signals only through a DBC.
     Can(Option<Box<Dbc>>),
@@ -98,7 +98,7 @@ pub fn dbc_for_log(
     }
     let found = find_dbc(log, dbc, catalog)?.map(Box::new);
     Ok(match format {
-        LogFormat::Mcap => LogDbc::Mcap(found),
+        LogFormat::Mcap | LogFormat::Mdf4 => LogDbc::Mcap(found),
         _ => LogDbc::Can(found),
     })
 }
@@ -154,7 +154,7 @@ pub fn check_decoded(log: &Path, read: &Ingest, with_dbc: bool) -> anyhow::Resul
         );
     }
     diag!(
-        "note: `{}`: {undecoded} are not decoded, they need a DBC: --dbc FILE; the signals come from its JSON channels\n{hint}",
+        "note: `{}`: {undecoded} are not decoded, they need a DBC: --dbc FILE; the signals come from its JSON or value channels\n{hint}",
         shown(log)
     );
     Ok(())
@@ -337,7 +337,52 @@ pub fn report_losses(stats: &IngestStats) -> Outcome {
             outcome = Outcome::PartialInput;
         }
     }
+    if let Some(mdf) = &stats.mdf4 {
+        if report_mdf4(&stats.source, mdf) == Outcome::PartialInput {
+            outcome = Outcome::PartialInput;
+        }
+    }
     outcome
+}
+
+/// The MDF4 part of [`report_losses`]: skipped channels (a note), damage and an
+/// unfinalised file (exit 3).
+fn report_mdf4(source: &str, mdf: &shocklog_ingest::mdf4::Mdf4Stats) -> Outcome {
+    for skipped in &mdf.skipped {
+        diag!("note: `{}`: {}", Escaped(source), Escaped(skipped));
+    }
+    if mdf.more_skipped > 0 {
+        diag!(
+            "note: `{}`: and {} more channels skipped",
+            Escaped(source),
+            mdf.more_skipped
+        );
+    }
+    if !mdf.is_damaged() {
+        return Outcome::Ok;
+    }
+    let unfinalised = if mdf.unfinalised {
+        format!(
+            "unfinalised (the logger did not close it: flags {:#06x}), recovered up to its last complete record; ",
+            mdf.unfinalised_flags
+        )
+    } else {
+        String::new()
+    };
+    diag!(
+        "warning: `{}` is {unfinalised}{} records read, {} bytes of cut records lost, {} records unreadable",
+        Escaped(source),
+        mdf.records,
+        mdf.lost_bytes,
+        mdf.bad_records
+    );
+    for damage in &mdf.damage {
+        diag!("  {}", Escaped(damage));
+    }
+    if mdf.more_damage > 0 {
+        diag!("  and {} more", mdf.more_damage);
+    }
+    Outcome::PartialInput
 }
 
 /// The CSV part of [`report_losses`]: ragged rows and bad cells (exit 3), duplicate and

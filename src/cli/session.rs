@@ -166,7 +166,7 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
         (format, None) => match log_input::find_dbc(log, None, catalog.as_ref())? {
             Some(dbc) => Some(Arc::new(dbc)),
             // Whether its raw frames needed one is known once it is read.
-            None if format == LogFormat::Mcap => None,
+            None if matches!(format, LogFormat::Mcap | LogFormat::Mdf4) => None,
             None => return Err(log_input::dbc_needed(log)),
         },
     };

@@ -23,7 +23,7 @@ pub enum IngestError {
         path: String,
     },
     /// No known format matches the file's first bytes.
-    #[error("cannot tell the format of `{path}`: {reason}; expected a candump log (`(1436509053.850870) can0 123#DEADBEEF`), candump stdout output, a Vector ASC file, a PEAK TRC file (`;$FILEVERSION=2.1`) or a CSV with a header row")]
+    #[error("cannot tell the format of `{path}`: {reason}; expected a candump log (`(1436509053.850870) can0 123#DEADBEEF`), candump stdout output, a Vector ASC file, a PEAK TRC file (`;$FILEVERSION=2.1`), an MDF4 file (`MDF     4.10`) or a CSV with a header row")]
     UnknownFormat {
         /// The log.
         path: String,

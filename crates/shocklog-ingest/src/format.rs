@@ -23,6 +23,8 @@ pub enum LogFormat {
     Trc,
     /// MCAP: shocklog's raw-frame channel, ROS 2 CAN frames, JSON channels.
     Mcap,
+    /// ASAM MDF 4 (`.mf4`): CAN bus logging and value channels ([`crate::mdf4`]).
+    Mdf4,
     /// CSV: MoTeC i2 / AiM exports or plain, one column per signal ([`crate::csv`]).
     Csv,
 }
@@ -36,6 +38,7 @@ impl LogFormat {
             LogFormat::Asc => "Vector ASC",
             LogFormat::Trc => "PEAK TRC",
             LogFormat::Mcap => "MCAP",
+            LogFormat::Mdf4 => "MDF4",
             LogFormat::Csv => "CSV",
         }
     }
@@ -45,6 +48,9 @@ impl LogFormat {
     pub fn detect(head: &[u8]) -> Result<LogFormat, String> {
         if head.starts_with(b"\x89MCAP") {
             return Ok(LogFormat::Mcap);
+        }
+        if crate::mdf4::detect(head) {
+            return Ok(LogFormat::Mdf4);
         }
         if head.is_empty() {
             return Err("it is empty".into());

@@ -26,6 +26,7 @@ pub mod frame;
 pub mod info;
 pub mod lines;
 pub mod mcap;
+pub mod mdf4;
 pub mod names;
 mod sink;
 mod stats;
@@ -377,55 +378,64 @@ fn read_format<R: BufRead, S: Read + Seek>(
     // The tap's trait-object lifetime shortened to the DBC's, so one sink holds both.
     let on_frame = on_frame.map(|tap| tap as &mut dyn FnMut(&Frame));
     let sink = || FrameSink::new(options.dbc).with_tap(on_frame);
-    let mut ingest =
-        match format {
-            LogFormat::CandumpLog => {
-                text::read(reader, candump::LogLines, sink(), &mut progress, size_bytes)
-                    .map_err(read_error)?
-            }
-            LogFormat::CandumpStdout => text::read(
-                reader,
-                candump::StdoutLines::default(),
-                sink(),
-                &mut progress,
-                size_bytes,
-            )
-            .map_err(read_error)?,
-            LogFormat::Asc => text::read(
-                reader,
-                asc::AscParser::default(),
-                sink(),
-                &mut progress,
-                size_bytes,
-            )
-            .map_err(read_error)?,
-            LogFormat::Trc => text::read(
-                reader,
-                trc::TrcParser::default(),
-                sink(),
-                &mut progress,
-                size_bytes,
-            )
-            .map_err(read_error)?,
-            LogFormat::Mcap => {
-                let (input, size) = seekable(reader).map_err(read_error)?;
-                mcap::read(input, size, sink(), &mut progress).map_err(read_error)?
-            }
-            LogFormat::Csv => {
-                let mut ingest = csv::read(reader, &options.csv, size_bytes, &mut progress)
-                    .map_err(|source| IngestError::Csv {
+    let mut ingest = match format {
+        LogFormat::CandumpLog => {
+            text::read(reader, candump::LogLines, sink(), &mut progress, size_bytes)
+                .map_err(read_error)?
+        }
+        LogFormat::CandumpStdout => text::read(
+            reader,
+            candump::StdoutLines::default(),
+            sink(),
+            &mut progress,
+            size_bytes,
+        )
+        .map_err(read_error)?,
+        LogFormat::Asc => text::read(
+            reader,
+            asc::AscParser::default(),
+            sink(),
+            &mut progress,
+            size_bytes,
+        )
+        .map_err(read_error)?,
+        LogFormat::Trc => text::read(
+            reader,
+            trc::TrcParser::default(),
+            sink(),
+            &mut progress,
+            size_bytes,
+        )
+        .map_err(read_error)?,
+        LogFormat::Mcap => {
+            let (input, size) = seekable(reader).map_err(read_error)?;
+            mcap::read(input, size, sink(), &mut progress).map_err(read_error)?
+        }
+        LogFormat::Mdf4 => {
+            let mut bytes = Vec::with_capacity(
+                usize::try_from(size_bytes.unwrap_or(0).min(MAX_STREAM_RESERVE_BYTES)).unwrap_or(0),
+            );
+            let mut reader = reader;
+            reader.read_to_end(&mut bytes).map_err(read_error)?;
+            mdf4::read(&bytes, sink(), &mut progress)
+        }
+        LogFormat::Csv => {
+            let mut ingest =
+                csv::read(reader, &options.csv, size_bytes, &mut progress).map_err(|source| {
+                    IngestError::Csv {
                         path: name.to_owned(),
                         source,
-                    })?;
-                if let Some(dbc) = options.dbc {
-                    ingest.stats.notes.push(format!(
-                        "the DBC `{}` is not used: a CSV's columns are its signals",
-                        dbc.origin
-                    ));
-                }
-                ingest
+                    }
+                })?;
+            if let Some(dbc) = options.dbc {
+                ingest.stats.notes.push(format!(
+                    "the DBC `{}` is not used: a CSV's columns are its signals",
+                    dbc.origin
+                ));
             }
-        };
+            ingest
+        }
+    };
     ingest.stats.format = Some(format);
     Ok(ingest)
 }

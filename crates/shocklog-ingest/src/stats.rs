@@ -5,6 +5,7 @@ use crate::csv::CsvStats;
 use crate::format::LogFormat;
 use crate::lines::MAX_LINE_BYTES;
 use crate::mcap::McapStats;
+use crate::mdf4::Mdf4Stats;
 use crate::table::{span_ns, SignalTable};
 use std::collections::BTreeMap;
 
@@ -256,6 +257,9 @@ pub struct IngestStats {
     pub mcap: Option<McapStats>,
     /// What a CSV log held beyond lines: layout, metadata, ragged rows, bad cells.
     pub csv: Option<CsvStats>,
+    /// MDF 4 files: groups, compression, unfinalised flags, damage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mdf4: Option<Mdf4Stats>,
 }
 
 impl IngestStats {
