@@ -2,7 +2,8 @@
 # Ingest speed and memory on the synthetic bus (4 pots at 1 kHz, IMU at 500 Hz, 20 ECU
 # IDs): criterion's throughput against a line-split baseline in the same run, peak memory
 # of a whole `shocklog inspect` against the size of the decoded output, and cantools on
-# the same file (frames per second of each, and the ratio).
+# the same file (frames per second of each, and the ratio); with asammdf and python-can
+# installed, the MDF4 leg (scripts/bench_mdf4.py) against MF4Reader and asammdf.
 # Usage: scripts/bench_ingest.sh [FRAMES] (default 5000000). Needs python3; cantools is
 # measured when it is installed (pip install cantools).
 set -euo pipefail
@@ -30,6 +31,11 @@ PY
 if python3 -c "import cantools" 2>/dev/null; then
   echo "== cantools on the first 500000 frames of the same log"
   python3 scripts/cantools_speed.py "$dir/bench.log" "$dir/bench.dbc" 500000
+fi
+if python3 -c "import asammdf, can" 2>/dev/null; then
+  echo "== MDF4 bench files, python-can MF4Reader and asammdf on them"
+  python3 scripts/bench_mdf4.py "$dir/mdf4"
+  export SHOCKLOG_BENCH_MF4_DIR="$dir/mdf4"
 fi
 echo "== criterion (dev profile, shocklog at opt-level 2)"
 SHOCKLOG_BENCH_FRAMES=$frames cargo bench --profile dev --bench ingest -- --noplot

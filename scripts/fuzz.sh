@@ -16,7 +16,7 @@ SECS="${1:-60}"
 shift || true
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 FUZZ="$ROOT/fuzz"
-ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines trc_lines dbc_decode ingest_lines mcap_ingest csv_ingest vehicle_file)
+ALL_TARGETS=(candump_log_line candump_stdout_line asc_lines trc_lines dbc_decode ingest_lines mcap_ingest mdf4 csv_ingest vehicle_file)
 if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
 # The main build (for the MCAP seeds) keeps its own target dir and a plain toolchain.
@@ -97,6 +97,10 @@ if [ -f "$FUZZ/corpus/mcap_ingest/seed-0.mcap" ]; then
 fi
 # CSV: a MoTeC-style export, an AiM-style one with `;` and decimal commas, plain with
 # units in the header and bad rows.
+# MDF4 seeds: python-can MF4Writer and asammdf files (scripts/compare_mdf4.py --fixtures).
+mkdir -p "$FUZZ/corpus/mdf4"
+for f in "$ROOT"/crates/shocklog-ingest/tests/fixtures/mdf4/*.mf4; do cp "$f" "$FUZZ/corpus/mdf4/seed-$(basename "$f")"; done
+
 seed csv_ingest 0 '"Format","MoTeC CSV File",,,"Workbook",""\n"Venue","Calder Park"\n"Sample Rate","500.000","Hz"\n\n"Time","Distance","Damper Pos FL"\n"s","m","mm"\n\n"0.000","0.0","25.10"\n"0.002","0.03",""\n'
 seed csv_ingest 1 'Format;AiM CSV File\nTime;10:00 AM\nBeacon Markers;1,5;3,0\n\ntime;GPS Speed;Lap\ns;km/h;\n0,000;54,0;Out\n0,010;54,5;Out\n'
 seed csv_ingest 2 'time_s,pot_fl [mm],pot_fr (mm)\n0.0,1,2\n0.1,1\n0.1,x,2\n0.05,1,2,3\n,1,2\n0.2,"open\n'

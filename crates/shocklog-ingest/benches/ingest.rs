@@ -7,6 +7,10 @@
 //! MCAP: the same frames as an indexed, zstd-chunked MCAP (shocklog's raw-frame
 //! channel), read by shocklog (frames only, and decoded through the DBC) against the
 //! `mcap` crate's own `MessageStream` iterating the same bytes.
+//!
+//! MDF4: with `SHOCKLOG_BENCH_MF4_DIR` set, the files `scripts/bench_mdf4.py` wrote there
+//! (CAN frames in a transposed-DZ `CAN_DataFrame` group; float64 value channels), read
+//! from memory; the script times python-can's `MF4Reader` and asammdf on the same files.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use shocklog_ingest::dbc::Dbc;
@@ -130,5 +134,44 @@ fn mcap(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, ingest, mcap);
+fn mdf4(c: &mut Criterion) {
+    let Some(dir) = std::env::var_os("SHOCKLOG_BENCH_MF4_DIR") else {
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
+        .expect("the bench DBC compiles");
+    let read = |bytes: &[u8], dbc: Option<&Dbc>| {
+        let options = ReadOptions {
+            dbc,
+            size_bytes: Some(bytes.len() as u64),
+            ..ReadOptions::default()
+        };
+        read_from(bytes, LogFormat::Mdf4, &options, None)
+            .map(|i| (i.stats.frames, i.table.sample_count()))
+            .expect("reading from memory cannot fail")
+    };
+    let can = std::fs::read(dir.join("bench_can.mf4")).expect("scripts/bench_mdf4.py DIR");
+    let (frames, _) = read(&can, None);
+    let mut group = c.benchmark_group(format!("mdf4_can_{frames}_frames"));
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frames));
+    group.bench_function("shocklog_frames", |b| {
+        b.iter(|| black_box(read(&can, None)))
+    });
+    group.bench_function("shocklog_frames_and_decode", |b| {
+        b.iter(|| black_box(read(&can, Some(&dbc))))
+    });
+    group.finish();
+    let values = std::fs::read(dir.join("bench_values.mf4")).expect("scripts/bench_mdf4.py DIR");
+    let mut group = c.benchmark_group(format!("mdf4_values_{}_mb", values.len() / 1_000_000));
+    group.sample_size(10);
+    group.throughput(Throughput::Bytes(values.len() as u64));
+    group.bench_function("shocklog_value_channels", |b| {
+        b.iter(|| black_box(read(&values, None)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, ingest, mcap, mdf4);
 criterion_main!(benches);

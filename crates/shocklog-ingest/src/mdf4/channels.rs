@@ -135,6 +135,18 @@ impl Field {
     #[inline]
     pub(crate) fn raw(&self, record: &[u8]) -> Option<u64> {
         let bytes = record.get(self.byte..self.byte.checked_add(self.bytes)?)?;
+        // Whole little-endian bytes, as nearly every writer lays values out.
+        if !self.big_endian && self.shift == 0 && self.bits == 8 * self.bytes as u32 {
+            match *bytes {
+                [a] => return Some(u64::from(a)),
+                [a, b] => return Some(u64::from(u16::from_le_bytes([a, b]))),
+                [a, b, c, d] => return Some(u64::from(u32::from_le_bytes([a, b, c, d]))),
+                [a, b, c, d, e, f, g, h] => {
+                    return Some(u64::from_le_bytes([a, b, c, d, e, f, g, h]))
+                }
+                _ => {}
+            }
+        }
         let mut value: u128 = 0;
         if self.big_endian {
             for &b in bytes.iter().take(16) {

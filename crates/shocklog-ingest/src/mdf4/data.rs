@@ -184,10 +184,21 @@ fn untranspose(stored: &[u8], columns: usize) -> Vec<u8> {
         return stored.to_vec();
     }
     let mut out = vec![0; stored.len()];
-    for column in 0..columns {
-        let from = &stored[column * rows..(column + 1) * rows];
-        for (row, &byte) in from.iter().enumerate() {
-            out[row * columns + column] = byte;
+    // In tiles of rows, so the records written stay in cache while every column's
+    // bytes are scattered into them (column by column over the whole block was 60 % of
+    // reading a transposed CANedge-style file).
+    const TILE_ROWS: usize = 256;
+    for (tile, records) in out[..rows * columns]
+        .chunks_mut(TILE_ROWS * columns)
+        .enumerate()
+    {
+        let first = tile * TILE_ROWS;
+        let count = records.len() / columns;
+        for column in 0..columns {
+            let from = &stored[column * rows + first..column * rows + first + count];
+            for (record, &byte) in records.chunks_exact_mut(columns).zip(from) {
+                record[column] = byte;
+            }
         }
     }
     out[rows * columns..].copy_from_slice(&stored[rows * columns..]);

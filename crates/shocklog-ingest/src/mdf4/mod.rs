@@ -37,6 +37,8 @@ pub const UNFINISHED_MAGIC: &[u8; 8] = b"UnFinMF ";
 const ID_BYTES: usize = 64;
 /// Unfinalised flag: the last DT block's length was not written.
 const UNFIN_DT_LENGTH: u16 = 4;
+/// Most samples reserved per value channel from its group's cycle count.
+const MAX_RESERVED_SAMPLES: u64 = 1 << 26;
 /// Notes listed per kind (damage, skipped channels); the rest counted.
 const NOTES: usize = 2 * EXAMPLES;
 
@@ -436,6 +438,13 @@ impl<'a> Reader<'a, '_> {
             ));
             return Handler::Skip;
         }
+        // Samples reserved up front: the group's cycle count, bounded by what the file
+        // could hold at 8:1 compression (a hostile count reserves no more than that).
+        let cycles = group.block.u64_at(8);
+        let most = (self.mdf.bytes.len() as u64 / group.record_bytes().max(1) as u64)
+            .saturating_mul(8)
+            .min(MAX_RESERVED_SAMPLES);
+        let reserve = cycles.min(most) as usize;
         let mut channels = Vec::new();
         for channel in &group.channels {
             if channel.cn_type != CN_FIXED || channel.sync_type != 0 {
@@ -460,9 +469,12 @@ impl<'a> Reader<'a, '_> {
                 continue;
             }
             let signal = self.values.len();
+            let mut data = SignalData::new(channel.name.clone(), channel.unit.clone());
+            data.time_ns.reserve(reserve);
+            data.values.reserve(reserve);
             self.values.push(ValueSignal {
                 group: label.clone(),
-                signal: SignalData::new(channel.name.clone(), channel.unit.clone()),
+                signal: data,
             });
             channels.push((channel_copy(channel), signal));
         }
