@@ -3,7 +3,8 @@
 # IDs): criterion's throughput against a line-split baseline in the same run, peak memory
 # of a whole `shocklog inspect` against the size of the decoded output, and cantools on
 # the same file (frames per second of each, and the ratio); the same frames as a BLF read
-# by python-can's BLFReader (frames per second) beside criterion's BLF group.
+# by python-can's BLFReader (frames per second) beside criterion's BLF group; with asammdf
+# and python-can installed, the MDF4 leg (scripts/bench_mdf4.py) against MF4Reader and asammdf.
 # Usage: scripts/bench_ingest.sh [FRAMES] (default 5000000). Needs python3; cantools is
 # measured when it is installed (pip install cantools), python-can likewise.
 set -euo pipefail
@@ -35,6 +36,11 @@ fi
 if python3 -c "import can" 2>/dev/null; then
   echo "== python-can's BLFReader on the first 1000000 frames of bench.blf (the same frames)"
   python3 scripts/python_can_blf_speed.py "$dir/bench.blf" 1000000
+fi
+if python3 -c "import asammdf, can" 2>/dev/null; then
+  echo "== MDF4 bench files, python-can MF4Reader and asammdf on them"
+  python3 scripts/bench_mdf4.py "$dir/mdf4"
+  export SHOCKLOG_BENCH_MF4_DIR="$dir/mdf4"
 fi
 echo "== criterion (dev profile, shocklog at opt-level 2)"
 SHOCKLOG_BENCH_FRAMES=$frames cargo bench --profile dev --bench ingest -- --noplot

@@ -8,13 +8,18 @@
 //! channel), read by shocklog (frames only, and decoded through the DBC) against the
 //! `mcap` crate's own `MessageStream` iterating the same bytes.
 //!
-//! MoTeC `.ld`: value channels (8 float32 and 8 int16 with decimals, 1 M samples each by
-//! default, `SHOCKLOG_BENCH_LD_SAMPLES`), throughput in bytes of the file, against the
-//! floor of touching every sample once (summing the float32 channels' words).
 //! BLF: the same frames as a Vector BLF (zlib containers of 128 KiB, as python-can
 //! writes them), read by shocklog (frames only, and decoded), against inflating the
 //! containers alone (`baseline_inflate`). python-can's BLFReader on the same file is
 //! measured by `scripts/bench_ingest.sh`.
+//!
+//! MoTeC `.ld`: value channels (8 float32 and 8 int16 with decimals, 1 M samples each by
+//! default, `SHOCKLOG_BENCH_LD_SAMPLES`), throughput in bytes of the file, against the
+//! floor of touching every sample once (summing the float32 channels' words).
+//!
+//! MDF4: with `SHOCKLOG_BENCH_MF4_DIR` set, the files `scripts/bench_mdf4.py` wrote there
+//! (CAN frames in a transposed-DZ `CAN_DataFrame` group; float64 value channels), read
+//! from memory; the script times python-can's `MF4Reader` and asammdf on the same files.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use shocklog_ingest::blf::writer::BlfWriter;
@@ -145,63 +150,6 @@ fn mcap(c: &mut Criterion) {
     group.finish();
 }
 
-/// Value channels as a `.ld`, in memory: `samples` per channel.
-fn bench_ld(samples: usize) -> Vec<u8> {
-    use shocklog_ingest::motec::layout::SampleType;
-    use shocklog_ingest::motec::writer::{write, LdChannel, LdSession};
-    let wave = |k: usize| -> Vec<f64> {
-        (0..samples)
-            .map(|i| 20.0 * ((i * (k + 1)) as f64 * 1e-3).sin())
-            .collect()
-    };
-    let mut channels = Vec::new();
-    for k in 0..8 {
-        channels.push(LdChannel::float32(
-            &format!("Float {k}"),
-            "G",
-            1000,
-            wave(k),
-        ));
-        let mut pot = LdChannel::float32(&format!("Susp Pos {k}"), "mm", 1000, wave(k));
-        pot.sample_type = SampleType::Int16;
-        pot.decimals = 2;
-        channels.push(pot);
-    }
-    write(&LdSession {
-        channels,
-        ..LdSession::default()
-    })
-}
-
-fn motec(c: &mut Criterion) {
-    let samples = std::env::var("SHOCKLOG_BENCH_LD_SAMPLES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(1_000_000);
-    let bytes = bench_ld(samples);
-    let mut group = c.benchmark_group(format!("motec_ld_16x{samples}_samples"));
-    group.sample_size(10);
-    group.throughput(Throughput::Bytes(bytes.len() as u64));
-    group.bench_function("baseline_sum_words", |b| {
-        b.iter(|| {
-            let sum: f32 = bytes
-                .chunks_exact(4)
-                .map(|w| f32::from_le_bytes([w[0], w[1], w[2], w[3]]))
-                .sum();
-            black_box(sum)
-        })
-    });
-    let options = ReadOptions {
-        size_bytes: Some(bytes.len() as u64),
-        ..ReadOptions::default()
-    };
-    group.bench_function("shocklog_read", |b| {
-        b.iter(|| {
-            black_box(
-                read_from(&bytes[..], LogFormat::MotecLd, &options, None)
-                    .map(|i| i.table.sample_count()),
-            )
-        })
 /// The synthetic bus as a BLF, in memory.
 fn bench_blf(frames: u64) -> Vec<u8> {
     let mut out =
@@ -263,5 +211,105 @@ fn blf(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, ingest, mcap, motec, blf);
+/// Value channels as a `.ld`, in memory: `samples` per channel.
+fn bench_ld(samples: usize) -> Vec<u8> {
+    use shocklog_ingest::motec::layout::SampleType;
+    use shocklog_ingest::motec::writer::{write, LdChannel, LdSession};
+    let wave = |k: usize| -> Vec<f64> {
+        (0..samples)
+            .map(|i| 20.0 * ((i * (k + 1)) as f64 * 1e-3).sin())
+            .collect()
+    };
+    let mut channels = Vec::new();
+    for k in 0..8 {
+        channels.push(LdChannel::float32(
+            &format!("Float {k}"),
+            "G",
+            1000,
+            wave(k),
+        ));
+        let mut pot = LdChannel::float32(&format!("Susp Pos {k}"), "mm", 1000, wave(k));
+        pot.sample_type = SampleType::Int16;
+        pot.decimals = 2;
+        channels.push(pot);
+    }
+    write(&LdSession {
+        channels,
+        ..LdSession::default()
+    })
+}
+
+fn motec(c: &mut Criterion) {
+    let samples = std::env::var("SHOCKLOG_BENCH_LD_SAMPLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1_000_000);
+    let bytes = bench_ld(samples);
+    let mut group = c.benchmark_group(format!("motec_ld_16x{samples}_samples"));
+    group.sample_size(10);
+    group.throughput(Throughput::Bytes(bytes.len() as u64));
+    group.bench_function("baseline_sum_words", |b| {
+        b.iter(|| {
+            let sum: f32 = bytes
+                .chunks_exact(4)
+                .map(|w| f32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+                .sum();
+            black_box(sum)
+        })
+    });
+    let options = ReadOptions {
+        size_bytes: Some(bytes.len() as u64),
+        ..ReadOptions::default()
+    };
+    group.bench_function("shocklog_read", |b| {
+        b.iter(|| {
+            black_box(
+                read_from(&bytes[..], LogFormat::MotecLd, &options, None)
+                    .map(|i| i.table.sample_count()),
+            )
+        })
+    });
+    group.finish();
+}
+
+fn mdf4(c: &mut Criterion) {
+    let Some(dir) = std::env::var_os("SHOCKLOG_BENCH_MF4_DIR") else {
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
+        .expect("the bench DBC compiles");
+    let read = |bytes: &[u8], dbc: Option<&Dbc>| {
+        let options = ReadOptions {
+            dbc,
+            size_bytes: Some(bytes.len() as u64),
+            ..ReadOptions::default()
+        };
+        read_from(bytes, LogFormat::Mdf4, &options, None)
+            .map(|i| (i.stats.frames, i.table.sample_count()))
+            .expect("reading from memory cannot fail")
+    };
+    let can = std::fs::read(dir.join("bench_can.mf4")).expect("scripts/bench_mdf4.py DIR");
+    let (frames, _) = read(&can, None);
+    let mut group = c.benchmark_group(format!("mdf4_can_{frames}_frames"));
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frames));
+    group.bench_function("shocklog_frames", |b| {
+        b.iter(|| black_box(read(&can, None)))
+    });
+    group.bench_function("shocklog_frames_and_decode", |b| {
+        b.iter(|| black_box(read(&can, Some(&dbc))))
+    });
+    group.finish();
+    let values = std::fs::read(dir.join("bench_values.mf4")).expect("scripts/bench_mdf4.py DIR");
+    let mut group = c.benchmark_group(format!("mdf4_values_{}_mb", values.len() / 1_000_000));
+    group.sample_size(10);
+    group.throughput(Throughput::Bytes(values.len() as u64));
+    group.bench_function("shocklog_value_channels", |b| {
+        b.iter(|| black_box(read(&values, None)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, ingest, mcap, motec, blf, mdf4);
 criterion_main!(benches);

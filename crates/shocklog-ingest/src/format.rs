@@ -26,6 +26,8 @@ pub enum LogFormat {
     Blf,
     /// MCAP: shocklog's raw-frame channel, ROS 2 CAN frames, JSON channels.
     Mcap,
+    /// ASAM MDF 4 (`.mf4`): CAN bus logging and value channels ([`crate::mdf4`]).
+    Mdf4,
     /// CSV: MoTeC i2 / AiM exports or plain, one column per signal ([`crate::csv`]).
     Csv,
     /// MoTeC `.ld`, one signal per channel ([`crate::motec`]).
@@ -42,6 +44,7 @@ impl LogFormat {
             LogFormat::Trc => "PEAK TRC",
             LogFormat::Blf => "Vector BLF",
             LogFormat::Mcap => "MCAP",
+            LogFormat::Mdf4 => "MDF4",
             LogFormat::Csv => "CSV",
             LogFormat::MotecLd => "MoTeC ld",
         }
@@ -73,6 +76,9 @@ impl LogFormat {
         }
         if head.starts_with(b"LOGG") {
             return Ok(LogFormat::Blf);
+        }
+        if crate::mdf4::detect(head) {
+            return Ok(LogFormat::Mdf4);
         }
         if head.is_empty() {
             return Err("it is empty".into());

@@ -27,6 +27,7 @@ pub mod frame;
 pub mod info;
 pub mod lines;
 pub mod mcap;
+pub mod mdf4;
 pub mod motec;
 pub mod names;
 mod sink;
@@ -446,6 +447,12 @@ fn read_format<R: BufRead, S: Read + Seek>(
             LogFormat::Mcap => {
                 let (input, size) = seekable(reader).map_err(read_error)?;
                 mcap::read(input, size, sink(), &mut progress).map_err(read_error)?
+            }
+            LogFormat::Mdf4 => {
+                let mut bytes = Vec::with_capacity(reserve_bytes(size_bytes));
+                let mut reader = reader;
+                reader.read_to_end(&mut bytes).map_err(read_error)?;
+                mdf4::read(&bytes, sink(), &mut progress)
             }
             LogFormat::MotecLd => {
                 let mut reader = reader;

@@ -6,6 +6,7 @@ use crate::csv::CsvStats;
 use crate::format::LogFormat;
 use crate::lines::MAX_LINE_BYTES;
 use crate::mcap::McapStats;
+use crate::mdf4::Mdf4Stats;
 use crate::motec::LdStats;
 use crate::table::{span_ns, SignalTable};
 use std::collections::BTreeMap;
@@ -264,6 +265,9 @@ pub struct IngestStats {
     /// MoTeC `.ld` files: channels read and not, damage, the `.ldx`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motec: Option<LdStats>,
+    /// MDF 4 files: groups, compression, unfinalised flags, damage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mdf4: Option<Mdf4Stats>,
 }
 
 impl IngestStats {
