@@ -15,6 +15,7 @@ pub mod histogram;
 pub mod identify;
 pub mod settings;
 pub mod signals;
+pub mod spectra;
 pub mod suggest;
 pub mod summary;
 pub mod traces;
@@ -39,7 +40,8 @@ use shocklog_vehicle::Vehicle;
 pub struct Analysis {
     /// Every figure, verdict and suggestion.
     pub summary: Summary,
-    /// Decimated traces, roll scatter, the roll fit and the dyno curves, for plots.
+    /// Decimated traces, roll scatter, the roll fit, the dyno curves and the spectra, for
+    /// plots.
     pub traces: traces::Traces,
 }
 
@@ -72,8 +74,11 @@ pub fn analyse(
     session: &SessionInfo<'_>,
 ) -> Result<Analysis, AnalysisError> {
     let design = shocklog_vehicle::design::design(vehicle);
-    let summary = summarise::summarise(session, channels, labels, vehicle, settings, &design)?;
-    let traces = traces::from_channels(channels, vehicle, settings.bins.range_mm_s, &summary);
+    let mut summary = summarise::summarise(session, channels, labels, vehicle, settings, &design)?;
+    let spectra = spectra::session_spectra(channels, vehicle, &design, &summary.identification);
+    summary.spectra = spectra.peaks();
+    let mut traces = traces::from_channels(channels, vehicle, settings.bins.range_mm_s, &summary);
+    traces.spectra = spectra;
     Ok(Analysis { summary, traces })
 }
 

@@ -374,6 +374,8 @@ pub(crate) fn summarise(
         identification,
         roll,
         roll_gradient,
+        // Filled by `analyse` from the spectra it hands the report.
+        spectra: Vec::new(),
         targets,
         verdicts,
         setup,

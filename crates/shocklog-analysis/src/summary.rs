@@ -57,6 +57,9 @@ pub struct Summary {
     pub roll: PerAxle<RollFigures>,
     /// Per axle, the steady-cornering roll gradient; `None` without enough apex.
     pub roll_gradient: PerAxle<Option<RollGradient>>,
+    /// Per body and wheel motion, the peak of its power spectral density and its rms over
+    /// 0.3-50 Hz (the spectra themselves are in the report's `spectra.png`).
+    pub spectra: Vec<crate::spectra::SpectralPeak>,
     /// The vehicle's targets the verdicts compare against.
     pub targets: Targets,
     /// Each headline figure against its target, in words.

@@ -103,6 +103,8 @@ pub struct Traces {
     pub fits: Vec<FitTrace>,
     /// Per axle, the dyno curves at the session's clicks.
     pub dyno: PerAxle<AxleDyno>,
+    /// Power spectral densities of the body and wheel motion, and the frequencies marked.
+    pub spectra: crate::spectra::Spectra,
 }
 
 /// Min and max of `values` per column of about `len / columns` samples.

@@ -60,7 +60,7 @@ pub fn build(
 
 /// The block means of `value(i)` over the analysis-clock samples of each slow sample,
 /// NaN where a block holds an invalid sample.
-fn block_means(len: usize, factor: usize, value: impl Fn(usize) -> f64) -> Vec<f64> {
+pub(crate) fn block_means(len: usize, factor: usize, value: impl Fn(usize) -> f64) -> Vec<f64> {
     (0..len.div_ceil(factor))
         .map(|j| {
             let (a, b) = (j * factor, ((j + 1) * factor).min(len));

@@ -391,6 +391,7 @@ mod prepare;
 mod source;
 pub mod velocity;
 
+pub(crate) use build::block_means;
 pub use build::{build, SLOW_RATE_HZ};
 
 #[cfg(test)]
