@@ -78,7 +78,7 @@ pub fn write_session(
     })?;
     let started = std::time::Instant::now();
     let long = summary.duration_s > 300.0;
-    let bar = super::progress::stages(6, &format!("report {}", summary.session), long);
+    let bar = super::progress::stages(8, &format!("report {}", summary.session), long);
     let setup = &session.plan.setup;
     let design = shocklog_vehicle::design::design(&setup.vehicle);
     let design_text = super::design::render(&design, &setup.origin, None);

@@ -44,6 +44,8 @@ pub fn is_report_file(name: &str) -> bool {
             | "traces.png"
             | "roll-gradient.png"
             | "roll-fit.png"
+            | "spectra.png"
+            | "speed_bars.png"
     ) || (name.starts_with("histograms") && name.ends_with(".png"))
 }
 
@@ -107,6 +109,10 @@ pub fn write_session(
             ) + &html::four_way_table(s, *condition)
         );
     }
+    step("plotting speed bars");
+    let f = draw(dir, "speed_bars.png", |p| plots::speed_bars(p, s))?;
+    body += "<h3>Low- and high-speed shares per corner</h3>\n";
+    body += &html::figure(&f, "low- and high-speed bump and rebound shares per corner and condition", "Share of time in low-speed (LS) and high-speed (HS) bump and rebound per corner and condition (the histograms' four-way shares at each damper's knee): left corner's bar beside the right's, one scale on every panel.");
     body += "<details><summary>shares with intervals, every damper and condition</summary>\n";
     body += &html::shares_table(s);
     body += "</details>\n";
@@ -121,6 +127,11 @@ pub fn write_session(
     body += "<h3>Damper traces</h3>\n";
     body += &html::figure(&f, "damper velocity and travel against time", "Damper velocity and travel against log time (minimum to maximum per pixel column), conditions shaded:");
     body += &html::condition_key();
+
+    step("plotting spectra");
+    let f = draw(dir, "spectra.png", |p| plots::spectra(p, traces))?;
+    body += "<h3>Frequency content</h3>\n";
+    body += &html::figure(&f, "power spectral density of body and wheel motion", "Power spectral density (Welch, Hann window, half-overlapping segments) of the body's heave, roll and pitch and of each wheel's travel (from the pots), log axes over 0.3-50 Hz. Marks: the design's ride frequency (green), the roll frequency identified from motion (purple, where identified) and wheel hop (grey, the corner's unsprung mass on tyre and wheel rate); front thick, rear thin. Below: the body/wheel transmissibility per axle where both motions are measured.");
 
     step("plotting roll");
     let f = draw(dir, "roll-gradient.png", |p| {
@@ -180,14 +191,23 @@ mod tests {
             .unwrap()
     }
 
-    /// Width and height from a PNG's signature and IHDR chunk.
+    /// Width and height from a PNG's signature and IHDR chunk, once the whole image
+    /// decodes to those dimensions.
     fn png_size(path: &Path) -> (u32, u32) {
+        let decoded = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let bytes = std::fs::read(path).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
         assert_eq!(&bytes[12..16], b"IHDR");
         let be =
             |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
-        (be(16), be(20))
+        let size = (be(16), be(20));
+        assert_eq!(
+            (decoded.width(), decoded.height()),
+            size,
+            "{}",
+            path.display()
+        );
+        size
     }
 
     fn scratch(name: &str) -> PathBuf {
@@ -240,7 +260,7 @@ mod tests {
             "{}",
             html.matches("&lt;script&gt;").count()
         );
-        assert_eq!(stages.len(), 6, "{stages:?}");
+        assert_eq!(stages.len(), 8, "{stages:?}");
         // The verdict comes before the evidence, the evidence before the design tables.
         let at = |needle: &str| html.find(needle).unwrap_or_else(|| panic!("{needle}"));
         assert!(
@@ -254,8 +274,8 @@ mod tests {
             .collect();
         // One histogram page per condition present (corner phases once per side, the
         // standstill its own) and `all`: 11, plus damping, dyno, traces, roll gradient
-        // and fit.
-        assert_eq!(images.len(), 16, "{images:?}");
+        // and fit, spectra and speed bars.
+        assert_eq!(images.len(), 18, "{images:?}");
         // A four-way table under each of the 11 histogram figures.
         assert_eq!(html.matches("<th>high-speed rebound</th>").count(), 11);
         assert!(html.contains("<th>avg rebound mm/s</th>"));
@@ -273,6 +293,76 @@ mod tests {
         assert!(
             !html.contains("http://") && !html.contains("https://"),
             "no network resource"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn spectra_and_speed_bars_draw_the_analysis_values() {
+        let car = shocklog_vehicle::default_vehicle().unwrap();
+        let analysis = sample("autocross", &car);
+        let s = &analysis.summary;
+        // Speed bars: the summary's four-way shares, `all` first, one scale over all.
+        let (rows, top) = plots::bars::bar_rows(s);
+        let fl_all = s
+            .histograms
+            .iter()
+            .find(|h| h.condition == ConditionKey::All && h.damper == "FL")
+            .unwrap();
+        assert_eq!(rows[0].condition, ConditionKey::All);
+        assert_eq!(
+            rows[0].axles[0][0],
+            Some(plots::bars::four_shares(&fl_all.histogram.shares))
+        );
+        let conditions = s.histograms.iter().filter(|h| h.damper == "FL").count();
+        assert_eq!(rows.len(), conditions, "one row per condition");
+        let every: Vec<f64> = rows
+            .iter()
+            .flat_map(|r| r.axles.iter().flatten().flatten().flatten().copied())
+            .collect();
+        assert_eq!(every.len(), rows.len() * 4 * 4, "four corners, four shares");
+        let highest = every.iter().copied().fold(0.0, f64::max);
+        assert!((top - 1.15 * highest).abs() < 1e-9, "{top} {highest}");
+        for row in &rows {
+            for shares in row.axles.iter().flatten().flatten() {
+                let sum: f64 = shares.iter().sum();
+                assert!((sum - 100.0).abs() < 0.5, "{:?}: {shares:?}", row.condition);
+            }
+        }
+        // Spectra: the marks by hand (fs2019.toml): wheel hop front
+        // sqrt((90.27 + 200 lb/in / 1.10^2 + 450 lb/in / (2 * 1.04^2)) N/mm / 11 kg) / 2 pi.
+        let spectra = &analysis.traces.spectra;
+        let mark = |kind, axle| {
+            spectra
+                .marks
+                .iter()
+                .find(|m| m.kind == kind && m.axle == axle)
+                .map(|m| m.hz)
+        };
+        use shocklog_analysis::spectra::MarkKind;
+        use shocklog_vehicle::AxleId;
+        assert!((mark(MarkKind::WheelHop, AxleId::Front).unwrap() - 18.93).abs() < 0.01);
+        assert!((mark(MarkKind::WheelHop, AxleId::Rear).unwrap() - 19.24).abs() < 0.01);
+        assert_eq!(mark(MarkKind::Ride, AxleId::Front), Some(5.0));
+        assert_eq!(mark(MarkKind::Ride, AxleId::Rear), Some(4.7));
+        assert_eq!(
+            mark(MarkKind::RollIdentified, AxleId::Front),
+            s.identification.front.natural_frequency_hz
+        );
+        assert_eq!(
+            spectra.segment_samples, 1024,
+            "200 Hz slow clock, 0.25 Hz aimed at"
+        );
+        assert_eq!((spectra.body.len(), spectra.wheels.len()), (3, 4));
+        assert_eq!(s.spectra.len(), 7);
+        let dir = scratch("spectra");
+        plots::spectra(&dir.join("spectra.png"), &analysis.traces).unwrap();
+        plots::speed_bars(&dir.join("speed_bars.png"), s).unwrap();
+        // Two rows of spectra (380 px), the transmissibility note (150), the legend (40).
+        assert_eq!(png_size(&dir.join("spectra.png")), (1200, 950));
+        assert_eq!(
+            png_size(&dir.join("speed_bars.png")),
+            (1200, 120 * rows.len() as u32 + 40)
         );
         std::fs::remove_dir_all(&dir).unwrap();
     }
