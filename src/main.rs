@@ -17,7 +17,7 @@ macro_rules! diag {
 
 mod cli;
 
-use cli::{Cli, EXIT_ERROR, EXIT_USAGE};
+use cli::{is_usage, Cli, EXIT_ERROR, EXIT_USAGE};
 use std::io::Write as _;
 use std::process::ExitCode;
 
@@ -49,16 +49,6 @@ fn main() -> ExitCode {
             ExitCode::from(EXIT_ERROR)
         }
     }
-}
-
-/// An output the user pointed at an input, or at a file that must be new: usage, not a
-/// failure of the tool.
-fn is_usage(error: &anyhow::Error) -> bool {
-    error.chain().any(|cause| {
-        cause
-            .downcast_ref::<shocklog_output::files::Error>()
-            .is_some_and(shocklog_output::files::Error::is_usage)
-    })
 }
 
 /// A clap message (usage error on stderr, help or version on stdout), escaped: a usage

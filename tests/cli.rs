@@ -318,6 +318,57 @@ fn an_unknown_clicks_key_lists_the_accepted_ones() {
     assert!(!err.contains("--clicks-a"), "A's spec is valid: {err}");
 }
 
+/// `--window START:END`: malformed or reversed is clap's usage error, a window past the
+/// session's end is one too (exit 2, found once the log's span is known); a window inside
+/// gives `traces-window.png` on the page.
+#[test]
+fn the_window_flag_is_checked_and_draws_its_traces() {
+    let out = common::temp_dir("shocklog-cli-window", "out");
+    let log = repo("logs/autocross.log");
+    let run = |window: &str| {
+        shocklog(&[
+            "analyse",
+            log.to_str().unwrap(),
+            "--window",
+            window,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let output = run("5:3");
+    assert_eq!(output.status.code(), Some(2));
+    let err = stderr(&output);
+    assert!(
+        err.contains(
+            "invalid value '5:3' for '--window <START:END>': START (5 s) must be before END (3 s)"
+        ),
+        "{err}"
+    );
+    let output = run("-2:3");
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        stderr(&output).contains("`-2` is not a number of seconds, 0 or above"),
+        "{}",
+        stderr(&output)
+    );
+    let output = run("50:700");
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+    let err = stderr(&output);
+    assert!(
+        err.contains("`--window 50:700` is not inside the session: it is ")
+            && err.contains("1 of 1 logs could not be analysed"),
+        "{err}"
+    );
+    assert!(!out.join("autocross").exists(), "nothing written");
+    let output = run("20:22.5");
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let page = std::fs::read_to_string(out.join("autocross").join("index.html")).unwrap();
+    assert!(page.contains("<img src=\"traces-window.png\""), "{page}");
+    assert!(page.contains("Traces, 20.00 to 22.50 s"), "{page}");
+    assert!(out.join("autocross").join("traces-window.png").is_file());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// One log that cannot be read does not stop the others: they are analysed and written,
 /// in the order given, and the command exits 1 naming the one that failed.
 #[test]

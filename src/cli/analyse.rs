@@ -10,6 +10,7 @@ use super::session::{self, Session};
 use super::{shown, Outcome};
 use anyhow::Context as _;
 use shocklog_analysis::identify::FitStatus;
+use shocklog_analysis::traces::TimeWindow;
 use shocklog_analysis::{self as analysis, Summary};
 use shocklog_output::files::{AtomicFile, OutputFolder, StagedFolder};
 use shocklog_output::terminal::{escape_message, Escaped};
@@ -52,6 +53,10 @@ pub struct AnalyseArgs {
         allow_hyphen_values = true
     )]
     pub jobs: Option<u16>,
+    /// Also draw the traces from START to END at full detail (`traces-window.png`),
+    /// seconds from the session start, e.g. `12.5:30`; it must lie inside every session.
+    #[arg(long, value_name = "START:END", value_parser = TimeWindow::parse, allow_hyphen_values = true)]
+    pub window: Option<TimeWindow>,
 }
 
 /// One analysed session: its summary, where it was written, its report page.
@@ -173,7 +178,13 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
         .logs
         .iter()
         .zip(&folders)
-        .map(|(log, name)| (session::plan(log, &common, clicks.as_ref()), name.as_str()))
+        .map(|(log, name)| {
+            let plan = session::plan(log, &common, clicks.as_ref()).map(|mut plan| {
+                plan.setup.settings.traces.window = args.window;
+                plan
+            });
+            (plan, name.as_str())
+        })
         .collect();
     let jobs = args.jobs.map_or_else(session::default_jobs, usize::from);
     let results = session::run_jobs(plans, jobs, |(plan, name)| {
@@ -181,6 +192,7 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
     });
     let mut outcome = Outcome::Ok;
     let mut failures = 0;
+    let mut usage = false;
     for (log, result) in args.logs.iter().zip(results) {
         match result.unwrap_or_else(|| Err(anyhow::anyhow!("the analysis thread panicked"))) {
             Ok(done) => {
@@ -193,15 +205,22 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
             }
             Err(error) => {
                 failures += 1;
+                usage |= super::is_usage(&error);
                 diag!("error: {}: {error:#}", shown(log));
             }
         }
     }
     if failures > 0 {
-        anyhow::bail!(
+        let message = format!(
             "{failures} of {} logs could not be analysed",
             args.logs.len()
         );
+        // A `--window` outside a session is the user's to fix: exit 2, as clap's are.
+        return Err(if usage {
+            anyhow::Error::new(super::UsageError(message))
+        } else {
+            anyhow::anyhow!(message)
+        });
     }
     Ok(outcome)
 }

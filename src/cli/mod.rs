@@ -39,6 +39,33 @@ impl Outcome {
 pub const EXIT_ERROR: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 
+/// An error that is the user's to fix (exit 2), found past clap: a `--window` outside a
+/// session, which only the log's span tells.
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// Whether `error` is a usage error (exit 2): an output pointed at an input or a file
+/// that must be new, a setting that does not fit the session, or a [`UsageError`].
+pub fn is_usage(error: &anyhow::Error) -> bool {
+    error.chain().any(|cause| {
+        cause
+            .downcast_ref::<shocklog_output::files::Error>()
+            .is_some_and(shocklog_output::files::Error::is_usage)
+            || cause
+                .downcast_ref::<shocklog_analysis::AnalysisError>()
+                .is_some_and(shocklog_analysis::AnalysisError::is_usage)
+            || cause.is::<UsageError>()
+    })
+}
+
 #[derive(Debug, Parser)]
 #[command(
     name = "shocklog",

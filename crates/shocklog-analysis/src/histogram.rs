@@ -511,8 +511,8 @@ impl FineBins {
 }
 
 /// The same linear-interpolated quantile as [`quantile`], by selection instead of a full
-/// sort (values are reordered): the tests' reference for the percentiles.
-#[cfg(test)]
+/// sort (values are reordered): the tests' reference for the percentiles, and the dyno
+/// plot's measured velocity range (`traces`).
 pub(crate) fn select_quantile(values: &mut [f64], q: f64) -> f64 {
     if values.is_empty() {
         return f64::NAN;

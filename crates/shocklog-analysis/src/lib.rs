@@ -27,7 +27,7 @@ pub mod verdicts;
 
 pub use conditions::{Condition, ConditionKey, Labels};
 pub use settings::{Settings, Setup};
-pub use signals::{Channels, Signals};
+pub use signals::{Channels, DriverChannels, Signals};
 pub use summary::Summary;
 
 use shocklog_ingest::{IngestStats, SignalTable};
@@ -61,11 +61,24 @@ pub enum AnalysisError {
     /// No lateral acceleration mapped: no conditions and no roll identification.
     #[error("the vehicle maps no lateral acceleration (`[channels] lateral_acceleration`): conditions and roll identification need it")]
     NoLateral,
+    /// The `--window` asked for is not inside the session.
+    #[error(transparent)]
+    Window(#[from] traces::WindowError),
 }
 
-/// Analyses one session's channels and labels for `vehicle` (as fitted in the session).
+impl AnalysisError {
+    /// A setting the user gave does not fit the session (exit 2), rather than a log or
+    /// vehicle that cannot be analysed.
+    pub fn is_usage(&self) -> bool {
+        matches!(self, AnalysisError::Window(_))
+    }
+}
+
+/// Analyses one session's channels, driver channels (drawn in the traces) and labels for
+/// `vehicle` (as fitted in the session).
 pub fn analyse(
     channels: &Channels,
+    driver: &DriverChannels,
     labels: &Labels,
     vehicle: &Vehicle,
     settings: &Settings,
@@ -73,14 +86,13 @@ pub fn analyse(
 ) -> Result<Analysis, AnalysisError> {
     let design = shocklog_vehicle::design::design(vehicle);
     let summary = summarise::summarise(session, channels, labels, vehicle, settings, &design)?;
-    let traces = traces::from_channels(channels, vehicle, settings.bins.range_mm_s, &summary);
+    let traces = traces::from_channels(channels, driver, vehicle, &summary, &settings.traces)?;
     Ok(Analysis { summary, traces })
 }
 
 /// The whole analysis of one session from its decoded log, for `vehicle` as fitted in
 /// the session: the channels (the table is freed signal by signal as they are built),
-/// the conditions (the driver channels are dropped once labelled), then the summary and
-/// the traces.
+/// the conditions, then the summary and the traces (which draw the driver channels).
 pub fn analyse_table(
     table: SignalTable,
     vehicle: &Vehicle,
@@ -90,6 +102,5 @@ pub fn analyse_table(
     let log_start_ns = table.span_ns().map(|s| s.0);
     let Signals { channels, driver } = signals::build(table, vehicle, settings)?;
     let labels = conditions::label(&channels, &driver, &settings.conditions, log_start_ns);
-    drop(driver);
-    analyse(&channels, &labels, vehicle, settings, session)
+    analyse(&channels, &driver, &labels, vehicle, settings, session)
 }

@@ -10,6 +10,7 @@ use crate::histogram::{
     AxleKnees, Bins, Bootstrap, DEFAULT_KNEE_MM_S, DEFAULT_RANGE_MM_S, MAX_RANGE_MM_S,
 };
 use crate::signals::VelocityFilter;
+use crate::traces::TraceOptions;
 use serde::Deserialize;
 use shocklog_vehicle::file::{deserialize, Checker, VehicleError};
 use shocklog_vehicle::{AxleId, PerAxle, Vehicle, VehicleFile};
@@ -28,6 +29,9 @@ pub struct Settings {
     pub bootstrap: Bootstrap,
     /// Condition thresholds.
     pub conditions: Thresholds,
+    /// What the trace figures draw beyond the whole session (`analyse --window`); not
+    /// read from the vehicle file.
+    pub traces: TraceOptions,
 }
 
 impl Settings {
@@ -44,6 +48,7 @@ impl Settings {
             },
             bootstrap: Bootstrap::default(),
             conditions: Thresholds::default(),
+            traces: TraceOptions::default(),
         }
     }
 

@@ -41,10 +41,9 @@ pub fn is_report_file(name: &str) -> bool {
             | "summary.json"
             | "damping.png"
             | "dyno.png"
-            | "traces.png"
             | "roll-gradient.png"
             | "roll-fit.png"
-    ) || (name.starts_with("histograms") && name.ends_with(".png"))
+    ) || ((name.starts_with("histograms") || name.starts_with("traces")) && name.ends_with(".png"))
 }
 
 /// Writes the plots and `index.html` of a session into `dir` (which exists); `step` is
@@ -112,14 +111,39 @@ pub fn write_session(
     body += "</details>\n";
 
     step("plotting dyno curves");
-    let f = draw(dir, "dyno.png", |p| plots::dyno(p, s, traces))?;
-    body += "<h3>Dyno curves at the session's clicks</h3>\n";
-    body += &html::figure(&f, "damper force against velocity with the measured velocity distribution", "Damper force against velocity at the session's clicks (dashed: the end of the dyno table, beyond it the last segment is extended), with the measured velocity distribution of the axle's corner dampers (grey, right axis).");
+    let f = draw(dir, "dyno.png", |p| plots::dyno(p, traces))?;
+    body += "<h3>Dyno curves: every click</h3>\n";
+    body += &html::figure(&f, "damper force against velocity for every click, the session's and the recommended clicks highlighted", "Damper force against velocity for every click of each damper's dyno table (grey; compression right, rebound left), as the analysis models it: straight between the tabulated velocities, the last segment extended past the table's end (dashed). Blue: the session's clicks; red: the setup's recommendation; shaded: the damper velocities of 98 % of the session (1st to 99th percentile, the wider of an axle's two corners).");
 
     step("plotting traces");
-    let f = draw(dir, "traces.png", |p| plots::traces(p, s, traces))?;
-    body += "<h3>Damper traces</h3>\n";
-    body += &html::figure(&f, "damper velocity and travel against time", "Damper velocity and travel against log time (minimum to maximum per pixel column), conditions shaded:");
+    let t0 = traces.start_s;
+    let f = draw(dir, "traces.png", |p| {
+        plots::traces(p, s, &traces.session, t0, &traces.laps_s)
+    })?;
+    body += "<h3>Traces</h3>\n";
+    let caption = "Per damper its travel and velocity (each kind on one scale), then lateral and longitudinal acceleration, speed, brake and steering where the vehicle maps them, on one time axis: the minimum to the maximum per pixel column, so no spike is lost; the conditions shaded, laps dashed.";
+    body += &html::figure(
+        &f,
+        "damper travel and velocity, and the driver channels, against time",
+        caption,
+    );
+    if let Some(window) = &traces.window {
+        let f = draw(dir, "traces-window.png", |p| {
+            plots::traces(p, s, window, t0, &traces.laps_s)
+        })?;
+        let (a, b) = (window.start_s - t0, window.end_s - t0);
+        body += &format!("<h3>Traces, {a:.2} to {b:.2} s (<code>--window</code>)</h3>\n");
+        body += &html::figure(&f, "the traces over the window, at full detail", caption);
+    }
+    // One figure per lap, once the analysis finds laps (issue 16 fills `laps`).
+    for (k, lap) in traces.laps.iter().enumerate() {
+        let f = draw(dir, &format!("traces-lap-{}.png", k + 1), |p| {
+            plots::traces(p, s, lap, t0, &traces.laps_s)
+        })?;
+        body += &format!("<details><summary>lap {}</summary>\n", k + 1);
+        body += &html::figure(&f, &format!("the traces over lap {}", k + 1), caption);
+        body += "</details>\n";
+    }
     body += &html::condition_key();
 
     step("plotting roll");
@@ -154,6 +178,19 @@ mod tests {
 
     /// A shipped sample session analysed for the report, with the car as fitted.
     fn sample(stem: &str, vehicle: &Vehicle) -> Analysis {
+        sample_with(
+            stem,
+            vehicle,
+            shocklog_analysis::Settings::for_vehicle(vehicle),
+        )
+    }
+
+    /// [`sample`] with its analysis settings.
+    fn sample_with(
+        stem: &str,
+        vehicle: &Vehicle,
+        settings: shocklog_analysis::Settings,
+    ) -> Analysis {
         let log = PathBuf::from(format!(
             "{}/../../logs/{stem}.log",
             env!("CARGO_MANIFEST_DIR")
@@ -168,7 +205,6 @@ mod tests {
             name: stem,
             ingest: &ingest.stats,
         };
-        let settings = shocklog_analysis::Settings::for_vehicle(vehicle);
         shocklog_analysis::analyse_table(ingest.table, vehicle, &settings, &session).unwrap()
     }
 
@@ -274,6 +310,51 @@ mod tests {
             !html.contains("http://") && !html.contains("https://"),
             "no network resource"
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_window_and_laps_get_their_own_trace_figures_at_full_detail() {
+        let car = shocklog_vehicle::default_vehicle().unwrap();
+        let mut settings = shocklog_analysis::Settings::for_vehicle(&car);
+        let window = shocklog_analysis::traces::TimeWindow::parse("20:22").unwrap();
+        settings.traces.window = Some(window);
+        let mut analysis = sample_with("autocross", &car, settings);
+        let traces = &mut analysis.traces;
+        let panels = traces.window.clone().unwrap();
+        let rate = analysis.summary.rate_hz;
+        // 2 s of every pot at the analysis rate: one column per sample up to the plot's
+        // 1200 columns.
+        let samples = (2.0 * rate).round() as usize;
+        let columns = panels.damper_velocity_mm_s[0].columns.len();
+        assert!(
+            columns.abs_diff(samples.min(1200)) <= samples.div_ceil(1200) + 1,
+            "{columns} columns for {samples} samples"
+        );
+        assert!((panels.start_s - traces.start_s - 20.0).abs() < 1e-9);
+        // Issue 16 fills the laps; a stand-in lap gives its own folded figure.
+        traces.laps_s = vec![panels.start_s, panels.end_s];
+        traces.laps = vec![panels];
+        let dir = scratch("window");
+        let report = SessionReport {
+            analysis: &analysis,
+            vehicle_origin: "built-in",
+            design_text: "",
+        };
+        let page = write_session(&dir, &report, &mut |_| {}).unwrap();
+        let html = std::fs::read_to_string(&page).unwrap();
+        for (image, heights) in [
+            ("traces.png", 1500..1900),
+            ("traces-window.png", 1500..1900),
+            ("traces-lap-1.png", 1500..1900),
+            ("dyno.png", 1000..1100),
+        ] {
+            assert!(html.contains(&format!("<img src=\"{image}\"")), "{image}");
+            let (w, h) = png_size(&dir.join(image));
+            assert!(w == 1200 && heights.contains(&h), "{image}: {w}x{h}");
+            assert!(is_report_file(image), "{image}");
+        }
+        assert!(html.contains("<summary>lap 1</summary>"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -256,8 +256,8 @@ impl SlowChannels {
 }
 
 /// The driver channels on the slow clock (each `None` where the vehicle maps none or
-/// the log lacks it): what the conditions are found from besides a_y, and nothing else.
-/// The caller drops them once the conditions are labelled.
+/// the log lacks it): what the conditions are found from besides a_y, and what the trace
+/// figure draws under the dampers (`traces`).
 #[derive(Clone, Debug, Default)]
 pub struct DriverChannels {
     /// Longitudinal acceleration, m/s^2 (forward positive).
@@ -277,7 +277,7 @@ pub struct DriverChannels {
 pub struct Signals {
     /// The pots, modes, a_y and roll.
     pub channels: Channels,
-    /// For the conditions only.
+    /// For the conditions and the trace figure.
     pub driver: DriverChannels,
 }
 

@@ -109,3 +109,62 @@ pub(crate) fn canvas(
     root.fill(&WHITE)?;
     Ok(root)
 }
+
+/// A legend entry's swatch.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Swatch {
+    /// A line of the colour and width, px.
+    Line(RGBColor, u32),
+    /// A dashed line of the colour.
+    Dashed(RGBColor),
+    /// A filled box of the colour.
+    Fill(RGBColor),
+}
+
+/// Height of one row of [`key_row`], px.
+pub(crate) const KEY_ROW: i32 = 24;
+
+/// Draws legend entries left to right from `(x, y)` on `area` (a strip outside the data),
+/// wrapping at the area's width; returns the rows used.
+pub(crate) fn key_row(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    (x, y): (i32, i32),
+    entries: &[(Swatch, String)],
+) -> Result<i32, Box<dyn Error>> {
+    let font = TextStyle::from((FONT, LABEL).into_font()).color(&BLACK);
+    let width = area.dim_in_pixel().0 as i32;
+    let (mut cx, mut row) = (x, 0);
+    for (swatch, text) in entries {
+        let text_w = area.estimate_text_size(text, &font)?.0 as i32;
+        let entry_w = 28 + text_w + 18;
+        if cx > x && cx + entry_w > width {
+            (cx, row) = (x, row + 1);
+        }
+        let cy = y + row * KEY_ROW + 10;
+        match *swatch {
+            Swatch::Line(c, w) => area.draw(&PathElement::new(
+                [(cx, cy), (cx + 22, cy)],
+                c.stroke_width(w),
+            ))?,
+            Swatch::Dashed(c) => {
+                for k in 0..3 {
+                    let a = cx + k * 8;
+                    area.draw(&PathElement::new([(a, cy), (a + 5, cy)], c.stroke_width(2)))?;
+                }
+            }
+            Swatch::Fill(c) => {
+                area.draw(&Rectangle::new(
+                    [(cx, cy - 7), (cx + 22, cy + 7)],
+                    c.filled(),
+                ))?;
+                area.draw(&Rectangle::new(
+                    [(cx, cy - 7), (cx + 22, cy + 7)],
+                    BLACK.mix(0.3),
+                ))?;
+            }
+        }
+        area.draw_text(text, &font, (cx + 28, cy - 9))?;
+        cx += entry_w;
+    }
+    Ok(row + 1)
+}
