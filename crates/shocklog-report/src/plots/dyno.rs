@@ -160,13 +160,15 @@ fn panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, family: &DynoFamily) -> P
                 curve.points.clone(),
                 colour.stroke_width(3),
             ))?;
-            // The click's name at the curve's outer end, inside the plot's edge.
+            // The click's name at the curve's outer end, inside the plot's edge and clear
+            // of the line: above it on the compression side, below it on the rebound side
+            // (the text hangs down from its anchor).
             if let Some(&(v, f)) = curve.points.last() {
                 let text = format!("{side}{}", curve.setpoint);
                 let anchor = if side == "C" {
-                    (v - range * 0.13, f)
+                    (v - range * 0.1, f + force_max * 0.14)
                 } else {
-                    (v + range * 0.02, f)
+                    (v + range * 0.02, f - force_max * 0.04)
                 };
                 chart.draw_series([Text::new(text, anchor, label.clone().color(&colour))])?;
             }
