@@ -1,10 +1,14 @@
 #!/usr/bin/env python3
 """Renders shocklog report pages in headless Chromium and checks them as a browser sees
-them: every <img> loaded and decoded (complete, naturalWidth > 0), no resource failed,
-no request left the machine (file: and data: only), no console error or exception, no
-script element and no dialog. Saves a laptop-width and a phone-width screenshot of
-each page next to it (PAGE-laptop.png, PAGE-phone.png, and their first screens
-PAGE-laptop-top.png, PAGE-phone-top.png; not committed).
+them, at 1400 and at 800 px wide: every <img> loaded and decoded (complete,
+naturalWidth > 0), every <section> with a heading and content, no sideways scrolling
+(document.documentElement.scrollWidth <= innerWidth), no resource failed, no request
+left the machine (file: and data: only), no console error or exception, no script
+element and no dialog. Then as printed (print media emulated): no navigation, every
+figure kept on one page (break-inside: avoid), every folded part's content laid out,
+and a PDF rendered. Saves screenshots of each page next to it (PAGE-wide.png and
+PAGE-narrow.png at 1400 and 800 px, PAGE-phone.png at 390 px, and their first screens
+PAGE-*-top.png) and the print as PAGE-print.pdf; none committed.
 
 Usage: scripts/browser_test.py [--chromium PATH] PAGE.html...
 Standard library only: the Chrome DevTools Protocol over --remote-debugging-pipe
@@ -109,14 +113,91 @@ class Browser:
         shutil.rmtree(self.profile, ignore_errors=True)
 
 
-IMAGE_CHECK = """JSON.stringify({
+PAGE_CHECK = """JSON.stringify({
   images: Array.from(document.images).map(i => ({src: i.getAttribute('src'),
       ok: i.complete && i.naturalWidth > 0, width: i.naturalWidth})),
   scripts: document.scripts.length,
   title: document.title,
   verdict: !!document.getElementById('verdict'),
-  overflow: document.documentElement.scrollWidth > window.innerWidth + 1
+  // Each section's content beyond its heading: text or an image, as rendered.
+  sections: Array.from(document.querySelectorAll('section')).map(s => {
+    const heading = s.querySelector('h2');
+    const text = s.innerText.length - (heading ? heading.innerText.length : 0);
+    return {id: s.id || '(no id)', heading: !!heading, text: text,
+            images: s.querySelectorAll('img').length};
+  }),
+  scrollWidth: document.documentElement.scrollWidth,
+  innerWidth: window.innerWidth,
+  // What sticks out past the right edge, for the message (the first few).
+  wide: Array.from(document.querySelectorAll('main *'))
+      .filter(e => e.getBoundingClientRect().right > window.innerWidth + 1)
+      .filter(e => !(e.parentElement && e.parentElement.closest('.table, table, pre')))
+      .slice(0, 5).map(e => e.tagName.toLowerCase() + (e.className ? '.' + e.className : '')
+                          + ' ' + Math.round(e.getBoundingClientRect().right) + ' px')
 })"""
+
+PRINT_CHECK = """JSON.stringify({
+  nav: Array.from(document.querySelectorAll('nav')).map(n => getComputedStyle(n).display),
+  figures: Array.from(document.querySelectorAll('figure')).map(f => getComputedStyle(f).breakInside),
+  // Every folded part's content laid out on paper (a closed <details> shows only its
+  // summary on screen).
+  folded: Array.from(document.querySelectorAll('details')).map(d => ({
+    summary: (d.querySelector('summary') || {}).innerText,
+    height: Array.from(d.children).filter(c => c.tagName !== 'SUMMARY')
+        .reduce((h, c) => h + c.getBoundingClientRect().height, 0)
+  }))
+})"""
+
+# Widths the page is checked at: a laptop's and a narrow window (half a laptop screen,
+# a tablet); the page may not scroll sideways at either. A phone's (390 px) is only
+# looked at, in its screenshot.
+WIDTHS = {"wide": 1400, "narrow": 800}
+
+
+def evaluate(browser, session, expression):
+    result = browser.send("Runtime.evaluate", {"expression": expression, "returnByValue": True}, session)
+    return json.loads(result["result"]["value"])
+
+
+def check_width(browser, session, name, width):
+    browser.send("Emulation.setDeviceMetricsOverride",
+                 {"width": width, "height": 900, "deviceScaleFactor": 1, "mobile": False}, session)
+    state = evaluate(browser, session, PAGE_CHECK)
+    problems = []
+    for image in state["images"]:
+        if not image["ok"]:
+            problems.append(f"{width} px: image `{image['src']}` did not load or decode")
+    if not state["images"]:
+        problems.append("the page has no images")
+    for section in state["sections"]:
+        if not section["heading"] or (section["text"] <= 0 and section["images"] == 0):
+            problems.append(f"{width} px: section `{section['id']}` has no heading or no content")
+    if state["scrollWidth"] > state["innerWidth"]:
+        problems.append(f"{width} px: the page scrolls sideways ({state['scrollWidth']} px wide): "
+                        + ", ".join(state["wide"]))
+    browser.send("Emulation.clearDeviceMetricsOverride", session=session)
+    return state, problems
+
+
+def check_print(browser, session, pdf_path):
+    browser.send("Emulation.setEmulatedMedia", {"media": "print"}, session)
+    state = evaluate(browser, session, PRINT_CHECK)
+    problems = []
+    if any(display != "none" for display in state["nav"]):
+        problems.append("print: the navigation is printed")
+    if any(rule != "avoid" for rule in state["figures"]):
+        problems.append("print: a figure may break across pages")
+    for part in state["folded"]:
+        if part["height"] <= 0:
+            problems.append(f"print: folded part `{part['summary']}` prints empty")
+    pdf = browser.send("Page.printToPDF", {"printBackground": False, "preferCSSPageSize": True}, session)
+    data = base64.b64decode(pdf["data"])
+    if not data.startswith(b"%PDF") or len(data) < 10_000:
+        problems.append(f"print: no PDF rendered ({len(data)} bytes)")
+    with open(pdf_path, "wb") as f:
+        f.write(data)
+    browser.send("Emulation.setEmulatedMedia", {"media": ""}, session)
+    return state, problems
 
 
 def screenshot(browser, session, width, path):
@@ -157,17 +238,18 @@ def check_page(browser, page):
             browser.read(deadline)
     except TimeoutError:
         pass
-    result = browser.send("Runtime.evaluate", {"expression": IMAGE_CHECK, "returnByValue": True}, session)
-    state = json.loads(result["result"]["value"])
-    for image in state["images"]:
-        if not image["ok"]:
-            problems.append(f"image `{image['src']}` did not load or decode")
-    if not state["images"]:
-        problems.append("the page has no images")
+    state = None
+    for name, width in WIDTHS.items():
+        state, found = check_width(browser, session, name, width)
+        problems += found
     if state["scripts"]:
         problems.append(f"{state['scripts']} script element(s) on the page")
     if not state["verdict"]:
         problems.append("no verdict section")
+    stem = os.path.splitext(page)[0]
+    printed, found = check_print(browser, session, stem + "-print.pdf")
+    problems += found
+    state["printed_parts"] = len(printed["folded"])
     for event in browser.events:
         method, params = event["method"], event.get("params", {})
         if method == "Network.loadingFailed":
@@ -184,8 +266,8 @@ def check_page(browser, page):
             problems.append(f"log error: {params['entry'].get('text')} {params['entry'].get('url', '')}")
         elif method == "Page.javascriptDialogOpening":
             problems.append(f"a dialog opened: {params.get('message')}")
-    stem = os.path.splitext(page)[0]
-    screenshot(browser, session, 1280, stem + "-laptop.png")
+    for name, width in WIDTHS.items():
+        screenshot(browser, session, width, f"{stem}-{name}.png")
     screenshot(browser, session, 390, stem + "-phone.png")
     browser.send("Target.closeTarget", {"targetId": target})
     return state, problems
@@ -208,8 +290,12 @@ def main():
                 for p in problems:
                     print(f"  - {p}")
             else:
-                print(f"ok   {page}: {images} images loaded, no failed resource, no console error; "
-                      f"screenshots {os.path.splitext(page)[0]}-laptop.png, -phone.png")
+                sections = len(state["sections"])
+                print(f"ok   {page}: {images} images decoded and {sections} sections with content "
+                      f"at {' and '.join(f'{w} px' for w in WIDTHS.values())}, no sideways scroll, "
+                      f"no failed resource, no console error; printed with {state['printed_parts']} "
+                      f"folded parts open; {os.path.splitext(page)[0]}-wide.png, -narrow.png, "
+                      f"-phone.png, -print.pdf")
     finally:
         browser.close()
     print(f"{len(args.pages) - failed} passed, {failed} failed")

@@ -32,6 +32,8 @@ fn run_with(settings: &SimSettings) -> Run {
     let info = analysis::SessionInfo {
         name: "sim",
         ingest: &ingest.stats,
+        log_info: &ingest.info,
+        clicks_source: "the vehicle file",
     };
     let settings = analysis::Settings::for_vehicle(&car);
     let summary = analysis::analyse_table(ingest.table, &car, &settings, &info)
@@ -319,6 +321,8 @@ fn analyse_table(table: shocklog_ingest::SignalTable) -> Summary {
     let session = analysis::SessionInfo {
         name: "synthetic",
         ingest: &stats,
+        log_info: &Default::default(),
+        clicks_source: "the vehicle file",
     };
     analysis::analyse_table(
         table,

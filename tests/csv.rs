@@ -2,7 +2,7 @@
 //! session itself, and a CSV with bad rows exits 3 naming them.
 
 mod common;
-use common::{repo, shocklog, stderr, stdout, temp_dir};
+use common::{export_wide_csv, repo, shocklog, stderr, stdout, temp_dir};
 
 use std::path::Path;
 
@@ -29,17 +29,7 @@ fn zetas(summary: &Path) -> Vec<(String, f64)> {
 fn a_wide_csv_export_analyses_like_the_can_log() {
     let dir = temp_dir("csv", "wide");
     let csv = dir.join("autocross-wide.csv");
-    let output = shocklog(&[
-        "export",
-        repo("logs/autocross.log").to_str().unwrap(),
-        "--wide",
-        "--rate",
-        "500",
-        "-o",
-        csv.to_str().unwrap(),
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
-    let header = std::fs::read_to_string(&csv).unwrap();
+    let header = export_wide_csv(&csv);
     assert!(
         header.starts_with("time_s,SHOCK_POTS.pot_fl [mm],"),
         "{}",

@@ -39,6 +39,14 @@ pub struct AnalyseArgs {
     /// `clicks`, else the vehicle file's clicks.
     #[arg(long, value_name = "SPEC")]
     pub clicks: Option<String>,
+    /// Also write the summary's tables beside each `summary.json`: `csv` gives
+    /// `histograms.csv` (per velocity bin, the percent of time of every damper and
+    /// condition), `shares.csv` (per damper and condition, the low-/high-speed bump and
+    /// rebound shares with their intervals) and `damping.csv` (per axle, mode, direction
+    /// and condition, the effective damping ratio, interval, band and verdict);
+    /// columns in docs/analysis.md.
+    #[arg(long, value_name = "FORMAT")]
+    pub tables: Option<TablesFormat>,
     /// Output folder; one subfolder per session.
     #[arg(long, value_name = "DIR", default_value = "reports")]
     pub out: PathBuf,
@@ -52,6 +60,13 @@ pub struct AnalyseArgs {
         allow_hyphen_values = true
     )]
     pub jobs: Option<u16>,
+}
+
+/// How `--tables` writes the summary's tables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TablesFormat {
+    /// Comma-separated, one file per table, for spreadsheets.
+    Csv,
 }
 
 /// One analysed session: its summary, where it was written, its report page.
@@ -70,22 +85,27 @@ pub fn write_session(
     out: &OutputFolder,
     folder: &str,
     session: &Session,
+    tables: Option<TablesFormat>,
 ) -> anyhow::Result<(PathBuf, PathBuf)> {
     let summary = &session.analysis.summary;
     let staged = out.stage(folder)?;
     AtomicFile::write_with(&staged.file("summary.json")?, |w| {
         serde_json::to_writer_pretty(w, summary).map_err(std::io::Error::other)
     })?;
+    if tables == Some(TablesFormat::Csv) {
+        for (name, text) in shocklog_report::csv_tables::tables(summary) {
+            AtomicFile::write_with(&staged.file(name)?, |w| w.write_all(text.as_bytes()))?;
+        }
+    }
     let started = std::time::Instant::now();
     let long = summary.duration_s > 300.0;
     let bar = super::progress::stages(6, &format!("report {}", summary.session), long);
     let setup = &session.plan.setup;
     let design = shocklog_vehicle::design::design(&setup.vehicle);
-    let design_text = super::design::render(&design, &setup.origin, None);
     let report = shocklog_report::SessionReport {
         analysis: &session.analysis,
         vehicle_origin: &setup.origin,
-        design_text: &design_text,
+        design: &design,
     };
     shocklog_report::write_session(staged.path(), &report, &mut |stage| {
         bar.set_message(stage.to_owned());
@@ -117,9 +137,14 @@ pub(crate) fn staging_context(staged: &StagedFolder) -> String {
 
 /// Analyses one planned log completely: read, decode, analyse, write the summary and
 /// report into its session folder.
-fn analyse_log(plan: session::Plan, out: &OutputFolder, folder: &str) -> anyhow::Result<Analysed> {
+fn analyse_log(
+    plan: session::Plan,
+    out: &OutputFolder,
+    folder: &str,
+    tables: Option<TablesFormat>,
+) -> anyhow::Result<Analysed> {
     let session = session::analyse(plan)?;
-    let (summary_path, page) = write_session(out, folder, &session)?;
+    let (summary_path, page) = write_session(out, folder, &session, tables)?;
     Ok(Analysed {
         summary: session.analysis.summary,
         summary_path,
@@ -177,7 +202,7 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
         .collect();
     let jobs = args.jobs.map_or_else(session::default_jobs, usize::from);
     let results = session::run_jobs(plans, jobs, |(plan, name)| {
-        analyse_log(plan?, &folder, name)
+        analyse_log(plan?, &folder, name, args.tables)
     });
     let mut outcome = Outcome::Ok;
     let mut failures = 0;
@@ -267,6 +292,19 @@ pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
         fmt_num(summary.filter.cutoff_hz, 0)
     );
     s += &render_setup(summary);
+    let described: Vec<String> = shocklog_report::described(summary)
+        .into_iter()
+        .map(|row| format!("{} {}", row[0], Escaped(&row[1])))
+        .collect();
+    if !described.is_empty() {
+        s += &format!("  {}\n", described.join("; "));
+    }
+    s += &format!(
+        "  clicks {} (from {}); shocklog {}\n",
+        shocklog_report::clicks_text(summary).join("; "),
+        Escaped(&summary.info.clicks_source),
+        summary.info.tool_version
+    );
     let durations: Vec<String> = summary
         .conditions
         .durations_s

@@ -92,6 +92,9 @@ pub(crate) struct Plan {
     pub(crate) name: String,
     /// The car as fitted in the session (clicks applied) and the analysis settings.
     pub(crate) setup: Setup,
+    /// Where the session's clicks were read: `--clicks`, a `.clicks` file, MCAP
+    /// metadata or the vehicle file, in words.
+    pub(crate) clicks_source: String,
     /// The DBC of a CAN log; `None` for a CSV, and for an MCAP log none was found for
     /// (its JSON channels are signals without one).
     dbc: Option<Arc<Dbc>>,
@@ -142,15 +145,21 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
             None => common.built_in.clone(),
         },
     };
-    let setup = match clicks_for(log, clicks, catalog.as_ref())? {
-        Some(clicks) => Setup {
-            vehicle: clicks
-                .spec
-                .apply(&base.vehicle)
-                .with_context(|| format!("clicks from {}", clicks.origin))?,
-            ..base
-        },
-        None => base,
+    let (setup, clicks_source) = match clicks_for(log, clicks, catalog.as_ref())? {
+        Some(clicks) => (
+            Setup {
+                vehicle: clicks
+                    .spec
+                    .apply(&base.vehicle)
+                    .with_context(|| format!("clicks from {}", clicks.origin))?,
+                ..base
+            },
+            clicks.origin,
+        ),
+        None => {
+            let source = format!("the vehicle file, {}", base.origin);
+            (base, source)
+        }
     };
     // The format was told when the log was opened (a log that cannot be read is named
     // there, before anything is said of DBCs).
@@ -175,6 +184,7 @@ pub(crate) fn plan(log: &Path, common: &Common, clicks: Option<&Clicks>) -> anyh
         input: Some(input),
         name: session_name(log),
         setup,
+        clicks_source,
         dbc,
         csv: common.csv.clone(),
     })
@@ -281,6 +291,8 @@ pub(crate) fn analyse(mut plan: Plan) -> anyhow::Result<Session> {
     let session = SessionInfo {
         name: &plan.name,
         ingest: &ingest.stats,
+        log_info: &ingest.info,
+        clicks_source: &plan.clicks_source,
     };
     let analysis = shocklog_analysis::analyse_table(
         ingest.table,

@@ -67,3 +67,19 @@ pub fn shocklog_in_one_gigabyte(args: &[&str]) -> Output {
         .output()
         .expect("sh runs")
 }
+
+/// `shocklog export logs/autocross.log --wide --rate 500 -o CSV`: the sample session as
+/// a wide CSV; returns its text.
+pub fn export_wide_csv(csv: &Path) -> String {
+    let output = shocklog(&[
+        "export",
+        repo("logs/autocross.log").to_str().expect("a UTF-8 path"),
+        "--wide",
+        "--rate",
+        "500",
+        "-o",
+        csv.to_str().expect("a UTF-8 path"),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    std::fs::read_to_string(csv).expect("the exported CSV")
+}

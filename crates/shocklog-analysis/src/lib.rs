@@ -50,6 +50,11 @@ pub struct SessionInfo<'a> {
     pub name: &'a str,
     /// What the reader said of the log (format, source, what could not be read).
     pub ingest: &'a IngestStats,
+    /// What the log says about its session (date, venue, driver, ...).
+    pub log_info: &'a shocklog_ingest::SessionInfo,
+    /// Where the session's clicks were read (`--clicks`, a `.clicks` file, MCAP
+    /// metadata, the vehicle file), in words.
+    pub clicks_source: &'a str,
 }
 
 /// Why a session cannot be analysed.

@@ -345,6 +345,7 @@ pub(crate) fn summarise(
         session: session.name.to_owned(),
         log: stats.source.clone(),
         log_format: stats.format.map(|f| f.as_str()),
+        info: SessionMeta::new(session.log_info, ch.time_s(0), session.clicks_source),
         vehicle: vehicle.name.clone(),
         start_s: ch.time_s(0),
         duration_s: ch.len as f64 / ch.rate_hz,

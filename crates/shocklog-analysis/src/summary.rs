@@ -28,6 +28,9 @@ pub struct Summary {
     pub log: String,
     /// The log's format as shown to users (`candump log`, `Vector ASC`, `MCAP`, ...).
     pub log_format: Option<&'static str>,
+    /// What is known of the session beyond its signals: when, where, who, on what; the
+    /// clicks' source and the tool's version.
+    pub info: SessionMeta,
     /// The vehicle's name.
     pub vehicle: String,
     /// Log time of the analysis clock's first sample, s.
@@ -67,6 +70,14 @@ pub struct Summary {
     pub warnings: Vec<String>,
 }
 
+impl Summary {
+    /// Whether the log's clock is wall-clock time (epoch s, 2000-2200), so that
+    /// `start_s` is a date (shown as `info.start_time`), not seconds into the log.
+    pub fn log_clock_is_epoch(&self) -> bool {
+        shocklog_ingest::civil::utc_iso8601(self.start_s).is_some()
+    }
+}
+
 /// The recommended setup: per axle one click setting searched against all the axle's
 /// figures at once, and the whole car's as `--clicks` takes it.
 #[derive(Clone, Debug, Serialize)]
@@ -85,6 +96,47 @@ impl Setup {
         [(AxleId::Front, &self.front), (AxleId::Rear, &self.rear)]
             .into_iter()
             .filter_map(|(id, s)| s.as_ref().map(|s| (id, s)))
+    }
+}
+
+/// The session's description: the log's own (MCAP metadata, a CSV preamble, ...), its
+/// start time in ISO 8601, where the clicks came from and the tool that wrote it.
+#[derive(Clone, Debug, Serialize)]
+pub struct SessionMeta {
+    /// What the log says (`start_time`, `venue`, `driver`, `vehicle`, `event`,
+    /// `session`, `comment`, `device`, `extra`), written at this level; the start time
+    /// taken from the log's epoch timestamps (UTC) where the log names none.
+    #[serde(flatten)]
+    pub log: shocklog_ingest::SessionInfo,
+    /// Where `start_time` comes from: `log` (the log's description), `timestamps` (the
+    /// first analysed sample's epoch time, UTC); absent without a start time.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_time_source: Option<&'static str>,
+    /// Where the session's clicks were read (`--clicks`, a `.clicks` file, MCAP
+    /// metadata, the vehicle file).
+    pub clicks_source: String,
+    /// The shocklog version that analysed the session.
+    pub tool_version: &'static str,
+}
+
+impl SessionMeta {
+    /// The description of a session whose analysis clock starts at log time `start_s`:
+    /// the log's start time where it gives one, else `start_s` as a UTC date where it
+    /// is an epoch time (2000-2200), else none.
+    pub fn new(log: &shocklog_ingest::SessionInfo, start_s: f64, clicks_source: &str) -> Self {
+        let mut log = log.clone();
+        let start_time_source = if log.start_time.is_some() {
+            Some("log")
+        } else {
+            log.start_time = shocklog_ingest::civil::utc_iso8601(start_s);
+            log.start_time.is_some().then_some("timestamps")
+        };
+        SessionMeta {
+            log,
+            start_time_source,
+            clicks_source: clicks_source.to_owned(),
+            tool_version: env!("CARGO_PKG_VERSION"),
+        }
     }
 }
 

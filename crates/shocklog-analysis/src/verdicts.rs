@@ -102,6 +102,34 @@ impl EvidenceRule {
     }
 }
 
+/// The verdict on one effective-damping figure of any condition (a mode and direction
+/// of an axle): `insufficient_data` short of [`EFFECTIVE_DAMPING`]'s evidence (`rate_hz`
+/// the analysis clock's, on which `value.samples` count), else where its zeta lies
+/// against `band` (`[min, max]`). The headline verdicts of `all` are the same rule.
+pub fn effective_verdict(
+    value: &crate::effective::Equivalent,
+    interval: Option<[f64; 2]>,
+    rate_hz: f64,
+    band: [f64; 2],
+) -> Verdict {
+    let evidence = Evidence {
+        seconds: value.samples as f64 / rate_hz,
+        samples: value.samples,
+        interval,
+    };
+    if EFFECTIVE_DAMPING.shortfall(&evidence, Some(band)).is_some() {
+        Verdict::InsufficientData
+    } else if !value.zeta.is_finite() {
+        Verdict::Unknown
+    } else if value.zeta < band[0] {
+        Verdict::Below
+    } else if value.zeta > band[1] {
+        Verdict::Above
+    } else {
+        Verdict::Inside
+    }
+}
+
 fn verdict_line(
     vehicle: &Vehicle,
     figure: String,

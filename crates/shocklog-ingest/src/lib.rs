@@ -18,6 +18,7 @@
 
 pub mod asc;
 pub mod candump;
+pub mod civil;
 pub mod csv;
 pub mod dbc;
 mod error;

@@ -24,21 +24,40 @@ pub(crate) fn escape(text: &str) -> String {
     out
 }
 
+/// Screen and print: readable from a phone's width up (every table its own scroll box,
+/// text wraps, images scale), and on paper each figure and table whole on a page, the
+/// folded parts open, no navigation.
 const STYLE: &str = "
-body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:0;color:#1d1d1f;background:#fafafa;line-height:1.45}
+body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:0;color:#1d1d1f;background:#fafafa;line-height:1.45;overflow-wrap:break-word}
+code{overflow-wrap:anywhere}
 main{max-width:1100px;margin:0 auto;padding:12px 16px 48px}
 h1{font-size:1.5rem;margin:.6em 0 .2em}h2{font-size:1.25rem;margin-top:1.6em;border-bottom:1px solid #ddd}
 h3{font-size:1.05rem;margin-bottom:.3em}
-img{width:100%;height:auto;border:1px solid #e3e3e3;background:#fff}
+nav{font-size:.9rem;margin:.2em 0 .6em}nav a{margin-right:.9em;color:#0b57a4}
+.when{color:#444;margin:.2em 0}
+img{display:block;max-width:100%;width:100%;height:auto;border:1px solid #e3e3e3;background:#fff}
 figure{margin:12px 0 20px}figcaption{font-size:.92rem;color:#444}
 .verdict li{margin:.35em 0;font-size:1.05rem}
 .over{color:#a40000}.under{color:#8a4b00}.ok{color:#1d6b2f}
-.table{overflow-x:auto}table{border-collapse:collapse;font-size:.9rem;margin:6px 0 12px}
-td,th{border:1px solid #ddd;padding:3px 8px;text-align:left;white-space:nowrap}th{background:#f0f0f0}
-td.num{text-align:right;font-variant-numeric:tabular-nums}
+table{display:block;max-width:100%;overflow-x:auto;border-collapse:collapse;font-size:.9rem;margin:6px 0 12px}
+.table{max-width:100%;overflow-x:auto}.table table{display:table}
+td,th{border:1px solid #ddd;padding:3px 8px;text-align:left;vertical-align:top}th{background:#f0f0f0}
+td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
+.caption{font-size:.92rem;color:#444;margin:.8em 0 .2em}
+details{margin:.3em 0}summary{cursor:pointer}
 pre{overflow-x:auto;font-size:.78rem;background:#fff;border:1px solid #e3e3e3;padding:8px}
 .key span{display:inline-block;padding:0 8px;margin:2px 4px 2px 0;border:1px solid #ccc;font-size:.85rem}
 .noise{color:#666}.meta td:first-child{font-weight:600}
+@media (max-width:820px){main{padding:8px 10px 32px}table{font-size:.82rem}td,th{padding:2px 5px}}
+@media print{
+nav{display:none}
+body{background:#fff;font-size:10pt}main{max-width:none;padding:0}
+figure,table,.table,tr{break-inside:avoid}h2,h3,.caption{break-after:avoid}
+details::details-content{content-visibility:visible;display:block}
+details>summary{list-style:none;font-weight:600}
+img{border:none;max-height:24cm;object-fit:contain}
+a{color:inherit;text-decoration:none}
+}
 ";
 
 /// The document head and opening of `main`.
@@ -79,11 +98,11 @@ pub(crate) fn table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
         s += "<tr>";
         for cell in row {
             let cell = cell.as_ref();
-            let numeric = cell
-                .trim_end_matches(" %")
-                .split_whitespace()
-                .next()
-                .is_some_and(|w| w.parse::<f64>().is_ok());
+            // A number, with its unit or interval at most (`12.5 %`, `52.1 % (50.3-54.0)`):
+            // a sentence that starts with one is text, and wraps.
+            let mut words = cell.trim_end_matches(" %").split_whitespace();
+            let numeric =
+                words.next().is_some_and(|w| w.parse::<f64>().is_ok()) && words.count() <= 2;
             let class = if numeric { " class=\"num\"" } else { "" };
             let _ = write!(s, "<td{class}>{}</td>", escape(cell));
         }
@@ -102,7 +121,7 @@ fn verdict_class(verdict: Verdict) -> &'static str {
 }
 
 /// Per axle the session's clicks in words: `front: corner C3/R4, heave C5/R6`.
-pub(crate) fn clicks_text(summary: &Summary) -> Vec<String> {
+pub fn clicks_text(summary: &Summary) -> Vec<String> {
     summary
         .clicks
         .iter()
@@ -345,18 +364,24 @@ pub(crate) fn metadata_section(summary: &Summary, vehicle_origin: &str) -> Strin
     let clicks = clicks_text(summary);
     let f = &summary.filter;
     let lost = &summary.data_lost;
-    let rows: Vec<Vec<String>> = vec![
+    let mut rows: Vec<Vec<String>> = vec![
         vec!["log".into(), summary.log.clone()],
-        vec!["format".into(), summary.log_format.unwrap_or("unknown").to_owned()],
-        vec!["vehicle".into(), format!("{} ({vehicle_origin})", summary.vehicle)],
         vec![
-            "analysed".into(),
-            format!(
-                "{:.1} s from {:.2} s at {:.0} Hz",
-                summary.duration_s, summary.start_s, summary.rate_hz
-            ),
+            "format".into(),
+            summary.log_format.unwrap_or("unknown").to_owned(),
         ],
-        vec!["clicks".into(), clicks.join("; ")],
+        vec![
+            "vehicle".into(),
+            format!("{} ({vehicle_origin})", summary.vehicle),
+        ],
+    ];
+    rows.extend(described(summary));
+    rows.extend([
+        vec!["analysed".into(), analysed_span(summary)],
+        vec![
+            "clicks".into(),
+            format!("{} (from {})", clicks.join("; "), summary.info.clicks_source),
+        ],
         vec![
             "velocity filter".into(),
             format!(
@@ -379,7 +404,11 @@ pub(crate) fn metadata_section(summary: &Summary, vehicle_origin: &str) -> Strin
                 lost.unlabelled_samples
             ),
         ],
-    ];
+        vec![
+            "analysed by".into(),
+            format!("shocklog {}", summary.info.tool_version),
+        ],
+    ]);
     s += &table(&["", ""], &rows);
     if !lost.malformed_examples.is_empty() {
         s += "<p>First unreadable lines:</p>\n<ul>\n";
@@ -431,6 +460,139 @@ pub(crate) fn metadata_section(summary: &Summary, vehicle_origin: &str) -> Strin
     s + "</section>\n"
 }
 
+/// The session's start in words: `2025-12-11T05:48:20Z (UTC, from the log's
+/// timestamps)`, or the log's own stamp; `None` where the log tells no date.
+pub(crate) fn start_time(summary: &Summary) -> Option<String> {
+    let info = &summary.info;
+    let start = info.log.start_time.as_deref()?;
+    Some(match info.start_time_source {
+        Some("timestamps") => format!("{start} (UTC, from the log's timestamps)"),
+        _ => start.to_owned(),
+    })
+}
+
+/// The analysed span: `60.0 s at 500 Hz`, with where it starts in the log's clock when
+/// that clock counts from the log's start (an epoch clock's start is the date above).
+pub(crate) fn analysed_span(summary: &Summary) -> String {
+    let span = format!("{:.1} s at {:.0} Hz", summary.duration_s, summary.rate_hz);
+    if summary.log_clock_is_epoch() {
+        span
+    } else {
+        format!("{span}, from {:.2} s into the log", summary.start_s)
+    }
+}
+
+/// What the log says of the session, as label/value rows: start time, venue, driver,
+/// vehicle, event, session, comment, device, then the log's further pairs.
+pub fn described(summary: &Summary) -> Vec<Vec<String>> {
+    let info = &summary.info.log;
+    let mut rows = Vec::new();
+    if let Some(start) = start_time(summary) {
+        rows.push(vec!["recorded".to_owned(), start]);
+    }
+    let fields = [
+        ("venue", &info.venue),
+        ("driver", &info.driver),
+        ("vehicle (log)", &info.vehicle),
+        ("event", &info.event),
+        ("session", &info.session),
+        ("comment", &info.comment),
+        ("device", &info.device),
+    ];
+    for (label, value) in fields {
+        if let Some(value) = value {
+            rows.push(vec![label.to_owned(), value.clone()]);
+        }
+    }
+    for (key, value) in &info.extra {
+        rows.push(vec![format!("log: {key}"), value.clone()]);
+    }
+    rows
+}
+
+/// The page's heading: the session, a line of when, where and who, and links to the
+/// sections (left out in print).
+pub(crate) fn page_head(summary: &Summary) -> String {
+    let info = &summary.info.log;
+    let mut when: Vec<String> = Vec::new();
+    when.extend(info.start_time.clone());
+    when.extend(info.venue.clone());
+    when.extend(info.driver.clone());
+    when.extend(info.event.clone());
+    when.extend(info.session.clone());
+    let mut s = format!(
+        "<h1>{}</h1>\n<p>{} &middot; {:.1} s &middot; {}</p>\n",
+        escape(&summary.session),
+        escape(&summary.vehicle),
+        summary.duration_s,
+        escape(&summary.log)
+    );
+    if !when.is_empty() {
+        let when: Vec<String> = when.iter().map(|w| escape(w)).collect();
+        let _ = writeln!(s, "<p class=\"when\">{}</p>", when.join(" &middot; "));
+    }
+    s += "<nav><a href=\"#verdict\">verdict</a><a href=\"#roll\">roll</a><a href=\"#evidence\">evidence</a><a href=\"#design\">design</a><a href=\"#session\">session</a></nav>\n";
+    s
+}
+
+/// A design table: its caption, then the table (every cell escaped).
+fn grid(t: &crate::design_tables::Grid) -> String {
+    let mut s = String::new();
+    if let Some(caption) = &t.caption {
+        let _ = writeln!(s, "<p class=\"caption\">{}</p>", escape(caption));
+    }
+    let header: Vec<&str> = t.header.iter().map(String::as_str).collect();
+    s + &table(&header, &t.rows)
+}
+
+/// The design section: the recommended clicks of each axle and layout as a table on
+/// top, with the sentence of each, then every part of the procedure as tables, folded.
+pub(crate) fn design_section(
+    design: &shocklog_vehicle::design::Design,
+    vehicle_origin: &str,
+) -> String {
+    use crate::design_tables;
+    let mut s = format!(
+        "<section id=\"design\">\n<h2>Design tables</h2>\n<p>The paper's design procedure for this vehicle (<code>shocklog design</code>; vehicle file {}).</p>\n<h3>Recommended clicks</h3>\n",
+        escape(vehicle_origin)
+    );
+    s += &grid(&design_tables::recommended(design));
+    s += "<ul>\n";
+    for (_, axle) in design.axles.iter() {
+        let r = &axle.recommended;
+        for layout in std::iter::once(&r.without_heave_damper).chain(&r.with_heave_damper) {
+            let _ = writeln!(s, "<li>{}", escape(&layout.statement));
+            if !layout.out_of_band.is_empty() {
+                s += "<ul>";
+                for why in &layout.out_of_band {
+                    let _ = write!(s, "<li>{}</li>", escape(why));
+                }
+                s += "</ul>";
+            }
+            s += "</li>\n";
+        }
+    }
+    let _ = writeln!(
+        s,
+        "</ul>\n<p>One setting per axle and layout at {:.0} mm/s: all three figures nearest the band together, then the fewest clicks from the vehicle file's; rebound damping above compression on every damper.</p>",
+        design.axles.front.selection_velocity_mm_s
+    );
+    for part in design_tables::parts(design, None) {
+        let _ = writeln!(s, "<details><summary>{}</summary>", escape(&part.title));
+        for line in &part.lines {
+            let _ = writeln!(s, "<p>{}</p>", escape(line));
+        }
+        for t in &part.tables {
+            s += &grid(t);
+        }
+        for note in &part.notes {
+            let _ = writeln!(s, "<p>{}</p>", escape(note));
+        }
+        s += "</details>\n";
+    }
+    s + "</section>\n"
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -450,5 +612,52 @@ mod tests {
         assert!(t.contains("<th>a&lt;b</th>"), "{t}");
         assert!(t.contains("<td>&lt;i&gt;x&lt;/i&gt;</td>"), "{t}");
         assert!(t.contains("<td class=\"num\">12.5 %</td>"), "{t}");
+    }
+
+    #[test]
+    fn the_design_section_is_tables_of_the_papers_numbers_folded_per_part() {
+        let car = shocklog_vehicle::default_vehicle().unwrap();
+        let design = shocklog_vehicle::design::design(&car);
+        let html = design_section(&design, "<vehicles/fs2019.toml>");
+        assert!(!html.contains("<pre"), "tables, not preformatted text");
+        assert!(html.contains("vehicle file &lt;vehicles/fs2019.toml&gt;"));
+        // The recommended clicks first, before any folded part: the joint search's
+        // setting with the heave damper (design/tests.rs works it by hand).
+        let recommended = "<tr><td>front</td><td>with heave damper</td><td>C3/R4</td><td>C5/R6</td><td class=\"num\">0.567</td><td class=\"num\">0.809</td><td class=\"num\">0.688</td><td>no</td></tr>";
+        assert!(html.contains(recommended), "{html}");
+        assert!(html.find(recommended) < html.find("<details>"));
+        // The wheel rates and critical damping (ride and roll) of the paper's car, as
+        // computed (the paper rounds: 57.4 and 63.1 N/mm, 3652.1 and 4274.6 N*s/m,
+        // 1227.07 and 1256.6 N*m*s/rad).
+        for row in [
+            "<tr><td>wheel rate</td><td>N/mm</td><td class=\"num\">57.34</td><td class=\"num\">63.14</td></tr>",
+            "<tr><td>critical damping</td><td>N*s/m</td><td class=\"num\">3650.5</td><td class=\"num\">4276.1</td></tr>",
+            "<tr><td>critical roll damping</td><td>N*m*s/rad</td><td class=\"num\">1227.07</td><td class=\"num\">1256.65</td></tr>",
+        ] {
+            assert!(html.contains(row), "{row}");
+        }
+        // The front roll grid at 25 mm/s: compression click 3, rebound click 4 is the
+        // paper's 0.688, in the fourth column (clicks from 1); 4/6 its 1.859.
+        let grid = html
+            .split("<p class=\"caption\">Roll damping ratio, front, 25 mm/s")
+            .nth(1)
+            .unwrap();
+        let row = grid.split("<tr><td class=\"num\">3</td>").nth(1).unwrap();
+        let cells: Vec<&str> = row
+            .split("</tr>")
+            .next()
+            .unwrap()
+            .split("<td class=\"num\">")
+            .skip(1)
+            .map(|c| c.trim_end_matches("</td>"))
+            .collect();
+        assert_eq!(cells[4 - 1], "0.688", "{cells:?}");
+        let row = grid.split("<tr><td class=\"num\">4</td>").nth(1).unwrap();
+        assert!(row.starts_with("<td class=\"num\">0.713</td>"), "{row}");
+        assert!(row.contains("<td class=\"num\">1.859</td><td class=\"num\">4.533</td></tr>"));
+        // One fold per part: ride, springs, roll stiffness, per axle the ratio tables
+        // and grids, the current clicks.
+        assert_eq!(html.matches("<details>").count(), 8);
+        assert!(html.contains("<summary>Total ride and roll ratio grids, rear</summary>"));
     }
 }

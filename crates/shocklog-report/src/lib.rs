@@ -8,11 +8,14 @@
 #![warn(unreachable_pub)]
 
 pub mod compare;
+pub mod csv_tables;
+pub mod design_tables;
 pub(crate) mod html;
 mod page;
 pub(crate) mod plots;
 pub mod table;
 
+pub use html::{clicks_text, described};
 pub use page::ReportError;
 use page::{draw, file_stem, write_page};
 use shocklog_analysis::conditions::ConditionKey;
@@ -25,8 +28,9 @@ pub struct SessionReport<'a> {
     pub analysis: &'a Analysis,
     /// Where the vehicle came from (its file, or the built-in default), shown on the page.
     pub vehicle_origin: &'a str,
-    /// The design procedure as text (`shocklog design`), shown in the design section.
-    pub design_text: &'a str,
+    /// The design procedure for the vehicle (`shocklog design`), shown as tables in the
+    /// design section.
+    pub design: &'a shocklog_vehicle::design::Design,
 }
 
 /// Whether a file in a session or compare folder is one the report (or `analyse`, its
@@ -44,6 +48,9 @@ pub fn is_report_file(name: &str) -> bool {
             | "traces.png"
             | "roll-gradient.png"
             | "roll-fit.png"
+            | "histograms.csv"
+            | "shares.csv"
+            | "damping.csv"
     ) || (name.starts_with("histograms") && name.ends_with(".png"))
 }
 
@@ -58,13 +65,7 @@ pub fn write_session(
     let traces = &report.analysis.traces;
     let y_max = plots::histogram_scale(&[s]);
     let mut body = html::open(&format!("shocklog: {}", s.session));
-    body += &format!(
-        "<h1>{}</h1>\n<p>{} &middot; {:.1} s &middot; {}</p>\n",
-        html::escape(&s.session),
-        html::escape(&s.vehicle),
-        s.duration_s,
-        html::escape(&s.log)
-    );
+    body += &html::page_head(s);
     body += &html::verdict_section(s);
     body += &html::roll_section(s);
     body += "<section id=\"evidence\">\n<h2>Evidence</h2>\n";
@@ -134,9 +135,7 @@ pub fn write_session(
     body += "</section>\n";
 
     step("writing the page");
-    body += "<section id=\"design\">\n<h2>Design tables</h2>\n<p>The design procedure for this vehicle (<code>shocklog design</code>).</p>\n<pre>";
-    body += &html::escape(report.design_text);
-    body += "</pre>\n</section>\n";
+    body += &html::design_section(report.design, report.vehicle_origin);
     body += &html::metadata_section(s, report.vehicle_origin);
     body += html::close();
     let path = dir.join("index.html");
@@ -167,6 +166,8 @@ mod tests {
         let session = shocklog_analysis::SessionInfo {
             name: stem,
             ingest: &ingest.stats,
+            log_info: &ingest.info,
+            clicks_source: "the vehicle file",
         };
         let settings = shocklog_analysis::Settings::for_vehicle(vehicle);
         shocklog_analysis::analyse_table(ingest.table, vehicle, &settings, &session).unwrap()
@@ -219,11 +220,18 @@ mod tests {
         summary.warnings.push(format!("{EVIL} warning"));
         summary.log = format!("logs/{EVIL}.log");
         summary.session = EVIL.to_owned();
+        // What a log says of its session: in the heading's line and the session table.
+        summary.info.log.venue = Some(EVIL.to_owned());
+        summary
+            .info
+            .log
+            .extra
+            .push((EVIL.to_owned(), EVIL.to_owned()));
         let dir = scratch("escape");
         let report = SessionReport {
             analysis: &analysis,
             vehicle_origin: EVIL,
-            design_text: &format!("shocklog design: {EVIL}"),
+            design: &shocklog_vehicle::design::design(&vehicle),
         };
         let mut stages = Vec::new();
         let page = write_session(&dir, &report, &mut |s| stages.push(s.to_owned())).unwrap();
@@ -234,9 +242,10 @@ mod tests {
         );
         assert!(!html.contains("quotes'"), "single quotes escaped too");
         assert!(html.contains("&lt;script&gt;alert(1)&lt;/script&gt;&quot;quotes&#39;"));
-        // Vehicle name, signal, warning, log path, session and origin: each shows escaped.
+        // Vehicle name, signal, warning, log path, session and origin, the venue (twice)
+        // and a further pair of the log's (key and value): each shows escaped.
         assert!(
-            html.matches("&lt;script&gt;").count() >= 6,
+            html.matches("&lt;script&gt;").count() >= 10,
             "{}",
             html.matches("&lt;script&gt;").count()
         );

@@ -3,6 +3,15 @@
 
 use std::fmt::Write as _;
 
+/// A number with fixed decimals; NaN and infinities as `-`.
+pub fn fmt_num(value: f64, digits: usize) -> String {
+    if value.is_finite() {
+        format!("{value:.digits$}")
+    } else {
+        "-".to_owned()
+    }
+}
+
 /// A plain-text table: a header row and rows of cells, rendered with aligned columns.
 #[derive(Default)]
 pub struct Table {

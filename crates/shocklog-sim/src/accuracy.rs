@@ -102,6 +102,8 @@ pub fn analyse(session: &Session, driver: DriverChannels) -> Result<Summary, Str
     let info = analysis::SessionInfo {
         name: "sim",
         ingest: &ingest.stats,
+        log_info: &ingest.info,
+        clicks_source: "the vehicle file",
     };
     let settings = analysis::Settings::for_vehicle(&car);
     analysis::analyse_table(ingest.table, &car, &settings, &info)

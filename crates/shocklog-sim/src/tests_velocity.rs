@@ -210,6 +210,8 @@ fn the_summary_reports_lost_frames_per_message_and_warns_over_a_tenth_of_a_perce
         let info = shocklog_analysis::SessionInfo {
             name: "drops",
             ingest: &ingest.stats,
+            log_info: &ingest.info,
+            clicks_source: "the vehicle file",
         };
         let summary = shocklog_analysis::analyse_table(ingest.table, &s.vehicle, &settings, &info)
             .unwrap()
@@ -254,6 +256,8 @@ fn summary_of(kind: ScenarioKind, duration_s: f64) -> shocklog_analysis::Summary
     let info = shocklog_analysis::SessionInfo {
         name: "thin",
         ingest: &ingest.stats,
+        log_info: &ingest.info,
+        clicks_source: "the vehicle file",
     };
     shocklog_analysis::analyse_table(ingest.table, &s.vehicle, &analysis, &info)
         .unwrap()

@@ -109,6 +109,8 @@ fn a_flat_pot_and_a_nan_run_with_a_motion_ratio_table_are_left_out_not_a_panic()
     let session = crate::SessionInfo {
         name: "t",
         ingest: &stats,
+        log_info: &Default::default(),
+        clicks_source: "the vehicle file",
     };
     let summary = crate::analyse_table(table, &car, &Settings::for_vehicle(&car), &session)
         .unwrap()

@@ -230,11 +230,12 @@ impl CsvReader {
         for (key, value) in &self.csv.metadata {
             self.stats.notes.push(format!("metadata: {key} = {value}"));
         }
+        let info = session_info(&self.csv.metadata);
         self.stats.csv = Some(self.csv);
         Ok(Ingest {
             table,
             stats: self.stats,
-            info: crate::SessionInfo::default(),
+            info,
         })
     }
 
@@ -388,6 +389,60 @@ impl CsvReader {
         }
         Ok(())
     }
+}
+
+/// The session's description from a preamble's key/value rows: its date and time of
+/// day (`Log Date` + `Log Time` in MoTeC's, `Date` + `Time` in AiM's) as one local ISO
+/// 8601 start time, every other pair through [`SessionInfo::set`](crate::SessionInfo::set)
+/// (`Venue`, `Driver`, `Vehicle`, `Session`, ...). A date that does not read as one is
+/// kept as its pair.
+fn session_info(metadata: &[(String, String)]) -> crate::SessionInfo {
+    let normal = |key: &str| -> String {
+        key.chars()
+            .filter(|c| c.is_ascii_alphanumeric())
+            .flat_map(|c| c.to_lowercase())
+            .collect()
+    };
+    let find = |names: [&str; 2]| {
+        metadata
+            .iter()
+            .position(|(k, _)| names.contains(&normal(k).as_str()))
+    };
+    let date = find(["logdate", "date"]);
+    let time = find(["logtime", "time"]);
+    let start = date.and_then(|d| {
+        crate::civil::local_iso8601(&metadata[d].1, time.map(|t| metadata[t].1.as_str()))
+    });
+    let mut info = crate::SessionInfo::default();
+    let mut used = Vec::new();
+    if let Some(start) = &start {
+        info.set("start_time", start);
+        used.extend(date);
+        used.extend(time);
+    }
+    for (k, (key, value)) in metadata.iter().enumerate() {
+        if used.contains(&k) {
+            continue;
+        }
+        if Some(k) == date {
+            // Not a date this reader knows: the pair as it is, not a start time.
+            info.extra.push((key.clone(), value.clone()));
+        } else {
+            // AiM's names for two of the fields.
+            let key = match normal(key).as_str() {
+                "racer" => "driver",
+                "championship" => "event",
+                // MoTeC's `Start Time` is seconds into the log, not a time of day.
+                "starttime" | "start" | "datetime" => {
+                    info.extra.push((key.clone(), value.clone()));
+                    continue;
+                }
+                _ => key,
+            };
+            info.set(key, value);
+        }
+    }
+    info
 }
 
 #[cfg(test)]

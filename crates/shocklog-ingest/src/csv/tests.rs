@@ -489,3 +489,31 @@ fn quoted_fields_unescape_and_delimiters_are_sniffed() {
     assert!(looks_like_csv(b"time,value\n1,2\n"));
     assert!(!looks_like_csv(b"\x00\x01,\n"));
 }
+
+#[test]
+fn preambles_describe_the_session_with_an_iso_start_time() {
+    let motec = read(MOTEC).info;
+    assert_eq!(motec.start_time.as_deref(), Some("2026-12-13T09:30:00"));
+    assert_eq!(motec.venue.as_deref(), Some("Calder Park"));
+    assert_eq!(motec.vehicle.as_deref(), Some("FS2019"));
+    assert_eq!(motec.driver.as_deref(), Some("A. Driver"));
+    assert_eq!(motec.device.as_deref(), Some("ADL3"));
+    assert_eq!(motec.session.as_deref(), Some("Autocross 2"));
+    assert_eq!(motec.comment, None, "an empty comment is not one");
+    // Seconds into the log, not a time of day.
+    assert!(motec
+        .extra
+        .contains(&("Start Time".to_owned(), "0.000 s".to_owned())));
+    let aim = read(AIM).info;
+    assert_eq!(aim.start_time.as_deref(), Some("2025-05-05T10:00:00"));
+    assert_eq!(aim.driver.as_deref(), Some("Test Driver"));
+    assert_eq!(aim.event.as_deref(), Some("FS"));
+    assert_eq!(aim.session.as_deref(), Some("Test Session"));
+    // A date this reader cannot read stays a pair, never a start time.
+    let odd = read("Date,sometime in May\ntime_s,pot\n0.0,1\n0.1,2\n").info;
+    assert_eq!(odd.start_time, None);
+    assert_eq!(
+        odd.extra,
+        vec![("Date".to_owned(), "sometime in May".to_owned())]
+    );
+}

@@ -501,6 +501,13 @@ impl<'a, 'p, R: Read + Seek> Reader<'a, 'p, R> {
                 .notes
                 .push("no channel of this MCAP is read by shocklog (see the channel list)".into());
         }
+        // Every metadata record's entries, in file order (each record's keys sorted):
+        // the session's description as the log gives it.
+        for record in &self.stats.metadata {
+            for (key, value) in &record.entries {
+                ingest.info.set(key, value);
+            }
+        }
         ingest.stats.mcap = Some(self.stats);
         ingest
     }

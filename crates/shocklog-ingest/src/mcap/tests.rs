@@ -444,3 +444,45 @@ fn every_frame_kind_and_bus_round_trips_through_mcap_byte_exact() {
     }
     assert_eq!(lines, text);
 }
+
+#[test]
+fn metadata_records_describe_the_session() {
+    let mut writer =
+        LogWriter::new(Cursor::new(Vec::new()), &WriterSettings::default(), None).unwrap();
+    let entries = |pairs: &[(&str, &str)]| {
+        pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect::<BTreeMap<_, _>>()
+    };
+    writer
+        .metadata(
+            "session",
+            entries(&[
+                ("venue", "Hockenheim <Motodrom>"),
+                ("driver", "A. Driver"),
+                ("start_time", "2026-06-14T10:32:05+02:00"),
+                ("ambient", "21 C"),
+            ]),
+        )
+        .unwrap();
+    writer
+        .metadata("shocklog", entries(&[("clicks", "corner=5/6")]))
+        .unwrap();
+    let bytes = writer.finish().unwrap().into_inner();
+    let info = read(&bytes, None).info;
+    assert_eq!(info.venue.as_deref(), Some("Hockenheim <Motodrom>"));
+    assert_eq!(info.driver.as_deref(), Some("A. Driver"));
+    assert_eq!(
+        info.start_time.as_deref(),
+        Some("2026-06-14T10:32:05+02:00")
+    );
+    // The rest in file order, each record's keys sorted.
+    assert_eq!(
+        info.extra,
+        vec![
+            ("ambient".to_owned(), "21 C".to_owned()),
+            ("clicks".to_owned(), "corner=5/6".to_owned()),
+        ]
+    );
+}

@@ -32,6 +32,8 @@ pub fn analysed(log: Vec<u8>, dbc: &str, vehicle: &Vehicle) -> Summary {
     let info = SessionInfo {
         name: "simulated",
         ingest: &ingest.stats,
+        log_info: &ingest.info,
+        clicks_source: "the vehicle file",
     };
     analyse_table(ingest.table, vehicle, &settings, &info)
         .expect("the sim's log analyses")
