@@ -19,6 +19,7 @@
 pub mod asc;
 pub mod blf;
 pub mod candump;
+pub mod civil;
 pub mod csv;
 pub mod dbc;
 mod error;
