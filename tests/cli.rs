@@ -947,3 +947,27 @@ fn compare_of_the_same_log_at_its_recommendation_is_a_prediction() {
     assert_eq!(page.matches("A&#39;s recommendation").count(), 2, "{page}");
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn a_lap_selection_is_checked_up_front_and_against_the_session() {
+    let output = shocklog(&["analyse", "logs/autocross.log", "--laps", "5-2"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(stderr(&output).contains("5-2"), "{}", stderr(&output));
+    // The sample log has no lap source: asking for laps is an error, not ignored.
+    let out = std::env::temp_dir().join(format!("shocklog-laps-{}", std::process::id()));
+    let output = shocklog(&[
+        "analyse",
+        "logs/autocross.log",
+        "--laps",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let _ = std::fs::remove_dir_all(&out);
+    assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("the session has no laps"),
+        "{}",
+        stderr(&output)
+    );
+}

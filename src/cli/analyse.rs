@@ -10,6 +10,7 @@ use super::session::{self, Session};
 use super::{shown, Outcome};
 use anyhow::Context as _;
 use shocklog_analysis::identify::FitStatus;
+use shocklog_analysis::laps::LapSelection;
 use shocklog_analysis::{self as analysis, Summary};
 use shocklog_output::files::{AtomicFile, OutputFolder, StagedFolder};
 use shocklog_output::terminal::{escape_message, Escaped};
@@ -52,6 +53,19 @@ pub struct AnalyseArgs {
         allow_hyphen_values = true
     )]
     pub jobs: Option<u16>,
+    /// Analyse these laps only, e.g. `2-5` or `2-5,7` (numbered as MoTeC i2 does: lap 1
+    /// is the out-lap); default: every timed lap, out- and in-laps left out. Laps come
+    /// from a MoTeC `.ldx`, or the vehicle's `lap_number`, `lap_beacon` or GPS channels
+    /// (docs/analysis.md, "Laps").
+    #[arg(long, value_name = "LAPS", value_parser = parse_laps)]
+    pub laps: Option<LapSelection>,
+    /// Count out- and in-laps in the figures (`all` and every condition).
+    #[arg(long)]
+    pub include_out_in_laps: bool,
+}
+
+fn parse_laps(text: &str) -> Result<LapSelection, String> {
+    text.parse()
 }
 
 /// One analysed session: its summary, where it was written, its report page.
@@ -173,7 +187,17 @@ pub fn run(args: &AnalyseArgs, out: &mut dyn Write) -> anyhow::Result<Outcome> {
         .logs
         .iter()
         .zip(&folders)
-        .map(|(log, name)| (session::plan(log, &common, clicks.as_ref()), name.as_str()))
+        .map(|(log, name)| {
+            let plan = session::plan(log, &common, clicks.as_ref()).map(|mut plan| {
+                let laps = &mut plan.setup.settings.laps;
+                if args.laps.is_some() {
+                    laps.selection.clone_from(&args.laps);
+                }
+                laps.include_out_in |= args.include_out_in_laps;
+                plan
+            });
+            (plan, name.as_str())
+        })
         .collect();
     let jobs = args.jobs.map_or_else(session::default_jobs, usize::from);
     let results = session::run_jobs(plans, jobs, |(plan, name)| {
@@ -252,6 +276,56 @@ fn render_setup(summary: &Summary) -> String {
     s
 }
 
+/// The lap times and each lap's ride and roll damping, where the session has laps.
+fn render_laps(summary: &Summary) -> String {
+    let Some(timing) = &summary.lap_timing else {
+        return String::new();
+    };
+    let analysed: Vec<String> = timing.analysed.iter().map(u32::to_string).collect();
+    let mut s = format!(
+        "  laps from the {}{}: figures of laps {} ({})\n",
+        timing.source,
+        timing
+            .signal
+            .as_deref()
+            .map_or(String::new(), |signal| format!(" `{}`", Escaped(signal))),
+        analysed.join(", "),
+        timing.selection
+    );
+    let mut t = Table::new(
+        [
+            "lap", "time s", "", "F ride C", "F ride R", "F roll", "R ride C", "R ride R", "R roll",
+        ],
+        1,
+    );
+    let z = |x: Option<f64>| x.map_or("-".to_owned(), |z| fmt_num(z, 2));
+    for lap in &summary.laps {
+        let kind = if lap.lap.out_lap {
+            "out"
+        } else if lap.lap.in_lap {
+            "in"
+        } else if timing.fastest == Some(lap.lap.number) {
+            "fastest"
+        } else {
+            ""
+        };
+        let axles = lap.axles.unwrap_or_default();
+        t.row([
+            lap.lap.number.to_string(),
+            fmt_num(lap.lap.time_s, 2),
+            kind.to_owned(),
+            z(axles.front.ride_compression),
+            z(axles.front.ride_rebound),
+            z(axles.front.roll),
+            z(axles.rear.ride_compression),
+            z(axles.rear.ride_rebound),
+            z(axles.rear.roll),
+        ]);
+    }
+    s += &t.render(4);
+    s
+}
+
 /// The short table of one session; the names in it (session, vehicle, paths, the
 /// signals warnings quote) escaped for the terminal.
 pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
@@ -274,6 +348,7 @@ pub fn render(summary: &Summary, path: &Path, page: &Path) -> String {
         .map(|(c, d)| format!("{c} {d:.1} s"))
         .collect();
     s += &format!("  conditions: {}\n", durations.join(", "));
+    s += &render_laps(summary);
     let mut t = Table::new(
         ["condition", "axle", "ride C", "ride R", "roll C", "roll R"],
         2,

@@ -13,6 +13,7 @@ pub mod dsp;
 pub mod effective;
 pub mod histogram;
 pub mod identify;
+pub mod laps;
 pub mod settings;
 pub mod signals;
 pub mod suggest;
@@ -61,6 +62,9 @@ pub enum AnalysisError {
     /// No lateral acceleration mapped: no conditions and no roll identification.
     #[error("the vehicle maps no lateral acceleration (`[channels] lateral_acceleration`): conditions and roll identification need it")]
     NoLateral,
+    /// The laps asked for are not in the session.
+    #[error("{0}")]
+    Laps(String),
 }
 
 /// Analyses one session's channels and labels for `vehicle` (as fitted in the session).
@@ -88,8 +92,149 @@ pub fn analyse_table(
     session: &SessionInfo<'_>,
 ) -> Result<Analysis, AnalysisError> {
     let log_start_ns = table.span_ns().map(|s| s.0);
+    // The lap sources are read before the table is freed into the channels.
+    let (crossings, lap_notes) =
+        laps::crossings(&table, vehicle.channels.as_ref(), &[], &settings.laps);
     let Signals { channels, driver } = signals::build(table, vehicle, settings)?;
     let labels = conditions::label(&channels, &driver, &settings.conditions, log_start_ns);
     drop(driver);
-    analyse(&channels, &labels, vehicle, settings, session)
+    let mut analysis = match crossings {
+        Some(crossings) => analyse_laps(&channels, &labels, vehicle, settings, session, &crossings)?,
+        None if settings.laps.selection.is_some() => {
+            return Err(AnalysisError::Laps(
+                "--laps: the session has no laps: no `.ldx` beside the log, and the vehicle maps no `lap_number`, `lap_beacon` or `gps_latitude`/`gps_longitude` channel the log has".into(),
+            ))
+        }
+        None => analyse(&channels, &labels, vehicle, settings, session)?,
+    };
+    analysis.summary.warnings.extend(lap_notes);
+    Ok(analysis)
+}
+
+/// [`analyse`] of the laps the settings select (the figures of `all` and every
+/// condition), each lap's own figures beside, and the traces of the whole session.
+pub fn analyse_laps(
+    channels: &Channels,
+    labels: &Labels,
+    vehicle: &Vehicle,
+    settings: &Settings,
+    session: &SessionInfo<'_>,
+    crossings: &laps::Crossings,
+) -> Result<Analysis, AnalysisError> {
+    let to_s = |ns: i64| (ns - channels.start_ns) as f64 * 1e-9;
+    let crossing_s: Vec<f64> = crossings.times_ns.iter().map(|&t| to_s(t)).collect();
+    let session_s = [0.0, channels.len as f64 / channels.rate_hz];
+    let all_laps = laps::from_crossings(&crossing_s, session_s, settings.laps.min_lap_s);
+    if all_laps.is_empty() {
+        let mut analysis = analyse(channels, labels, vehicle, settings, session)?;
+        analysis.summary.warnings.push(format!(
+            "laps: the {} gives no start/finish crossing inside the analysed span; no laps",
+            crossings.source.as_str()
+        ));
+        if settings.laps.selection.is_some() {
+            return Err(AnalysisError::Laps(format!(
+                "--laps: the session has no laps (the {} gives no crossing)",
+                crossings.source.as_str()
+            )));
+        }
+        return Ok(analysis);
+    }
+    let (analysed, selection) =
+        laps::analysed(&all_laps, &settings.laps).map_err(AnalysisError::Laps)?;
+    let slow = &channels.slow;
+    let range = |lap: &laps::Lap| laps::slow_range(lap, slow.rate_hz, slow.len);
+    let ranges: Vec<(usize, usize)> = laps::joined(
+        &all_laps
+            .iter()
+            .filter(|l| analysed.contains(&l.number))
+            .map(range)
+            .collect::<Vec<_>>(),
+    );
+    let design = shocklog_vehicle::design::design(vehicle);
+    let mut summary = if ranges == [(0, slow.len)] {
+        summarise::summarise(session, channels, labels, vehicle, settings, &design)?
+    } else {
+        summarise::summarise(
+            session,
+            &channels.select(&ranges),
+            &labels.select(&ranges),
+            vehicle,
+            settings,
+            &design,
+        )?
+    };
+    let traces = traces::from_channels(channels, vehicle, settings.bins.range_mm_s, &summary);
+    summary.laps = all_laps
+        .iter()
+        .map(|lap| {
+            let r = [range(lap)];
+            let figures = summarise::summarise(
+                session,
+                &channels.select(&r),
+                &labels.select(&r),
+                vehicle,
+                settings,
+                &design,
+            )
+            .ok();
+            laps::LapSummary {
+                lap: *lap,
+                analysed: analysed.contains(&lap.number),
+                axles: figures.as_ref().map(lap_axles),
+                shares: figures.as_ref().map(lap_shares).unwrap_or_default(),
+            }
+        })
+        .collect();
+    summary.lap_timing = Some(laps::LapTiming {
+        source: crossings.source.as_str(),
+        signal: crossings.signal.clone(),
+        start_finish: crossings.line.map(|l| [l.a_deg, l.b_deg]),
+        // Laps are the crossings less one, plus the out- and in-lap where there are.
+        crossings: all_laps.len() + 1
+            - usize::from(all_laps[0].out_lap)
+            - usize::from(all_laps[all_laps.len() - 1].in_lap),
+        fastest: laps::fastest(&all_laps),
+        analysed,
+        out_in_included: settings.laps.include_out_in,
+        selection,
+    });
+    Ok(Analysis { summary, traces })
+}
+
+/// A lap's effective damping ratios per axle, from its own summary (`all`).
+fn lap_axles(summary: &Summary) -> shocklog_vehicle::PerAxle<laps::LapAxleFigures> {
+    let all = summary
+        .effective
+        .iter()
+        .find(|e| e.condition == ConditionKey::All);
+    shocklog_vehicle::PerAxle::from_fn(|id| match all {
+        Some(e) => {
+            let axle = &e.axles[id];
+            laps::LapAxleFigures {
+                ride_compression: axle.heave.compression.as_ref().map(|q| q.zeta),
+                ride_rebound: axle.heave.rebound.as_ref().map(|q| q.zeta),
+                roll: axle.roll.both.as_ref().map(|q| q.zeta),
+            }
+        }
+        None => laps::LapAxleFigures::default(),
+    })
+}
+
+/// A lap's four-way shares per damper, from its own summary (`all`).
+fn lap_shares(summary: &Summary) -> Vec<laps::LapShares> {
+    summary
+        .histograms
+        .iter()
+        .filter(|h| h.condition == ConditionKey::All)
+        .map(|h| {
+            let s = &h.histogram.shares;
+            laps::LapShares {
+                damper: h.damper.clone(),
+                low_speed_bump: s.low_speed_bump.percent,
+                high_speed_bump: s.high_speed_bump.percent,
+                low_speed_rebound: s.low_speed_rebound.percent,
+                high_speed_rebound: s.high_speed_rebound.percent,
+            }
+        })
+        .collect()
 }

@@ -28,6 +28,8 @@ pub struct Settings {
     pub bootstrap: Bootstrap,
     /// Condition thresholds.
     pub conditions: Thresholds,
+    /// How laps are found and which are analysed.
+    pub laps: crate::laps::LapSettings,
 }
 
 impl Settings {
@@ -44,6 +46,7 @@ impl Settings {
             },
             bootstrap: Bootstrap::default(),
             conditions: Thresholds::default(),
+            laps: crate::laps::LapSettings::default(),
         }
     }
 
@@ -212,6 +215,42 @@ struct RawAnalysis {
     bootstrap_block_s: Option<f64>,
     confidence: Option<f64>,
     conditions: Option<RawConditions>,
+    laps: Option<RawLaps>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLaps {
+    min_lap_s: Option<f64>,
+    start_finish: Option<[[f64; 2]; 2]>,
+    include_out_in: Option<bool>,
+}
+
+/// `[analysis.laps]`: a positive shortest lap, a start/finish line of two real
+/// `[latitude, longitude]` points apart.
+fn check_laps(
+    checker: &Checker<'_>,
+    raw: RawLaps,
+    laps: &mut crate::laps::LapSettings,
+) -> Result<(), VehicleError> {
+    if let Some(min_lap_s) = raw.min_lap_s {
+        laps.min_lap_s = checker.positive("analysis.laps.min_lap_s", min_lap_s)?;
+    }
+    if let Some([a, b]) = raw.start_finish {
+        let valid = |p: [f64; 2]| p[0].abs() <= 90.0 && p[1].abs() <= 180.0;
+        if !(valid(a) && valid(b)) || a == b {
+            return Err(checker.invalid(
+                "analysis.laps.start_finish",
+                format!("{:?}", [a, b]),
+                "expected two different points [latitude, longitude] in degrees, latitude within ±90 and longitude within ±180, e.g. [[49.3278, 8.5656], [49.3280, 8.5657]]",
+            ));
+        }
+        laps.start_finish = Some(crate::laps::StartFinishLine { a_deg: a, b_deg: b });
+    }
+    if let Some(include) = raw.include_out_in {
+        laps.include_out_in = include;
+    }
+    Ok(())
 }
 
 /// The range a whole number of bins each side of the one on zero, bounded, and the bins
@@ -370,6 +409,9 @@ fn check(
             ));
         }
         settings.bootstrap.confidence = confidence;
+    }
+    if let Some(laps) = raw.laps {
+        check_laps(checker, laps, &mut settings.laps)?;
     }
     if let Some(c) = raw.conditions {
         let t = &mut settings.conditions;

@@ -377,6 +377,8 @@ pub(crate) fn summarise(
         targets,
         verdicts,
         setup,
+        lap_timing: None,
+        laps: Vec::new(),
         warnings,
     })
 }

@@ -63,6 +63,12 @@ pub struct Summary {
     pub verdicts: Vec<VerdictLine>,
     /// One recommended click setting per axle for all its figures (condition `all`).
     pub setup: Setup,
+    /// How the laps were timed and which the figures are of; `None` without laps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lap_timing: Option<crate::laps::LapTiming>,
+    /// Every lap with its own figures; empty without laps.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub laps: Vec<crate::laps::LapSummary>,
     /// Everything the checks found, in words.
     pub warnings: Vec<String>,
 }

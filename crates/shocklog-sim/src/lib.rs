@@ -46,6 +46,8 @@ mod tests;
 #[cfg(test)]
 mod tests_closed_loop;
 #[cfg(test)]
+mod tests_laps;
+#[cfg(test)]
 mod tests_realism;
 #[cfg(test)]
 mod tests_roll;

@@ -20,7 +20,7 @@ fn session(pot_rate_hz: f64, pot_noise_mm: f64, drop_rate: f64, duration_s: f64)
 }
 
 /// The session's log read back with its DBC.
-fn read_back(session: &Session) -> shocklog_ingest::Ingest {
+pub(crate) fn read_back(session: &Session) -> shocklog_ingest::Ingest {
     let mut log = Vec::new();
     write_candump(&session.frames, &mut log).unwrap();
     let dbc = Dbc::from_bytes(session.dbc.as_bytes(), "sim.dbc").unwrap();

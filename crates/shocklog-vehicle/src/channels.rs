@@ -94,8 +94,14 @@ pub struct ChannelMap {
     pub brake_pressure: Option<Channel>,
     /// Throttle position, %.
     pub throttle: Option<Channel>,
-    /// Lap beacon (mapped, not used yet).
+    /// Lap beacon: a pulse, or a counter step, at each start/finish crossing.
     pub lap_beacon: Option<Channel>,
+    /// Lap number: each step up starts a lap.
+    pub lap_number: Option<Channel>,
+    /// GPS latitude, degrees north (WGS-84).
+    pub gps_latitude: Option<Channel>,
+    /// GPS longitude, degrees east.
+    pub gps_longitude: Option<Channel>,
 }
 
 #[cfg(test)]

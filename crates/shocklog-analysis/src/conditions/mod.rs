@@ -328,6 +328,26 @@ pub struct Labels {
     pub imu_zero_m_s2: Option<(f64, f64)>,
 }
 
+impl Labels {
+    /// The labels of slow-clock ranges `[start, end)` joined end to end, as
+    /// [`Channels::select`] joins the channels.
+    pub fn select(&self, slow_ranges: &[(usize, usize)]) -> Labels {
+        let mut slow =
+            Vec::with_capacity(slow_ranges.iter().map(|(a, b)| b.saturating_sub(*a)).sum());
+        for &(a, b) in slow_ranges {
+            let (a, b) = (a.min(self.slow.len()), b.min(self.slow.len()));
+            if a < b {
+                slow.extend_from_slice(&self.slow[a..b]);
+            }
+        }
+        Labels {
+            slow,
+            source: self.source.clone(),
+            imu_zero_m_s2: self.imu_zero_m_s2,
+        }
+    }
+}
+
 /// Labels the session's conditions on the slow clock from a_y, the pots and the driver
 /// channels. `log_start_ns` is the log's first timestamp (`SignalTable::span_ns`), which
 /// `imu_zero_window_s` counts from as a pot's `zero_window_s` does; `None`: the

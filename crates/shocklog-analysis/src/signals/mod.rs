@@ -307,6 +307,82 @@ pub struct Channels {
 }
 
 impl Channels {
+    /// The samples of slow-clock ranges `[start, end)` joined end to end, in order (for
+    /// the laps analysed): every series is cut at the ranges' analysis-clock blocks, so
+    /// the slow clock stays aligned. Derived before the cut (filters, zeros, roll), so a
+    /// join adds no filter transient; the clock restarts at the first range's start.
+    pub fn select(&self, slow_ranges: &[(usize, usize)]) -> Channels {
+        let f = self.slow.factor;
+        let slow_ranges: Vec<(usize, usize)> = slow_ranges
+            .iter()
+            .map(|&(a, b)| (a.min(self.slow.len), b.min(self.slow.len)))
+            .filter(|(a, b)| a < b)
+            .collect();
+        let fast: Vec<(usize, usize)> = slow_ranges
+            .iter()
+            .map(|&(a, b)| ((a * f).min(self.len), (b * f).min(self.len)))
+            .collect();
+        let cut = |v: &[f64], ranges: &[(usize, usize)]| -> Vec<f64> {
+            let mut out = Vec::with_capacity(ranges.iter().map(|(a, b)| b - a).sum());
+            for &(a, b) in ranges {
+                out.extend_from_slice(&v[a.min(v.len())..b.min(v.len())]);
+            }
+            out
+        };
+        let corner = |c: &CornerSeries| CornerSeries {
+            name: c.name,
+            damper_mm: cut(&c.damper_mm, &fast),
+            damper_velocity_mm_s: cut(&c.damper_velocity_mm_s, &fast),
+            motion_ratio: c.motion_ratio.clone(),
+            static_ratio: c.static_ratio,
+        };
+        let len = fast.iter().map(|(a, b)| b - a).sum();
+        let first_ns = fast.first().map_or(0, |&(a, _)| a);
+        Channels {
+            rate_hz: self.rate_hz,
+            start_ns: self.start_ns + (first_ns as f64 * 1e9 / self.rate_hz).round() as i64,
+            len,
+            corners: PerCorner {
+                fl: corner(&self.corners.fl),
+                fr: corner(&self.corners.fr),
+                rl: corner(&self.corners.rl),
+                rr: corner(&self.corners.rr),
+            },
+            heave: self
+                .heave
+                .iter()
+                .map(|h| HeaveSeries {
+                    axle: h.axle,
+                    damper_mm: cut(&h.damper_mm, &fast),
+                    damper_velocity_mm_s: cut(&h.damper_velocity_mm_s, &fast),
+                })
+                .collect(),
+            track_mm: self.track_mm,
+            wheelbase_mm: self.wheelbase_mm,
+            slow: SlowChannels {
+                factor: f,
+                rate_hz: self.slow.rate_hz,
+                len: slow_ranges.iter().map(|(a, b)| b - a).sum(),
+                lateral_m_s2: self
+                    .slow
+                    .lateral_m_s2
+                    .as_deref()
+                    .map(|v| cut(v, &slow_ranges)),
+                lateral_kinematic_m_s2: self
+                    .slow
+                    .lateral_kinematic_m_s2
+                    .as_deref()
+                    .map(|v| cut(v, &slow_ranges)),
+                roll_deg: PerAxle {
+                    front: cut(&self.slow.roll_deg.front, &slow_ranges),
+                    rear: cut(&self.slow.roll_deg.rear, &slow_ranges),
+                },
+            },
+            quality: self.quality.clone(),
+            filter: self.filter.clone(),
+        }
+    }
+
     /// The left and right corners of an axle.
     pub fn axle_corners(&self, axle: AxleId) -> (&CornerSeries, &CornerSeries) {
         match axle {

@@ -127,6 +127,9 @@ impl Checker<'_> {
             brake_pressure: optional("brake_pressure", raw.brake_pressure)?,
             throttle: optional("throttle", raw.throttle)?,
             lap_beacon: optional("lap_beacon", raw.lap_beacon)?,
+            lap_number: optional("lap_number", raw.lap_number)?,
+            gps_latitude: optional("gps_latitude", raw.gps_latitude)?,
+            gps_longitude: optional("gps_longitude", raw.gps_longitude)?,
         })
     }
 }

@@ -58,6 +58,9 @@ pub(crate) struct RawChannels {
     pub(crate) brake_pressure: Option<RawChannel>,
     pub(crate) throttle: Option<RawChannel>,
     pub(crate) lap_beacon: Option<RawChannel>,
+    pub(crate) lap_number: Option<RawChannel>,
+    pub(crate) gps_latitude: Option<RawChannel>,
+    pub(crate) gps_longitude: Option<RawChannel>,
 }
 
 #[derive(Deserialize)]
