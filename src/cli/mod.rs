@@ -13,6 +13,7 @@ mod log_input;
 mod progress;
 #[cfg(target_os = "linux")]
 mod replay;
+mod season;
 mod session;
 mod simulate;
 
@@ -67,6 +68,9 @@ pub enum Command {
     /// Analyse session logs: conditions, damper velocity histograms, effective ride and
     /// roll damping against the targets, roll identified from motion.
     Analyse(analyse::AnalyseArgs),
+    /// A season of sessions: every log found analysed (cached by content), one Parquet
+    /// dataset of the figures and a page of them over the season.
+    Season(season::SeasonArgs),
     /// Two sessions side by side (before and after a click change): histograms, shares,
     /// effective damping, and which differences are inside the noise.
     Compare(compare::CompareArgs),
@@ -254,6 +258,7 @@ pub fn run(cli: Cli, out: &mut dyn std::io::Write) -> anyhow::Result<Outcome> {
         Command::Export(args) => export::run(&args, out),
         Command::Simulate(args) => simulate::run(&args, out),
         Command::Analyse(args) => analyse::run(&args, out),
+        Command::Season(args) => season::run(&args, out),
         Command::Compare(args) => compare::run(&args, out),
         #[cfg(target_os = "linux")]
         Command::Capture(args) => capture::run(&args, out),

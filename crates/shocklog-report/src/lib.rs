@@ -11,6 +11,7 @@ pub mod compare;
 pub(crate) mod html;
 mod page;
 pub(crate) mod plots;
+pub mod season;
 pub mod table;
 
 pub use page::ReportError;

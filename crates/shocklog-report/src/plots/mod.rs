@@ -9,7 +9,7 @@ mod dyno;
 mod histograms;
 mod roll;
 mod scale;
-mod style;
+pub(crate) mod style;
 mod traces;
 
 pub(crate) use damping::damping;
