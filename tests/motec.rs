@@ -266,6 +266,20 @@ fn a_motec_log_analyses_to_a_report_through_the_vehicles_channel_map() {
         all_front_heave.1 > 0.4 && all_front_heave.1 < 0.8,
         "{all_front_heave:?}"
     );
+    // The .ldx beacons at 5 s and 12.5 s time an out-lap, one lap of 7.5 s (the
+    // fixture's "Fastest Time 0:07.500") and an in-lap; the figures are of lap 2.
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("corner/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["lap_timing"]["source"], "ldx beacons");
+    assert_eq!(summary["lap_timing"]["analysed"], serde_json::json!([2]));
+    let laps = summary["laps"].as_array().unwrap();
+    assert_eq!(laps.len(), 3, "{laps:?}");
+    assert_eq!(laps[0]["out_lap"], true);
+    assert!((laps[1]["time_s"].as_f64().unwrap() - 7.5).abs() < 1e-6, "{:?}", laps[1]);
+    assert_eq!(laps[2]["in_lap"], true);
+    assert!((summary["duration_s"].as_f64().unwrap() - 7.5).abs() < 0.01);
+    let page = std::fs::read_to_string(dir.join("corner/index.html")).unwrap();
+    assert!(page.contains("<section id=\"laps\">") && page.contains("traces-lap-2.png"));
 }
 
 #[test]

@@ -279,8 +279,8 @@ pub struct Traces {
     pub session: TracePanels,
     /// The `--window`'s panels, at full detail.
     pub window: Option<TracePanels>,
-    /// Lap boundaries, log time s, increasing: empty until laps are found (issue 16's
-    /// lap detection fills it in `from_channels`; `laps` follows from it).
+    /// Lap boundaries, log time s, increasing: the start of every lap and the end of the
+    /// last (the summary's `laps[]`); empty without laps.
     pub laps_s: Vec<f64>,
     /// One set of panels per lap, between consecutive `laps_s`.
     pub laps: Vec<TracePanels>,
@@ -562,8 +562,17 @@ pub(crate) fn from_channels(
     let duration_s = ch.len as f64 / ch.rate_hz;
     let window = options.window.map(|w| w.within(duration_s)).transpose()?;
     let t0 = ch.time_s(0);
-    // Issue 16's lap detection fills the boundaries; the per-lap panels follow.
-    let laps_s: Vec<f64> = Vec::new();
+    // The laps' boundaries (the summary's, seconds from the clock's start) in log time;
+    // the per-lap panels follow.
+    let laps_s: Vec<f64> = match (summary.laps.first(), summary.laps.last()) {
+        (Some(_), Some(last)) => summary
+            .laps
+            .iter()
+            .map(|l| t0 + l.lap.start_s)
+            .chain(std::iter::once(t0 + last.lap.end_s))
+            .collect(),
+        _ => Vec::new(),
+    };
     let laps = laps_s
         .windows(2)
         .map(|lap| panels(ch, driver, lap[0] - t0, lap[1] - t0))

@@ -535,6 +535,82 @@ pub(crate) fn page_head(summary: &Summary) -> String {
     s
 }
 
+/// The laps: how they were timed, which the figures are of, and per lap its time and
+/// its own ride and roll damping and high-speed shares; empty without laps.
+pub(crate) fn laps_section(summary: &Summary) -> String {
+    let Some(timing) = &summary.lap_timing else {
+        return String::new();
+    };
+    let analysed: Vec<String> = timing.analysed.iter().map(u32::to_string).collect();
+    let mut s = String::from("<section id=\"laps\">\n<h2>Laps</h2>\n");
+    let _ = writeln!(
+        s,
+        "<p>Timed from the {}{}; {} laps, fastest {}. Every figure on this page is of laps {} ({}).</p>",
+        escape(timing.source),
+        timing
+            .signal
+            .as_deref()
+            .map_or(String::new(), |signal| format!(" <code>{}</code>", escape(signal))),
+        summary.laps.len(),
+        timing.fastest.map_or("none timed".to_owned(), |n| format!("lap {n}")),
+        escape(&analysed.join(", ")),
+        escape(&timing.selection)
+    );
+    let z = |x: Option<f64>| x.map_or("-".to_owned(), |z| format!("{z:.2}"));
+    let high = |lap: &shocklog_analysis::laps::LapSummary, names: [&str; 2]| {
+        let each: Vec<f64> = lap
+            .shares
+            .iter()
+            .filter(|sh| names.contains(&sh.damper.as_str()))
+            .map(|sh| sh.high_speed_bump + sh.high_speed_rebound)
+            .collect();
+        if each.is_empty() {
+            "-".to_owned()
+        } else {
+            format!("{:.1}", each.iter().sum::<f64>() / each.len() as f64)
+        }
+    };
+    let rows: Vec<Vec<String>> = summary
+        .laps
+        .iter()
+        .map(|lap| {
+            let kind = if lap.lap.out_lap {
+                "out-lap"
+            } else if lap.lap.in_lap {
+                "in-lap"
+            } else if timing.fastest == Some(lap.lap.number) {
+                "fastest"
+            } else {
+                ""
+            };
+            let axles = lap.axles.unwrap_or_default();
+            vec![
+                lap.lap.number.to_string(),
+                format!("{:.2}", lap.lap.time_s),
+                kind.to_owned(),
+                if lap.analysed { "yes" } else { "no" }.to_owned(),
+                z(axles.front.ride_compression),
+                z(axles.front.ride_rebound),
+                z(axles.front.roll),
+                high(lap, ["FL", "FR"]),
+                z(axles.rear.ride_compression),
+                z(axles.rear.ride_rebound),
+                z(axles.rear.roll),
+                high(lap, ["RL", "RR"]),
+            ]
+        })
+        .collect();
+    s += &table(
+        &[
+            "lap", "time s", "", "in figures", "F ride C", "F ride R", "F roll", "F HS %",
+            "R ride C", "R ride R", "R roll", "R HS %",
+        ],
+        &rows,
+    );
+    s += "<p class=\"caption\">Each lap analysed alone: its effective ride (compression, rebound) and roll damping ratios, and the share of time its corner dampers spent above the knee (high-speed bump plus rebound, mean of left and right).</p>\n</section>\n";
+    s
+}
+
 /// A design table: its caption, then the table (every cell escaped).
 fn grid(t: &crate::design_tables::Grid) -> String {
     let mut s = String::new();

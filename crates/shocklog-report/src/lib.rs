@@ -13,6 +13,7 @@ pub mod design_tables;
 pub(crate) mod html;
 mod page;
 pub(crate) mod plots;
+pub mod season;
 pub mod table;
 
 pub use html::{clicks_text, described};
@@ -68,6 +69,7 @@ pub fn write_session(
     let mut body = html::open(&format!("shocklog: {}", s.session));
     body += &html::page_head(s);
     body += &html::verdict_section(s);
+    body += &html::laps_section(s);
     body += &html::roll_section(s);
     body += "<section id=\"evidence\">\n<h2>Evidence</h2>\n";
 

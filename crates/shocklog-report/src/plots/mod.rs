@@ -11,7 +11,7 @@ mod histograms;
 mod roll;
 mod scale;
 mod spectra;
-mod style;
+pub(crate) mod style;
 mod traces;
 
 pub(crate) use bars::speed_bars;
