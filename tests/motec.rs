@@ -275,7 +275,11 @@ fn a_motec_log_analyses_to_a_report_through_the_vehicles_channel_map() {
     let laps = summary["laps"].as_array().unwrap();
     assert_eq!(laps.len(), 3, "{laps:?}");
     assert_eq!(laps[0]["out_lap"], true);
-    assert!((laps[1]["time_s"].as_f64().unwrap() - 7.5).abs() < 1e-6, "{:?}", laps[1]);
+    assert!(
+        (laps[1]["time_s"].as_f64().unwrap() - 7.5).abs() < 1e-6,
+        "{:?}",
+        laps[1]
+    );
     assert_eq!(laps[2]["in_lap"], true);
     assert!((summary["duration_s"].as_f64().unwrap() - 7.5).abs() < 0.01);
     let page = std::fs::read_to_string(dir.join("corner/index.html")).unwrap();

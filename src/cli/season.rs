@@ -361,7 +361,10 @@ fn iso_to_epoch_us(text: &str) -> Option<i64> {
         let (clock, offset) = rest.split_at(at);
         let sign = if offset.starts_with('-') { -1 } else { 1 };
         let (h, mi) = offset[1..].split_once(':')?;
-        (clock, sign * (h.parse::<i64>().ok()? * 3600 + mi.parse::<i64>().ok()? * 60))
+        (
+            clock,
+            sign * (h.parse::<i64>().ok()? * 3600 + mi.parse::<i64>().ok()? * 60),
+        )
     } else {
         (rest, 0)
     };
@@ -665,7 +668,10 @@ mod tests {
         assert_eq!(iso_to_epoch_us("2025-12-11T05:48:20Z"), Some(utc));
         assert_eq!(iso_to_epoch_us("2025-12-11T07:48:20+02:00"), Some(utc));
         assert_eq!(iso_to_epoch_us("2025-12-11T00:18:20-05:30"), Some(utc));
-        assert_eq!(iso_to_epoch_us("2025-12-11T05:48:20.25"), Some(utc + 250_000));
+        assert_eq!(
+            iso_to_epoch_us("2025-12-11T05:48:20.25"),
+            Some(utc + 250_000)
+        );
         assert_eq!(iso_to_epoch_us("2025-12-11"), Some(utc - 20_900_000_000));
         assert_eq!(iso_to_epoch_us("not a date"), None);
         assert_eq!(iso_to_epoch_us("2025-12-11T25:00:00"), None);

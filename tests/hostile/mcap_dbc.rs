@@ -516,23 +516,41 @@ fn value_table_dbc(messages: u32) -> String {
 #[test]
 fn a_10_mb_dbc_of_value_tables_compiles_in_linear_time() {
     let dir = temp_dir(PREFIX, "val");
-    let text = value_table_dbc(12_000);
-    assert!(text.len() > 9_000_000, "{} bytes", text.len());
-    write(&dir, "val.dbc", text.as_bytes());
     let log = write(&dir, "val.log", b"(1.000000) can0 001#0100000000000000\n");
-    let started = Instant::now();
-    let o = shocklog(&[
-        "inspect",
-        "--json",
-        &log,
-        "--dbc",
-        dir.join("val.dbc").to_str().unwrap(),
-    ]);
-    let took = started.elapsed();
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert_eq!(json["signals"].as_array().unwrap().len(), 96_000);
-    assert!(took < Duration::from_secs(5), "{took:?}");
+    // The same DBC at a tenth and at full size, timed in the same test: linear time
+    // takes about 10x as long for the big one; the quadratic compile this pins took
+    // about 100x. A ratio, not a wall-clock bound: a loaded machine slows both.
+    let inspect = |messages: u32, name: &str| {
+        let text = value_table_dbc(messages);
+        write(&dir, name, text.as_bytes());
+        let started = Instant::now();
+        let o = shocklog(&[
+            "inspect",
+            "--json",
+            &log,
+            "--dbc",
+            dir.join(name).to_str().unwrap(),
+        ]);
+        let took = started.elapsed();
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(
+            json["signals"].as_array().unwrap().len(),
+            messages as usize * 8
+        );
+        (text.len(), took)
+    };
+    let (small_bytes, small) = inspect(1_200, "small.dbc");
+    let (big_bytes, big) = inspect(12_000, "val.dbc");
+    assert!(
+        big_bytes > 9_000_000 && big_bytes > 9 * small_bytes,
+        "{big_bytes} bytes"
+    );
+    assert!(
+        big.as_secs_f64() < 25.0 * small.as_secs_f64(),
+        "10x the DBC took {:.1}x as long ({big:?} against {small:?})",
+        big.as_secs_f64() / small.as_secs_f64()
+    );
 }
 
 /// A DBC past the 16 MiB bound (the 60 MB one took 6 s to parse) is refused

@@ -115,13 +115,12 @@ pub fn analyse_table(
 ) -> Result<Analysis, AnalysisError> {
     let log_start_ns = table.span_ns().map(|s| s.0);
     // The lap sources are read before the table is freed into the channels.
-    let (crossings, lap_notes) =
-        laps::crossings(
-            &table,
-            vehicle.channels.as_ref(),
-            &session.log_info.beacons_ns,
-            &settings.laps,
-        );
+    let (crossings, lap_notes) = laps::crossings(
+        &table,
+        vehicle.channels.as_ref(),
+        &session.log_info.beacons_ns,
+        &settings.laps,
+    );
     let Signals { channels, driver } = signals::build(table, vehicle, settings)?;
     let labels = conditions::label(&channels, &driver, &settings.conditions, log_start_ns);
     let mut analysis = match crossings {

@@ -602,8 +602,18 @@ pub(crate) fn laps_section(summary: &Summary) -> String {
         .collect();
     s += &table(
         &[
-            "lap", "time s", "", "in figures", "F ride C", "F ride R", "F roll", "F HS %",
-            "R ride C", "R ride R", "R roll", "R HS %",
+            "lap",
+            "time s",
+            "",
+            "in figures",
+            "F ride C",
+            "F ride R",
+            "F roll",
+            "F HS %",
+            "R ride C",
+            "R ride R",
+            "R roll",
+            "R HS %",
         ],
         &rows,
     );

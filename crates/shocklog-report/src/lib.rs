@@ -36,7 +36,9 @@ pub struct SessionReport<'a> {
 
 /// Whether a file in a session or compare folder is one the report (or `analyse`, its
 /// `summary.json`) writes: the page, the summary and the plots, by their names (a
-/// user's `setup-sheet.png` is not ours). A later run replaces
+/// user's `setup-sheet.png` or `traces-notes.png` is not ours; `analyse --tables csv`'s
+/// `histograms.csv`, `shares.csv` and `damping.csv` are, so a rerun without the flag
+/// leaves no stale table beside a new summary). A later run replaces
 /// these; anything else a user put in the folder is kept (see
 /// `shocklog_output::files::StagedFolder::commit_keeping`).
 pub fn is_report_file(name: &str) -> bool {
@@ -53,7 +55,12 @@ pub fn is_report_file(name: &str) -> bool {
             | "histograms.csv"
             | "shares.csv"
             | "damping.csv"
-    ) || ((name.starts_with("histograms") || name.starts_with("traces")) && name.ends_with(".png"))
+    ) || (name.starts_with("histograms") && name.ends_with(".png"))
+        || matches!(name, "traces.png" | "traces-window.png")
+        || name
+            .strip_prefix("traces-lap-")
+            .and_then(|n| n.strip_suffix(".png"))
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
 }
 
 /// Writes the plots and `index.html` of a session into `dir` (which exists); `step` is
@@ -453,6 +460,10 @@ mod tests {
             let (w, h) = png_size(&dir.join(image));
             assert!(w == 1200 && heights.contains(&h), "{image}: {w}x{h}");
             assert!(is_report_file(image), "{image}");
+        }
+        // A user's own traces notes are kept on a rerun; only the names written are ours.
+        for theirs in ["traces-notes.png", "traces-lap-.png", "traces-lap-2b.png"] {
+            assert!(!is_report_file(theirs), "{theirs}");
         }
         assert!(html.contains("<summary>lap 1</summary>"));
         std::fs::remove_dir_all(&dir).unwrap();
