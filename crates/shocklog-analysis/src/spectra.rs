@@ -458,6 +458,27 @@ fn marks(
     out
 }
 
+/// The wheel's vertical acceleration, m/s^2 up, on the slow clock: the body's at the IMU
+/// plus the second derivative of the axle's mean wheel travel (mm, compression: the
+/// wheel moving up towards the body), a central second difference (its gain is within
+/// 1 % of the exact second derivative up to a twentieth of the rate, 3 % at a tenth).
+/// The IMU's acceleration stands for the body's at either axle: pitch is not taken off,
+/// so the transmissibility is that of the body at the IMU over each axle's wheels.
+/// NaN at both ends and wherever a neighbour is invalid.
+fn wheel_acceleration(body_m_s2: &[f64], travel_mm: &[f64], rate_hz: f64) -> Vec<f64> {
+    let n = body_m_s2.len().min(travel_mm.len());
+    let scale = rate_hz * rate_hz * 1e-3;
+    (0..n)
+        .map(|i| {
+            if i == 0 || i + 1 >= n {
+                return f64::NAN;
+            }
+            let second = (travel_mm[i + 1] - 2.0 * travel_mm[i] + travel_mm[i - 1]) * scale;
+            body_m_s2[i] + second
+        })
+        .collect()
+}
+
 /// The session's spectra from its channels (on the slow clock), and the marks from the
 /// car, its design and the roll identified.
 pub(crate) fn session_spectra(
@@ -470,9 +491,9 @@ pub(crate) fn session_spectra(
     let mut spectra = Spectra {
         rate_hz,
         marks: marks(vehicle, design, identification),
-        transmissibility_reason: Some(
-            "the pots measure each wheel's travel relative to the body, not the body's or the wheel's own vertical motion; no vertical accelerometer is mapped".to_owned(),
-        ),
+        transmissibility_reason: ch.slow.vertical_m_s2.is_none().then(|| {
+            "the pots measure each wheel's travel relative to the body, not the body's or the wheel's own vertical motion; map the IMU's vertical acceleration (`[channels] vertical_acceleration`) for it".to_owned()
+        }),
         ..Spectra::default()
     };
     let Some(n) = segment_samples(rate_hz, ch.slow.len) else {
@@ -529,6 +550,31 @@ pub(crate) fn session_spectra(
             psd(SpectrumOf::Wheel(id), &travel)
         })
         .collect();
+    if let Some(body_m_s2) = ch.slow.vertical_m_s2.as_deref() {
+        spectra.transmissibility = AxleId::BOTH
+            .into_iter()
+            .filter_map(|axle| {
+                let (l, r) = ch.axle_corners(axle);
+                let travel_mm = block_means(len, factor, |i| 0.5 * (l.wheel_mm(i) + r.wheel_mm(i)));
+                let wheel_m_s2 = wheel_acceleration(body_m_s2, &travel_mm, rate_hz);
+                let h = welch.cross(&wheel_m_s2, body_m_s2)?;
+                let (mut gain, mut coherence) = (h.gain(), h.coherence());
+                gain.truncate(kept);
+                coherence.truncate(kept);
+                Some(Transmissibility {
+                    axle,
+                    gain,
+                    coherence,
+                })
+            })
+            .collect();
+        if spectra.transmissibility.is_empty() {
+            spectra.transmissibility_reason = Some(format!(
+                "no stretch of {n} samples ({:.1} s) with valid pots and vertical acceleration",
+                n as f64 / rate_hz
+            ));
+        }
+    }
     if spectra.body.is_empty() && spectra.wheels.is_empty() {
         spectra.reason = Some(format!(
             "no stretch of {n} samples ({:.1} s) without an invalid pot sample",
@@ -672,6 +718,42 @@ mod tests {
         // The auto spectra agree with the single-signal estimate.
         let (alone, _) = welch.density(&y).unwrap();
         assert!((alone[40] - spectra.output[40]).abs() < 1e-12 * alone[40].max(1.0));
+    }
+
+    #[test]
+    fn the_body_over_wheel_transmissibility_comes_from_the_imu_and_the_travel() {
+        // A wheel moving as noise band-limited by a moving sum, the body following at
+        // half its motion: the travel is the other half, the body's acceleration the
+        // second difference of its motion. |H| is 0.5 wherever the wheel moves.
+        let rate = 200.0;
+        let mut noise = Normal(7);
+        let raw: Vec<f64> = (0..40_000).map(|_| noise.sample()).collect();
+        let wheel_m: Vec<f64> = raw
+            .windows(8)
+            .map(|w| w.iter().sum::<f64>() * 1e-3)
+            .collect();
+        let body_m: Vec<f64> = wheel_m.iter().map(|w| 0.5 * w).collect();
+        let travel_mm: Vec<f64> = wheel_m.iter().zip(&body_m).map(|(w, b)| (w - b) * 1e3).collect();
+        let second = |x: &[f64], i: usize| (x[i + 1] - 2.0 * x[i] + x[i - 1]) * rate * rate;
+        let mut body_m_s2 = vec![f64::NAN; body_m.len()];
+        for i in 1..body_m.len() - 1 {
+            body_m_s2[i] = second(&body_m, i);
+        }
+        let wheel_m_s2 = wheel_acceleration(&body_m_s2, &travel_mm, rate);
+        for i in 1..wheel_m.len() - 1 {
+            assert!((wheel_m_s2[i] - second(&wheel_m, i)).abs() < 1e-9);
+        }
+        assert!(wheel_m_s2[0].is_nan() && wheel_m_s2[wheel_m.len() - 1].is_nan());
+        let welch = Welch::new(512, rate);
+        let h = welch.cross(&wheel_m_s2[1..wheel_m.len() - 1], &body_m_s2[1..wheel_m.len() - 1]).unwrap();
+        let df = welch.resolution_hz();
+        for (k, (g, c)) in h.gain().iter().zip(h.coherence()).enumerate() {
+            let f = k as f64 * df;
+            if (1.0..20.0).contains(&f) {
+                assert!((g - 0.5).abs() < 1e-6, "{f} Hz: {g}");
+                assert!(c > 0.999, "{f} Hz: coherence {c}");
+            }
+        }
     }
 
     #[test]

@@ -94,6 +94,9 @@ pub struct ChannelMap {
     pub brake_pressure: Option<Channel>,
     /// Throttle position, %.
     pub throttle: Option<Channel>,
+    /// Vertical acceleration of the body at the IMU, m/s^2, up positive (gravity
+    /// included or not: the spectra take each segment's mean off).
+    pub vertical_acceleration: Option<Channel>,
     /// Lap beacon: a pulse, or a counter step, at each start/finish crossing.
     pub lap_beacon: Option<Channel>,
     /// Lap number: each step up starts a lap.

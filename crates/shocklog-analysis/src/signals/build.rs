@@ -269,6 +269,7 @@ fn build_inner(
     let brake_bar = optional("brake_pressure", &map.brake_pressure)?;
     let steering_deg = optional("steering_angle", &map.steering_angle)?;
     let yaw_rate_deg_s = optional("yaw_rate", &map.yaw_rate)?;
+    let vertical_m_s2 = optional("vertical_acceleration", &map.vertical_acceleration)?;
     // a_y = r v, for the roll fit and gradient (the accelerometer's vibration biases a
     // least-squares fit that takes it as exact).
     let lateral_kinematic_m_s2 = yaw_rate_deg_s
@@ -294,6 +295,7 @@ fn build_inner(
             len: slow_clock.len,
             lateral_m_s2,
             lateral_kinematic_m_s2,
+            vertical_m_s2,
             roll_deg,
         },
         quality,

@@ -243,6 +243,9 @@ pub struct SlowChannels {
     /// are mapped: free of the chassis vibration that swamps an accelerometer (about
     /// 2 g rms on a hard-mounted IMU), short of the sideslip rate's share (`v beta'`).
     pub lateral_kinematic_m_s2: Option<Vec<f64>>,
+    /// Vertical acceleration of the body at the IMU, m/s^2, up positive; `None` when the
+    /// vehicle maps none. For the body/wheel transmissibility only.
+    pub vertical_m_s2: Option<Vec<f64>>,
     /// Suspension roll `(x_left - x_right) / T` per axle, deg, left compressed positive:
     /// the block mean of the wheel travels, NaN where a block holds an invalid sample.
     pub roll_deg: PerAxle<Vec<f64>>,
@@ -373,6 +376,7 @@ impl Channels {
                     .lateral_kinematic_m_s2
                     .as_deref()
                     .map(|v| cut(v, &slow_ranges)),
+                vertical_m_s2: self.slow.vertical_m_s2.as_deref().map(|v| cut(v, &slow_ranges)),
                 roll_deg: PerAxle {
                     front: cut(&self.slow.roll_deg.front, &slow_ranges),
                     rear: cut(&self.slow.roll_deg.rear, &slow_ranges),

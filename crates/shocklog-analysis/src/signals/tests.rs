@@ -36,6 +36,7 @@ impl Channels {
                 len,
                 lateral_m_s2: None,
                 lateral_kinematic_m_s2: None,
+                vertical_m_s2: None,
                 roll_deg: PerAxle::default(),
             },
             quality: Vec::new(),

@@ -126,6 +126,7 @@ impl Checker<'_> {
             speed: optional("speed", raw.speed)?,
             brake_pressure: optional("brake_pressure", raw.brake_pressure)?,
             throttle: optional("throttle", raw.throttle)?,
+            vertical_acceleration: optional("vertical_acceleration", raw.vertical_acceleration)?,
             lap_beacon: optional("lap_beacon", raw.lap_beacon)?,
             lap_number: optional("lap_number", raw.lap_number)?,
             gps_latitude: optional("gps_latitude", raw.gps_latitude)?,

@@ -57,6 +57,7 @@ pub(crate) struct RawChannels {
     pub(crate) speed: Option<RawChannel>,
     pub(crate) brake_pressure: Option<RawChannel>,
     pub(crate) throttle: Option<RawChannel>,
+    pub(crate) vertical_acceleration: Option<RawChannel>,
     pub(crate) lap_beacon: Option<RawChannel>,
     pub(crate) lap_number: Option<RawChannel>,
     pub(crate) gps_latitude: Option<RawChannel>,
