@@ -583,10 +583,17 @@ impl BlfReader<'_, '_> {
             } else {
                 MAX_OBJECT_BYTES
             };
-            if (object_bytes as usize) < BASE_HEADER || object_bytes > limit {
+            // A container's body holds at least its own header: a shorter one is a bad
+            // length here, not the end of the file inside that header.
+            let least = if kind == LOG_CONTAINER {
+                BASE_HEADER + CONTAINER_HEADER
+            } else {
+                BASE_HEADER
+            };
+            if (object_bytes as usize) < least || object_bytes > limit {
                 self.damage_at(
                     at,
-                    format!("an object of type {kind} claims {object_bytes} bytes; expected 16 to {limit}"),
+                    format!("an object of type {kind} claims {object_bytes} bytes; expected {least} to {limit}"),
                 );
                 break;
             }

@@ -356,7 +356,7 @@ fn lengths_over_the_bounds_are_refused_with_their_offset() {
     assert_eq!(
         blf_stats(&ingest).damage[0].describe(),
         format!(
-            "at byte 144: an object of type 10 claims 1073741824 bytes; expected 16 to {}",
+            "at byte 144: an object of type 10 claims 1073741824 bytes; expected 32 to {}",
             MAX_CONTAINER_BYTES + 32
         )
     );
@@ -366,6 +366,23 @@ fn lengths_over_the_bounds_are_refused_with_their_offset() {
     let (frames, ingest) = read_blf(&built.file);
     assert!(frames.is_empty());
     assert_eq!(blf_stats(&ingest).damage[0].offset, 4);
+}
+
+#[test]
+fn regression_a_container_shorter_than_its_header_is_a_bad_length_not_the_end() {
+    // The first container claims 24 bytes: 8 of body, less than its 16-byte header,
+    // with the file going on after it. Was: "the file ends inside the header".
+    let mut built = session(1 << 17, false).build();
+    built.file[144 + 8..144 + 12].copy_from_slice(&24u32.to_le_bytes());
+    let (frames, ingest) = read_blf(&built.file);
+    assert!(frames.is_empty());
+    assert_eq!(
+        blf_stats(&ingest).damage[0].describe(),
+        format!(
+            "at byte 144: an object of type 10 claims 24 bytes; expected 32 to {}",
+            MAX_CONTAINER_BYTES + 32
+        )
+    );
 }
 
 #[test]

@@ -2,14 +2,20 @@
 //! file size before its links or data are touched, every linked list walked with a
 //! visited set, so a hostile link, length or loop costs a damage note, never a panic.
 
-use std::collections::HashSet;
+use std::cell::RefCell;
+use std::collections::{BTreeSet, HashSet};
+use std::rc::Rc;
 
 /// A block header: `##XX`, 4 reserved bytes, the block length and the link count.
 pub(crate) const HEADER_BYTES: usize = 24;
 
 /// The whole file, and the checks every block read goes through.
+#[derive(Clone)]
 pub(crate) struct MdfBytes<'a> {
     pub(crate) bytes: &'a [u8],
+    /// The offset of every block read so far (shared by the clones): where a block
+    /// whose length was never written must end at the latest.
+    known: Rc<RefCell<BTreeSet<u64>>>,
 }
 
 /// One block: its id (`DG`, `CN`, ...), where it is, its links and its data section.
@@ -77,6 +83,19 @@ impl<'a> Block<'a> {
 }
 
 impl<'a> MdfBytes<'a> {
+    pub(crate) fn new(bytes: &'a [u8]) -> MdfBytes<'a> {
+        MdfBytes {
+            bytes,
+            known: Rc::default(),
+        }
+    }
+
+    /// The lowest offset of a block read so far that lies after `offset`.
+    pub(crate) fn next_known_after(&self, offset: u64) -> Option<u64> {
+        let after = offset.checked_add(1)?;
+        self.known.borrow().range(after..).next().copied()
+    }
+
     /// The block at `offset`, checked: its header inside the file, `##` and a length
     /// covering the header and links. A data section running past the end is cut at the
     /// end (`cut`): the caller decides whether that is recoverable.
@@ -130,6 +149,7 @@ impl<'a> MdfBytes<'a> {
             ));
         }
         let block = &self.bytes[start..start + length];
+        self.known.borrow_mut().insert(offset);
         Ok(Block {
             id,
             offset,
@@ -161,6 +181,20 @@ impl<'a> MdfBytes<'a> {
         next_link: usize,
         damage: &mut Vec<String>,
     ) -> Vec<Block<'a>> {
+        self.chain_once(first, want, next_link, &mut HashSet::new(), damage)
+    }
+
+    /// [`chain`](Self::chain), and also stopped (noted) at a block already in `listed`,
+    /// which it adds its blocks to: lists that share blocks (several groups linking one
+    /// channel list) read each block once over the whole file, not once per list.
+    pub(crate) fn chain_once(
+        &self,
+        first: u64,
+        want: &[u8; 2],
+        next_link: usize,
+        listed: &mut HashSet<u64>,
+        damage: &mut Vec<String>,
+    ) -> Vec<Block<'a>> {
         let mut seen = HashSet::new();
         let mut blocks = Vec::new();
         let mut at = first;
@@ -168,6 +202,13 @@ impl<'a> MdfBytes<'a> {
             if !seen.insert(at) {
                 damage.push(format!(
                     "the list of {} blocks loops back to byte {at}: stopped there",
+                    String::from_utf8_lossy(want)
+                ));
+                break;
+            }
+            if !listed.insert(at) {
+                damage.push(format!(
+                    "the {} block at byte {at} is already in another list (lists sharing blocks): this list stopped there",
                     String::from_utf8_lossy(want)
                 ));
                 break;

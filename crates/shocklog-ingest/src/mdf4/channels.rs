@@ -2,6 +2,7 @@
 //! value sits in a record, its data type and its conversion to a physical value.
 
 use super::blocks::{Block, MdfBytes};
+use std::collections::HashSet;
 
 /// CG flag: the group holds variable-length signal data (VLSD) records.
 pub(crate) const CG_VLSD: u16 = 1;
@@ -278,9 +279,10 @@ fn unit_text(text: &str) -> String {
 pub(crate) fn groups<'a>(
     mdf: &MdfBytes<'a>,
     first_cg: u64,
+    listed: &mut HashSet<u64>,
     damage: &mut Vec<String>,
 ) -> Vec<Group<'a>> {
-    mdf.chain(first_cg, b"CG", 0, damage)
+    mdf.chain_once(first_cg, b"CG", 0, listed, damage)
         .into_iter()
         .map(|cg| Group {
             record_id: cg.u64_at(0),
@@ -288,7 +290,7 @@ pub(crate) fn groups<'a>(
             data_bytes: cg.u32_at(24),
             inval_bytes: cg.u32_at(28),
             acquisition: mdf.text(cg.link(2)).unwrap_or_default(),
-            channels: channels(mdf, cg.link(1), 0, damage),
+            channels: channels(mdf, cg.link(1), 0, listed, damage),
             block: cg,
         })
         .collect()
@@ -296,21 +298,33 @@ pub(crate) fn groups<'a>(
 
 /// A CN list from `first`; members of composed channels read `depth` levels down (one:
 /// a CAN frame's structure has no deeper nesting).
-fn channels(mdf: &MdfBytes<'_>, first: u64, depth: u8, damage: &mut Vec<String>) -> Vec<Channel> {
+fn channels(
+    mdf: &MdfBytes<'_>,
+    first: u64,
+    depth: u8,
+    listed: &mut HashSet<u64>,
+    damage: &mut Vec<String>,
+) -> Vec<Channel> {
     let mut out = Vec::new();
-    for cn in mdf.chain(first, b"CN", 0, damage) {
+    for cn in mdf.chain_once(first, b"CN", 0, listed, damage) {
         if depth > 0 && out.len() >= MAX_MEMBERS {
             damage.push(format!(
                 "the structure at byte {first} has more than {MAX_MEMBERS} members: the rest skipped"
             ));
             break;
         }
-        out.push(channel(mdf, &cn, depth, damage));
+        out.push(channel(mdf, &cn, depth, listed, damage));
     }
     out
 }
 
-fn channel(mdf: &MdfBytes<'_>, cn: &Block<'_>, depth: u8, damage: &mut Vec<String>) -> Channel {
+fn channel(
+    mdf: &MdfBytes<'_>,
+    cn: &Block<'_>,
+    depth: u8,
+    listed: &mut HashSet<u64>,
+    damage: &mut Vec<String>,
+) -> Channel {
     let (conversion, cc_unit) = conversion(mdf, cn.link(4), damage);
     let unit = mdf
         .text(cn.link(6))
@@ -321,7 +335,9 @@ fn channel(mdf: &MdfBytes<'_>, cn: &Block<'_>, depth: u8, damage: &mut Vec<Strin
     let composition = cn.link(1);
     let members = if composition != 0 && depth == 0 {
         match mdf.block(composition) {
-            Ok(block) if &block.id == b"CN" => channels(mdf, composition, depth + 1, damage),
+            Ok(block) if &block.id == b"CN" => {
+                channels(mdf, composition, depth + 1, listed, damage)
+            }
             _ => Vec::new(),
         }
     } else {

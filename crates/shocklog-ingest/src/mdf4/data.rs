@@ -11,13 +11,43 @@ use std::collections::HashSet;
 const MAX_DZ_BYTES: u64 = 256 << 20;
 /// Deflate expands at most about 1032:1; a DZ block claiming more is lying.
 const MAX_DEFLATE_RATIO: u64 = 1100;
+/// Most bytes all DZ blocks of a file inflate to, per byte of the file (never less than
+/// [`MIN_INFLATE_BUDGET`]): real logs compress 3 to 20:1.
+pub(crate) const MAX_INFLATED_PER_FILE_BYTE: u64 = 64;
+/// The inflate budget of a small file.
+const MIN_INFLATE_BUDGET: u64 = 16 << 20;
+
+/// What the data blocks of one file may still cost, and which were read.
+pub(crate) struct DataBudget {
+    /// Bytes the DZ blocks not yet inflated may inflate to, over the whole file.
+    pub(crate) inflate_left: u64,
+    /// DZ blocks inflated (the stats' count).
+    pub(crate) compressed_blocks: u64,
+    /// Every data block (and DL list block) reached from a data link so far: each is
+    /// read once over all data groups, however many link it.
+    pub(crate) listed: HashSet<u64>,
+}
+
+impl DataBudget {
+    pub(crate) fn for_file(file_bytes: usize) -> DataBudget {
+        DataBudget {
+            inflate_left: (file_bytes as u64)
+                .saturating_mul(MAX_INFLATED_PER_FILE_BYTE)
+                .max(MIN_INFLATE_BUDGET),
+            compressed_blocks: 0,
+            listed: HashSet::new(),
+        }
+    }
+}
 
 /// The data blocks (DT, DZ, SD, RD) reached from a data link, in order: a DL list's
 /// blocks, an HL header's DL list, or the one block linked. Damage is noted and ends
-/// the list there.
+/// the list there. A block already in `listed` (linked by another data group before)
+/// is noted and not read again.
 pub(crate) fn data_blocks<'a>(
     mdf: &MdfBytes<'a>,
     link: u64,
+    listed: &mut HashSet<u64>,
     damage: &mut Vec<String>,
 ) -> Vec<Block<'a>> {
     if link == 0 {
@@ -31,11 +61,17 @@ pub(crate) fn data_blocks<'a>(
         }
     };
     match &block.id {
-        b"DT" | b"DZ" | b"SD" | b"RD" => vec![block],
+        b"DT" | b"DZ" | b"SD" | b"RD" => {
+            if !listed.insert(link) {
+                damage.push(already_read(&block));
+                return Vec::new();
+            }
+            vec![block]
+        }
         b"HL" => {
             let first = block.link(0);
             match mdf.block(first) {
-                Ok(dl) if &dl.id == b"DL" => list_blocks(mdf, first, damage),
+                Ok(dl) if &dl.id == b"DL" => list_blocks(mdf, first, listed, damage),
                 Ok(other) => {
                     damage.push(format!(
                         "the HL block at byte {} links a {} block, not a DL list",
@@ -50,7 +86,7 @@ pub(crate) fn data_blocks<'a>(
                 }
             }
         }
-        b"DL" => list_blocks(mdf, link, damage),
+        b"DL" => list_blocks(mdf, link, listed, damage),
         _ => {
             damage.push(format!(
                 "byte {link}: a {} block where data (DT, DZ, DL, HL, SD) was expected",
@@ -61,26 +97,37 @@ pub(crate) fn data_blocks<'a>(
     }
 }
 
-/// The blocks of a DL list (each DL's links after the first), loops stopped.
-fn list_blocks<'a>(mdf: &MdfBytes<'a>, first: u64, damage: &mut Vec<String>) -> Vec<Block<'a>> {
+/// A note for a data block linked again.
+fn already_read(block: &Block<'_>) -> String {
+    format!(
+        "the {} block at byte {} is linked again (already read for another data group or list): read once",
+        block.name(),
+        block.offset
+    )
+}
+
+/// The blocks of a DL list (each DL's links after the first), loops stopped, blocks in
+/// `listed` (read already) skipped.
+fn list_blocks<'a>(
+    mdf: &MdfBytes<'a>,
+    first: u64,
+    listed: &mut HashSet<u64>,
+    damage: &mut Vec<String>,
+) -> Vec<Block<'a>> {
     let mut blocks = Vec::new();
-    let mut seen = HashSet::new();
-    for dl in mdf.chain(first, b"DL", 0, damage) {
+    for dl in mdf.chain_once(first, b"DL", 0, listed, damage) {
         for index in 1..dl.link_count() {
             let at = dl.link(index);
             if at == 0 {
                 continue;
             }
-            if !seen.insert(at) {
-                damage.push(format!(
-                    "the DL block at byte {} lists the data block at byte {at} twice: read once",
-                    dl.offset
-                ));
-                continue;
-            }
             match mdf.block(at) {
                 Ok(block) if matches!(&block.id, b"DT" | b"DZ" | b"SD" | b"RD") => {
-                    blocks.push(block)
+                    if listed.insert(at) {
+                        blocks.push(block)
+                    } else {
+                        damage.push(already_read(&block));
+                    }
                 }
                 Ok(block) => damage.push(format!(
                     "the DL block at byte {} lists a {} block at byte {at}, not data",
@@ -95,18 +142,20 @@ fn list_blocks<'a>(mdf: &MdfBytes<'a>, first: u64, damage: &mut Vec<String>) -> 
 }
 
 /// The bytes of one data block: a DT/SD as it is (to the end of the file when its length
-/// runs past it, or when `to_end`: the last block of an unfinalised file, whose length
-/// the logger never wrote), a DZ inflated. `None` (and a note) when unreadable.
+/// runs past it), a DZ inflated (within the file's `budget`). When `to_end` (the last
+/// block of an unfinalised file, whose length the logger never wrote) up to the next
+/// block known after it (noted), else to the end of the file. `None` (and a note) when
+/// unreadable.
 pub(crate) fn block_bytes<'a>(
     mdf: &MdfBytes<'a>,
     block: &Block<'a>,
     to_end: bool,
     damage: &mut Vec<String>,
-    compressed_blocks: &mut u64,
+    budget: &mut DataBudget,
 ) -> Option<Cow<'a, [u8]>> {
     if &block.id == b"DZ" {
-        *compressed_blocks += 1;
-        return match inflate(block) {
+        budget.compressed_blocks += 1;
+        return match inflate(block, &mut budget.inflate_left) {
             Ok(bytes) => Some(Cow::Owned(bytes)),
             Err(why) => {
                 damage.push(why);
@@ -116,7 +165,17 @@ pub(crate) fn block_bytes<'a>(
     }
     if to_end && block.link_count() == 0 {
         let start = (block.offset as usize).saturating_add(HEADER_BYTES);
-        return mdf.bytes.get(start..).map(Cow::Borrowed);
+        let end = match mdf.next_known_after(block.offset) {
+            Some(next) => {
+                damage.push(format!(
+                    "the last DT block (byte {}) of the unfinalised file has no length: read up to the next block, at byte {next}",
+                    block.offset
+                ));
+                usize::try_from(next).unwrap_or(usize::MAX)
+            }
+            None => mdf.bytes.len(),
+        };
+        return mdf.bytes.get(start..end.max(start)).map(Cow::Borrowed);
     }
     if block.cut {
         damage.push(format!(
@@ -129,8 +188,8 @@ pub(crate) fn block_bytes<'a>(
 }
 
 /// A DZ block's original bytes: deflate (zlib stream) or transposed deflate, checked
-/// against the original length it declares.
-fn inflate(block: &Block<'_>) -> Result<Vec<u8>, String> {
+/// against the original length it declares and taken from `inflate_left`.
+fn inflate(block: &Block<'_>, inflate_left: &mut u64) -> Result<Vec<u8>, String> {
     let at = block.offset;
     let zip_type = block.u8_at(2);
     let columns = u64::from(block.u32_at(4));
@@ -151,6 +210,12 @@ fn inflate(block: &Block<'_>) -> Result<Vec<u8>, String> {
             "the DZ block at byte {at} declares {original} bytes inflated from {compressed} (at most {bound} read)"
         ));
     }
+    if original > *inflate_left {
+        return Err(format!(
+            "the DZ block at byte {at} declares {original} bytes inflated, more than the {inflate_left} left of the file's budget ({MAX_INFLATED_PER_FILE_BYTE}x its size, at least {MIN_INFLATE_BUDGET}): skipped"
+        ));
+    }
+    *inflate_left -= original;
     if zip_type > 1 {
         return Err(format!(
             "the DZ block at byte {at} has compression {zip_type}; expected 0 (deflate) or 1 (transposed deflate)"

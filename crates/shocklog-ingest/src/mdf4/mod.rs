@@ -18,6 +18,7 @@ mod data;
 #[cfg(test)]
 mod tests;
 
+use crate::frame::MAX_TIMESTAMP_NS;
 use crate::info::SessionInfo;
 use crate::sink::FrameSink;
 use crate::stats::{Ingest, EXAMPLES};
@@ -25,9 +26,9 @@ use crate::table::SignalData;
 use blocks::{Block, MdfBytes};
 use bus::{BusLayout, DataBytes, Pending};
 use channels::{Channel, Conversion, Group, Kind, CN_FIXED, CN_VIRTUAL_MASTER};
-use data::{RecordLayout, RecordSize, RecordSplitter};
+use data::{DataBudget, RecordLayout, RecordSize, RecordSplitter};
 use std::borrow::Cow;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// The ID block's file identifier of a finalised file.
 pub const MAGIC: &[u8; 8] = b"MDF     ";
@@ -39,6 +40,10 @@ const ID_BYTES: usize = 64;
 const UNFIN_DT_LENGTH: u16 = 4;
 /// Most samples reserved per value channel from its group's cycle count.
 const MAX_RESERVED_SAMPLES: u64 = 1 << 26;
+/// Most samples reserved over all value channels, per byte of the file: a sample is
+/// 16 bytes (time and value), so reservations stay within 8x the file's size however
+/// many channels claim how many cycles.
+const RESERVED_SAMPLES_PER_FILE_BYTE_DIVISOR: u64 = 2;
 /// Notes listed per kind (damage, skipped channels); the rest counted.
 const NOTES: usize = 2 * EXAMPLES;
 
@@ -77,7 +82,8 @@ pub struct Mdf4Stats {
     pub more_damage: u64,
     /// Bytes of records cut by the end of the file or of a block list.
     pub lost_bytes: u64,
-    /// Frames whose VLSD data was missing, and records too short for their frame.
+    /// Frames whose VLSD data was missing, records too short for their frame, and
+    /// records whose time is past the bound every reader keeps (±2^32 s).
     pub bad_records: u64,
 }
 
@@ -143,10 +149,12 @@ impl Time {
             Time::Virtual(conversion) => conversion.apply(index as f64),
         };
         let ns = (seconds * 1e9).round();
-        if !ns.is_finite() || ns.abs() > 9.0e18 {
+        if !ns.is_finite() || ns.abs() > MAX_TIMESTAMP_NS as f64 {
             return None;
         }
-        Some(start_ns.saturating_add(ns as i64))
+        // Both within the bound: the sum cannot overflow; it must be within it too.
+        let t = start_ns + ns as i64;
+        (t.abs() <= MAX_TIMESTAMP_NS).then_some(t)
     }
 }
 
@@ -173,13 +181,16 @@ struct ValueSignal {
 /// Reads an MDF 4 file from memory: frames into `sink`, value channels into signals.
 pub(crate) fn read(bytes: &[u8], sink: FrameSink<'_>, progress: &mut dyn FnMut(u64)) -> Ingest {
     let mut reader = Reader {
-        mdf: MdfBytes { bytes },
+        mdf: MdfBytes::new(bytes),
         sink,
         stats: Mdf4Stats::default(),
         info: SessionInfo::default(),
         values: Vec::new(),
         start_ns: 0,
         notes: Vec::new(),
+        listed: HashSet::new(),
+        data: DataBudget::for_file(bytes.len()),
+        reserve_left: bytes.len() as u64 / RESERVED_SAMPLES_PER_FILE_BYTE_DIVISOR,
     };
     reader.read(progress);
     reader.finish()
@@ -194,6 +205,26 @@ struct Reader<'a, 's> {
     start_ns: i64,
     /// Damage notes of the data group being read (moved to the stats after each).
     notes: Vec<String>,
+    /// Every CG and CN block read in a list: each read once over the whole file.
+    listed: HashSet<u64>,
+    /// The data blocks read and what inflating may still cost, over the whole file.
+    data: DataBudget,
+    /// Samples value channels may still reserve up front, over the whole file.
+    reserve_left: u64,
+}
+
+/// A data group's metadata, read before any data group's data: so the blocks of every
+/// group are known when an unfinalised file's last DT block, whose length was never
+/// written, must end before the next of them.
+struct Prepared<'a> {
+    index: usize,
+    offset: u64,
+    groups: usize,
+    handlers: Vec<Handler>,
+    layout: RecordLayout,
+    blocks: Vec<Block<'a>>,
+    streams: Vec<Vec<u8>>,
+    stream_of: HashMap<u64, usize>,
 }
 
 impl<'a> Reader<'a, '_> {
@@ -228,9 +259,20 @@ impl<'a> Reader<'a, '_> {
         let mut notes = Vec::new();
         let data_groups = self.mdf.chain(header.link(0), b"DG", 0, &mut notes);
         self.stats.note_damage(&mut notes);
+        let mut prepared = Vec::with_capacity(data_groups.len());
         for (index, dg) in data_groups.iter().enumerate() {
             self.stats.data_groups += 1;
-            self.data_group(index, dg, progress);
+            prepared.extend(self.prepare(index, dg));
+            let mut notes = std::mem::take(&mut self.notes);
+            self.stats.note_damage(&mut notes);
+        }
+        let last_block = prepared
+            .iter()
+            .flat_map(|p| p.blocks.last())
+            .map(|b| b.offset)
+            .max();
+        for group in prepared {
+            self.data_group(group, last_block, progress);
             let mut notes = std::mem::take(&mut self.notes);
             self.stats.note_damage(&mut notes);
         }
@@ -239,11 +281,25 @@ impl<'a> Reader<'a, '_> {
     /// The HD block: start time into `info.start_time`, its comment's fields into `info`.
     fn header(&mut self, header: &Block<'_>) {
         let start_ns = header.u64_at(0);
-        self.start_ns = i64::try_from(start_ns).unwrap_or(i64::MAX);
+        let Some(start_ns) = i64::try_from(start_ns)
+            .ok()
+            .filter(|&t| t <= MAX_TIMESTAMP_NS)
+        else {
+            self.stats.damage.push(format!(
+                "the HD block's start time, {start_ns} ns, is past the latest a log may hold ({MAX_TIMESTAMP_NS} ns): no start time, times count from 0"
+            ));
+            return self.header_comment(header);
+        };
+        self.start_ns = start_ns;
         let tz_min = header.i16_at(8);
         let dst_min = header.i16_at(10);
         let flags = header.u8_at(12);
         self.info.start_time = Some(iso8601(self.start_ns, tz_min, dst_min, flags));
+        self.header_comment(header);
+    }
+
+    /// The HD comment's fields into `info`.
+    fn header_comment(&mut self, header: &Block<'_>) {
         if let Some(comment) = self.mdf.text(header.link(5)) {
             if comment.starts_with('<') {
                 if let Some(text) = blocks::xml_field(&comment, "TX") {
@@ -258,19 +314,19 @@ impl<'a> Reader<'a, '_> {
         }
     }
 
-    fn data_group(&mut self, index: usize, dg: &Block<'a>, progress: &mut dyn FnMut(u64)) {
-        let mdf = MdfBytes {
-            bytes: self.mdf.bytes,
-        };
+    /// Data group `index`'s channel groups, handlers and data blocks; `None` (noted)
+    /// when it cannot be read.
+    fn prepare(&mut self, index: usize, dg: &Block<'a>) -> Option<Prepared<'a>> {
+        let mdf = self.mdf.clone();
         let id_bytes = usize::from(dg.u8_at(0));
         if !matches!(id_bytes, 0 | 1 | 2 | 4 | 8) {
             self.notes.push(format!(
                 "data group {index} (byte {}) has {id_bytes}-byte record ids; expected 0, 1, 2, 4 or 8: skipped",
                 dg.offset
             ));
-            return;
+            return None;
         }
-        let mut groups = channels::groups(&mdf, dg.link(1), &mut self.notes);
+        let mut groups = channels::groups(&mdf, dg.link(1), &mut self.listed, &mut self.notes);
         if id_bytes == 0 && groups.len() > 1 {
             self.notes.push(format!(
                 "data group {index} (byte {}) is sorted but has {} channel groups: only the first read",
@@ -302,23 +358,54 @@ impl<'a> Reader<'a, '_> {
                 })
                 .collect(),
         };
-        let blocks = data::data_blocks(&mdf, dg.link(2), &mut self.notes);
+        let blocks = data::data_blocks(&mdf, dg.link(2), &mut self.data.listed, &mut self.notes);
+        Some(Prepared {
+            index,
+            offset: dg.offset,
+            groups: groups.len(),
+            handlers,
+            layout,
+            blocks,
+            streams,
+            stream_of,
+        })
+    }
+
+    /// A prepared data group's records: frames to the sink, values to their signals.
+    /// `last_block`: the file's last data block (of all groups), which an unfinalised
+    /// file may not have finished.
+    fn data_group(
+        &mut self,
+        group: Prepared<'a>,
+        last_block: Option<u64>,
+        progress: &mut dyn FnMut(u64),
+    ) {
+        let Prepared {
+            index,
+            offset,
+            groups,
+            handlers,
+            layout,
+            blocks,
+            mut streams,
+            stream_of,
+        } = group;
+        let mdf = self.mdf.clone();
         let mut splitter = RecordSplitter::new(&layout);
-        let mut counts = vec![0u64; groups.len()];
+        let mut counts = vec![0u64; groups];
         let mut deferred: Vec<(usize, Vec<u8>, i64)> = Vec::new();
         let start_ns = self.start_ns;
         let unfinalised_dt =
             self.stats.unfinalised && self.stats.unfinalised_flags & UNFIN_DT_LENGTH != 0;
         let last = blocks.len().saturating_sub(1);
         for (b, block) in blocks.iter().enumerate() {
-            let to_end = unfinalised_dt && b == last && &block.id == b"DT";
-            let Some(bytes) = data::block_bytes(
-                &mdf,
-                block,
-                to_end,
-                &mut self.notes,
-                &mut self.stats.compressed_blocks,
-            ) else {
+            let to_end = unfinalised_dt
+                && b == last
+                && Some(block.offset) == last_block
+                && &block.id == b"DT";
+            let Some(bytes) =
+                data::block_bytes(&mdf, block, to_end, &mut self.notes, &mut self.data)
+            else {
                 continue;
             };
             let bytes: Cow<'_, [u8]> = bytes;
@@ -380,16 +467,14 @@ impl<'a> Reader<'a, '_> {
         }
         if let Some(id) = splitter.lost_at {
             self.notes.push(format!(
-                "data group {index} (byte {}): a record with id {id}, which no channel group has: the rest of the group is unreadable",
-                dg.offset
+                "data group {index} (byte {offset}): a record with id {id}, which no channel group has: the rest of the group is unreadable"
             ));
         }
         let leftover = splitter.leftover_bytes();
         if leftover > 0 {
             self.stats.lost_bytes += leftover as u64;
             self.notes.push(format!(
-                "data group {index} (byte {}): its data ends inside a record ({leftover} bytes of it lost)",
-                dg.offset
+                "data group {index} (byte {offset}): its data ends inside a record ({leftover} bytes of it lost)"
             ));
         }
     }
@@ -440,11 +525,12 @@ impl<'a> Reader<'a, '_> {
         }
         // Samples reserved up front: the group's cycle count, bounded by what the file
         // could hold at 8:1 compression (a hostile count reserves no more than that).
+        // Each channel's reservation comes out of the file's (`reserve_left`).
         let cycles = group.block.u64_at(8);
         let most = (self.mdf.bytes.len() as u64 / group.record_bytes().max(1) as u64)
             .saturating_mul(8)
             .min(MAX_RESERVED_SAMPLES);
-        let reserve = cycles.min(most) as usize;
+        let per_channel = cycles.min(most);
         let mut channels = Vec::new();
         for channel in &group.channels {
             if channel.cn_type != CN_FIXED || channel.sync_type != 0 {
@@ -470,8 +556,10 @@ impl<'a> Reader<'a, '_> {
             }
             let signal = self.values.len();
             let mut data = SignalData::new(channel.name.clone(), channel.unit.clone());
-            data.time_ns.reserve(reserve);
-            data.values.reserve(reserve);
+            let reserve = per_channel.min(self.reserve_left);
+            self.reserve_left -= reserve;
+            data.time_ns.reserve(reserve as usize);
+            data.values.reserve(reserve as usize);
             self.values.push(ValueSignal {
                 group: label.clone(),
                 signal: data,
@@ -489,18 +577,12 @@ impl<'a> Reader<'a, '_> {
 
     /// The bytes of an SD list (VLSD data outside the records).
     fn signal_data(&mut self, link: u64) -> Vec<u8> {
-        let mdf = MdfBytes {
-            bytes: self.mdf.bytes,
-        };
+        let mdf = self.mdf.clone();
         let mut out = Vec::new();
-        for block in data::data_blocks(&mdf, link, &mut self.notes) {
-            if let Some(bytes) = data::block_bytes(
-                &mdf,
-                &block,
-                false,
-                &mut self.notes,
-                &mut self.stats.compressed_blocks,
-            ) {
+        for block in data::data_blocks(&mdf, link, &mut self.data.listed, &mut self.notes) {
+            if let Some(bytes) =
+                data::block_bytes(&mdf, &block, false, &mut self.notes, &mut self.data)
+            {
                 out.extend_from_slice(&bytes);
             }
         }
@@ -514,8 +596,10 @@ impl<'a> Reader<'a, '_> {
             info,
             values,
             mut notes,
+            data,
             ..
         } = self;
+        stats.compressed_blocks = data.compressed_blocks;
         stats.note_damage(&mut notes);
         let mut ingest = sink.finish();
         let mut count: HashMap<String, usize> = HashMap::new();

@@ -492,21 +492,27 @@ fn every_flipped_byte_is_read_without_a_panic() {
     }
 }
 
-#[test]
-fn an_unfinalised_file_is_recovered_up_to_its_last_whole_record() {
-    let frames = test_frames();
-    // The logger wrote the DT header with no length yet (24) and lost power mid-record.
-    let mut b = Builder::new(UNFINISHED_MAGIC, UNFIN_DT_LENGTH | 1);
+/// An unfinalised unsorted file whose logger wrote the DT header with no length yet (24)
+/// and then the records of `frames` (id 1); the DT block's offset.
+fn unfinalised_file(flags: u16, frames: &[Frame]) -> (Builder, u64) {
+    let mut b = Builder::new(UNFINISHED_MAGIC, flags);
     let cn = can_channels(&mut b, None);
     let cg = b.cg(0, cn, 1, 0, RECORD as u32);
     let dg = b.dg(cg, 0, 1);
     b.patch_link(HD_AT, 0, dg);
     let dt = b.block(b"DT", &[], &[]);
     b.patch_link(dg, 2, dt);
-    for frame in &frames[..10] {
+    for frame in frames {
         b.bytes.push(1);
         b.bytes.extend_from_slice(&record(frame, START_NS, None));
     }
+    (b, dt)
+}
+
+#[test]
+fn an_unfinalised_file_is_recovered_up_to_its_last_whole_record() {
+    let frames = test_frames();
+    let (mut b, _) = unfinalised_file(UNFIN_DT_LENGTH | 1, &frames[..10]);
     b.bytes.extend_from_slice(&[1, 0, 0, 7]);
     let (read, ingest) = frames_of(&b.bytes);
     assert_eq!(read[..], frames[..10]);
@@ -648,4 +654,207 @@ fn a_dz_block_claiming_a_huge_size_is_refused() {
         "{:?}",
         mdf.damage
     );
+}
+
+/// A value group: `t` (f64 s, master) and `pos` (f64) in 16-byte records; its CG.
+fn value_group(b: &mut Builder) -> u64 {
+    let pos = b.cn(0, "pos", (0, 0, 4), 8, 64, 0, 0, 0);
+    let time = b.cn(pos, "t", (2, 1, 4), 0, 64, 0, 0, 0);
+    b.cg(0, time, 0, 0, 16)
+}
+
+/// Records of `value_group`: (seconds, value) pairs.
+fn value_records(samples: &[(f64, f64)]) -> Vec<u8> {
+    samples
+        .iter()
+        .flat_map(|(t, v)| [t.to_le_bytes(), v.to_le_bytes()].concat())
+        .collect()
+}
+
+/// Two sorted data groups of (channel group, data) links, the first linking the second.
+fn two_data_groups(b: &mut Builder, first: (u64, u64), second: (u64, u64)) {
+    let dg2 = b.dg(second.0, second.1, 0);
+    let dg1 = b.dg(first.0, first.1, 0);
+    b.patch_link(dg1, 0, dg2);
+    b.patch_link(HD_AT, 0, dg1);
+}
+
+/// Asserts that one of the damage notes contains `text`.
+fn assert_noted(mdf: &Mdf4Stats, text: &str) {
+    assert!(
+        mdf.damage.iter().any(|d| d.contains(text)),
+        "`{text}` not in {:?}",
+        mdf.damage
+    );
+}
+
+fn read_values(bytes: &[u8]) -> Ingest {
+    read(bytes, FrameSink::new(None), &mut |_| {})
+}
+
+#[test]
+fn regression_times_past_the_timestamp_bound_are_dropped_and_counted() {
+    let mut b = Builder::new(MAGIC, 0);
+    let cg = value_group(&mut b);
+    // 4e9 s is 4e18 ns, within the bound alone but not added to the start (1.78e18 ns);
+    // 8e9 s is 8e18 ns, past it alone. The old bound (9e18 ns) let both through.
+    let records = value_records(&[(0.5, 7.25), (4e9, 1.0), (8e9, 2.0), (-1.0, 3.0)]);
+    let dt = b.block(b"DT", &[], &records);
+    let dg = b.dg(cg, dt, 0);
+    b.patch_link(HD_AT, 0, dg);
+    let ingest = read_values(&b.bytes);
+    let pos = ingest.table.get("pos").unwrap();
+    assert_eq!(
+        pos.time_ns,
+        vec![START_NS + 500_000_000, START_NS - 1_000_000_000]
+    );
+    assert_eq!(pos.values, vec![7.25, 3.0]);
+    let mdf = ingest.stats.mdf4.unwrap();
+    assert_eq!(mdf.bad_records, 2);
+    assert!(mdf.is_damaged());
+
+    // An HD start time of 5e18 ns (the year 2128): dropped, times count from 0.
+    let hd_start = HD_AT as usize + 24 + 6 * 8;
+    b.bytes[hd_start..hd_start + 8].copy_from_slice(&5_000_000_000_000_000_000u64.to_le_bytes());
+    let ingest = read_values(&b.bytes);
+    assert_eq!(ingest.info.start_time, None);
+    let pos = ingest.table.get("pos").unwrap();
+    assert_eq!(
+        pos.time_ns,
+        vec![500_000_000, 4_000_000_000_000_000_000, -1_000_000_000]
+    );
+    let mdf = ingest.stats.mdf4.unwrap();
+    assert_eq!(mdf.bad_records, 1);
+    assert!(
+        mdf.damage[0].contains("start time, 5000000000000000000 ns, is past"),
+        "{:?}",
+        mdf.damage
+    );
+}
+
+#[test]
+fn regression_reservations_are_bounded_for_the_whole_file_not_per_channel() {
+    // Ten u8 channels in one 16-byte record whose CG claims 2^40 cycles: each channel
+    // alone may reserve the file's bytes / 16 * 8; ten of them were 5x the file's size
+    // in samples. Over the whole file they now reserve at most its bytes / 2.
+    let mut b = Builder::new(MAGIC, 0);
+    let mut next = 0;
+    for k in 0..10u32 {
+        next = b.cn(next, &format!("c{k}"), (0, 0, 0), 8 + k / 2, 8, 0, 0, 0);
+    }
+    let time = b.cn(next, "t", (2, 1, 4), 0, 64, 0, 0, 0);
+    let cg = b.cg(0, time, 0, 0, 16);
+    let cycles = cg as usize + 24 + 6 * 8 + 8;
+    b.bytes[cycles..cycles + 8].copy_from_slice(&(1u64 << 40).to_le_bytes());
+    let dt = b.block(b"DT", &[], &value_records(&[(0.0, 0.0)]));
+    let dg = b.dg(cg, dt, 0);
+    b.patch_link(HD_AT, 0, dg);
+    let ingest = read_values(&b.bytes);
+    assert_eq!(ingest.table.signals.len(), 10);
+    let reserved: usize = ingest
+        .table
+        .signals
+        .iter()
+        .map(|s| s.time_ns.capacity())
+        .sum();
+    let per_channel = b.bytes.len() / 16 * 8;
+    // What one channel may reserve, plus the few a first push allocates for the rest.
+    assert!(
+        reserved <= b.bytes.len() / 2 + 10 * 4,
+        "{reserved} samples reserved"
+    );
+    assert!(reserved < 2 * per_channel, "{reserved}");
+}
+
+#[test]
+fn regression_channel_groups_sharing_one_channel_list_read_it_once() {
+    let mut b = Builder::new(MAGIC, 0);
+    let cg1 = value_group(&mut b);
+    let first_cn = u64::from_le_bytes(
+        b.bytes[cg1 as usize + 32..cg1 as usize + 40]
+            .try_into()
+            .unwrap(),
+    );
+    let cg2 = b.cg(0, first_cn, 0, 0, 16);
+    let dt1 = b.block(b"DT", &[], &value_records(&[(0.0, 1.0)]));
+    let dt2 = b.block(b"DT", &[], &value_records(&[(0.0, 2.0)]));
+    two_data_groups(&mut b, (cg1, dt1), (cg2, dt2));
+    let ingest = read_values(&b.bytes);
+    assert_eq!(ingest.table.signals.len(), 1);
+    assert_eq!(ingest.table.get("pos").unwrap().values, vec![1.0]);
+    let mdf = ingest.stats.mdf4.unwrap();
+    assert_noted(
+        &mdf,
+        &format!("the CN block at byte {first_cn} is already in another list (lists sharing blocks): this list stopped there"),
+    );
+}
+
+#[test]
+fn regression_a_dz_block_linked_by_several_data_groups_is_inflated_once() {
+    let mut b = Builder::new(MAGIC, 0);
+    let cg1 = value_group(&mut b);
+    let cg2 = value_group(&mut b);
+    let dz = b.dz(&value_records(&[(0.0, 1.0), (0.5, 2.0)]), None);
+    two_data_groups(&mut b, (cg1, dz), (cg2, dz));
+    let ingest = read_values(&b.bytes);
+    assert_eq!(
+        ingest.table.get("DG0.CG0.pos").unwrap().values,
+        vec![1.0, 2.0]
+    );
+    assert!(ingest.table.get("DG1.CG0.pos").unwrap().values.is_empty());
+    let mdf = ingest.stats.mdf4.unwrap();
+    assert_eq!(mdf.compressed_blocks, 1);
+    assert_noted(&mdf, &format!("the DZ block at byte {dz} is linked again"));
+}
+
+#[test]
+fn regression_inflated_bytes_are_bounded_over_the_whole_file() {
+    // Two 9 MiB DZ blocks of zeros (about 9 kB each) in a file of some 20 kB: the file's
+    // budget, max(64x its size, 16 MiB) = 16 MiB, inflates the first and refuses the
+    // second (each alone is under the per-block bounds).
+    let mut b = Builder::new(MAGIC, 0);
+    let cg1 = value_group(&mut b);
+    let cg2 = value_group(&mut b);
+    let zeros = vec![0u8; 9 << 20];
+    let dz1 = b.dz(&zeros, None);
+    let dz2 = b.dz(&zeros, None);
+    two_data_groups(&mut b, (cg1, dz1), (cg2, dz2));
+    assert!(b.bytes.len() * 64 < 16 << 20);
+    let ingest = read_values(&b.bytes);
+    assert_eq!(
+        ingest.table.get("DG0.CG0.pos").unwrap().len(),
+        (9 << 20) / 16
+    );
+    assert!(ingest.table.get("DG1.CG0.pos").unwrap().values.is_empty());
+    let mdf = ingest.stats.mdf4.unwrap();
+    assert!(mdf.is_damaged());
+    assert_eq!(
+        mdf.damage,
+        vec![format!(
+            "the DZ block at byte {dz2} declares 9437184 bytes inflated, more than the 7340032 left of the file's budget (64x its size, at least 16777216): skipped"
+        )]
+    );
+}
+
+#[test]
+fn regression_an_unfinalised_last_dt_stops_at_the_next_block_written_after_it() {
+    let frames = test_frames();
+    // 8 records of 85 bytes: 680, so the next block follows without padding.
+    let (mut b, dt) = unfinalised_file(UNFIN_DT_LENGTH, &frames[..8]);
+    // The HD comment, written after the data: not records (its `##` would read as an
+    // unknown record id 35 and end the group with a false note).
+    let tx = b.tx("session 3");
+    assert_eq!(tx as usize, dt as usize + 24 + 8 * (RECORD + 1));
+    b.patch_link(HD_AT, 5, tx);
+    let (read, ingest) = frames_of(&b.bytes);
+    assert_eq!(read[..], frames[..8]);
+    assert_eq!(ingest.info.comment.as_deref(), Some("session 3"));
+    let mdf = ingest.stats.mdf4.unwrap();
+    assert_eq!(
+        mdf.damage,
+        vec![format!(
+            "the last DT block (byte {dt}) of the unfinalised file has no length: read up to the next block, at byte {tx}"
+        )]
+    );
+    assert_eq!(mdf.lost_bytes, 0);
 }

@@ -4,6 +4,8 @@
 //! XML crate: nothing else in the file is read, attribute values are the only text, and
 //! the scan is bounded by the file (itself capped at [`MAX_LDX_BYTES`]).
 
+use crate::frame::MAX_TIMESTAMP_NS;
+
 /// Largest `.ldx` read; real ones are a few kilobytes.
 pub const MAX_LDX_BYTES: u64 = 16 << 20;
 /// Most beacons kept (a lap a second for four hours is far fewer).
@@ -74,11 +76,15 @@ fn marker_ns(time: &str) -> Result<i64, String> {
         .trim()
         .parse()
         .map_err(|_| format!("marker time `{time}` is not a number"))?;
-    let ns = us * 1000.0;
-    if !ns.is_finite() || ns.abs() > 9.0e18 {
-        return Err(format!("marker time `{time}` us is out of range"));
+    // Within every reader's bound on times, so no later difference of two overflows.
+    let ns = (us * 1000.0).round();
+    if !ns.is_finite() || ns.abs() > MAX_TIMESTAMP_NS as f64 {
+        return Err(format!(
+            "marker time `{time}` us is out of range (at most {} us either way)",
+            MAX_TIMESTAMP_NS / 1000
+        ));
     }
-    Ok(ns.round() as i64)
+    Ok(ns as i64)
 }
 
 /// The value of attribute `name` in an element's text (`Marker Name="1" Time="5e6"`),
@@ -152,6 +158,18 @@ mod tests {
                 ("Note".into(), "A & B".into()),
             ]
         );
+    }
+
+    #[test]
+    fn regression_marker_times_past_the_timestamp_bound_are_skipped() {
+        // 5e15 us = 5e18 ns: under the old 9e18 bound, over MAX_TIMESTAMP_NS (~4.3e18).
+        let ldx = parse(
+            "<LDXFile><Marker Time=\"5e15\"/><Marker Time=\"-5e15\"/><Marker Time=\"4e15\"/></LDXFile>",
+        )
+        .unwrap();
+        assert_eq!(ldx.beacons_ns, vec![4_000_000_000_000_000_000]);
+        assert_eq!(ldx.skipped.len(), 2);
+        assert!(ldx.skipped[0].contains("out of range"), "{:?}", ldx.skipped);
     }
 
     #[test]

@@ -199,6 +199,12 @@ pub fn read(bytes: &[u8], progress: &mut dyn FnMut(u64)) -> Ingest {
     let mut next = u32_at(bytes, header::META_PTR).unwrap_or(0);
     let mut seen = HashSet::new();
     let mut done_bytes = 0u64;
+    // Samples still allowed, over all channels: the file's bytes over the smallest
+    // sample (2 bytes), so blocks sharing one data range cannot multiply the 16 bytes
+    // each sample costs in memory past 8x the file's size (docs/motec.md).
+    let mut budget = SampleBudget {
+        left: bytes.len() as u64 / 2,
+    };
     while next != 0 {
         let at = next as usize;
         if !seen.insert(next) {
@@ -220,7 +226,7 @@ pub fn read(bytes: &[u8], progress: &mut dyn FnMut(u64)) -> Ingest {
         };
         stats.channels += 1;
         next = meta.next;
-        match read_channel(bytes, &meta) {
+        match read_channel(bytes, &meta, &mut budget) {
             Ok((signal, kind)) => {
                 stats.channels_read += 1;
                 stats.samples += signal.len() as u64;
@@ -287,8 +293,18 @@ pub fn apply_ldx(ingest: &mut Ingest, name: &str, ldx_bytes: Option<Result<Vec<u
     }
 }
 
-/// One channel's samples, scaled, at `i / rate` s.
-fn read_channel(bytes: &[u8], meta: &ChannelMeta) -> Result<(SignalData, SampleType), String> {
+/// How many more samples a file may yield (see [`read`]).
+struct SampleBudget {
+    left: u64,
+}
+
+/// One channel's samples, scaled, at `i / rate` s; taken from `budget`, and refused
+/// (not read) when more than is left.
+fn read_channel(
+    bytes: &[u8],
+    meta: &ChannelMeta,
+    budget: &mut SampleBudget,
+) -> Result<(SignalData, SampleType), String> {
     if let Some(problem) = meta.metadata_problem() {
         return Err(problem);
     }
@@ -309,6 +325,16 @@ fn read_channel(bytes: &[u8], meta: &ChannelMeta) -> Result<(SignalData, SampleT
             bytes.len()
         ));
     };
+    let count = u64::from(meta.count);
+    if count > budget.left {
+        return Err(format!(
+            "{count} samples at offset {start}, more than the {} left of the file's budget ({} samples for {} bytes: channels share data)",
+            budget.left,
+            bytes.len() / 2,
+            bytes.len()
+        ));
+    }
+    budget.left -= count;
     let mut signal = SignalData::new(meta.name.clone(), meta.unit.clone());
     // Collected from exact-size iterators, not pushed: no capacity check per sample,
     // and the loops vectorise (the bench's 200 MB/s target).
@@ -432,28 +458,10 @@ fn block(bytes: &[u8], pointer: Option<u32>, len: usize) -> Option<&[u8]> {
 }
 
 /// `dd/mm/yyyy` and `hh:mm:ss` (or `hh:mm`) as ISO 8601 local time, no offset (the
-/// file gives none); `None` when either is not a valid date or time.
+/// file gives none), through the shared calendar ([`crate::civil`]): `None` for a day
+/// the month does not have (`31/02/2025`), the date alone for an unreadable time.
 pub fn start_time(date: &str, time: &str) -> Option<String> {
-    let numbers = |text: &str, sep: char| -> Option<Vec<u32>> {
-        text.split(sep).map(|p| p.trim().parse().ok()).collect()
-    };
-    let date = numbers(date, '/')?;
-    let time = numbers(time, ':')?;
-    let [day, month, year] = date[..] else {
-        return None;
-    };
-    let (hour, minute, second) = match time[..] {
-        [h, m] => (h, m, 0),
-        [h, m, s] => (h, m, s),
-        _ => return None,
-    };
-    let valid = (1..=31).contains(&day)
-        && (1..=12).contains(&month)
-        && (1..=9999).contains(&year)
-        && hour < 24
-        && minute < 60
-        && second < 61;
-    valid.then(|| format!("{year:04}-{month:02}-{day:02}T{hour:02}:{minute:02}:{second:02}"))
+    crate::civil::local_iso8601(date, Some(time))
 }
 
 #[cfg(test)]

@@ -392,3 +392,62 @@ fn the_ldx_gives_beacons_and_the_fastest_lap_and_a_bad_one_is_a_warning() {
     );
     assert!(!stats.is_damaged(), "a bad .ldx is a warning only");
 }
+
+#[test]
+fn regression_channels_sharing_one_data_range_stay_within_the_sample_budget() {
+    // 20 int16 channels of 1000 samples; then every block points at the first channel's
+    // data with all 20000 samples: 40000 bytes of data read 20 times over (400000
+    // samples, 6.4 MB) from a file of some 43 kB. The budget (file bytes / 2) lets the
+    // first one through and refuses the rest as damage.
+    let channels = (0..20)
+        .map(|k| {
+            let values = (0..1000).map(|i| f64::from(i + k)).collect();
+            channel(
+                &format!("ch{k}"),
+                SampleType::Int16,
+                [0, 1, 1, 0],
+                100,
+                values,
+            )
+        })
+        .collect();
+    let mut bytes = write(&session(channels));
+    let first_data = raw_words(&bytes, 0).data_ptr;
+    for k in 0..20 {
+        let at = FIRST_CHANNEL_AT + k * CHANNEL_BYTES;
+        bytes[at + layout::channel::DATA_PTR..at + layout::channel::DATA_PTR + 4]
+            .copy_from_slice(&first_data.to_le_bytes());
+        bytes[at + layout::channel::COUNT..at + layout::channel::COUNT + 4]
+            .copy_from_slice(&20_000u32.to_le_bytes());
+    }
+    let budget = bytes.len() as u64 / 2;
+    assert!((20_000..40_000).contains(&budget), "{budget}");
+    let ingest = read_bytes(&bytes);
+    let stats = ingest.stats.motec.as_ref().unwrap();
+    assert_eq!(stats.channels, 20);
+    assert_eq!(stats.channels_read, 1);
+    assert_eq!(stats.samples, 20_000);
+    assert_eq!(stats.unread_channels, 19);
+    assert!(stats.is_damaged());
+    assert!(
+        stats.problems[0].starts_with("channel `ch1` not read: 20000 samples at offset"),
+        "{:?}",
+        stats.problems
+    );
+    assert!(stats.problems[0].contains("budget"), "{:?}", stats.problems);
+    assert_eq!(ingest.table.signals.len(), 1);
+    assert_eq!(ingest.table.signals[0].values[1000], 1.0);
+}
+
+#[test]
+fn regression_a_day_the_month_does_not_have_gives_no_start_time() {
+    let mut bad = session(Vec::new());
+    bad.date = "31/02/2025".into();
+    assert_eq!(read_bytes(&write(&bad)).info.start_time, None);
+    bad.date = "29/02/2024".into();
+    assert_eq!(
+        read_bytes(&write(&bad)).info.start_time.as_deref(),
+        Some("2024-02-29T10:32:05")
+    );
+    assert_eq!(start_time("31/04/2025", "09:53"), None);
+}
