@@ -67,6 +67,7 @@ pub(super) fn mapped(map: &ChannelMap) -> impl Iterator<Item = &Channel> {
                 &map.brake_pressure,
                 &map.steering_angle,
                 &map.yaw_rate,
+                &map.vertical_acceleration,
             ]
             .into_iter()
             .flatten(),
