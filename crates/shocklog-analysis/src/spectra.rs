@@ -733,19 +733,38 @@ mod tests {
             .map(|w| w.iter().sum::<f64>() * 1e-3)
             .collect();
         let body_m: Vec<f64> = wheel_m.iter().map(|w| 0.5 * w).collect();
-        let travel_mm: Vec<f64> = wheel_m.iter().zip(&body_m).map(|(w, b)| (w - b) * 1e3).collect();
+        let travel_mm: Vec<f64> = wheel_m
+            .iter()
+            .zip(&body_m)
+            .map(|(w, b)| (w - b) * 1e3)
+            .collect();
         let second = |x: &[f64], i: usize| (x[i + 1] - 2.0 * x[i] + x[i - 1]) * rate * rate;
-        let mut body_m_s2 = vec![f64::NAN; body_m.len()];
-        for i in 1..body_m.len() - 1 {
-            body_m_s2[i] = second(&body_m, i);
-        }
+        let body_m_s2: Vec<f64> = (0..body_m.len())
+            .map(|i| {
+                if i == 0 || i + 1 == body_m.len() {
+                    f64::NAN
+                } else {
+                    second(&body_m, i)
+                }
+            })
+            .collect();
         let wheel_m_s2 = wheel_acceleration(&body_m_s2, &travel_mm, rate);
-        for i in 1..wheel_m.len() - 1 {
-            assert!((wheel_m_s2[i] - second(&wheel_m, i)).abs() < 1e-9);
+        for (i, a) in wheel_m_s2
+            .iter()
+            .enumerate()
+            .take(wheel_m.len() - 1)
+            .skip(1)
+        {
+            assert!((a - second(&wheel_m, i)).abs() < 1e-9);
         }
         assert!(wheel_m_s2[0].is_nan() && wheel_m_s2[wheel_m.len() - 1].is_nan());
         let welch = Welch::new(512, rate);
-        let h = welch.cross(&wheel_m_s2[1..wheel_m.len() - 1], &body_m_s2[1..wheel_m.len() - 1]).unwrap();
+        let h = welch
+            .cross(
+                &wheel_m_s2[1..wheel_m.len() - 1],
+                &body_m_s2[1..wheel_m.len() - 1],
+            )
+            .unwrap();
         let df = welch.resolution_hz();
         for (k, (g, c)) in h.gain().iter().zip(h.coherence()).enumerate() {
             let f = k as f64 * df;

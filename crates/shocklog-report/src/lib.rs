@@ -412,8 +412,11 @@ mod tests {
         let dir = scratch("spectra");
         plots::spectra(&dir.join("spectra.png"), &analysis.traces).unwrap();
         plots::speed_bars(&dir.join("speed_bars.png"), s).unwrap();
-        // Two rows of spectra (380 px), the transmissibility note (150), the legend (40).
-        assert_eq!(png_size(&dir.join("spectra.png")), (1200, 950));
+        // Two rows of spectra (380 px), the transmissibility curves (330: the paper car
+        // maps the IMU's vertical acceleration), the legend (40).
+        assert_eq!(spectra.transmissibility.len(), 2);
+        assert!(spectra.transmissibility_reason.is_none());
+        assert_eq!(png_size(&dir.join("spectra.png")), (1200, 1130));
         assert_eq!(
             png_size(&dir.join("speed_bars.png")),
             (1200, 120 * rows.len() as u32 + 40)

@@ -376,7 +376,11 @@ impl Channels {
                     .lateral_kinematic_m_s2
                     .as_deref()
                     .map(|v| cut(v, &slow_ranges)),
-                vertical_m_s2: self.slow.vertical_m_s2.as_deref().map(|v| cut(v, &slow_ranges)),
+                vertical_m_s2: self
+                    .slow
+                    .vertical_m_s2
+                    .as_deref()
+                    .map(|v| cut(v, &slow_ranges)),
                 roll_deg: PerAxle {
                     front: cut(&self.slow.roll_deg.front, &slow_ranges),
                     rear: cut(&self.slow.roll_deg.rear, &slow_ranges),
