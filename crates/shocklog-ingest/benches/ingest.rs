@@ -17,6 +17,9 @@
 //! default, `SHOCKLOG_BENCH_LD_SAMPLES`), throughput in bytes of the file, against the
 //! floor of touching every sample once (summing the float32 channels' words).
 //!
+//! TRC: the same frames as a PEAK TRC 2.1 trace, read by shocklog (frames only, and
+//! decoded), against splitting its lines alone.
+//!
 //! MDF4: with `SHOCKLOG_BENCH_MF4_DIR` set, the files `scripts/bench_mdf4.py` wrote there
 //! (CAN frames in a transposed-DZ `CAN_DataFrame` group; float64 value channels), read
 //! from memory; the script times python-can's `MF4Reader` and asammdf on the same files.
@@ -311,5 +314,76 @@ fn mdf4(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, ingest, mcap, motec, blf, mdf4);
+/// The synthetic bus as a PEAK TRC 2.1 trace (python-can's default columns), in memory:
+/// one line per frame, offsets in ms from the first.
+fn bench_trc(frames: u64) -> Vec<u8> {
+    use std::io::Write as _;
+    let mut out = Vec::new();
+    out.extend_from_slice(b";$FILEVERSION=2.1\n;$STARTTIME=46000.0\n;$COLUMNS=N,O,T,B,I,d,R,L,D\n");
+    let (mut n, mut first) = (0u64, None);
+    for_each_bench_frame(frames, &mut |frame| {
+        n += 1;
+        let t0 = *first.get_or_insert(frame.timestamp_ns);
+        let offset_ms = (frame.timestamp_ns - t0) as f64 * 1e-6;
+        let id = if frame.extended {
+            format!("{:08X}", frame.id)
+        } else {
+            format!("{:04X}", frame.id)
+        };
+        let _ = write!(
+            out,
+            "{n:>7} {offset_ms:>13.3} DT 1 {id} Rx - {:>2}",
+            frame.len
+        );
+        for byte in &frame.data[..usize::from(frame.len)] {
+            let _ = write!(out, " {byte:02X}");
+        }
+        out.push(b'\n');
+    });
+    out
+}
+
+fn trc(c: &mut Criterion) {
+    let frames = frames();
+    let bytes = bench_trc(frames);
+    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
+        .expect("the bench DBC compiles");
+    let read = |dbc: Option<&Dbc>| {
+        let options = ReadOptions {
+            dbc,
+            size_bytes: Some(bytes.len() as u64),
+            ..ReadOptions::default()
+        };
+        read_from(&bytes[..], LogFormat::Trc, &options, None)
+            .map(|i| (i.stats.frames, i.table.sample_count()))
+            .expect("reading from memory cannot fail")
+    };
+    assert_eq!(
+        read(None).0,
+        frames,
+        "every line of the bench trace is a frame"
+    );
+    let mut group = c.benchmark_group(format!("trc_{frames}_frames"));
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frames));
+    group.bench_function("baseline_line_split", |b| {
+        b.iter(|| {
+            let mut reader = LineReader::new(&bytes[..]);
+            let mut total = 0usize;
+            while let Ok(Some(line)) = reader.next_line() {
+                if let Line::Text(text) = line {
+                    total += text.len();
+                }
+            }
+            black_box(total)
+        })
+    });
+    group.bench_function("shocklog_frames", |b| b.iter(|| black_box(read(None))));
+    group.bench_function("shocklog_frames_and_decode", |b| {
+        b.iter(|| black_box(read(Some(&dbc))))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, ingest, mcap, motec, blf, mdf4, trc);
 criterion_main!(benches);
