@@ -96,8 +96,21 @@ pub fn analyse(
     session: &SessionInfo<'_>,
 ) -> Result<Analysis, AnalysisError> {
     let design = shocklog_vehicle::design::design(vehicle);
-    let mut summary = summarise::summarise(session, channels, labels, vehicle, settings, &design)?;
-    let spectra = spectra::session_spectra(channels, vehicle, &design, &summary.identification);
+    let summary = summarise::summarise(session, channels, labels, vehicle, settings, &design)?;
+    with_plots(channels, driver, vehicle, settings, &design, summary)
+}
+
+/// The analysis of `summary`: its spectra and traces, of the whole session's channels
+/// (laps marked where the summary has them).
+fn with_plots(
+    channels: &Channels,
+    driver: &DriverChannels,
+    vehicle: &Vehicle,
+    settings: &Settings,
+    design: &shocklog_vehicle::design::Design,
+    mut summary: Summary,
+) -> Result<Analysis, AnalysisError> {
+    let spectra = spectra::session_spectra(channels, vehicle, design, &summary.identification);
     summary.spectra = spectra.peaks();
     let mut traces = traces::from_channels(channels, driver, vehicle, &summary, &settings.traces)?;
     traces.spectra = spectra;
@@ -160,17 +173,17 @@ pub fn analyse_laps(
     let session_s = [0.0, channels.len as f64 / channels.rate_hz];
     let all_laps = laps::from_crossings(&crossing_s, session_s, settings.laps.min_lap_s);
     if all_laps.is_empty() {
-        let mut analysis = analyse(channels, driver, labels, vehicle, settings, session)?;
-        analysis.summary.warnings.push(format!(
-            "laps: the {} gives no start/finish crossing inside the analysed span; no laps",
-            crossings.source.as_str()
-        ));
         if settings.laps.selection.is_some() {
             return Err(AnalysisError::Laps(format!(
                 "--laps: the session has no laps (the {} gives no crossing)",
                 crossings.source.as_str()
             )));
         }
+        let mut analysis = analyse(channels, driver, labels, vehicle, settings, session)?;
+        analysis.summary.warnings.push(format!(
+            "laps: the {} gives no start/finish crossing inside the analysed span; no laps",
+            crossings.source.as_str()
+        ));
         return Ok(analysis);
     }
     let (analysed, selection) =
@@ -231,12 +244,7 @@ pub fn analyse_laps(
         out_in_included: settings.laps.include_out_in,
         selection,
     });
-    // The spectra and the traces are of the whole session, laps marked.
-    let spectra = spectra::session_spectra(channels, vehicle, &design, &summary.identification);
-    summary.spectra = spectra.peaks();
-    let mut traces = traces::from_channels(channels, driver, vehicle, &summary, &settings.traces)?;
-    traces.spectra = spectra;
-    Ok(Analysis { summary, traces })
+    with_plots(channels, driver, vehicle, settings, &design, summary)
 }
 
 /// A lap's effective damping ratios per axle, from its own summary (`all`).
