@@ -6,10 +6,11 @@
 # Each configuration runs RUNS times (default 3) and the median is printed: the analysis
 # on every core (rayon's default), and on one thread (RAYON_NUM_THREADS=1), which is its
 # CPU cost. Ingest is single-threaded either way, so the ratios compare like with like.
-# Usage: scripts/bench_analyse.sh [MINUTES] (default 30).
+# Usage: scripts/bench_analyse.sh [MINUTES...] (default 30), e.g. `30 60 360`: each length
+# in turn, with the ratio of each peak to the first length's at the end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-minutes=${1:-30}
+lengths=("${@:-30}")
 runs=${RUNS:-3}
 dir=${BENCH_DIR:-target/bench-data}
 mkdir -p "$dir"
@@ -18,12 +19,6 @@ command -v /usr/bin/time >/dev/null || { apt-get update -qq && apt-get install -
 # `cargo build` would build polars a second time).
 cargo test --no-run --quiet
 bin=${CARGO_TARGET_DIR:-target}/debug/shocklog
-if [ ! -f "$dir/endurance-$minutes.log" ]; then
-  "$bin" simulate --scenario endurance --duration $((minutes * 60)) --pot-rate 1000 --out "$dir/endurance-$minutes" > /dev/null
-fi
-log="$dir/endurance-$minutes.log"
-ls -l "$log" | awk '{printf "log: %s, %.0f MB\n", $NF, $5 / 1e6}'
-
 median() { sort -n | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}'; }
 
 measure() { # label, then env assignments for the run
@@ -36,7 +31,7 @@ measure() { # label, then env assignments for the run
     report+=("$(sed -nE 's/.*report written in ([0-9.]+) s.*/\1/p' "$dir/analyse-time.txt")")
     peak+=("$(awk -F: '/Maximum resident set size/ {gsub(/ /, "", $2); print $2 / 1000}' "$dir/analyse-time.txt")")
   done
-  local r a p m
+  local r a p
   r=$(printf '%s\n' "${read[@]}" | median)
   a=$(printf '%s\n' "${analysed[@]}" | median)
   p=$(printf '%s\n' "${report[@]}" | median)
@@ -45,5 +40,19 @@ measure() { # label, then env assignments for the run
     printf "%-28s read+decode %.2f s | analysis %.2f s (%.2fx ingest) | report %.2f s | peak RSS %.0f MB\n", l, r, a, a / r, p, m }'
 }
 
-measure "analysis on every core:"
-measure "analysis on one thread:" RAYON_NUM_THREADS=1
+declare -A peaks
+for minutes in "${lengths[@]}"; do
+  if [ ! -f "$dir/endurance-$minutes.log" ]; then
+    "$bin" simulate --scenario endurance --duration $((minutes * 60)) --pot-rate 1000 --out "$dir/endurance-$minutes" > /dev/null
+  fi
+  log="$dir/endurance-$minutes.log"
+  ls -l "$log" | awk -v m="$minutes" '{printf "== %s min: %s, %.0f MB\n", m, $NF, $5 / 1e6}'
+  measure "analysis on every core:"
+  peaks[$minutes]=$m
+  if [ -z "${SKIP_ONE_THREAD:-}" ]; then measure "analysis on one thread:" RAYON_NUM_THREADS=1; fi
+done
+first=${lengths[0]}
+for minutes in "${lengths[@]}"; do
+  awk -v m="$minutes" -v p="${peaks[$minutes]}" -v f="$first" -v q="${peaks[$first]}" 'BEGIN {
+    printf "peak RSS %s min: %.0f MB (%.2fx the %s-minute peak)\n", m, p, p / q, f }'
+done

@@ -3,7 +3,9 @@
 # IDs): criterion's throughput against a line-split baseline in the same run, peak memory
 # of a whole `shocklog inspect` against the size of the decoded output, and cantools on
 # the same file (frames per second of each, and the ratio); the same frames as a BLF read
-# by python-can's BLFReader (frames per second) beside criterion's BLF group; with asammdf
+# by python-can's BLFReader (frames per second) beside criterion's BLF group; the first
+# 1 M frames as a TRC written by python-can's TRCWriter, read by its TRCReader and by
+# criterion's TRC group (SHOCKLOG_BENCH_TRC); with asammdf
 # and python-can installed, the MDF4 leg (scripts/bench_mdf4.py) against MF4Reader and asammdf.
 # Usage: scripts/bench_ingest.sh [FRAMES] (default 5000000). Needs python3; cantools is
 # measured when it is installed (pip install cantools), python-can likewise.
@@ -35,7 +37,11 @@ if python3 -c "import cantools" 2>/dev/null; then
 fi
 if python3 -c "import can" 2>/dev/null; then
   echo "== python-can's BLFReader on the first 1000000 frames of bench.blf (the same frames)"
-  python3 scripts/python_can_blf_speed.py "$dir/bench.blf" 1000000
+  python3 scripts/python_can_speed.py "$dir/bench.blf" 1000000
+  echo "== python-can's TRCReader on the first 1000000 frames as a TRC 2.1 written by its TRCWriter"
+  python3 scripts/python_can_speed.py --trc-from "$dir/bench.log" "$dir/bench.trc" 1000000
+  python3 scripts/python_can_speed.py "$dir/bench.trc"
+  export SHOCKLOG_BENCH_TRC="$dir/bench.trc"
 fi
 if python3 -c "import asammdf, can" 2>/dev/null; then
   echo "== MDF4 bench files, python-can MF4Reader and asammdf on them"

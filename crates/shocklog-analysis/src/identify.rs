@@ -371,39 +371,64 @@ fn output_error_fit(
         .then_some((p[0], p[1], p[2]))
 }
 
-/// Hann-windowed, linearly detrended DFT of `x` at bins `bins` (cycles per segment).
-fn segment_dft(x: &[f64], bins: &[usize]) -> Vec<(f64, f64)> {
-    let n = x.len();
-    let nf = n as f64;
-    let mean_t = (nf - 1.0) / 2.0;
-    let mean = x.iter().sum::<f64>() / nf;
-    let (mut sxt, mut stt) = (0.0, 0.0);
-    for (i, v) in x.iter().enumerate() {
-        let t = i as f64 - mean_t;
-        sxt += t * (v - mean);
-        stt += t * t;
+/// The Hann window and the DFT's twiddles of one segment length at the bins wanted,
+/// computed once for every segment of a session (the same values as computing them per
+/// segment: the sines and cosines are most of the identification's time otherwise).
+struct SegmentDft {
+    window: Vec<f64>,
+    /// Per bin, `(sin, cos)` of `-2 pi m i / n` for each sample `i`.
+    twiddles: Vec<Vec<(f64, f64)>>,
+}
+
+impl SegmentDft {
+    fn new(n: usize, bins: &[usize]) -> SegmentDft {
+        let nf = n as f64;
+        SegmentDft {
+            window: (0..n)
+                .map(|i| 0.5 - 0.5 * (2.0 * PI * i as f64 / nf).cos())
+                .collect(),
+            twiddles: bins
+                .iter()
+                .map(|&m| {
+                    let step = -2.0 * PI * m as f64 / nf;
+                    (0..n).map(|i| (step * i as f64).sin_cos()).collect()
+                })
+                .collect(),
+        }
     }
-    let slope = if stt > 0.0 { sxt / stt } else { 0.0 };
-    let detrended: Vec<f64> = x
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let window = 0.5 - 0.5 * (2.0 * PI * i as f64 / nf).cos();
-            (v - mean - slope * (i as f64 - mean_t)) * window
-        })
-        .collect();
-    bins.iter()
-        .map(|&m| {
-            let step = -2.0 * PI * m as f64 / nf;
-            let (mut re, mut im) = (0.0, 0.0);
-            for (i, v) in detrended.iter().enumerate() {
-                let (sin, cos) = (step * i as f64).sin_cos();
-                re += v * cos;
-                im += v * sin;
-            }
-            (re, im)
-        })
-        .collect()
+
+    /// Hann-windowed, linearly detrended DFT of `x` (as long as the window) at the bins.
+    fn transform(&self, x: &[f64]) -> Vec<(f64, f64)> {
+        let n = x.len();
+        debug_assert_eq!(n, self.window.len());
+        let nf = n as f64;
+        let mean_t = (nf - 1.0) / 2.0;
+        let mean = x.iter().sum::<f64>() / nf;
+        let (mut sxt, mut stt) = (0.0, 0.0);
+        for (i, v) in x.iter().enumerate() {
+            let t = i as f64 - mean_t;
+            sxt += t * (v - mean);
+            stt += t * t;
+        }
+        let slope = if stt > 0.0 { sxt / stt } else { 0.0 };
+        let detrended: Vec<f64> = x
+            .iter()
+            .zip(&self.window)
+            .enumerate()
+            .map(|(i, (v, window))| (v - mean - slope * (i as f64 - mean_t)) * window)
+            .collect();
+        self.twiddles
+            .iter()
+            .map(|twiddles| {
+                let (mut re, mut im) = (0.0, 0.0);
+                for (v, (sin, cos)) in detrended.iter().zip(twiddles) {
+                    re += v * cos;
+                    im += v * sin;
+                }
+                (re, im)
+            })
+            .collect()
+    }
 }
 
 /// A small deterministic generator for the bootstrap (xorshift64*).
@@ -452,12 +477,13 @@ fn welch_segments(
 ) -> Vec<SegmentSpectrum> {
     let hop = (n_seg / 2).max(1);
     let mut spectra = Vec::new();
+    let dft = SegmentDft::new(n_seg, bins);
     for &(a, b) in stretches {
         let mut start = a;
         while n_seg >= 8 && start + n_seg <= b {
             spectra.push(SegmentSpectrum {
-                input: segment_dft(&lateral_m_s2[start..start + n_seg], bins),
-                output: segment_dft(&roll_deg[start..start + n_seg], bins),
+                input: dft.transform(&lateral_m_s2[start..start + n_seg]),
+                output: dft.transform(&roll_deg[start..start + n_seg]),
             });
             start += hop;
         }
