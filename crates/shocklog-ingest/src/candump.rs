@@ -27,7 +27,7 @@ pub enum Record {
 }
 
 /// Splits off the next run of non-space bytes, skipping any run of spaces or tabs first.
-fn next_token<'a>(text: &mut &'a [u8]) -> Option<&'a [u8]> {
+pub(crate) fn next_token<'a>(text: &mut &'a [u8]) -> Option<&'a [u8]> {
     let start = text.iter().position(|b| !b.is_ascii_whitespace())?;
     let rest = &text[start..];
     let end = rest

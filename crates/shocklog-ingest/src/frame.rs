@@ -172,7 +172,7 @@ pub fn format_key(key: u32) -> String {
 }
 
 /// Hex digit values by byte; 0xFF for bytes that are not hex digits.
-const HEX: [u8; 256] = {
+pub(crate) const HEX: [u8; 256] = {
     let mut table = [0xFF; 256];
     let mut i = 0;
     while i < 10 {

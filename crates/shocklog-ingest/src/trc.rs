@@ -16,7 +16,9 @@
 //! gives times since the start. An ID of more than 4 hex digits is extended. Types in 2.x:
 //! `DT` data, `FD` `FB` `FE` `BI` CAN FD (BRS for FB and FE, ESI for FE and BI), `RR`
 //! remote, `ER` error frames; status and events (`ST`, `EC`, `EV`, 1.x `Warng`) are
-//! comments. [`TrcParser`] holds the header state; it does no I/O.
+//! comments. [`TrcParser`] holds the header state; it does no I/O. Well-formed data
+//! frames take a fast path (`fast`) laid out once per header; every other line, and any
+//! the fast path does not take, goes through the general parser here.
 
 use crate::candump::Record;
 use crate::frame::{
@@ -24,6 +26,9 @@ use crate::frame::{
 };
 use crate::sink::FrameSink;
 use crate::text::LineParser;
+use fast::{is_message_number, Layout};
+
+mod fast;
 
 /// The file versions PEAK defines.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -74,9 +79,33 @@ const MAX_FIELDS: usize = 64 + MAX_COLUMNS;
 /// The Unix epoch in the days `$STARTTIME` counts (from 1899-12-30).
 const EPOCH_DAY: u64 = 25_569;
 
+/// The columns of version 2.0 without `$COLUMNS`.
+const V2_0_COLUMNS: [Column; 7] = [
+    Column::Number,
+    Column::Offset,
+    Column::Type,
+    Column::Id,
+    Column::Direction,
+    Column::Length,
+    Column::Data,
+];
+
+/// The columns of version 2.1 without `$COLUMNS`.
+const V2_1_COLUMNS: [Column; 9] = [
+    Column::Number,
+    Column::Offset,
+    Column::Type,
+    Column::Bus,
+    Column::Id,
+    Column::Direction,
+    Column::Reserved,
+    Column::Dlc,
+    Column::Data,
+];
+
 /// A PEAK TRC parser: one line at a time, keeping the header's version, start time and
 /// columns.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct TrcParser {
     version: Version,
     /// `$STARTTIME` as epoch ns (to the microsecond), 0 when the file has none.
@@ -85,6 +114,20 @@ pub struct TrcParser {
     columns: Vec<Column>,
     /// The version as written, for the note at the end.
     version_text: Option<String>,
+    /// Where the fast path finds a data frame's fields, from the version and columns.
+    layout: Option<Layout>,
+}
+
+impl Default for TrcParser {
+    fn default() -> TrcParser {
+        TrcParser {
+            version: Version::default(),
+            start_ns: 0,
+            columns: Vec::new(),
+            version_text: None,
+            layout: Layout::new(Version::default(), &[]),
+        }
+    }
 }
 
 fn fields(line: &[u8]) -> Vec<&[u8]> {
@@ -105,8 +148,18 @@ impl TrcParser {
             return Record::Comment;
         }
         if let Some(comment) = line.strip_prefix(b";") {
-            return self.header(comment.trim_ascii());
+            let record = self.header(comment.trim_ascii());
+            self.layout = Layout::new(self.version, &self.columns);
+            return record;
         }
+        match self.fast_data_frame(line) {
+            Some(frame) => Record::Frame(frame),
+            None => self.general(line),
+        }
+    }
+
+    /// Any message line (trimmed, not a comment), field by field.
+    fn general(&self, line: &[u8]) -> Record {
         let words = fields(line);
         if words.len() > MAX_FIELDS {
             return Record::Malformed("more fields than a TRC message line has");
@@ -195,11 +248,7 @@ impl TrcParser {
 
     /// Versions 1.0 to 1.3: `N)` first, then fixed columns.
     fn line_v1(&self, words: &[&[u8]]) -> Record {
-        let numbered = words
-            .first()
-            .and_then(|n| n.strip_suffix(b")"))
-            .is_some_and(|n| !n.is_empty() && n.iter().all(u8::is_ascii_digit));
-        if !numbered {
+        if !words.first().is_some_and(|n| is_message_number(n)) {
             return Record::Malformed("expected a message number `N)` first");
         }
         // Where the direction, the ID and the DLC are, by version.
@@ -232,55 +281,29 @@ impl TrcParser {
         let Some(mut frame) = frame_for_id(id_text, timestamp_ns) else {
             return Record::Malformed("the ID is not a standard (up to 4 hex digits, <= 7FF) or extended (<= 1FFFFFFF) ID");
         };
-        let Some(dlc) = words
-            .get(dlc)
-            .and_then(|d| parse_decimal_u64(d))
-            .filter(|&d| d <= 15)
-        else {
+        let Some(dlc) = words.get(dlc).and_then(|d| parse_dlc(d)) else {
             return Record::Malformed("the DLC is not 0-15");
         };
         let rest =
             &words[(id + if self.version == Version::V1_3 { 3 } else { 2 }).min(words.len())..];
         if rest == [b"RTR"] {
             frame.kind = FrameKind::Remote;
-            frame.len = dlc.min(8) as u8;
+            frame.len = dlc.min(8);
             return Record::Frame(frame);
         }
         if self.version == Version::V1_3 && words.get(5) != Some(&&b"-"[..]) {
             return Record::Malformed("expected the reserved column `-` before the DLC");
         }
-        if dlc > 8 {
-            frame.len8_dlc = dlc as u8;
-        }
-        data(frame, rest, dlc.min(8) as usize)
+        let len = classic_length(dlc, &mut frame);
+        data(frame, rest, len)
     }
 
     /// Versions 2.0 and 2.1: the columns `$COLUMNS` names.
     fn line_v2(&self, words: &[&[u8]]) -> Record {
-        const V2_0: [Column; 7] = [
-            Column::Number,
-            Column::Offset,
-            Column::Type,
-            Column::Id,
-            Column::Direction,
-            Column::Length,
-            Column::Data,
-        ];
-        const V2_1: [Column; 9] = [
-            Column::Number,
-            Column::Offset,
-            Column::Type,
-            Column::Bus,
-            Column::Id,
-            Column::Direction,
-            Column::Reserved,
-            Column::Dlc,
-            Column::Data,
-        ];
         let columns: &[Column] = match (self.columns.is_empty(), self.version) {
             (false, _) => &self.columns,
-            (true, Version::V2_0) => &V2_0,
-            (true, _) => &V2_1,
+            (true, Version::V2_0) => &V2_0_COLUMNS,
+            (true, _) => &V2_1_COLUMNS,
         };
         let at = |column: Column| -> Option<&[u8]> {
             let index = columns.iter().position(|&c| c == column)?;
@@ -294,44 +317,28 @@ impl TrcParser {
             Err(reason) => return Record::Malformed(reason),
         };
         let (fd, flags, kind) = match at(Column::Type) {
-            Some(b"DT") => (false, 0, FrameKind::Data),
-            Some(b"FD") => (true, 0, FrameKind::Data),
-            Some(b"FB") => (true, 1, FrameKind::Data),
-            Some(b"FE") => (true, 3, FrameKind::Data),
-            Some(b"BI") => (true, 2, FrameKind::Data),
-            Some(b"RR") => (false, 0, FrameKind::Remote),
             Some(b"ER") => return error_frame(timestamp_ns),
-            Some(_) => return Record::Comment, // ST, EC, EV, ...: status and events
+            Some(text) => match message_type(text) {
+                Some(frame_type) => frame_type,
+                None => return Record::Comment, // ST, EC, EV, ...: status and events
+            },
             None => return Record::Malformed("expected a message type"),
         };
         let Some(mut frame) = at(Column::Id).and_then(|id| frame_for_id(id, timestamp_ns)) else {
             return Record::Malformed("the ID is not a standard (up to 4 hex digits, <= 7FF) or extended (<= 1FFFFFFF) ID");
         };
         let len = if let Some(length) = at(Column::Length) {
-            match parse_decimal_u64(length) {
-                Some(n)
-                    if (fd && FD_LENGTHS.contains(&(n as u8)) && n <= 64) || (!fd && n <= 8) =>
-                {
-                    n as usize
-                }
-                _ => {
+            match byte_length(length, fd) {
+                Some(len) => len,
+                None => {
                     return Record::Malformed(
                         "the data length is not one a frame of this type can have",
                     )
                 }
             }
         } else {
-            match at(Column::Dlc)
-                .and_then(parse_decimal_u64)
-                .filter(|&d| d <= 15)
-            {
-                Some(dlc) if fd => usize::from(FD_LENGTHS[dlc as usize]),
-                Some(dlc) => {
-                    if dlc > 8 {
-                        frame.len8_dlc = dlc as u8;
-                    }
-                    dlc.min(8) as usize
-                }
+            match at(Column::Dlc).and_then(|dlc| dlc_length(dlc, fd, &mut frame)) {
+                Some(len) => len,
                 None => return Record::Malformed("the DLC is not 0-15"),
             }
         };
@@ -344,6 +351,67 @@ impl TrcParser {
         }
         let data_at = columns.len() - 1;
         data(frame, words.get(data_at..).unwrap_or(&[]), len)
+    }
+}
+
+/// A 2.x message type that is a frame with data or a remote request: (CAN FD, its
+/// flags, the kind); `None` for error frames, status and events.
+fn message_type(text: &[u8]) -> Option<(bool, u8, FrameKind)> {
+    Some(match text {
+        b"DT" => (false, 0, FrameKind::Data),
+        b"FD" => (true, 0, FrameKind::Data),
+        b"FB" => (true, 1, FrameKind::Data),
+        b"FE" => (true, 3, FrameKind::Data),
+        b"BI" => (true, 2, FrameKind::Data),
+        b"RR" => (false, 0, FrameKind::Remote),
+        _ => return None,
+    })
+}
+
+/// A DLC, 0-15.
+fn parse_dlc(text: &[u8]) -> Option<u8> {
+    parse_decimal_u64(text)
+        .filter(|&dlc| dlc <= 15)
+        .map(|dlc| dlc as u8)
+}
+
+/// The data bytes a DLC stands for; a classic frame keeps a DLC over 8 in `len8_dlc`.
+fn dlc_length(text: &[u8], fd: bool, frame: &mut Frame) -> Option<usize> {
+    let dlc = parse_dlc(text)?;
+    Some(if fd {
+        usize::from(FD_LENGTHS[usize::from(dlc)])
+    } else {
+        classic_length(dlc, frame)
+    })
+}
+
+/// The data bytes of a classic frame's DLC (0-15): at most 8, a DLC over 8 kept in
+/// `len8_dlc`.
+fn classic_length(dlc: u8, frame: &mut Frame) -> usize {
+    if dlc > 8 {
+        frame.len8_dlc = dlc;
+    }
+    usize::from(dlc.min(8))
+}
+
+/// A data length in bytes (2.x `l`), if a frame of this type can have it.
+fn byte_length(text: &[u8], fd: bool) -> Option<usize> {
+    let n = parse_decimal_u64(text)?;
+    let possible = if fd {
+        n <= 64 && FD_LENGTHS.contains(&(n as u8))
+    } else {
+        n <= 8
+    };
+    possible.then_some(n as usize)
+}
+
+/// A data byte: one or two hex digits.
+#[inline]
+fn data_byte(word: &[u8]) -> Option<u8> {
+    match word {
+        [digit] => hex_value(*digit),
+        [high, low] => Some(hex_value(*high)? << 4 | hex_value(*low)?),
+        _ => None,
     }
 }
 
@@ -371,14 +439,7 @@ fn data(mut frame: Frame, words: &[&[u8]], len: usize) -> Record {
         });
     }
     for (slot, word) in frame.data.iter_mut().zip(words) {
-        let byte = match word {
-            [digit] => hex_value(*digit),
-            [high, low] => hex_value(*high)
-                .zip(hex_value(*low))
-                .map(|(h, l)| h << 4 | l),
-            _ => None,
-        };
-        let Some(byte) = byte else {
+        let Some(byte) = data_byte(word) else {
             return Record::Malformed("a data byte is not one or two hex digits");
         };
         *slot = byte;
@@ -388,22 +449,37 @@ fn data(mut frame: Frame, words: &[&[u8]], len: usize) -> Record {
 }
 
 /// `ms.fraction` (up to 6 fraction digits, so nanoseconds) as ns; at most 2^32 s.
+/// One pass over the digits: this runs for every message.
 fn offset_ns(text: &[u8]) -> Option<i64> {
-    let (whole, fraction) = match memchr::memchr(b'.', text) {
-        Some(dot) => (&text[..dot], &text[dot + 1..]),
-        None => (text, &b""[..]),
-    };
-    if whole.is_empty() || fraction.len() > 6 || !fraction.iter().all(u8::is_ascii_digit) {
+    /// Whole milliseconds past 2^32 s.
+    const MAX_MS: u64 = 4_294_967_296_000;
+    let (mut ms, mut at) = (0u64, 0);
+    while let Some(&byte) = text.get(at) {
+        let digit = byte.wrapping_sub(b'0');
+        if digit > 9 {
+            break;
+        }
+        // Saturating: more than 19 digits are refused below, leading zeros or not.
+        ms = (ms * 10 + u64::from(digit)).min(MAX_MS + 1);
+        at += 1;
+    }
+    if at == 0 || at > 19 || ms > MAX_MS {
         return None;
     }
-    let ms = parse_decimal_u64(whole).filter(|&ms| ms <= 4_294_967_296_000)?;
-    let mut ns = if fraction.is_empty() {
-        0
-    } else {
-        parse_decimal_u64(fraction)?
-    };
-    for _ in fraction.len()..6 {
-        ns *= 10;
+    let mut ns = 0u64;
+    if at < text.len() {
+        let fraction = text[at..].strip_prefix(b".")?;
+        if fraction.len() > 6 {
+            return None;
+        }
+        for &byte in fraction {
+            let digit = byte.wrapping_sub(b'0');
+            if digit > 9 {
+                return None;
+            }
+            ns = ns * 10 + u64::from(digit);
+        }
+        ns *= [1, 100_000, 10_000, 1000, 100, 10, 1][fraction.len()];
     }
     Some(ms as i64 * 1_000_000 + ns as i64)
 }
