@@ -55,6 +55,59 @@ pub struct IdStats {
     /// Intervals far over the running mean (long gaps), exactly, up to [`MAX_LONG_GAPS`].
     #[serde(skip)]
     long_intervals_ns: Vec<i64>,
+    /// The last interval's bin and the intervals sure to share it.
+    #[serde(skip)]
+    last_bin: BinRange,
+}
+
+/// The intervals `lo_ns..=hi_ns` all fall in `bin`: a periodic ID's next interval most
+/// often does too, and its bin is then known without a logarithm (which cost about a
+/// tenth of reading a frame). Empty (`lo_ns > hi_ns`) until the first interval.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct BinRange {
+    lo_ns: i64,
+    hi_ns: i64,
+    bin: i32,
+}
+
+impl Default for BinRange {
+    fn default() -> BinRange {
+        BinRange {
+            lo_ns: 1,
+            hi_ns: 0,
+            bin: 0,
+        }
+    }
+}
+
+/// Intervals up to this are given a [`BinRange`]: below it an integer one past a bin's
+/// computed bounds is far further from the bound than the logarithm's rounding error.
+const MAX_CACHED_INTERVAL_NS: i64 = 1 << 40;
+
+/// The log2 bin of a positive interval.
+fn log_bin(interval_ns: i64) -> i32 {
+    ((interval_ns as f64).log2() * BINS_PER_OCTAVE).round() as i32
+}
+
+impl BinRange {
+    /// The bin of a positive interval, as [`log_bin`] gives it.
+    #[inline]
+    fn bin(&mut self, interval_ns: i64) -> i32 {
+        if (self.lo_ns..=self.hi_ns).contains(&interval_ns) {
+            return self.bin;
+        }
+        let bin = log_bin(interval_ns);
+        *self = BinRange::default();
+        if interval_ns < MAX_CACHED_INTERVAL_NS {
+            // The bin holds 2^((bin - 1/2) / B) <= x < 2^((bin + 1/2) / B); one integer
+            // in from each computed bound is inside the true one.
+            let bound = |edge: f64| ((f64::from(bin) + edge) / BINS_PER_OCTAVE).exp2();
+            self.lo_ns = bound(-0.5) as i64 + 2;
+            self.hi_ns = bound(0.5) as i64 - 2;
+            self.bin = bin;
+        }
+        bin
+    }
 }
 
 /// Fewest intervals an expected period is given from.
@@ -121,7 +174,7 @@ impl IdStats {
         let bin = if interval_ns == 0 {
             i32::MIN
         } else {
-            ((interval_ns as f64).log2() * BINS_PER_OCTAVE).round() as i32
+            self.last_bin.bin(interval_ns)
         };
         let slot = self.interval_bins.entry(bin).or_default();
         slot.0 += 1;
