@@ -343,46 +343,58 @@ fn bench_trc(frames: u64) -> Vec<u8> {
     out
 }
 
+/// The synthetic bus as shocklog's own TRC 2.1 in memory, and with `SHOCKLOG_BENCH_TRC`
+/// set (scripts/bench_ingest.sh does) the file python-can's `TRCWriter` wrote of the same
+/// frames, which its `TRCReader` is timed on.
 fn trc(c: &mut Criterion) {
     let frames = frames();
-    let bytes = bench_trc(frames);
+    let own = bench_trc(frames);
     let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
         .expect("the bench DBC compiles");
-    let read = |dbc: Option<&Dbc>| {
+    let read = |bytes: &[u8], dbc: Option<&Dbc>| {
         let options = ReadOptions {
             dbc,
             size_bytes: Some(bytes.len() as u64),
             ..ReadOptions::default()
         };
-        read_from(&bytes[..], LogFormat::Trc, &options, None)
+        read_from(bytes, LogFormat::Trc, &options, None)
             .map(|i| (i.stats.frames, i.table.sample_count()))
             .expect("reading from memory cannot fail")
     };
     assert_eq!(
-        read(None).0,
+        read(&own, None).0,
         frames,
         "every line of the bench trace is a frame"
     );
-    let mut group = c.benchmark_group(format!("trc_{frames}_frames"));
-    group.sample_size(10);
-    group.throughput(Throughput::Elements(frames));
-    group.bench_function("baseline_line_split", |b| {
-        b.iter(|| {
-            let mut reader = LineReader::new(&bytes[..]);
-            let mut total = 0usize;
-            while let Ok(Some(line)) = reader.next_line() {
-                if let Line::Text(text) = line {
-                    total += text.len();
+    let python_can = std::env::var_os("SHOCKLOG_BENCH_TRC")
+        .map(|path| std::fs::read(path).expect("SHOCKLOG_BENCH_TRC names a readable TRC"));
+    let traces = [("trc", Some(own)), ("trc_python_can", python_can)];
+    for (name, bytes) in traces {
+        let Some(bytes) = bytes else { continue };
+        let (frames, _) = read(&bytes, None);
+        let mut group = c.benchmark_group(format!("{name}_{frames}_frames"));
+        group.sample_size(10);
+        group.throughput(Throughput::Elements(frames));
+        group.bench_function("baseline_line_split", |b| {
+            b.iter(|| {
+                let mut reader = LineReader::new(&bytes[..]);
+                let mut total = 0usize;
+                while let Ok(Some(line)) = reader.next_line() {
+                    if let Line::Text(text) = line {
+                        total += text.len();
+                    }
                 }
-            }
-            black_box(total)
-        })
-    });
-    group.bench_function("shocklog_frames", |b| b.iter(|| black_box(read(None))));
-    group.bench_function("shocklog_frames_and_decode", |b| {
-        b.iter(|| black_box(read(Some(&dbc))))
-    });
-    group.finish();
+                black_box(total)
+            })
+        });
+        group.bench_function("shocklog_frames", |b| {
+            b.iter(|| black_box(read(&bytes, None)))
+        });
+        group.bench_function("shocklog_frames_and_decode", |b| {
+            b.iter(|| black_box(read(&bytes, Some(&dbc))))
+        });
+        group.finish();
+    }
 }
 
 criterion_group!(benches, ingest, mcap, motec, blf, mdf4, trc);

@@ -158,6 +158,18 @@ impl TrcParser {
         }
     }
 
+    /// For the fuzz target: a message line the fast path takes, as the fast path and as
+    /// the general parser read it (they must agree); `None` for any other line.
+    #[doc(hidden)]
+    pub fn fast_and_general(&self, line: &[u8]) -> Option<(Record, Record)> {
+        let line = line.trim_ascii();
+        if line.is_empty() || line.starts_with(b";") {
+            return None;
+        }
+        let fast = self.fast_data_frame(line)?;
+        Some((Record::Frame(fast), self.general(line)))
+    }
+
     /// Any message line (trimmed, not a comment), field by field.
     fn general(&self, line: &[u8]) -> Record {
         let words = fields(line);
