@@ -42,6 +42,23 @@ measure() { # label, then env assignments for the run
 
 declare -A peaks
 for minutes in "${lengths[@]}"; do
+  if [ ! -f "$dir/endurance-$minutes.log" ] && [ "$minutes" -gt 60 ]; then
+    # The simulator stops at an hour (it holds its frames): longer sessions are the
+    # 60-minute one over and over, each hour's times shifted on by 3600 s.
+    if [ ! -f "$dir/endurance-60.log" ]; then
+      "$bin" simulate --scenario endurance --duration 3600 --pot-rate 1000 --out "$dir/endurance-60" > /dev/null
+    fi
+    hours=$(( (minutes + 59) / 60 ))
+    for h in $(seq 0 $((hours - 1))); do
+      awk -v shift=$((h * 3600)) -v end=$((minutes * 60 - h * 3600)) '
+        /^\(/ { split(substr($1, 2), t, "."); if (NR == 1) t0 = t[1];
+                 if (t[1] - t0 >= end) exit;
+                 print "(" (t[1] + shift) "." t[2] substr($0, index($0, ")") + 1); next }
+        { print }' "$dir/endurance-60.log"
+    done > "$dir/endurance-$minutes.log.tmp"
+    mv "$dir/endurance-$minutes.log.tmp" "$dir/endurance-$minutes.log"
+    cp "$dir/endurance-60.dbc" "$dir/endurance-$minutes.dbc"
+  fi
   if [ ! -f "$dir/endurance-$minutes.log" ]; then
     "$bin" simulate --scenario endurance --duration $((minutes * 60)) --pot-rate 1000 --out "$dir/endurance-$minutes" > /dev/null
   fi
