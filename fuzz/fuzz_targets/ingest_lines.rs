@@ -1,5 +1,6 @@
 //! The whole input as a log, through `read_from` for each text format, decoded with a
-//! small fixed DBC (Intel, Motorola, signed, float, multiplexed, extended ID, CAN FD).
+//! small fixed DBC (Intel, Motorola, signed, float, multiplexed, extended ID, CAN FD);
+//! read on one thread and on two in chunks of 61 bytes, which must agree in everything.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -45,15 +46,25 @@ fn dbc() -> &'static Dbc {
 fuzz_target!(|data: &[u8]| {
     let options = ReadOptions {
         dbc: Some(dbc()),
+        threads: Some(1),
         ..ReadOptions::default()
+    };
+    let chunked = ReadOptions {
+        threads: Some(2),
+        chunk_bytes: Some(61),
+        ..options.clone()
     };
     for format in [
         LogFormat::CandumpLog,
         LogFormat::CandumpStdout,
         LogFormat::Asc,
+        LogFormat::Trc,
     ] {
         let ingest =
             read_from(data, format, &options, None).expect("reading from a slice cannot fail");
         assert!(ingest.stats.frames <= ingest.stats.lines);
+        let apart =
+            read_from(data, format, &chunked, None).expect("reading from a slice cannot fail");
+        assert_eq!(format!("{ingest:?}"), format!("{apart:?}"), "{format:?}");
     }
 });

@@ -2,7 +2,10 @@
 //! at 500 Hz, 20 unrelated IDs at 100 Hz), in memory so the disk is not measured.
 //! Baseline in the same run: splitting the text into lines and nothing else; the
 //! ratios say what parsing and decoding cost on top of touching every byte once.
-//! `SHOCKLOG_BENCH_FRAMES` changes the size.
+//! `SHOCKLOG_BENCH_FRAMES` changes the size. Every leg on one thread, but
+//! `parse_and_decode_parallel`: the same read on every core (chunks of 256 KiB parsed and
+//! decoded apart, merged in order; `RAYON_NUM_THREADS` sets the threads), against
+//! `parse_and_decode` in the same group.
 //!
 //! MCAP: the same frames as an indexed, zstd-chunked MCAP (shocklog's raw-frame
 //! channel), read by shocklog (frames only, and decoded through the DBC) against the
@@ -61,16 +64,15 @@ fn ingest(c: &mut Criterion) {
             black_box(bytes)
         })
     });
+    let one_thread = ReadOptions {
+        threads: Some(1),
+        ..ReadOptions::default()
+    };
     group.bench_function("parse_frames", |b| {
         b.iter(|| {
             black_box(
-                read_from(
-                    &log[..],
-                    LogFormat::CandumpLog,
-                    &ReadOptions::default(),
-                    None,
-                )
-                .map(|i| i.stats.frames),
+                read_from(&log[..], LogFormat::CandumpLog, &one_thread, None)
+                    .map(|i| i.stats.frames),
             )
         })
     });
@@ -78,12 +80,25 @@ fn ingest(c: &mut Criterion) {
     let decode = ReadOptions {
         dbc: Some(&dbc),
         size_bytes: Some(log.len() as u64),
+        threads: Some(1),
         ..ReadOptions::default()
     };
     group.bench_function("parse_and_decode", |b| {
         b.iter(|| {
             black_box(
                 read_from(&log[..], LogFormat::CandumpLog, &decode, None)
+                    .map(|i| i.table.sample_count()),
+            )
+        })
+    });
+    let every_core = ReadOptions {
+        threads: None,
+        ..decode.clone()
+    };
+    group.bench_function("parse_and_decode_parallel", |b| {
+        b.iter(|| {
+            black_box(
+                read_from(&log[..], LogFormat::CandumpLog, &every_core, None)
                     .map(|i| i.table.sample_count()),
             )
         })
@@ -352,6 +367,7 @@ fn trc(c: &mut Criterion) {
         let options = ReadOptions {
             dbc,
             size_bytes: Some(bytes.len() as u64),
+            threads: Some(1),
             ..ReadOptions::default()
         };
         read_from(&bytes[..], LogFormat::Trc, &options, None)

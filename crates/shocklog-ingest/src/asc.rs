@@ -23,6 +23,9 @@ pub struct AscParser {
     last_ns: i64,
     /// The `date` header, as written.
     date: Option<String>,
+    /// Whether a `timestamps relative` header came (in a chunk read on its own, the
+    /// times after it build on the time before it).
+    went_relative: bool,
 }
 
 fn tokens(line: &[u8]) -> impl Iterator<Item = &[u8]> {
@@ -104,7 +107,10 @@ impl AscParser {
                     match (pair[0], pair[1]) {
                         (b"base", b"dec") => self.decimal = true,
                         (b"base", b"hex") => self.decimal = false,
-                        (b"timestamps", b"relative") => self.relative = true,
+                        (b"timestamps", b"relative") => {
+                            self.relative = true;
+                            self.went_relative = true;
+                        }
                         (b"timestamps", b"absolute") => self.relative = false,
                         _ => {}
                     }
@@ -249,6 +255,27 @@ impl LineParser for AscParser {
     #[inline]
     fn parse(&mut self, text: &[u8], _sink: &mut FrameSink<'_>) -> Option<Record> {
         Some(self.parse_line(text))
+    }
+
+    /// Chunks read apart while times are absolute; relative times build on the one
+    /// before, so the rest of such a log is read in order.
+    fn fork(&self) -> Option<Self> {
+        (!self.relative).then(|| AscParser {
+            went_relative: false,
+            ..self.clone()
+        })
+    }
+
+    /// The chunk read right if it started with this header state; the time it started
+    /// from matters only if it switched to relative times.
+    fn join(&mut self, start: &Self, end: Self) -> bool {
+        let same = (self.decimal, self.relative, &self.date)
+            == (start.decimal, start.relative, &start.date)
+            && (!end.went_relative || self.last_ns == start.last_ns);
+        if same {
+            *self = end;
+        }
+        same
     }
 
     fn finish(self, sink: &mut FrameSink<'_>) {

@@ -361,6 +361,7 @@ fn parse_date_time_ns(text: &[u8]) -> Option<i64> {
 }
 
 /// `candump -l` logs, line by line.
+#[derive(Clone)]
 pub(crate) struct LogLines;
 
 impl LineParser for LogLines {
@@ -368,10 +369,19 @@ impl LineParser for LogLines {
     fn parse(&mut self, text: &[u8], _sink: &mut FrameSink<'_>) -> Option<Record> {
         Some(parse_log_line(text))
     }
+
+    /// Every line stands alone: any chunk reads the same from anywhere.
+    fn fork(&self) -> Option<Self> {
+        Some(LogLines)
+    }
+
+    fn join(&mut self, _start: &Self, _end: Self) -> bool {
+        true
+    }
 }
 
 /// candump's stdout format, line by line, with its timestamps told apart.
-#[derive(Default)]
+#[derive(Clone, Default, PartialEq)]
 pub(crate) struct StdoutLines {
     clock: StdoutClock,
 }
@@ -389,6 +399,21 @@ impl LineParser for StdoutLines {
         }
     }
 
+    /// Chunks read apart once the timestamps are known to be absolute (or before any,
+    /// when a chunk that decides is read again in order); `-td` deltas sum from frame
+    /// to frame, so such a log is read in order.
+    fn fork(&self) -> Option<Self> {
+        (self.clock.decided != Some(true)).then(|| self.clone())
+    }
+
+    fn join(&mut self, start: &Self, end: Self) -> bool {
+        let same = *self == *start;
+        if same {
+            *self = end;
+        }
+        same
+    }
+
     fn finish(mut self, sink: &mut FrameSink<'_>) {
         for frame in self.clock.finish() {
             sink.frame(&frame);
@@ -402,7 +427,7 @@ impl LineParser for StdoutLines {
 /// candump stdout timestamps `(000.000123)` are either `-tz` (since start) or `-td`
 /// (since the previous frame); they look alike. The first frames are held back until
 /// the reading is clear: any decrease among them means deltas.
-#[derive(Default)]
+#[derive(Clone, Default, PartialEq)]
 struct StdoutClock {
     pending: Vec<Frame>,
     decided: Option<bool>,

@@ -77,6 +77,27 @@ pub struct ReadOptions<'a> {
     pub size_bytes: Option<u64>,
     /// Called now and then with the bytes read so far.
     pub progress: Option<&'a dyn Fn(u64)>,
+    /// Threads that parse and decode a text log (candump, ASC, TRC) in chunks: `None`
+    /// takes `RAYON_NUM_THREADS`, else the cores available. One reads line by line on
+    /// the calling thread; the result is the same either way (`docs/ingest.md`).
+    pub threads: Option<usize>,
+    /// Bytes per chunk on several threads (default 256 KiB); tests set a few hundred, so
+    /// chunk boundaries fall everywhere.
+    pub chunk_bytes: Option<usize>,
+}
+
+impl ReadOptions<'_> {
+    /// The threads [`ReadOptions::threads`] resolves to: at least one.
+    pub fn resolved_threads(&self) -> usize {
+        self.threads
+            .or_else(|| {
+                std::env::var("RAYON_NUM_THREADS")
+                    .ok()
+                    .and_then(|v| v.trim().parse().ok())
+            })
+            .filter(|&n| n > 0)
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    }
 }
 
 impl std::fmt::Debug for ReadOptions<'_> {
@@ -86,6 +107,8 @@ impl std::fmt::Debug for ReadOptions<'_> {
             .field("csv", &self.csv)
             .field("size_bytes", &self.size_bytes)
             .field("progress", &self.progress.is_some())
+            .field("threads", &self.threads)
+            .field("chunk_bytes", &self.chunk_bytes)
             .finish()
     }
 }
@@ -411,49 +434,70 @@ fn read_format<R: BufRead, S: Read + Seek>(
     };
     // The tap's trait-object lifetime shortened to the DBC's, so one sink holds both.
     let on_frame = on_frame.map(|tap| tap as &mut dyn FnMut(&Frame));
-    let sink = || FrameSink::new(options.dbc).with_tap(on_frame);
     let mut ingest =
         match format {
-            LogFormat::CandumpLog => {
-                text::read(reader, candump::LogLines, sink(), &mut progress, size_bytes)
-                    .map_err(read_error)?
-            }
-            LogFormat::CandumpStdout => text::read(
+            LogFormat::CandumpLog => read_text(
+                reader,
+                candump::LogLines,
+                options,
+                on_frame,
+                &mut progress,
+                size_bytes,
+            )
+            .map_err(read_error)?,
+            LogFormat::CandumpStdout => read_text(
                 reader,
                 candump::StdoutLines::default(),
-                sink(),
+                options,
+                on_frame,
                 &mut progress,
                 size_bytes,
             )
             .map_err(read_error)?,
-            LogFormat::Asc => text::read(
+            LogFormat::Asc => read_text(
                 reader,
                 asc::AscParser::default(),
-                sink(),
+                options,
+                on_frame,
                 &mut progress,
                 size_bytes,
             )
             .map_err(read_error)?,
-            LogFormat::Trc => text::read(
+            LogFormat::Trc => read_text(
                 reader,
                 trc::TrcParser::default(),
-                sink(),
+                options,
+                on_frame,
                 &mut progress,
                 size_bytes,
             )
             .map_err(read_error)?,
-            LogFormat::Blf => {
-                blf::read(reader, sink(), &mut progress, size_bytes).map_err(read_error)?
-            }
+            LogFormat::Blf => blf::read(
+                reader,
+                FrameSink::new(options.dbc).with_tap(on_frame),
+                &mut progress,
+                size_bytes,
+            )
+            .map_err(read_error)?,
             LogFormat::Mcap => {
                 let (input, size) = seekable(reader).map_err(read_error)?;
-                mcap::read(input, size, sink(), &mut progress).map_err(read_error)?
+                mcap::read(
+                    input,
+                    size,
+                    FrameSink::new(options.dbc).with_tap(on_frame),
+                    &mut progress,
+                )
+                .map_err(read_error)?
             }
             LogFormat::Mdf4 => {
                 let mut bytes = Vec::with_capacity(reserve_bytes(size_bytes));
                 let mut reader = reader;
                 reader.read_to_end(&mut bytes).map_err(read_error)?;
-                mdf4::read(&bytes, sink(), &mut progress)
+                mdf4::read(
+                    &bytes,
+                    FrameSink::new(options.dbc).with_tap(on_frame),
+                    &mut progress,
+                )
             }
             LogFormat::MotecLd => {
                 let mut reader = reader;
@@ -485,6 +529,31 @@ fn read_format<R: BufRead, S: Read + Seek>(
         };
     ingest.stats.format = Some(format);
     Ok(ingest)
+}
+
+/// A text log through its line parser: in chunks on several threads, or line by line
+/// on this one (one thread, or a tap, which sees frames as they are read).
+fn read_text<'s, R: BufRead, P: text::LineParser + Clone + Send>(
+    reader: R,
+    parser: P,
+    options: &ReadOptions<'s>,
+    on_frame: Option<&'s mut (dyn FnMut(&Frame) + 's)>,
+    progress: &mut dyn FnMut(u64),
+    size_bytes: Option<u64>,
+) -> std::io::Result<Ingest> {
+    let threads = options.resolved_threads();
+    if threads > 1 && on_frame.is_none() {
+        let plan = text::parallel::Plan {
+            threads,
+            chunk_bytes: options
+                .chunk_bytes
+                .unwrap_or(text::parallel::DEFAULT_CHUNK_BYTES),
+        };
+        return text::parallel::read(reader, parser, options.dbc, progress, size_bytes, plan)
+            .map(|(ingest, _)| ingest);
+    }
+    let sink = FrameSink::new(options.dbc).with_tap(on_frame);
+    text::read(reader, parser, sink, progress, size_bytes)
 }
 
 #[cfg(test)]

@@ -8,6 +8,19 @@ use std::io::{self, BufRead};
 /// socketcan-rs uses).
 pub(crate) const MAX_LINE_BYTES: usize = 64 * 1024;
 
+/// `reader.fill_buf()`, tried again when a signal interrupts it.
+pub(crate) fn fill_buf<R: BufRead>(reader: &mut R) -> io::Result<&[u8]> {
+    loop {
+        match reader.fill_buf() {
+            Ok(_) => break,
+            Err(error) if error.kind() == io::ErrorKind::Interrupted => {}
+            Err(error) => return Err(error),
+        }
+    }
+    // Buffered now (or at the end): this call does not read again.
+    reader.fill_buf()
+}
+
 /// One line from [`LineReader::next_line`].
 pub enum Line<'a> {
     /// The bytes of the line without the line ending (`\n` or `\r\n`).
@@ -73,11 +86,7 @@ impl<R: BufRead> LineReader<R> {
         let mut overlong: Option<u64> = None;
         let mut saw_any = false;
         loop {
-            let available = match self.reader.fill_buf() {
-                Ok(bytes) => bytes,
-                Err(error) if error.kind() == io::ErrorKind::Interrupted => continue,
-                Err(error) => return Err(error),
-            };
+            let available = fill_buf(&mut self.reader)?;
             if available.is_empty() {
                 break;
             }
@@ -115,10 +124,11 @@ impl<R: BufRead> LineReader<R> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn collect(input: &[u8]) -> Vec<Result<Vec<u8>, u64>> {
+    /// The lines of `input`: text, or an overlong line's length.
+    pub(crate) fn collect(input: &[u8]) -> Vec<Result<Vec<u8>, u64>> {
         // A small BufReader capacity exercises lines split across buffer refills.
         let mut reader = LineReader::new(io::BufReader::with_capacity(7, input));
         let mut lines = Vec::new();

@@ -15,18 +15,35 @@ const MAX_RESERVE_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
 /// Frames of further IDs are counted (and decoded) all the same.
 pub const MAX_TRACKED_IDS: usize = 1 << 16;
 
+/// What a chunk's sink ends with ([`FrameSink::into_chunk`]).
+pub(crate) struct ChunkFrames {
+    table: SignalTable,
+    stats: IngestStats,
+    /// Per tracked ID, in the order the chunk met them: counts and bins of the chunk.
+    ids: Vec<(u32, IdStats)>,
+    /// The frame times of each of `ids`.
+    times: Vec<Vec<i64>>,
+    first_ns: Option<i64>,
+    last_ns: Option<i64>,
+}
+
 /// Takes frames from any source (a log reader, a simulation, a capture): counts them
 /// and decodes them into a [`SignalTable`].
 pub struct FrameSink<'a> {
     dbc: Option<&'a Dbc>,
     pub(crate) table: SignalTable,
     pub(crate) stats: IngestStats,
+    /// The first frame's timestamp and the last one's (of every kind).
+    first_ns: Option<i64>,
     last_ns: Option<i64>,
     /// Per-ID statistics, found through a direct table for standard IDs and a map for
     /// extended ones; gathered into `stats.per_id` at the end.
     ids: Vec<(u32, IdStats)>,
     standard_slots: Vec<u32>,
     extended_slots: HashMap<u32, u32>,
+    /// For a chunk of a log read in chunks: every tracked ID's frame times, by slot, for
+    /// the merge to replay what depends on the frames before the chunk.
+    chunk_times: Option<Vec<Vec<i64>>>,
     /// Sees every frame as read (export to MCAP, replay).
     tap: Option<&'a mut dyn FnMut(&Frame)>,
 }
@@ -47,15 +64,41 @@ impl<'a> FrameSink<'a> {
                 })
                 .unwrap_or_default(),
         };
+        FrameSink::with_table(dbc, table)
+    }
+
+    /// A sink decoding with `dbc` into `table` (`dbc`'s signals, in order).
+    fn with_table(dbc: Option<&'a Dbc>, table: SignalTable) -> FrameSink<'a> {
         FrameSink {
             dbc,
             table,
             stats: IngestStats::default(),
+            first_ns: None,
             last_ns: None,
             ids: Vec::new(),
             standard_slots: vec![u32::MAX; 0x800],
             extended_slots: HashMap::new(),
+            chunk_times: None,
             tap: None,
+        }
+    }
+
+    /// A sink for one chunk of a log read in chunks (no tap): its end goes to
+    /// [`FrameSink::into_chunk`], then to the whole log's sink by [`FrameSink::absorb`].
+    /// `reuse`, an earlier chunk's end already absorbed, lends its columns' memory (a
+    /// chunk's columns then neither grow nor fault in pages again).
+    pub(crate) fn for_chunk(dbc: Option<&'a Dbc>, reuse: Option<ChunkFrames>) -> FrameSink<'a> {
+        let signals = dbc.map_or(0, |d| d.signals.len());
+        match reuse {
+            Some(used) if used.table.signals.len() == signals => FrameSink {
+                chunk_times: Some(used.times),
+                ids: used.ids,
+                ..FrameSink::with_table(dbc, used.table)
+            },
+            _ => FrameSink {
+                chunk_times: Some(Vec::new()),
+                ..FrameSink::new(dbc)
+            },
         }
     }
 
@@ -77,8 +120,10 @@ impl<'a> FrameSink<'a> {
             tap(frame);
         }
         self.stats.frames += 1;
-        if self.last_ns.is_some_and(|last| frame.timestamp_ns < last) {
-            self.stats.backwards_timestamps += 1;
+        match self.last_ns {
+            Some(last) if frame.timestamp_ns < last => self.stats.backwards_timestamps += 1,
+            Some(_) => {}
+            None => self.first_ns = Some(frame.timestamp_ns),
         }
         self.last_ns = Some(frame.timestamp_ns);
         match frame.kind {
@@ -95,7 +140,15 @@ impl<'a> FrameSink<'a> {
         let key = frame.key();
         let index = self.id_slot(key);
         match index.and_then(|i| self.ids.get_mut(i)) {
-            Some((_, id_stats)) => id_stats.record(frame.timestamp_ns),
+            Some((_, id_stats)) => match self.chunk_times.as_mut().zip(index) {
+                None => id_stats.record(frame.timestamp_ns),
+                Some((times, i)) => {
+                    id_stats.record_in_chunk(frame.timestamp_ns);
+                    if let Some(times) = times.get_mut(i) {
+                        times.push(frame.timestamp_ns);
+                    }
+                }
+            },
             None => self.stats.untracked_id_frames += 1,
         }
         if self.decode(frame, key) {
@@ -122,6 +175,14 @@ impl<'a> FrameSink<'a> {
             }
             *slot = self.ids.len() as u32;
             self.ids.push((key, IdStats::default()));
+            // A reused chunk sink has spare (empty) time columns past its IDs.
+            if let Some(times) = self
+                .chunk_times
+                .as_mut()
+                .filter(|t| t.len() < self.ids.len())
+            {
+                times.push(Vec::new());
+            }
         }
         Some(*slot as usize)
     }
@@ -163,6 +224,60 @@ impl<'a> FrameSink<'a> {
             let want = (signal.len() as f64 * factor) as usize;
             signal.time_ns.reserve(want.saturating_sub(signal.len()));
             signal.values.reserve(want.saturating_sub(signal.len()));
+        }
+    }
+
+    /// The end of a chunk's sink (made by [`FrameSink::for_chunk`]), for
+    /// [`FrameSink::absorb`].
+    pub(crate) fn into_chunk(self) -> ChunkFrames {
+        ChunkFrames {
+            table: self.table,
+            stats: self.stats,
+            times: self.chunk_times.unwrap_or_default(),
+            ids: self.ids,
+            first_ns: self.first_ns,
+            last_ns: self.last_ns,
+        }
+    }
+
+    /// Whether [`FrameSink::absorb`] can take `chunk` in: not when the chunk met more
+    /// distinct IDs than are tracked (their frames' times are gone; the chunk is then
+    /// read again in order).
+    pub(crate) fn can_absorb(chunk: &ChunkFrames) -> bool {
+        chunk.stats.untracked_id_frames == 0
+    }
+
+    /// Takes in the next chunk of the log (its lines numbered after `lines_before`): the
+    /// sink ends as if the chunk's frames had come to it one by one. The columns are
+    /// appended; counts add; each ID's statistics replay the chunk's times
+    /// ([`IdStats::absorb`]); IDs new to the log are tracked in the order the chunk met
+    /// them while there is room, as frame by frame.
+    /// `chunk` is left empty (its memory kept) for [`FrameSink::for_chunk`] to reuse.
+    pub(crate) fn absorb(&mut self, chunk: &mut ChunkFrames, lines_before: u64) {
+        debug_assert!(FrameSink::can_absorb(chunk));
+        if let (Some(last), Some(first)) = (self.last_ns, chunk.first_ns) {
+            if first < last {
+                self.stats.backwards_timestamps += 1;
+            }
+        }
+        if self.first_ns.is_none() {
+            self.first_ns = chunk.first_ns;
+        }
+        self.last_ns = chunk.last_ns.or(self.last_ns);
+        for (signal, part) in self.table.signals.iter_mut().zip(&mut chunk.table.signals) {
+            signal.time_ns.extend_from_slice(&part.time_ns);
+            signal.values.extend_from_slice(&part.values);
+            part.time_ns.clear();
+            part.values.clear();
+        }
+        self.stats
+            .absorb(std::mem::take(&mut chunk.stats), lines_before);
+        for ((key, id_stats), times) in chunk.ids.drain(..).zip(&mut chunk.times) {
+            match self.id_slot(key).and_then(|i| self.ids.get_mut(i)) {
+                Some((_, tracked)) => tracked.absorb(id_stats, times),
+                None => self.stats.untracked_id_frames += id_stats.count,
+            }
+            times.clear();
         }
     }
 

@@ -49,9 +49,10 @@ pub struct IdStats {
     mean_interval_ns: f64,
     #[serde(skip)]
     intervals: u64,
-    /// Intervals by log2 bin ([`BINS_PER_OCTAVE`] to the octave): (count, sum ns).
+    /// Intervals by log2 bin ([`BINS_PER_OCTAVE`] to the octave): (count, sum ns). The
+    /// sums are exact integers, so chunks read apart add up to the same bins.
     #[serde(skip)]
-    interval_bins: BTreeMap<i32, (u64, f64)>,
+    interval_bins: BTreeMap<i32, (u64, i128)>,
     /// Intervals far over the running mean (long gaps), exactly, up to [`MAX_LONG_GAPS`].
     #[serde(skip)]
     long_intervals_ns: Vec<i64>,
@@ -73,6 +74,15 @@ const LONG_GAP_FACTOR: f64 = 32.0;
 /// Most long gaps kept exactly per ID (further ones go to the bins).
 const MAX_LONG_GAPS: usize = 4096;
 
+/// The bin of an interval (not negative), [`BINS_PER_OCTAVE`] to the octave.
+fn bin_of(interval_ns: i64) -> i32 {
+    if interval_ns == 0 {
+        i32::MIN
+    } else {
+        ((interval_ns as f64).log2() * BINS_PER_OCTAVE).round() as i32
+    }
+}
+
 impl IdStats {
     /// Counts a frame at `t` ns, noting a gap when the interval is far over the mean.
     pub(crate) fn record(&mut self, t: i64) {
@@ -81,51 +91,105 @@ impl IdStats {
         } else {
             // Saturating: a reader's times are bounded, but the sink takes any source's.
             let interval = t.saturating_sub(self.last_ns);
-            let gap = self.intervals >= 8
-                && interval as f64 > 5.0 * self.mean_interval_ns
-                && interval > 1_000_000;
-            if gap {
-                self.gaps += 1;
-                self.longest_gap_ns = self.longest_gap_ns.max(interval);
-                if self.gap_examples.len() < EXAMPLES {
-                    self.gap_examples.push((self.last_ns, interval));
-                }
-            }
-            self.bin_interval(interval);
-            if !gap && interval >= 0 {
-                self.intervals += 1;
-                let weight = if self.intervals >= 64 {
-                    1.0 / 64.0
-                } else {
-                    1.0 / self.intervals as f64
-                };
-                self.mean_interval_ns += weight * (interval as f64 - self.mean_interval_ns);
+            if self.classify(self.last_ns, interval) {
+                self.bin(interval);
             }
         }
         self.count += 1;
         self.last_ns = t;
     }
 
-    /// Files an interval for the period and the missing frames.
-    fn bin_interval(&mut self, interval_ns: i64) {
-        if interval_ns < 0 {
-            return;
+    /// The part of an interval (from the frame at `previous_ns`) that depends on the
+    /// intervals before it: a gap, a long interval kept exactly, the running mean.
+    /// Whether the interval goes to the bins (not negative, not kept as long).
+    fn classify(&mut self, previous_ns: i64, interval: i64) -> bool {
+        let gap = self.intervals >= 8
+            && interval as f64 > 5.0 * self.mean_interval_ns
+            && interval > 1_000_000;
+        if gap {
+            self.gaps += 1;
+            self.longest_gap_ns = self.longest_gap_ns.max(interval);
+            if self.gap_examples.len() < EXAMPLES {
+                self.gap_examples.push((previous_ns, interval));
+            }
         }
         let long = self.intervals >= MIN_PERIOD_INTERVALS
-            && interval_ns as f64 > LONG_GAP_FACTOR * self.mean_interval_ns
+            && interval as f64 > LONG_GAP_FACTOR * self.mean_interval_ns
             && self.long_intervals_ns.len() < MAX_LONG_GAPS;
-        if long {
-            self.long_intervals_ns.push(interval_ns);
-            return;
+        let binned = interval >= 0 && !long;
+        if interval >= 0 && long {
+            self.long_intervals_ns.push(interval);
         }
-        let bin = if interval_ns == 0 {
-            i32::MIN
-        } else {
-            ((interval_ns as f64).log2() * BINS_PER_OCTAVE).round() as i32
-        };
-        let slot = self.interval_bins.entry(bin).or_default();
+        if !gap && interval >= 0 {
+            self.intervals += 1;
+            let weight = if self.intervals >= 64 {
+                1.0 / 64.0
+            } else {
+                1.0 / self.intervals as f64
+            };
+            self.mean_interval_ns += weight * (interval as f64 - self.mean_interval_ns);
+        }
+        binned
+    }
+
+    /// Files an interval (not negative) in its bin.
+    fn bin(&mut self, interval_ns: i64) {
+        let slot = self.interval_bins.entry(bin_of(interval_ns)).or_default();
         slot.0 += 1;
-        slot.1 += interval_ns as f64;
+        slot.1 += i128::from(interval_ns);
+    }
+
+    /// Counts a frame at `t` ns of a chunk read on its own (see [`IdStats::absorb`]):
+    /// count, span and the intervals between the chunk's frames, all binned; what
+    /// depends on the intervals before the chunk (gaps, the running mean) is left to
+    /// the merge, which replays the chunk's times.
+    pub(crate) fn record_in_chunk(&mut self, t: i64) {
+        if self.count == 0 {
+            self.first_ns = t;
+        } else {
+            let interval = t.saturating_sub(self.last_ns);
+            if interval >= 0 {
+                self.bin(interval);
+            }
+        }
+        self.count += 1;
+        self.last_ns = t;
+    }
+
+    /// Takes in the frames of the next chunk, counted by [`IdStats::record_in_chunk`]
+    /// with their times `times_ns` (in order): the result is what [`IdStats::record`]
+    /// on every one of them would give. The chunk's bins are exact integer sums, so they
+    /// add; the sequential part (gaps, the running mean, long intervals, which leave the
+    /// bins) is replayed over the times, a few operations a frame.
+    pub(crate) fn absorb(&mut self, chunk: IdStats, times_ns: &[i64]) {
+        let Some((&first, rest)) = times_ns.split_first() else {
+            return;
+        };
+        // The interval across the boundary was not in the chunk: counted here whole.
+        self.record(first);
+        let mut bins = chunk.interval_bins;
+        let mut previous = first;
+        for &t in rest {
+            let interval = t.saturating_sub(previous);
+            if interval >= 0 && !self.classify(previous, interval) {
+                let key = bin_of(interval);
+                if let Some(slot) = bins.get_mut(&key) {
+                    slot.0 -= 1;
+                    slot.1 -= i128::from(interval);
+                }
+            }
+            previous = t;
+        }
+        for (key, (count, sum)) in bins {
+            if count > 0 {
+                let slot = self.interval_bins.entry(key).or_default();
+                slot.0 += count;
+                slot.1 += sum;
+            }
+        }
+        self.count += rest.len() as u64;
+        self.last_ns = previous;
+        self.decoded |= chunk.decoded;
     }
 
     /// Works out the expected period and the missing frames from the intervals seen.
@@ -144,7 +208,7 @@ impl IdStats {
         for &(count, sum) in self.interval_bins.values() {
             seen += count;
             if seen >= half {
-                median = sum / count as f64;
+                median = sum as f64 / count as f64;
                 break;
             }
         }
@@ -158,10 +222,10 @@ impl IdStats {
             .interval_bins
             .values()
             .filter(|(c, s)| {
-                let mean = s / *c as f64;
+                let mean = *s as f64 / *c as f64;
                 (0.75 * median..=1.25 * median).contains(&mean)
             })
-            .fold((0u64, 0.0), |(n, t), (c, s)| (n + c, t + s));
+            .fold((0u64, 0.0), |(n, t), (c, s)| (n + c, t + *s as f64));
         // A period only where the frames keep one: most intervals within a quarter of
         // it, and those covering a share of the span. A message sent as a burst (two
         // frames 0.1 ms apart every 10 ms: a multiplexed or multi-frame message) has a
@@ -186,7 +250,7 @@ impl IdStats {
         let mut missing = 0u64;
         for &(count, sum) in self.interval_bins.values() {
             // Within a bin the intervals differ by under 0.6 %: their mean stands for them.
-            missing = missing.saturating_add(frames_in(sum / count as f64, count));
+            missing = missing.saturating_add(frames_in(sum as f64 / count as f64, count));
         }
         for &interval in &self.long_intervals_ns {
             missing = missing.saturating_add(frames_in(interval as f64, 1));
@@ -290,6 +354,56 @@ impl IngestStats {
         if self.malformed_examples.len() < EXAMPLES {
             self.malformed_examples.push((line, reason.into()));
         }
+    }
+
+    /// Adds the counts of the next chunk of a log read in chunks (before its per-ID
+    /// statistics, which the sink merges): its line numbers start after `lines_before`.
+    /// Every field is named, so a new one cannot be left out of the merge.
+    pub(crate) fn absorb(&mut self, chunk: IngestStats, lines_before: u64) {
+        let IngestStats {
+            source: _,
+            format: _,
+            lines,
+            frames,
+            remote_frames,
+            error_frames,
+            comment_lines,
+            dropped_frames,
+            malformed_lines,
+            malformed_examples,
+            overlong_lines,
+            unknown_id_frames,
+            short_frame_signals,
+            backwards_timestamps,
+            untracked_id_frames,
+            per_id: _,
+            notes,
+            mcap: _,
+            blf: _,
+            csv: _,
+            motec: _,
+            mdf4: _,
+        } = chunk;
+        self.lines += lines;
+        self.frames += frames;
+        self.remote_frames += remote_frames;
+        self.error_frames += error_frames;
+        self.comment_lines += comment_lines;
+        self.dropped_frames = self.dropped_frames.saturating_add(dropped_frames);
+        self.malformed_lines += malformed_lines;
+        self.overlong_lines += overlong_lines;
+        let room = EXAMPLES.saturating_sub(self.malformed_examples.len());
+        self.malformed_examples.extend(
+            malformed_examples
+                .into_iter()
+                .take(room)
+                .map(|(line, reason)| (line + lines_before, reason)),
+        );
+        self.unknown_id_frames += unknown_id_frames;
+        self.short_frame_signals += short_frame_signals;
+        self.backwards_timestamps += backwards_timestamps;
+        self.untracked_id_frames += untracked_id_frames;
+        self.notes.extend(notes);
     }
 
     /// Counts a line the line reader skipped for its length (`length` bytes).

@@ -1,6 +1,11 @@
-//! The one loop every text CAN log (candump log, candump stdout, Vector ASC) goes
-//! through: bounded lines in, each format's [`LineParser`] on each, frames into the
-//! sink, and what was not a frame counted.
+//! The one loop every text CAN log (candump log, candump stdout, Vector ASC, PEAK TRC)
+//! goes through: bounded lines in, each format's [`LineParser`] on each, frames into the
+//! sink, and what was not a frame counted. On several threads ([`parallel`]) the log is
+//! cut at line boundaries into chunks, each read by the same loop on its own, and the
+//! chunks merged in order into what one thread gives.
+
+mod chunks;
+pub(crate) mod parallel;
 
 use crate::candump::Record;
 use crate::lines::{for_each_line, Line};
@@ -20,6 +25,60 @@ pub(crate) trait LineParser: Sized {
 
     /// At the end of the input: frames still held back go to `sink`, notes to its stats.
     fn finish(self, _sink: &mut FrameSink<'_>) {}
+
+    /// For a chunk read on its own thread: the parser it starts with, from this one's
+    /// state after the lines read so far (the header's, in practice). `None` where the
+    /// state runs on from line to line (ASC relative times, candump `-td` deltas): the
+    /// rest is then read in order.
+    fn fork(&self) -> Option<Self> {
+        None
+    }
+
+    /// Whether a chunk parsed from `start` (a [`LineParser::fork`], possibly of an
+    /// earlier state) read as it would have from this state; if so this parser takes
+    /// the state the chunk ended in, `end`. If not the chunk is read again from here.
+    fn join(&mut self, _start: &Self, _end: Self) -> bool {
+        false
+    }
+}
+
+/// Reads `chunk` (whole lines, numbered from `first_number`) through `parser` into
+/// `sink`; how many lines it held.
+pub(crate) fn read_lines<P: LineParser>(
+    chunk: &[u8],
+    parser: &mut P,
+    sink: &mut FrameSink<'_>,
+    first_number: u64,
+) -> u64 {
+    let mut lines = crate::lines::LineReader::new(chunk);
+    let mut number = first_number;
+    // Reading from memory cannot fail.
+    while let Ok(Some(line)) = lines.next_line() {
+        take_line(parser, sink, number, line);
+        number += 1;
+    }
+    number - first_number
+}
+
+/// What the loop does with line `number`.
+#[inline]
+fn take_line<P: LineParser>(parser: &mut P, sink: &mut FrameSink<'_>, number: u64, line: Line<'_>) {
+    let text = match line {
+        Line::Text(text) => text,
+        Line::Overlong(length) => {
+            sink.stats.overlong(number, length);
+            return;
+        }
+    };
+    match parser.parse(text, sink) {
+        Some(Record::Frame(frame)) => sink.frame(&frame),
+        Some(Record::Comment) => sink.stats.comment_lines += 1,
+        Some(Record::DropCount(n)) => {
+            sink.stats.dropped_frames = sink.stats.dropped_frames.saturating_add(n)
+        }
+        Some(Record::Malformed(reason)) => sink.stats.malformed(number, reason),
+        None => {}
+    }
 }
 
 /// Streams the lines of `reader` through `parser` into `sink`. `size_bytes`, when
@@ -38,25 +97,13 @@ pub(crate) fn read<R: BufRead, P: LineParser>(
                 sink.reserve_for(total as f64 / bytes_before.max(1) as f64);
             }
         }
-        let text = match line {
-            Line::Text(text) => text,
-            Line::Overlong(length) => {
-                sink.stats.overlong(number, length);
-                return Ok(());
-            }
-        };
-        match parser.parse(text, &mut sink) {
-            Some(Record::Frame(frame)) => sink.frame(&frame),
-            Some(Record::Comment) => sink.stats.comment_lines += 1,
-            Some(Record::DropCount(n)) => {
-                sink.stats.dropped_frames = sink.stats.dropped_frames.saturating_add(n)
-            }
-            Some(Record::Malformed(reason)) => sink.stats.malformed(number, reason),
-            None => {}
-        }
+        take_line(&mut parser, &mut sink, number, line);
         Ok::<(), std::io::Error>(())
     })?;
     parser.finish(&mut sink);
     sink.stats.lines = lines;
     Ok(sink.finish())
 }
+
+#[cfg(test)]
+mod tests;

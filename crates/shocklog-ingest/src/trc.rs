@@ -76,7 +76,7 @@ const EPOCH_DAY: u64 = 25_569;
 
 /// A PEAK TRC parser: one line at a time, keeping the header's version, start time and
 /// columns.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct TrcParser {
     version: Version,
     /// `$STARTTIME` as epoch ns (to the microsecond), 0 when the file has none.
@@ -438,6 +438,19 @@ impl LineParser for TrcParser {
     #[inline]
     fn parse(&mut self, text: &[u8], _sink: &mut FrameSink<'_>) -> Option<Record> {
         Some(self.parse_line(text))
+    }
+
+    /// Only the header carries state: chunks read apart.
+    fn fork(&self) -> Option<Self> {
+        Some(self.clone())
+    }
+
+    fn join(&mut self, start: &Self, end: Self) -> bool {
+        let same = *self == *start;
+        if same {
+            *self = end;
+        }
+        same
     }
 
     fn finish(self, sink: &mut FrameSink<'_>) {
