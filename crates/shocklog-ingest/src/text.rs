@@ -50,10 +50,22 @@ pub(crate) fn read_lines<P: LineParser>(
     sink: &mut FrameSink<'_>,
     first_number: u64,
 ) -> u64 {
-    let mut lines = crate::lines::LineReader::new(chunk);
+    // The lines as the line reader cuts them, straight from memory (no copy of each):
+    // `\r\n` or `\n` ends one, a last line without either counts, one over the limit is
+    // its length.
     let mut number = first_number;
-    // Reading from memory cannot fail.
-    while let Ok(Some(line)) = lines.next_line() {
+    let mut rest = chunk;
+    while !rest.is_empty() {
+        let (line, after) = match memchr::memchr(b'\n', rest) {
+            Some(at) => (&rest[..at], &rest[at + 1..]),
+            None => (rest, &rest[rest.len()..]),
+        };
+        rest = after;
+        let line = if line.len() > crate::lines::MAX_LINE_BYTES {
+            Line::Overlong(line.len() as u64)
+        } else {
+            Line::Text(line.strip_suffix(b"\r").unwrap_or(line))
+        };
         take_line(parser, sink, number, line);
         number += 1;
     }

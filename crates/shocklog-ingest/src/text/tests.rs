@@ -29,7 +29,8 @@ enum Event {
     Comment,
     Junk,
     Drop(u64),
-    Overlong,
+    /// A line at or over the length limit: see [`overlong_line`].
+    Overlong(usize),
 }
 
 /// A random bus: the synthetic bus's IDs every millisecond, with gaps, out-of-order
@@ -80,9 +81,11 @@ fn random_events(seed: u64, ticks: u64) -> Vec<Event> {
             0 => events.push(Event::Comment),
             1 => events.push(Event::Junk),
             2 => events.push(Event::Drop(rng.next() % 9)),
-            3 if one_in(&mut rng, 20) => events.push(Event::Overlong),
-            _ if tick == ticks / 2 => events.push(Event::Overlong),
+            3 if one_in(&mut rng, 20) => events.push(Event::Overlong(tick as usize)),
             _ => {}
+        }
+        if tick == ticks / 2 {
+            events.push(Event::Overlong(1));
         }
     }
     events
@@ -95,8 +98,15 @@ fn hex(data: &[u8], separator: &str) -> String {
         .join(separator)
 }
 
-fn overlong_line() -> String {
-    "x".repeat(MAX_LINE_BYTES + 17)
+/// Lines right at the limit, by `variant`: one byte over it; exactly at it (malformed,
+/// not overlong); at it with a `\r` before the `\n` (over it); 17 bytes over it.
+fn overlong_line(variant: usize) -> String {
+    match variant % 4 {
+        0 => "x".repeat(MAX_LINE_BYTES),
+        1 => "x".repeat(MAX_LINE_BYTES + 1),
+        2 => "x".repeat(MAX_LINE_BYTES) + "\r",
+        _ => "x".repeat(MAX_LINE_BYTES + 17),
+    }
 }
 
 fn candump_log(events: &[Event]) -> Vec<u8> {
@@ -133,8 +143,8 @@ fn candump_log(events: &[Event]) -> Vec<u8> {
             Event::Drop(n) => {
                 let _ = writeln!(out, "DROPCOUNT: dropped {n} CAN frames on 'can0' socket");
             }
-            Event::Overlong => {
-                out += &overlong_line();
+            Event::Overlong(variant) => {
+                out += &overlong_line(*variant);
                 out.push('\n');
             }
         }
@@ -201,8 +211,8 @@ fn candump_stdout(events: &[Event], deltas: bool) -> Vec<u8> {
             Event::Drop(n) => {
                 let _ = writeln!(out, "DROPCOUNT: dropped {n} CAN frames on 'can0' socket");
             }
-            Event::Overlong => {
-                out += &overlong_line();
+            Event::Overlong(variant) => {
+                out += &overlong_line(*variant);
                 out.push('\n');
             }
         }
@@ -256,8 +266,8 @@ fn asc_log(events: &[Event], switch: bool) -> Vec<u8> {
             Event::Comment => out.push_str("// a comment\n"),
             Event::Junk => out.push_str("   0.003000 X  123  Rx   d 1 33\n"),
             Event::Drop(_) => out.push_str("   0.004000 1  Statistic: D 0 R 0\n"),
-            Event::Overlong => {
-                out += &overlong_line();
+            Event::Overlong(variant) => {
+                out += &overlong_line(*variant);
                 out.push('\n');
             }
         }
@@ -312,8 +322,8 @@ fn trc_log(events: &[Event]) -> Vec<u8> {
             Event::Comment => out.push_str("; a comment\n"),
             Event::Junk => out.push_str("    12 not a message line\n"),
             Event::Drop(_) => out.push_str("     9      1.000 ST 1 00000004\n"),
-            Event::Overlong => {
-                out += &overlong_line();
+            Event::Overlong(variant) => {
+                out += &overlong_line(*variant);
                 out.push('\n');
             }
         }
@@ -353,7 +363,8 @@ fn same_on_every_thread_count<P: LineParser + Clone + Send>(
     let expected = everything(&one);
     let mut smallest = Merged::default();
     for threads in [2, 3] {
-        for chunk_bytes in [1, 97, 300, 4096] {
+        // 100 000: the overlong lines (64 KiB and more) inside a chunk.
+        for chunk_bytes in [1, 97, 300, 4096, 100_000] {
             let options = ReadOptions {
                 dbc: Some(&dbc),
                 threads: Some(threads),
