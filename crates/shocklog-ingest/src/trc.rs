@@ -105,7 +105,7 @@ const V2_1_COLUMNS: [Column; 9] = [
 
 /// A PEAK TRC parser: one line at a time, keeping the header's version, start time and
 /// columns.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TrcParser {
     version: Version,
     /// `$STARTTIME` as epoch ns (to the microsecond), 0 when the file has none.
@@ -526,6 +526,19 @@ impl LineParser for TrcParser {
     #[inline]
     fn parse(&mut self, text: &[u8], _sink: &mut FrameSink<'_>) -> Option<Record> {
         Some(self.parse_line(text))
+    }
+
+    /// Only the header carries state: chunks read apart.
+    fn fork(&self) -> Option<Self> {
+        Some(self.clone())
+    }
+
+    fn join(&mut self, start: &Self, end: Self) -> bool {
+        let same = *self == *start;
+        if same {
+            *self = end;
+        }
+        same
     }
 
     fn finish(self, sink: &mut FrameSink<'_>) {
