@@ -261,6 +261,7 @@ pub fn read(log: OpenLog, dbc: Option<&Dbc>, csv: &CsvArgs) -> anyhow::Result<In
         dbc,
         csv: csv.options(),
         progress: Some(&progress),
+        threads: super::session::ingest_threads(),
         ..ReadOptions::default()
     };
     let result = log.read(&options);

@@ -320,8 +320,22 @@ pub(crate) fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+thread_local! {
+    /// Threads a text log's ingest may take on this worker: the cores shared out among
+    /// the logs read at once (`None`: every core, one log at a time).
+    static INGEST_THREADS: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+}
+
+/// The threads one log's ingest takes here (see [`run_jobs`]); `None` leaves it to the
+/// reader (every core, or `RAYON_NUM_THREADS`).
+pub(crate) fn ingest_threads() -> Option<usize> {
+    INGEST_THREADS.with(|t| t.get())
+}
+
 /// Runs `work` on every item, at most `jobs` at a time, results in the items' order;
-/// `None` for an item whose worker panicked.
+/// `None` for an item whose worker panicked. With several workers each log's ingest
+/// gets its share of the cores ([`ingest_threads`]), so `--jobs` logs at a time do not
+/// each spread over every core.
 pub(crate) fn run_jobs<T: Send, R: Send>(
     items: Vec<T>,
     jobs: usize,
@@ -334,10 +348,12 @@ pub(crate) fn run_jobs<T: Send, R: Send>(
         .map(|item| std::sync::Mutex::new(Some(item)))
         .collect();
     let next = AtomicUsize::new(0);
+    let share = (jobs > 1).then(|| (default_jobs() / jobs).max(1));
     let finished: Vec<(usize, Option<R>)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..jobs)
             .map(|_| {
                 scope.spawn(|| {
+                    INGEST_THREADS.with(|t| t.set(share));
                     let mut done = Vec::new();
                     loop {
                         let k = next.fetch_add(1, Ordering::Relaxed);
@@ -381,6 +397,11 @@ mod tests {
             assert_eq!(out, items.iter().map(|k| Some(k * 10)).collect::<Vec<_>>());
         }
         assert!(run_jobs(Vec::<u8>::new(), 4, |k| k).is_empty());
+        // One log at a time keeps every core for its ingest; several share them.
+        assert_eq!(run_jobs(vec![1], 4, |_| ingest_threads()), vec![Some(None)]);
+        let cores = default_jobs();
+        let shared = run_jobs(vec![1, 2], 2, |_| ingest_threads());
+        assert_eq!(shared, vec![Some(Some((cores / 2).max(1))); 2]);
     }
 
     #[test]
