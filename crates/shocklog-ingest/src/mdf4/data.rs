@@ -4,7 +4,6 @@
 //! their length), records spanning block boundaries joined.
 
 use super::blocks::{Block, MdfBytes, HEADER_BYTES};
-use std::borrow::Cow;
 use std::collections::HashSet;
 
 /// Most bytes one DZ block may inflate to: asammdf writes 4 MiB blocks, loggers less.
@@ -26,6 +25,9 @@ pub(crate) struct DataBudget {
     /// Every data block (and DL list block) reached from a data link so far: each is
     /// read once over all data groups, however many link it.
     pub(crate) listed: HashSet<u64>,
+    /// A DZ block's inflated bytes, kept from block to block, so each block is not
+    /// inflated into fresh (zeroed, page-faulted) memory.
+    inflated: Vec<u8>,
 }
 
 impl DataBudget {
@@ -36,6 +38,7 @@ impl DataBudget {
                 .max(MIN_INFLATE_BUDGET),
             compressed_blocks: 0,
             listed: HashSet::new(),
+            inflated: Vec::new(),
         }
     }
 }
@@ -145,18 +148,18 @@ fn list_blocks<'a>(
 /// runs past it), a DZ inflated (within the file's `budget`). When `to_end` (the last
 /// block of an unfinalised file, whose length the logger never wrote) up to the next
 /// block known after it (noted), else to the end of the file. `None` (and a note) when
-/// unreadable.
-pub(crate) fn block_bytes<'a>(
+/// unreadable. A DZ block's bytes live in `budget`'s buffer until the next block.
+pub(crate) fn block_bytes<'x, 'a: 'x>(
     mdf: &MdfBytes<'a>,
     block: &Block<'a>,
     to_end: bool,
     damage: &mut Vec<String>,
-    budget: &mut DataBudget,
-) -> Option<Cow<'a, [u8]>> {
+    budget: &'x mut DataBudget,
+) -> Option<BlockBytes<'x>> {
     if &block.id == b"DZ" {
         budget.compressed_blocks += 1;
-        return match inflate(block, &mut budget.inflate_left) {
-            Ok(bytes) => Some(Cow::Owned(bytes)),
+        return match inflate(block, budget) {
+            Ok(bytes) => Some(bytes),
             Err(why) => {
                 damage.push(why);
                 None
@@ -175,7 +178,7 @@ pub(crate) fn block_bytes<'a>(
             }
             None => mdf.bytes.len(),
         };
-        return mdf.bytes.get(start..end.max(start)).map(Cow::Borrowed);
+        return mdf.bytes.get(start..end.max(start)).map(BlockBytes::Plain);
     }
     if block.cut {
         damage.push(format!(
@@ -184,12 +187,71 @@ pub(crate) fn block_bytes<'a>(
             block.offset
         ));
     }
-    Some(Cow::Borrowed(block.data))
+    Some(BlockBytes::Plain(block.data))
+}
+
+/// Records put back from transposed storage per chunk: a few hundred CAN records, so
+/// they are still in cache when read (putting a whole 4 MiB block back first cost 17 %
+/// of reading a CANedge-style file, most of it memory traffic).
+const CHUNK_BYTES: usize = 256 << 10;
+
+/// A data block's bytes, as stored or transposed.
+pub(crate) enum BlockBytes<'x> {
+    Plain(&'x [u8]),
+    /// Transposed deflate's inflated bytes: `columns`-byte records stored column by
+    /// column (byte 0 of every record, then byte 1, ...), then the rest as is.
+    Transposed {
+        stored: &'x [u8],
+        columns: usize,
+    },
+}
+
+impl BlockBytes<'_> {
+    /// Hands the block's bytes to `bytes` in order, transposed records put back into
+    /// `chunk` (reused) a chunk at a time.
+    pub(crate) fn feed(&self, chunk: &mut Vec<u8>, bytes: &mut dyn FnMut(&[u8])) {
+        self.feed_in(CHUNK_BYTES, chunk, bytes)
+    }
+
+    fn feed_in(&self, chunk_bytes: usize, chunk: &mut Vec<u8>, bytes: &mut dyn FnMut(&[u8])) {
+        let (stored, columns) = match *self {
+            BlockBytes::Plain(plain) => return bytes(plain),
+            BlockBytes::Transposed { stored, columns } => (stored, columns.max(1)),
+        };
+        let rows = stored.len() / columns;
+        if rows < 2 {
+            // No record or one: stored as it was (a hostile column count can be 2^32).
+            return bytes(stored);
+        }
+        // Whole 8-row tiles per chunk; records wider than a chunk put back all at once
+        // (no more bytes than the block's).
+        let per_chunk = match chunk_bytes / columns / 8 * 8 {
+            0 => rows,
+            n => n,
+        };
+        let mut first = 0;
+        while first < rows {
+            let count = per_chunk.min(rows - first);
+            let length = count * columns;
+            if chunk.len() < length {
+                chunk.resize(length, 0);
+            }
+            untranspose_rows(stored, columns, first, &mut chunk[..length]);
+            bytes(&chunk[..length]);
+            first += count;
+        }
+        let rest = &stored[rows * columns..];
+        if !rest.is_empty() {
+            bytes(rest);
+        }
+    }
 }
 
 /// A DZ block's original bytes: deflate (zlib stream) or transposed deflate, checked
-/// against the original length it declares and taken from `inflate_left`.
-fn inflate(block: &Block<'_>, inflate_left: &mut u64) -> Result<Vec<u8>, String> {
+/// against the original length it declares and taken from `budget.inflate_left`;
+/// inflated into `budget`'s buffers.
+fn inflate<'x>(block: &Block<'_>, budget: &'x mut DataBudget) -> Result<BlockBytes<'x>, String> {
+    let inflate_left = &mut budget.inflate_left;
     let at = block.offset;
     let zip_type = block.u8_at(2);
     let columns = u64::from(block.u32_at(4));
@@ -221,53 +283,95 @@ fn inflate(block: &Block<'_>, inflate_left: &mut u64) -> Result<Vec<u8>, String>
             "the DZ block at byte {at} has compression {zip_type}; expected 0 (deflate) or 1 (transposed deflate)"
         ));
     }
-    let mut out = Vec::with_capacity(original as usize);
+    let original = original as usize;
+    // Only growth is zeroed: a buffer as long as the last block's is written over as is.
+    let out = &mut budget.inflated;
+    if out.len() < original {
+        out.resize(original, 0);
+    }
+    let out = &mut out[..original];
     let mut inflater = flate2::Decompress::new(true);
-    let status = inflater.decompress_vec(payload, &mut out, flate2::FlushDecompress::Finish);
+    let status = inflater.decompress(payload, out, flate2::FlushDecompress::Finish);
+    let inflated = inflater.total_out();
     match status {
-        Ok(flate2::Status::StreamEnd) if out.len() as u64 == original => {}
+        Ok(flate2::Status::StreamEnd) if inflated == original as u64 => {}
         Ok(_) | Err(_) => {
             return Err(format!(
-                "the DZ block at byte {at} does not inflate to the {original} bytes it declares ({} inflated{})",
-                out.len(),
+                "the DZ block at byte {at} does not inflate to the {original} bytes it declares ({inflated} inflated{})",
                 status.err().map(|e| format!(": {e}")).unwrap_or_default()
             ))
         }
     }
+    let stored = &budget.inflated[..original];
     if zip_type == 1 && columns > 1 {
-        out = untranspose(&out, columns as usize);
+        let columns = usize::try_from(columns).unwrap_or(usize::MAX);
+        return Ok(BlockBytes::Transposed { stored, columns });
     }
-    Ok(out)
+    Ok(BlockBytes::Plain(stored))
 }
 
-/// Undoes the transposition of transposed deflate: the first `rows * columns` bytes were
-/// stored column by column (byte 0 of every record, then byte 1, ...), the rest as is.
-fn untranspose(stored: &[u8], columns: usize) -> Vec<u8> {
+/// Puts records `first..` of transposed storage (`rows` records of `columns` bytes, see
+/// [`BlockBytes::Transposed`]) back into `out`, as many as it holds.
+fn untranspose_rows(stored: &[u8], columns: usize, first: usize, out: &mut [u8]) {
     let rows = stored.len() / columns;
-    if rows < 2 {
-        // No record or one: stored as it was (a hostile column count can be 2^32).
-        return stored.to_vec();
-    }
-    let mut out = vec![0; stored.len()];
-    // In tiles of rows, so the records written stay in cache while every column's
-    // bytes are scattered into them (column by column over the whole block was 60 % of
-    // reading a transposed CANedge-style file).
-    const TILE_ROWS: usize = 256;
-    for (tile, records) in out[..rows * columns]
-        .chunks_mut(TILE_ROWS * columns)
-        .enumerate()
-    {
-        let first = tile * TILE_ROWS;
-        let count = records.len() / columns;
-        for column in 0..columns {
-            let from = &stored[column * rows + first..column * rows + first + count];
-            for (record, &byte) in records.chunks_exact_mut(columns).zip(from) {
-                record[column] = byte;
+    let count = out.len() / columns;
+    // In tiles of 8 records by 8 columns: eight 8-byte words read (8 records' bytes of
+    // one column each), transposed in registers and written as 8 bytes into each of 8
+    // records (byte by byte in tiles of 256 records it was 11 % of reading a file).
+    let whole_rows = count - count % 8;
+    let whole_columns = columns - columns % 8;
+    for column in (0..whole_columns).step_by(8) {
+        for row in (0..whole_rows).step_by(8) {
+            let mut words = [0u64; 8];
+            for (k, word) in words.iter_mut().enumerate() {
+                let at = (column + k) * rows + first + row;
+                let mut bytes = [0u8; 8];
+                bytes.copy_from_slice(&stored[at..at + 8]);
+                *word = u64::from_le_bytes(bytes);
+            }
+            for (k, word) in transpose8x8(words).iter().enumerate() {
+                let at = (row + k) * columns + column;
+                out[at..at + 8].copy_from_slice(&word.to_le_bytes());
             }
         }
     }
-    out[rows * columns..].copy_from_slice(&stored[rows * columns..]);
-    out
+    // The columns and records outside whole tiles, a column at a time.
+    let mut bytewise = |records: std::ops::Range<usize>, columns_from: usize| {
+        for column in columns_from..columns {
+            let at = column * rows + first;
+            let bytes = &stored[at + records.start..at + records.end];
+            let written =
+                out[records.start * columns..records.end * columns].chunks_exact_mut(columns);
+            for (record, &byte) in written.zip(bytes) {
+                record[column] = byte;
+            }
+        }
+    };
+    bytewise(0..whole_rows, whole_columns);
+    bytewise(whole_rows..count, 0);
+}
+
+/// An 8x8 byte matrix transposed: byte `j` of word `i` becomes byte `i` of word `j`
+/// (three rounds of swapping 4x4, 2x2 and 1x1 blocks of bytes).
+fn transpose8x8(mut m: [u64; 8]) -> [u64; 8] {
+    // Swap the 4-byte halves between words i and i+4: the low half of word i+4 goes to
+    // the high half of word i.
+    for i in 0..4 {
+        let (a, b) = (m[i], m[i + 4]);
+        m[i] = (a & 0x0000_0000_FFFF_FFFF) | (b << 32);
+        m[i + 4] = (a >> 32) | (b & 0xFFFF_FFFF_0000_0000);
+    }
+    for i in [0, 1, 4, 5] {
+        let (a, b) = (m[i], m[i + 2]);
+        m[i] = (a & 0x0000_FFFF_0000_FFFF) | ((b & 0x0000_FFFF_0000_FFFF) << 16);
+        m[i + 2] = ((a >> 16) & 0x0000_FFFF_0000_FFFF) | (b & 0xFFFF_0000_FFFF_0000);
+    }
+    for i in [0, 2, 4, 6] {
+        let (a, b) = (m[i], m[i + 1]);
+        m[i] = (a & 0x00FF_00FF_00FF_00FF) | ((b & 0x00FF_00FF_00FF_00FF) << 8);
+        m[i + 1] = ((a >> 8) & 0x00FF_00FF_00FF_00FF) | (b & 0xFF00_FF00_FF00_FF00);
+    }
+    m
 }
 
 /// How the records of a data group are laid out.
@@ -433,13 +537,72 @@ impl<'l> RecordSplitter<'l> {
 mod tests {
     use super::*;
 
+    /// Every byte `feed_in` hands over, in order.
+    fn fed(bytes: &BlockBytes<'_>, chunk_bytes: usize, chunk: &mut Vec<u8>) -> Vec<u8> {
+        let mut out = Vec::new();
+        bytes.feed_in(chunk_bytes, chunk, &mut |b| out.extend_from_slice(b));
+        out
+    }
+
     #[test]
     fn transposed_bytes_are_put_back_record_by_record() {
         // Three 2-byte records [1 2] [3 4] [5 6] stored column-wise, plus 1 trailing byte.
         let stored = [1, 3, 5, 2, 4, 6, 9];
-        assert_eq!(untranspose(&stored, 2), vec![1, 2, 3, 4, 5, 6, 9]);
+        let mut chunk = Vec::new();
+        let two = BlockBytes::Transposed {
+            stored: &stored,
+            columns: 2,
+        };
+        assert_eq!(fed(&two, CHUNK_BYTES, &mut chunk), [1, 2, 3, 4, 5, 6, 9]);
         // More columns than bytes: nothing was transposed (and no 2^32-column loop).
-        assert_eq!(untranspose(&stored, u32::MAX as usize), stored.to_vec());
+        let wide = BlockBytes::Transposed {
+            stored: &stored,
+            columns: u32::MAX as usize,
+        };
+        assert_eq!(fed(&wide, CHUNK_BYTES, &mut chunk), stored);
+    }
+
+    #[test]
+    fn whole_tiles_and_the_rows_and_columns_past_them_are_put_back_in_chunks() {
+        // 21 records of 19 bytes (tiles of 8x8, 5 records and 3 columns past them) and
+        // 4 trailing bytes; in one chunk, in chunks of 8 records (8, 8, 5), and with a
+        // chunk smaller than 8 records (all at once), into a buffer left longer.
+        let (rows, columns) = (21, 19);
+        let records: Vec<u8> = (0..rows * columns).map(|i| (i * 7 % 251) as u8).collect();
+        let mut stored = vec![0; rows * columns];
+        for r in 0..rows {
+            for c in 0..columns {
+                stored[c * rows + r] = records[r * columns + c];
+            }
+        }
+        stored.extend_from_slice(&[1, 2, 3, 4]);
+        let mut expected = records.clone();
+        expected.extend_from_slice(&[1, 2, 3, 4]);
+        let block = BlockBytes::Transposed {
+            stored: &stored,
+            columns,
+        };
+        for chunk_bytes in [CHUNK_BYTES, 8 * columns, 8 * columns + 5, 7 * columns] {
+            let mut chunk = vec![0xAA; 1000];
+            assert_eq!(
+                fed(&block, chunk_bytes, &mut chunk),
+                expected,
+                "{chunk_bytes}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_8x8_byte_matrix_is_transposed() {
+        let m: [u64; 8] =
+            std::array::from_fn(|i| u64::from_le_bytes(std::array::from_fn(|j| (i * 8 + j) as u8)));
+        let t = transpose8x8(m);
+        for (j, word) in t.iter().enumerate() {
+            assert_eq!(
+                word.to_le_bytes(),
+                std::array::from_fn(|i| (i * 8 + j) as u8)
+            );
+        }
     }
 
     #[test]

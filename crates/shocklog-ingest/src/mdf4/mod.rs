@@ -27,7 +27,6 @@ use blocks::{Block, MdfBytes};
 use bus::{BusLayout, DataBytes, Pending};
 use channels::{Channel, Conversion, Group, Kind, CN_FIXED, CN_VIRTUAL_MASTER};
 use data::{DataBudget, RecordLayout, RecordSize, RecordSplitter};
-use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 
 /// The ID block's file identifier of a finalised file.
@@ -46,6 +45,9 @@ const MAX_RESERVED_SAMPLES: u64 = 1 << 26;
 const RESERVED_SAMPLES_PER_FILE_BYTE_DIVISOR: u64 = 2;
 /// Notes listed per kind (damage, skipped channels); the rest counted.
 const NOTES: usize = 2 * EXAMPLES;
+/// Frames read before the sink's signal columns are reserved for the whole file (from
+/// the share of the file read by then), so they are not grown by doubling and copying.
+const RESERVE_AFTER_FRAMES: u64 = 1 << 14;
 
 /// What an MDF4 file held beyond its frames and signals.
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -148,13 +150,31 @@ impl Time {
             Time::Field(field, conversion) => conversion.apply(field.number(record)?),
             Time::Virtual(conversion) => conversion.apply(index as f64),
         };
-        let ns = (seconds * 1e9).round();
+        let ns = seconds * 1e9;
+        // Near the bound (about 2^62 ns) every f64 is a whole number, so bounding before
+        // rounding bounds the rounded value alike.
         if !ns.is_finite() || ns.abs() > MAX_TIMESTAMP_NS as f64 {
             return None;
         }
         // Both within the bound: the sum cannot overflow; it must be within it too.
-        let t = start_ns + ns as i64;
+        let t = start_ns + round_ns(ns);
         (t.abs() <= MAX_TIMESTAMP_NS).then_some(t)
+    }
+}
+
+/// `ns` rounded half away from zero, as `f64::round` does, without the libm call that
+/// `round` is on a baseline x86-64 target (2.5 % of reading a CAN frame): `ns - trunc`
+/// is exact for every f64, so the comparison with one half is too.
+#[inline]
+fn round_ns(ns: f64) -> i64 {
+    let whole = ns as i64;
+    let fraction = ns - whole as f64;
+    if fraction >= 0.5 {
+        whole + 1
+    } else if fraction <= -0.5 {
+        whole - 1
+    } else {
+        whole
     }
 }
 
@@ -191,6 +211,7 @@ pub(crate) fn read(bytes: &[u8], sink: FrameSink<'_>, progress: &mut dyn FnMut(u
         listed: HashSet::new(),
         data: DataBudget::for_file(bytes.len()),
         reserve_left: bytes.len() as u64 / RESERVED_SAMPLES_PER_FILE_BYTE_DIVISOR,
+        frames_reserved: false,
     };
     reader.read(progress);
     reader.finish()
@@ -211,6 +232,8 @@ struct Reader<'a, 's> {
     data: DataBudget,
     /// Samples value channels may still reserve up front, over the whole file.
     reserve_left: u64,
+    /// Whether the sink's columns were reserved (once, after [`RESERVE_AFTER_FRAMES`]).
+    frames_reserved: bool,
 }
 
 /// A data group's metadata, read before any data group's data: so the blocks of every
@@ -392,6 +415,7 @@ impl<'a> Reader<'a, '_> {
         } = group;
         let mdf = self.mdf.clone();
         let mut splitter = RecordSplitter::new(&layout);
+        let mut chunk = Vec::new();
         let mut counts = vec![0u64; groups];
         let mut deferred: Vec<(usize, Vec<u8>, i64)> = Vec::new();
         let start_ns = self.start_ns;
@@ -408,11 +432,10 @@ impl<'a> Reader<'a, '_> {
             else {
                 continue;
             };
-            let bytes: Cow<'_, [u8]> = bytes;
             let sink = &mut self.sink;
             let values = &mut self.values;
             let stats = &mut self.stats;
-            splitter.feed(&bytes, &mut |g, record| {
+            let mut on_record = |g: usize, record: &[u8]| {
                 let count = &mut counts[g];
                 let record_index = *count;
                 *count += 1;
@@ -453,8 +476,17 @@ impl<'a> Reader<'a, '_> {
                     Handler::Vlsd(stream) => streams[*stream].extend_from_slice(record),
                     Handler::Skip => {}
                 }
+            };
+            bytes.feed(&mut chunk, &mut |bytes| {
+                splitter.feed(bytes, &mut on_record)
             });
-            progress(block.offset + block.data.len() as u64);
+            let read_to = block.offset + block.data.len() as u64;
+            progress(read_to);
+            if !self.frames_reserved && self.sink.stats.frames >= RESERVE_AFTER_FRAMES {
+                self.frames_reserved = true;
+                let file_bytes = self.mdf.bytes.len() as f64;
+                self.sink.reserve_for(file_bytes / read_to.max(1) as f64);
+            }
         }
         for (g, record, t) in deferred {
             if let Handler::Frames(layout) = &handlers[g] {
@@ -579,11 +611,12 @@ impl<'a> Reader<'a, '_> {
     fn signal_data(&mut self, link: u64) -> Vec<u8> {
         let mdf = self.mdf.clone();
         let mut out = Vec::new();
+        let mut chunk = Vec::new();
         for block in data::data_blocks(&mdf, link, &mut self.data.listed, &mut self.notes) {
             if let Some(bytes) =
                 data::block_bytes(&mdf, &block, false, &mut self.notes, &mut self.data)
             {
-                out.extend_from_slice(&bytes);
+                bytes.feed(&mut chunk, &mut |bytes| out.extend_from_slice(bytes));
             }
         }
         out

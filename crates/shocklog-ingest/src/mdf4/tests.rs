@@ -858,3 +858,26 @@ fn regression_an_unfinalised_last_dt_stops_at_the_next_block_written_after_it() 
     );
     assert_eq!(mdf.lost_bytes, 0);
 }
+
+#[test]
+fn times_round_to_the_nearest_ns_as_f64_round_does() {
+    // Halves away from zero, the largest f64 below one half, whole numbers past 2^52.
+    for ns in [
+        0.0,
+        0.5,
+        -0.5,
+        1.5,
+        2.5,
+        -2.5,
+        0.499_999_999_999_999_94,
+        -0.499_999_999_999_999_94,
+        1_765_432_100.000_000_5e9,
+        123_456_789.499_999,
+        -987_654_321.5,
+        4_503_599_627_370_497.0,
+        4.0e18,
+        -4.0e18,
+    ] {
+        assert_eq!(super::round_ns(ns), ns.round() as i64, "{ns}");
+    }
+}
