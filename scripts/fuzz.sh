@@ -133,7 +133,12 @@ for target in "${TARGETS[@]}"; do
     echo "== $target: fuzzing for ${SECS}s"
     started=$(date +%s)
     set +e
-    "${NICE[@]}" cargo fuzz run --fuzz-dir "$FUZZ" "$target" -- \
+    # ingest_lines reads on worker threads: LeakSanitizer's check at exit can race a
+    # joined thread still running its thread-local destructors (std's channel context)
+    # and report that as a leak (google/sanitizers#1836), so leaks are not checked there.
+    leaks=()
+    if [ "$target" = ingest_lines ]; then leaks=(-detect_leaks=0); fi
+    "${NICE[@]}" cargo fuzz run --fuzz-dir "$FUZZ" "$target" -- "${leaks[@]}" \
         -max_total_time="$SECS" ${FUZZ_RUNS:+-runs="$FUZZ_RUNS"} -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
         >"$log" 2>&1
     rc=$?

@@ -220,7 +220,9 @@ fn read_rest<R: BufRead, P: LineParser + Clone + Send>(
         // Dropped as the scope's work ends, so the workers' `recv` ends too.
         let job_sender = job_sender;
         let (done_sender, done) = mpsc::channel::<(usize, Done<P>)>();
-        for _ in 0..plan.threads {
+        // The calling thread is a worker too (between merges), so `threads` threads
+        // run, not one more merging beside them.
+        for _ in 1..plan.threads {
             let (jobs, done_sender) = (&jobs, done_sender.clone());
             scope.spawn(move || loop {
                 // A poisoned lock: another worker panicked, and the scope re-raises it.
@@ -258,9 +260,15 @@ fn read_rest<R: BufRead, P: LineParser + Clone + Send>(
                             start,
                             reuse: merge.spare_frames.pop(),
                         };
-                        if job_sender.send(job).is_err() {
+                        match job_sender.try_send(job) {
+                            Ok(()) => {}
+                            // The workers are all busy: this thread parses it.
+                            Err(mpsc::TrySendError::Full(job)) => {
+                                let (index, result) = parse_apart(job, dbc);
+                                waiting.insert(index, result);
+                            }
                             // Every worker is gone: one panicked, and the scope re-raises it.
-                            return Ok(());
+                            Err(mpsc::TrySendError::Disconnected(_)) => return Ok(()),
                         }
                     }
                     None => {
@@ -277,6 +285,23 @@ fn read_rest<R: BufRead, P: LineParser + Clone + Send>(
             }
             if merged == dispatched {
                 return Ok(());
+            }
+            // A chunk back from a worker, else the oldest job no worker has taken yet
+            // parsed here, else wait for a worker.
+            match done.try_recv() {
+                Ok((index, result)) => {
+                    waiting.insert(index, result);
+                    continue;
+                }
+                Err(mpsc::TryRecvError::Disconnected) if plan.threads > 1 => return Ok(()),
+                Err(_) => {}
+            }
+            // `try_lock`: a worker waiting for a job holds the lock (the queue is empty).
+            let queued = jobs.try_lock().ok().and_then(|jobs| jobs.try_recv().ok());
+            if let Some(job) = queued {
+                let (index, result) = parse_apart(job, dbc);
+                waiting.insert(index, result);
+                continue;
             }
             match done.recv() {
                 Ok((index, result)) => {
