@@ -26,6 +26,9 @@ pub struct AscParser {
     /// Whether a `timestamps relative` header came (in a chunk read on its own, the
     /// times after it build on the time before it).
     went_relative: bool,
+    /// Whether `last_ns` was set since the parser was forked for a chunk (a chunk
+    /// without frames leaves the time it was forked with, which is stale at the merge).
+    timed: bool,
 }
 
 fn tokens(line: &[u8]) -> impl Iterator<Item = &[u8]> {
@@ -82,6 +85,7 @@ impl AscParser {
         };
         if matches!(record, Record::Frame(_)) || self.relative {
             self.last_ns = timestamp_ns;
+            self.timed = true;
         }
         record
     }
@@ -262,6 +266,7 @@ impl LineParser for AscParser {
     fn fork(&self) -> Option<Self> {
         (!self.relative).then(|| AscParser {
             went_relative: false,
+            timed: false,
             ..self.clone()
         })
     }
@@ -273,7 +278,12 @@ impl LineParser for AscParser {
             == (start.decimal, start.relative, &start.date)
             && (!end.went_relative || self.last_ns == start.last_ns);
         if same {
+            let last_ns = self.last_ns;
             *self = end;
+            if !self.timed {
+                // No time in the chunk: the log's last time is still the one merged.
+                self.last_ns = last_ns;
+            }
         }
         same
     }

@@ -86,6 +86,9 @@ pub struct ReadOptions<'a> {
     pub chunk_bytes: Option<usize>,
 }
 
+/// Most threads one log's text ingest takes, whatever it is told.
+const MAX_THREADS: usize = 64;
+
 impl ReadOptions<'_> {
     /// The threads [`ReadOptions::threads`] resolves to: at least one.
     pub fn resolved_threads(&self) -> usize {
@@ -97,6 +100,8 @@ impl ReadOptions<'_> {
             })
             .filter(|&n| n > 0)
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+            // A mistyped `RAYON_NUM_THREADS=100000` must not spawn that many threads.
+            .min(MAX_THREADS)
     }
 }
 

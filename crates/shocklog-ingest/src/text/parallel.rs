@@ -53,6 +53,9 @@ enum Done<P> {
         lines: u64,
     },
     InOrder(Chunk),
+    /// The worker parsing it panicked: re-raised here when its turn comes (a worker
+    /// that died silently would leave the merge waiting for it forever).
+    Panicked(Box<dyn std::any::Any + Send>),
 }
 
 /// What the merge keeps: the whole log's parser state, sink and lines so far, and the
@@ -109,6 +112,7 @@ impl<P: LineParser> Merge<'_, P> {
                 self.read_in_order(&chunk);
                 chunk
             }
+            Done::Panicked(payload) => std::panic::resume_unwind(payload),
         };
         self.spare_text.push(chunk.text);
     }
@@ -231,7 +235,12 @@ fn read_rest<R: BufRead, P: LineParser + Clone + Send>(
                     Err(_) => return,
                 };
                 let Ok(job) = job else { return };
-                if done_sender.send(parse_apart(job, dbc)).is_err() {
+                let index = job.index;
+                let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    parse_apart(job, dbc)
+                }))
+                .unwrap_or_else(|payload| (index, Done::Panicked(payload)));
+                if done_sender.send(parsed).is_err() {
                     return;
                 }
             });

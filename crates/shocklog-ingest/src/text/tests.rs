@@ -436,6 +436,21 @@ fn candump_stdout_reads_alike_on_every_thread_count() {
     assert!(merged.in_order > 100, "{merged:?}");
 }
 
+/// A chunk without frames keeps the time merged before it: relative times after it
+/// build on the last frame's (review finding: it handed back the time it was forked
+/// with, and the frame after the switch read 0.010 s instead of 1.010 s).
+#[test]
+fn asc_relative_times_after_a_chunk_without_frames_build_on_the_last_frame() {
+    let log = b"base hex  timestamps absolute\n1.000000 1 100 Rx d 1 00\n// comment\nbase hex  timestamps relative\n0.010000 1 100 Rx d 1 00\n";
+    let (one, _) = same_on_every_thread_count(log, LogFormat::Asc, asc::AscParser::default);
+    let times = &one.stats.per_id[&0x100];
+    assert_eq!(
+        (times.first_ns, times.last_ns),
+        (1_000_000_000, 1_010_000_000)
+    );
+    assert_eq!(one.stats.backwards_timestamps, 0);
+}
+
 #[test]
 fn asc_logs_read_alike_on_every_thread_count() {
     let events = random_events(5, 700);
@@ -579,5 +594,75 @@ fn damaged_logs_read_alike_on_every_thread_count() {
                 "{format:?}: damage is read as such"
             );
         }
+    }
+}
+
+/// candump lines, but a line `PANIC` panics (on whichever thread parses it).
+#[derive(Clone)]
+struct PanicsOnMark;
+
+impl LineParser for PanicsOnMark {
+    fn parse(
+        &mut self,
+        text: &[u8],
+        _sink: &mut crate::sink::FrameSink<'_>,
+    ) -> Option<candump::Record> {
+        assert!(text != b"PANIC", "the marked line");
+        Some(candump::parse_log_line(text))
+    }
+
+    fn fork(&self) -> Option<Self> {
+        Some(PanicsOnMark)
+    }
+
+    fn join(&mut self, _start: &Self, _end: Self) -> bool {
+        true
+    }
+}
+
+/// A worker's panic reaches the caller, with any number of workers, instead of leaving
+/// the merge waiting for the chunk that worker held (review finding: with three
+/// threads the caller blocked forever while another worker sat idle in `recv`).
+#[test]
+fn a_panic_on_a_worker_reaches_the_caller_on_every_thread_count() {
+    // The marked line at several places, so that workers (not only the calling thread,
+    // which parses chunks too) meet it; every read runs at once, so a hang costs one
+    // timeout.
+    let mut cases = Vec::new();
+    for mark in [300, 700, 1000, 1300, 1700] {
+        let mut text = String::new();
+        for i in 0..2000 {
+            if i == mark {
+                text.push_str("PANIC\n");
+            }
+            let _ = writeln!(text, "(1765432100.{i:06}) can0 100#0102");
+        }
+        let log = text.into_bytes();
+        for threads in [2, 3, 4] {
+            let plan = Plan {
+                threads,
+                chunk_bytes: 300,
+            };
+            let (sender, finished) = std::sync::mpsc::channel();
+            let log = log.clone();
+            std::thread::spawn(move || {
+                let result = std::panic::catch_unwind(|| {
+                    read(&log[..], PanicsOnMark, None, &mut |_| {}, None, plan).map(|_| ())
+                });
+                let _ = sender.send(result.is_err());
+            });
+            cases.push((mark, threads, finished));
+        }
+    }
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    for (mark, threads, finished) in cases {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        let panicked = finished
+            .recv_timeout(left)
+            .unwrap_or_else(|_| panic!("line {mark}, {threads} threads: the read never returned"));
+        assert!(
+            panicked,
+            "line {mark}, {threads} threads: the panic reached the caller"
+        );
     }
 }
