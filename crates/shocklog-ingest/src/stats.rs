@@ -56,67 +56,39 @@ pub struct IdStats {
     /// Intervals far over the running mean (long gaps), exactly, up to [`MAX_LONG_GAPS`].
     #[serde(skip)]
     long_intervals_ns: Vec<i64>,
-    /// The last interval's bin and the intervals sure to share it.
-    #[serde(skip)]
-    last_bin: BinRange,
 }
 
-/// The intervals `lo_ns..=hi_ns` all fall in `bin`: a periodic ID's next interval most
-/// often does too, and its bin is then known without a logarithm (which cost about a
-/// tenth of reading a frame). Empty (`lo_ns > hi_ns`) until the first interval.
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct BinRange {
-    lo_ns: i64,
-    hi_ns: i64,
-    bin: i32,
-}
-
-impl Default for BinRange {
-    fn default() -> BinRange {
-        BinRange {
-            lo_ns: 1,
-            hi_ns: 0,
-            bin: 0,
-        }
-    }
-}
-
-/// Intervals up to this are given a [`BinRange`]: below it an integer one past a bin's
-/// computed bounds is far further from the bound than the logarithm's rounding error.
-const MAX_CACHED_INTERVAL_NS: i64 = 1 << 40;
-
-/// The log2 bin of a positive interval.
+/// The log2 bin of a positive interval, by its definition.
 fn log_bin(interval_ns: i64) -> i32 {
     ((interval_ns as f64).log2() * BINS_PER_OCTAVE).round() as i32
 }
 
-impl BinRange {
-    /// The bin of a positive interval, as [`log_bin`] gives it.
-    #[inline]
-    fn bin(&mut self, interval_ns: i64) -> i32 {
-        if (self.lo_ns..=self.hi_ns).contains(&interval_ns) {
-            return self.bin;
-        }
-        let bin = log_bin(interval_ns);
-        *self = BinRange::default();
-        if interval_ns < MAX_CACHED_INTERVAL_NS {
-            // The bin holds 2^((bin - 1/2) / B) <= x < 2^((bin + 1/2) / B); one integer
-            // in from each computed bound is inside the true one.
-            let bound = |edge: f64| ((f64::from(bin) + edge) / BINS_PER_OCTAVE).exp2();
-            self.lo_ns = bound(-0.5) as i64 + 2;
-            self.hi_ns = bound(0.5) as i64 - 2;
-            self.bin = bin;
-        }
-        bin
-    }
-}
+/// The mantissas (in `[1, 2)`) where the bin steps up within an octave: bin `k` of the
+/// octave starts at `2^((k - 1/2) / B)`, for `k` = 1 to [`BINS_PER_OCTAVE`].
+static BIN_STEPS: std::sync::LazyLock<[f64; 128]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|k| ((k as f64 + 0.5) / BINS_PER_OCTAVE).exp2())
+});
 
-/// A cache: an ingest read in chunks holds other ranges than one read in order, with
-/// the same statistics, so its `Debug` (which the tests compare ingests by) shows none.
-impl std::fmt::Debug for BinRange {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("BinRange")
+/// [`log_bin`] without a logarithm (which cost a tenth of reading a frame on a bus whose
+/// intervals jitter): the f64's exponent is the octave, a search of [`BIN_STEPS`] the
+/// bin within it. A mantissa within 1e-12 of a step, where the logarithm's own rounding
+/// could decide, is handed to [`log_bin`], so the two agree on every interval.
+fn fast_bin(interval_ns: i64) -> i32 {
+    let x = interval_ns as f64;
+    let bits = x.to_bits();
+    let octave = ((bits >> 52) & 0x7ff) as i32 - 1023;
+    let mantissa = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
+    let steps = &*BIN_STEPS;
+    let k = steps.partition_point(|&step| step <= mantissa);
+    let near = |i: usize| {
+        steps
+            .get(i)
+            .is_some_and(|&step| (mantissa - step).abs() < 1e-12)
+    };
+    if !(1..=0x7fe).contains(&((bits >> 52) & 0x7ff)) || near(k) || (k > 0 && near(k - 1)) {
+        return log_bin(interval_ns);
     }
+    octave * BINS_PER_OCTAVE as i32 + k as i32
 }
 
 /// Fewest intervals an expected period is given from.
@@ -140,7 +112,7 @@ fn bin_of(interval_ns: i64) -> i32 {
     if interval_ns == 0 {
         i32::MIN
     } else {
-        log_bin(interval_ns)
+        fast_bin(interval_ns)
     }
 }
 
@@ -195,12 +167,7 @@ impl IdStats {
 
     /// Files an interval (not negative) in its bin.
     fn bin(&mut self, interval_ns: i64) {
-        let key = if interval_ns == 0 {
-            i32::MIN
-        } else {
-            self.last_bin.bin(interval_ns)
-        };
-        let slot = self.interval_bins.entry(key).or_default();
+        let slot = self.interval_bins.entry(bin_of(interval_ns)).or_default();
         slot.0 += 1;
         slot.1 += i128::from(interval_ns);
     }

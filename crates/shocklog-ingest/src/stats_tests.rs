@@ -161,30 +161,35 @@ fn bursts_and_event_messages_have_no_period_and_miss_nothing() {
 }
 
 #[test]
-fn the_last_bins_range_gives_every_interval_the_bin_its_logarithm_gives() {
+fn the_table_gives_every_interval_the_bin_its_logarithm_gives() {
     let mut rng = Lcg(29);
-    let mut range = BinRange::default();
-    let mut hits = 0;
-    for _ in 0..200_000 {
+    let mut near_steps = 0;
+    for _ in 0..400_000 {
         let interval_ns = match (rng.uniform() * 3.0) as u32 {
-            // Anywhere from 1 ns to 2^42 ns (past the cached range), log-uniform.
-            0 => (rng.uniform() * 42.0).exp2() as i64,
+            // Anywhere from 1 ns to 2^62 ns, log-uniform.
+            0 => (rng.uniform() * 62.0).exp2() as i64,
             // Within a few ns of a bin's bound, where rounding decides.
             1 => {
+                near_steps += 1;
                 let bound = ((rng.uniform() * 5_400.0).round() as i32 as f64 + 0.5) / 128.0;
                 bound.exp2() as i64 + (rng.uniform() * 7.0) as i64 - 3
             }
-            // Jitter around the last one: a periodic ID.
-            _ => range.lo_ns.max(1) + (rng.uniform() * 40.0) as i64 - 20,
+            // Jitter around 1 ms: a periodic ID.
+            _ => 1_000_000 + (rng.uniform() * 40_000.0) as i64 - 20_000,
         }
         .max(1);
-        let cached = range.lo_ns <= interval_ns && interval_ns <= range.hi_ns;
-        hits += u32::from(cached);
         assert_eq!(
-            range.bin(interval_ns),
+            fast_bin(interval_ns),
             log_bin(interval_ns),
             "{interval_ns} ns"
         );
     }
-    assert!(hits > 15_000, "the range is used: {hits} hits");
+    for interval_ns in [1, 2, 3, 1 << 52, (1 << 53) + 1, i64::MAX] {
+        assert_eq!(
+            fast_bin(interval_ns),
+            log_bin(interval_ns),
+            "{interval_ns} ns"
+        );
+    }
+    assert!(near_steps > 100_000);
 }
