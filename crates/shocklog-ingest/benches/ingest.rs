@@ -21,7 +21,8 @@
 //! floor of touching every sample once (summing the float32 channels' words).
 //!
 //! TRC: the same frames as a PEAK TRC 2.1 trace, read by shocklog (frames only, and
-//! decoded), against splitting its lines alone.
+//! decoded), against splitting its lines alone; with `SHOCKLOG_BENCH_TRC` set, also the
+//! file python-can's `TRCWriter` wrote of them (`scripts/bench_ingest.sh`).
 //!
 //! MDF4: with `SHOCKLOG_BENCH_MF4_DIR` set, the files `scripts/bench_mdf4.py` wrote there
 //! (CAN frames in a transposed-DZ `CAN_DataFrame` group; float64 value channels), read
@@ -43,26 +44,62 @@ fn frames() -> u64 {
         .unwrap_or(5_000_000)
 }
 
+/// The synthetic bus's DBC.
+fn bench_dbc() -> Dbc {
+    Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc").expect("the bench DBC compiles")
+}
+
+/// Splitting `text` into lines and nothing else: the text formats' baseline.
+fn line_split(text: &[u8]) -> usize {
+    let mut reader = LineReader::new(text);
+    let mut bytes = 0usize;
+    while let Ok(Some(line)) = reader.next_line() {
+        if let Line::Text(text) = line {
+            bytes += text.len();
+        }
+    }
+    bytes
+}
+
+/// Reads `bytes` as `format` on one thread, the columns sized from the length as `read`
+/// sizes them from the file's: (frames, samples decoded).
+fn read_counts(bytes: &[u8], format: LogFormat, dbc: Option<&Dbc>) -> (u64, usize) {
+    let options = ReadOptions {
+        dbc,
+        size_bytes: Some(bytes.len() as u64),
+        threads: Some(1),
+        ..ReadOptions::default()
+    };
+    read_from(bytes, format, &options, None)
+        .map(|i| (i.stats.frames, i.table.sample_count()))
+        .expect("reading from memory cannot fail")
+}
+
+/// The legs every frame format has: frames only, and decoded through `dbc`.
+fn frame_legs(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    bytes: &[u8],
+    format: LogFormat,
+    dbc: &Dbc,
+) {
+    group.bench_function("shocklog_frames", |b| {
+        b.iter(|| black_box(read_counts(bytes, format, None)))
+    });
+    group.bench_function("shocklog_frames_and_decode", |b| {
+        b.iter(|| black_box(read_counts(bytes, format, Some(dbc))))
+    });
+}
+
 fn ingest(c: &mut Criterion) {
     let frames = frames();
     let mut log = Vec::new();
     synthetic::write_bench_log(&mut log, frames, 1, 1_765_432_100).expect("in-memory write");
-    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
-        .expect("the bench DBC compiles");
+    let dbc = bench_dbc();
     let mut group = c.benchmark_group(format!("candump_{frames}_frames"));
     group.sample_size(10);
     group.throughput(Throughput::Elements(frames));
     group.bench_function("baseline_line_split", |b| {
-        b.iter(|| {
-            let mut reader = LineReader::new(&log[..]);
-            let mut bytes = 0usize;
-            while let Ok(Some(line)) = reader.next_line() {
-                if let Line::Text(text) = line {
-                    bytes += text.len();
-                }
-            }
-            black_box(bytes)
-        })
+        b.iter(|| black_box(line_split(&log)))
     });
     let one_thread = ReadOptions {
         threads: Some(1),
@@ -136,8 +173,7 @@ fn bench_mcap(frames: u64) -> Vec<u8> {
 fn mcap(c: &mut Criterion) {
     let frames = frames();
     let bytes = bench_mcap(frames);
-    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
-        .expect("the bench DBC compiles");
+    let dbc = bench_dbc();
     let mut group = c.benchmark_group(format!("mcap_zstd_{frames}_frames"));
     group.sample_size(10);
     group.throughput(Throughput::Elements(frames));
@@ -152,19 +188,7 @@ fn mcap(c: &mut Criterion) {
     });
     // `read_from` holds an MCAP stream in one buffer first (the size hint reserves it
     // at once): a copy, small beside decompressing and parsing it.
-    let read = |dbc: Option<&Dbc>| {
-        let options = ReadOptions {
-            dbc,
-            size_bytes: Some(bytes.len() as u64),
-            ..ReadOptions::default()
-        };
-        read_from(&bytes[..], LogFormat::Mcap, &options, None)
-            .map(|i| (i.stats.frames, i.table.sample_count()))
-    };
-    group.bench_function("shocklog_frames", |b| b.iter(|| black_box(read(None))));
-    group.bench_function("shocklog_frames_and_decode", |b| {
-        b.iter(|| black_box(read(Some(&dbc))))
-    });
+    frame_legs(&mut group, &bytes, LogFormat::Mcap, &dbc);
     group.finish();
 }
 
@@ -205,27 +229,14 @@ fn inflate_containers(bytes: &[u8]) -> usize {
 fn blf(c: &mut Criterion) {
     let frames = frames();
     let bytes = bench_blf(frames);
-    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
-        .expect("the bench DBC compiles");
+    let dbc = bench_dbc();
     let mut group = c.benchmark_group(format!("blf_zlib_{frames}_frames"));
     group.sample_size(10);
     group.throughput(Throughput::Elements(frames));
     group.bench_function("baseline_inflate", |b| {
         b.iter(|| black_box(inflate_containers(&bytes)))
     });
-    let read = |dbc: Option<&Dbc>| {
-        let options = ReadOptions {
-            dbc,
-            size_bytes: Some(bytes.len() as u64),
-            ..ReadOptions::default()
-        };
-        read_from(&bytes[..], LogFormat::Blf, &options, None)
-            .map(|i| (i.stats.frames, i.table.sample_count()))
-    };
-    group.bench_function("shocklog_frames", |b| b.iter(|| black_box(read(None))));
-    group.bench_function("shocklog_frames_and_decode", |b| {
-        b.iter(|| black_box(read(Some(&dbc))))
-    });
+    frame_legs(&mut group, &bytes, LogFormat::Blf, &dbc);
     group.finish();
 }
 
@@ -295,36 +306,20 @@ fn mdf4(c: &mut Criterion) {
         return;
     };
     let dir = std::path::PathBuf::from(dir);
-    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
-        .expect("the bench DBC compiles");
-    let read = |bytes: &[u8], dbc: Option<&Dbc>| {
-        let options = ReadOptions {
-            dbc,
-            size_bytes: Some(bytes.len() as u64),
-            ..ReadOptions::default()
-        };
-        read_from(bytes, LogFormat::Mdf4, &options, None)
-            .map(|i| (i.stats.frames, i.table.sample_count()))
-            .expect("reading from memory cannot fail")
-    };
+    let dbc = bench_dbc();
     let can = std::fs::read(dir.join("bench_can.mf4")).expect("scripts/bench_mdf4.py DIR");
-    let (frames, _) = read(&can, None);
+    let (frames, _) = read_counts(&can, LogFormat::Mdf4, None);
     let mut group = c.benchmark_group(format!("mdf4_can_{frames}_frames"));
     group.sample_size(10);
     group.throughput(Throughput::Elements(frames));
-    group.bench_function("shocklog_frames", |b| {
-        b.iter(|| black_box(read(&can, None)))
-    });
-    group.bench_function("shocklog_frames_and_decode", |b| {
-        b.iter(|| black_box(read(&can, Some(&dbc))))
-    });
+    frame_legs(&mut group, &can, LogFormat::Mdf4, &dbc);
     group.finish();
     let values = std::fs::read(dir.join("bench_values.mf4")).expect("scripts/bench_mdf4.py DIR");
     let mut group = c.benchmark_group(format!("mdf4_values_{}_mb", values.len() / 1_000_000));
     group.sample_size(10);
     group.throughput(Throughput::Bytes(values.len() as u64));
     group.bench_function("shocklog_value_channels", |b| {
-        b.iter(|| black_box(read(&values, None)))
+        b.iter(|| black_box(read_counts(&values, LogFormat::Mdf4, None)))
     });
     group.finish();
 }
@@ -364,21 +359,9 @@ fn bench_trc(frames: u64) -> Vec<u8> {
 fn trc(c: &mut Criterion) {
     let frames = frames();
     let own = bench_trc(frames);
-    let dbc = Dbc::from_bytes(synthetic::bench_dbc().as_bytes(), "bench.dbc")
-        .expect("the bench DBC compiles");
-    let read = |bytes: &[u8], dbc: Option<&Dbc>| {
-        let options = ReadOptions {
-            dbc,
-            size_bytes: Some(bytes.len() as u64),
-            threads: Some(1),
-            ..ReadOptions::default()
-        };
-        read_from(bytes, LogFormat::Trc, &options, None)
-            .map(|i| (i.stats.frames, i.table.sample_count()))
-            .expect("reading from memory cannot fail")
-    };
+    let dbc = bench_dbc();
     assert_eq!(
-        read(&own, None).0,
+        read_counts(&own, LogFormat::Trc, None).0,
         frames,
         "every line of the bench trace is a frame"
     );
@@ -387,28 +370,14 @@ fn trc(c: &mut Criterion) {
     let traces = [("trc", Some(own)), ("trc_python_can", python_can)];
     for (name, bytes) in traces {
         let Some(bytes) = bytes else { continue };
-        let (frames, _) = read(&bytes, None);
+        let (frames, _) = read_counts(&bytes, LogFormat::Trc, None);
         let mut group = c.benchmark_group(format!("{name}_{frames}_frames"));
         group.sample_size(10);
         group.throughput(Throughput::Elements(frames));
         group.bench_function("baseline_line_split", |b| {
-            b.iter(|| {
-                let mut reader = LineReader::new(&bytes[..]);
-                let mut total = 0usize;
-                while let Ok(Some(line)) = reader.next_line() {
-                    if let Line::Text(text) = line {
-                        total += text.len();
-                    }
-                }
-                black_box(total)
-            })
+            b.iter(|| black_box(line_split(&bytes)))
         });
-        group.bench_function("shocklog_frames", |b| {
-            b.iter(|| black_box(read(&bytes, None)))
-        });
-        group.bench_function("shocklog_frames_and_decode", |b| {
-            b.iter(|| black_box(read(&bytes, Some(&dbc))))
-        });
+        frame_legs(&mut group, &bytes, LogFormat::Trc, &dbc);
         group.finish();
     }
 }

@@ -98,15 +98,17 @@ fn hex(data: &[u8], separator: &str) -> String {
         .join(separator)
 }
 
-/// Lines right at the limit, by `variant`: one byte over it; exactly at it (malformed,
-/// not overlong); at it with a `\r` before the `\n` (over it); 17 bytes over it.
+/// Lines right at the limit, by `variant`, with their `\n`: one byte over it; exactly at
+/// it (malformed, not overlong); at it with a `\r` before the `\n` (over it); 17 bytes
+/// over it.
 fn overlong_line(variant: usize) -> String {
-    match variant % 4 {
+    let line = match variant % 4 {
         0 => "x".repeat(MAX_LINE_BYTES),
         1 => "x".repeat(MAX_LINE_BYTES + 1),
         2 => "x".repeat(MAX_LINE_BYTES) + "\r",
         _ => "x".repeat(MAX_LINE_BYTES + 17),
-    }
+    };
+    line + "\n"
 }
 
 fn candump_log(events: &[Event]) -> Vec<u8> {
@@ -143,10 +145,7 @@ fn candump_log(events: &[Event]) -> Vec<u8> {
             Event::Drop(n) => {
                 let _ = writeln!(out, "DROPCOUNT: dropped {n} CAN frames on 'can0' socket");
             }
-            Event::Overlong(variant) => {
-                out += &overlong_line(*variant);
-                out.push('\n');
-            }
+            Event::Overlong(variant) => out += &overlong_line(*variant),
         }
     }
     // An error frame, and a last line without its newline.
@@ -211,10 +210,7 @@ fn candump_stdout(events: &[Event], deltas: bool) -> Vec<u8> {
             Event::Drop(n) => {
                 let _ = writeln!(out, "DROPCOUNT: dropped {n} CAN frames on 'can0' socket");
             }
-            Event::Overlong(variant) => {
-                out += &overlong_line(*variant);
-                out.push('\n');
-            }
+            Event::Overlong(variant) => out += &overlong_line(*variant),
         }
     }
     out.into_bytes()
@@ -266,10 +262,7 @@ fn asc_log(events: &[Event], switch: bool) -> Vec<u8> {
             Event::Comment => out.push_str("// a comment\n"),
             Event::Junk => out.push_str("   0.003000 X  123  Rx   d 1 33\n"),
             Event::Drop(_) => out.push_str("   0.004000 1  Statistic: D 0 R 0\n"),
-            Event::Overlong(variant) => {
-                out += &overlong_line(*variant);
-                out.push('\n');
-            }
+            Event::Overlong(variant) => out += &overlong_line(*variant),
         }
     }
     out.push_str("End TriggerBlock\n");
@@ -322,10 +315,7 @@ fn trc_log(events: &[Event]) -> Vec<u8> {
             Event::Comment => out.push_str("; a comment\n"),
             Event::Junk => out.push_str("    12 not a message line\n"),
             Event::Drop(_) => out.push_str("     9      1.000 ST 1 00000004\n"),
-            Event::Overlong(variant) => {
-                out += &overlong_line(*variant);
-                out.push('\n');
-            }
+            Event::Overlong(variant) => out += &overlong_line(*variant),
         }
     }
     out.into_bytes()
